@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(granmod VERSION 0.1.0 DESCRIPTION "Elasticity of granular sphere packings" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANMOD_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
+option(GRANMOD_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANMOD_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+include(GNUInstallDirs)
+include(cmake/GranmodWarnings.cmake)
+
+if(GRANMOD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies come from Debian packages only (see README "Dependencies").
+find_package(GSL 2.6 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 CONFIG REQUIRED)
+
+add_subdirectory(theory)
+add_subdirectory(tools/granmod)
+
+if(GRANMOD_BUILD_TESTS)
+  find_package(Catch2 2.13 REQUIRED)
+  include(CTest)
+  include(Catch)
+  add_subdirectory(tests)
+endif()
+
+# Installed CMake package: find_package(granmod) gives granmod::theory and granmod::stats.
+include(CMakePackageConfigHelpers)
+install(EXPORT granmodTargets NAMESPACE granmod:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)
+configure_package_config_file(cmake/granmodConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/granmodConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/granmodConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)

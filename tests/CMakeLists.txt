@@ -1,0 +1,12 @@
+add_subdirectory(theory)
+add_subdirectory(cli)
+
+# find_package(granmod) from an outside project. A sanitizer build would need the same flags
+# in the consumer, so the check runs in the plain build only.
+if(NOT GRANMOD_SANITIZE)
+  add_test(NAME package/find_package_consumer
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+            -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+            -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+endif()

@@ -1,0 +1,1 @@
+add_test(NAME cli/predict COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_predict_cli.sh $<TARGET_FILE:granmod>)

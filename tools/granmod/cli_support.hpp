@@ -1,0 +1,53 @@
+#pragma once
+// Shared pieces of the command-line layer: strict number parsing, value lists and ranges,
+// usage errors (exit status 2, one line), and table/CSV rendering.
+#include <functional>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace granmod::cli {
+
+/// Bad command-line input: main prints "granmod <command>: <what>" and exits with status 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A finite number: decimal or scientific ("1e5", "0.64") or a fraction "A/B" ("22/3").
+/// Throws UsageError naming `option` for anything else (words, NaN, inf, trailing junk).
+double parse_number(const std::string& option, const std::string& text);
+
+/// Comma-separated items, each a number or an inclusive range "A:B:STEP" (STEP > 0, B >= A;
+/// B is included when a whole number of steps lands on it within 1e-9 of a step).
+std::vector<double> parse_value_list(const std::string& option, const std::string& text);
+
+/// One of `choices`, or UsageError listing them.
+std::string parse_choice(const std::string& option, const std::string& text,
+                         const std::vector<std::string>& choices);
+
+/// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
+void with_option(const std::string& option, const std::function<void()>& action);
+
+/// Shortest text that reads back to the same double (for CSV and JSON-like exactness).
+std::string exact(double value);
+/// `digits` significant digits, for tables meant for people.
+std::string rounded(double value, int digits = 5);
+
+/// Rows of text cells under named columns.
+class Table {
+ public:
+  explicit Table(std::vector<std::string> columns);
+  void add_row(std::vector<std::string> cells);
+  /// Right-aligned columns separated by two spaces, header first.
+  void write_aligned(std::ostream& out) const;
+  /// RFC 4180 CSV: header line, cells quoted where they hold a comma, quote or newline.
+  void write_csv(std::ostream& out) const;
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<std::vector<std::string>> rows_;
+};
+
+}  // namespace granmod::cli

@@ -1,0 +1,15 @@
+#pragma once
+// Each subcommand registers its options on the top-level app and returns how to run it.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace granmod::cli {
+
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;  // exit status; throws UsageError for bad input
+};
+
+Command add_predict_command(CLI::App& parent);
+
+}  // namespace granmod::cli

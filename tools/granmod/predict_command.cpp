@@ -1,0 +1,245 @@
+// granmod predict: closed-form moduli from Z, phi and p0 (SPEC 2-4).
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/theory/prediction.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::theory;
+
+struct PredictArguments {
+  std::string coordination = "4:7:0.5,22/3";
+  std::string solid_fraction = "0.64";
+  std::string pressure = "1e5";
+  std::string shear_modulus = "29e9";
+  std::string poisson_ratio = "0.2";
+  std::string diameter = "2e-4";
+  std::string rattler_fraction;
+  std::string forces = "exponential";
+  std::string bulk_bracket = "corrected";
+  bool extrapolate = false;
+  std::string format = "table";
+};
+
+struct PredictPoint {
+  double coordination;
+  double pressure;
+  Prediction prediction;
+};
+
+ForceAverage parse_forces(const std::string& text) {
+  if (text == "exponential") return ForceAverage::exponential();
+  if (text == "uniform") return ForceAverage::uniform();
+  if (text.rfind("gamma:", 0) == 0) {
+    ForceAverage average = ForceAverage::uniform();
+    const double shape = parse_number("--forces gamma:K", text.substr(6));
+    with_option("--forces", [&] { average = ForceAverage::gamma(shape); });
+    return average;
+  }
+  throw UsageError("--forces: must be exponential, uniform or gamma:K (K > 0); got '" + text + "'");
+}
+
+ordered_json moduli_json(const Moduli<double>& moduli) {
+  return {{"bulk", moduli.bulk}, {"shear", moduli.shear}};
+}
+
+ordered_json point_json(const PredictPoint& point, const PredictionRequest& request,
+                        const PredictArguments& arguments) {
+  const Prediction& p = point.prediction;
+  const PackingState& packing = request.packing;
+  ordered_json inputs = {
+      {"Z", point.coordination},
+      {"coordination_count",
+       packing.count() == CoordinationCount::every_particle ? "every_particle"
+                                                            : "without_rattlers"},
+      {"rattler_fraction", packing.rattler_fraction()},
+      {"phi", packing.solid_fraction()},
+      {"p0", point.pressure},
+      {"shear_modulus", request.material.shear_modulus()},
+      {"poisson", request.material.poisson_ratio()},
+      {"diameter", request.material.diameter()},
+      {"forces", request.forces.name},
+      {"stiffness_factor", request.forces.stiffness_factor},
+      {"bulk_bracket", arguments.bulk_bracket},
+      {"extrapolate", arguments.extrapolate},
+      {"granmod_version", GRANMOD_VERSION}};
+  return {{"inputs", inputs},
+          {"contact",
+           {{"P_mean", p.mean_normal_force},
+            {"K_N", p.normal_stiffness},
+            {"K_T", p.tangential_stiffness}}},
+          {"average_strain", moduli_json(p.average_strain)},
+          {"fluctuation", moduli_json(p.fluctuation)},
+          {"normalised",
+           {{"average_strain_over_phi_KN_over_pi_d", moduli_json(p.normalised.average_strain)},
+            {"fluctuation_over_phi_KN_over_pi_d", moduli_json(p.normalised.fluctuation)},
+            {"fluctuation_over_average_strain",
+             moduli_json(p.normalised.fluctuation_over_average_strain)}}},
+          {"warnings", p.warnings}};
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const auto& line : lines) text += (text.empty() ? "" : "; ") + line;
+  return text;
+}
+
+int run_predict(const PredictArguments& arguments) {
+  // Parse and check everything before printing anything: bad input leaves stdout empty.
+  const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
+  const std::vector<double> pressures = parse_value_list("--p0", arguments.pressure);
+  const std::string format =
+      parse_choice("--format", arguments.format, {"table", "json", "csv"});
+  const std::string bracket_name =
+      parse_choice("--bulk-bracket", arguments.bulk_bracket, {"corrected", "printed"});
+
+  PredictionRequest request;
+  const double mu = parse_number("--shear-modulus", arguments.shear_modulus);
+  const double nu = parse_number("--poisson", arguments.poisson_ratio);
+  const double d = parse_number("--diameter", arguments.diameter);
+  with_option("--shear-modulus", [&] { Material(mu, 0.2, 1.0); });
+  with_option("--poisson", [&] { Material(1.0, nu, 1.0); });
+  with_option("--diameter", [&] { Material(1.0, 0.2, d); });
+  request.material = Material(mu, nu, d);
+  request.forces = parse_forces(arguments.forces);
+  request.bulk_bracket = bracket_name == "printed" ? BulkBracket::printed : BulkBracket::corrected;
+  request.extrapolation = arguments.extrapolate ? Extrapolation::allow : Extrapolation::refuse;
+  const double phi = parse_number("--phi", arguments.solid_fraction);
+  const bool excludes_rattlers = !arguments.rattler_fraction.empty();
+  const double rattlers =
+      excludes_rattlers ? parse_number("--rattler-fraction", arguments.rattler_fraction) : 0.0;
+  with_option("--phi", [&] { PackingState::counting_every_particle(6.0, phi); });
+  with_option("--rattler-fraction", [&] { PackingState::excluding_rattlers(6.0, 0.5, rattlers); });
+  for (double z : coordinations) {
+    with_option("--z", [&] { PackingState::counting_every_particle(z, phi); });
+    if (!arguments.extrapolate &&
+        (z < fluctuation_z_min - 1e-9 || z > fluctuation_z_max + 1e-9)) {
+      throw UsageError("--z: " + exact(z) +
+                       " is outside [4, 22/3], the range the pair-fluctuation polynomials were "
+                       "fitted on; pass --extrapolate to use them there");
+    }
+  }
+  for (double p0 : pressures) {
+    with_option("--p0", [&] { mean_normal_force(request.packing, 1.0, p0); });
+  }
+
+  std::vector<PredictPoint> points;
+  for (double z : coordinations) {
+    for (double p0 : pressures) {
+      request.packing = excludes_rattlers ? PackingState::excluding_rattlers(z, phi, rattlers)
+                                          : PackingState::counting_every_particle(z, phi);
+      request.pressure = p0;
+      points.push_back({z, p0, predict(request)});
+    }
+  }
+
+  if (format == "json") {
+    ordered_json out = ordered_json::array();
+    for (const auto& point : points) out.push_back(point_json(point, request, arguments));
+    std::cout << (out.size() == 1 ? out[0] : out).dump(2) << '\n';
+    return 0;
+  }
+  for (const auto& point : points) {
+    for (const auto& warning : point.prediction.warnings) {
+      std::cerr << "warning: Z = " << exact(point.coordination) << ", p0 = " << exact(point.pressure)
+                << " Pa: " << warning << '\n';
+    }
+  }
+  if (format == "csv") {
+    Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
+                 "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
+                 "shear_fluctuation_Pa", "bulk_average_strain_normalised",
+                 "shear_average_strain_normalised", "bulk_fluctuation_normalised",
+                 "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
+                 "shear_fluctuation_over_average_strain", "warnings"});
+    for (const auto& point : points) {
+      const Prediction& p = point.prediction;
+      table.add_row({exact(point.coordination), exact(phi), exact(point.pressure),
+                     exact(p.mean_normal_force), exact(p.normal_stiffness),
+                     exact(p.tangential_stiffness), exact(p.average_strain.bulk),
+                     exact(p.average_strain.shear), exact(p.fluctuation.bulk),
+                     exact(p.fluctuation.shear), exact(p.normalised.average_strain.bulk),
+                     exact(p.normalised.average_strain.shear), exact(p.normalised.fluctuation.bulk),
+                     exact(p.normalised.fluctuation.shear),
+                     exact(p.normalised.fluctuation_over_average_strain.bulk),
+                     exact(p.normalised.fluctuation_over_average_strain.shear), joined(p.warnings)});
+    }
+    table.write_csv(std::cout);
+    return 0;
+  }
+  std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu)
+            << ", d = " << exact(d) << " m, phi = " << exact(phi)
+            << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "")
+            << ", forces " << request.forces.name << " (<f^1/3> = "
+            << rounded(request.forces.stiffness_factor, 6) << "), bulk bracket " << bracket_name
+            << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4); moduli in Pa\n";
+  Table table({"Z", "p0_Pa", "P_mean_N", "K_N_N/m", "K_T_N/m", "bulk_AS", "shear_AS", "bulk_PF",
+               "shear_PF", "bulk_PF/AS", "shear_PF/AS"});
+  for (const auto& point : points) {
+    const Prediction& p = point.prediction;
+    table.add_row({rounded(point.coordination), rounded(point.pressure),
+                   rounded(p.mean_normal_force), rounded(p.normal_stiffness),
+                   rounded(p.tangential_stiffness), rounded(p.average_strain.bulk),
+                   rounded(p.average_strain.shear), rounded(p.fluctuation.bulk),
+                   rounded(p.fluctuation.shear),
+                   rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
+                   rounded(p.normalised.fluctuation_over_average_strain.shear, 4)});
+  }
+  table.write_aligned(std::cout);
+  return 0;
+}
+
+}  // namespace
+
+Command add_predict_command(CLI::App& parent) {
+  auto arguments = std::make_shared<PredictArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "predict",
+      "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
+      "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
+      "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
+      "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
+      "dsigma_12/dgamma_12 with the engineering shear strain.");
+  app->add_option("--z", arguments->coordination,
+                  "Mean coordination number Z: a number, a list A,B,C, or a range A:B:STEP "
+                  "(inclusive); fractions like 22/3 allowed. Fitted range [4, 22/3]")
+      ->capture_default_str();
+  app->add_option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)")
+      ->capture_default_str();
+  app->add_option("--p0", arguments->pressure,
+                  "Confining pressure p0 in Pa, > 0: a number, list or range like --z")
+      ->capture_default_str();
+  app->add_option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0")
+      ->capture_default_str();
+  app->add_option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)")
+      ->capture_default_str();
+  app->add_option("--diameter", arguments->diameter, "Grain diameter d in m, > 0")
+      ->capture_default_str();
+  app->add_option("--rattler-fraction", arguments->rattler_fraction,
+                  "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
+                  "particles; phi is then used as phi (1 - X0) (SPEC 3). Default: Z counts every "
+                  "particle");
+  app->add_option("--forces", arguments->forces,
+                  "Contact-force law for the stiffness average: exponential (<f^1/3> = "
+                  "Gamma(4/3)), uniform (1), or gamma:K (shape K > 0)")
+      ->capture_default_str();
+  app->add_option("--bulk-bracket", arguments->bulk_bracket,
+                  "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "
+                  "negative bulk modulus, for checking the paper only)")
+      ->capture_default_str();
+  app->add_flag("--extrapolate", arguments->extrapolate,
+                "Allow Z outside [4, 22/3]; each such row carries a warning");
+  app->add_option("--format", arguments->format,
+                  "table (for people), csv (header + rows, full precision) or json (one object "
+                  "per point; an array for several)")
+      ->capture_default_str();
+  return {app, [arguments] { return run_predict(*arguments); }};
+}
+
+}  // namespace granmod::cli

@@ -7,29 +7,11 @@
 #include <cmath>
 #include <memory>
 
+#include "granmod/theory/compensated_sum.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::theory {
 namespace {
-
-// Neumaier's compensated sum: the error stays O(eps) independent of the sample size.
-class CompensatedSum {
- public:
-  void add(double value) {
-    const double total = sum_ + value;
-    if (std::abs(sum_) >= std::abs(value)) {
-      compensation_ += (sum_ - total) + value;
-    } else {
-      compensation_ += (value - total) + sum_;
-    }
-    sum_ = total;
-  }
-  double value() const { return sum_ + compensation_; }
-
- private:
-  double sum_ = 0.0;
-  double compensation_ = 0.0;
-};
 
 // GSL's default error handler aborts the process; the library reports failures through return
 // codes instead. GSL keeps the handler in a process-wide variable, so this guard restores it.

@@ -1,0 +1,3 @@
+add_executable(granmod_bench_fit fit_forces_bench.cpp)
+target_link_libraries(granmod_bench_fit PRIVATE granmod::stats)
+granmod_warnings(granmod_bench_fit)

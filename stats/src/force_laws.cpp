@@ -1,0 +1,347 @@
+#include "granmod/stats/force_laws.hpp"
+
+#include <gsl/gsl_sf_erf.h>
+
+#include <boost/math/policies/policy.hpp>
+#include <boost/math/special_functions/digamma.hpp>
+#include <boost/math/special_functions/gamma.hpp>
+#include <boost/math/special_functions/trigamma.hpp>
+#include <boost/math/tools/minima.hpp>
+#include <boost/math/tools/roots.hpp>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "granmod/theory/compensated_sum.hpp"
+#include "granmod/theory/errors.hpp"
+#include "granmod/theory/force_average.hpp"
+
+namespace granmod::stats {
+namespace {
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+// Boost.Math promotes double to long double internally by default, which makes gamma_p four
+// to six times slower for no accuracy we need (KS on 10^6 forces resolves 1e-6).
+using DoublePolicy = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+
+constexpr double sqrt_pi = 1.772453850905516027298167483341145;
+
+// Scaled complementary error function exp(y^2) erfc(y), y >= 0, without overflow.
+double erfcx(double y) { return std::exp(y * y + gsl_sf_log_erfc(y)); }
+
+// Mueth normalisation integral D = int_0^inf (1 - b e^(-f^2)) e^(-beta f) df
+//   = 1/beta - b h(beta),  h(beta) = int e^(-f^2 - beta f) = (sqrt(pi)/2) erfcx(beta/2),
+// and its first moment M = int f (1 - b e^(-f^2)) e^(-beta f) df = 1/beta^2 - b (1/2 - beta h/2).
+struct MuethIntegrals {
+  double normalisation;
+  double first_moment;
+};
+
+MuethIntegrals mueth_integrals(double b, double beta) {
+  const double h = sqrt_pi / 2 * erfcx(beta / 2);
+  return {1 / beta - b * h, 1 / (beta * beta) - b * (0.5 - beta * h / 2)};
+}
+
+double mueth_mean(double b, double beta) {
+  const auto integrals = mueth_integrals(b, beta);
+  return integrals.first_moment / integrals.normalisation;
+}
+
+void require_fittable(const ForceSample& sample) {
+  if (sample.size() < 2 || sample.degenerate()) {
+    throw InvalidArgument("force sample of " + std::to_string(sample.size()) +
+                          " positive value(s), all equal: a distribution needs at least two "
+                          "different forces to be fitted");
+  }
+}
+
+constexpr int root_digits = 50;  // bits of precision asked of the Boost root finders
+
+ForceLaw fit_gamma(const ForceSample& sample) {
+  const double n = static_cast<double>(sample.size());
+  // MLE: ln k - psi(k) = s = ln(mean f) - mean(ln f) > 0 (Jensen), theta = mean / k.
+  const double mean_f = sample.sum() / n;
+  const double s = std::log(mean_f) - sample.sum_log() / n;
+  if (!(s > 0.0)) throw InvalidArgument("gamma fit: sample has no spread (ln mean - mean ln <= 0)");
+  // Minka's (2002) starting value is within 1.5 % of the root for every s.
+  const double start = (3 - s + std::sqrt((s - 3) * (s - 3) + 24 * s)) / (12 * s);
+  auto equation = [s](double k) {
+    return std::make_pair(std::log(k) - boost::math::digamma(k, DoublePolicy()) - s,
+                          1 / k - boost::math::trigamma(k, DoublePolicy()));
+  };
+  std::uintmax_t iterations = 100;
+  const double shape = boost::math::tools::newton_raphson_iterate(
+      equation, start, start / 100, start * 100, root_digits, iterations);
+  return GammaLaw(shape, mean_f / shape);
+}
+
+ForceLaw fit_weibull(const ForceSample& sample) {
+  const auto logs = sample.log_sorted();
+  const double n = static_cast<double>(logs.size());
+  const double mean_log = sample.sum_log() / n;
+  const double log_max = logs.back();
+  // MLE shape solves g(k) = S1/S0 - 1/k - mean(ln f) = 0 with S_j = sum f^k (ln f)^j; g is
+  // increasing. Weights are scaled by f_max^k so nothing overflows at large k.
+  auto equation = [&](double k) {
+    CompensatedSum s0, s1, s2;
+    for (double log_f : logs) {
+      const double w = std::exp(k * (log_f - log_max));
+      s0.add(w);
+      s1.add(w * log_f);
+      s2.add(w * log_f * log_f);
+    }
+    const double r1 = s1.value() / s0.value();
+    const double r2 = s2.value() / s0.value();
+    return std::make_pair(r1 - 1 / k - mean_log, (r2 - r1 * r1) + 1 / (k * k));
+  };
+  // Start from the moments of ln f: its standard deviation is pi / (k sqrt 6).
+  CompensatedSum spread;
+  for (double log_f : logs) spread.add((log_f - mean_log) * (log_f - mean_log));
+  const double sd_log = std::sqrt(spread.value() / n);
+  const double start = std::numbers::pi / (sd_log * std::sqrt(6.0));
+  std::uintmax_t iterations = 100;
+  const double shape = boost::math::tools::newton_raphson_iterate(
+      equation, start, start / 100, start * 100, root_digits, iterations);
+  CompensatedSum power_sum;
+  for (double log_f : logs) power_sum.add(std::exp(shape * (log_f - log_max)));
+  const double scale = std::exp(log_max + std::log(power_sum.value() / n) / shape);
+  return WeibullLaw(shape, scale);
+}
+
+ForceLaw fit_lognormal(const ForceSample& sample) {
+  const auto logs = sample.log_sorted();
+  const double n = static_cast<double>(logs.size());
+  const double log_mean = sample.sum_log() / n;
+  CompensatedSum spread;
+  for (double log_f : logs) spread.add((log_f - log_mean) * (log_f - log_mean));
+  return LognormalLaw(log_mean, std::sqrt(spread.value() / n));
+}
+
+// beta at fixed b: the likelihood's beta-equation says the model mean equals the sample mean.
+double mueth_beta_for(double b, double sample_mean) {
+  auto residual = [b, sample_mean](double beta) { return mueth_mean(b, beta) - sample_mean; };
+  boost::math::tools::eps_tolerance<double> tolerance(root_digits);
+  std::uintmax_t iterations = 200;
+  const auto bracket =
+      boost::math::tools::toms748_solve(residual, 1e-6, 1e4, tolerance, iterations);
+  return (bracket.first + bracket.second) / 2;
+}
+
+ForceLaw fit_mueth(const ForceSample& sample) {
+  const auto forces = sample.sorted();
+  const double n = static_cast<double>(forces.size());
+  const double sample_mean = sample.sum() / n;
+  // 1 - b e^(-f^2) = (1 - b) + b m with m = -expm1(-f^2): exact as f -> 0 and b -> 1.
+  std::vector<double> m(forces.size());
+  for (std::size_t i = 0; i < forces.size(); ++i) m[i] = -std::expm1(-forces[i] * forces[i]);
+  auto negative_profile = [&](double b) {
+    const double beta = mueth_beta_for(b, sample_mean);
+    CompensatedSum log_shape;
+    for (double mi : m) log_shape.add(std::log1p(-b + b * mi));
+    return n * std::log(mueth_integrals(b, beta).normalisation) - log_shape.value() +
+           beta * sample.sum();
+  };
+  // b in [-10, 1): b <= 1 keeps w(0) >= 0; far below -10 the law is a narrow peak at f = 0.
+  std::uintmax_t iterations = 200;
+  const auto best = boost::math::tools::brent_find_minima(negative_profile, -10.0, 1.0 - 1e-9, 40,
+                                                          iterations);
+  const double b = best.first;
+  return MuethLaw(b, mueth_beta_for(b, sample_mean));
+}
+
+}  // namespace
+
+ExponentialLaw::ExponentialLaw(double rate_) : rate(rate_) { require_positive("exponential rate", rate); }
+
+GammaLaw::GammaLaw(double shape_, double scale_) : shape(shape_), scale(scale_) {
+  require_positive("gamma shape", shape);
+  require_positive("gamma scale", scale);
+}
+
+WeibullLaw::WeibullLaw(double shape_, double scale_) : shape(shape_), scale(scale_) {
+  require_positive("Weibull shape", shape);
+  require_positive("Weibull scale", scale);
+}
+
+LognormalLaw::LognormalLaw(double log_mean_, double log_sd_) : log_mean(log_mean_), log_sd(log_sd_) {
+  require_finite("lognormal log-mean", log_mean);
+  require_positive("lognormal log-sd", log_sd);
+}
+
+MuethLaw::MuethLaw(double b_, double beta_) : b(b_), beta(beta_), a(0.0), scaled_erfc_half_beta(0.0) {
+  require_finite("Mueth b", b);
+  if (b > 1.0) throw InvalidArgument("Mueth b must be <= 1 (w(0) >= 0), got " + format_number(b));
+  require_positive("Mueth beta", beta);
+  a = 1.0 / mueth_integrals(b, beta).normalisation;
+  scaled_erfc_half_beta = erfcx(beta / 2);
+}
+
+std::string_view family_name(Family family) {
+  switch (family) {
+    case Family::exponential: return "exponential";
+    case Family::gamma: return "gamma";
+    case Family::weibull: return "weibull";
+    case Family::lognormal: return "lognormal";
+    case Family::mueth: return "mueth";
+  }
+  return "unknown";
+}
+
+Family parse_family(std::string_view name) {
+  for (Family family : all_families) {
+    if (family_name(family) == name) return family;
+  }
+  throw InvalidArgument("unknown model '" + std::string(name) +
+                        "'; the models are exponential, gamma, weibull, lognormal, mueth");
+}
+
+Family family_of(const ForceLaw& law) {
+  return std::visit(Overloaded{[](const ExponentialLaw&) { return Family::exponential; },
+                               [](const GammaLaw&) { return Family::gamma; },
+                               [](const WeibullLaw&) { return Family::weibull; },
+                               [](const LognormalLaw&) { return Family::lognormal; },
+                               [](const MuethLaw&) { return Family::mueth; }},
+                    law);
+}
+
+double pdf(const ForceLaw& law, double f) {
+  if (f <= 0.0) return 0.0;
+  return std::visit(
+      Overloaded{
+          [f](const ExponentialLaw& l) { return l.rate * std::exp(-l.rate * f); },
+          [f](const GammaLaw& l) { return boost::math::gamma_p_derivative(l.shape, f / l.scale, DoublePolicy()) / l.scale; },
+          [f](const WeibullLaw& l) {
+            const double x = f / l.scale;
+            return l.shape / l.scale * std::pow(x, l.shape - 1) * std::exp(-std::pow(x, l.shape));
+          },
+          [f](const LognormalLaw& l) {
+            const double z = (std::log(f) - l.log_mean) / l.log_sd;
+            return std::exp(-z * z / 2) / (f * l.log_sd * std::sqrt(2 * std::numbers::pi));
+          },
+          [f](const MuethLaw& l) {
+            return l.a * (1 - l.b * std::exp(-f * f)) * std::exp(-l.beta * f);
+          }},
+      law);
+}
+
+double cdf(const ForceLaw& law, double f) {
+  if (f <= 0.0) return 0.0;
+  return std::visit(
+      Overloaded{
+          [f](const ExponentialLaw& l) { return -std::expm1(-l.rate * f); },
+          [f](const GammaLaw& l) { return boost::math::gamma_p(l.shape, f / l.scale, DoublePolicy()); },
+          [f](const WeibullLaw& l) { return -std::expm1(-std::pow(f / l.scale, l.shape)); },
+          [f](const LognormalLaw& l) {
+            return 0.5 * std::erfc(-(std::log(f) - l.log_mean) / (l.log_sd * std::numbers::sqrt2));
+          },
+          [f](const MuethLaw& l) {
+            // int_0^f e^(-t^2 - beta t) dt = (sqrt(pi)/2) [erfcx(beta/2) - erfcx(f + beta/2) e^(-f^2 - beta f)]
+            const double gaussian_part =
+                sqrt_pi / 2 *
+                (l.scaled_erfc_half_beta - erfcx(f + l.beta / 2) * std::exp(-f * f - l.beta * f));
+            const double value = l.a * (-std::expm1(-l.beta * f) / l.beta - l.b * gaussian_part);
+            return std::min(1.0, std::max(0.0, value));
+          }},
+      law);
+}
+
+double mean(const ForceLaw& law) {
+  return std::visit(
+      Overloaded{[](const ExponentialLaw& l) { return 1 / l.rate; },
+                 [](const GammaLaw& l) { return l.shape * l.scale; },
+                 [](const WeibullLaw& l) { return l.scale * std::tgamma(1 + 1 / l.shape); },
+                 [](const LognormalLaw& l) { return std::exp(l.log_mean + l.log_sd * l.log_sd / 2); },
+                 [](const MuethLaw& l) { return mueth_mean(l.b, l.beta); }},
+      law);
+}
+
+std::vector<NamedValue> parameters(const ForceLaw& law) {
+  return std::visit(
+      Overloaded{[](const ExponentialLaw& l) { return std::vector<NamedValue>{{"rate", l.rate}}; },
+                 [](const GammaLaw& l) {
+                   return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
+                 },
+                 [](const WeibullLaw& l) {
+                   return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
+                 },
+                 [](const LognormalLaw& l) {
+                   return std::vector<NamedValue>{{"log_mean", l.log_mean}, {"log_sd", l.log_sd}};
+                 },
+                 [](const MuethLaw& l) {
+                   return std::vector<NamedValue>{{"b", l.b}, {"beta", l.beta}, {"a", l.a}};
+                 }},
+      law);
+}
+
+int free_parameter_count(const ForceLaw& law) {
+  return std::holds_alternative<ExponentialLaw>(law) ? 1 : 2;
+}
+
+double log_likelihood(const ForceLaw& law, const ForceSample& sample) {
+  const double n = static_cast<double>(sample.size());
+  return std::visit(
+      Overloaded{
+          [&](const ExponentialLaw& l) { return n * std::log(l.rate) - l.rate * sample.sum(); },
+          [&](const GammaLaw& l) {
+            return -n * (std::lgamma(l.shape) + l.shape * std::log(l.scale)) +
+                   (l.shape - 1) * sample.sum_log() - sample.sum() / l.scale;
+          },
+          [&](const WeibullLaw& l) {
+            const double log_scale = std::log(l.scale);
+            CompensatedSum power_sum;
+            for (double log_f : sample.log_sorted()) power_sum.add(std::exp(l.shape * (log_f - log_scale)));
+            return n * (std::log(l.shape) - l.shape * log_scale) + (l.shape - 1) * sample.sum_log() -
+                   power_sum.value();
+          },
+          [&](const LognormalLaw& l) {
+            CompensatedSum squares;
+            for (double log_f : sample.log_sorted()) {
+              squares.add((log_f - l.log_mean) * (log_f - l.log_mean));
+            }
+            return -n * std::log(l.log_sd * std::sqrt(2 * std::numbers::pi)) - sample.sum_log() -
+                   squares.value() / (2 * l.log_sd * l.log_sd);
+          },
+          [&](const MuethLaw& l) {
+            CompensatedSum log_shape;
+            for (double f : sample.sorted()) log_shape.add(std::log1p(-l.b - l.b * std::expm1(-f * f)));
+            return n * std::log(l.a) + log_shape.value() - l.beta * sample.sum();
+          }},
+      law);
+}
+
+double stiffness_factor(const ForceLaw& law) {
+  return std::visit(
+      Overloaded{[](const ExponentialLaw&) { return theory::stiffness_factor_exponential(); },
+                 [](const GammaLaw& l) { return theory::stiffness_factor_gamma(l.shape); },
+                 [](const WeibullLaw& l) {
+                   // <f^a> = lambda^a Gamma(1 + a/k): s = Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3).
+                   return boost::math::tgamma(1 + 1 / (3 * l.shape)) /
+                          std::cbrt(boost::math::tgamma(1 + 1 / l.shape));
+                 },
+                 // <f^a> = exp(a mu + a^2 sigma^2 / 2): s = exp(-sigma^2 / 9).
+                 [](const LognormalLaw& l) { return std::exp(-l.log_sd * l.log_sd / 9); },
+                 [&law](const MuethLaw&) {
+                   return theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
+                 }},
+      law);
+}
+
+ForceLaw fit(Family family, const ForceSample& sample) {
+  require_fittable(sample);
+  switch (family) {
+    case Family::exponential: return ExponentialLaw(static_cast<double>(sample.size()) / sample.sum());
+    case Family::gamma: return fit_gamma(sample);
+    case Family::weibull: return fit_weibull(sample);
+    case Family::lognormal: return fit_lognormal(sample);
+    case Family::mueth: return fit_mueth(sample);
+  }
+  throw InvalidArgument("unknown model family");
+}
+
+}  // namespace granmod::stats

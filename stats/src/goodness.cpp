@@ -1,0 +1,118 @@
+#include "granmod/stats/goodness.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "granmod/theory/compensated_sum.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::stats {
+
+double kolmogorov_survival(double lambda) {
+  if (lambda <= 0.0) return 1.0;
+  // Below lambda ~ 0.2 the alternating series needs many terms and Q is 1 to double precision.
+  if (lambda < 0.2) return 1.0;
+  double sum = 0.0;
+  double sign = 1.0;
+  for (int k = 1; k <= 100; ++k) {
+    const double term = sign * std::exp(-2.0 * k * k * lambda * lambda);
+    sum += term;
+    if (std::abs(term) < 1e-17 * std::abs(sum)) break;
+    sign = -sign;
+  }
+  return std::clamp(2.0 * sum, 0.0, 1.0);
+}
+
+KsResult ks_test(std::span<const double> sorted, const std::function<double(double)>& cdf) {
+  if (sorted.empty()) throw InvalidArgument("KS test: empty sample");
+  const double n = static_cast<double>(sorted.size());
+  double statistic = 0.0;
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    const double value = cdf(sorted[i]);
+    const double above = static_cast<double>(i + 1) / n - value;
+    const double below = value - static_cast<double>(i) / n;
+    statistic = std::max({statistic, above, below});
+  }
+  const double root_n = std::sqrt(n);
+  return {statistic, kolmogorov_survival((root_n + 0.12 + 0.11 / root_n) * statistic)};
+}
+
+std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Family> families,
+                                 const BootstrapOptions& bootstrap) {
+  if (families.empty()) throw InvalidArgument("no model families to fit");
+  if (!(bootstrap.level > 0.0 && bootstrap.level < 1.0)) {
+    throw InvalidArgument("bootstrap level must be in (0, 1), got " + format_number(bootstrap.level));
+  }
+  const double n = static_cast<double>(sample.size());
+  std::vector<ModelFit> fits;
+  for (Family family : families) {
+    ForceLaw law = fit(family, sample);
+    const double log_l = log_likelihood(law, sample);
+    const double k = free_parameter_count(law);
+    const KsResult ks = ks_test(sample.sorted(), [&law](double f) { return cdf(law, f); });
+    fits.push_back({law, log_l, 2 * k - 2 * log_l, k * std::log(n) - 2 * log_l, ks, {}});
+  }
+  if (bootstrap.replicas == 0) return fits;
+
+  // replicate_parameters[model][parameter][replica]
+  std::vector<std::vector<std::vector<double>>> replicate_parameters(fits.size());
+  std::mt19937_64 engine(bootstrap.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
+  const auto forces = sample.sorted();
+  std::vector<double> resample(forces.size());
+  for (std::size_t replica = 0; replica < bootstrap.replicas; ++replica) {
+    for (double& value : resample) value = forces[pick(engine)];
+    const ForceSample replicate(resample);
+    for (std::size_t m = 0; m < fits.size(); ++m) {
+      const auto values = parameters(fit(family_of(fits[m].law), replicate));
+      replicate_parameters[m].resize(values.size());
+      for (std::size_t p = 0; p < values.size(); ++p) replicate_parameters[m][p].push_back(values[p].value);
+    }
+    if (bootstrap.progress) bootstrap.progress(replica + 1, bootstrap.replicas);
+  }
+  const double tail = (1.0 - bootstrap.level) / 2.0;
+  auto quantile = [](std::vector<double>& values, double q) {
+    // Linear interpolation between order statistics (Hyndman & Fan type 7).
+    std::sort(values.begin(), values.end());
+    const double position = q * static_cast<double>(values.size() - 1);
+    const auto below = static_cast<std::size_t>(std::floor(position));
+    const auto above = std::min(below + 1, values.size() - 1);
+    return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
+  };
+  for (std::size_t m = 0; m < fits.size(); ++m) {
+    const auto names = parameters(fits[m].law);
+    for (std::size_t p = 0; p < names.size(); ++p) {
+      auto& values = replicate_parameters[m][p];
+      fits[m].intervals.push_back({names[p].name, quantile(values, tail), quantile(values, 1 - tail)});
+    }
+  }
+  return fits;
+}
+
+std::size_t best_by_aic(std::span<const ModelFit> fits) {
+  if (fits.empty()) throw InvalidArgument("no fits to choose from");
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < fits.size(); ++i) {
+    if (fits[i].aic < fits[best].aic) best = i;
+  }
+  return best;
+}
+
+TailFit fit_exponential_tail(const ForceSample& sample, double f_min) {
+  require_finite("tail threshold f_min", f_min);
+  if (f_min < 0.0) throw InvalidArgument("tail threshold f_min must be >= 0, got " + format_number(f_min));
+  const auto forces = sample.sorted();
+  const auto first = std::upper_bound(forces.begin(), forces.end(), f_min);
+  const auto count = static_cast<std::size_t>(forces.end() - first);
+  if (count < 2) {
+    throw InvalidArgument("tail fit: " + std::to_string(count) + " normalised force(s) above f_min = " +
+                          format_number(f_min) + "; need at least 2");
+  }
+  CompensatedSum excess;
+  for (auto it = first; it != forces.end(); ++it) excess.add(*it - f_min);
+  const double beta = static_cast<double>(count) / excess.value();
+  return {beta, beta / std::sqrt(static_cast<double>(count)), f_min, count};
+}
+
+}  // namespace granmod::stats

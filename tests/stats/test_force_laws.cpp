@@ -1,0 +1,82 @@
+// Force-law families: normalisation, mean and CDF against direct numerical integration of the
+// density, stiffness factors against theory/'s quadrature, and parameter validation.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "granmod/stats/force_laws.hpp"
+#include "granmod/theory/errors.hpp"
+#include "granmod/theory/force_average.hpp"
+#include "samplers.hpp"
+
+using namespace granmod::stats;
+using granmod::test::simpson;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+std::vector<ForceLaw> example_laws() {
+  return {ExponentialLaw(1.3), GammaLaw(2.5, 0.4), WeibullLaw(1.7, 1.1), LognormalLaw(-0.2, 0.6),
+          MuethLaw(0.75, 1.5)};
+}
+
+}  // namespace
+
+TEST_CASE("densities integrate to 1, to their mean and to their CDF", "[stats][laws]") {
+  for (const ForceLaw& law : example_laws()) {
+    INFO(family_name(family_of(law)));
+    // [1e-9, 40] holds everything but < 1e-12 of each of these laws.
+    auto density = [&law](double f) { return pdf(law, f); };
+    CHECK_THAT(simpson(density, 1e-9, 40.0, 400000), WithinAbs(1.0, 1e-6));
+    CHECK_THAT(simpson([&](double f) { return f * pdf(law, f); }, 1e-9, 40.0, 400000),
+               WithinRel(mean(law), 1e-6));
+    for (double f : {0.3, 1.0, 2.5}) {
+      CHECK_THAT(cdf(law, f), WithinAbs(simpson(density, 1e-9, f, 100000), 1e-6));
+    }
+    CHECK(cdf(law, 0.0) == 0.0);
+    CHECK(pdf(law, -1.0) == 0.0);
+  }
+}
+
+TEST_CASE("the Mueth constant a normalises the density", "[stats][laws]") {
+  // Mueth, Jaeger & Nagel fitted a = 3, b = 0.75, beta = 1.5 to a histogram; with b and beta
+  // fixed, normalisation alone gives a close to their 3.
+  const MuethLaw law(0.75, 1.5);
+  CHECK_THAT(law.a, WithinRel(1.0 / simpson([](double f) { return (1 - 0.75 * std::exp(-f * f)) * std::exp(-1.5 * f); }, 0.0, 60.0, 600000), 1e-9));
+  CHECK(law.a > 2.5);
+  CHECK(law.a < 3.5);
+}
+
+TEST_CASE("stiffness factors: closed forms equal theory's quadrature", "[stats][laws]") {
+  for (const ForceLaw& law : example_laws()) {
+    INFO(family_name(family_of(law)));
+    const double by_quadrature =
+        granmod::theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
+    CHECK_THAT(stiffness_factor(law), WithinRel(by_quadrature, 1e-9));
+    CHECK(stiffness_factor(law) <= 1.0);
+  }
+  CHECK_THAT(stiffness_factor(ExponentialLaw(3.0)), WithinRel(0.8929795115692492, 1e-15));
+}
+
+TEST_CASE("log-likelihood equals the sum of log densities", "[stats][laws]") {
+  const std::vector<double> forces{0.2, 0.7, 1.1, 1.9, 3.4, 0.05};
+  const ForceSample sample(forces);
+  for (const ForceLaw& law : example_laws()) {
+    INFO(family_name(family_of(law)));
+    double direct = 0.0;
+    for (double f : sample.sorted()) direct += std::log(pdf(law, f));
+    CHECK_THAT(log_likelihood(law, sample), WithinRel(direct, 1e-12));
+  }
+}
+
+TEST_CASE("family names round-trip and bad parameters are refused", "[stats][laws]") {
+  for (Family family : all_families) CHECK(parse_family(family_name(family)) == family);
+  CHECK_THROWS_AS(parse_family("pareto"), granmod::InvalidArgument);
+  CHECK_THROWS_AS(ExponentialLaw(0.0), granmod::InvalidArgument);
+  CHECK_THROWS_AS(GammaLaw(-1.0, 1.0), granmod::InvalidArgument);
+  CHECK_THROWS_AS(WeibullLaw(1.0, std::nan("")), granmod::InvalidArgument);
+  CHECK_THROWS_AS(LognormalLaw(0.0, 0.0), granmod::InvalidArgument);
+  CHECK_THROWS_AS(MuethLaw(1.5, 1.0), granmod::InvalidArgument);
+  CHECK(free_parameter_count(MuethLaw(0.5, 1.0)) == 2);
+  CHECK(parameters(MuethLaw(0.5, 1.0)).size() == 3);
+}

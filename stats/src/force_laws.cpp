@@ -56,7 +56,7 @@ double mueth_mean(double b, double beta) {
 void require_fittable(const ForceSample& sample) {
   if (sample.size() < 2 || sample.degenerate()) {
     throw InvalidArgument("force sample of " + std::to_string(sample.size()) +
-                          " positive value(s), all equal: a distribution needs at least two "
+                          " positive value(s) with no spread: a distribution needs at least two "
                           "different forces to be fitted");
   }
 }

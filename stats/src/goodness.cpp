@@ -64,10 +64,13 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
   for (std::size_t replica = 0; replica < bootstrap.replicas; ++replica) {
     for (double& value : resample) value = forces[pick(engine)];
     const ForceSample replicate(resample);
-    for (std::size_t m = 0; m < fits.size(); ++m) {
-      const auto values = parameters(fit(family_of(fits[m].law), replicate));
-      replicate_parameters[m].resize(values.size());
-      for (std::size_t p = 0; p < values.size(); ++p) replicate_parameters[m][p].push_back(values[p].value);
+    if (!replicate.degenerate()) {
+      for (std::size_t m = 0; m < fits.size(); ++m) {
+        const auto values = parameters(fit(family_of(fits[m].law), replicate));
+        replicate_parameters[m].resize(values.size());
+        for (std::size_t p = 0; p < values.size(); ++p) replicate_parameters[m][p].push_back(values[p].value);
+        ++fits[m].bootstrap_replicas_used;
+      }
     }
     if (bootstrap.progress) bootstrap.progress(replica + 1, bootstrap.replicas);
   }
@@ -81,6 +84,7 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
     return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
   };
   for (std::size_t m = 0; m < fits.size(); ++m) {
+    if (fits[m].bootstrap_replicas_used < 2) continue;
     const auto names = parameters(fits[m].law);
     for (std::size_t p = 0; p < names.size(); ++p) {
       auto& values = replicate_parameters[m][p];

@@ -208,6 +208,14 @@ TEST_CASE("awkward samples: zeros, bad values, one value, all equal, ten million
     CHECK_THROWS_AS(fit(family, one), granmod::InvalidArgument);
     CHECK_THROWS_AS(fit(family, equal), granmod::InvalidArgument);
   }
+  // Bootstrap of a tiny sample: resamples with no spread are skipped, not fatal.
+  const ForceSample tiny(std::vector<double>{1.0, 2.0, 4.0});
+  BootstrapOptions options;
+  options.replicas = 50;
+  const Family gamma_only[] = {Family::gamma};
+  const auto tiny_fits = fit_models(tiny, gamma_only, options);
+  CHECK(tiny_fits[0].bootstrap_replicas_used < 50);
+  CHECK(tiny_fits[0].bootstrap_replicas_used > 20);  // 3/27 of the resamples repeat one value
   const ForceSample large(draw(std::gamma_distribution<double>(3.0, 1.0), 10'000'000, 8));
   CHECK_THAT(large.sum(), WithinRel(1e7, 1e-13));
   CHECK_THAT(parameter(fit(Family::gamma, large), "shape"), WithinRel(3.0, 5e-3));

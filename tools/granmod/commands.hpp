@@ -11,5 +11,6 @@ struct Command {
 };
 
 Command add_predict_command(CLI::App& parent);
+Command add_fit_forces_command(CLI::App& parent);
 
 }  // namespace granmod::cli

@@ -46,11 +46,14 @@ struct ModelFit {
   double bic;  // k ln n - 2 ln L
   KsResult ks;
   std::vector<ParameterInterval> intervals;  // empty without bootstrap
+  std::size_t bootstrap_replicas_used = 0;   // replicas whose resample could be fitted
 };
 
 /// Fits each family (in the order given) by maximum likelihood, with KS, AIC, BIC and, when
 /// asked, percentile bootstrap intervals: each replica resamples the positive forces with
 /// replacement (std::mt19937_64 seeded with options.seed), normalises them again and refits.
+/// A resample with no spread (possible for tiny samples) cannot be fitted and is skipped; the
+/// intervals come from the replicas used, and none are given when fewer than two were.
 std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Family> families,
                                  const BootstrapOptions& bootstrap = {});
 

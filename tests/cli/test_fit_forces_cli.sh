@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# granmod fit-forces from the outside: bad files give status 2 and one line; a gamma sample in
+# CSV and in a LAMMPS dump local file gives the JSON keys of the contract and picks gamma.
+# Usage: test_fit_forces_cli.sh PATH/TO/granmod
+set -u
+granmod=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+expect_usage_error() {  # WORD ARGS...
+  local word=$1; shift
+  local out err status
+  out=$("$granmod" fit-forces "$@" 2>"$work/err"); status=$?
+  err=$(cat "$work/err")
+  [ "$status" -eq 2 ] || fail "fit-forces $*: status $status, expected 2 ($err)"
+  [ -z "$out" ] || fail "fit-forces $*: stdout not empty"
+  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "fit-forces $*: stderr is not one line: $err"
+  case "$err" in *"$word"*) ;; *) fail "fit-forces $*: stderr does not name '$word': $err" ;; esac
+}
+
+printf 'force,id\n0.5,1\nabc,2\n' >"$work/word.csv"
+printf 'id,force\n1,0.5\n2,-0.1\n' >"$work/negative.csv"
+printf 'id,force\n' >"$work/empty.csv"
+printf 'force\n0.5\n0.5\n' >"$work/equal.csv"
+printf 'id,force\n1,0.5\n2,0.7\n' >"$work/ok.csv"
+expect_usage_error "cannot open" "$work/missing.csv"
+expect_usage_error ":3:" "$work/word.csv"
+expect_usage_error "negative" "$work/negative.csv" --column force
+expect_usage_error "no data rows" "$work/empty.csv"
+expect_usage_error "all equal" "$work/equal.csv"
+expect_usage_error "--column" "$work/ok.csv" --column pressure
+expect_usage_error "--column" "$work/ok.csv" --column 3
+expect_usage_error "--models" "$work/ok.csv" --models gamma,pareto
+expect_usage_error "--bootstrap" "$work/ok.csv" --bootstrap -1
+expect_usage_error "--format" "$work/ok.csv" --format xml
+
+/usr/bin/python3 - "$work" <<'PY'
+import random, sys
+work = sys.argv[1]
+rng = random.Random(11)
+forces = [rng.gammavariate(3.0, 2e-3) for _ in range(5000)]
+with open(f"{work}/gamma.csv", "w") as out:
+    out.write("# a comment line\ncontact force_N\n")
+    for i, f in enumerate(forces):
+        out.write(f"{i} {f!r}\n")
+with open(f"{work}/dump.local", "w") as out:
+    for step, values in ((0, [1.0] * 10), (1000, forces)):
+        out.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(values)}\n")
+        out.write("ITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ENTRIES c_1[1] c_1[2]\n")
+        for f in values:
+            out.write(f"1e-4 {f!r}\n")
+PY
+
+"$granmod" fit-forces "$work/gamma.csv" --column force_N --format json --bootstrap 20 --seed 3 --histogram "$work/h.csv" >"$work/a.json" \
+  || fail "fit-forces on a whitespace file failed"
+"$granmod" fit-forces "$work/dump.local" --column c_1[2] --format json --bootstrap 20 --seed 3 >"$work/b.json" \
+  || fail "fit-forces on a dump local file failed"
+"$granmod" fit-forces "$work/gamma.csv" --column 2 >/dev/null || fail "--column by index failed"
+
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import csv, json, math, sys
+work = sys.argv[1]
+a = json.load(open(f"{work}/a.json"))
+b = json.load(open(f"{work}/b.json"))
+for key in ("n", "mean", "models", "best", "tail", "stiffness_factor"):
+    assert key in a, key
+assert a["n"] == 5000 and b["n"] == 5000, (a["n"], b["n"])
+assert a["file_format"] == "whitespace" and b["file_format"] == "lammps-dump-local"
+assert a["column"] == "force_N" and b["column"] == "c_1[2]"
+assert a["best"] == "gamma", a["best"]
+assert [m["name"] for m in a["models"]] == ["exponential", "gamma", "weibull", "lognormal", "mueth"]
+for m in a["models"]:
+    for key in ("params", "loglik", "aic", "bic", "ks", "ci"):
+        assert key in m, key
+    assert set(m["ks"]) == {"statistic", "p_value"}
+gamma = a["models"][1]
+low, high = gamma["ci"]["shape"]
+assert low < gamma["params"]["shape"] < high
+assert abs(gamma["params"]["shape"] - 3.0) < 0.3
+assert set(a["tail"]) == {"beta", "stderr", "f_min", "n"}
+assert set(a["stiffness_factor"]) == {"sample", "best_model", "exponential"}
+assert abs(a["stiffness_factor"]["exponential"] - math.gamma(4 / 3)) < 1e-15
+# Same forces, same seed: the same numbers whichever file format carried them.
+assert a["models"] == b["models"], "CSV and dump local results differ"
+rows = list(csv.DictReader(open(f"{work}/h.csv")))
+assert {r["binning"] for r in rows} == {"linear", "log"}
+area = sum(float(r["density"]) * (float(r["right"]) - float(r["left"])) for r in rows if r["binning"] == "linear")
+assert abs(area - 1) < 1e-12, area
+PY
+echo "fit-forces CLI checks: $failures failed"
+[ "$failures" -eq 0 ]

@@ -1,0 +1,156 @@
+#include "column_file.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <optional>
+
+#include "cli_support.hpp"
+
+namespace granmod::cli {
+namespace {
+
+struct Row {
+  std::size_t line;
+  std::vector<std::string> cells;
+};
+
+std::string trim(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return "";
+  const auto last = text.find_last_not_of(" \t\r");
+  return text.substr(first, last - first + 1);
+}
+
+std::vector<std::string> split(const std::string& line, bool comma) {
+  std::vector<std::string> cells;
+  if (comma) {
+    std::size_t start = 0;
+    while (true) {
+      const auto next = line.find(',', start);
+      std::string cell = trim(line.substr(start, next == std::string::npos ? std::string::npos : next - start));
+      if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') cell = cell.substr(1, cell.size() - 2);
+      cells.push_back(cell);
+      if (next == std::string::npos) break;
+      start = next + 1;
+    }
+  } else {
+    std::size_t start = line.find_first_not_of(" \t\r");
+    while (start != std::string::npos) {
+      const auto end = line.find_first_of(" \t\r", start);
+      cells.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
+      start = end == std::string::npos ? end : line.find_first_not_of(" \t\r", end);
+    }
+  }
+  return cells;
+}
+
+std::optional<double> as_number(const std::string& text) {
+  double value = 0.0;
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  if (begin != end && *begin == '+') ++begin;
+  const auto result = std::from_chars(begin, end, value);
+  if (result.ec != std::errc() || result.ptr != end || begin == end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+// The last snapshot of a dump local file: its ENTRIES names and its rows.
+void read_lammps_dump(std::ifstream& in, const std::string& path, std::vector<std::string>& names,
+                      std::vector<Row>& rows) {
+  std::string line;
+  std::size_t number = 0;
+  bool in_entries = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.rfind("ITEM:", 0) == 0) {
+      in_entries = false;
+      if (line.rfind("ITEM: ENTRIES", 0) == 0) {
+        names = split(line.substr(13), false);
+        rows.clear();
+        in_entries = true;
+      }
+      continue;
+    }
+    if (in_entries && !trim(line).empty()) rows.push_back({number, split(line, false)});
+  }
+  if (names.empty()) throw UsageError(path + ": LAMMPS dump without an 'ITEM: ENTRIES' line");
+}
+
+}  // namespace
+
+ColumnData read_force_column(const std::string& path, const std::string& column) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot open the file");
+  ColumnData data;
+  std::vector<std::string> names;
+  std::vector<Row> rows;
+  std::string line;
+  std::size_t number = 0;
+  bool comma = false;
+  // First meaningful line decides the format.
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string text = trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    if (text.rfind("ITEM: TIMESTEP", 0) == 0) {
+      data.file_format = "lammps-dump-local";
+      read_lammps_dump(in, path, names, rows);
+      for (auto& row : rows) row.line += number;
+      break;
+    }
+    comma = text.find(',') != std::string::npos;
+    data.file_format = comma ? "csv" : "whitespace";
+    names = split(text, comma);
+    while (std::getline(in, line)) {
+      ++number;
+      const std::string row_text = trim(line);
+      if (row_text.empty() || row_text.front() == '#') continue;
+      rows.push_back({number, split(row_text, comma)});
+    }
+    break;
+  }
+  if (names.empty()) throw UsageError(path + ": no header line (the file is empty)");
+  if (rows.empty()) throw UsageError(path + ": no data rows after the header");
+
+  std::size_t index = names.size();
+  if (column.empty()) {
+    for (std::size_t c = 0; c < names.size() && c < rows.front().cells.size(); ++c) {
+      if (as_number(rows.front().cells[c])) {
+        index = c;
+        break;
+      }
+    }
+    if (index == names.size()) {
+      throw UsageError(path + ":" + std::to_string(rows.front().line) + ": no numeric column in the first data row");
+    }
+  } else {
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      if (names[c] == column) index = c;
+    }
+    if (index == names.size()) {
+      const auto position = as_number(column);
+      if (!position || *position < 1 || *position > static_cast<double>(names.size()) ||
+          *position != std::floor(*position)) {
+        std::string known;
+        for (const auto& name : names) known += (known.empty() ? "" : ", ") + name;
+        throw UsageError("--column: no column '" + column + "' in " + path + " (columns: " + known +
+                         "; or an index from 1 to " + std::to_string(names.size()) + ")");
+      }
+      index = static_cast<std::size_t>(*position) - 1;
+    }
+  }
+  data.column = names[index];
+  data.values.reserve(rows.size());
+  for (const auto& row : rows) {
+    const std::string where = path + ":" + std::to_string(row.line) + ": column '" + data.column + "'";
+    if (index >= row.cells.size()) throw UsageError(where + ": the row has only " + std::to_string(row.cells.size()) + " cells");
+    const auto value = as_number(row.cells[index]);
+    if (!value) throw UsageError(where + ": '" + row.cells[index] + "' is not a finite number");
+    if (*value < 0.0) throw UsageError(where + ": negative force " + row.cells[index] + " (forces must be >= 0)");
+    data.values.push_back(*value);
+  }
+  return data;
+}
+
+}  // namespace granmod::cli

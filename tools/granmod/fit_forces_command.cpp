@@ -1,0 +1,238 @@
+// granmod fit-forces: fit the contact-force distribution of a file and hand its stiffness
+// factor to the theory (SPEC 3).
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "column_file.hpp"
+#include "commands.hpp"
+#include "granmod/stats/goodness.hpp"
+#include "granmod/stats/histogram.hpp"
+#include "granmod/theory/errors.hpp"
+#include "granmod/theory/force_average.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::stats;
+
+struct FitForcesArguments {
+  std::string file;
+  std::string column;
+  std::string models = "exponential,gamma,weibull,lognormal,mueth";
+  std::string tail_min = "1";
+  std::string bootstrap = "100";
+  std::string seed = "1";
+  std::string histogram_path;
+  std::string bins = "40";
+  std::string format = "table";
+  bool quiet = false;
+};
+
+std::size_t parse_count(const std::string& option, const std::string& text, double low, double high) {
+  const double value = parse_number(option, text);
+  if (value != std::floor(value) || value < low || value > high) {
+    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got '" + text + "'");
+  }
+  return static_cast<std::size_t>(value);
+}
+
+std::vector<Family> parse_models(const std::string& text) {
+  std::vector<Family> families;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    const std::string name = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    with_option("--models", [&] { families.push_back(parse_family(name)); });
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return families;
+}
+
+void write_histogram(const std::string& path, const ForceSample& sample, std::size_t bins,
+                     const std::vector<ModelFit>& fits) {
+  std::vector<std::string> columns{"binning", "left", "right", "center", "count", "density"};
+  for (const auto& f : fits) columns.push_back("pdf_" + std::string(family_name(family_of(f.law))));
+  Table table(columns);
+  for (Binning binning : {Binning::linear, Binning::logarithmic}) {
+    for (const auto& bin : histogram(sample.sorted(), bins, binning)) {
+      std::vector<std::string> row{binning == Binning::linear ? "linear" : "log", exact(bin.left),
+                                   exact(bin.right), exact(bin.center), std::to_string(bin.count),
+                                   exact(bin.density)};
+      for (const auto& f : fits) row.push_back(exact(pdf(f.law, bin.center)));
+      table.add_row(row);
+    }
+  }
+  // Write beside the target, then rename: a reader never sees half a file.
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out) throw UsageError("--histogram: cannot write " + path);
+    table.write_csv(out);
+    if (!out.flush()) throw UsageError("--histogram: cannot write " + path);
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw UsageError("--histogram: cannot write " + path);
+}
+
+int run_fit_forces(const FitForcesArguments& arguments) {
+  const std::string format = parse_choice("--format", arguments.format, {"table", "json"});
+  const std::vector<Family> families = parse_models(arguments.models);
+  const double tail_min = parse_number("--tail-min", arguments.tail_min);
+  if (tail_min < 0) throw UsageError("--tail-min: must be >= 0, got '" + arguments.tail_min + "'");
+  BootstrapOptions bootstrap;
+  bootstrap.replicas = parse_count("--bootstrap", arguments.bootstrap, 0, 1e6);
+  bootstrap.seed = parse_count("--seed", arguments.seed, 0, 9007199254740992.0);
+  const std::size_t bins = parse_count("--bins", arguments.bins, 1, 1e6);
+
+  const ColumnData data = read_force_column(arguments.file, arguments.column);
+  std::unique_ptr<ForceSample> sample;
+  with_option(arguments.file, [&] { sample = std::make_unique<ForceSample>(data.values); });
+  if (sample->size() < 2 || sample->degenerate()) {
+    throw UsageError(arguments.file + ": column '" + data.column + "' has " + std::to_string(sample->size()) +
+                     " positive force(s), all equal; fitting needs at least two different forces");
+  }
+  const bool show_progress = !arguments.quiet && isatty(STDERR_FILENO) && bootstrap.replicas > 0;
+  if (show_progress) {
+    bootstrap.progress = [](std::size_t done, std::size_t total) {
+      if (done % 5 == 0 || done == total) {
+        std::cerr << "\rbootstrap " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
+      }
+    };
+  }
+  const std::vector<ModelFit> fits = fit_models(*sample, families, bootstrap);
+  const std::size_t best = best_by_aic(fits);
+  std::vector<std::string> warnings;
+  std::optional<TailFit> tail;
+  try {
+    tail = fit_exponential_tail(*sample, tail_min);
+  } catch (const granmod::InvalidArgument& error) {
+    warnings.push_back(error.what());
+  }
+  if (sample->zero_count() > 0) {
+    warnings.push_back(std::to_string(sample->zero_count()) + " zero force(s) left out of every fit");
+  }
+  const double sample_factor = theory::stiffness_factor_sample(data.values);
+  const double best_factor = stiffness_factor(fits[best].law);
+  if (!arguments.histogram_path.empty()) write_histogram(arguments.histogram_path, *sample, bins, fits);
+
+  if (format == "json") {
+    ordered_json models = ordered_json::array();
+    for (const auto& f : fits) {
+      ordered_json params = ordered_json::object();
+      for (const auto& p : parameters(f.law)) params[p.name] = p.value;
+      ordered_json ci = ordered_json::object();
+      for (const auto& interval : f.intervals) ci[interval.name] = {interval.low, interval.high};
+      models.push_back({{"name", family_name(family_of(f.law))},
+                        {"params", params},
+                        {"loglik", f.log_likelihood},
+                        {"aic", f.aic},
+                        {"bic", f.bic},
+                        {"ks", {{"statistic", f.ks.statistic}, {"p_value", f.ks.p_value}}},
+                        {"ci", ci},
+                        {"bootstrap_replicas_used", f.bootstrap_replicas_used},
+                        {"stiffness_factor", stiffness_factor(f.law)}});
+    }
+    ordered_json out = {
+        {"file", arguments.file},
+        {"file_format", data.file_format},
+        {"column", data.column},
+        {"n", sample->size()},
+        {"n_zero", sample->zero_count()},
+        {"mean", sample->mean_force()},
+        {"models", models},
+        {"best", family_name(family_of(fits[best].law))},
+        {"tail", tail ? ordered_json{{"beta", tail->beta}, {"stderr", tail->standard_error},
+                                     {"f_min", tail->f_min}, {"n", tail->count}}
+                      : ordered_json(nullptr)},
+        {"stiffness_factor",
+         {{"sample", sample_factor}, {"best_model", best_factor},
+          {"exponential", theory::stiffness_factor_exponential()}}},
+        {"warnings", warnings},
+        {"parameters",
+         {{"models", arguments.models}, {"tail_min", tail_min}, {"bootstrap", bootstrap.replicas},
+          {"seed", bootstrap.seed}, {"ci_level", bootstrap.level},
+          {"histogram", arguments.histogram_path}, {"bins", bins},
+          {"granmod_version", GRANMOD_VERSION}}}};
+    std::cout << out.dump(2) << '\n';
+    return 0;
+  }
+  for (const auto& warning : warnings) std::cerr << "warning: " << warning << '\n';
+  std::cout << "# " << arguments.file << " (" << data.file_format << "), column '" << data.column
+            << "': n = " << sample->size() << " positive forces, mean " << exact(sample->mean_force())
+            << " (file units); fits are of f = P / mean\n";
+  std::cout << "# KS p-values use fitted parameters and are conservative (Lilliefors)";
+  if (bootstrap.replicas > 0) {
+    std::cout << "; intervals: 95 % percentile bootstrap, " << bootstrap.replicas << " replicas, seed "
+              << bootstrap.seed;
+  }
+  std::cout << "\n";
+  Table table({"model", "parameters", "loglik", "AIC", "BIC", "KS_D", "KS_p", "<f^1/3>", "best"});
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    const auto& f = fits[i];
+    std::string params;
+    for (const auto& p : parameters(f.law)) {
+      params += (params.empty() ? "" : " ") + p.name + "=" + rounded(p.value, 5);
+      for (const auto& interval : f.intervals) {
+        if (interval.name == p.name) params += "[" + rounded(interval.low, 4) + "," + rounded(interval.high, 4) + "]";
+      }
+    }
+    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8),
+                   rounded(f.aic, 8), rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
+                   rounded(stiffness_factor(f.law), 6), i == best ? "*" : ""});
+  }
+  table.write_aligned(std::cout);
+  if (tail) {
+    std::cout << "tail f > " << exact(tail->f_min) << ": beta = " << rounded(tail->beta, 5) << " +- "
+              << rounded(tail->standard_error, 3) << " (n = " << tail->count << ")\n";
+  }
+  std::cout << "stiffness factor <f^1/3>: sample " << rounded(sample_factor, 6) << ", best model "
+            << rounded(best_factor, 6) << ", exponential " << rounded(theory::stiffness_factor_exponential(), 6)
+            << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_fit_forces_command(CLI::App& parent) {
+  auto arguments = std::make_shared<FitForcesArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "fit-forces",
+      "Fit the distribution of normal contact forces in FILE. Forces are normalised by their\n"
+      "mean, f = P / Pbar; exact zeros are counted and left out. Each model is fitted by maximum\n"
+      "likelihood and scored by log-likelihood, AIC, BIC and Kolmogorov-Smirnov; the lowest AIC\n"
+      "is 'best'. Its stiffness factor <f^1/3> is what `granmod predict` averages K_N with\n"
+      "(SPEC 3; exponential forces give Gamma(4/3) = 0.89298).");
+  app->add_option("FILE", arguments->file,
+                  "CSV or whitespace-separated text with a header line ('#' lines skipped), or a "
+                  "LAMMPS 'dump local' file (its last snapshot)")
+      ->required();
+  app->add_option("--column", arguments->column,
+                  "Column by header name or 1-based index; default: the first numeric column");
+  app->add_option("--models", arguments->models,
+                  "Comma-separated: exponential, gamma, weibull, lognormal, mueth "
+                  "(a (1 - b e^-f^2) e^-beta f, Mueth et al. 1998)")
+      ->capture_default_str();
+  app->add_option("--tail-min", arguments->tail_min,
+                  "Exponential tail fit over f > F (normalised force), F >= 0")
+      ->capture_default_str();
+  app->add_option("--bootstrap", arguments->bootstrap,
+                  "Bootstrap replicas for the 95 % parameter intervals (0: none)")
+      ->capture_default_str();
+  app->add_option("--seed", arguments->seed, "Seed of the bootstrap resampling (mt19937_64)")
+      ->capture_default_str();
+  app->add_option("--histogram", arguments->histogram_path,
+                  "Write a CSV of linear and logarithmic density histograms of f, with each fitted "
+                  "density at the bin centres (columns binning,left,right,center,count,density,pdf_*)");
+  app->add_option("--bins", arguments->bins, "Bins per histogram")->capture_default_str();
+  app->add_option("--format", arguments->format, "table or json")->capture_default_str();
+  app->add_flag("--quiet", arguments->quiet, "No progress on stderr");
+  return {app, [arguments] { return run_fit_forces(*arguments); }};
+}
+
+}  // namespace granmod::cli

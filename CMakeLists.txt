@@ -29,6 +29,7 @@ find_package(CLI11 2.1 CONFIG REQUIRED)
 
 add_subdirectory(theory)
 add_subdirectory(stats)
+add_subdirectory(dem_verify)
 add_subdirectory(tools/granmod)
 if(GRANMOD_BUILD_BENCHMARKS)
   add_subdirectory(bench)

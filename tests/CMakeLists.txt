@@ -1,5 +1,6 @@
 add_subdirectory(theory)
 add_subdirectory(stats)
+add_subdirectory(dem)
 add_subdirectory(cli)
 
 # find_package(granmod) from an outside project. A sanitizer build would need the same flags

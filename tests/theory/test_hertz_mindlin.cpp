@@ -31,6 +31,14 @@ TEST_CASE("force and stiffnesses at 1 um overlap match SPEC 1 by hand", "[theory
   CHECK_THAT(tangential_to_normal_stiffness_ratio(0.2), WithinRel(1.6 / 1.8, 1e-15));
 }
 
+TEST_CASE("contact_response equals the separate functions", "[theory][hertz]") {
+  const auto pair = identical_spheres(Material::glass());
+  const auto response = contact_response(pair, 3e-7);
+  CHECK_THAT(response.normal_force, WithinRel(normal_force(pair, 3e-7), 1e-15));
+  CHECK_THAT(response.normal_stiffness, WithinRel(normal_stiffness(pair, 3e-7), 1e-15));
+  CHECK_THAT(response.tangential_stiffness, WithinRel(tangential_stiffness(pair, 3e-7), 1e-15));
+}
+
 TEST_CASE("overlap from force inverts the Hertz law", "[theory][hertz]") {
   const auto pair = identical_spheres(Material(1e6, 0.45, 1e-3));
   for (double overlap : {1e-12, 1e-9, 1e-6, 1e-4}) {

@@ -40,13 +40,11 @@ Real contact_radius(const HertzMindlinPair<Real>& pair, Real overlap) {
   return sqrt(pair.effective_radius * overlap);
 }
 
-/// Hertz normal force P = (4/3) E* R*^(1/2) delta^(3/2); for identical spheres
-/// P = (2/3) mu d^(1/2) delta^(3/2) / (1 - nu) (SPEC 1).
+/// Hertz normal force P = (4/3) E* R*^(1/2) delta^(3/2) = (4/3) E* a delta; for identical
+/// spheres P = (2/3) mu d^(1/2) delta^(3/2) / (1 - nu) (SPEC 1).
 template <class Real>
 Real normal_force(const HertzMindlinPair<Real>& pair, Real overlap) {
-  using std::sqrt;
-  return Real(4) / Real(3) * pair.effective_modulus * sqrt(pair.effective_radius) * overlap *
-         sqrt(overlap);
+  return Real(4) / Real(3) * pair.effective_modulus * contact_radius(pair, overlap) * overlap;
 }
 
 /// Inverse of normal_force: delta = [3 P / (4 E* R*^(1/2))]^(2/3).
@@ -69,6 +67,21 @@ Real normal_stiffness(const HertzMindlinPair<Real>& pair, Real overlap) {
 template <class Real>
 Real tangential_stiffness(const HertzMindlinPair<Real>& pair, Real overlap) {
   return Real(8) * pair.effective_shear_modulus * contact_radius(pair, overlap);
+}
+
+/// Everything the DEM force kernel needs from one overlap, with a single square root.
+template <class Real>
+struct ContactResponse {
+  Real normal_force;          // N
+  Real normal_stiffness;      // N/m
+  Real tangential_stiffness;  // N/m
+};
+
+template <class Real>
+ContactResponse<Real> contact_response(const HertzMindlinPair<Real>& pair, Real overlap) {
+  const Real a = contact_radius(pair, overlap);
+  return {Real(4) / Real(3) * pair.effective_modulus * a * overlap,
+          Real(2) * pair.effective_modulus * a, Real(8) * pair.effective_shear_modulus * a};
 }
 
 /// Elastic energy stored in the normal spring, integral of P ddelta = (2/5) P delta.

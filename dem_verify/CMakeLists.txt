@@ -1,0 +1,19 @@
+find_package(OpenMP REQUIRED)
+add_library(granmod_dem
+  src/cell.cpp
+  src/pair_list.cpp
+  src/threads.cpp)
+add_library(granmod::dem ALIAS granmod_dem)
+set_target_properties(granmod_dem PROPERTIES EXPORT_NAME dem)
+target_include_directories(granmod_dem PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The engine is a header template (the contact laws are compile-time policies), so OpenMP and
+# the theory headers are part of its public interface.
+target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX)
+granmod_warnings(granmod_dem)
+
+install(TARGETS granmod_dem EXPORT granmodTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,117 @@
+#pragma once
+// The DEM engine: forces from the contact laws of `Model` (contact_model.hpp), velocity Verlet
+// and FIRE on translations and (when the model has tangential springs) rotations, measures of
+// stress, coordination and balance. Deterministic: pair forces are written per pair and summed
+// per particle in a fixed order, so results are bitwise identical for any thread count.
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "granmod/dem/contact_model.hpp"
+#include "granmod/dem/pair_list.hpp"
+#include "granmod/dem/scene.hpp"
+
+namespace granmod::dem {
+
+/// A run that lost its physics (NaN, an overlap past the limit, runaway kinetic energy).
+class BlowUp : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct EngineOptions {
+  double skin_fraction = 0.1;          // Verlet skin / mean diameter
+  double overlap_limit_fraction = 0.05;  // overlap / (R_i + R_j) that counts as a blow-up
+  int threads = 1;
+};
+
+/// One contact as measured: the analysis record stats/ and the packing file use.
+struct ContactRecord {
+  std::uint32_t first;
+  std::uint32_t second;
+  Vec3 branch;            // x_second - x_first (nearest image), m
+  double overlap;         // m
+  double normal_force;    // elastic Hertz part, N
+  Vec3 force;             // total force on `second` by `first`, N
+  Vec3 tangential_force;  // spring state (history), N
+};
+
+struct BalanceMeasures {
+  double max_unbalanced_force;  // largest |sum of contact forces| on a particle, N
+  double mean_normal_force;     // over contacts, N
+  double ratio() const { return mean_normal_force > 0 ? max_unbalanced_force / mean_normal_force : INFINITY; }
+};
+
+template <class Model>
+class Engine {
+ public:
+  Engine(Scene scene, const EngineOptions& options);
+
+  // --- dynamics -------------------------------------------------------------------------
+  /// Forces and torques at the current positions; `dt` is the time over which the velocities
+  /// moved the particles since the last call (it sets the tangential spring increments).
+  void compute_forces(double dt);
+  /// One velocity-Verlet step (SPEC: translations and rotations).
+  void step(double dt);
+  /// Homogeneous deformation x -> (I + grad) x of the cell and every particle. Contacts feel
+  /// the affine relative displacement: their tangential springs are loaded by grad r_ij.
+  void deform(const Mat3& displacement_gradient);
+  void zero_velocities();
+
+  // --- measures --------------------------------------------------------------------------
+  Mat3 contact_stress() const;  // (1/V) sum f (x) l, compression positive, Pa
+  Mat3 kinetic_stress() const;  // (1/V) sum m v (x) v, Pa
+  BalanceMeasures balance() const;
+  double kinetic_energy() const;        // translational + rotational, J
+  double elastic_energy() const;        // Hertz + tangential springs, J
+  std::size_t contact_count() const;    // pairs in contact
+  std::vector<ContactRecord> contacts() const;
+  double solid_fraction() const;
+  double max_overlap_ratio() const { return max_overlap_ratio_; }
+
+  // --- state -----------------------------------------------------------------------------
+  const Scene& scene() const { return scene_; }
+  Scene snapshot() const;  // scene with the current contact history, for files and restarts
+  ContactParameters& contact_parameters() { return scene_.contact; }
+  const Particles& particles() const { return scene_.particles; }
+  /// Moving particles by hand (tests, preparation): the pair list notices on the next force call.
+  std::vector<Vec3>& positions() { return scene_.particles.position; }
+  std::vector<Vec3>& velocities() { return scene_.particles.velocity; }
+  std::vector<Vec3>& angular_velocities() { return scene_.particles.angular_velocity; }
+  const std::vector<Vec3>& forces() const { return force_; }
+  const std::vector<Vec3>& torques() const { return torque_; }
+  const std::vector<double>& inverse_mass() const { return inverse_mass_; }
+  const std::vector<double>& inverse_inertia() const { return inverse_inertia_; }
+  std::uint64_t force_evaluations() const { return force_evaluations_; }
+  std::size_t neighbour_builds() const { return pairs_.builds; }
+  /// Smallest Hertz contact duration over the current contacts, the natural time-step scale.
+  double critical_time_step() const;
+
+ private:
+  void rebuild(bool force_rebuild);
+  void accumulate();
+
+  Scene scene_;
+  EngineOptions options_;
+  theory::HertzMindlinPair<double> material_pair_;  // E*, G* (radius set per pair)
+  std::vector<double> inverse_mass_, inverse_inertia_, mass_;
+  std::vector<Vec3> force_, torque_;
+  PairList pairs_;
+  bool pairs_dirty_ = true;
+  // Per pair: force on `second` by `first`, torque lever c (torque = (R - delta/2) c), Hertz force,
+  // overlap, tangential history.
+  std::vector<Vec3> pair_force_, pair_lever_, tangential_;
+  std::vector<double> pair_normal_, pair_overlap_;
+  double skin_ = 0.0;
+  double max_overlap_ratio_ = 0.0;
+  std::uint64_t force_evaluations_ = 0;
+};
+
+/// Number of OpenMP threads actually available (1 without OpenMP).
+int available_threads();
+
+}  // namespace granmod::dem
+
+#include "granmod/dem/engine_impl.hpp"

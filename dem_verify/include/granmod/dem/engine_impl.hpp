@@ -1,0 +1,362 @@
+#pragma once
+// Implementation of Engine<Model> (included by engine.hpp).
+#include <algorithm>
+#include <numbers>
+#include <unordered_map>
+
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+
+template <class Model>
+Engine<Model>::Engine(Scene scene, const EngineOptions& options)
+    : scene_(std::move(scene)), options_(options), material_pair_(theory::identical_spheres(scene_.material.elastic)) {
+  Particles& p = scene_.particles;
+  const std::size_t n = p.size();
+  if (n == 0) throw InvalidArgument("scene has no particles");
+  if (p.velocity.size() != n || p.angular_velocity.size() != n || p.radius.size() != n) {
+    throw InvalidArgument("scene particle arrays have different lengths");
+  }
+  require_positive("grain density (kg/m^3)", scene_.material.density);
+  if (options_.threads < 1) throw InvalidArgument("threads must be >= 1, got " + std::to_string(options_.threads));
+  inverse_mass_.resize(n);
+  inverse_inertia_.resize(n);
+  mass_.resize(n);
+  double diameter_sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    require_positive("particle radius (m)", p.radius[i]);
+    const double r = p.radius[i];
+    mass_[i] = scene_.material.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    inverse_mass_[i] = 1.0 / mass_[i];
+    inverse_inertia_[i] = 1.0 / (0.4 * mass_[i] * r * r);  // solid sphere, I = (2/5) m R^2
+    diameter_sum += 2 * r;
+  }
+  skin_ = options_.skin_fraction * diameter_sum / static_cast<double>(n);
+  force_.assign(n, {});
+  torque_.assign(n, {});
+  rebuild(true);
+  if constexpr (Model::tangential) {
+    std::unordered_map<std::uint64_t, Vec3> stored;
+    for (const auto& h : scene_.history) {
+      const auto a = std::min(h.first, h.second), b = std::max(h.first, h.second);
+      stored[(std::uint64_t(a) << 32) | b] = h.first < h.second ? h.tangential_force : -h.tangential_force;
+    }
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      const auto it = stored.find((std::uint64_t(pairs_.first[q]) << 32) | pairs_.second[q]);
+      if (it != stored.end()) tangential_[q] = it->second;
+    }
+  }
+  scene_.history.clear();
+  compute_forces(0.0);
+}
+
+template <class Model>
+void Engine<Model>::rebuild(bool force_rebuild) {
+  if (!force_rebuild && !pairs_dirty_ && !pairs_.stale(scene_.particles.position)) return;
+  const auto previous = pairs_.build(scene_.cell, scene_.particles.position, scene_.particles.radius, skin_);
+  const std::size_t m = pairs_.size();
+  if constexpr (Model::tangential) {
+    std::vector<Vec3> carried(m);
+    for (std::size_t q = 0; q < m; ++q) {
+      if (previous[q] != PairList::no_previous) carried[q] = tangential_[static_cast<std::size_t>(previous[q])];
+    }
+    tangential_ = std::move(carried);
+    pair_lever_.assign(m, {});
+  }
+  pair_force_.assign(m, {});
+  pair_normal_.assign(m, 0.0);
+  pair_overlap_.assign(m, 0.0);
+  pairs_dirty_ = false;
+}
+
+template <class Model>
+void Engine<Model>::compute_forces(double dt) {
+  rebuild(false);
+  const auto& x = scene_.particles.position;
+  const auto& v = scene_.particles.velocity;
+  const auto& w = scene_.particles.angular_velocity;
+  const auto& radius = scene_.particles.radius;
+  const double friction = scene_.contact.friction;
+  const double normal_damping = scene_.contact.normal_damping_ratio;
+  const double tangential_damping = scene_.contact.tangential_damping_ratio;
+  const auto pair_count = static_cast<std::int64_t>(pairs_.size());
+  double max_ratio = 0.0;
+#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : max_ratio)
+  for (std::int64_t q = 0; q < pair_count; ++q) {
+    const std::uint32_t i = pairs_.first[q];
+    const std::uint32_t j = pairs_.second[q];
+    const Vec3 r = x[j] - x[i] + pairs_.shift[q];
+    const double distance_squared = norm_squared(r);
+    const double reach = radius[i] + radius[j];
+    if (distance_squared >= reach * reach) {
+      pair_force_[q] = {};
+      pair_normal_[q] = 0.0;
+      pair_overlap_[q] = 0.0;
+      if constexpr (Model::tangential) {
+        tangential_[q] = {};  // SPEC 1: the spring is reset when the contact opens
+        pair_lever_[q] = {};
+      }
+      continue;
+    }
+    const double distance = std::sqrt(distance_squared);
+    const double overlap = reach - distance;
+    const Vec3 n = (1.0 / distance) * r;
+    theory::HertzMindlinPair<double> pair = material_pair_;
+    pair.effective_radius = radius[i] * radius[j] / reach;
+    const auto response = theory::contact_response(pair, overlap);
+    const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    double normal = response.normal_force;
+    if (normal_damping > 0.0) {
+      normal -= 2 * normal_damping * std::sqrt(effective_mass * response.normal_stiffness) * dot(v[j] - v[i], n);
+    }
+    Vec3 force = normal * n;
+    if constexpr (Model::tangential) {
+      // Contact point at distance R - delta/2 from each centre, so a rigid rotation of the pair
+      // makes no slip.
+      const Vec3 relative = v[j] - v[i] - cross((radius[i] - 0.5 * overlap) * w[i] + (radius[j] - 0.5 * overlap) * w[j], n);
+      const Vec3 slip_velocity = relative - dot(relative, n) * n;
+      // Rotate the stored spring into the new tangent plane, keeping its magnitude.
+      Vec3 spring = tangential_[q];
+      const double before = norm(spring);
+      spring -= dot(spring, n) * n;
+      const double after = norm(spring);
+      if (after > 0.0) spring *= before / after;
+      // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
+      spring -= (response.tangential_stiffness * dt) * slip_velocity;
+      if constexpr (Model::sliding) {
+        const double cap = friction * response.normal_force;
+        const double magnitude = norm(spring);
+        if (magnitude > cap) spring *= magnitude > 0.0 ? cap / magnitude : 0.0;
+      }
+      tangential_[q] = spring;
+      Vec3 tangential = spring;
+      if (tangential_damping > 0.0) {
+        tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
+      }
+      force += tangential;
+      pair_lever_[q] = -cross(n, tangential);  // torque = (R - delta/2) c on both spheres
+    }
+    pair_force_[q] = force;
+    pair_normal_[q] = response.normal_force;
+    pair_overlap_[q] = overlap;
+    max_ratio = std::max(max_ratio, overlap / reach);
+  }
+  max_overlap_ratio_ = max_ratio;
+  accumulate();
+  ++force_evaluations_;
+  if (max_ratio > options_.overlap_limit_fraction) {
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      if (pair_overlap_[q] / (radius[pairs_.first[q]] + radius[pairs_.second[q]]) == max_ratio) {
+        throw BlowUp("overlap of contact (" + std::to_string(pairs_.first[q]) + ", " +
+                     std::to_string(pairs_.second[q]) + ") is " + format_number(max_ratio) +
+                     " of R_i + R_j, above the limit " + format_number(options_.overlap_limit_fraction));
+      }
+    }
+  }
+}
+
+template <class Model>
+void Engine<Model>::accumulate() {
+  const auto n = static_cast<std::int64_t>(scene_.particles.size());
+  [[maybe_unused]] const auto& radius = scene_.particles.radius;
+  bool finite = true;
+#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(&& : finite)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 f{}, lever{};
+    for (std::uint32_t k = pairs_.incident_offset[i]; k < pairs_.incident_offset[i + 1]; ++k) {
+      const std::uint64_t entry = pairs_.incident[k];
+      const std::size_t q = entry >> 1;
+      if (entry & 1) {
+        f += pair_force_[q];
+      } else {
+        f -= pair_force_[q];
+      }
+      if constexpr (Model::tangential) lever += (radius[i] - 0.5 * pair_overlap_[q]) * pair_lever_[q];
+    }
+    force_[i] = f;
+    if constexpr (Model::tangential) torque_[i] = lever;
+    finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+  }
+  if (!finite) {
+    for (std::size_t i = 0; i < force_.size(); ++i) {
+      if (!std::isfinite(norm_squared(force_[i]))) {
+        throw BlowUp("force on particle " + std::to_string(i) + " is not finite");
+      }
+    }
+  }
+}
+
+template <class Model>
+void Engine<Model>::step(double dt) {
+  auto& p = scene_.particles;
+  const auto n = static_cast<std::int64_t>(p.size());
+  const double half = 0.5 * dt;
+#pragma omp parallel for schedule(static) num_threads(options_.threads)
+  for (std::int64_t i = 0; i < n; ++i) {
+    p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
+    if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
+    p.position[i] += dt * p.velocity[i];
+  }
+  compute_forces(dt);
+#pragma omp parallel for schedule(static) num_threads(options_.threads)
+  for (std::int64_t i = 0; i < n; ++i) {
+    p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
+    if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
+  }
+}
+
+template <class Model>
+void Engine<Model>::deform(const Mat3& gradient) {
+  auto& p = scene_.particles;
+  if constexpr (Model::tangential) {
+    // The affine field moves the two centres apart by grad r: load the springs with its
+    // tangential part (the integrator never sees this displacement as a velocity).
+    const auto& x = p.position;
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      if (pair_overlap_[q] <= 0.0) continue;
+      const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+      const Vec3 r = x[j] - x[i] + pairs_.shift[q];
+      const Vec3 n = (1.0 / norm(r)) * r;
+      const Vec3 du = gradient * r;
+      const Vec3 slip = du - dot(du, n) * n;
+      theory::HertzMindlinPair<double> pair = material_pair_;
+      pair.effective_radius = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      tangential_[q] -= theory::tangential_stiffness(pair, pair_overlap_[q]) * slip;
+      if constexpr (Model::sliding) {
+        const double cap = scene_.contact.friction * pair_normal_[q];
+        const double magnitude = norm(tangential_[q]);
+        if (magnitude > cap) tangential_[q] *= magnitude > 0.0 ? cap / magnitude : 0.0;
+      }
+    }
+  }
+  const Mat3 map = Mat3::identity() + gradient;
+  for (auto& position : p.position) position = map * position;
+  scene_.cell.deform(gradient);
+  pairs_.update_shifts(scene_.cell);
+  pairs_dirty_ = true;
+  compute_forces(0.0);
+}
+
+template <class Model>
+void Engine<Model>::zero_velocities() {
+  for (auto& v : scene_.particles.velocity) v = {};
+  for (auto& w : scene_.particles.angular_velocity) w = {};
+}
+
+template <class Model>
+Mat3 Engine<Model>::contact_stress() const {
+  Mat3 sum;
+  const auto& x = scene_.particles.position;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    const Vec3 r = x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q];
+    sum = sum + outer(pair_force_[q], r);
+  }
+  return (1.0 / scene_.cell.volume()) * sum;
+}
+
+template <class Model>
+Mat3 Engine<Model>::kinetic_stress() const {
+  Mat3 sum;
+  const auto& v = scene_.particles.velocity;
+  for (std::size_t i = 0; i < v.size(); ++i) sum = sum + mass_[i] * outer(v[i], v[i]);
+  return (1.0 / scene_.cell.volume()) * sum;
+}
+
+template <class Model>
+BalanceMeasures Engine<Model>::balance() const {
+  double largest = 0.0;
+  for (const auto& f : force_) largest = std::max(largest, norm(f));
+  double total = 0.0;
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] > 0.0) {
+      total += pair_normal_[q];
+      ++count;
+    }
+  }
+  return {largest, count ? total / static_cast<double>(count) : 0.0};
+}
+
+template <class Model>
+double Engine<Model>::kinetic_energy() const {
+  const auto& p = scene_.particles;
+  double energy = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    energy += 0.5 * mass_[i] * norm_squared(p.velocity[i]);
+    if constexpr (Model::tangential) energy += 0.5 / inverse_inertia_[i] * norm_squared(p.angular_velocity[i]);
+  }
+  return energy;
+}
+
+template <class Model>
+double Engine<Model>::elastic_energy() const {
+  double energy = 0.0;
+  const auto& radius = scene_.particles.radius;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    theory::HertzMindlinPair<double> pair = material_pair_;
+    const double ri = radius[pairs_.first[q]], rj = radius[pairs_.second[q]];
+    pair.effective_radius = ri * rj / (ri + rj);
+    energy += theory::normal_elastic_energy(pair, pair_overlap_[q]);
+    if constexpr (Model::tangential) {
+      energy += norm_squared(tangential_[q]) / (2 * theory::tangential_stiffness(pair, pair_overlap_[q]));
+    }
+  }
+  return energy;
+}
+
+template <class Model>
+std::size_t Engine<Model>::contact_count() const {
+  return static_cast<std::size_t>(std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));
+}
+
+template <class Model>
+std::vector<ContactRecord> Engine<Model>::contacts() const {
+  std::vector<ContactRecord> records;
+  const auto& x = scene_.particles.position;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    ContactRecord record{pairs_.first[q], pairs_.second[q], x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q],
+                         pair_overlap_[q], pair_normal_[q], pair_force_[q], {}};
+    if constexpr (Model::tangential) record.tangential_force = tangential_[q];
+    records.push_back(record);
+  }
+  return records;
+}
+
+template <class Model>
+double Engine<Model>::solid_fraction() const {
+  double volume = 0.0;
+  for (double r : scene_.particles.radius) volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  return volume / scene_.cell.volume();
+}
+
+template <class Model>
+Scene Engine<Model>::snapshot() const {
+  Scene copy = scene_;
+  copy.history.clear();
+  if constexpr (Model::tangential) {
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      if (pair_overlap_[q] > 0.0) copy.history.push_back({pairs_.first[q], pairs_.second[q], tangential_[q]});
+    }
+  }
+  return copy;
+}
+
+template <class Model>
+double Engine<Model>::critical_time_step() const {
+  double smallest = INFINITY;
+  const auto& radius = scene_.particles.radius;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+    theory::HertzMindlinPair<double> pair = material_pair_;
+    pair.effective_radius = radius[i] * radius[j] / (radius[i] + radius[j]);
+    const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    smallest = std::min(smallest, std::sqrt(m / theory::normal_stiffness(pair, pair_overlap_[q])));
+  }
+  return smallest;
+}
+
+}  // namespace granmod::dem

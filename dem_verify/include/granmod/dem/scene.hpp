@@ -1,0 +1,57 @@
+#pragma once
+// What a DEM scene is made of: grains (material and density), contact parameters, particles
+// (structure of arrays) and the periodic cell. Plain data; the engine owns the dynamics.
+#include <cstdint>
+#include <vector>
+
+#include "granmod/dem/cell.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
+#include "granmod/theory/material.hpp"
+
+namespace granmod::dem {
+
+struct GrainMaterial {
+  theory::Material elastic = theory::Material::glass();
+  double density = 2500.0;  // kg/m^3 (SPEC: not in the paper)
+};
+
+/// Contact parameters that a scene may change between stages (preparation, probe).
+struct ContactParameters {
+  double friction = 0.0;  // Coulomb coefficient mu_f (ignored by laws without sliding)
+  /// Viscous damping as a fraction of critical, normal and tangential: c = 2 ratio sqrt(m* K).
+  /// 0 for none (the default; relaxation uses FIRE, which needs no damping).
+  double normal_damping_ratio = 0.0;
+  double tangential_damping_ratio = 0.0;
+};
+
+struct Particles {
+  std::vector<Vec3> position;          // m
+  std::vector<Vec3> velocity;          // m/s
+  std::vector<Vec3> angular_velocity;  // rad/s
+  std::vector<double> radius;          // m
+
+  std::size_t size() const { return position.size(); }
+  void resize(std::size_t n) {
+    position.resize(n);
+    velocity.resize(n);
+    angular_velocity.resize(n);
+    radius.resize(n);
+  }
+};
+
+/// A contact's history: the tangential force it carries (incremental Mindlin, SPEC 1).
+struct ContactHistory {
+  std::uint32_t first;
+  std::uint32_t second;
+  Vec3 tangential_force;  // N, exerted by `first` on `second`
+};
+
+struct Scene {
+  Cell cell = Cell::cube(1.0);
+  GrainMaterial material;
+  ContactParameters contact;
+  Particles particles;
+  std::vector<ContactHistory> history;  // to restore springs when a scene is loaded
+};
+
+}  // namespace granmod::dem

@@ -1,0 +1,162 @@
+#include "granmod/dem/pair_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+namespace {
+
+struct Candidate {
+  std::uint32_t first;
+  std::uint32_t second;
+  std::array<std::int8_t, 3> image;
+};
+
+// A pair appears at most once (the cutoff is below half the smallest face distance), so the
+// particles alone identify it, whatever images re-wrapping gives it.
+bool key_less(const Candidate& a, const Candidate& b) {
+  if (a.first != b.first) return a.first < b.first;
+  return a.second < b.second;
+}
+
+}  // namespace
+
+std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> positions,
+                                          std::span<const double> radii, double skin) {
+  const std::size_t n = positions.size();
+  skin_ = skin;
+  const double max_radius = n ? *std::max_element(radii.begin(), radii.end()) : 0.0;
+  const double cutoff = 2 * max_radius + skin;
+  const Vec3 faces = cell.face_distances();
+  const double smallest_face = std::min({faces.x, faces.y, faces.z});
+  if (2 * cutoff > smallest_face) {
+    throw InvalidArgument("periodic cell too small: its smallest face distance " +
+                          format_number(smallest_face) + " m must exceed twice the cutoff 2 R_max + skin = " +
+                          format_number(cutoff) + " m");
+  }
+  std::vector<Vec3> fractional(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    positions[i] = cell.wrap(positions[i]);
+    fractional[i] = cell.to_fractional(positions[i]);
+  }
+  std::array<int, 3> bins{};
+  for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::floor(faces[k] / cutoff)));
+  const bool use_bins = bins[0] >= 3 && bins[1] >= 3 && bins[2] >= 3;
+
+  std::vector<Candidate> pairs;
+  const double cutoff_slack = skin;  // pairs with different radii get their own cutoff below
+  auto consider = [&](std::uint32_t i, std::uint32_t j, std::array<std::int8_t, 3> img) {
+    const Vec3 shift_vector = cell.to_cartesian({double(img[0]), double(img[1]), double(img[2])});
+    const Vec3 r = positions[j] - positions[i] + shift_vector;
+    const double reach = radii[i] + radii[j] + cutoff_slack;
+    if (norm_squared(r) < reach * reach) pairs.push_back({i, j, img});
+  };
+
+  if (use_bins) {
+    const std::size_t bin_count = static_cast<std::size_t>(bins[0]) * bins[1] * bins[2];
+    std::vector<std::uint32_t> head(bin_count + 1, 0), members(n);
+    std::vector<std::size_t> bin_of(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<int, 3> b{};
+      for (int k = 0; k < 3; ++k) b[k] = std::min(bins[k] - 1, static_cast<int>(fractional[i][k] * bins[k]));
+      bin_of[i] = (static_cast<std::size_t>(b[0]) * bins[1] + b[1]) * bins[2] + b[2];
+      ++head[bin_of[i] + 1];
+    }
+    std::partial_sum(head.begin(), head.end(), head.begin());
+    std::vector<std::uint32_t> fill(head.begin(), head.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t own = bin_of[i];
+      const int b0 = static_cast<int>(own / (static_cast<std::size_t>(bins[1]) * bins[2]));
+      const int b1 = static_cast<int>((own / bins[2]) % bins[1]);
+      const int b2 = static_cast<int>(own % bins[2]);
+      for (int d0 = -1; d0 <= 1; ++d0) {
+        for (int d1 = -1; d1 <= 1; ++d1) {
+          for (int d2 = -1; d2 <= 1; ++d2) {
+            const int c[3] = {b0 + d0, b1 + d1, b2 + d2};
+            std::array<std::int8_t, 3> img{};
+            int wrapped[3];
+            for (int k = 0; k < 3; ++k) {
+              img[k] = static_cast<std::int8_t>(c[k] < 0 ? -1 : (c[k] >= bins[k] ? 1 : 0));
+              wrapped[k] = c[k] - img[k] * bins[k];
+            }
+            const std::size_t bin = (static_cast<std::size_t>(wrapped[0]) * bins[1] + wrapped[1]) * bins[2] + wrapped[2];
+            for (std::uint32_t m = head[bin]; m < head[bin + 1]; ++m) {
+              const std::uint32_t j = members[m];
+              if (j > i) consider(static_cast<std::uint32_t>(i), j, img);
+            }
+          }
+        }
+      }
+    }
+  } else {
+    // Small cells: every pair, at its nearest image (the cutoff check above makes it unique).
+    for (std::uint32_t i = 0; i < n; ++i) {
+      for (std::uint32_t j = i + 1; j < n; ++j) {
+        const Vec3 ds = fractional[j] - fractional[i];
+        consider(i, j, {static_cast<std::int8_t>(-std::nearbyint(ds.x)), static_cast<std::int8_t>(-std::nearbyint(ds.y)),
+                        static_cast<std::int8_t>(-std::nearbyint(ds.z))});
+      }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), key_less);
+
+  // Carry history: both lists are sorted by (first, second), so one merge pass finds
+  // every surviving pair.
+  std::vector<std::int64_t> previous(pairs.size(), no_previous);
+  std::size_t old = 0;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const Candidate& c = pairs[p];
+    while (old < first.size() && key_less({first[old], second[old], image[old]}, c)) ++old;
+    if (old < first.size() && first[old] == c.first && second[old] == c.second) {
+      previous[p] = static_cast<std::int64_t>(old);
+    }
+  }
+  first.resize(pairs.size());
+  second.resize(pairs.size());
+  image.resize(pairs.size());
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    first[p] = pairs[p].first;
+    second[p] = pairs[p].second;
+    image[p] = pairs[p].image;
+  }
+  update_shifts(cell);
+
+  incident_offset.assign(n + 1, 0);
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    ++incident_offset[first[p] + 1];
+    ++incident_offset[second[p] + 1];
+  }
+  std::partial_sum(incident_offset.begin(), incident_offset.end(), incident_offset.begin());
+  incident.resize(2 * pairs.size());
+  std::vector<std::uint32_t> fill(incident_offset.begin(), incident_offset.end() - 1);
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    incident[fill[first[p]]++] = 2 * p;
+    incident[fill[second[p]]++] = 2 * p + 1;
+  }
+  reference_.assign(positions.begin(), positions.end());
+  ++builds;
+  return previous;
+}
+
+void PairList::update_shifts(const Cell& cell) {
+  shift.resize(image.size());
+  for (std::size_t p = 0; p < image.size(); ++p) {
+    shift[p] = cell.to_cartesian({double(image[p][0]), double(image[p][1]), double(image[p][2])});
+  }
+}
+
+bool PairList::stale(std::span<const Vec3> positions) const {
+  if (positions.size() != reference_.size()) return true;
+  const double limit = 0.25 * skin_ * skin_;  // (skin/2)^2
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    if (norm_squared(positions[i] - reference_[i]) > limit) return true;
+  }
+  return false;
+}
+
+}  // namespace granmod::dem

@@ -1,0 +1,236 @@
+// The DEM against analytic answers (SPEC 7): Hertz collision, Mindlin loading and unloading,
+// the Coulomb cap, frame rotation, energy, invariances, the FCC lattice, the virial.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "granmod/dem/engine.hpp"
+#include "granmod/theory/errors.hpp"
+#include "scenes.hpp"
+
+using namespace granmod::dem;
+using granmod::test::fcc;
+using granmod::test::jittered_fcc;
+using granmod::test::two_spheres;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+constexpr double radius = 1e-4;  // the paper's d = 0.2 mm
+
+}  // namespace
+
+TEST_CASE("head-on Hertz collision: maximum overlap, duration, restitution", "[dem][hertz]") {
+  const double v0 = 0.5;  // approach speed, m/s
+  Scene scene = two_spheres(radius, 1e-7, 20 * radius);
+  scene.particles.velocity[0] = {v0 / 2, 0, 0};
+  scene.particles.velocity[1] = {-v0 / 2, 0, 0};
+  Engine<FrictionlessHertz> engine(scene, {});
+  // k in P = k delta^(3/2) for identical spheres: (4/3) E* sqrt(R*) = (2/3) mu d^(1/2) / (1 - nu).
+  const double mu = 29e9, nu = 0.2, d = 2 * radius;
+  const double k = 2.0 / 3.0 * mu * std::sqrt(d) / (1 - nu);
+  const double mass = 2500.0 * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  const double delta_max = std::pow(5 * (mass / 2) * v0 * v0 / (4 * k), 0.4);
+  const double duration = 2.9432 * delta_max / v0;
+  const double dt = duration / 4000;
+  double max_overlap = 0.0, touch_time = -1.0, release_time = -1.0, time = 0.0;
+  for (int step = 0; step < 20000 && release_time < 0; ++step) {
+    engine.step(dt);
+    time += dt;
+    const auto contacts = engine.contacts();
+    if (!contacts.empty()) {
+      if (touch_time < 0) touch_time = time;
+      max_overlap = std::max(max_overlap, contacts[0].overlap);
+    } else if (touch_time >= 0) {
+      release_time = time;
+    }
+  }
+  REQUIRE(release_time > 0);
+  CHECK_THAT(max_overlap, WithinRel(delta_max, 1e-4));
+  CHECK_THAT(release_time - touch_time, WithinRel(duration, 1e-3));  // resolved to dt/t_c
+  const double separation_speed = engine.particles().velocity[1].x - engine.particles().velocity[0].x;
+  CHECK_THAT(separation_speed / v0, WithinRel(1.0, 1e-6));  // restitution 1, undamped
+}
+
+namespace {
+
+// Moves sphere 1 along a circle about sphere 0 (the overlap stays fixed) by arc `step`, with the
+// velocity that makes the move, and returns the tangential force on sphere 1.
+Vec3 orbit(Engine<HertzMindlinCoulomb>& engine, double& angle, double step, double distance, double dt) {
+  const Vec3 centre = engine.particles().position[0];
+  angle += step / distance;
+  engine.positions()[1] = centre + Vec3{distance * std::cos(angle), distance * std::sin(angle), 0};
+  engine.velocities()[1] = Vec3{-std::sin(angle), std::cos(angle), 0} * (step / dt);
+  engine.compute_forces(dt);
+  return engine.contacts().at(0).tangential_force;
+}
+
+}  // namespace
+
+TEST_CASE("one Mindlin contact: bilinear loading, Coulomb cap, bilinear unloading", "[dem][mindlin]") {
+  const double overlap = 2e-7;
+  Scene scene = two_spheres(radius, -overlap, 20 * radius);
+  scene.contact.friction = 0.3;
+  Engine<HertzMindlinCoulomb> engine(scene, {});
+  const double mu = 29e9, nu = 0.2, d = 2 * radius;
+  // SPEC 1 by hand: K_T = 2 mu d^1/2 delta^1/2 / (2 - nu), P = (2/3) mu d^1/2 delta^3/2 / (1 - nu).
+  const double kt = 2 * mu * std::sqrt(d * overlap) / (2 - nu);
+  const double p = 2.0 / 3.0 * mu * std::sqrt(d) * std::pow(overlap, 1.5) / (1 - nu);
+  const double cap = 0.3 * p;
+  const double distance = 2 * radius - overlap;
+  const double du = cap / kt / 50;  // 50 steps to reach the cap
+  double angle = 0.0, travelled = 0.0;
+  for (int s = 1; s <= 30; ++s) {
+    const Vec3 t = orbit(engine, angle, du, distance, 1e-6);
+    travelled += du;
+    // Elastic branch: |T| = K_T u, pointing against the motion (force on the moving sphere).
+    CHECK_THAT(norm(t), WithinRel(kt * travelled, 1e-9));
+    CHECK(dot(t, Vec3{-std::sin(angle), std::cos(angle), 0}) < 0);
+  }
+  for (int s = 0; s < 40; ++s) orbit(engine, angle, du, distance, 1e-6);
+  const Vec3 capped = engine.contacts().at(0).tangential_force;
+  CHECK_THAT(norm(capped), WithinRel(cap, 1e-12));
+  // Reverse: the force falls at the elastic slope from the cap, through zero, to -cap.
+  for (int s = 1; s <= 100; ++s) {
+    const Vec3 t = orbit(engine, angle, -du, distance, 1e-6);
+    const double expected = std::clamp(cap - kt * du * s, -cap, cap);
+    const double signed_magnitude = -dot(t, Vec3{-std::sin(angle), std::cos(angle), 0});
+    CHECK_THAT(signed_magnitude, WithinAbs(expected, 1e-9 * cap));
+  }
+}
+
+TEST_CASE("a rigid rotation of the pair keeps |T| and turns T with the pair", "[dem][mindlin]") {
+  const double overlap = 2e-7;
+  Scene scene = two_spheres(radius, -overlap, 20 * radius);
+  scene.contact.friction = 0.5;
+  Engine<HertzMindlinCoulomb> engine(scene, {});
+  double angle = 0.0;
+  const double distance = 2 * radius - overlap;
+  orbit(engine, angle, 1e-8, distance, 1e-6);  // load the spring a little
+  engine.zero_velocities();
+  const Vec3 loaded = engine.contacts().at(0).tangential_force;
+  // Rotate both spheres about their midpoint by 30 degrees in 300 steps, as a rigid body:
+  // centre velocities Omega x (x - c) and both spins Omega, so the contact point does not slip.
+  const Vec3 c = 0.5 * (engine.particles().position[0] + engine.particles().position[1]);
+  const double total = std::numbers::pi / 6, dt = 1e-6;
+  const Vec3 omega{0, 0, total / (300 * dt)};
+  double turned = 0.0;
+  for (int s = 0; s < 300; ++s) {
+    turned += total / 300;
+    for (int i = 0; i < 2; ++i) {
+      const Vec3 arm0 = engine.particles().position[i] - c;
+      const double ca = std::cos(total / 300), sa = std::sin(total / 300);
+      const Vec3 arm{ca * arm0.x - sa * arm0.y, sa * arm0.x + ca * arm0.y, arm0.z};
+      engine.positions()[i] = c + arm;
+      engine.velocities()[i] = cross(omega, arm);
+      engine.angular_velocities()[i] = omega;
+    }
+    engine.compute_forces(dt);
+  }
+  const Vec3 t = engine.contacts().at(0).tangential_force;
+  CHECK_THAT(norm(t), WithinRel(norm(loaded), 1e-9));
+  const Vec3 turned_loaded{std::cos(turned) * loaded.x - std::sin(turned) * loaded.y,
+                           std::sin(turned) * loaded.x + std::cos(turned) * loaded.y, loaded.z};
+  CHECK_THAT(dot(t, turned_loaded) / norm_squared(loaded), WithinRel(1.0, 1e-6));
+}
+
+TEST_CASE("energy is conserved to second order without damping or sliding", "[dem][energy]") {
+  auto drift = [](double dt_fraction) {
+    Scene scene = jittered_fcc(2, radius, 1.98 * radius, 0.02 * radius, 5);
+    std::mt19937_64 rng(6);
+    std::normal_distribution<double> speed(0.0, 0.01);
+    for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
+    Engine<FrictionlessHertz> engine(scene, {});
+    const double dt = dt_fraction * engine.critical_time_step();
+    const double start = engine.kinetic_energy() + engine.elastic_energy();
+    double worst = 0.0;
+    for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
+      engine.step(dt);
+      worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
+    }
+    return worst;
+  };
+  const double coarse = drift(0.1), fine = drift(0.05);
+  INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
+  CHECK(coarse < 5e-3);
+  CHECK(coarse / fine > 3.0);  // second order: 4 in the limit
+}
+
+TEST_CASE("forces do not change under rigid translation or a change of periodic image", "[dem][invariance]") {
+  const Scene base = jittered_fcc(2, radius, 1.97 * radius, 0.03 * radius, 9);
+  Engine<FrictionlessHertz> reference(base, {});
+  Scene moved = base;
+  const Vec3 offset{0.37 * radius, -1.3 * radius, 2.1 * radius};
+  for (auto& x : moved.particles.position) x += offset;
+  const Vec3 lattice_a{moved.cell.lattice().m[0][0], 0, 0};
+  moved.particles.position[3] += lattice_a;   // another image of particle 3
+  moved.particles.position[5] -= 2.0 * lattice_a;
+  Engine<FrictionlessHertz> translated(moved, {});
+  const double scale = reference.balance().mean_normal_force;
+  for (std::size_t i = 0; i < base.particles.size(); ++i) {
+    CHECK_THAT(norm(translated.forces()[i] - reference.forces()[i]) / scale, WithinAbs(0.0, 1e-9));
+  }
+  CHECK(translated.contact_count() == reference.contact_count());
+}
+
+TEST_CASE("FCC lattice: stress equals 2 sqrt(2) P / l^2 and forces balance", "[dem][fcc]") {
+  const double spacing = 2 * radius * (1 - 1e-3);
+  Engine<FrictionlessHertz> engine(fcc(3, radius, spacing), {});
+  const double overlap = 2 * radius - spacing;
+  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  // 12 contacts per sphere with sum n n = 4 I, V = N l^3 / sqrt(2): p = 2 sqrt(2) P / l^2.
+  const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
+  const Mat3 stress = engine.contact_stress();
+  CHECK(engine.contact_count() == 12 * 108 / 2);
+  for (int a = 0; a < 3; ++a) {
+    CHECK_THAT(stress.m[a][a], WithinRel(pressure, 1e-12));
+    for (int b = 0; b < 3; ++b) {
+      if (a != b) CHECK_THAT(stress.m[a][b], WithinAbs(0.0, 1e-12 * pressure));
+    }
+  }
+  CHECK(engine.balance().ratio() < 1e-9);  // rounding of positions ~1e-3 m against overlaps ~1e-7 m
+}
+
+TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][virial]") {
+  // A jittered 2x2x2 FCC block in a cell twice its size: no contact crosses the boundary, so
+  // sum_c f l = sum_i F_i x_i with the particle forces summed separately.
+  Scene block = jittered_fcc(2, radius, 1.98 * radius, 0.01 * radius, 3);
+  const double edge = block.cell.lattice().m[0][0];
+  block.cell = Cell::cube(2.5 * edge);
+  Engine<HertzMindlinCoulomb> engine(block, {});
+  Mat3 virial;
+  for (std::size_t i = 0; i < block.particles.size(); ++i) {
+    virial = virial + outer(engine.forces()[i], engine.particles().position[i]);
+  }
+  virial = (1.0 / engine.scene().cell.volume()) * virial;
+  const Mat3 stress = engine.contact_stress();
+  const double scale = std::abs(stress.trace());
+  REQUIRE(scale > 0);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) CHECK_THAT(stress.m[a][b], WithinAbs(virial.m[a][b], 1e-12 * scale));
+}
+
+TEST_CASE("a blow-up stops with one line naming the contact", "[dem][blowup]") {
+  Scene scene = two_spheres(radius, -0.2 * radius, 20 * radius);  // 10 % of R_i + R_j
+  CHECK_THROWS_AS(Engine<FrictionlessHertz>(scene, {}), BlowUp);
+  CHECK_THROWS_WITH(Engine<FrictionlessHertz>(scene, {}), Catch::Contains("contact (0, 1)"));
+}
+
+TEST_CASE("results are bitwise identical for one and two threads", "[dem][threads]") {
+  Scene scene = jittered_fcc(3, radius, 1.98 * radius, 0.02 * radius, 4);
+  scene.contact.friction = 0.5;
+  EngineOptions one, two;
+  two.threads = 2;
+  Engine<HertzMindlinCoulomb> a(scene, one), b(scene, two);
+  for (int s = 0; s < 200; ++s) {
+    a.step(1e-8);
+    b.step(1e-8);
+  }
+  bool identical = true;
+  for (std::size_t i = 0; i < scene.particles.size(); ++i) {
+    identical = identical && a.particles().position[i].x == b.particles().position[i].x &&
+                a.forces()[i].y == b.forces()[i].y && a.torques()[i].z == b.torques()[i].z;
+  }
+  CHECK(identical);
+}

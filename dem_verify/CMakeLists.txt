@@ -2,7 +2,10 @@ find_package(OpenMP REQUIRED)
 add_library(granmod_dem
   src/cell.cpp
   src/pair_list.cpp
-  src/threads.cpp)
+  src/threads.cpp
+  src/measure.cpp
+  src/prepare.cpp
+  src/packing_file.cpp)
 add_library(granmod::dem ALIAS granmod_dem)
 set_target_properties(granmod_dem PROPERTIES EXPORT_NAME dem)
 target_include_directories(granmod_dem PUBLIC
@@ -10,7 +13,7 @@ target_include_directories(granmod_dem PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The engine is a header template (the contact laws are compile-time policies), so OpenMP and
 # the theory headers are part of its public interface.
-target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX)
+target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
 granmod_warnings(granmod_dem)
 
 install(TARGETS granmod_dem EXPORT granmodTargets

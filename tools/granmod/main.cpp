@@ -16,7 +16,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("granmod ") + GRANMOD_VERSION);
   app.require_subcommand(1);
   std::vector<granmod::cli::Command> commands{granmod::cli::add_predict_command(app),
-                                              granmod::cli::add_fit_forces_command(app)};
+                                              granmod::cli::add_fit_forces_command(app),
+                                              granmod::cli::add_pack_command(app),
+                                              granmod::cli::add_advance_command(app)};
 
   std::string command_name = "granmod";
   try {

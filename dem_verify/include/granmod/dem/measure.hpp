@@ -1,0 +1,70 @@
+#pragma once
+// What a state is, measured (SPEC 5): stress (contact and kinetic parts), pressure, deviatoric
+// ratio, balance over the force-carrying backbone, coordination with and without rattlers.
+#include <vector>
+
+#include "granmod/dem/engine.hpp"
+#include "granmod/stats/coordination.hpp"
+
+namespace granmod::dem {
+
+struct Measurement {
+  Mat3 contact_stress;       // Pa, compression positive
+  Mat3 kinetic_stress;       // Pa
+  double pressure;           // tr(contact stress)/3, Pa
+  double deviatoric_over_p;  // q/p with q = sqrt(3/2 s:s) of the contact stress
+  double solid_fraction;
+  std::size_t contacts;
+  double mean_normal_force;  // N
+  /// Largest |net contact force| on a backbone particle over the mean contact force. Rattlers
+  /// (fewer than 2 force-carrying contacts with friction, 4 without, removed iteratively) are
+  /// not part of the network and are reported apart: they creep and carry no stress.
+  double unbalanced_force_ratio;
+  double unbalanced_torque_ratio;   // largest |net torque| / (mean force x radius), backbone
+  double rattler_unbalanced_ratio;  // the same force ratio over the rattlers
+  stats::CoordinationStats coordination;
+};
+
+/// Pressure-normalised von Mises measure of a stress tensor: sqrt(3/2 s:s) / p.
+double deviatoric_ratio(const Mat3& stress);
+
+template <class Model>
+Measurement measure(const Engine<Model>& engine) {
+  Measurement m{};
+  m.contact_stress = engine.contact_stress();
+  m.kinetic_stress = engine.kinetic_stress();
+  m.pressure = m.contact_stress.trace() / 3;
+  m.deviatoric_over_p = deviatoric_ratio(m.contact_stress);
+  m.solid_fraction = engine.solid_fraction();
+  const auto records = engine.contacts();
+  m.contacts = records.size();
+  std::vector<stats::ContactPair> pairs;
+  pairs.reserve(records.size());
+  double total = 0.0;
+  for (const auto& c : records) {
+    pairs.push_back({c.first, c.second, c.normal_force});
+    total += c.normal_force;
+  }
+  m.mean_normal_force = records.empty() ? 0.0 : total / static_cast<double>(records.size());
+  stats::CoordinationOptions options;
+  options.friction = Model::tangential ? stats::ContactFriction::frictional : stats::ContactFriction::frictionless;
+  m.coordination = stats::coordination(engine.particles().size(), pairs, options);
+  double backbone = 0.0, rattler = 0.0, torque = 0.0;
+  const auto& radius = engine.particles().radius;
+  for (std::size_t i = 0; i < engine.particles().size(); ++i) {
+    const double f = norm(engine.forces()[i]);
+    if (m.coordination.is_rattler[i]) {
+      rattler = std::max(rattler, f);
+    } else {
+      backbone = std::max(backbone, f);
+      if constexpr (Model::tangential) torque = std::max(torque, norm(engine.torques()[i]) / radius[i]);
+    }
+  }
+  const double scale = m.mean_normal_force > 0 ? m.mean_normal_force : INFINITY;
+  m.unbalanced_force_ratio = backbone / scale;
+  m.unbalanced_torque_ratio = torque / scale;
+  m.rattler_unbalanced_ratio = rattler / scale;
+  return m;
+}
+
+}  // namespace granmod::dem

@@ -1,0 +1,30 @@
+#pragma once
+// The packing file: one versioned JSON document that is both the restart file and the analysis
+// file (format in dem_verify/README.md). Columns are arrays, so Python reads it without granmod:
+//   d = json.load(open(path)); pandas.DataFrame(d["particles"]); pandas.DataFrame(d["contacts"])
+#include <string>
+#include <vector>
+
+#include "granmod/dem/engine.hpp"
+#include "granmod/dem/scene.hpp"
+
+namespace granmod::dem {
+
+inline constexpr int packing_format_version = 1;
+
+struct PackingData {
+  Scene scene;                  // with the contact springs as history
+  std::string provenance_json;  // what made it (command, parameters, seed, measures), as JSON
+};
+
+/// Writes atomically (temporary file, fsync, rename). `contacts` are the measured contacts of
+/// the state (engine.contacts()); `provenance_json` must be a JSON object (or empty).
+/// Throws std::runtime_error when the file cannot be written.
+void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
+                   const std::string& provenance_json);
+
+/// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another
+/// format or version, inconsistent arrays, bad values).
+PackingData read_packing(const std::string& path);
+
+}  // namespace granmod::dem

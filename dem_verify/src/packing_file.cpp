@@ -1,0 +1,158 @@
+#include "granmod/dem/packing_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+namespace {
+
+using nlohmann::ordered_json;
+
+std::vector<double> component(const std::vector<Vec3>& values, int k) {
+  std::vector<double> out(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) out[i] = values[i][k];
+  return out;
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp";
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + path);
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
+    if (n <= 0) {
+      ::close(fd);
+      throw std::runtime_error("cannot write " + path);
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0 || std::rename(temporary.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
+}  // namespace
+
+void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
+                   const std::string& provenance_json) {
+  const auto& p = scene.particles;
+  ordered_json lattice = ordered_json::array();
+  for (const auto& row : scene.cell.lattice().m) lattice.push_back({row[0], row[1], row[2]});
+  std::vector<std::uint32_t> first, second;
+  std::vector<Vec3> branch, force, tangential;
+  std::vector<double> overlap, normal;
+  for (const auto& c : contacts) {
+    first.push_back(c.first);
+    second.push_back(c.second);
+    branch.push_back(c.branch);
+    force.push_back(c.force);
+    tangential.push_back(c.tangential_force);
+    overlap.push_back(c.overlap);
+    normal.push_back(c.normal_force);
+  }
+  ordered_json document = {
+      {"format", "granmod-packing"},
+      {"version", packing_format_version},
+      {"units", "SI: m, m/s, rad/s, N, Pa, kg/m^3"},
+      {"cell", {{"lattice_rows", lattice}, {"volume", scene.cell.volume()}}},
+      {"material",
+       {{"shear_modulus", scene.material.elastic.shear_modulus()},
+        {"poisson", scene.material.elastic.poisson_ratio()},
+        {"density", scene.material.density}}},
+      {"contact_parameters",
+       {{"friction", scene.contact.friction},
+        {"normal_damping_ratio", scene.contact.normal_damping_ratio},
+        {"tangential_damping_ratio", scene.contact.tangential_damping_ratio}}},
+      {"particles",
+       {{"x", component(p.position, 0)}, {"y", component(p.position, 1)}, {"z", component(p.position, 2)},
+        {"radius", p.radius},
+        {"vx", component(p.velocity, 0)}, {"vy", component(p.velocity, 1)}, {"vz", component(p.velocity, 2)},
+        {"wx", component(p.angular_velocity, 0)}, {"wy", component(p.angular_velocity, 1)},
+        {"wz", component(p.angular_velocity, 2)}}},
+      {"contacts",
+       {{"first", first}, {"second", second},
+        {"branch_x", component(branch, 0)}, {"branch_y", component(branch, 1)}, {"branch_z", component(branch, 2)},
+        {"overlap", overlap}, {"normal_force", normal},
+        {"force_x", component(force, 0)}, {"force_y", component(force, 1)}, {"force_z", component(force, 2)},
+        {"tangential_x", component(tangential, 0)}, {"tangential_y", component(tangential, 1)},
+        {"tangential_z", component(tangential, 2)}}},
+      {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
+  write_atomically(path, document.dump(1) + "\n");
+}
+
+PackingData read_packing(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidArgument(path + ": cannot open the packing file");
+  ordered_json document;
+  try {
+    document = ordered_json::parse(in);
+  } catch (const std::exception& error) {
+    throw InvalidArgument(path + ": not a JSON packing file (" + error.what() + ")");
+  }
+  if (document.value("format", "") != "granmod-packing") throw InvalidArgument(path + ": not a granmod packing file");
+  if (document.value("version", 0) != packing_format_version) {
+    throw InvalidArgument(path + ": packing format version " + document["version"].dump() + ", this granmod reads " +
+                          std::to_string(packing_format_version));
+  }
+  try {
+    PackingData data;
+    Scene& scene = data.scene;
+    Mat3 lattice;
+    const auto& rows = document.at("cell").at("lattice_rows");
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) lattice.m[r][c] = rows.at(r).at(c).get<double>();
+    scene.cell = Cell(lattice);
+    const auto& material = document.at("material");
+    scene.material.elastic = theory::Material(material.at("shear_modulus").get<double>(), material.at("poisson").get<double>(), 1.0);
+    scene.material.density = material.at("density").get<double>();
+    const auto& contact = document.at("contact_parameters");
+    scene.contact.friction = contact.at("friction").get<double>();
+    scene.contact.normal_damping_ratio = contact.at("normal_damping_ratio").get<double>();
+    scene.contact.tangential_damping_ratio = contact.at("tangential_damping_ratio").get<double>();
+    const auto& particles = document.at("particles");
+    const auto x = particles.at("x").get<std::vector<double>>();
+    const std::size_t n = x.size();
+    auto column = [&](const ordered_json& table, const char* name, std::size_t size) {
+      auto values = table.at(name).get<std::vector<double>>();
+      if (values.size() != size) throw InvalidArgument(std::string("column '") + name + "' has " + std::to_string(values.size()) + " entries, expected " + std::to_string(size));
+      return values;
+    };
+    const auto y = column(particles, "y", n), z = column(particles, "z", n);
+    const auto vx = column(particles, "vx", n), vy = column(particles, "vy", n), vz = column(particles, "vz", n);
+    const auto wx = column(particles, "wx", n), wy = column(particles, "wy", n), wz = column(particles, "wz", n);
+    scene.particles.resize(n);
+    scene.particles.radius = column(particles, "radius", n);
+    for (std::size_t i = 0; i < n; ++i) {
+      scene.particles.position[i] = {x[i], y[i], z[i]};
+      scene.particles.velocity[i] = {vx[i], vy[i], vz[i]};
+      scene.particles.angular_velocity[i] = {wx[i], wy[i], wz[i]};
+    }
+    const auto& contacts = document.at("contacts");
+    const auto first = contacts.at("first").get<std::vector<std::uint32_t>>();
+    const auto second = contacts.at("second").get<std::vector<std::uint32_t>>();
+    const std::size_t m = first.size();
+    if (second.size() != m) throw InvalidArgument("contact columns 'first' and 'second' differ in length");
+    const auto tx = column(contacts, "tangential_x", m), ty = column(contacts, "tangential_y", m), tz = column(contacts, "tangential_z", m);
+    for (std::size_t c = 0; c < m; ++c) {
+      if (first[c] >= n || second[c] >= n) throw InvalidArgument("contact " + std::to_string(c) + " names a particle beyond " + std::to_string(n));
+      scene.history.push_back({first[c], second[c], {tx[c], ty[c], tz[c]}});
+    }
+    data.provenance_json = document.contains("provenance") ? document["provenance"].dump() : "{}";
+    return data;
+  } catch (const InvalidArgument& error) {
+    throw InvalidArgument(path + ": " + error.what());
+  } catch (const std::exception& error) {
+    throw InvalidArgument(path + ": malformed packing file (" + error.what() + ")");
+  }
+}
+
+}  // namespace granmod::dem

@@ -1,0 +1,99 @@
+// Preparation (SPEC 5): a 500-sphere packing reaches every tolerance, the frictionless one is
+// isostatic (Z* close to 6), Z falls as the preparation friction grows; the packing file
+// round-trips the state, springs included.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <map>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/theory/errors.hpp"
+
+using namespace granmod::dem;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+const PreparationResult& packing_with(double friction) {
+  static std::map<double, PreparationResult> made;
+  auto it = made.find(friction);
+  if (it == made.end()) {
+    PreparationOptions options;
+    options.particles = 500;
+    options.pressure = 1e5;
+    options.preparation_friction = friction;
+    options.seed = 3;
+    it = made.emplace(friction, prepare_packing(options)).first;
+  }
+  return it->second;
+}
+
+}  // namespace
+
+TEST_CASE("a 500-sphere frictional packing reaches every tolerance", "[dem][pack]") {
+  const auto& result = packing_with(0.3);
+  const Measurement& m = result.measurement;
+  CHECK(result.converged);
+  CHECK(std::abs(m.pressure - 1e5) / 1e5 <= 1e-3);
+  CHECK(m.deviatoric_over_p <= 1e-3);
+  CHECK(m.unbalanced_force_ratio <= 1e-4);
+  CHECK(m.unbalanced_torque_ratio <= 1e-4);
+  CHECK(m.kinetic_stress.trace() == 0.0);  // velocities zeroed at the end
+  CHECK(m.solid_fraction > 0.55);
+  CHECK(m.solid_fraction < 0.65);
+}
+
+TEST_CASE("frictionless preparation is isostatic and Z falls as mu_prep grows", "[dem][pack]") {
+  const auto& smooth = packing_with(0.0);
+  CHECK(smooth.converged);
+  CHECK(smooth.contact_law == "hertz");
+  // Frictionless isostaticity Z* = 6 (SPEC 5): a finite packing at 100 kPa sits a little above.
+  CHECK(smooth.measurement.coordination.z_star > 6.0);
+  CHECK(smooth.measurement.coordination.z_star < 6.4);
+  const double z0 = smooth.measurement.coordination.z;
+  const double z03 = packing_with(0.3).measurement.coordination.z;
+  const double z1 = packing_with(1.0).measurement.coordination.z;
+  INFO("Z = " << z0 << ", " << z03 << ", " << z1 << " for mu_prep = 0, 0.3, 1");
+  CHECK(z0 > z03);
+  CHECK(z03 > z1);
+  CHECK(z1 > 3.5);  // the frictional isostatic limit is 4 for Z*; Z counts the rattlers too
+  CHECK(packing_with(1.0).converged);
+}
+
+TEST_CASE("the packing file round-trips positions, springs and measures", "[dem][file]") {
+  const auto& result = packing_with(0.3);
+  const std::string path = "granmod_test_packing.json";
+  const Engine<HertzMindlinCoulomb> original(result.scene, {});
+  write_packing(path, result.scene, original.contacts(), R"({"command": "test"})");
+  const PackingData data = read_packing(path);
+  std::remove(path.c_str());
+  REQUIRE(data.scene.particles.size() == result.scene.particles.size());
+  for (std::size_t i = 0; i < data.scene.particles.size(); ++i) {
+    CHECK(data.scene.particles.position[i].x == result.scene.particles.position[i].x);
+    CHECK(data.scene.particles.radius[i] == result.scene.particles.radius[i]);
+  }
+  CHECK(data.scene.history.size() == original.contact_count());
+  const Engine<HertzMindlinCoulomb> reloaded(data.scene, {});
+  const Mat3 a = original.contact_stress(), b = reloaded.contact_stress();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) CHECK_THAT(b.m[r][c], WithinAbs(a.m[r][c], 1e-12 * a.trace()));
+  // Springs are projected on the tangent plane again when loaded: the last bits may move.
+  CHECK_THAT(measure(reloaded).unbalanced_force_ratio, WithinAbs(measure(original).unbalanced_force_ratio, 1e-9));
+}
+
+TEST_CASE("bad packing files and options are refused", "[dem][file]") {
+  CHECK_THROWS_AS(read_packing("no-such-file.json"), granmod::InvalidArgument);
+  {
+    std::FILE* f = std::fopen("granmod_bad.json", "w");
+    std::fputs("{\"format\": \"something-else\"}", f);
+    std::fclose(f);
+  }
+  CHECK_THROWS_WITH(read_packing("granmod_bad.json"), Catch::Contains("not a granmod packing"));
+  std::remove("granmod_bad.json");
+  PreparationOptions options;
+  options.preparation_friction = -0.1;
+  CHECK_THROWS_AS(prepare_packing(options), granmod::InvalidArgument);
+  CHECK_THROWS_AS(random_gas(10, 1e-4, 0.6, 1), granmod::InvalidArgument);
+}

@@ -1,0 +1,255 @@
+// granmod pack: make an isotropic packing at p0 with preparation friction mu_prep (SPEC 5, 8);
+// granmod advance: plain dynamics from a packing, for throughput comparisons.
+#include <unistd.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+
+struct PackArguments {
+  std::string particles = "1000";
+  std::string pressure = "1e5";
+  std::string friction;
+  std::string solid_fraction = "0.3";
+  std::string seed = "1";
+  std::string threads = "1";
+  std::string pressure_tolerance = "1e-3";
+  std::string deviatoric_tolerance = "1e-3";
+  std::string unbalanced_tolerance = "1e-4";
+  std::string max_steps = "2e7";
+  std::string out;
+  std::string format = "table";
+  bool quiet = false;
+};
+
+std::size_t whole(const std::string& option, const std::string& text, double low, double high) {
+  const double value = parse_number(option, text);
+  if (value != std::floor(value) || value < low || value > high) {
+    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got '" + text + "'");
+  }
+  return static_cast<std::size_t>(value);
+}
+
+double in_range(const std::string& option, const std::string& text, double low, double high, const std::string& range) {
+  const double value = parse_number(option, text);
+  if (!(value > low && value < high)) throw UsageError(option + ": must be in " + range + ", got '" + text + "'");
+  return value;
+}
+
+ordered_json measurement_json(const Measurement& m) {
+  return {{"phi", m.solid_fraction},
+          {"Z", m.coordination.z},
+          {"Z_star", m.coordination.z_star},
+          {"rattler_fraction", m.coordination.rattler_fraction},
+          {"pressure", m.pressure},
+          {"deviatoric_over_p", m.deviatoric_over_p},
+          {"unbalanced_force_ratio", m.unbalanced_force_ratio},
+          {"unbalanced_torque_ratio", m.unbalanced_torque_ratio},
+          {"rattler_unbalanced_force_ratio", m.rattler_unbalanced_ratio},
+          {"kinetic_pressure", m.kinetic_stress.trace() / 3},
+          {"contacts", m.contacts}};
+}
+
+int run_pack(const PackArguments& a) {
+  PreparationOptions options;
+  options.particles = whole("--n", a.particles, 2, 1e8);
+  options.pressure = in_range("--p0", a.pressure, 0.0, 1e12, "(0, 1e12) Pa");
+  if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
+  options.preparation_friction = parse_number("--mu-prep", a.friction);
+  if (options.preparation_friction < 0) throw UsageError("--mu-prep: must be >= 0, got '" + a.friction + "'");
+  options.initial_solid_fraction = in_range("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
+  options.seed = whole("--seed", a.seed, 0, 9007199254740992.0);
+  options.threads = static_cast<int>(whole("--threads", a.threads, 1, 1024));
+  options.tolerances.pressure = in_range("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.deviatoric = in_range("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.unbalanced = in_range("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
+  options.max_steps = whole("--max-steps", a.max_steps, 1, 1e15);
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
+
+  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  auto progress = [&](const PreparationProgress& p) {
+    if (!show_progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_print < std::chrono::milliseconds(500)) return;
+    last_print = now;
+    std::fprintf(stderr, "\r%-8s it %3d  p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu  %8.3g steps/s ",
+                 p.stage, p.outer_iteration, p.pressure, p.solid_fraction, p.coordination, p.unbalanced_force_ratio,
+                 static_cast<unsigned long long>(p.steps), p.steps_per_second);
+  };
+
+  ordered_json parameters = {{"n", options.particles}, {"p0", options.pressure}, {"mu_prep", options.preparation_friction},
+                             {"phi0", options.initial_solid_fraction}, {"seed", options.seed}, {"threads", options.threads},
+                             {"radius", options.radius}, {"shear_modulus", options.material.elastic.shear_modulus()},
+                             {"poisson", options.material.elastic.poisson_ratio()}, {"density", options.material.density},
+                             {"pressure_tolerance", options.tolerances.pressure},
+                             {"deviatoric_tolerance", options.tolerances.deviatoric},
+                             {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
+                             {"relaxation", "FIRE (Bitzek et al. 2006), max step 0.35 sqrt(m*/K_N)"},
+                             {"mass_scaling", 1.0}, {"time_scaling", "none: quasi-static affine steps, each relaxed by FIRE"},
+                             {"granmod_version", GRANMOD_VERSION}};
+  PreparationResult result;
+  try {
+    result = prepare_packing(options, progress);
+  } catch (const PreparationBlowUp& error) {
+    if (show_progress) std::cerr << '\n';
+    const std::string saved = a.out + ".last-good.json";
+    write_packing(saved, error.last_good_state, {}, ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
+    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
+  }
+  if (show_progress) std::cerr << '\n';
+  ordered_json summary = measurement_json(result.measurement);
+  summary["converged"] = result.converged;
+  summary["outer_iterations"] = result.outer_iterations;
+  summary["steps"] = result.steps;
+  summary["force_evaluations"] = result.force_evaluations;
+  summary["wall_seconds"] = result.wall_seconds;
+  summary["seed"] = options.seed;
+  summary["contact_law"] = result.contact_law;
+  summary["parameters"] = parameters;
+  std::vector<ContactRecord> contacts;
+  if (result.contact_law == std::string(FrictionlessHertz::name)) {
+    contacts = Engine<FrictionlessHertz>(result.scene, {}).contacts();
+  } else {
+    contacts = Engine<HertzMindlinCoulomb>(result.scene, {}).contacts();
+  }
+  write_packing(a.out, result.scene, contacts, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
+
+  if (format == "json") {
+    std::cout << summary.dump(2) << '\n';
+  } else {
+    const Measurement& m = result.measurement;
+    std::cout << "packing written to " << a.out << (result.converged ? "" : " (NOT converged)") << "\n"
+              << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction) << ", seed "
+              << options.seed << ", law " << result.contact_law << "\n"
+              << "  p = " << rounded(m.pressure, 7) << " Pa (target " << exact(options.pressure) << "), q/p = "
+              << rounded(m.deviatoric_over_p, 3) << ", unbalanced force ratio " << rounded(m.unbalanced_force_ratio, 3)
+              << " (torque " << rounded(m.unbalanced_torque_ratio, 3) << ")\n"
+              << "  phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
+              << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers " << rounded(m.coordination.rattler_fraction, 4)
+              << "\n  " << result.steps << " steps, " << result.force_evaluations << " force evaluations, "
+              << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations << " servo iterations\n";
+  }
+  if (!result.converged) {
+    std::cerr << "granmod pack: did not reach the tolerances within --max-steps; the state reached is in " << a.out << '\n';
+    return 1;
+  }
+  return 0;
+}
+
+struct AdvanceArguments {
+  std::string file;
+  std::string steps;
+  std::string dt;
+  std::string threads = "1";
+  std::string out;
+  std::string format = "table";
+};
+
+template <class Model>
+int advance(const PackingData& data, const AdvanceArguments& a, std::size_t steps, int threads) {
+  EngineOptions options;
+  options.threads = threads;
+  Engine<Model> engine(data.scene, options);
+  const double dt = a.dt.empty() ? 0.2 * engine.critical_time_step() : in_range("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
+  if (!std::isfinite(dt)) throw UsageError("--dt: the packing has no contacts to set a time step from; give --dt");
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t s = 0; s < steps; ++s) engine.step(dt);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const Measurement m = measure(engine);
+  const double rate = static_cast<double>(steps) * static_cast<double>(engine.particles().size()) / seconds;
+  ordered_json out = measurement_json(m);
+  out["steps"] = steps;
+  out["dt"] = dt;
+  out["threads"] = threads;
+  out["contact_law"] = Model::name;
+  out["wall_seconds"] = seconds;
+  out["particle_steps_per_second"] = rate;
+  out["neighbour_builds"] = engine.neighbour_builds();
+  if (!a.out.empty()) {
+    write_packing(a.out, engine.snapshot(), engine.contacts(),
+                  ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
+  }
+  if (a.format == "json") {
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::cout << steps << " steps of " << rounded(dt, 4) << " s on " << engine.particles().size() << " particles ("
+              << Model::name << ", " << threads << " thread" << (threads > 1 ? "s" : "") << "): " << rounded(seconds, 4)
+              << " s, " << rounded(rate, 4) << " particle-steps/s\n";
+  }
+  return 0;
+}
+
+int run_advance(const AdvanceArguments& a) {
+  if (a.steps.empty()) throw UsageError("--steps: required");
+  const std::size_t steps = whole("--steps", a.steps, 1, 1e12);
+  const int threads = static_cast<int>(whole("--threads", a.threads, 1, 1024));
+  parse_choice("--format", a.format, {"table", "json"});
+  PackingData data;
+  with_option(a.file, [&] { data = read_packing(a.file); });
+  // The scene's own law: sliding friction when it has any, frictionless Hertz otherwise.
+  if (data.scene.contact.friction > 0) return advance<HertzMindlinCoulomb>(data, a, steps, threads);
+  return advance<FrictionlessHertz>(data, a, steps, threads);
+}
+
+}  // namespace
+
+Command add_pack_command(CLI::App& parent) {
+  auto a = std::make_shared<PackArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "pack",
+      "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
+      "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0, compressed in affine steps\n"
+      "relaxed by FIRE, then servoed to p0 (SPEC 5, 8) with Coulomb friction mu_prep (0: frictionless\n"
+      "Hertz). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
+      "backbone over the mean contact force all within their tolerances (rattlers are reported\n"
+      "apart). Writes the packing file (dem_verify/README.md); exit 1 if the tolerances were not met.");
+  app->add_option("--n", a->particles, "Number of particles, >= 2")->capture_default_str();
+  app->add_option("--p0", a->pressure, "Target pressure in Pa, > 0")->capture_default_str();
+  app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, >= 0 (required)");
+  app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")->capture_default_str();
+  app->add_option("--seed", a->seed, "Seed of the random gas")->capture_default_str();
+  app->add_option("--threads", a->threads, "OpenMP threads (results are identical for any count)")->capture_default_str();
+  app->add_option("--pressure-tolerance", a->pressure_tolerance, "|p - p0| / p0")->capture_default_str();
+  app->add_option("--deviatoric-tolerance", a->deviatoric_tolerance, "q / p, q = sqrt(3/2 s:s)")->capture_default_str();
+  app->add_option("--unbalanced-tolerance", a->unbalanced_tolerance,
+                  "Largest net force (and torque / R) on a backbone particle over the mean contact force")
+      ->capture_default_str();
+  app->add_option("--max-steps", a->max_steps, "Time steps allowed in all")->capture_default_str();
+  app->add_option("--out", a->out, "Packing file to write (required)");
+  app->add_option("--format", a->format, "table or json (one object on stdout)")->capture_default_str();
+  app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
+  return {app, [a] { return run_pack(*a); }};
+}
+
+Command add_advance_command(CLI::App& parent) {
+  auto a = std::make_shared<AdvanceArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "advance",
+      "Plain velocity-Verlet dynamics for K steps from a packing file (no relaxation, no damping\n"
+      "beyond the file's), with the file's friction: what a throughput comparison runs.");
+  app->add_option("FILE", a->file, "Packing file")->required();
+  app->add_option("--steps", a->steps, "Number of time steps (required)");
+  app->add_option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
+  app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
+  app->add_option("--out", a->out, "Write the final state as a packing file");
+  app->add_option("--format", a->format, "table or json")->capture_default_str();
+  return {app, [a] { return run_advance(*a); }};
+}
+
+}  // namespace granmod::cli

@@ -55,5 +55,21 @@ advanced = json.load(open(f"{work}/advance.json"))
 assert advanced["particle_steps_per_second"] > 0 and advanced["steps"] == 50
 assert json.load(open(f"{work}/q.json"))["provenance"]["command"] == "advance"
 PY
+# export-lammps: a data file with every atom and an input script; when LAMMPS is installed, its
+# pressure at step 0 must equal ours (same law, same material, same state).
+"$granmod" export-lammps "$work/p.json" --out "$work/lammps" --dt 2e-8 --steps 1 >/dev/null || fail "export-lammps failed"
+[ "$(awk '/^Atoms/{a=1; next} /^Velocities/{a=0} a && NF==7' "$work/lammps/packing.data" | wc -l)" -eq 200 ] \
+  || fail "packing.data does not list 200 atoms"
+grep -q "^pair_style granular" "$work/lammps/in.granmod" || fail "in.granmod has no pair_style granular"
+expect_usage_error --style export-lammps "$work/p.json" --out "$work/l2" --style hooke
+if command -v lmp >/dev/null 2>&1; then
+  lammps_p=$(cd "$work/lammps" && lmp -in in.granmod -log none 2>/dev/null | awk '$1 == "0" && NF == 4 {print $4}')
+  echo "LAMMPS pressure at step 0: $lammps_p Pa"
+  ours=$(/usr/bin/python3 -c "import json; print(json.load(open('$work/pack.json'))['pressure'])")
+  /usr/bin/python3 -c "import sys; a, b = float('$lammps_p'), float('$ours'); sys.exit(0 if abs(a / b - 1) < 1e-6 else 1)" \
+    || fail "LAMMPS pressure at step 0 ($lammps_p) differs from granmod's ($ours)"
+else
+  echo "note: lmp not installed, LAMMPS cross-check skipped"
+fi
 echo "pack CLI checks: $failures failed"
 [ "$failures" -eq 0 ]

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   std::vector<granmod::cli::Command> commands{granmod::cli::add_predict_command(app),
                                               granmod::cli::add_fit_forces_command(app),
                                               granmod::cli::add_pack_command(app),
-                                              granmod::cli::add_advance_command(app)};
+                                              granmod::cli::add_advance_command(app),
+                                              granmod::cli::add_export_lammps_command(app)};
 
   std::string command_name = "granmod";
   try {

@@ -71,7 +71,8 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
       {"contact_parameters",
        {{"friction", scene.contact.friction},
         {"normal_damping_ratio", scene.contact.normal_damping_ratio},
-        {"tangential_damping_ratio", scene.contact.tangential_damping_ratio}}},
+        {"tangential_damping_ratio", scene.contact.tangential_damping_ratio},
+        {"local_damping", scene.contact.local_damping}}},
       {"particles",
        {{"x", component(p.position, 0)}, {"y", component(p.position, 1)}, {"z", component(p.position, 2)},
         {"radius", p.radius},
@@ -118,6 +119,7 @@ PackingData read_packing(const std::string& path) {
     scene.contact.friction = contact.at("friction").get<double>();
     scene.contact.normal_damping_ratio = contact.at("normal_damping_ratio").get<double>();
     scene.contact.tangential_damping_ratio = contact.at("tangential_damping_ratio").get<double>();
+    scene.contact.local_damping = contact.value("local_damping", 0.0);
     const auto& particles = document.at("particles");
     const auto x = particles.at("x").get<std::vector<double>>();
     const std::size_t n = x.size();

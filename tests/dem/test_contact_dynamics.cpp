@@ -211,6 +211,26 @@ TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][viri
     for (int b = 0; b < 3; ++b) CHECK_THAT(stress.m[a][b], WithinAbs(virial.m[a][b], 1e-12 * scale));
 }
 
+TEST_CASE("viscous and local damping take energy out of a collision", "[dem][damping]") {
+  auto rebound = [](double normal_ratio, double local) {
+    Scene scene = two_spheres(radius, 1e-7, 20 * radius);
+    scene.particles.velocity[0] = {0.25, 0, 0};
+    scene.particles.velocity[1] = {-0.25, 0, 0};
+    scene.contact.normal_damping_ratio = normal_ratio;
+    scene.contact.local_damping = local;
+    Engine<FrictionlessHertz> engine(scene, {});
+    for (int s = 0; s < 20000; ++s) engine.step(2e-9);
+    return (engine.particles().velocity[1].x - engine.particles().velocity[0].x) / 0.5;
+  };
+  CHECK_THAT(rebound(0.0, 0.0), WithinRel(1.0, 1e-6));
+  const double viscous = rebound(0.1, 0.0), local = rebound(0.0, 0.3);
+  CHECK(viscous > 0.3);
+  CHECK(viscous < 0.95);
+  CHECK(local > 0.0);
+  CHECK(local < 0.95);
+  CHECK(rebound(0.3, 0.0) < viscous);  // more damping, less rebound
+}
+
 TEST_CASE("a blow-up stops with one line naming the contact", "[dem][blowup]") {
   Scene scene = two_spheres(radius, -0.2 * radius, 20 * radius);  // 10 % of R_i + R_j
   CHECK_THROWS_AS(Engine<FrictionlessHertz>(scene, {}), BlowUp);

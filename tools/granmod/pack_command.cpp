@@ -159,6 +159,7 @@ struct AdvanceArguments {
   std::string threads = "1";
   std::string out;
   std::string format = "table";
+  std::string law = "file";
 };
 
 template <class Model>
@@ -200,11 +201,15 @@ int run_advance(const AdvanceArguments& a) {
   const std::size_t steps = whole("--steps", a.steps, 1, 1e12);
   const int threads = static_cast<int>(whole("--threads", a.threads, 1, 1024));
   parse_choice("--format", a.format, {"table", "json"});
+  const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
   PackingData data;
   with_option(a.file, [&] { data = read_packing(a.file); });
-  // The scene's own law: sliding friction when it has any, frictionless Hertz otherwise.
-  if (data.scene.contact.friction > 0) return advance<HertzMindlinCoulomb>(data, a, steps, threads);
-  return advance<FrictionlessHertz>(data, a, steps, threads);
+  // "file": the scene's own law, sliding friction when it has any, frictionless Hertz otherwise.
+  if (law == "frictionless" || (law == "file" && data.scene.contact.friction == 0)) {
+    return advance<FrictionlessHertz>(data, a, steps, threads);
+  }
+  if (law == "no-slip") return advance<HertzMindlinNoSlip>(data, a, steps, threads);
+  return advance<HertzMindlinCoulomb>(data, a, steps, threads);
 }
 
 }  // namespace
@@ -249,6 +254,10 @@ Command add_advance_command(CLI::App& parent) {
   app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
   app->add_option("--out", a->out, "Write the final state as a packing file");
   app->add_option("--format", a->format, "table or json")->capture_default_str();
+  app->add_option("--law", a->law,
+                  "Contact law compiled in: file (sliding friction if the file has friction, else "
+                  "frictionless), frictionless, frictional, or no-slip (Mindlin without the Coulomb check)")
+      ->capture_default_str();
   return {app, [a] { return run_advance(*a); }};
 }
 

@@ -18,6 +18,9 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
     throw InvalidArgument("scene particle arrays have different lengths");
   }
   require_positive("grain density (kg/m^3)", scene_.material.density);
+  if (!(scene_.contact.local_damping >= 0.0 && scene_.contact.local_damping < 1.0)) {
+    throw InvalidArgument("local damping must be in [0, 1), got " + format_number(scene_.contact.local_damping));
+  }
   if (options_.threads < 1) throw InvalidArgument("threads must be >= 1, got " + std::to_string(options_.threads));
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
@@ -104,9 +107,9 @@ void Engine<Model>::compute_forces(double dt) {
     theory::HertzMindlinPair<double> pair = material_pair_;
     pair.effective_radius = radius[i] * radius[j] / reach;
     const auto response = theory::contact_response(pair, overlap);
-    const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
     double normal = response.normal_force;
     if (normal_damping > 0.0) {
+      const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
       normal -= 2 * normal_damping * std::sqrt(effective_mass * response.normal_stiffness) * dot(v[j] - v[i], n);
     }
     Vec3 force = normal * n;
@@ -117,20 +120,23 @@ void Engine<Model>::compute_forces(double dt) {
       const Vec3 slip_velocity = relative - dot(relative, n) * n;
       // Rotate the stored spring into the new tangent plane, keeping its magnitude.
       Vec3 spring = tangential_[q];
-      const double before = norm(spring);
-      spring -= dot(spring, n) * n;
-      const double after = norm(spring);
-      if (after > 0.0) spring *= before / after;
+      const double before = norm_squared(spring);
+      if (before > 0.0) {
+        spring -= dot(spring, n) * n;
+        const double after = norm_squared(spring);
+        if (after > 0.0) spring *= std::sqrt(before / after);
+      }
       // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
       spring -= (response.tangential_stiffness * dt) * slip_velocity;
       if constexpr (Model::sliding) {
         const double cap = friction * response.normal_force;
-        const double magnitude = norm(spring);
-        if (magnitude > cap) spring *= magnitude > 0.0 ? cap / magnitude : 0.0;
+        const double magnitude_squared = norm_squared(spring);
+        if (magnitude_squared > cap * cap) spring *= cap / std::sqrt(magnitude_squared);
       }
       tangential_[q] = spring;
       Vec3 tangential = spring;
       if (tangential_damping > 0.0) {
+        const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
         tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
       }
       force += tangential;
@@ -186,23 +192,44 @@ void Engine<Model>::accumulate() {
   }
 }
 
+namespace detail {
+
+// Cundall's local damping: F_k - alpha |F_k| sign(v_k), component by component.
+inline Vec3 locally_damped(const Vec3& force, const Vec3& velocity, double alpha) {
+  Vec3 out = force;
+  for (int k = 0; k < 3; ++k) {
+    if (velocity[k] != 0.0) out[k] -= alpha * std::abs(force[k]) * (velocity[k] > 0 ? 1.0 : -1.0);
+  }
+  return out;
+}
+
+}  // namespace detail
+
 template <class Model>
 void Engine<Model>::step(double dt) {
   auto& p = scene_.particles;
   const auto n = static_cast<std::int64_t>(p.size());
   const double half = 0.5 * dt;
+  const double alpha = scene_.contact.local_damping;
+  auto kick = [&](std::int64_t i) {
+    if (alpha > 0.0) {
+      p.velocity[i] += (half * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], alpha);
+      if constexpr (Model::tangential) {
+        p.angular_velocity[i] += (half * inverse_inertia_[i]) * detail::locally_damped(torque_[i], p.angular_velocity[i], alpha);
+      }
+    } else {
+      p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
+      if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
+    }
+  };
 #pragma omp parallel for schedule(static) num_threads(options_.threads)
   for (std::int64_t i = 0; i < n; ++i) {
-    p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
-    if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
+    kick(i);
     p.position[i] += dt * p.velocity[i];
   }
   compute_forces(dt);
 #pragma omp parallel for schedule(static) num_threads(options_.threads)
-  for (std::int64_t i = 0; i < n; ++i) {
-    p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
-    if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
-  }
+  for (std::int64_t i = 0; i < n; ++i) kick(i);
 }
 
 template <class Model>

@@ -22,6 +22,9 @@ struct ContactParameters {
   /// 0 for none (the default; relaxation uses FIRE, which needs no damping).
   double normal_damping_ratio = 0.0;
   double tangential_damping_ratio = 0.0;
+  /// Local (Cundall) damping alpha in [0, 1): each force and torque component is reduced by
+  /// alpha |F| against the velocity in the integrator only; measured forces stay undamped.
+  double local_damping = 0.0;
 };
 
 struct Particles {

@@ -12,9 +12,14 @@ option(GRANMOD_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(GRANMOD_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANMOD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANMOD_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
+option(GRANMOD_NATIVE "Optimise for this machine's processor (-march=native); binaries then run only on such processors" OFF)
 
 include(GNUInstallDirs)
 include(cmake/GranmodWarnings.cmake)
+
+if(GRANMOD_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 if(GRANMOD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

@@ -15,6 +15,8 @@ target_include_directories(granmod_dem PUBLIC
 # the theory headers are part of its public interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
 granmod_warnings(granmod_dem)
+# The force kernel's square roots inline only when they need not set errno (nothing reads it).
+target_compile_options(granmod_dem PUBLIC -fno-math-errno)
 
 install(TARGETS granmod_dem EXPORT granmodTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -74,7 +74,7 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"tangential_damping_ratio", scene.contact.tangential_damping_ratio},
         {"local_damping", scene.contact.local_damping}}},
       {"particles",
-       {{"x", component(p.position, 0)}, {"y", component(p.position, 1)}, {"z", component(p.position, 2)},
+       {{"id", p.id}, {"x", component(p.position, 0)}, {"y", component(p.position, 1)}, {"z", component(p.position, 2)},
         {"radius", p.radius},
         {"vx", component(p.velocity, 0)}, {"vy", component(p.velocity, 1)}, {"vz", component(p.velocity, 2)},
         {"wx", component(p.angular_velocity, 0)}, {"wy", component(p.angular_velocity, 1)},
@@ -133,6 +133,10 @@ PackingData read_packing(const std::string& path) {
     const auto wx = column(particles, "wx", n), wy = column(particles, "wy", n), wz = column(particles, "wz", n);
     scene.particles.resize(n);
     scene.particles.radius = column(particles, "radius", n);
+    if (particles.contains("id")) {
+      scene.particles.id = particles.at("id").get<std::vector<std::uint64_t>>();
+      if (scene.particles.id.size() != n) throw InvalidArgument("column 'id' has the wrong length");
+    }
     for (std::size_t i = 0; i < n; ++i) {
       scene.particles.position[i] = {x[i], y[i], z[i]};
       scene.particles.velocity[i] = {vx[i], vy[i], vz[i]};

@@ -25,6 +25,27 @@ bool key_less(const Candidate& a, const Candidate& b) {
 
 }  // namespace
 
+std::vector<std::uint32_t> spatial_order(const Cell& cell, std::span<const Vec3> positions, double cutoff) {
+  const Vec3 faces = cell.face_distances();
+  std::array<int, 3> bins{};
+  for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::floor(faces[k] / cutoff)));
+  if (bins[0] < 3 || bins[1] < 3 || bins[2] < 3) return {};
+  std::vector<std::pair<std::size_t, std::uint32_t>> keyed(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    Vec3 s = cell.to_fractional(positions[i]);
+    std::array<int, 3> b{};
+    for (int k = 0; k < 3; ++k) {
+      s[k] -= std::floor(s[k]);
+      b[k] = std::min(bins[k] - 1, static_cast<int>(s[k] * bins[k]));
+    }
+    keyed[i] = {(static_cast<std::size_t>(b[0]) * bins[1] + b[1]) * bins[2] + b[2], static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(positions.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
+  return order;
+}
+
 std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> positions,
                                           std::span<const double> radii, double skin) {
   const std::size_t n = positions.size();
@@ -126,18 +147,17 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
   }
   update_shifts(cell);
 
-  incident_offset.assign(n + 1, 0);
+  first_offset.assign(n + 1, 0);
+  second_offset.assign(n + 1, 0);
   for (std::size_t p = 0; p < pairs.size(); ++p) {
-    ++incident_offset[first[p] + 1];
-    ++incident_offset[second[p] + 1];
+    ++first_offset[first[p] + 1];
+    ++second_offset[second[p] + 1];
   }
-  std::partial_sum(incident_offset.begin(), incident_offset.end(), incident_offset.begin());
-  incident.resize(2 * pairs.size());
-  std::vector<std::uint32_t> fill(incident_offset.begin(), incident_offset.end() - 1);
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    incident[fill[first[p]]++] = 2 * p;
-    incident[fill[second[p]]++] = 2 * p + 1;
-  }
+  std::partial_sum(first_offset.begin(), first_offset.end(), first_offset.begin());
+  std::partial_sum(second_offset.begin(), second_offset.end(), second_offset.begin());
+  second_slot.resize(pairs.size());
+  std::vector<std::uint32_t> fill(second_offset.begin(), second_offset.end() - 1);
+  for (std::size_t p = 0; p < pairs.size(); ++p) second_slot[p] = fill[second[p]]++;
   reference_.assign(positions.begin(), positions.end());
   ++builds;
   return previous;

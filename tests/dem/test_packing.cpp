@@ -66,13 +66,15 @@ TEST_CASE("the packing file round-trips positions, springs and measures", "[dem]
   const auto& result = packing_with(0.3);
   const std::string path = "granmod_test_packing.json";
   const Engine<HertzMindlinCoulomb> original(result.scene, {});
-  write_packing(path, result.scene, original.contacts(), R"({"command": "test"})");
+  write_packing(path, original, R"({"command": "test"})");
   const PackingData data = read_packing(path);
   std::remove(path.c_str());
-  REQUIRE(data.scene.particles.size() == result.scene.particles.size());
+  const Scene written = original.snapshot();
+  REQUIRE(data.scene.particles.size() == written.particles.size());
   for (std::size_t i = 0; i < data.scene.particles.size(); ++i) {
-    CHECK(data.scene.particles.position[i].x == result.scene.particles.position[i].x);
-    CHECK(data.scene.particles.radius[i] == result.scene.particles.radius[i]);
+    CHECK(data.scene.particles.position[i].x == written.particles.position[i].x);
+    CHECK(data.scene.particles.radius[i] == written.particles.radius[i]);
+    CHECK(data.scene.particles.id[i] == written.particles.id[i]);
   }
   CHECK(data.scene.history.size() == original.contact_count());
   const Engine<HertzMindlinCoulomb> reloaded(data.scene, {});

@@ -122,13 +122,12 @@ int run_pack(const PackArguments& a) {
   summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;
-  std::vector<ContactRecord> contacts;
+  const std::string provenance = ordered_json{{"command", "pack"}, {"result", summary}}.dump();
   if (result.contact_law == std::string(FrictionlessHertz::name)) {
-    contacts = Engine<FrictionlessHertz>(result.scene, {}).contacts();
+    write_packing(a.out, Engine<FrictionlessHertz>(result.scene, {}), provenance);
   } else {
-    contacts = Engine<HertzMindlinCoulomb>(result.scene, {}).contacts();
+    write_packing(a.out, Engine<HertzMindlinCoulomb>(result.scene, {}), provenance);
   }
-  write_packing(a.out, result.scene, contacts, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
 
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
@@ -183,8 +182,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   out["particle_steps_per_second"] = rate;
   out["neighbour_builds"] = engine.neighbour_builds();
   if (!a.out.empty()) {
-    write_packing(a.out, engine.snapshot(), engine.contacts(),
-                  ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
+    write_packing(a.out, engine, ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
   }
   if (a.format == "json") {
     std::cout << out.dump(2) << '\n';

@@ -100,9 +100,9 @@ class Engine {
   std::vector<Vec3> force_, torque_;
   PairList pairs_;
   bool pairs_dirty_ = true;
-  // Per pair: force on `second` by `first`, torque lever c (torque = (R - delta/2) c), Hertz force,
-  // overlap, tangential history.
-  std::vector<Vec3> pair_force_, pair_lever_, tangential_;
+  // Per pair: force on `second` by `first` (also in `second` order), the torques on `first` and
+  // on `second` (the latter in `second` order), Hertz force, overlap, tangential history.
+  std::vector<Vec3> pair_force_, pair_force_by_second_, torque_on_first_, torque_on_second_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;

@@ -14,8 +14,36 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   Particles& p = scene_.particles;
   const std::size_t n = p.size();
   if (n == 0) throw InvalidArgument("scene has no particles");
-  if (p.velocity.size() != n || p.angular_velocity.size() != n || p.radius.size() != n) {
+  if (p.id.empty()) p.resize(n);  // ids 0..n-1 for scenes built by hand
+  if (p.velocity.size() != n || p.angular_velocity.size() != n || p.radius.size() != n || p.id.size() != n) {
     throw InvalidArgument("scene particle arrays have different lengths");
+  }
+  {
+    // Spatial order once, at the start: quasi-static runs keep their neighbours, so the
+    // locality lasts. Contact history follows the particles.
+    double max_radius = 0.0;
+    for (double r : p.radius) max_radius = std::max(max_radius, r);
+    const auto order = spatial_order(scene_.cell, p.position, 2.2 * max_radius);
+    if (!order.empty()) {
+      Particles sorted;
+      sorted.resize(n);
+      std::vector<std::uint32_t> new_index(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t old = order[k];
+        new_index[old] = static_cast<std::uint32_t>(k);
+        sorted.position[k] = p.position[old];
+        sorted.velocity[k] = p.velocity[old];
+        sorted.angular_velocity[k] = p.angular_velocity[old];
+        sorted.radius[k] = p.radius[old];
+        sorted.id[k] = p.id[old];
+      }
+      p = std::move(sorted);
+      for (auto& h : scene_.history) {
+        if (h.first >= n || h.second >= n) throw InvalidArgument("contact history names a particle beyond " + std::to_string(n));
+        h.first = new_index[h.first];
+        h.second = new_index[h.second];
+      }
+    }
   }
   require_positive("grain density (kg/m^3)", scene_.material.density);
   if (!(scene_.contact.local_damping >= 0.0 && scene_.contact.local_damping < 1.0)) {
@@ -64,9 +92,11 @@ void Engine<Model>::rebuild(bool force_rebuild) {
       if (previous[q] != PairList::no_previous) carried[q] = tangential_[static_cast<std::size_t>(previous[q])];
     }
     tangential_ = std::move(carried);
-    pair_lever_.assign(m, {});
+    torque_on_first_.assign(m, {});
+    torque_on_second_.assign(m, {});
   }
   pair_force_.assign(m, {});
+  pair_force_by_second_.assign(m, {});
   pair_normal_.assign(m, 0.0);
   pair_overlap_.assign(m, 0.0);
   pairs_dirty_ = false;
@@ -91,13 +121,16 @@ void Engine<Model>::compute_forces(double dt) {
     const Vec3 r = x[j] - x[i] + pairs_.shift[q];
     const double distance_squared = norm_squared(r);
     const double reach = radius[i] + radius[j];
+    const std::uint32_t slot = pairs_.second_slot[q];
     if (distance_squared >= reach * reach) {
       pair_force_[q] = {};
+      pair_force_by_second_[slot] = {};
       pair_normal_[q] = 0.0;
       pair_overlap_[q] = 0.0;
       if constexpr (Model::tangential) {
         tangential_[q] = {};  // SPEC 1: the spring is reset when the contact opens
-        pair_lever_[q] = {};
+        torque_on_first_[q] = {};
+        torque_on_second_[slot] = {};
       }
       continue;
     }
@@ -140,9 +173,13 @@ void Engine<Model>::compute_forces(double dt) {
         tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
       }
       force += tangential;
-      pair_lever_[q] = -cross(n, tangential);  // torque = (R - delta/2) c on both spheres
+      // Both spheres feel (R - delta/2) c with c = -n x T.
+      const Vec3 lever = -cross(n, tangential);
+      torque_on_first_[q] = (radius[i] - 0.5 * overlap) * lever;
+      torque_on_second_[slot] = (radius[j] - 0.5 * overlap) * lever;
     }
     pair_force_[q] = force;
+    pair_force_by_second_[slot] = force;
     pair_normal_[q] = response.normal_force;
     pair_overlap_[q] = overlap;
     max_ratio = std::max(max_ratio, overlap / reach);
@@ -164,23 +201,20 @@ void Engine<Model>::compute_forces(double dt) {
 template <class Model>
 void Engine<Model>::accumulate() {
   const auto n = static_cast<std::int64_t>(scene_.particles.size());
-  [[maybe_unused]] const auto& radius = scene_.particles.radius;
   bool finite = true;
 #pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(&& : finite)
   for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f{}, lever{};
-    for (std::uint32_t k = pairs_.incident_offset[i]; k < pairs_.incident_offset[i + 1]; ++k) {
-      const std::uint64_t entry = pairs_.incident[k];
-      const std::size_t q = entry >> 1;
-      if (entry & 1) {
-        f += pair_force_[q];
-      } else {
-        f -= pair_force_[q];
-      }
-      if constexpr (Model::tangential) lever += (radius[i] - 0.5 * pair_overlap_[q]) * pair_lever_[q];
+    Vec3 f{}, t{};
+    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
+      f -= pair_force_[q];
+      if constexpr (Model::tangential) t += torque_on_first_[q];
+    }
+    for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
+      f += pair_force_by_second_[k];
+      if constexpr (Model::tangential) t += torque_on_second_[k];
     }
     force_[i] = f;
-    if constexpr (Model::tangential) torque_[i] = lever;
+    if constexpr (Model::tangential) torque_[i] = t;
     finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
   }
   if (!finite) {

@@ -18,10 +18,18 @@ struct PackingData {
 };
 
 /// Writes atomically (temporary file, fsync, rename). `contacts` are the measured contacts of
-/// the state (engine.contacts()); `provenance_json` must be a JSON object (or empty).
+/// the state, indexed like `scene` (engine.contacts() with engine.snapshot(): use the overload
+/// below); `provenance_json` must be a JSON object (or empty).
 /// Throws std::runtime_error when the file cannot be written.
 void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
                    const std::string& provenance_json);
+
+/// The engine's state with its contacts: both in the engine's own particle order (which the
+/// file keeps, with each particle's stable `id`).
+template <class Model>
+void write_packing(const std::string& path, const Engine<Model>& engine, const std::string& provenance_json) {
+  write_packing(path, engine.snapshot(), engine.contacts(), provenance_json);
+}
 
 /// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another
 /// format or version, inconsistent arrays, bad values).

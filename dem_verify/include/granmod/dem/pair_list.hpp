@@ -12,6 +12,11 @@
 
 namespace granmod::dem {
 
+/// Particle order by cell-list bin (bins at least `cutoff` wide), so that neighbours sit close
+/// in memory and each thread works on its own slab. Empty when the cell holds fewer than three
+/// bins along some direction (small systems keep their order).
+std::vector<std::uint32_t> spatial_order(const Cell& cell, std::span<const Vec3> positions, double cutoff);
+
 class PairList {
  public:
   static constexpr std::int64_t no_previous = -1;
@@ -35,11 +40,14 @@ class PairList {
   std::vector<std::uint32_t> second;
   std::vector<std::array<std::int8_t, 3>> image;  // periodic image of `second`
   std::vector<Vec3> shift;                         // lattice * image, m
-  /// Pairs of each particle, in increasing pair order: entries 2 p (+1 if it is `second`) for
-  /// particles [offset[i], offset[i+1]). A fixed order makes force sums deterministic and the
-  /// same for every thread count.
-  std::vector<std::uint32_t> incident_offset;
-  std::vector<std::uint64_t> incident;
+  /// Pairs are sorted by `first`: particle i is `first` of pairs [first_offset[i],
+  /// first_offset[i+1]). As `second` it owns the slots [second_offset[i], second_offset[i+1])
+  /// of a second array into which pair q writes at second_slot[q]. Each particle then sums two
+  /// contiguous ranges in a fixed order: deterministic, the same for every thread count, and
+  /// without scattered reads.
+  std::vector<std::uint32_t> first_offset;
+  std::vector<std::uint32_t> second_offset;
+  std::vector<std::uint32_t> second_slot;
   std::size_t builds = 0;
 
  private:

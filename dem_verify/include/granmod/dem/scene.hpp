@@ -32,13 +32,20 @@ struct Particles {
   std::vector<Vec3> velocity;          // m/s
   std::vector<Vec3> angular_velocity;  // rad/s
   std::vector<double> radius;          // m
+  /// Stable identity of each particle: the engine stores particles in spatial order for cache
+  /// locality, so the index of a particle may differ between the input and the output; its id
+  /// does not.
+  std::vector<std::uint64_t> id;
 
   std::size_t size() const { return position.size(); }
   void resize(std::size_t n) {
+    const std::size_t old = id.size();
     position.resize(n);
     velocity.resize(n);
     angular_velocity.resize(n);
     radius.resize(n);
+    id.resize(n);
+    for (std::size_t i = old; i < n; ++i) id[i] = i;
   }
 };
 

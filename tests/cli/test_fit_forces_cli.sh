@@ -4,37 +4,23 @@
 # Usage: test_fit_forces_cli.sh PATH/TO/granmod
 set -u
 granmod=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-expect_usage_error() {  # WORD ARGS...
-  local word=$1; shift
-  local out err status
-  out=$("$granmod" fit-forces "$@" 2>"$work/err"); status=$?
-  err=$(cat "$work/err")
-  [ "$status" -eq 2 ] || fail "fit-forces $*: status $status, expected 2 ($err)"
-  [ -z "$out" ] || fail "fit-forces $*: stdout not empty"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "fit-forces $*: stderr is not one line: $err"
-  case "$err" in *"$word"*) ;; *) fail "fit-forces $*: stderr does not name '$word': $err" ;; esac
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 printf 'force,id\n0.5,1\nabc,2\n' >"$work/word.csv"
 printf 'id,force\n1,0.5\n2,-0.1\n' >"$work/negative.csv"
 printf 'id,force\n' >"$work/empty.csv"
 printf 'force\n0.5\n0.5\n' >"$work/equal.csv"
 printf 'id,force\n1,0.5\n2,0.7\n' >"$work/ok.csv"
-expect_usage_error "cannot open" "$work/missing.csv"
-expect_usage_error ":3:" "$work/word.csv"
-expect_usage_error "negative" "$work/negative.csv" --column force
-expect_usage_error "no data rows" "$work/empty.csv"
-expect_usage_error "all equal" "$work/equal.csv"
-expect_usage_error "--column" "$work/ok.csv" --column pressure
-expect_usage_error "--column" "$work/ok.csv" --column 3
-expect_usage_error "--models" "$work/ok.csv" --models gamma,pareto
-expect_usage_error "--bootstrap" "$work/ok.csv" --bootstrap -1
-expect_usage_error "--format" "$work/ok.csv" --format xml
+expect_usage_error "cannot open" fit-forces "$work/missing.csv"
+expect_usage_error ":3:" fit-forces "$work/word.csv"
+expect_usage_error "negative" fit-forces "$work/negative.csv" --column force
+expect_usage_error "no data rows" fit-forces "$work/empty.csv"
+expect_usage_error "all equal" fit-forces "$work/equal.csv"
+expect_usage_error "--column" fit-forces "$work/ok.csv" --column pressure
+expect_usage_error "--column" fit-forces "$work/ok.csv" --column 3
+expect_usage_error "--models" fit-forces "$work/ok.csv" --models gamma,pareto
+expect_usage_error "--bootstrap" fit-forces "$work/ok.csv" --bootstrap -1
+expect_usage_error "--format" fit-forces "$work/ok.csv" --format xml
 
 /usr/bin/python3 - "$work" <<'PY'
 import random, sys

@@ -4,21 +4,7 @@
 # Usage: test_pack_cli.sh PATH/TO/granmod
 set -u
 granmod=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-expect_usage_error() {  # WORD COMMAND ARGS...
-  local word=$1; shift
-  local out err status
-  out=$("$granmod" "$@" 2>"$work/err"); status=$?
-  err=$(cat "$work/err")
-  [ "$status" -eq 2 ] || fail "$*: status $status, expected 2 ($err)"
-  [ -z "$out" ] || fail "$*: stdout not empty"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "$*: stderr is not one line: $err"
-  case "$err" in *"$word"*) ;; *) fail "$*: stderr does not name '$word': $err" ;; esac
-}
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 expect_usage_error --n pack --n 1 --mu-prep 0.3 --out "$work/x.json"
 expect_usage_error --mu-prep pack --n 100 --mu-prep -1 --out "$work/x.json"

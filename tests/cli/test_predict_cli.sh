@@ -3,45 +3,32 @@
 # JSON shape and the SPEC 6 reference row. Usage: test_predict_cli.sh PATH/TO/granmod
 set -u
 granmod=$1
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-# expect_usage_error WORD ARGS...: status 2, nothing on stdout, one stderr line naming WORD.
-expect_usage_error() {
-  local word=$1; shift
-  local out err status
-  out=$("$granmod" predict "$@" 2>/tmp/granmod_cli_err.$$); status=$?
-  err=$(cat /tmp/granmod_cli_err.$$)
-  [ "$status" -eq 2 ] || fail "predict $*: status $status, expected 2"
-  [ -z "$out" ] || fail "predict $*: stdout not empty"
-  [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "predict $*: stderr is not one line: $err"
-  case "$err" in *"$word"*) ;; *) fail "predict $*: stderr does not name $word: $err" ;; esac
-}
-
-expect_usage_error --z --z 3.9
-expect_usage_error --z --z 0
-expect_usage_error --z --z abc
-expect_usage_error --z --z nan
-expect_usage_error --z --z 4:3:0.5
-expect_usage_error --phi --phi 1.2
-expect_usage_error --phi --phi 0
-expect_usage_error --p0 --p0 -5
-expect_usage_error --p0 --p0 inf
-expect_usage_error --p0 --p0 1e5x
-expect_usage_error --poisson --poisson 0.5
-expect_usage_error --shear-modulus --shear-modulus 0
-expect_usage_error --diameter --diameter -1
-expect_usage_error --forces --forces weibull
-expect_usage_error --forces --forces gamma:0
-expect_usage_error --format --format xml
-expect_usage_error --rattler-fraction --z 5 --rattler-fraction 1
-expect_usage_error bogus --bogus
+expect_usage_error --z predict --z 3.9
+expect_usage_error --z predict --z 0
+expect_usage_error --z predict --z abc
+expect_usage_error --z predict --z nan
+expect_usage_error --z predict --z 4:3:0.5
+expect_usage_error --phi predict --phi 1.2
+expect_usage_error --phi predict --phi 0
+expect_usage_error --p0 predict --p0 -5
+expect_usage_error --p0 predict --p0 inf
+expect_usage_error --p0 predict --p0 1e5x
+expect_usage_error --poisson predict --poisson 0.5
+expect_usage_error --shear-modulus predict --shear-modulus 0
+expect_usage_error --diameter predict --diameter -1
+expect_usage_error --forces predict --forces weibull
+expect_usage_error --forces predict --forces gamma:0
+expect_usage_error --format predict --format xml
+expect_usage_error --rattler-fraction predict --z 5 --rattler-fraction 1
+expect_usage_error bogus predict --bogus
 
 "$granmod" predict --help | grep -q "Pa" || fail "--help does not state units"
 "$granmod" predict >/dev/null || fail "predict on defaults failed"
 
 # Extrapolation is allowed only on request, and then warns.
-"$granmod" predict --z 3 --extrapolate --format json >/tmp/granmod_cli_out.$$ 2>/dev/null \
+"$granmod" predict --z 3 --extrapolate --format json >"$work/out.json" 2>/dev/null \
   || fail "--extrapolate did not allow Z = 3"
 
 /usr/bin/python3 - "$granmod" <<'PY' || failures=$((failures + 1))
@@ -65,11 +52,10 @@ assert len(rows) == 2 and abs(float(rows[1]["Z"]) - 22 / 3) < 1e-15
 assert float(rows[0]["bulk_fluctuation_Pa"]) > 0
 PY
 
-/usr/bin/python3 - /tmp/granmod_cli_out.$$ <<'PY' || failures=$((failures + 1))
+/usr/bin/python3 - "$work/out.json" <<'PY' || failures=$((failures + 1))
 import json, sys
 point = json.load(open(sys.argv[1]))
 assert point["warnings"] and "extrapolation" in point["warnings"][0], point["warnings"]
 PY
-rm -f /tmp/granmod_cli_err.$$ /tmp/granmod_cli_out.$$
 echo "predict CLI checks: $failures failed"
 [ "$failures" -eq 0 ]

@@ -85,6 +85,21 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
   return values;
 }
 
+std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high) {
+  const double value = parse_number(option, text);
+  if (value != std::floor(value) || value < low || value > high) {
+    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got " + quoted(text));
+  }
+  return static_cast<std::size_t>(value);
+}
+
+double parse_in_open_interval(const std::string& option, const std::string& text, double low, double high,
+                              const std::string& range_text) {
+  const double value = parse_number(option, text);
+  if (!(value > low && value < high)) throw UsageError(option + ": must be in " + range_text + ", got " + quoted(text));
+  return value;
+}
+
 std::string parse_choice(const std::string& option, const std::string& text,
                          const std::vector<std::string>& choices) {
   if (std::find(choices.begin(), choices.end(), text) != choices.end()) return text;

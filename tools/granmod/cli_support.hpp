@@ -23,6 +23,13 @@ double parse_number(const std::string& option, const std::string& text);
 /// B is included when a whole number of steps lands on it within 1e-9 of a step).
 std::vector<double> parse_value_list(const std::string& option, const std::string& text);
 
+/// A whole number in [low, high], or UsageError naming `option` and the range.
+std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high);
+
+/// A number in the open interval (low, high); `range_text` is how the error states it.
+double parse_in_open_interval(const std::string& option, const std::string& text, double low, double high,
+                              const std::string& range_text);
+
 /// One of `choices`, or UsageError listing them.
 std::string parse_choice(const std::string& option, const std::string& text,
                          const std::vector<std::string>& choices);

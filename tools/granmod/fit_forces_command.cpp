@@ -34,14 +34,6 @@ struct FitForcesArguments {
   bool quiet = false;
 };
 
-std::size_t parse_count(const std::string& option, const std::string& text, double low, double high) {
-  const double value = parse_number(option, text);
-  if (value != std::floor(value) || value < low || value > high) {
-    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got '" + text + "'");
-  }
-  return static_cast<std::size_t>(value);
-}
-
 std::vector<Family> parse_models(const std::string& text) {
   std::vector<Family> families;
   std::size_t start = 0;
@@ -86,9 +78,9 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   const double tail_min = parse_number("--tail-min", arguments.tail_min);
   if (tail_min < 0) throw UsageError("--tail-min: must be >= 0, got '" + arguments.tail_min + "'");
   BootstrapOptions bootstrap;
-  bootstrap.replicas = parse_count("--bootstrap", arguments.bootstrap, 0, 1e6);
-  bootstrap.seed = parse_count("--seed", arguments.seed, 0, 9007199254740992.0);
-  const std::size_t bins = parse_count("--bins", arguments.bins, 1, 1e6);
+  bootstrap.replicas = parse_whole_number("--bootstrap", arguments.bootstrap, 0, 1e6);
+  bootstrap.seed = parse_whole_number("--seed", arguments.seed, 0, 9007199254740992.0);
+  const std::size_t bins = parse_whole_number("--bins", arguments.bins, 1, 1e6);
 
   const ColumnData data = read_force_column(arguments.file, arguments.column);
   std::unique_ptr<ForceSample> sample;

@@ -36,20 +36,6 @@ struct PackArguments {
   bool quiet = false;
 };
 
-std::size_t whole(const std::string& option, const std::string& text, double low, double high) {
-  const double value = parse_number(option, text);
-  if (value != std::floor(value) || value < low || value > high) {
-    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got '" + text + "'");
-  }
-  return static_cast<std::size_t>(value);
-}
-
-double in_range(const std::string& option, const std::string& text, double low, double high, const std::string& range) {
-  const double value = parse_number(option, text);
-  if (!(value > low && value < high)) throw UsageError(option + ": must be in " + range + ", got '" + text + "'");
-  return value;
-}
-
 ordered_json measurement_json(const Measurement& m) {
   return {{"phi", m.solid_fraction},
           {"Z", m.coordination.z},
@@ -66,18 +52,18 @@ ordered_json measurement_json(const Measurement& m) {
 
 int run_pack(const PackArguments& a) {
   PreparationOptions options;
-  options.particles = whole("--n", a.particles, 2, 1e8);
-  options.pressure = in_range("--p0", a.pressure, 0.0, 1e12, "(0, 1e12) Pa");
+  options.particles = parse_whole_number("--n", a.particles, 2, 1e8);
+  options.pressure = parse_in_open_interval("--p0", a.pressure, 0.0, 1e12, "(0, 1e12) Pa");
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
   if (options.preparation_friction < 0) throw UsageError("--mu-prep: must be >= 0, got '" + a.friction + "'");
-  options.initial_solid_fraction = in_range("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
-  options.seed = whole("--seed", a.seed, 0, 9007199254740992.0);
-  options.threads = static_cast<int>(whole("--threads", a.threads, 1, 1024));
-  options.tolerances.pressure = in_range("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.deviatoric = in_range("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.unbalanced = in_range("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
-  options.max_steps = whole("--max-steps", a.max_steps, 1, 1e15);
+  options.initial_solid_fraction = parse_in_open_interval("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
+  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
+  options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  options.tolerances.pressure = parse_in_open_interval("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.deviatoric = parse_in_open_interval("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.unbalanced = parse_in_open_interval("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
+  options.max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
 
@@ -166,7 +152,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   EngineOptions options;
   options.threads = threads;
   Engine<Model> engine(data.scene, options);
-  const double dt = a.dt.empty() ? 0.2 * engine.critical_time_step() : in_range("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
+  const double dt = a.dt.empty() ? 0.2 * engine.critical_time_step() : parse_in_open_interval("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
   if (!std::isfinite(dt)) throw UsageError("--dt: the packing has no contacts to set a time step from; give --dt");
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t s = 0; s < steps; ++s) engine.step(dt);
@@ -196,8 +182,8 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
 
 int run_advance(const AdvanceArguments& a) {
   if (a.steps.empty()) throw UsageError("--steps: required");
-  const std::size_t steps = whole("--steps", a.steps, 1, 1e12);
-  const int threads = static_cast<int>(whole("--threads", a.threads, 1, 1024));
+  const std::size_t steps = parse_whole_number("--steps", a.steps, 1, 1e12);
+  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
   parse_choice("--format", a.format, {"table", "json"});
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
   PackingData data;

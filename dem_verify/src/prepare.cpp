@@ -116,13 +116,13 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     return m.coordination.rattler_fraction < 0.5 && m.unbalanced_force_ratio <= tolerance &&
            m.unbalanced_torque_ratio <= tolerance && m.rattler_unbalanced_ratio <= 100 * tolerance;
   };
-  auto relax = [&](double tolerance) {
+  auto relax = [&](double tolerance, std::uint64_t step_cap = 200000) {
     // Time steps follow the stiffest contact of the moment: sqrt(m*/K_N) shrinks as p^(-1/6)
     // when over-compressed, where a fixed large step would stall FIRE (SPEC 8).
     const double contact_time = std::min(engine.critical_time_step(), time_scale);
     fire.initial_time_step = 0.05 * contact_time;
     fire.max_time_step = max_step_fraction * contact_time;
-    fire.max_steps = std::min<std::uint64_t>(200000, options.max_steps > steps ? options.max_steps - steps : 0);
+    fire.max_steps = std::min<std::uint64_t>(step_cap, options.max_steps > steps ? options.max_steps - steps : 0);
     const auto result = fire_relax<Model>(engine, fire, [&](const Engine<Model>& e) {
       if (e.contact_count() == 0) return true;
       if (e.contact_stress().trace() / 3 < unjammed_pressure) return true;
@@ -151,12 +151,15 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
   //    packing is taken well past p0 first and approached from above (SPEC 8): servoed from
   //    below it sits under its static jamming density and unjams when relaxed.
   const double compress_until = Model::tangential ? unjammed_pressure : 10 * p0;
+  constexpr std::uint64_t compress_relaxation_cap = 5000;
   m = relax(1e-2);
   while (m.pressure < compress_until || m.coordination.rattler_fraction >= 0.5) {
     const double phi = m.solid_fraction;
     const double step = phi < 0.5 ? 0.02 : (phi < 0.6 ? 0.005 : 0.001);  // volumetric strain
     engine.deform(Mat3::diagonal(-step / 3, -step / 3, -step / 3));
-    m = relax(1e-2);
+    // Near jamming an unjammed state relaxes very slowly and need not be finished: the next
+    // compression step overtakes it.
+    m = relax(1e-2, compress_relaxation_cap);
     report("compress", m);
     if (steps >= options.max_steps) break;
   }

@@ -20,6 +20,7 @@ expect_usage_error --shear-modulus predict --shear-modulus 0
 expect_usage_error --diameter predict --diameter -1
 expect_usage_error --forces predict --forces weibull
 expect_usage_error --forces predict --forces gamma:0
+expect_usage_error --forces predict --forces factor:1.5
 expect_usage_error --format predict --format xml
 expect_usage_error --rattler-fraction predict --z 5 --rattler-fraction 1
 expect_usage_error bogus predict --bogus
@@ -47,6 +48,10 @@ assert abs(one["fluctuation"]["bulk"] / 371.7e6 - 1) < 1e-3
 assert abs(one["fluctuation"]["shear"] / 444.4e6 - 1) < 1e-3
 many = json.loads(run("--z", "4:5:0.5", "--p0", "5e4,1e7", "--format", "json"))
 assert isinstance(many, list) and len(many) == 6, len(many)
+# A measured stiffness factor scales K_N and every modulus by itself over Gamma(4/3).
+measured = json.loads(run("--z", "6", "--forces", "factor:0.95", "--format", "json"))
+exponential = json.loads(run("--z", "6", "--format", "json"))
+assert abs(measured["contact"]["K_N"] / exponential["contact"]["K_N"] - 0.95 / 0.8929795115692492) < 1e-12
 rows = list(csv.DictReader(io.StringIO(run("--z", "4,22/3", "--format", "csv"))))
 assert len(rows) == 2 and abs(float(rows[1]["Z"]) - 22 / 3) < 1e-15
 assert float(rows[0]["bulk_fluctuation_Pa"]) > 0

@@ -42,7 +42,13 @@ ForceAverage parse_forces(const std::string& text) {
     with_option("--forces", [&] { average = ForceAverage::gamma(shape); });
     return average;
   }
-  throw UsageError("--forces: must be exponential, uniform or gamma:K (K > 0); got '" + text + "'");
+  if (text.rfind("factor:", 0) == 0) {
+    ForceAverage average = ForceAverage::uniform();
+    const double factor = parse_number("--forces factor:S", text.substr(7));
+    with_option("--forces", [&] { average = ForceAverage::from_factor(text, factor); });
+    return average;
+  }
+  throw UsageError("--forces: must be exponential, uniform, gamma:K (K > 0) or factor:S (0 < S <= 1); got '" + text + "'");
 }
 
 ordered_json moduli_json(const Moduli<double>& moduli) {
@@ -227,7 +233,8 @@ Command add_predict_command(CLI::App& parent) {
                   "particle");
   app->add_option("--forces", arguments->forces,
                   "Contact-force law for the stiffness average: exponential (<f^1/3> = "
-                  "Gamma(4/3)), uniform (1), or gamma:K (shape K > 0)")
+                  "Gamma(4/3)), uniform (1), gamma:K (shape K > 0), or factor:S, a stiffness factor "
+                  "<f^1/3> in (0, 1] measured elsewhere (granmod fit-forces prints it)")
       ->capture_default_str();
   app->add_option("--bulk-bracket", arguments->bulk_bracket,
                   "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "

@@ -157,6 +157,34 @@ TEST_CASE("energy is conserved to second order without damping or sliding", "[de
   CHECK(coarse / fine > 3.0);  // second order: 4 in the limit
 }
 
+TEST_CASE("with tangential springs and no sliding, energy stays within the law's own drift", "[dem][energy]") {
+  // The incremental Mindlin law dT = K_T(delta) du is not exactly conservative when K_T
+  // changes along the path (Elata & Berryman 1996): measured here, about 7e-4 of the energy
+  // over 2000 steps whatever the time step, so this is the law, not the integrator. The test
+  // bounds it, about a state whose contacts all stay closed (jitter 0.002 R, overlaps 0.02 R);
+  // a wrong sign in the torques or the spring update gives errors of order one.
+  auto drift = [](double dt_fraction) {
+    Scene scene = jittered_fcc(2, radius, 1.98 * radius, 0.002 * radius, 5);
+    std::mt19937_64 rng(8);
+    std::normal_distribution<double> speed(0.0, 0.01), spin(0.0, 50.0);
+    for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
+    for (auto& w : scene.particles.angular_velocity) w = {spin(rng), spin(rng), spin(rng)};
+    Engine<HertzMindlinNoSlip> engine(scene, {});
+    const double dt = dt_fraction * engine.critical_time_step();
+    const double start = engine.kinetic_energy() + engine.elastic_energy();
+    double worst = 0.0;
+    for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
+      engine.step(dt);
+      worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
+    }
+    return worst;
+  };
+  const double coarse = drift(0.1), fine = drift(0.05);
+  INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
+  CHECK(coarse < 2e-3);
+  CHECK(fine < 2e-3);
+}
+
 TEST_CASE("forces do not change under rigid translation or a change of periodic image", "[dem][invariance]") {
   const Scene base = jittered_fcc(2, radius, 1.97 * radius, 0.03 * radius, 9);
   Engine<FrictionlessHertz> reference(base, {});

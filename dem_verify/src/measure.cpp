@@ -1,4 +1,5 @@
 #include "granmod/dem/measure.hpp"
+#include "granmod/dem/relax.hpp"
 
 namespace granmod::dem {
 
@@ -12,6 +13,11 @@ double deviatoric_ratio(const Mat3& stress) {
     }
   }
   return p != 0.0 ? std::sqrt(1.5 * ss) / std::abs(p) : INFINITY;
+}
+
+bool backbone_balanced(const Measurement& m, double tolerance) {
+  return m.coordination.rattler_fraction < 0.5 && m.unbalanced_force_ratio <= tolerance &&
+         m.unbalanced_torque_ratio <= tolerance && m.rattler_unbalanced_ratio <= 100 * tolerance;
 }
 
 }  // namespace granmod::dem

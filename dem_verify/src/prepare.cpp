@@ -6,7 +6,7 @@
 #include <numbers>
 #include <random>
 
-#include "granmod/dem/fire.hpp"
+#include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/prediction.hpp"
 
@@ -93,8 +93,6 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
   const double stiffness = theory::predict(request).normal_stiffness;
   const double mass = options.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(options.radius, 3);
   const double time_scale = std::sqrt(0.5 * mass / stiffness);
-  FireOptions fire{0.02 * time_scale, 0.2 * time_scale};
-  const double max_step_fraction = options.fire_max_step_fraction;
 
   Scene last_good = engine.snapshot();
   const auto& tol = options.tolerances;
@@ -109,37 +107,14 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     progress({stage, outer, m.pressure, m.solid_fraction, m.coordination.z, m.unbalanced_force_ratio, steps,
               seconds > 0 ? static_cast<double>(steps) / seconds : 0.0});
   };
-  // The backbone must balance to the tolerance; rattlers (which carry no stress and creep out
-  // of their last contacts slowly, SPEC 8) to a hundred times it. A state that is all rattlers
-  // is not a packing.
-  auto backbone_balanced = [](const Measurement& m, double tolerance) {
-    return m.coordination.rattler_fraction < 0.5 && m.unbalanced_force_ratio <= tolerance &&
-           m.unbalanced_torque_ratio <= tolerance && m.rattler_unbalanced_ratio <= 100 * tolerance;
-  };
   auto relax = [&](double tolerance, std::uint64_t step_cap = 200000) {
-    // Time steps follow the stiffest contact of the moment: sqrt(m*/K_N) shrinks as p^(-1/6)
-    // when over-compressed, where a fixed large step would stall FIRE (SPEC 8).
-    const double contact_time = std::min(engine.critical_time_step(), time_scale);
-    fire.initial_time_step = 0.05 * contact_time;
-    fire.max_time_step = max_step_fraction * contact_time;
-    fire.max_steps = std::min<std::uint64_t>(step_cap, options.max_steps > steps ? options.max_steps - steps : 0);
-    const auto result = fire_relax<Model>(engine, fire, [&](const Engine<Model>& e) {
-      if (e.contact_count() == 0) return true;
-      if (e.contact_stress().trace() / 3 < unjammed_pressure) return true;
-      // Cheap test over every particle first; the backbone test (rattlers removed) only when
-      // the worst particle is within reach of the tolerance.
-      const double mean_force = e.balance().mean_normal_force;
-      double worst = 0.0;
-      for (std::size_t i = 0; i < e.forces().size(); ++i) {
-        worst = std::max(worst, norm(e.forces()[i]));
-        if constexpr (Model::tangential) worst = std::max(worst, norm(e.torques()[i]) / e.particles().radius[i]);
-      }
-      if (worst <= tolerance * mean_force) return true;
-      if (worst > 100 * tolerance * mean_force) return false;
-      return backbone_balanced(measure(e), tolerance);
-    });
-    steps += result.steps;
-    engine.zero_velocities();
+    RelaxOptions relax_options;
+    relax_options.tolerance = tolerance;
+    relax_options.max_steps = std::min<std::uint64_t>(step_cap, options.max_steps > steps ? options.max_steps - steps : 0);
+    relax_options.max_step_fraction = options.fire_max_step_fraction;
+    relax_options.time_scale_cap = time_scale;
+    relax_options.unjammed_pressure = unjammed_pressure;
+    steps += relax_to_balance(engine, relax_options).steps;
     last_good = engine.snapshot();
     return measure(engine);
   };

@@ -85,6 +85,9 @@ class Engine {
   const std::vector<double>& inverse_mass() const { return inverse_mass_; }
   const std::vector<double>& inverse_inertia() const { return inverse_inertia_; }
   std::uint64_t force_evaluations() const { return force_evaluations_; }
+  /// Rotation of each particle since the engine was made, the sum of omega dt (rad): small
+  /// rotations add as vectors, which is all a strain probe's contact displacements need.
+  const std::vector<Vec3>& rotations() const { return rotation_; }
   std::size_t neighbour_builds() const { return pairs_.builds; }
   /// Smallest Hertz contact duration over the current contacts, the natural time-step scale.
   double critical_time_step() const;
@@ -97,7 +100,7 @@ class Engine {
   EngineOptions options_;
   theory::HertzMindlinPair<double> material_pair_;  // E*, G* (radius set per pair)
   std::vector<double> inverse_mass_, inverse_inertia_, mass_;
-  std::vector<Vec3> force_, torque_;
+  std::vector<Vec3> force_, torque_, rotation_;
   PairList pairs_;
   bool pairs_dirty_ = true;
   // Per pair: force on `second` by `first` (also in `second` order), the torques on `first` and

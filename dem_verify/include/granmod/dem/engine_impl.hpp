@@ -65,6 +65,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   skin_ = options_.skin_fraction * diameter_sum / static_cast<double>(n);
   force_.assign(n, {});
   torque_.assign(n, {});
+  rotation_.assign(n, {});
   rebuild(true);
   if constexpr (Model::tangential) {
     std::unordered_map<std::uint64_t, Vec3> stored;
@@ -260,6 +261,7 @@ void Engine<Model>::step(double dt) {
   for (std::int64_t i = 0; i < n; ++i) {
     kick(i);
     p.position[i] += dt * p.velocity[i];
+    if constexpr (Model::tangential) rotation_[i] += dt * p.angular_velocity[i];
   }
   compute_forces(dt);
 #pragma omp parallel for schedule(static) num_threads(options_.threads)

@@ -1,0 +1,53 @@
+#pragma once
+// Strain probes (SPEC 5): from an equilibrium state R, a homogeneous strain increment, relaxation
+// at fixed cell (F), the opposite increment, relaxation again (B). Friction is taken high enough
+// that nothing slides: the probe runs the no-slip Hertz-Mindlin law (no Coulomb check at all).
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/scene.hpp"
+#include "granmod/stats/irreversibility.hpp"
+
+namespace granmod::dem {
+
+enum class ProbeMode { volume, shear };
+
+struct ProbeOptions {
+  ProbeMode mode = ProbeMode::volume;
+  /// Compression-positive strain: volume e (eps = (e/3) I) or engineering shear g
+  /// (eps_12 = eps_21 = g/2). Unset: the size that changes the stress by about 1 % of p,
+  /// estimated from the affine moduli of the contact network.
+  std::optional<double> strain;
+  double unbalanced_tolerance = 1e-4;  // relaxation: backbone force and torque / mean force
+  std::uint64_t max_steps_per_stage = 2'000'000;
+  int threads = 1;
+  bool central_difference = false;  // also relax -strain from R: removes the Hertz curvature
+  double relative_floor = 1e-3;     // for zeta and chi (stats::IrreversibilityOptions)
+};
+
+struct ProbeStage {
+  Mat3 stress;  // contact stress, Pa, compression positive
+  std::uint64_t steps;
+  double seconds;
+  bool converged;
+};
+
+struct ProbeResult {
+  ProbeMode mode;
+  double strain;
+  double modulus;  // bulk (dsigma_kk/3)/de or shear dsigma_12/dg, from R -> F (Pa)
+  std::optional<double> central_modulus;  // (sigma(+e) - sigma(-e)) / (2 e)
+  ProbeStage reference, forward, backward;
+  std::optional<ProbeStage> reverse;  // R relaxed at -strain, for the central difference
+  stats::Irreversibility irreversibility;  // zeta (contact displacements), chi (contact forces)
+  Measurement reference_measurement;
+  std::string friction_model;  // what the probe used instead of the file's friction
+};
+
+/// Throws granmod::InvalidArgument for a bad strain or an empty packing, BlowUp if the physics
+/// breaks down.
+ProbeResult run_probe(const Scene& reference, const ProbeOptions& options);
+
+}  // namespace granmod::dem

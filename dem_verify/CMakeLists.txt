@@ -5,7 +5,8 @@ add_library(granmod_dem
   src/threads.cpp
   src/measure.cpp
   src/prepare.cpp
-  src/packing_file.cpp)
+  src/packing_file.cpp
+  src/probe.cpp)
 add_library(granmod::dem ALIAS granmod_dem)
 set_target_properties(granmod_dem PROPERTIES EXPORT_NAME dem)
 target_include_directories(granmod_dem PUBLIC

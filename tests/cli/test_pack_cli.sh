@@ -41,6 +41,24 @@ advanced = json.load(open(f"{work}/advance.json"))
 assert advanced["particle_steps_per_second"] > 0 and advanced["steps"] == 50
 assert json.load(open(f"{work}/q.json"))["provenance"]["command"] == "advance"
 PY
+# probe: the JSON contract of issue 5, on the packing just made.
+"$granmod" probe "$work/p.json" --mode volume --format json >"$work/probe.json" || fail "probe failed"
+expect_usage_error --mode probe "$work/p.json" --mode twist
+expect_usage_error --strain probe "$work/p.json" --strain 0
+/usr/bin/python3 - "$work/probe.json" <<'PY' || failures=$((failures + 1))
+import json, sys
+r = json.load(open(sys.argv[1]))
+for key in ("modulus", "mode", "strain", "stress", "zeta", "chi", "contacts", "steps", "seconds"):
+    assert key in r, key
+assert set(r["stress"]) == {"R", "F", "B"} and all(len(m) == 3 for m in r["stress"].values())
+assert set(r["zeta"]) >= {"mean_ratio", "ratio_of_sums"} and set(r["chi"]) >= {"mean_ratio", "ratio_of_sums"}
+assert set(r["contacts"]) >= {"reference", "left_out", "gained", "lost"}
+# The modulus is the stress change over the strain, read back from the reported tensors.
+f, r0 = r["stress"]["F"], r["stress"]["R"]
+assert abs(sum(f[a][a] - r0[a][a] for a in range(3)) / 3 / r["strain"] / r["modulus"] - 1) < 1e-9
+assert r["modulus"] > 0 and r["converged"]
+PY
+
 # export-lammps: a data file with every atom and an input script; when LAMMPS is installed, its
 # pressure at step 0 must equal ours (same law, same material, same state).
 "$granmod" export-lammps "$work/p.json" --out "$work/lammps" --dt 2e-8 --steps 1 >/dev/null || fail "export-lammps failed"

@@ -15,5 +15,6 @@ Command add_fit_forces_command(CLI::App& parent);
 Command add_pack_command(CLI::App& parent);
 Command add_advance_command(CLI::App& parent);
 Command add_export_lammps_command(CLI::App& parent);
+Command add_probe_command(CLI::App& parent);
 
 }  // namespace granmod::cli

@@ -1,0 +1,149 @@
+#include "granmod/dem/probe.hpp"
+
+#include <chrono>
+#include <unordered_map>
+
+#include "granmod/dem/relax.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Compression-positive strain -> displacement gradient (x -> (I + grad) x).
+Mat3 displacement_gradient(ProbeMode mode, double strain) {
+  Mat3 grad;
+  if (mode == ProbeMode::volume) {
+    grad = Mat3::diagonal(-strain / 3, -strain / 3, -strain / 3);
+  } else {
+    grad.m[0][1] = grad.m[1][0] = -strain / 2;
+  }
+  return grad;
+}
+
+// The modulus that a stress change reads in this mode (SPEC 2): bulk (dsigma_kk/3)/de, shear
+// dsigma_12/dgamma_12, both compression positive.
+double modulus_of(ProbeMode mode, const Mat3& change, double strain) {
+  return mode == ProbeMode::volume ? change.trace() / 3 / strain : change.m[0][1] / strain;
+}
+
+Mat3 difference(const Mat3& a, const Mat3& b) { return a + (-1.0) * b; }
+
+// Where each contact of R was: its normal and the arms R - delta/2 from each centre, so that the
+// contact displacements of later states are measured on the same material points.
+struct ReferenceContact {
+  Vec3 normal;
+  double arm_first;
+  double arm_second;
+};
+
+std::uint64_t pair_key(std::uint64_t a, std::uint64_t b) { return a < b ? (a << 32) | b : (b << 32) | a; }
+
+template <class Model>
+std::vector<stats::ContactState> contact_states(const Engine<Model>& engine,
+                                                std::unordered_map<std::uint64_t, ReferenceContact>& reference,
+                                                bool record_reference) {
+  const auto& ids = engine.particles().id;
+  const auto& radius = engine.particles().radius;
+  const auto& theta = engine.rotations();
+  std::vector<stats::ContactState> states;
+  for (const auto& c : engine.contacts()) {
+    const std::uint64_t key = pair_key(ids[c.first], ids[c.second]);
+    const Vec3 n = (1.0 / norm(c.branch)) * c.branch;
+    if (record_reference) reference[key] = {n, radius[c.first] - 0.5 * c.overlap, radius[c.second] - 0.5 * c.overlap};
+    const auto it = reference.find(key);
+    const ReferenceContact geometry = it != reference.end() ? it->second
+                                                            : ReferenceContact{n, radius[c.first], radius[c.second]};
+    // Relative displacement of the two contact points: centres plus rotations (SPEC 5).
+    const Vec3 u = c.branch - cross(geometry.arm_first * theta[c.first] + geometry.arm_second * theta[c.second], geometry.normal);
+    states.push_back({static_cast<std::size_t>(ids[c.first]), static_cast<std::size_t>(ids[c.second]),
+                      {u.x, u.y, u.z}, {c.force.x, c.force.y, c.force.z}});
+  }
+  return states;
+}
+
+}  // namespace
+
+ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options) {
+  require_positive("probe unbalanced tolerance", options.unbalanced_tolerance);
+  EngineOptions engine_options;
+  engine_options.threads = options.threads;
+  // SPEC 5: friction high enough that nothing slides. The no-slip law drops the Coulomb check.
+  Engine<HertzMindlinNoSlip> engine(reference_scene, engine_options);
+  engine.zero_velocities();
+  const Measurement r = measure(engine);
+  if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+
+  double strain = 0.0;
+  if (options.strain) {
+    strain = *options.strain;
+    require_finite("probe strain", strain);
+    if (strain == 0.0 || std::abs(strain) >= 0.1) {
+      throw InvalidArgument("probe strain must be non-zero and |strain| < 0.1, got " + format_number(strain));
+    }
+  } else {
+    // About 1 % of p (SPEC 5), sized with the affine moduli, which bound the true ones from
+    // above: Theta_affine = sum K_N l^2 / (9 V); G / Theta is 0.6 + 0.9 K_T/K_N in the
+    // average-strain theory (SPEC 2).
+    const auto pair = theory::identical_spheres(engine.scene().material.elastic);
+    double sum = 0.0;
+    for (const auto& c : engine.contacts()) {
+      auto p = pair;
+      const double ri = engine.particles().radius[c.first], rj = engine.particles().radius[c.second];
+      p.effective_radius = ri * rj / (ri + rj);
+      sum += theory::normal_stiffness(p, c.overlap) * norm_squared(c.branch);
+    }
+    const double theta = sum / (9 * engine.scene().cell.volume());
+    const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
+    const double modulus = options.mode == ProbeMode::volume ? theta : theta * (0.6 + 0.9 * ratio);
+    strain = 0.01 * r.pressure / modulus;
+  }
+
+  RelaxOptions relax;
+  relax.tolerance = options.unbalanced_tolerance;
+  relax.max_steps = options.max_steps_per_stage;
+  auto stage = [&](const Mat3& gradient) {
+    const auto start = Clock::now();
+    engine.deform(gradient);
+    const FireResult fire = relax_to_balance(engine, relax);
+    return ProbeStage{engine.contact_stress(), fire.steps,
+                      std::chrono::duration<double>(Clock::now() - start).count(), fire.converged};
+  };
+
+  ProbeResult result{};
+  result.mode = options.mode;
+  result.strain = strain;
+  result.reference_measurement = r;
+  result.friction_model = "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
+  result.reference = {r.contact_stress, 0, 0.0, true};
+  std::unordered_map<std::uint64_t, ReferenceContact> geometry;
+  const auto states_r = contact_states(engine, geometry, true);
+  const Scene at_reference = engine.snapshot();
+  const Mat3 forward = displacement_gradient(options.mode, strain);
+  result.forward = stage(forward);
+  const auto states_f = contact_states(engine, geometry, false);
+  // The backward increment undoes the forward one exactly: (I + b)(I + f) = I needs b = -f (I+f)^-1.
+  Mat3 undo = inverse(Mat3::identity() + forward);
+  undo = undo + (-1.0) * Mat3::identity();
+  result.backward = stage(undo);
+  const auto states_b = contact_states(engine, geometry, false);
+  stats::IrreversibilityOptions irreversibility_options;
+  irreversibility_options.relative_floor = options.relative_floor;
+  result.irreversibility = stats::irreversibility(states_r, states_f, states_b, irreversibility_options);
+  result.modulus = modulus_of(options.mode, difference(result.forward.stress, result.reference.stress), strain);
+
+  if (options.central_difference) {
+    // -strain from R, on a fresh engine at the reference state (its springs included).
+    Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
+    const auto start = Clock::now();
+    reverse_engine.deform(displacement_gradient(options.mode, -strain));
+    const FireResult fire = relax_to_balance(reverse_engine, relax);
+    result.reverse = ProbeStage{reverse_engine.contact_stress(), fire.steps,
+                                std::chrono::duration<double>(Clock::now() - start).count(), fire.converged};
+    result.central_modulus = modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
+  }
+  return result;
+}
+
+}  // namespace granmod::dem

@@ -1,0 +1,80 @@
+// Strain probes (SPEC 5, 7): the FCC lattice's exact bulk modulus, reversibility of a tiny
+// increment, and a random packing's moduli bounded by the affine ones.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "granmod/dem/prepare.hpp"
+#include "granmod/dem/probe.hpp"
+#include "granmod/theory/errors.hpp"
+#include "scenes.hpp"
+
+using namespace granmod::dem;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+constexpr double radius = 1e-4;
+
+}  // namespace
+
+TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) p", "[dem][probe]") {
+  const double spacing = 2 * radius * (1 - 1e-3);
+  Scene lattice = granmod::test::fcc(3, radius, spacing);
+  ProbeOptions options;
+  options.strain = 1e-6;
+  options.central_difference = true;
+  const ProbeResult result = run_probe(lattice, options);
+  // SPEC 7 by hand: 6 contacts per sphere, K_N = mu d^1/2 delta^1/2 / (1 - nu), V = N l^3 / sqrt 2.
+  const double overlap = 2 * radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * radius * overlap) / 0.8;
+  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double n = 108, volume = n * std::pow(spacing, 3) / std::sqrt(2.0);
+  const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
+  const double exact = 6 * n * kn * spacing * spacing / (9 * volume) + 2.0 / 3.0 * pressure;
+  REQUIRE(result.central_modulus);
+  // Central difference: the Hertz curvature enters at (e / (delta/l))^2 ~ 1e-6.
+  CHECK_THAT(*result.central_modulus, WithinRel(exact, 1e-5));
+  // Forward (secant) modulus: off by the curvature, about e / (2 delta/l) ~ 2.5e-4 here.
+  CHECK_THAT(result.modulus, WithinRel(exact, 1e-3));
+  CHECK(result.forward.converged);
+  CHECK(result.irreversibility.zeta.mean_ratio < 1e-6);
+  CHECK(result.irreversibility.chi.mean_ratio < 1e-6);
+  CHECK(result.irreversibility.lost == 0);
+  CHECK(result.irreversibility.gained == 0);
+}
+
+TEST_CASE("random packing: volume and shear probes, reversible volume increments", "[dem][probe]") {
+  PreparationOptions preparation;
+  preparation.particles = 500;
+  preparation.preparation_friction = 0.3;
+  preparation.seed = 3;
+  const PreparationResult packing = prepare_packing(preparation);
+  REQUIRE(packing.converged);
+  ProbeOptions volume;
+  const ProbeResult bulk = run_probe(packing.scene, volume);
+  // Default strain: a stress change of about 1 % of p (at most, since the affine modulus used
+  // to size it bounds the true one from above).
+  const double change = bulk.modulus * bulk.strain / packing.measurement.pressure;
+  CHECK(change > 0.001);
+  CHECK(change < 0.012);
+  CHECK(bulk.forward.converged);
+  CHECK(bulk.backward.converged);
+  CHECK(bulk.irreversibility.zeta.mean_ratio < 0.5);
+  ProbeOptions shear;
+  shear.mode = ProbeMode::shear;
+  const ProbeResult g = run_probe(packing.scene, shear);
+  CHECK(g.modulus > 0);
+  CHECK(g.modulus < 2 * bulk.modulus);
+  CHECK(g.irreversibility.reference == bulk.irreversibility.reference);
+}
+
+TEST_CASE("bad probe strains are refused", "[dem][probe]") {
+  Scene lattice = granmod::test::fcc(3, radius, 2 * radius * (1 - 1e-3));
+  ProbeOptions options;
+  options.strain = 0.0;
+  CHECK_THROWS_AS(run_probe(lattice, options), granmod::InvalidArgument);
+  options.strain = 0.5;
+  CHECK_THROWS_AS(run_probe(lattice, options), granmod::InvalidArgument);
+  Scene apart = granmod::test::fcc(3, radius, 2.1 * radius);
+  CHECK_THROWS_AS(run_probe(apart, {}), granmod::InvalidArgument);
+}

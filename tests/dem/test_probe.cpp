@@ -3,12 +3,14 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/errors.hpp"
 #include "scenes.hpp"
 
 using namespace granmod::dem;
+using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
 namespace {
@@ -41,6 +43,12 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
   CHECK(result.irreversibility.chi.mean_ratio < 1e-6);
   CHECK(result.irreversibility.lost == 0);
   CHECK(result.irreversibility.gained == 0);
+  // Linear response: no curvature at all, and no fluctuations by symmetry.
+  const LinearResponse linear = linear_response(lattice);
+  CHECK_THAT(linear.bulk, WithinRel(exact, 1e-9));
+  CHECK(linear.floppy_modes == 0);
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) CHECK_THAT(linear.stiffness[a][b], WithinAbs(linear.stiffness[b][a], 1e-12 * linear.bulk));
 }
 
 TEST_CASE("random packing: volume and shear probes, reversible volume increments", "[dem][probe]") {
@@ -66,6 +74,33 @@ TEST_CASE("random packing: volume and shear probes, reversible volume increments
   CHECK(g.modulus > 0);
   CHECK(g.modulus < 2 * bulk.modulus);
   CHECK(g.irreversibility.reference == bulk.irreversibility.reference);
+
+  // Linear response against the nonlinear probe at small strain (central differences, so the
+  // Hertz curvature is gone): bulk within 2 % as the issue asks, and the shear component too.
+  ProbeOptions small_volume;
+  small_volume.strain = 1e-7;
+  small_volume.central_difference = true;
+  small_volume.unbalanced_tolerance = 1e-6;
+  ProbeOptions small_shear = small_volume;
+  small_shear.mode = ProbeMode::shear;
+  const ProbeResult bulk_small = run_probe(packing.scene, small_volume);
+  const ProbeResult shear_small = run_probe(packing.scene, small_shear);
+  // Contacts that touch at zero gap may close; they carry next to no force, so the comparison
+  // still holds (the issue's condition is that no load-bearing contact changes).
+  INFO("contacts gained " << bulk_small.irreversibility.gained << ", lost " << bulk_small.irreversibility.lost);
+  INFO("bulk: linear " << linear_response(packing.scene).bulk << ", probe " << *bulk_small.central_modulus);
+  const LinearResponse linear = linear_response(packing.scene);
+  CHECK_THAT(linear.bulk, WithinRel(*bulk_small.central_modulus, 0.02));
+  CHECK_THAT(linear.shear_12, WithinRel(*shear_small.central_modulus, 0.02));
+  // The affine bulk modulus of the same network (SPEC 7: sum K_N l^2 / (9V) + (2/3) p) bounds
+  // the relaxed ones from above.
+  const Engine<HertzMindlinNoSlip> engine(packing.scene, {});
+  const auto pair = granmod::theory::identical_spheres(packing.scene.material.elastic);
+  double sum = 0.0;
+  for (const auto& c : engine.contacts()) sum += granmod::theory::normal_stiffness(pair, c.overlap) * norm_squared(c.branch);
+  const double affine = sum / (9 * engine.scene().cell.volume()) + 2.0 / 3.0 * packing.measurement.pressure;
+  CHECK(linear.bulk < affine);
+  CHECK(bulk_small.modulus < affine);
 }
 
 TEST_CASE("bad probe strains are refused", "[dem][probe]") {

@@ -1,10 +1,13 @@
 // granmod probe: forward-backward strain increments on a packing (SPEC 5): modulus, zeta, chi.
+#include <chrono>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/errors.hpp"
@@ -23,8 +26,45 @@ struct ProbeArguments {
   std::string threads = "1";
   std::string max_steps = "2e6";
   bool central = false;
+  bool linear = false;
   std::string format = "table";
 };
+
+int run_linear_response(const ProbeArguments& a, const std::string& format) {
+  PackingData data;
+  with_option(a.file, [&] { data = read_packing(a.file); });
+  LinearResponseOptions options;
+  // The probe's contact law: Mindlin springs and rotations unless the packing is frictionless.
+  options.rotations = data.scene.contact.friction > 0;
+  const auto start = std::chrono::steady_clock::now();
+  LinearResponse r;
+  with_option(a.file, [&] { r = linear_response(data.scene, options); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ordered_json tensor = ordered_json::array();
+  for (const auto& row : r.stiffness) tensor.push_back(row);
+  ordered_json out = {{"bulk", r.bulk}, {"shear", r.shear}, {"shear_12", r.shear_12}, {"stiffness_voigt", tensor},
+                      {"voigt_order", "11 22 33 23 13 12, engineering shear strains, compression positive"},
+                      {"degrees_of_freedom", r.degrees_of_freedom}, {"contacts_used", r.contacts_used},
+                      {"rattlers_removed", r.rattlers}, {"floppy_modes", r.floppy_modes},
+                      {"condition_estimate", r.condition_estimate}, {"solver", r.solver},
+                      {"rotations", options.rotations}, {"seconds", seconds},
+                      {"parameters", {{"file", a.file}, {"granmod_version", GRANMOD_VERSION}}}};
+  if (format == "json") {
+    std::cout << out.dump(2) << '\n';
+    return 0;
+  }
+  std::cout << "linear response of " << a.file << " (" << r.degrees_of_freedom << " degrees of freedom, " << r.contacts_used
+            << " contacts, " << r.rattlers << " rattlers removed, " << r.floppy_modes << " floppy modes, condition ~"
+            << rounded(r.condition_estimate, 3) << ", " << rounded(seconds, 3) << " s)\n"
+            << "  bulk " << rounded(r.bulk, 6) << " Pa, shear " << rounded(r.shear, 6) << " Pa (isotropic averages), "
+            << "dsigma_12/dgamma_12 " << rounded(r.shear_12, 6) << " Pa\n  C (Pa, Voigt 11 22 33 23 13 12):\n";
+  for (const auto& row : r.stiffness) {
+    std::cout << "   ";
+    for (double v : row) std::cout << ' ' << std::setw(12) << rounded(v, 5);
+    std::cout << '\n';
+  }
+  return 0;
+}
 
 ordered_json matrix_json(const Mat3& m) {
   ordered_json rows = ordered_json::array();
@@ -40,6 +80,7 @@ ordered_json ratio_json(const stats::RatioMeasure& r) {
 int run_probe_command(const ProbeArguments& a) {
   const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear"});
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (a.linear) return run_linear_response(a, format);
   ProbeOptions options;
   options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
   if (!a.strain.empty()) {
@@ -122,6 +163,9 @@ Command add_probe_command(CLI::App& parent) {
   app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
   app->add_option("--max-steps", a->max_steps, "Time steps allowed per relaxation")->capture_default_str();
   app->add_flag("--central", a->central, "Also relax -strain from R and report the central-difference modulus");
+  app->add_flag("--linear", a->linear,
+                "Instead of the nonlinear probe: the linear response of the contact network as it stands "
+                "(6x6 elastic tensor, isotropic bulk and shear moduli, floppy modes, condition estimate)");
   app->add_option("--format", a->format, "table or json")->capture_default_str();
   return {app, [a] { return run_probe_command(*a); }};
 }

@@ -59,6 +59,21 @@ assert abs(sum(f[a][a] - r0[a][a] for a in range(3)) / 3 / r["strain"] / r["modu
 assert r["modulus"] > 0 and r["converged"]
 PY
 
+"$granmod" probe "$work/p.json" --linear --format json >"$work/linear.json" || fail "probe --linear failed"
+/usr/bin/python3 - "$work/linear.json" "$work/probe.json" <<'PY' || failures=$((failures + 1))
+import json, sys
+linear, probe = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+c = linear["stiffness_voigt"]
+assert len(c) == 6 and all(len(row) == 6 for row in c)
+assert all(abs(c[a][b] - c[b][a]) <= 1e-9 * linear["bulk"] for a in range(6) for b in range(6)), "tensor not symmetric"
+bulk = (c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9
+assert abs(bulk / linear["bulk"] - 1) < 1e-12
+# The nonlinear probe (secant, 1 % stress change) and the linear response agree to a few %.
+assert abs(probe["modulus"] / linear["bulk"] - 1) < 0.05, (probe["modulus"], linear["bulk"])
+for key in ("floppy_modes", "condition_estimate", "degrees_of_freedom", "solver"):
+    assert key in linear, key
+PY
+
 # export-lammps: a data file with every atom and an input script; when LAMMPS is installed, its
 # pressure at step 0 must equal ours (same law, same material, same state).
 "$granmod" export-lammps "$work/p.json" --out "$work/lammps" --dt 2e-8 --steps 1 >/dev/null || fail "export-lammps failed"

@@ -65,7 +65,9 @@ import json, sys
 linear, probe = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 c = linear["stiffness_voigt"]
 assert len(c) == 6 and all(len(row) == 6 for row in c)
-assert all(abs(c[a][b] - c[b][a]) <= 1e-9 * linear["bulk"] for a in range(6) for b in range(6)), "tensor not symmetric"
+# Cauchy-stress moduli of a prestressed state are symmetric only up to O(q) terms (q/p ~ 1e-3
+# here) and the floppy modes' rounding: allow 1e-5 of the bulk modulus.
+assert all(abs(c[a][b] - c[b][a]) <= 1e-5 * linear["bulk"] for a in range(6) for b in range(6)), "tensor not symmetric"
 bulk = (c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9
 assert abs(bulk / linear["bulk"] - 1) < 1e-12
 # The nonlinear probe (secant, 1 % stress change) and the linear response agree to a few %.

@@ -58,20 +58,6 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 
 namespace {
 
-// Affine bulk modulus of the contact network as it stands (SPEC 7): sum K_N l^2 / (9 V). An
-// upper bound on the true stiffness, so steps sized with it undershoot rather than overshoot.
-template <class Model>
-double affine_bulk_modulus(const Engine<Model>& engine) {
-  const auto pair = theory::identical_spheres(engine.scene().material.elastic);
-  double sum = 0.0;
-  for (const auto& c : engine.contacts()) {
-    auto p = pair;
-    const double ri = engine.particles().radius[c.first], rj = engine.particles().radius[c.second];
-    p.effective_radius = ri * rj / (ri + rj);
-    sum += theory::normal_stiffness(p, c.overlap) * norm_squared(c.branch);
-  }
-  return sum / (9 * engine.scene().cell.volume());
-}
 
 template <class Model>
 PreparationResult run(const PreparationOptions& options, const std::function<void(const PreparationProgress&)>& progress) {

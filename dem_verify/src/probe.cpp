@@ -86,15 +86,7 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
     // About 1 % of p (SPEC 5), sized with the affine moduli, which bound the true ones from
     // above: Theta_affine = sum K_N l^2 / (9 V); G / Theta is 0.6 + 0.9 K_T/K_N in the
     // average-strain theory (SPEC 2).
-    const auto pair = theory::identical_spheres(engine.scene().material.elastic);
-    double sum = 0.0;
-    for (const auto& c : engine.contacts()) {
-      auto p = pair;
-      const double ri = engine.particles().radius[c.first], rj = engine.particles().radius[c.second];
-      p.effective_radius = ri * rj / (ri + rj);
-      sum += theory::normal_stiffness(p, c.overlap) * norm_squared(c.branch);
-    }
-    const double theta = sum / (9 * engine.scene().cell.volume());
+    const double theta = affine_bulk_modulus(engine);
     const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
     const double modulus = options.mode == ProbeMode::volume ? theta : theta * (0.6 + 0.9 * ratio);
     strain = 0.01 * r.pressure / modulus;

@@ -95,10 +95,7 @@ TEST_CASE("random packing: volume and shear probes, reversible volume increments
   // The affine bulk modulus of the same network (SPEC 7: sum K_N l^2 / (9V) + (2/3) p) bounds
   // the relaxed ones from above.
   const Engine<HertzMindlinNoSlip> engine(packing.scene, {});
-  const auto pair = granmod::theory::identical_spheres(packing.scene.material.elastic);
-  double sum = 0.0;
-  for (const auto& c : engine.contacts()) sum += granmod::theory::normal_stiffness(pair, c.overlap) * norm_squared(c.branch);
-  const double affine = sum / (9 * engine.scene().cell.volume()) + 2.0 / 3.0 * packing.measurement.pressure;
+  const double affine = affine_bulk_modulus(engine) + 2.0 / 3.0 * packing.measurement.pressure;
   CHECK(linear.bulk < affine);
   CHECK(bulk_small.modulus < affine);
 }

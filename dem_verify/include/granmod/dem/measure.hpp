@@ -25,6 +25,22 @@ struct Measurement {
   stats::CoordinationStats coordination;
 };
 
+/// Affine bulk modulus of the contact network as it stands, without its O(p) terms (SPEC 7):
+/// sum K_N l^2 / (9 V), Pa. An upper bound on the relaxed stiffness, so steps sized with it
+/// undershoot rather than overshoot.
+template <class Model>
+double affine_bulk_modulus(const Engine<Model>& engine) {
+  const auto pair = theory::identical_spheres(engine.scene().material.elastic);
+  double sum = 0.0;
+  for (const auto& c : engine.contacts()) {
+    auto p = pair;
+    const double ri = engine.particles().radius[c.first], rj = engine.particles().radius[c.second];
+    p.effective_radius = ri * rj / (ri + rj);
+    sum += theory::normal_stiffness(p, c.overlap) * norm_squared(c.branch);
+  }
+  return sum / (9 * engine.scene().cell.volume());
+}
+
 /// Pressure-normalised von Mises measure of a stress tensor: sqrt(3/2 s:s) / p.
 double deviatoric_ratio(const Mat3& stress);
 

@@ -98,6 +98,13 @@ TEST_CASE("random packing: volume and shear probes, reversible volume increments
   const double affine = affine_bulk_modulus(engine) + 2.0 / 3.0 * packing.measurement.pressure;
   CHECK(linear.bulk < affine);
   CHECK(bulk_small.modulus < affine);
+
+  // The thread count changes nothing: the engine's sums have a fixed order.
+  ProbeOptions two_threads = volume;
+  two_threads.threads = 2;
+  const ProbeResult parallel = run_probe(packing.scene, two_threads);
+  CHECK(parallel.modulus == bulk.modulus);
+  CHECK(parallel.irreversibility.zeta.mean_ratio == bulk.irreversibility.zeta.mean_ratio);
 }
 
 TEST_CASE("bad probe strains are refused", "[dem][probe]") {

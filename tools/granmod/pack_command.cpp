@@ -36,6 +36,15 @@ struct PackArguments {
   bool quiet = false;
 };
 
+// A state with its contacts (springs included), under the law its friction implies.
+void write_scene(const std::string& path, const Scene& scene, const std::string& provenance) {
+  if (scene.contact.friction > 0) {
+    write_packing(path, Engine<HertzMindlinCoulomb>(scene, {}), provenance);
+  } else {
+    write_packing(path, Engine<FrictionlessHertz>(scene, {}), provenance);
+  }
+}
+
 ordered_json measurement_json(const Measurement& m) {
   return {{"phi", m.solid_fraction},
           {"Z", m.coordination.z},
@@ -95,7 +104,8 @@ int run_pack(const PackArguments& a) {
   } catch (const PreparationBlowUp& error) {
     if (show_progress) std::cerr << '\n';
     const std::string saved = a.out + ".last-good.json";
-    write_packing(saved, error.last_good_state, {}, ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
+    write_scene(saved, error.last_good_state,
+                ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
   if (show_progress) std::cerr << '\n';
@@ -108,12 +118,7 @@ int run_pack(const PackArguments& a) {
   summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;
-  const std::string provenance = ordered_json{{"command", "pack"}, {"result", summary}}.dump();
-  if (result.contact_law == std::string(FrictionlessHertz::name)) {
-    write_packing(a.out, Engine<FrictionlessHertz>(result.scene, {}), provenance);
-  } else {
-    write_packing(a.out, Engine<HertzMindlinCoulomb>(result.scene, {}), provenance);
-  }
+  write_scene(a.out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
 
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
@@ -155,7 +160,24 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   const double dt = a.dt.empty() ? 0.2 * engine.critical_time_step() : parse_in_open_interval("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
   if (!std::isfinite(dt)) throw UsageError("--dt: the packing has no contacts to set a time step from; give --dt");
   const auto start = std::chrono::steady_clock::now();
-  for (std::size_t s = 0; s < steps; ++s) engine.step(dt);
+  // A blow-up stops the run; the state of the last thousandth step is saved beside the output.
+  Scene last_good = engine.snapshot();
+  std::size_t last_good_step = 0;
+  try {
+    for (std::size_t s = 0; s < steps; ++s) {
+      engine.step(dt);
+      if ((s + 1) % 1000 == 0) {
+        last_good = engine.snapshot();
+        last_good_step = s + 1;
+      }
+    }
+  } catch (const BlowUp& error) {
+    const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
+    write_scene(saved, last_good,
+                ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
+    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; the state at step " +
+                             std::to_string(last_good_step) + " is saved to " + saved);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Measurement m = measure(engine);
   const double rate = static_cast<double>(steps) * static_cast<double>(engine.particles().size()) / seconds;

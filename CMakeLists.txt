@@ -16,6 +16,7 @@ option(GRANMOD_NATIVE "Optimise for this machine's processor (-march=native); bi
 
 include(GNUInstallDirs)
 include(cmake/GranmodWarnings.cmake)
+include(cmake/GranmodLibrary.cmake)
 
 if(GRANMOD_NATIVE)
   add_compile_options(-march=native)

@@ -1,6 +1,6 @@
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(granmod_dem
+granmod_library(granmod_dem dem
   src/cell.cpp
   src/pair_list.cpp
   src/threads.cpp
@@ -9,19 +9,9 @@ add_library(granmod_dem
   src/packing_file.cpp
   src/probe.cpp
   src/linear_response.cpp)
-add_library(granmod::dem ALIAS granmod_dem)
-set_target_properties(granmod_dem PROPERTIES EXPORT_NAME dem)
-target_include_directories(granmod_dem PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The engine is a header template (the contact laws are compile-time policies), so OpenMP and
 # the theory headers are part of its public interface.
-target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
-granmod_warnings(granmod_dem)
+target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
+  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
 target_compile_options(granmod_dem PUBLIC -fno-math-errno)
-
-install(TARGETS granmod_dem EXPORT granmodTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

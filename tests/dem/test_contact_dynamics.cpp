@@ -135,23 +135,35 @@ TEST_CASE("a rigid rotation of the pair keeps |T| and turns T with the pair", "[
   CHECK_THAT(dot(t, turned_loaded) / norm_squared(loaded), WithinRel(1.0, 1e-6));
 }
 
+namespace {
+
+// Largest relative change of kinetic + elastic energy over 200 / dt_fraction steps of
+// dt_fraction sqrt(m*/K_N), from a jittered FCC block with random velocities (and spins).
+template <class Model>
+double energy_drift(double jitter, double spin_rate, std::uint64_t seed, double dt_fraction) {
+  Scene scene = jittered_fcc(2, radius, 1.98 * radius, jitter, 5);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> speed(0.0, 0.01), spin(0.0, spin_rate);
+  for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
+  if (spin_rate > 0) {
+    for (auto& w : scene.particles.angular_velocity) w = {spin(rng), spin(rng), spin(rng)};
+  }
+  Engine<Model> engine(scene, {});
+  const double dt = dt_fraction * engine.critical_time_step();
+  const double start = engine.kinetic_energy() + engine.elastic_energy();
+  double worst = 0.0;
+  for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
+    engine.step(dt);
+    worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
+  }
+  return worst;
+}
+
+}  // namespace
+
 TEST_CASE("energy is conserved to second order without damping or sliding", "[dem][energy]") {
-  auto drift = [](double dt_fraction) {
-    Scene scene = jittered_fcc(2, radius, 1.98 * radius, 0.02 * radius, 5);
-    std::mt19937_64 rng(6);
-    std::normal_distribution<double> speed(0.0, 0.01);
-    for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
-    Engine<FrictionlessHertz> engine(scene, {});
-    const double dt = dt_fraction * engine.critical_time_step();
-    const double start = engine.kinetic_energy() + engine.elastic_energy();
-    double worst = 0.0;
-    for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
-      engine.step(dt);
-      worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
-    }
-    return worst;
-  };
-  const double coarse = drift(0.1), fine = drift(0.05);
+  const double coarse = energy_drift<FrictionlessHertz>(0.02 * radius, 0.0, 6, 0.1);
+  const double fine = energy_drift<FrictionlessHertz>(0.02 * radius, 0.0, 6, 0.05);
   INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
   CHECK(coarse < 5e-3);
   CHECK(coarse / fine > 3.0);  // second order: 4 in the limit
@@ -163,23 +175,8 @@ TEST_CASE("with tangential springs and no sliding, energy stays within the law's
   // over 2000 steps whatever the time step, so this is the law, not the integrator. The test
   // bounds it, about a state whose contacts all stay closed (jitter 0.002 R, overlaps 0.02 R);
   // a wrong sign in the torques or the spring update gives errors of order one.
-  auto drift = [](double dt_fraction) {
-    Scene scene = jittered_fcc(2, radius, 1.98 * radius, 0.002 * radius, 5);
-    std::mt19937_64 rng(8);
-    std::normal_distribution<double> speed(0.0, 0.01), spin(0.0, 50.0);
-    for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
-    for (auto& w : scene.particles.angular_velocity) w = {spin(rng), spin(rng), spin(rng)};
-    Engine<HertzMindlinNoSlip> engine(scene, {});
-    const double dt = dt_fraction * engine.critical_time_step();
-    const double start = engine.kinetic_energy() + engine.elastic_energy();
-    double worst = 0.0;
-    for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
-      engine.step(dt);
-      worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
-    }
-    return worst;
-  };
-  const double coarse = drift(0.1), fine = drift(0.05);
+  const double coarse = energy_drift<HertzMindlinNoSlip>(0.002 * radius, 50.0, 8, 0.1);
+  const double fine = energy_drift<HertzMindlinNoSlip>(0.002 * radius, 50.0, 8, 0.05);
   INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
   CHECK(coarse < 2e-3);
   CHECK(fine < 2e-3);

@@ -59,7 +59,6 @@ LinearResponse solve(const Scene& scene, const LinearResponseOptions& options) {
   const std::size_t n = engine.particles().size();
   const auto& radius = engine.particles().radius;
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
-  const int per_particle = Model::tangential ? 6 : 3;
 
   // Degrees of freedom of the backbone; the first backbone particle's translations are held to
   // remove the three rigid translations of the periodic packing.
@@ -80,7 +79,6 @@ LinearResponse solve(const Scene& scene, const LinearResponseOptions& options) {
     }
   }
   if (held < 0) throw InvalidArgument("linear response: every particle is a rattler");
-  (void)per_particle;
   auto dof = [&](std::uint32_t particle, int block, int k) -> std::int64_t {
     const std::int64_t base = block == 0 ? translation_dof[particle] : rotation_dof[particle];
     return base < 0 ? -1 : base + k;
@@ -122,7 +120,6 @@ LinearResponse solve(const Scene& scene, const LinearResponseOptions& options) {
 
   // K = sum B^T S B - C^T (P/l)(I - nn) C over the contacts.
   std::vector<Eigen::Triplet<double>> triplets;
-  const int blocks = Model::tangential ? 4 : 2;  // frictionless: translations only (blocks 0, 2)
   auto block_particle = [](const LinearContact& c, int a) { return a < 2 ? c.i : c.j; };
   auto block_kind = [](int a) { return a % 2; };
   for (const auto& c : contacts) {
@@ -143,7 +140,6 @@ LinearResponse solve(const Scene& scene, const LinearResponseOptions& options) {
       }
     }
   }
-  (void)blocks;
   Eigen::SparseMatrix<double> stiffness(static_cast<int>(count), static_cast<int>(count));
   stiffness.setFromTriplets(triplets.begin(), triplets.end());
   // Sparse LDL^T: the matrix is symmetric; near isostaticity it is singular or indefinite, which

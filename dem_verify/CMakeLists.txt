@@ -3,7 +3,6 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 granmod_library(granmod_dem dem
   src/cell.cpp
   src/pair_list.cpp
-  src/threads.cpp
   src/measure.cpp
   src/prepare.cpp
   src/packing_file.cpp

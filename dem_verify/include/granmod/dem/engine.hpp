@@ -112,9 +112,6 @@ class Engine {
   std::uint64_t force_evaluations_ = 0;
 };
 
-/// Number of OpenMP threads actually available (1 without OpenMP).
-int available_threads();
-
 }  // namespace granmod::dem
 
 #include "granmod/dem/engine_impl.hpp"

@@ -7,7 +7,8 @@ granmod_library(granmod_dem dem
   src/prepare.cpp
   src/packing_file.cpp
   src/probe.cpp
-  src/linear_response.cpp)
+  src/linear_response.cpp
+  src/ladder.cpp)
 # The engine is a header template (the contact laws are compile-time policies), so OpenMP and
 # the theory headers are part of its public interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX

@@ -63,10 +63,69 @@ std::vector<stats::ContactState> contact_states(const Engine<Model>& engine,
   return states;
 }
 
+enum class StrainKind { volume, normal, shear };
+
+double checked_strain(double strain) {
+  require_finite("probe strain", strain);
+  if (strain == 0.0 || std::abs(strain) >= 0.1) {
+    throw InvalidArgument("probe strain must be non-zero and |strain| < 0.1, got " + format_number(strain));
+  }
+  return strain;
+}
+
+// About 1 % of p (SPEC 5), sized with the affine moduli, which bound the true ones from above:
+// Theta_affine = sum K_N l^2 / (9 V); G / Theta is 0.6 + 0.9 K_T/K_N in the average-strain
+// theory (SPEC 2); a uniaxial strain meets Theta + 4 G / 3.
+template <class Model>
+double default_strain(const Engine<Model>& engine, const Measurement& r, StrainKind kind) {
+  const double theta = affine_bulk_modulus(engine);
+  const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
+  const double shear = theta * (0.6 + 0.9 * ratio);
+  const double modulus = kind == StrainKind::volume ? theta : kind == StrainKind::shear ? shear : theta + 4.0 / 3.0 * shear;
+  return 0.01 * r.pressure / modulus;
+}
+
+RelaxOptions relax_options(const ProbeOptions& options) {
+  require_positive("probe unbalanced tolerance", options.unbalanced_tolerance);
+  RelaxOptions relax;
+  relax.tolerance = options.unbalanced_tolerance;
+  relax.max_steps = options.max_steps_per_stage;
+  return relax;
+}
+
+template <class Model>
+ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const RelaxOptions& relax) {
+  const auto start = Clock::now();
+  engine.deform(gradient);
+  const FireResult fire = relax_to_balance(engine, relax);
+  return ProbeStage{engine.contact_stress(), fire.steps, std::chrono::duration<double>(Clock::now() - start).count(),
+                    fire.converged};
+}
+
+// Voigt component k (11, 22, 33, 23, 13, 12) of a compression-positive strain of size e
+// (engineering shear for 23, 13, 12) as a displacement gradient.
+Mat3 voigt_gradient(int component, double strain) {
+  Mat3 grad;
+  if (component < 3) {
+    grad.m[component][component] = -strain;
+  } else {
+    const int pairs[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+    grad.m[pairs[component - 3][0]][pairs[component - 3][1]] = -strain / 2;
+    grad.m[pairs[component - 3][1]][pairs[component - 3][0]] = -strain / 2;
+  }
+  return grad;
+}
+
+std::array<double, 6> voigt_of(const Mat3& s) {
+  return {s.m[0][0], s.m[1][1], s.m[2][2], 0.5 * (s.m[1][2] + s.m[2][1]), 0.5 * (s.m[0][2] + s.m[2][0]),
+          0.5 * (s.m[0][1] + s.m[1][0])};
+}
+
+constexpr const char* no_slip_model = "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
+
 }  // namespace
 
 ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options) {
-  require_positive("probe unbalanced tolerance", options.unbalanced_tolerance);
   EngineOptions engine_options;
   engine_options.threads = options.threads;
   // SPEC 5: friction high enough that nothing slides. The no-slip law drops the Coulomb check.
@@ -75,39 +134,17 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   const Measurement r = measure(engine);
   if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
 
-  double strain = 0.0;
-  if (options.strain) {
-    strain = *options.strain;
-    require_finite("probe strain", strain);
-    if (strain == 0.0 || std::abs(strain) >= 0.1) {
-      throw InvalidArgument("probe strain must be non-zero and |strain| < 0.1, got " + format_number(strain));
-    }
-  } else {
-    // About 1 % of p (SPEC 5), sized with the affine moduli, which bound the true ones from
-    // above: Theta_affine = sum K_N l^2 / (9 V); G / Theta is 0.6 + 0.9 K_T/K_N in the
-    // average-strain theory (SPEC 2).
-    const double theta = affine_bulk_modulus(engine);
-    const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
-    const double modulus = options.mode == ProbeMode::volume ? theta : theta * (0.6 + 0.9 * ratio);
-    strain = 0.01 * r.pressure / modulus;
-  }
-
-  RelaxOptions relax;
-  relax.tolerance = options.unbalanced_tolerance;
-  relax.max_steps = options.max_steps_per_stage;
-  auto stage = [&](const Mat3& gradient) {
-    const auto start = Clock::now();
-    engine.deform(gradient);
-    const FireResult fire = relax_to_balance(engine, relax);
-    return ProbeStage{engine.contact_stress(), fire.steps,
-                      std::chrono::duration<double>(Clock::now() - start).count(), fire.converged};
-  };
+  const double strain = options.strain ? checked_strain(*options.strain)
+                                       : default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume
+                                                                                                     : StrainKind::shear);
+  const RelaxOptions relax = relax_options(options);
+  auto stage = [&](const Mat3& gradient) { return relaxed_stage(engine, gradient, relax); };
 
   ProbeResult result{};
   result.mode = options.mode;
   result.strain = strain;
   result.reference_measurement = r;
-  result.friction_model = "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
+  result.friction_model = no_slip_model;
   result.reference = {r.contact_stress, 0, 0.0, true};
   std::unordered_map<std::uint64_t, ReferenceContact> geometry;
   const auto states_r = contact_states(engine, geometry, true);
@@ -128,13 +165,50 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   if (options.central_difference) {
     // -strain from R, on a fresh engine at the reference state (its springs included).
     Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
-    const auto start = Clock::now();
-    reverse_engine.deform(displacement_gradient(options.mode, -strain));
-    const FireResult fire = relax_to_balance(reverse_engine, relax);
-    result.reverse = ProbeStage{reverse_engine.contact_stress(), fire.steps,
-                                std::chrono::duration<double>(Clock::now() - start).count(), fire.converged};
+    result.reverse = relaxed_stage(reverse_engine, displacement_gradient(options.mode, -strain), relax);
     result.central_modulus = modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
   }
+  return result;
+}
+
+TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOptions& options) {
+  const auto start = Clock::now();
+  const RelaxOptions relax = relax_options(options);
+  EngineOptions engine_options;
+  engine_options.threads = options.threads;
+  Scene at_reference = [&] {
+    Engine<HertzMindlinNoSlip> engine(reference_scene, engine_options);
+    engine.zero_velocities();
+    return engine.snapshot();
+  }();
+  TensorProbeResult result{};
+  result.friction_model = no_slip_model;
+  result.converged = true;
+  std::array<std::array<double, 6>, 6> columns{};
+  for (int k = 0; k < 6; ++k) {
+    Engine<HertzMindlinNoSlip> engine(at_reference, engine_options);
+    const Measurement r = measure(engine);
+    if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+    if (k == 0) result.reference_measurement = r;
+    const auto uk = static_cast<std::size_t>(k);
+    const double strain = options.strain ? checked_strain(*options.strain)
+                                         : default_strain(engine, r, k < 3 ? StrainKind::normal : StrainKind::shear);
+    result.strain[uk] = strain;
+    result.forward[uk] = relaxed_stage(engine, voigt_gradient(k, strain), relax);
+    auto column = voigt_of(difference(result.forward[uk].stress, r.contact_stress));
+    double span = strain;
+    if (options.central_difference) {
+      Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
+      result.reverse[uk] = relaxed_stage(reverse_engine, voigt_gradient(k, -strain), relax);
+      column = voigt_of(difference(result.forward[uk].stress, result.reverse[uk]->stress));
+      span = 2 * strain;
+      result.converged = result.converged && result.reverse[uk]->converged;
+    }
+    result.converged = result.converged && result.forward[uk].converged;
+    for (std::size_t a = 0; a < 6; ++a) columns[a][uk] = column[a] / span;
+  }
+  result.elastic = ElasticTensor::from_stiffness(columns);
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }
 

@@ -84,6 +84,31 @@ for key in ("floppy_modes", "condition_estimate", "degrees_of_freedom", "solver"
     assert key in linear, key
 PY
 
+"$granmod" probe "$work/p.json" --ladder --quiet --format json >"$work/ladder.json" || fail "probe --ladder failed"
+"$granmod" probe "$work/p.json" --mode tensor --format json >"$work/tensor.json" || fail "probe --mode tensor failed"
+/usr/bin/python3 - "$work/ladder.json" "$work/tensor.json" "$work/linear.json" <<'PY' || failures=$((failures + 1))
+import json, sys
+ladder, tensor, linear = (json.load(open(f)) for f in sys.argv[1:4])
+names = [r["model"] for r in ladder["ladder"]]
+assert names == ["theory_exponential", "theory_fitted", "affine", "local_particle", "local_pair",
+                 "linear_response", "nonlinear"], names
+for r in ladder["ladder"]:
+    assert set(r) == {"model", "bulk", "shear", "seconds", "relative_error"}, r
+    assert set(r["relative_error"]) == {"bulk", "shear"}
+    # Each error is this rung against the last one, recomputed from the printed moduli.
+    ref = ladder["ladder"][-1]
+    for k in ("bulk", "shear"):
+        assert abs((r[k] / ref[k] - 1) - r["relative_error"][k]) < 1e-12
+# The ladder's linear rung is the linear response of the same file.
+assert abs(ladder["ladder"][5]["bulk"] / linear["bulk"] - 1) < 1e-6
+# The tensor probe's bulk modulus is its Voigt average, read back from its own tensor.
+c = tensor["stiffness_voigt"]
+assert abs((c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9 / tensor["bulk"] - 1) < 1e-12
+assert tensor["converged"] and len(tensor["strain"]) == 6
+PY
+expect_usage_error "--linear and --ladder" probe "$work/p.json" --linear --ladder
+expect_usage_error --solver probe "$work/p.json" --linear --solver qr
+
 # export-lammps: a data file with every atom and an input script; when LAMMPS is installed, its
 # pressure at step 0 must equal ours (same law, same material, same state).
 "$granmod" export-lammps "$work/p.json" --out "$work/lammps" --dt 2e-8 --steps 1 >/dev/null || fail "export-lammps failed"

@@ -45,10 +45,10 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
   CHECK(result.irreversibility.gained == 0);
   // Linear response: no curvature at all, and no fluctuations by symmetry.
   const LinearResponse linear = linear_response(lattice);
-  CHECK_THAT(linear.bulk, WithinRel(exact, 1e-9));
-  CHECK(linear.floppy_modes == 0);
+  CHECK_THAT(linear.elastic.bulk, WithinRel(exact, 1e-9));
+  CHECK(linear.floppy_modes == std::size_t{0});
   for (int a = 0; a < 6; ++a)
-    for (int b = 0; b < 6; ++b) CHECK_THAT(linear.stiffness[a][b], WithinAbs(linear.stiffness[b][a], 1e-12 * linear.bulk));
+    for (int b = 0; b < 6; ++b) CHECK_THAT(linear.elastic.stiffness[a][b], WithinAbs(linear.elastic.stiffness[b][a], 1e-12 * linear.elastic.bulk));
 }
 
 TEST_CASE("random packing: volume and shear probes, reversible volume increments", "[dem][probe]") {
@@ -88,15 +88,15 @@ TEST_CASE("random packing: volume and shear probes, reversible volume increments
   // Contacts that touch at zero gap may close; they carry next to no force, so the comparison
   // still holds (the issue's condition is that no load-bearing contact changes).
   INFO("contacts gained " << bulk_small.irreversibility.gained << ", lost " << bulk_small.irreversibility.lost);
-  INFO("bulk: linear " << linear_response(packing.scene).bulk << ", probe " << *bulk_small.central_modulus);
+  INFO("bulk: linear " << linear_response(packing.scene).elastic.bulk << ", probe " << *bulk_small.central_modulus);
   const LinearResponse linear = linear_response(packing.scene);
-  CHECK_THAT(linear.bulk, WithinRel(*bulk_small.central_modulus, 0.02));
-  CHECK_THAT(linear.shear_12, WithinRel(*shear_small.central_modulus, 0.02));
+  CHECK_THAT(linear.elastic.bulk, WithinRel(*bulk_small.central_modulus, 0.02));
+  CHECK_THAT(linear.elastic.shear_12, WithinRel(*shear_small.central_modulus, 0.02));
   // The affine bulk modulus of the same network (SPEC 7: sum K_N l^2 / (9V) + (2/3) p) bounds
   // the relaxed ones from above.
   const Engine<HertzMindlinNoSlip> engine(packing.scene, {});
   const double affine = affine_bulk_modulus(engine) + 2.0 / 3.0 * packing.measurement.pressure;
-  CHECK(linear.bulk < affine);
+  CHECK(linear.elastic.bulk < affine);
   CHECK(bulk_small.modulus < affine);
 
   // The thread count changes nothing: the engine's sums have a fixed order.

@@ -3,10 +3,12 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
@@ -27,26 +29,56 @@ struct ProbeArguments {
   std::string max_steps = "2e6";
   bool central = false;
   bool linear = false;
+  bool ladder = false;
+  bool quiet = false;
+  std::string solver = "auto";
   std::string format = "table";
 };
+
+LinearResponseOptions linear_options(const ProbeArguments& a) {
+  LinearResponseOptions options;
+  const std::string solver = parse_choice("--solver", a.solver, {"auto", "ldlt", "cg"});
+  options.solver = solver == "ldlt" ? LinearSolver::ldlt : solver == "cg" ? LinearSolver::conjugate_gradient : LinearSolver::automatic;
+  return options;
+}
+
+ordered_json tensor_json(const ElasticTensor& t) {
+  ordered_json rows = ordered_json::array();
+  for (const auto& row : t.stiffness) rows.push_back(row);
+  return rows;
+}
+
+void print_tensor(const ElasticTensor& t) {
+  std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear " << rounded(t.shear, 6)
+            << " Pa (isotropic averages), dsigma_12/dgamma_12 " << rounded(t.shear_12, 6)
+            << " Pa\n  C (Pa, Voigt 11 22 33 23 13 12):\n";
+  for (const auto& row : t.stiffness) {
+    std::cout << "   ";
+    for (double v : row) std::cout << ' ' << std::setw(12) << rounded(v, 5);
+    std::cout << '\n';
+  }
+}
+
+constexpr const char* voigt_order = "11 22 33 23 13 12, engineering shear strains, compression positive";
 
 int run_linear_response(const ProbeArguments& a, const std::string& format) {
   PackingData data;
   with_option(a.file, [&] { data = read_packing(a.file); });
-  LinearResponseOptions options;
-  // The probe's contact law: Mindlin springs and rotations unless the packing is frictionless.
-  options.rotations = data.scene.contact.friction > 0;
+  // The probe's contact law (SPEC 5: nothing slides): Mindlin springs and rotations, whatever
+  // friction made the packing.
+  const LinearResponseOptions options = linear_options(a);
   const auto start = std::chrono::steady_clock::now();
   LinearResponse r;
   with_option(a.file, [&] { r = linear_response(data.scene, options); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  ordered_json tensor = ordered_json::array();
-  for (const auto& row : r.stiffness) tensor.push_back(row);
-  ordered_json out = {{"bulk", r.bulk}, {"shear", r.shear}, {"shear_12", r.shear_12}, {"stiffness_voigt", tensor},
-                      {"voigt_order", "11 22 33 23 13 12, engineering shear strains, compression positive"},
+  auto optional_json = [](const auto& value) { return value ? ordered_json(*value) : ordered_json(nullptr); };
+  ordered_json out = {{"bulk", r.elastic.bulk}, {"shear", r.elastic.shear}, {"shear_12", r.elastic.shear_12},
+                      {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order},
                       {"degrees_of_freedom", r.degrees_of_freedom}, {"contacts_used", r.contacts_used},
-                      {"rattlers_removed", r.rattlers}, {"floppy_modes", r.floppy_modes},
-                      {"condition_estimate", r.condition_estimate}, {"solver", r.solver},
+                      {"rattlers_removed", r.rattlers}, {"floppy_modes", optional_json(r.floppy_modes)},
+                      {"condition_estimate", optional_json(r.condition_estimate)},
+                      {"iterations", optional_json(r.iterations)}, {"residual", optional_json(r.residual)},
+                      {"solver", r.solver},
                       {"rotations", options.rotations}, {"seconds", seconds},
                       {"parameters", {{"file", a.file}, {"granmod_version", GRANMOD_VERSION}}}};
   if (format == "json") {
@@ -54,15 +86,14 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
     return 0;
   }
   std::cout << "linear response of " << a.file << " (" << r.degrees_of_freedom << " degrees of freedom, " << r.contacts_used
-            << " contacts, " << r.rattlers << " rattlers removed, " << r.floppy_modes << " floppy modes, condition ~"
-            << rounded(r.condition_estimate, 3) << ", " << rounded(seconds, 3) << " s)\n"
-            << "  bulk " << rounded(r.bulk, 6) << " Pa, shear " << rounded(r.shear, 6) << " Pa (isotropic averages), "
-            << "dsigma_12/dgamma_12 " << rounded(r.shear_12, 6) << " Pa\n  C (Pa, Voigt 11 22 33 23 13 12):\n";
-  for (const auto& row : r.stiffness) {
-    std::cout << "   ";
-    for (double v : row) std::cout << ' ' << std::setw(12) << rounded(v, 5);
-    std::cout << '\n';
+            << " contacts, " << r.rattlers << " rattlers removed, ";
+  if (r.floppy_modes) {
+    std::cout << *r.floppy_modes << " floppy modes, condition ~" << rounded(*r.condition_estimate, 3);
+  } else {
+    std::cout << *r.iterations << " CG iterations, residual " << rounded(*r.residual, 2);
   }
+  std::cout << ", " << rounded(seconds, 3) << " s; " << r.solver << ")\n";
+  print_tensor(r.elastic);
   return 0;
 }
 
@@ -77,12 +108,9 @@ ordered_json ratio_json(const stats::RatioMeasure& r) {
           {"left_out", r.left_out}, {"floor", r.floor}};
 }
 
-int run_probe_command(const ProbeArguments& a) {
-  const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear"});
-  const std::string format = parse_choice("--format", a.format, {"table", "json"});
-  if (a.linear) return run_linear_response(a, format);
+ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
   ProbeOptions options;
-  options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
+  options.mode = mode == "shear" ? ProbeMode::shear : ProbeMode::volume;
   if (!a.strain.empty()) {
     options.strain = parse_number("--strain", a.strain);
     if (*options.strain == 0 || std::abs(*options.strain) >= 0.1) {
@@ -93,6 +121,116 @@ int run_probe_command(const ProbeArguments& a) {
   options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
   options.max_steps_per_stage = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   options.central_difference = a.central;
+  return options;
+}
+
+ordered_json stage_json(const ProbeStage& stage) {
+  return {{"steps", stage.steps}, {"seconds", stage.seconds}, {"converged", stage.converged}};
+}
+
+ordered_json tensor_probe_json(const TensorProbeResult& t) {
+  ordered_json strain = ordered_json::array(), stages = ordered_json::array();
+  for (std::size_t k = 0; k < 6; ++k) {
+    strain.push_back(t.strain[k]);
+    ordered_json stage = {{"forward", stage_json(t.forward[k])}};
+    if (t.reverse[k]) stage["reverse"] = stage_json(*t.reverse[k]);
+    stages.push_back(stage);
+  }
+  return {{"bulk", t.elastic.bulk}, {"shear", t.elastic.shear}, {"shear_12", t.elastic.shear_12},
+          {"stiffness_voigt", tensor_json(t.elastic)}, {"voigt_order", voigt_order}, {"strain", strain},
+          {"stages", stages}, {"seconds", t.seconds}, {"converged", t.converged}, {"friction", t.friction_model}};
+}
+
+int run_tensor_probe_command(const ProbeArguments& a, const std::string& format) {
+  const ProbeOptions options = probe_options(a, "tensor");
+  PackingData data;
+  with_option(a.file, [&] { data = read_packing(a.file); });
+  TensorProbeResult t;
+  with_option(a.file, [&] { t = run_tensor_probe(data.scene, options); });
+  if (format == "json") {
+    ordered_json out = tensor_probe_json(t);
+    out["mode"] = "tensor";
+    out["parameters"] = {{"file", a.file}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
+                         {"central_difference", options.central_difference}, {"granmod_version", GRANMOD_VERSION}};
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::cout << "six-component probe of " << a.file << " (" << rounded(t.seconds, 3) << " s, strains";
+    for (double e : t.strain) std::cout << ' ' << rounded(e, 3);
+    std::cout << ")\n";
+    print_tensor(t.elastic);
+  }
+  if (!t.converged) {
+    std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
+    return 1;
+  }
+  return 0;
+}
+
+int run_ladder_command(const ProbeArguments& a, const std::string& format) {
+  LadderOptions options;
+  options.probe = probe_options(a, "tensor");
+  options.linear = linear_options(a);
+  if (!a.quiet && isatty(STDERR_FILENO)) {
+    options.on_rung = [](const std::string& model) { std::cerr << "ladder: " << model << "...\n"; };
+  }
+  PackingData data;
+  with_option(a.file, [&] { data = read_packing(a.file); });
+  Ladder ladder;
+  with_option(a.file, [&] { ladder = run_ladder(data.scene, options); });
+  const auto& m = ladder.theory.measurement;
+  const auto& lr = ladder.linear;
+  auto optional_json = [](const auto& value) { return value ? ordered_json(*value) : ordered_json(nullptr); };
+  if (format == "json") {
+    ordered_json rungs = ordered_json::array();
+    for (const auto& r : ladder.rungs) {
+      rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
+                       {"relative_error", {{"bulk", r.bulk_error}, {"shear", r.shear_error}}}});
+    }
+    ordered_json out = {
+        {"ladder", rungs},
+        {"packing", {{"particles", data.scene.particles.size()}, {"pressure", m.pressure}, {"phi", m.solid_fraction},
+                     {"Z", m.coordination.z}, {"Z_star", m.coordination.z_star},
+                     {"rattler_fraction", m.coordination.rattler_fraction}}},
+        {"theory", {{"fitted_family", ladder.theory.fitted_family},
+                    {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
+                    {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
+                    {"warnings", ladder.theory.warnings}}},
+        {"linear_response", {{"solver", lr.solver}, {"degrees_of_freedom", lr.degrees_of_freedom},
+                             {"floppy_modes", optional_json(lr.floppy_modes)},
+                             {"condition_estimate", optional_json(lr.condition_estimate)},
+                             {"iterations", optional_json(lr.iterations)}, {"residual", optional_json(lr.residual)}}},
+        {"nonlinear", tensor_probe_json(ladder.nonlinear)},
+        {"parameters", {{"file", a.file}, {"tolerance", options.probe.unbalanced_tolerance},
+                        {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}}}};
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
+              << rounded(m.pressure, 4) << " Pa, phi " << rounded(m.solid_fraction, 4) << ", Z* "
+              << rounded(m.coordination.z_star, 4) << ", rattlers " << rounded(m.coordination.rattler_fraction, 3)
+              << "; fitted forces: " << ladder.theory.fitted_family << "\n";
+    Table table({"model", "bulk_MPa", "shear_MPa", "seconds", "bulk_error", "shear_error"});
+    for (const auto& r : ladder.rungs) {
+      table.add_row({r.model, rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),
+                     rounded(r.bulk_error, 3), rounded(r.shear_error, 3)});
+    }
+    table.write_aligned(std::cout);
+    for (const auto& w : ladder.theory.warnings) std::cout << "warning: " << w << '\n';
+  }
+  if (!ladder.nonlinear.converged) {
+    std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
+    return 1;
+  }
+  return 0;
+}
+
+int run_probe_command(const ProbeArguments& a) {
+  const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear", "tensor"});
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (a.linear && a.ladder) throw UsageError("--linear and --ladder: choose one");
+  if (a.linear) return run_linear_response(a, format);
+  if (a.ladder) return run_ladder_command(a, format);
+  if (mode == "tensor") return run_tensor_probe_command(a, format);
+  const ProbeOptions options = probe_options(a, mode);
   PackingData data;
   with_option(a.file, [&] { data = read_packing(a.file); });
   ProbeResult result;
@@ -154,7 +292,10 @@ Command add_probe_command(CLI::App& parent) {
       "or shear dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
       "and chi (contact forces), as mean of ratios and ratio of sums.");
   app->add_option("FILE", a->file, "Packing file (granmod pack)")->required();
-  app->add_option("--mode", a->mode, "volume (eps = (e/3) I) or shear (eps_12 = eps_21 = g/2)")->capture_default_str();
+  app->add_option("--mode", a->mode,
+                  "volume (eps = (e/3) I), shear (eps_12 = eps_21 = g/2) or tensor (six probes, one per Voigt "
+                  "component, each from R: the full stiffness tensor and its isotropic moduli)")
+      ->capture_default_str();
   app->add_option("--strain", a->strain,
                   "Compression-positive strain e or g; default: the size that changes the stress by "
                   "about 1 % of p, from the affine moduli");
@@ -166,6 +307,15 @@ Command add_probe_command(CLI::App& parent) {
   app->add_flag("--linear", a->linear,
                 "Instead of the nonlinear probe: the linear response of the contact network as it stands "
                 "(6x6 elastic tensor, isotropic bulk and shear moduli, floppy modes, condition estimate)");
+  app->add_flag("--ladder", a->ladder,
+                "The ladder of models on this packing, each with its wall time and its error against the "
+                "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
+                "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
+  app->add_flag("--quiet", a->quiet, "No progress on stderr");
+  app->add_option("--solver", a->solver,
+                  "Linear response solver: ldlt (exact, counts floppy modes), cg (conjugate gradients, "
+                  "fast at N ~ 1e4) or auto (ldlt up to 20,000 degrees of freedom)")
+      ->capture_default_str();
   app->add_option("--format", a->format, "table or json")->capture_default_str();
   return {app, [a] { return run_probe_command(*a); }};
 }

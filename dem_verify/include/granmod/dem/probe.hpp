@@ -2,10 +2,12 @@
 // Strain probes (SPEC 5): from an equilibrium state R, a homogeneous strain increment, relaxation
 // at fixed cell (F), the opposite increment, relaxation again (B). Friction is taken high enough
 // that nothing slides: the probe runs the no-slip Hertz-Mindlin law (no Coulomb check at all).
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/stats/irreversibility.hpp"
@@ -49,5 +51,22 @@ struct ProbeResult {
 /// Throws granmod::InvalidArgument for a bad strain or an empty packing, BlowUp if the physics
 /// breaks down.
 ProbeResult run_probe(const Scene& reference, const ProbeOptions& options);
+
+/// The full stiffness tensor from six nonlinear probes, one per Voigt strain component, each
+/// applied to R and relaxed (forward only; with central_difference also -strain from R).
+struct TensorProbeResult {
+  ElasticTensor elastic;          // secant (or central-difference) columns dsigma / deps_k
+  std::array<double, 6> strain;   // per component: eps_kk for 11, 22, 33; gamma for 23, 13, 12
+  std::array<ProbeStage, 6> forward;
+  std::array<std::optional<ProbeStage>, 6> reverse;
+  Measurement reference_measurement;
+  std::string friction_model;
+  bool converged;
+  double seconds;
+};
+
+/// `options.mode` is ignored; `options.strain`, when set, is every component's size (unset: the
+/// size that changes the stress by about 1 % of p in each). Same errors as run_probe.
+TensorProbeResult run_tensor_probe(const Scene& reference, const ProbeOptions& options);
 
 }  // namespace granmod::dem

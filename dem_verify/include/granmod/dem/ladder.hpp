@@ -1,0 +1,61 @@
+#pragma once
+// From one packing to every model of its moduli (issue 5): the closed-form theory of SPEC 2-4
+// fed with the packing's own Z*, phi, x0 and p, then the network approximations, the linear
+// response and the nonlinear probe, each with its wall time: the speed-accuracy trade.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "granmod/dem/linear_response.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/probe.hpp"
+#include "granmod/theory/prediction.hpp"
+
+namespace granmod::dem {
+
+/// The theory's view of a packing. The probes run without sliding, so the network is rough
+/// whatever mu_prep made it: rattlers by the frictional rule, Z* and phi (1 - x0) counted
+/// without them (SPEC 3), the measured contact pressure as p0.
+struct PackingTheory {
+  Measurement measurement;   // the no-slip network's measures
+  double pressure;           // Pa
+  theory::Prediction exponential;  // exponential forces, Gamma(4/3)
+  theory::Prediction fitted;       // the best (lowest AIC) of the stats/ families
+  std::string fitted_family;
+  double fitted_stiffness_factor;
+  double sample_stiffness_factor;  // <f^(1/3)> of the forces themselves
+  double measure_seconds;     // building the network and measuring it
+  double fit_seconds;         // fitting the five families
+  double prediction_seconds;  // one closed-form prediction
+  std::vector<std::string> warnings;  // Z* outside [4, 22/3] (extrapolated)
+};
+
+/// Throws granmod::InvalidArgument when the packing carries no stress or too few forces.
+PackingTheory packing_theory(const Scene& scene);
+
+struct LadderRung {
+  std::string model;  // theory_exponential, theory_fitted, affine, local_particle, local_pair,
+                      // linear_response, nonlinear
+  double bulk;        // Pa
+  double shear;       // Pa, isotropic (Voigt) average for the tensors; theory's G
+  double seconds;     // wall time of this rung alone
+  double bulk_error;  // (bulk - nonlinear) / nonlinear
+  double shear_error;
+};
+
+struct LadderOptions {
+  ProbeOptions probe;              // the nonlinear rung (six components); mode ignored
+  LinearResponseOptions linear;    // rotations is always on: the probe's contacts are rough
+  std::function<void(const std::string& model)> on_rung;  // called before each rung
+};
+
+struct Ladder {
+  std::vector<LadderRung> rungs;  // in the order above
+  PackingTheory theory;
+  LinearResponse linear;
+  TensorProbeResult nonlinear;
+};
+
+Ladder run_ladder(const Scene& scene, const LadderOptions& options);
+
+}  // namespace granmod::dem

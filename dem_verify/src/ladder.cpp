@@ -1,0 +1,107 @@
+#include "granmod/dem/ladder.hpp"
+
+#include <chrono>
+
+#include "granmod/stats/force_laws.hpp"
+#include "granmod/stats/goodness.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+}  // namespace
+
+PackingTheory packing_theory(const Scene& scene) {
+  auto start = Clock::now();
+  const Engine<HertzMindlinNoSlip> engine(scene, {});
+  PackingTheory result{};
+  result.measurement = measure(engine);
+  result.measure_seconds = seconds_since(start);
+  const Measurement& m = result.measurement;
+  if (m.contacts == 0 || !(m.pressure > 0)) throw InvalidArgument("theory of a packing: the packing carries no stress");
+  result.pressure = m.pressure;
+
+  // The backbone's normal forces: the contacts that Z* counts.
+  std::vector<double> forces;
+  for (const auto& c : engine.contacts()) {
+    if (!m.coordination.is_rattler[c.first] && !m.coordination.is_rattler[c.second]) forces.push_back(c.normal_force);
+  }
+  start = Clock::now();
+  const stats::ForceSample sample(forces);
+  if (sample.size() < 2 || sample.degenerate()) throw InvalidArgument("theory of a packing: too few distinct contact forces to fit");
+  const auto fits = stats::fit_models(sample, stats::all_families);
+  const auto& best = fits[stats::best_by_aic(fits)];
+  result.fitted_family = std::string(stats::family_name(stats::family_of(best.law)));
+  result.fitted_stiffness_factor = stats::stiffness_factor(best.law);
+  result.fit_seconds = seconds_since(start);
+  result.sample_stiffness_factor = theory::stiffness_factor_sample(forces);
+
+  theory::PredictionRequest request;
+  request.material = scene.material.elastic;
+  request.packing = theory::PackingState::excluding_rattlers(m.coordination.z_star, m.solid_fraction,
+                                                             m.coordination.rattler_fraction);
+  request.pressure = m.pressure;
+  request.extrapolation = theory::Extrapolation::allow;
+  request.forces = theory::ForceAverage::exponential();
+  start = Clock::now();
+  result.exponential = theory::predict(request);
+  result.prediction_seconds = seconds_since(start);
+  request.forces = theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
+  result.fitted = theory::predict(request);
+  result.warnings = result.exponential.warnings;
+  return result;
+}
+
+Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
+  Ladder ladder{};
+  auto announce = [&](const char* model) {
+    if (options.on_rung) options.on_rung(model);
+  };
+  auto add = [&](const char* model, double bulk, double shear, double seconds) {
+    ladder.rungs.push_back({model, bulk, shear, seconds, 0.0, 0.0});
+  };
+
+  announce("theory_exponential");
+  ladder.theory = packing_theory(scene);
+  const PackingTheory& theory = ladder.theory;
+  add("theory_exponential", theory.exponential.fluctuation.bulk, theory.exponential.fluctuation.shear,
+      theory.measure_seconds + theory.prediction_seconds);
+  announce("theory_fitted");
+  add("theory_fitted", theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
+      theory.measure_seconds + theory.fit_seconds + theory.prediction_seconds);
+
+  const std::pair<const char*, NetworkApproximation> approximations[] = {
+      {"affine", NetworkApproximation::affine},
+      {"local_particle", NetworkApproximation::local_particle},
+      {"local_pair", NetworkApproximation::local_pair}};
+  for (const auto& [model, approximation] : approximations) {
+    announce(model);
+    const auto start = Clock::now();
+    const ElasticTensor t = network_approximation(scene, approximation, true);
+    add(model, t.bulk, t.shear, seconds_since(start));
+  }
+
+  announce("linear_response");
+  const auto start = Clock::now();
+  LinearResponseOptions linear = options.linear;
+  linear.rotations = true;
+  ladder.linear = linear_response(scene, linear);
+  add("linear_response", ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
+
+  announce("nonlinear");
+  ladder.nonlinear = run_tensor_probe(scene, options.probe);
+  add("nonlinear", ladder.nonlinear.elastic.bulk, ladder.nonlinear.elastic.shear, ladder.nonlinear.seconds);
+
+  const LadderRung& reference = ladder.rungs.back();
+  for (auto& rung : ladder.rungs) {
+    rung.bulk_error = rung.bulk / reference.bulk - 1;
+    rung.shear_error = rung.shear / reference.shear - 1;
+  }
+  return ladder;
+}
+
+}  // namespace granmod::dem

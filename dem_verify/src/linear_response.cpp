@@ -6,7 +6,6 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <omp.h>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/theory/errors.hpp"

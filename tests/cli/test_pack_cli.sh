@@ -41,11 +41,11 @@ advanced = json.load(open(f"{work}/advance.json"))
 assert advanced["particle_steps_per_second"] > 0 and advanced["steps"] == 50
 assert json.load(open(f"{work}/q.json"))["provenance"]["command"] == "advance"
 PY
-# A blow-up (a time step a thousand times too large) stops with one line naming the contact and
-# saves the last good state, springs included.
+# A blow-up (a time step a thousand times too large) stops with one line naming the contact or
+# the runaway particle and saves the last good state, springs included.
 cp "$work/p.json" "$work/boom.json"
 "$granmod" advance "$work/boom.json" --steps 100 --dt 2e-5 >/dev/null 2>"$work/boom.err" && fail "advance did not stop"
-[ "$(wc -l <"$work/boom.err")" -eq 1 ] && grep -q "contact (" "$work/boom.err" || fail "blow-up message: $(cat "$work/boom.err")"
+[ "$(wc -l <"$work/boom.err")" -eq 1 ] && grep -Eq "contact \(|runaway kinetic energy: particle [0-9]+" "$work/boom.err" || fail "blow-up message: $(cat "$work/boom.err")"
 /usr/bin/python3 -c "import json, sys; d = json.load(open(sys.argv[1])); assert d['contacts']['first']" \
   "$work/boom.json.last-good.json" || fail "no last good state with contacts"
 

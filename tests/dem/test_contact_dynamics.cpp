@@ -262,6 +262,24 @@ TEST_CASE("a blow-up stops with one line naming the contact", "[dem][blowup]") {
   CHECK_THROWS_WITH(Engine<FrictionlessHertz>(scene, {}), Catch::Contains("contact (0, 1)"));
 }
 
+TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blowup]") {
+  Scene scene = two_spheres(radius, 0.5 * radius, 20 * radius);
+  // Particle 1 at 0.2 R per step of 1e-8 s: far past the limit of 0.1 R.
+  scene.particles.velocity.assign(2, {});
+  scene.particles.angular_velocity.assign(2, {});
+  scene.particles.velocity[1] = {0.0, 0.2 * radius / 1e-8, 0.0};
+  Engine<FrictionlessHertz> engine(scene, {});
+  CHECK_THROWS_WITH(engine.step(1e-8), Catch::Contains("runaway kinetic energy: particle 1"));
+  // A NaN velocity is a runaway too.
+  scene.particles.velocity[1] = {std::nan(""), 0.0, 0.0};
+  Engine<FrictionlessHertz> broken(scene, {});
+  CHECK_THROWS_AS(broken.step(1e-8), BlowUp);
+  // Just below the limit nothing happens.
+  scene.particles.velocity[1] = {0.0, 0.09 * radius / 1e-8, 0.0};
+  Engine<FrictionlessHertz> fast(scene, {});
+  CHECK_NOTHROW(fast.step(1e-8));
+}
+
 TEST_CASE("results are bitwise identical for one and two threads", "[dem][threads]") {
   Scene scene = jittered_fcc(3, radius, 1.98 * radius, 0.02 * radius, 4);
   scene.contact.friction = 0.5;

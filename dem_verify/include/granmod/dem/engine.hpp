@@ -24,6 +24,10 @@ class BlowUp : public std::runtime_error {
 struct EngineOptions {
   double skin_fraction = 0.1;          // Verlet skin / mean diameter
   double overlap_limit_fraction = 0.05;  // overlap / (R_i + R_j) that counts as a blow-up
+  /// Runaway kinetic energy: a particle that moves more than this fraction of its radius in
+  /// one time step has left the regime the integrator resolves (a Hertz contact lasts tens of
+  /// steps), so its kinetic energy is no longer physical.
+  double runaway_step_fraction = 0.1;
   int threads = 1;
 };
 
@@ -95,6 +99,7 @@ class Engine {
  private:
   void rebuild(bool force_rebuild);
   void accumulate();
+  [[noreturn]] void throw_runaway(double dt) const;
 
   Scene scene_;
   EngineOptions options_;

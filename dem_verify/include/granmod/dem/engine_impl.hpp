@@ -191,8 +191,8 @@ void Engine<Model>::compute_forces(double dt) {
   if (max_ratio > options_.overlap_limit_fraction) {
     for (std::size_t q = 0; q < pairs_.size(); ++q) {
       if (pair_overlap_[q] / (radius[pairs_.first[q]] + radius[pairs_.second[q]]) == max_ratio) {
-        throw BlowUp("overlap of contact (" + std::to_string(pairs_.first[q]) + ", " +
-                     std::to_string(pairs_.second[q]) + ") is " + format_number(max_ratio) +
+        throw BlowUp("overlap of contact (" + std::to_string(scene_.particles.id[pairs_.first[q]]) + ", " +
+                     std::to_string(scene_.particles.id[pairs_.second[q]]) + ") is " + format_number(max_ratio) +
                      " of R_i + R_j, above the limit " + format_number(options_.overlap_limit_fraction));
       }
     }
@@ -221,7 +221,7 @@ void Engine<Model>::accumulate() {
   if (!finite) {
     for (std::size_t i = 0; i < force_.size(); ++i) {
       if (!std::isfinite(norm_squared(force_[i]))) {
-        throw BlowUp("force on particle " + std::to_string(i) + " is not finite");
+        throw BlowUp("force on particle " + std::to_string(scene_.particles.id[i]) + " is not finite");
       }
     }
   }
@@ -257,15 +257,39 @@ void Engine<Model>::step(double dt) {
       if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
     }
   };
-#pragma omp parallel for schedule(static) num_threads(options_.threads)
+  // Largest (step / radius)^2 over the particles (a NaN counts as infinite), for the runaway test.
+  double runaway = 0.0;
+#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : runaway)
   for (std::int64_t i = 0; i < n; ++i) {
     kick(i);
-    p.position[i] += dt * p.velocity[i];
+    const Vec3 move = dt * p.velocity[i];
+    p.position[i] += move;
+    const double ratio = norm_squared(move) / (p.radius[i] * p.radius[i]);
+    runaway = std::max(runaway, std::isnan(ratio) ? INFINITY : ratio);
     if constexpr (Model::tangential) rotation_[i] += dt * p.angular_velocity[i];
   }
+  if (!(runaway <= options_.runaway_step_fraction * options_.runaway_step_fraction)) throw_runaway(dt);
   compute_forces(dt);
 #pragma omp parallel for schedule(static) num_threads(options_.threads)
   for (std::int64_t i = 0; i < n; ++i) kick(i);
+}
+
+template <class Model>
+void Engine<Model>::throw_runaway(double dt) const {
+  const auto& p = scene_.particles;
+  std::size_t worst = 0;
+  double largest = -1.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double ratio = norm(p.velocity[i]) * dt / p.radius[i];
+    if (!(ratio <= largest)) {
+      largest = ratio;
+      worst = i;
+      if (!std::isfinite(ratio)) break;
+    }
+  }
+  throw BlowUp("runaway kinetic energy: particle " + std::to_string(p.id[worst]) + " moved " + format_number(largest) +
+               " of its radius in one time step (speed " + format_number(norm(p.velocity[worst])) +
+               " m/s), above the limit " + format_number(options_.runaway_step_fraction));
 }
 
 template <class Model>

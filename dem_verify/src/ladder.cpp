@@ -52,6 +52,8 @@ PackingTheory packing_theory(const Scene& scene) {
   result.prediction_seconds = seconds_since(start);
   request.forces = theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
   result.fitted = theory::predict(request);
+  request.forces = theory::ForceAverage::from_factor("measured", result.sample_stiffness_factor);
+  result.measured = theory::predict(request);
   result.warnings = result.exponential.warnings;
   return result;
 }

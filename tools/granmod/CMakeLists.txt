@@ -1,5 +1,5 @@
 add_executable(granmod main.cpp cli_support.cpp column_file.cpp predict_command.cpp fit_forces_command.cpp
-  pack_command.cpp export_lammps_command.cpp probe_command.cpp)
+  pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp atomic_file.cpp)
 target_link_libraries(granmod PRIVATE granmod::theory granmod::stats granmod::dem CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(granmod PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_warnings(granmod)

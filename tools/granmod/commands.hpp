@@ -16,5 +16,6 @@ Command add_pack_command(CLI::App& parent);
 Command add_advance_command(CLI::App& parent);
 Command add_export_lammps_command(CLI::App& parent);
 Command add_probe_command(CLI::App& parent);
+Command add_sweep_command(CLI::App& parent);
 
 }  // namespace granmod::cli

@@ -36,15 +36,6 @@ struct PackArguments {
   bool quiet = false;
 };
 
-// A state with its contacts (springs included), under the law its friction implies.
-void write_scene(const std::string& path, const Scene& scene, const std::string& provenance) {
-  if (scene.contact.friction > 0) {
-    write_packing(path, Engine<HertzMindlinCoulomb>(scene, {}), provenance);
-  } else {
-    write_packing(path, Engine<FrictionlessHertz>(scene, {}), provenance);
-  }
-}
-
 ordered_json measurement_json(const Measurement& m) {
   return {{"phi", m.solid_fraction},
           {"Z", m.coordination.z},
@@ -104,7 +95,7 @@ int run_pack(const PackArguments& a) {
   } catch (const PreparationBlowUp& error) {
     if (show_progress) std::cerr << '\n';
     const std::string saved = a.out + ".last-good.json";
-    write_scene(saved, error.last_good_state,
+    write_scene_packing(saved, error.last_good_state,
                 ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
@@ -118,7 +109,7 @@ int run_pack(const PackArguments& a) {
   summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;
-  write_scene(a.out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
+  write_scene_packing(a.out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
 
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
@@ -173,7 +164,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
     }
   } catch (const BlowUp& error) {
     const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
-    write_scene(saved, last_good,
+    write_scene_packing(saved, last_good,
                 ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; the state at step " +
                              std::to_string(last_good_step) + " is saved to " + saved);

@@ -21,6 +21,7 @@ struct PackingTheory {
   double pressure;           // Pa
   theory::Prediction exponential;  // exponential forces, Gamma(4/3)
   theory::Prediction fitted;       // the best (lowest AIC) of the stats/ families
+  theory::Prediction measured;     // the forces themselves: <f^(1/3)> of the sample
   std::string fitted_family;
   double fitted_stiffness_factor;
   double sample_stiffness_factor;  // <f^(1/3)> of the forces themselves

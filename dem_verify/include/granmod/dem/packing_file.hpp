@@ -31,6 +31,16 @@ void write_packing(const std::string& path, const Engine<Model>& engine, const s
   write_packing(path, engine.snapshot(), engine.contacts(), provenance_json);
 }
 
+/// A scene with its contacts measured under the law its friction implies (Coulomb-capped
+/// Hertz-Mindlin when friction > 0, frictionless Hertz otherwise).
+inline void write_scene_packing(const std::string& path, const Scene& scene, const std::string& provenance_json) {
+  if (scene.contact.friction > 0) {
+    write_packing(path, Engine<HertzMindlinCoulomb>(scene, {}), provenance_json);
+  } else {
+    write_packing(path, Engine<FrictionlessHertz>(scene, {}), provenance_json);
+  }
+}
+
 /// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another
 /// format or version, inconsistent arrays, bad values).
 PackingData read_packing(const std::string& path);

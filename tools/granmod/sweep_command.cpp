@@ -1,0 +1,375 @@
+// granmod sweep: packings over mu_prep x p0 x seed, each probed in volume and shear and set
+// against the theory (issue 6). Every finished point is one file written atomically, so a killed
+// sweep restarts where it stopped; the tables are rebuilt from the point files after each point.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/dem/ladder.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/dem/probe.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+namespace fs = std::filesystem;
+
+struct SweepArguments {
+  std::string scale = "small";
+  std::string particles;
+  std::string frictions;
+  std::string pressures;
+  std::string seeds;
+  std::string threads = "1";
+  std::string tolerance = "1e-4";
+  std::string out;
+  bool no_ladder = false;
+  bool keep_packings = false;
+  bool quiet = false;
+};
+
+// The two presets of the issue: small (a few minutes, what CI runs) and paper (N = 10,000).
+struct Grid {
+  std::size_t particles;
+  std::vector<double> frictions;
+  std::vector<double> pressures;
+  std::vector<double> seeds;
+};
+
+Grid preset(const std::string& scale) {
+  if (scale == "paper") return {10'000, {0.02, 0.1, 0.3, 1.0}, {5e4, 1e6, 1e7}, {1}};
+  return {1000, {0.0, 0.1, 0.3, 1.0}, {1e5, 1e6}, {1, 2}};
+}
+
+struct PointKey {
+  double friction;
+  double pressure;
+  std::uint64_t seed;
+  std::string name() const {
+    return "mu_" + exact(friction) + "_p0_" + exact(pressure) + "_seed_" + std::to_string(seed);
+  }
+};
+
+// What makes two points comparable: a finished point made with other settings is not reused.
+ordered_json settings_json(std::size_t particles, double tolerance, bool ladder) {
+  return {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
+}
+
+double ratio(double measured, double predicted) { return measured / predicted; }
+
+ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
+                           const std::string& packing_path, bool show_progress) {
+  const auto start = std::chrono::steady_clock::now();
+  PreparationOptions preparation;
+  preparation.particles = particles;
+  preparation.pressure = key.pressure;
+  preparation.preparation_friction = key.friction;
+  preparation.seed = key.seed;
+  preparation.threads = threads;
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  auto progress = [&](const PreparationProgress& p) {
+    if (!show_progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_print < std::chrono::milliseconds(500)) return;
+    last_print = now;
+    std::fprintf(stderr, "\r  %-8s p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu ", p.stage, p.pressure,
+                 p.solid_fraction, p.coordination, p.unbalanced_force_ratio, static_cast<unsigned long long>(p.steps));
+  };
+  const PreparationResult packing = prepare_packing(preparation, progress);
+  if (show_progress) std::cerr << '\n';
+  if (!packing_path.empty()) {
+    write_scene_packing(packing_path, packing.scene,
+                        ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
+  }
+  const double preparation_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const PackingTheory theory = packing_theory(packing.scene);
+  ProbeOptions probe;
+  probe.unbalanced_tolerance = tolerance;
+  probe.threads = threads;
+  const auto probe_start = std::chrono::steady_clock::now();
+  const ProbeResult volume = run_probe(packing.scene, probe);
+  probe.mode = ProbeMode::shear;
+  const ProbeResult shear = run_probe(packing.scene, probe);
+  const double probe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - probe_start).count();
+
+  const Measurement& m = theory.measurement;
+  const double theta = volume.modulus, g = shear.modulus;
+  const auto& as = theory.exponential.average_strain;
+  const auto& fl_exp = theory.exponential.fluctuation;
+  const auto& fl_measured = theory.measured.fluctuation;
+  // The paper's normalisation, phi K_N / (pi d), with the exponential <K_N> and the phi that
+  // goes with Z* (SPEC 3): the theory curves are then functions of Z alone.
+  const double diameter = packing.scene.material.elastic.diameter();
+  const double scale = m.solid_fraction * (1 - m.coordination.rattler_fraction) * theory.exponential.normal_stiffness /
+                       (std::numbers::pi * diameter);
+  ordered_json row = {
+      {"mu_prep", key.friction}, {"p0", key.pressure}, {"seed", key.seed}, {"n", particles},
+      {"converged", packing.converged && volume.forward.converged && volume.backward.converged &&
+                        shear.forward.converged && shear.backward.converged},
+      {"phi", m.solid_fraction}, {"Z", m.coordination.z}, {"Z_star", m.coordination.z_star},
+      {"rattler_fraction", m.coordination.rattler_fraction}, {"pressure", m.pressure},
+      {"theta", theta}, {"g", g},
+      {"theta_as", as.bulk}, {"g_as", as.shear},
+      {"theta_fl_exp", fl_exp.bulk}, {"g_fl_exp", fl_exp.shear},
+      {"theta_fl_measured", fl_measured.bulk}, {"g_fl_measured", fl_measured.shear},
+      {"theta_over_as", ratio(theta, as.bulk)}, {"g_over_as", ratio(g, as.shear)},
+      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)}, {"g_over_fl_exp", ratio(g, fl_exp.shear)},
+      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)}, {"g_over_fl_measured", ratio(g, fl_measured.shear)},
+      {"modulus_scale", scale},
+      {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
+      {"sample_stiffness_factor", theory.sample_stiffness_factor}, {"fitted_family", theory.fitted_family},
+      {"zeta_volume", volume.irreversibility.zeta.mean_ratio},
+      {"zeta_volume_sums", volume.irreversibility.zeta.ratio_of_sums},
+      {"chi_volume", volume.irreversibility.chi.mean_ratio},
+      {"chi_volume_sums", volume.irreversibility.chi.ratio_of_sums},
+      {"zeta_shear", shear.irreversibility.zeta.mean_ratio},
+      {"zeta_shear_sums", shear.irreversibility.zeta.ratio_of_sums},
+      {"chi_shear", shear.irreversibility.chi.mean_ratio},
+      {"chi_shear_sums", shear.irreversibility.chi.ratio_of_sums},
+      {"gained_volume", volume.irreversibility.gained}, {"lost_volume", volume.irreversibility.lost},
+      {"gained_shear", shear.irreversibility.gained}, {"lost_shear", shear.irreversibility.lost},
+      {"strain_volume", volume.strain}, {"strain_shear", shear.strain},
+      {"preparation_steps", packing.steps}, {"preparation_seconds", preparation_seconds},
+      {"probe_seconds", probe_seconds}};
+  ordered_json rungs = ordered_json::array();
+  double ladder_seconds = 0.0;
+  if (with_ladder) {
+    const auto ladder_start = std::chrono::steady_clock::now();
+    LadderOptions options;
+    options.probe.unbalanced_tolerance = tolerance;
+    options.probe.threads = threads;
+    try {
+      const Ladder ladder = run_ladder(packing.scene, options);
+      for (const auto& r : ladder.rungs) {
+        rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
+                         {"bulk_error", r.bulk_error}, {"shear_error", r.shear_error}});
+      }
+    } catch (const granmod::InvalidArgument& error) {
+      // Near isostaticity the linear response may refuse (floppy network); the point stands.
+      row["ladder_error"] = error.what();
+    }
+    ladder_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ladder_start).count();
+  }
+  row["ladder_seconds"] = ladder_seconds;
+  row["point_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return {{"row", row}, {"ladder", rungs}};
+}
+
+std::string csv_cell(const ordered_json& value) {
+  if (value.is_number_float()) return exact(value.get<double>());
+  if (value.is_string()) {
+    const std::string s = value.get<std::string>();
+    return s.find_first_of(",\"\n") == std::string::npos ? s : "\"" + s + "\"";  // no quotes in our strings
+  }
+  return value.dump();
+}
+
+// The tables, rebuilt from every point file present (sorted by mu_prep, p0, seed).
+void write_tables(const fs::path& out, const std::vector<ordered_json>& points) {
+  if (points.empty()) return;
+  std::vector<const ordered_json*> sorted;
+  for (const auto& p : points) sorted.push_back(&p);
+  std::sort(sorted.begin(), sorted.end(), [](const ordered_json* a, const ordered_json* b) {
+    const auto& x = (*a)["row"];
+    const auto& y = (*b)["row"];
+    return std::make_tuple(x["mu_prep"].get<double>(), x["p0"].get<double>(), x["seed"].get<std::uint64_t>()) <
+           std::make_tuple(y["mu_prep"].get<double>(), y["p0"].get<double>(), y["seed"].get<std::uint64_t>());
+  });
+  std::vector<std::string> columns;
+  for (const auto& [name, value] : (*sorted.front())["row"].items()) {
+    if (name != "ladder_error") columns.push_back(name);
+  }
+  std::ostringstream csv;
+  for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << columns[c];
+  csv << '\n';
+  for (const auto* p : sorted) {
+    const auto& row = (*p)["row"];
+    for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << (row.contains(columns[c]) ? csv_cell(row[columns[c]]) : "");
+    csv << '\n';
+  }
+  write_file_atomically((out / "sweep.csv").string(), csv.str());
+
+  std::ostringstream md;
+  md << "| mu_prep | p0 (Pa) | seed | phi | Z* | x0 | Theta (MPa) | Theta / AS | Theta / FL exp | Theta / FL meas "
+        "| G (MPa) | G / AS | G / FL exp | G / FL meas | zeta vol | chi vol | zeta shear | chi shear | s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto* p : sorted) {
+    const auto& r = (*p)["row"];
+    auto v = [&](const char* key, int digits) { return rounded(r[key].get<double>(), digits); };
+    md << "| " << v("mu_prep", 3) << " | " << v("p0", 3) << " | " << r["seed"].get<std::uint64_t>() << " | " << v("phi", 4)
+       << " | " << v("Z_star", 4) << " | " << v("rattler_fraction", 3) << " | " << rounded(r["theta"].get<double>() / 1e6, 4)
+       << " | " << v("theta_over_as", 3) << " | " << v("theta_over_fl_exp", 3) << " | " << v("theta_over_fl_measured", 3)
+       << " | " << rounded(r["g"].get<double>() / 1e6, 4) << " | " << v("g_over_as", 3) << " | " << v("g_over_fl_exp", 3)
+       << " | " << v("g_over_fl_measured", 3) << " | " << v("zeta_volume", 3) << " | " << v("chi_volume", 3) << " | "
+       << v("zeta_shear", 3) << " | " << v("chi_shear", 3) << " | " << v("point_seconds", 3) << " |\n";
+  }
+  md << "\nAS: average strain, exponential forces (SPEC 2, 3). FL exp, FL meas: pair fluctuation (SPEC 4) with "
+        "exponential forces and with the packing's own forces. Measured Theta and G from the volume and shear "
+        "probes (SPEC 5); zeta and chi as mean of ratios; s: wall seconds for the point.\n";
+  write_file_atomically((out / "sweep.md").string(), md.str());
+
+  std::ostringstream ladder;
+  ladder << "mu_prep,p0,seed,Z_star,model,bulk,shear,seconds,bulk_error,shear_error\n";
+  for (const auto* p : sorted) {
+    const auto& r = (*p)["row"];
+    for (const auto& rung : (*p)["ladder"]) {
+      ladder << exact(r["mu_prep"].get<double>()) << ',' << exact(r["p0"].get<double>()) << ','
+             << r["seed"].get<std::uint64_t>() << ',' << exact(r["Z_star"].get<double>()) << ','
+             << rung["model"].get<std::string>() << ',' << exact(rung["bulk"].get<double>()) << ','
+             << exact(rung["shear"].get<double>()) << ',' << exact(rung["seconds"].get<double>()) << ','
+             << exact(rung["bulk_error"].get<double>()) << ',' << exact(rung["shear_error"].get<double>()) << '\n';
+    }
+  }
+  write_file_atomically((out / "ladder.csv").string(), ladder.str());
+}
+
+// The theory's normalised moduli over Z in [4, 22/3] (SPEC 2, 4), for the figures' curves.
+void write_theory_curve(const fs::path& out) {
+  std::ostringstream csv;
+  csv << "Z,theta_as,g_as,theta_fl,g_fl\n";
+  for (int k = 0; k <= 100; ++k) {
+    theory::PredictionRequest request;
+    const double z = theory::fluctuation_z_min + (theory::fluctuation_z_max - theory::fluctuation_z_min) * k / 100.0;
+    request.packing = theory::PackingState::counting_every_particle(z, 0.6);
+    const auto n = theory::predict(request).normalised;
+    csv << exact(z) << ',' << exact(n.average_strain.bulk) << ',' << exact(n.average_strain.shear) << ','
+        << exact(n.fluctuation.bulk) << ',' << exact(n.fluctuation.shear) << '\n';
+  }
+  write_file_atomically((out / "theory_curve.csv").string(), csv.str());
+}
+
+std::vector<double> values_or(const std::string& option, const std::string& text, const std::vector<double>& fallback) {
+  return text.empty() ? fallback : parse_value_list(option, text);
+}
+
+int run_sweep(const SweepArguments& a) {
+  const std::string scale = parse_choice("--scale", a.scale, {"small", "paper"});
+  const Grid grid = preset(scale);
+  const std::size_t particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 2, 1e8);
+  const auto frictions = values_or("--mu-prep", a.frictions, grid.frictions);
+  const auto pressures = values_or("--p0", a.pressures, grid.pressures);
+  const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
+  for (double mu : frictions)
+    if (mu < 0) throw UsageError("--mu-prep: every value must be >= 0, got " + exact(mu));
+  for (double p : pressures)
+    if (!(p > 0 && p < 1e12)) throw UsageError("--p0: every value must lie in (0, 1e12) Pa, got " + exact(p));
+  for (double s : seeds)
+    if (s < 0 || s != std::floor(s) || s > 9007199254740992.0) throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
+  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
+  if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
+  const bool with_ladder = !a.no_ladder;
+
+  const fs::path out(a.out);
+  const fs::path points_dir = out / "points";
+  std::error_code error;
+  fs::create_directories(points_dir, error);
+  if (error) throw UsageError("--out: cannot create " + points_dir.string() + ": " + error.message());
+  if (a.keep_packings) fs::create_directories(out / "packings");
+  // A killed sweep may leave a temporary point file behind; it was never a point.
+  for (const auto& entry : fs::directory_iterator(points_dir)) {
+    if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
+  }
+  const ordered_json settings = settings_json(particles, tolerance, with_ladder);
+  write_file_atomically((out / "sweep.json").string(),
+                        ordered_json{{"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
+                                     {"seeds", seeds}, {"threads", threads}, {"granmod_version", GRANMOD_VERSION}}
+                                .dump(2) + "\n");
+  write_theory_curve(out);
+
+  std::vector<PointKey> keys;
+  for (double mu : frictions)
+    for (double p : pressures)
+      for (double s : seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
+  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  std::vector<ordered_json> points;
+  std::size_t reused = 0;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const PointKey& key = keys[k];
+    const fs::path file = points_dir / (key.name() + ".json");
+    if (fs::exists(file)) {
+      std::ifstream in(file);
+      ordered_json point = ordered_json::parse(in, nullptr, false);
+      if (point.is_discarded() || !point.contains("settings")) {
+        throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
+      }
+      if (point["settings"] != settings) {
+        throw UsageError(file.string() + ": made with other settings (" + point["settings"].dump() + ", now " +
+                         settings.dump() + "); choose another --out");
+      }
+      points.push_back(std::move(point));
+      ++reused;
+      continue;
+    }
+    if (show_progress) {
+      std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 " << exact(key.pressure)
+                << " Pa, seed " << key.seed << '\n';
+    }
+    const std::string packing_path = a.keep_packings ? (out / "packings" / (key.name() + ".json")).string() : "";
+    ordered_json point = compute_point(key, particles, tolerance, with_ladder, threads, packing_path, show_progress);
+    point["settings"] = settings;
+    point["granmod_version"] = GRANMOD_VERSION;
+    write_file_atomically(file.string(), point.dump(1) + "\n");
+    points.push_back(std::move(point));
+    write_tables(out, points);
+    if (show_progress) std::cerr << "  done in " << rounded(points.back()["row"]["point_seconds"].get<double>(), 4) << " s\n";
+  }
+  write_tables(out, points);
+  std::cout << "sweep: " << keys.size() << " points (" << reused << " already done) in " << out.string()
+            << ": sweep.csv, sweep.md, ladder.csv, theory_curve.csv\n";
+  bool converged = true;
+  for (const auto& p : points) converged = converged && p["row"]["converged"].get<bool>();
+  if (!converged) {
+    std::cerr << "granmod sweep: some points did not reach the tolerances (column 'converged')\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& parent) {
+  auto a = std::make_shared<SweepArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "sweep",
+      "Theory against simulation over mu_prep x p0 x seed (issue 6): for each point a packing\n"
+      "(granmod pack), volume and shear probes (granmod probe) and the theory for its own Z*, phi\n"
+      "and p (average strain, pair fluctuation with exponential and with the measured forces), plus\n"
+      "the ladder of models unless --no-ladder. Each point is written atomically to OUT/points/, so\n"
+      "a killed sweep resumes where it stopped; OUT/sweep.csv, sweep.md, ladder.csv and\n"
+      "theory_curve.csv are rebuilt after every point. Presets: --scale small (N 1000, mu_prep\n"
+      "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2: a few minutes) and --scale paper (N 10000, mu_prep 0.02,0.1,0.3,1,\n"
+      "p0 5e4,1e6,1e7 Pa, seed 1); --n, --mu-prep, --p0 and --seeds override them.");
+  app->add_option("--scale", a->scale, "small or paper")->capture_default_str();
+  app->add_option("--n", a->particles, "Particles per packing (default: the scale's)");
+  app->add_option("--mu-prep", a->frictions, "Preparation frictions, a list or A:B:STEP ranges (default: the scale's)");
+  app->add_option("--p0", a->pressures, "Pressures in Pa, a list or ranges (default: the scale's)");
+  app->add_option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: 1)");
+  app->add_option("--threads", a->threads, "OpenMP threads for every simulation")->capture_default_str();
+  app->add_option("--tolerance", a->tolerance, "Probe relaxation: largest backbone force / mean contact force")
+      ->capture_default_str();
+  app->add_option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");
+  app->add_flag("--no-ladder", a->no_ladder, "Leave out the ladder of models (it costs a linear response per point)");
+  app->add_flag("--keep-packings", a->keep_packings, "Also write each packing to OUT/packings/");
+  app->add_flag("--quiet", a->quiet, "No progress on stderr");
+  return {app, [a] { return run_sweep(*a); }};
+}
+
+}  // namespace granmod::cli

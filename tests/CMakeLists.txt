@@ -2,6 +2,7 @@ add_subdirectory(theory)
 add_subdirectory(stats)
 add_subdirectory(dem)
 add_subdirectory(cli)
+add_subdirectory(sweep)
 
 # find_package(granmod) from an outside project. A sanitizer build would need the same flags
 # in the consumer, so the check runs in the plain build only.

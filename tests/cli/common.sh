@@ -17,3 +17,9 @@ expect_usage_error() {
   [ "$(printf '%s\n' "$err" | wc -l)" -eq 1 ] || fail "$*: stderr is not one line: $err"
   case "$err" in *"$word"*) ;; *) fail "$*: stderr does not name '$word': $err" ;; esac
 }
+
+# finish NAME: reports the count and exits non-zero when anything failed.
+finish() {
+  echo "$1 checks: $failures failed"
+  [ "$failures" -eq 0 ]
+}

@@ -1,0 +1,13 @@
+# The sweep and the notebooks (issue 6). The small sweep (N = 1000, 16 points, about two minutes)
+# is the notebooks' input; both run in the plain build only, where they take minutes rather than
+# the sanitizers' tens of minutes. The resume test is tiny and runs everywhere.
+add_test(NAME sweep/resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_resume.sh $<TARGET_FILE:granmod>)
+if(NOT GRANMOD_SANITIZE)
+  set(small_sweep ${CMAKE_BINARY_DIR}/sweep-small)
+  add_test(NAME sweep/small COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_small.sh $<TARGET_FILE:granmod> ${small_sweep})
+  set_tests_properties(sweep/small PROPERTIES FIXTURES_SETUP small_sweep)
+  add_test(NAME notebooks/figures
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebooks.sh ${PROJECT_SOURCE_DIR}/notebooks ${small_sweep}
+            ${CMAKE_BINARY_DIR}/notebook-figures)
+  set_tests_properties(notebooks/figures PROPERTIES FIXTURES_REQUIRED small_sweep)
+endif()

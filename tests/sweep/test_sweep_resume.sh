@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# A killed sweep resumes where it stopped and loses no finished point; points made with other
+# settings are refused rather than mixed.
+set -uo pipefail
+granmod=$1
+source "$(dirname "$0")/../cli/common.sh"
+grid=(--n 64 --mu-prep 0.3 --p0 1e5,1e6 --seeds 1 --no-ladder --quiet)
+"$granmod" sweep "${grid[@]}" --out "$work/s" >/dev/null || fail "first sweep failed"
+points=("$work"/s/points/*.json)
+[ ${#points[@]} -eq 2 ] || fail "expected 2 point files, found ${#points[@]}"
+first=$(ls "$work"/s/points/*p0_1e+05*.json)
+before=$(stat -c '%i %Y' "$first"; md5sum <"$first")
+# Lose one point (as a kill between points would) and leave a stale temporary file behind.
+rm "$(ls "$work"/s/points/*p0_1e+06*.json)"
+echo "half" >"$first.tmp.999"
+"$granmod" sweep "${grid[@]}" --out "$work/s" >"$work/out" || fail "resumed sweep failed"
+grep -q "2 points (1 already done)" "$work/out" || fail "resume did not reuse the finished point: $(cat "$work/out")"
+[ "$(stat -c '%i %Y' "$first"; md5sum <"$first")" = "$before" ] || fail "the finished point was rewritten"
+[ ! -e "$first.tmp.999" ] || fail "the stale temporary file was not removed"
+[ "$(tail -n +2 "$work/s/sweep.csv" | wc -l)" -eq 2 ] || fail "sweep.csv does not list both points"
+# A kill mid-point leaves no point file: SIGKILL during the second run, then resume.
+rm "$(ls "$work"/s/points/*p0_1e+06*.json)"
+timeout -s KILL 0.3 "$granmod" sweep "${grid[@]}" --out "$work/s" >/dev/null 2>&1
+for f in "$work"/s/points/*.json; do
+  /usr/bin/python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$f" || fail "$f is not whole JSON after a kill"
+done
+"$granmod" sweep "${grid[@]}" --out "$work/s" >"$work/out" || fail "sweep after a kill failed"
+[ "$(ls "$work"/s/points/*.json | wc -l)" -eq 2 ] || fail "the killed point was not redone"
+# Other settings: refused, nothing lost.
+expect_usage_error "other settings" sweep --n 80 --mu-prep 0.3 --p0 1e5 --seeds 1 --no-ladder --quiet --out "$work/s"
+[ "$(stat -c '%i %Y' "$first"; md5sum <"$first")" = "$before" ] || fail "a refused sweep touched a point"
+expect_usage_error --mu-prep sweep --mu-prep -1 --out "$work/t"
+expect_usage_error --scale sweep --scale huge --out "$work/t"
+expect_usage_error --out sweep --scale small
+finish "sweep resume"

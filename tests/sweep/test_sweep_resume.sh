@@ -18,6 +18,10 @@ grep -q "2 points (1 already done)" "$work/out" || fail "resume did not reuse th
 [ "$(stat -c '%i %Y' "$first"; md5sum <"$first")" = "$before" ] || fail "the finished point was rewritten"
 [ ! -e "$first.tmp.999" ] || fail "the stale temporary file was not removed"
 [ "$(tail -n +2 "$work/s/sweep.csv" | wc -l)" -eq 2 ] || fail "sweep.csv does not list both points"
+# A call on part of the grid rebuilds the tables from every point of the folder.
+"$granmod" sweep --n 64 --mu-prep 0.3 --p0 1e5 --seeds 1 --no-ladder --quiet --out "$work/s" >"$work/out" || fail "sub-grid sweep failed"
+[ "$(tail -n +2 "$work/s/sweep.csv" | wc -l)" -eq 2 ] || fail "a sub-grid call dropped points from sweep.csv"
+grep -q "hold 2 points" "$work/out" || fail "sub-grid output: $(cat "$work/out")"
 # A kill mid-point leaves no point file: SIGKILL during the second run, then resume.
 rm "$(ls "$work"/s/points/*p0_1e+06*.json)"
 timeout -s KILL 0.3 "$granmod" sweep "${grid[@]}" --out "$work/s" >/dev/null 2>&1

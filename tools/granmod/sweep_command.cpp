@@ -255,6 +255,28 @@ void write_theory_curve(const fs::path& out) {
   write_file_atomically((out / "theory_curve.csv").string(), csv.str());
 }
 
+// A finished point file, checked against this sweep's settings (never mixed with others).
+ordered_json read_point(const fs::path& file, const ordered_json& settings) {
+  std::ifstream in(file);
+  ordered_json point = ordered_json::parse(in, nullptr, false);
+  if (point.is_discarded() || !point.contains("settings") || !point.contains("row")) {
+    throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
+  }
+  if (point["settings"] != settings) {
+    throw UsageError(file.string() + ": made with other settings (" + point["settings"].dump() + ", now " +
+                     settings.dump() + "); choose another --out");
+  }
+  return point;
+}
+
+std::vector<ordered_json> folder_points(const fs::path& points_dir, const ordered_json& settings) {
+  std::vector<ordered_json> points;
+  for (const auto& entry : fs::directory_iterator(points_dir)) {
+    if (entry.path().extension() == ".json") points.push_back(read_point(entry.path(), settings));
+  }
+  return points;
+}
+
 std::vector<double> values_or(const std::string& option, const std::string& text, const std::vector<double>& fallback) {
   return text.empty() ? fallback : parse_value_list(option, text);
 }
@@ -288,10 +310,9 @@ int run_sweep(const SweepArguments& a) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
   }
   const ordered_json settings = settings_json(particles, tolerance, with_ladder);
-  write_file_atomically((out / "sweep.json").string(),
-                        ordered_json{{"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
-                                     {"seeds", seeds}, {"threads", threads}, {"granmod_version", GRANMOD_VERSION}}
-                                .dump(2) + "\n");
+  ordered_json manifest = {{"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
+                           {"seeds", seeds}, {"threads", threads}, {"granmod_version", GRANMOD_VERSION}};
+  write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
   std::vector<PointKey> keys;
@@ -299,22 +320,12 @@ int run_sweep(const SweepArguments& a) {
     for (double p : pressures)
       for (double s : seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
-  std::vector<ordered_json> points;
   std::size_t reused = 0;
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const PointKey& key = keys[k];
     const fs::path file = points_dir / (key.name() + ".json");
     if (fs::exists(file)) {
-      std::ifstream in(file);
-      ordered_json point = ordered_json::parse(in, nullptr, false);
-      if (point.is_discarded() || !point.contains("settings")) {
-        throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
-      }
-      if (point["settings"] != settings) {
-        throw UsageError(file.string() + ": made with other settings (" + point["settings"].dump() + ", now " +
-                         settings.dump() + "); choose another --out");
-      }
-      points.push_back(std::move(point));
+      read_point(file, settings);
       ++reused;
       continue;
     }
@@ -327,13 +338,23 @@ int run_sweep(const SweepArguments& a) {
     point["settings"] = settings;
     point["granmod_version"] = GRANMOD_VERSION;
     write_file_atomically(file.string(), point.dump(1) + "\n");
-    points.push_back(std::move(point));
-    write_tables(out, points);
-    if (show_progress) std::cerr << "  done in " << rounded(points.back()["row"]["point_seconds"].get<double>(), 4) << " s\n";
+    write_tables(out, folder_points(points_dir, settings));
+    if (show_progress) std::cerr << "  done in " << rounded(point["row"]["point_seconds"].get<double>(), 4) << " s\n";
   }
+  // The tables hold every point of the folder, this call's grid and any other (several calls on
+  // parts of a grid, side by side, make one table).
+  const std::vector<ordered_json> points = folder_points(points_dir, settings);
   write_tables(out, points);
-  std::cout << "sweep: " << keys.size() << " points (" << reused << " already done) in " << out.string()
-            << ": sweep.csv, sweep.md, ladder.csv, theory_curve.csv\n";
+  ordered_json names = ordered_json::array();
+  for (const auto& p : points) {
+    const auto& r = p["row"];
+    names.push_back(PointKey{r["mu_prep"].get<double>(), r["p0"].get<double>(), r["seed"].get<std::uint64_t>()}.name());
+  }
+  std::sort(names.begin(), names.end());
+  manifest["points_in_tables"] = names;
+  write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
+  std::cout << "sweep: " << keys.size() << " points (" << reused << " already done); the tables in " << out.string()
+            << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold " << points.size() << " points\n";
   bool converged = true;
   for (const auto& p : points) converged = converged && p["row"]["converged"].get<bool>();
   if (!converged) {

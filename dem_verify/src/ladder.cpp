@@ -1,6 +1,7 @@
 #include "granmod/dem/ladder.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/goodness.hpp"
@@ -64,7 +65,7 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
     if (options.on_rung) options.on_rung(model);
   };
   auto add = [&](const char* model, double bulk, double shear, double seconds) {
-    ladder.rungs.push_back({model, bulk, shear, seconds, 0.0, 0.0});
+    ladder.rungs.push_back({model, bulk, shear, seconds, 0.0, 0.0, {}});
   };
 
   announce("theory_exponential");
@@ -91,8 +92,14 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   const auto start = Clock::now();
   LinearResponseOptions linear = options.linear;
   linear.rotations = true;
-  ladder.linear = linear_response(scene, linear);
-  add("linear_response", ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
+  try {
+    ladder.linear = linear_response(scene, linear);
+    add("linear_response", ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
+  } catch (const InvalidArgument& error) {
+    // The other rungs still stand: a network too floppy for CG is itself a finding.
+    add("linear_response", NAN, NAN, seconds_since(start));
+    ladder.rungs.back().failure = error.what();
+  }
 
   announce("nonlinear");
   ladder.nonlinear = run_tensor_probe(scene, options.probe);

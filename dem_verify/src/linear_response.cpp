@@ -384,8 +384,7 @@ LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& 
     const Eigen::SparseMatrix<double, Eigen::RowMajor> k = assemble<Eigen::RowMajor>(network, map);
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::Lower | Eigen::Upper> solver(k);
     solver.setTolerance(options.cg_tolerance);
-    solver.setMaxIterations(static_cast<Eigen::Index>(options.cg_max_iterations > 0 ? options.cg_max_iterations
-                                                                                     : 10 * result.degrees_of_freedom));
+    solver.setMaxIterations(static_cast<Eigen::Index>(options.cg_max_iterations));
     std::size_t iterations = 0;
     double residual = 0.0;
     for (std::size_t mode = 0; mode < 6; ++mode) {

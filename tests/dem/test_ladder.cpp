@@ -129,3 +129,20 @@ TEST_CASE("random packing: the ladder's order, its reference and its closed-form
   const double bracket = 2.8 * z + 14.5 / std::pow(z, 3) - 38 / (z * z) + 33.6 / z - 12.7;
   CHECK_THAT(ladder.rungs[0].bulk, WithinRel(phi * kn / (5 * pi * d) * bracket, 1e-10));
 }
+
+TEST_CASE("random packing: a linear response that refuses leaves the other rungs standing", "[dem][ladder]") {
+  const PreparationResult& packing = small_packing();
+  REQUIRE(packing.converged);
+  LadderOptions options;
+  options.linear.solver = LinearSolver::conjugate_gradient;
+  options.linear.cg_max_iterations = 1;  // far too few: CG must refuse
+  const Ladder ladder = run_ladder(packing.scene, options);
+  REQUIRE(ladder.rungs.size() == 7);
+  CHECK(ladder.rungs[5].model == "linear_response");
+  CHECK_THAT(ladder.rungs[5].failure, Catch::Contains("conjugate gradients"));
+  CHECK(std::isnan(ladder.rungs[5].bulk));
+  for (std::size_t k : {0, 1, 2, 3, 4, 6}) {
+    CHECK(ladder.rungs[k].failure.empty());
+    CHECK(std::isfinite(ladder.rungs[k].bulk));
+  }
+}

@@ -185,6 +185,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     for (const auto& r : ladder.rungs) {
       rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
                        {"relative_error", {{"bulk", r.bulk_error}, {"shear", r.shear_error}}}});
+      if (!r.failure.empty()) rungs.back()["failure"] = r.failure;
     }
     ordered_json out = {
         {"ladder", rungs},
@@ -215,6 +216,8 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     }
     table.write_aligned(std::cout);
     for (const auto& w : ladder.theory.warnings) std::cout << "warning: " << w << '\n';
+    for (const auto& r : ladder.rungs)
+      if (!r.failure.empty()) std::cout << r.model << ": " << r.failure << '\n';
   }
   if (!ladder.nonlinear.converged) {
     std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";

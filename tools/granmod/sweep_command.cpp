@@ -160,6 +160,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
       for (const auto& r : ladder.rungs) {
         rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
                          {"bulk_error", r.bulk_error}, {"shear_error", r.shear_error}});
+        if (!r.failure.empty()) row["ladder_error"] = r.failure;
       }
     } catch (const granmod::InvalidArgument& error) {
       // Near isostaticity the linear response may refuse (floppy network); the point stands.
@@ -180,6 +181,9 @@ std::string csv_cell(const ordered_json& value) {
   }
   return value.dump();
 }
+
+// A failed rung's moduli are NaN, which JSON stores as null: an empty CSV cell.
+std::string number_or_empty(const ordered_json& value) { return value.is_number() ? exact(value.get<double>()) : ""; }
 
 // The tables, rebuilt from every point file present (sorted by mu_prep, p0, seed).
 void write_tables(const fs::path& out, const std::vector<ordered_json>& points) {
@@ -232,9 +236,9 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
     for (const auto& rung : (*p)["ladder"]) {
       ladder << exact(r["mu_prep"].get<double>()) << ',' << exact(r["p0"].get<double>()) << ','
              << r["seed"].get<std::uint64_t>() << ',' << exact(r["Z_star"].get<double>()) << ','
-             << rung["model"].get<std::string>() << ',' << exact(rung["bulk"].get<double>()) << ','
-             << exact(rung["shear"].get<double>()) << ',' << exact(rung["seconds"].get<double>()) << ','
-             << exact(rung["bulk_error"].get<double>()) << ',' << exact(rung["shear_error"].get<double>()) << '\n';
+             << rung["model"].get<std::string>() << ',' << number_or_empty(rung["bulk"]) << ','
+             << number_or_empty(rung["shear"]) << ',' << number_or_empty(rung["seconds"]) << ','
+             << number_or_empty(rung["bulk_error"]) << ',' << number_or_empty(rung["shear_error"]) << '\n';
     }
   }
   write_file_atomically((out / "ladder.csv").string(), ladder.str());

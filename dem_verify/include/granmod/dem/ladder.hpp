@@ -42,6 +42,9 @@ struct LadderRung {
   double seconds;     // wall time of this rung alone
   double bulk_error;  // (bulk - nonlinear) / nonlinear
   double shear_error;
+  /// Why this rung has no moduli (they are NaN then): the linear response refuses a network
+  /// too close to floppy for conjugate gradients. Empty when the rung succeeded.
+  std::string failure;
 };
 
 struct LadderOptions {
@@ -53,7 +56,7 @@ struct LadderOptions {
 struct Ladder {
   std::vector<LadderRung> rungs;  // in the order above
   PackingTheory theory;
-  LinearResponse linear;
+  LinearResponse linear;  // empty when its rung failed
   TensorProbeResult nonlinear;
 };
 

@@ -38,7 +38,9 @@ struct LinearResponseOptions {
   LinearSolver solver = LinearSolver::automatic;
   std::size_t direct_limit = 20'000;  // degrees of freedom (about 3,500 frictional particles)
   double cg_tolerance = 1e-6;          // relative residual |K q - f| / |f| per strain mode
-  std::size_t cg_max_iterations = 0;   // 0: 10 x the degrees of freedom
+  /// Converged solves of 10,000-sphere packings took up to ~15,000 iterations at 1e-6; near
+  /// isostaticity (Z* ~ 4.3) CG stalls, and a cap makes it refuse in minutes rather than hours.
+  std::size_t cg_max_iterations = 100'000;
 };
 
 struct LinearResponse {

@@ -10,8 +10,10 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"

@@ -77,6 +77,7 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   add("theory_fitted", theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
       theory.measure_seconds + theory.fit_seconds + theory.prediction_seconds);
 
+  // Each rung linearises the packing itself, so its time is what a user choosing it would pay.
   const std::pair<const char*, NetworkApproximation> approximations[] = {
       {"affine", NetworkApproximation::affine},
       {"local_particle", NetworkApproximation::local_particle},

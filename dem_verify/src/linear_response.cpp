@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "granmod/dem/measure.hpp"
+#include "granmod/dem/voigt.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -76,12 +77,11 @@ struct LinearContact {
 // displacement gradients (grad = -eps).
 std::array<Matrix3, 6> unit_gradients() {
   std::array<Matrix3, 6> grads;
-  const int pairs[3][2] = {{1, 2}, {0, 2}, {0, 1}};
   for (int mode = 0; mode < 6; ++mode) {
-    Matrix3 eps = Matrix3::Zero();
-    if (mode < 3) eps(mode, mode) = 1.0;
-    if (mode >= 3) eps(pairs[mode - 3][0], pairs[mode - 3][1]) = eps(pairs[mode - 3][1], pairs[mode - 3][0]) = 0.5;
-    grads[static_cast<std::size_t>(mode)] = -eps;
+    const Mat3 eps = voigt_unit_strain(mode);
+    Matrix3& grad = grads[static_cast<std::size_t>(mode)];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) grad(r, c) = -eps.m[r][c];
   }
   return grads;
 }
@@ -146,8 +146,10 @@ struct Network {
   // One Voigt column of the tensor from V dsigma summed over the contacts.
   std::array<double, 6> voigt_column(const Matrix3& sum, const Matrix3& grad) const {
     const Matrix3 change = sum / volume - grad.trace() * stress;
-    return {change(0, 0), change(1, 1), change(2, 2), 0.5 * (change(1, 2) + change(2, 1)),
-            0.5 * (change(0, 2) + change(2, 0)), 0.5 * (change(0, 1) + change(1, 0))};
+    Mat3 m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m.m[r][c] = change(r, c);
+    return voigt_components(m);
   }
 };
 
@@ -173,8 +175,7 @@ Network linearise(const Scene& scene) {
     c.force = eigen(record.force);
     const double length = c.branch.norm();
     const Vector3 normal = c.branch / length;
-    auto p = pair;
-    p.effective_radius = radius[c.i] * radius[c.j] / (radius[c.i] + radius[c.j]);
+    const auto p = theory::with_radii(pair, radius[c.i], radius[c.j]);
     const double kn = theory::normal_stiffness(p, record.overlap);
     const double kt = Model::tangential ? theory::tangential_stiffness(p, record.overlap) : 0.0;
     const Matrix3 nn = normal * normal.transpose();

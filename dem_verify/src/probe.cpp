@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "granmod/dem/relax.hpp"
+#include "granmod/dem/voigt.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -17,7 +18,7 @@ Mat3 displacement_gradient(ProbeMode mode, double strain) {
   if (mode == ProbeMode::volume) {
     grad = Mat3::diagonal(-strain / 3, -strain / 3, -strain / 3);
   } else {
-    grad.m[0][1] = grad.m[1][0] = -strain / 2;
+    grad = (-strain) * voigt_unit_strain(5);
   }
   return grad;
 }
@@ -102,24 +103,8 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
                     fire.converged};
 }
 
-// Voigt component k (11, 22, 33, 23, 13, 12) of a compression-positive strain of size e
-// (engineering shear for 23, 13, 12) as a displacement gradient.
-Mat3 voigt_gradient(int component, double strain) {
-  Mat3 grad;
-  if (component < 3) {
-    grad.m[component][component] = -strain;
-  } else {
-    const int pairs[3][2] = {{1, 2}, {0, 2}, {0, 1}};
-    grad.m[pairs[component - 3][0]][pairs[component - 3][1]] = -strain / 2;
-    grad.m[pairs[component - 3][1]][pairs[component - 3][0]] = -strain / 2;
-  }
-  return grad;
-}
-
-std::array<double, 6> voigt_of(const Mat3& s) {
-  return {s.m[0][0], s.m[1][1], s.m[2][2], 0.5 * (s.m[1][2] + s.m[2][1]), 0.5 * (s.m[0][2] + s.m[2][0]),
-          0.5 * (s.m[0][1] + s.m[1][0])};
-}
+// Voigt component k of a compression-positive strain of size e as a displacement gradient.
+Mat3 voigt_gradient(int component, double strain) { return (-strain) * voigt_unit_strain(component); }
 
 constexpr const char* no_slip_model = "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
 
@@ -195,12 +180,12 @@ TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOpti
                                          : default_strain(engine, r, k < 3 ? StrainKind::normal : StrainKind::shear);
     result.strain[uk] = strain;
     result.forward[uk] = relaxed_stage(engine, voigt_gradient(k, strain), relax);
-    auto column = voigt_of(difference(result.forward[uk].stress, r.contact_stress));
+    auto column = voigt_components(difference(result.forward[uk].stress, r.contact_stress));
     double span = strain;
     if (options.central_difference) {
       Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
       result.reverse[uk] = relaxed_stage(reverse_engine, voigt_gradient(k, -strain), relax);
-      column = voigt_of(difference(result.forward[uk].stress, result.reverse[uk]->stress));
+      column = voigt_components(difference(result.forward[uk].stress, result.reverse[uk]->stress));
       span = 2 * strain;
       result.converged = result.converged && result.reverse[uk]->converged;
     }

@@ -1,6 +1,7 @@
 #pragma once
 // Shared pieces of the command-line layer: strict number parsing, value lists and ranges,
 // usage errors (exit status 2, one line), and table/CSV rendering.
+#include <chrono>
 #include <functional>
 #include <ostream>
 #include <stdexcept>
@@ -41,6 +42,11 @@ void with_option(const std::string& option, const std::function<void()>& action)
 std::string exact(double value);
 /// `digits` significant digits, for tables meant for people.
 std::string rounded(double value, int digits = 5);
+
+/// Wall seconds since `start` on the steady clock.
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 /// Rows of text cells under named columns.
 class Table {

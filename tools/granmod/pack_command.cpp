@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -68,16 +69,7 @@ int run_pack(const PackArguments& a) {
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
-  auto progress = [&](const PreparationProgress& p) {
-    if (!show_progress) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_print < std::chrono::milliseconds(500)) return;
-    last_print = now;
-    std::fprintf(stderr, "\r%-8s it %3d  p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu  %8.3g steps/s ",
-                 p.stage, p.outer_iteration, p.pressure, p.solid_fraction, p.coordination, p.unbalanced_force_ratio,
-                 static_cast<unsigned long long>(p.steps), p.steps_per_second);
-  };
+  const auto progress = preparation_progress(show_progress);
 
   ordered_json parameters = {{"n", options.particles}, {"p0", options.pressure}, {"mu_prep", options.preparation_friction},
                              {"phi0", options.initial_solid_fraction}, {"seed", options.seed}, {"threads", options.threads},
@@ -169,7 +161,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; the state at step " +
                              std::to_string(last_good_step) + " is saved to " + saved);
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = seconds_since(start);
   const Measurement m = measure(engine);
   const double rate = static_cast<double>(steps) * static_cast<double>(engine.particles().size()) / seconds;
   ordered_json out = measurement_json(m);

@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
@@ -59,6 +60,17 @@ void print_tensor(const ElasticTensor& t) {
   }
 }
 
+template <class T>
+ordered_json optional_json(const std::optional<T>& value) {
+  return value ? ordered_json(*value) : ordered_json(nullptr);
+}
+
+// Exit status 1 with one line when a relaxation ran out of steps (the results are still printed).
+int report_unconverged() {
+  std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
+  return 1;
+}
+
 constexpr const char* voigt_order = "11 22 33 23 13 12, engineering shear strains, compression positive";
 
 int run_linear_response(const ProbeArguments& a, const std::string& format) {
@@ -70,8 +82,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   const auto start = std::chrono::steady_clock::now();
   LinearResponse r;
   with_option(a.file, [&] { r = linear_response(data.scene, options); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  auto optional_json = [](const auto& value) { return value ? ordered_json(*value) : ordered_json(nullptr); };
+  const double seconds = seconds_since(start);
   ordered_json out = {{"bulk", r.elastic.bulk}, {"shear", r.elastic.shear}, {"shear_12", r.elastic.shear_12},
                       {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order},
                       {"degrees_of_freedom", r.degrees_of_freedom}, {"contacts_used", r.contacts_used},
@@ -160,8 +171,7 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
     print_tensor(t.elastic);
   }
   if (!t.converged) {
-    std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
-    return 1;
+    return report_unconverged();
   }
   return 0;
 }
@@ -179,7 +189,6 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   with_option(a.file, [&] { ladder = run_ladder(data.scene, options); });
   const auto& m = ladder.theory.measurement;
   const auto& lr = ladder.linear;
-  auto optional_json = [](const auto& value) { return value ? ordered_json(*value) : ordered_json(nullptr); };
   if (format == "json") {
     ordered_json rungs = ordered_json::array();
     for (const auto& r : ladder.rungs) {
@@ -220,8 +229,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
       if (!r.failure.empty()) std::cout << r.model << ": " << r.failure << '\n';
   }
   if (!ladder.nonlinear.converged) {
-    std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
-    return 1;
+    return report_unconverged();
   }
   return 0;
 }
@@ -276,8 +284,7 @@ int run_probe_command(const ProbeArguments& a) {
               << z.lost << " lost; steps F " << result.forward.steps << ", B " << result.backward.steps << "\n";
   }
   if (!converged) {
-    std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
-    return 1;
+    return report_unconverged();
   }
   return 0;
 }

@@ -17,6 +17,7 @@
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
+#include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -83,23 +84,13 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   preparation.preparation_friction = key.friction;
   preparation.seed = key.seed;
   preparation.threads = threads;
-  auto last_print = std::chrono::steady_clock::now() - std::chrono::seconds(10);
-  auto progress = [&](const PreparationProgress& p) {
-    if (!show_progress) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_print < std::chrono::milliseconds(500)) return;
-    last_print = now;
-    std::fprintf(stderr, "\r  %-8s p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu ", p.stage, p.pressure,
-                 p.solid_fraction, p.coordination, p.unbalanced_force_ratio, static_cast<unsigned long long>(p.steps));
-  };
-  const PreparationResult packing = prepare_packing(preparation, progress);
+  const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
   if (show_progress) std::cerr << '\n';
   if (!packing_path.empty()) {
     write_scene_packing(packing_path, packing.scene,
                         ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
   }
-  const double preparation_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double preparation_seconds = seconds_since(start);
 
   const PackingTheory theory = packing_theory(packing.scene);
   ProbeOptions probe;
@@ -109,7 +100,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   const ProbeResult volume = run_probe(packing.scene, probe);
   probe.mode = ProbeMode::shear;
   const ProbeResult shear = run_probe(packing.scene, probe);
-  const double probe_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - probe_start).count();
+  const double probe_seconds = seconds_since(probe_start);
 
   const Measurement& m = theory.measurement;
   const double theta = volume.modulus, g = shear.modulus;
@@ -168,10 +159,10 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
       // Near isostaticity the linear response may refuse (floppy network); the point stands.
       row["ladder_error"] = error.what();
     }
-    ladder_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ladder_start).count();
+    ladder_seconds = seconds_since(ladder_start);
   }
   row["ladder_seconds"] = ladder_seconds;
-  row["point_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  row["point_seconds"] = seconds_since(start);
   return {{"row", row}, {"ladder", rungs}};
 }
 

@@ -138,8 +138,7 @@ void Engine<Model>::compute_forces(double dt) {
     const double distance = std::sqrt(distance_squared);
     const double overlap = reach - distance;
     const Vec3 n = (1.0 / distance) * r;
-    theory::HertzMindlinPair<double> pair = material_pair_;
-    pair.effective_radius = radius[i] * radius[j] / reach;
+    const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
     const auto response = theory::contact_response(pair, overlap);
     double normal = response.normal_force;
     if (normal_damping > 0.0) {
@@ -257,18 +256,18 @@ void Engine<Model>::step(double dt) {
       if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
     }
   };
-  // Largest (step / radius)^2 over the particles (a NaN counts as infinite), for the runaway test.
-  double runaway = 0.0;
-#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : runaway)
+  // Runaway test: a step longer than the limit fraction of the radius (a NaN fails it too).
+  const double limit_squared = options_.runaway_step_fraction * options_.runaway_step_fraction;
+  bool runaway = false;
+#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(|| : runaway)
   for (std::int64_t i = 0; i < n; ++i) {
     kick(i);
     const Vec3 move = dt * p.velocity[i];
     p.position[i] += move;
-    const double ratio = norm_squared(move) / (p.radius[i] * p.radius[i]);
-    runaway = std::max(runaway, std::isnan(ratio) ? INFINITY : ratio);
+    runaway = runaway || !(norm_squared(move) <= limit_squared * p.radius[i] * p.radius[i]);
     if constexpr (Model::tangential) rotation_[i] += dt * p.angular_velocity[i];
   }
-  if (!(runaway <= options_.runaway_step_fraction * options_.runaway_step_fraction)) throw_runaway(dt);
+  if (runaway) throw_runaway(dt);
   compute_forces(dt);
 #pragma omp parallel for schedule(static) num_threads(options_.threads)
   for (std::int64_t i = 0; i < n; ++i) kick(i);
@@ -306,8 +305,7 @@ void Engine<Model>::deform(const Mat3& gradient) {
       const Vec3 n = (1.0 / norm(r)) * r;
       const Vec3 du = gradient * r;
       const Vec3 slip = du - dot(du, n) * n;
-      theory::HertzMindlinPair<double> pair = material_pair_;
-      pair.effective_radius = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      const auto pair = theory::with_radii(material_pair_, p.radius[i], p.radius[j]);
       tangential_[q] -= theory::tangential_stiffness(pair, pair_overlap_[q]) * slip;
       if constexpr (Model::sliding) {
         const double cap = scene_.contact.friction * pair_normal_[q];
@@ -382,9 +380,7 @@ double Engine<Model>::elastic_energy() const {
   const auto& radius = scene_.particles.radius;
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
     if (pair_overlap_[q] <= 0.0) continue;
-    theory::HertzMindlinPair<double> pair = material_pair_;
-    const double ri = radius[pairs_.first[q]], rj = radius[pairs_.second[q]];
-    pair.effective_radius = ri * rj / (ri + rj);
+    const auto pair = theory::with_radii(material_pair_, radius[pairs_.first[q]], radius[pairs_.second[q]]);
     energy += theory::normal_elastic_energy(pair, pair_overlap_[q]);
     if constexpr (Model::tangential) {
       energy += norm_squared(tangential_[q]) / (2 * theory::tangential_stiffness(pair, pair_overlap_[q]));
@@ -438,8 +434,7 @@ double Engine<Model>::critical_time_step() const {
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
     if (pair_overlap_[q] <= 0.0) continue;
     const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-    theory::HertzMindlinPair<double> pair = material_pair_;
-    pair.effective_radius = radius[i] * radius[j] / (radius[i] + radius[j]);
+    const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
     const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
     smallest = std::min(smallest, std::sqrt(m / theory::normal_stiffness(pair, pair_overlap_[q])));
   }

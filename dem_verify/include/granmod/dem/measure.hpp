@@ -33,10 +33,9 @@ double affine_bulk_modulus(const Engine<Model>& engine) {
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
   double sum = 0.0;
   for (const auto& c : engine.contacts()) {
-    auto p = pair;
-    const double ri = engine.particles().radius[c.first], rj = engine.particles().radius[c.second];
-    p.effective_radius = ri * rj / (ri + rj);
-    sum += theory::normal_stiffness(p, c.overlap) * norm_squared(c.branch);
+    const auto& radius = engine.particles().radius;
+    sum += theory::normal_stiffness(theory::with_radii(pair, radius[c.first], radius[c.second]), c.overlap) *
+           norm_squared(c.branch);
   }
   return sum / (9 * engine.scene().cell.volume());
 }

@@ -33,6 +33,13 @@ inline HertzMindlinPair<double> identical_spheres(const Material& material) {
                                    material.diameter());
 }
 
+/// The same materials between spheres of radii r1 and r2: R* = r1 r2 / (r1 + r2).
+template <class Real>
+HertzMindlinPair<Real> with_radii(HertzMindlinPair<Real> pair, Real r1, Real r2) {
+  pair.effective_radius = r1 * r2 / (r1 + r2);
+  return pair;
+}
+
 /// Radius of the contact disc, a = sqrt(R* delta).
 template <class Real>
 Real contact_radius(const HertzMindlinPair<Real>& pair, Real overlap) {

@@ -2,6 +2,7 @@
 // the Coulomb cap, frame rotation, energy, invariances, the FCC lattice, the virial.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "granmod/dem/engine.hpp"
@@ -280,20 +281,27 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
   CHECK_NOTHROW(fast.step(1e-8));
 }
 
-TEST_CASE("results are bitwise identical for one and two threads", "[dem][threads]") {
-  Scene scene = jittered_fcc(3, radius, 1.98 * radius, 0.02 * radius, 4);
+TEST_CASE("results are bitwise identical for one, two and three threads", "[dem][threads]") {
+  // One thread sums each particle's pair forces as it goes, several threads through per-pair
+  // buffers: the two must agree bit for bit (same order of additions).
+  Scene scene = jittered_fcc(6, radius, 1.98 * radius, 0.02 * radius, 4);
   scene.contact.friction = 0.5;
-  EngineOptions one, two;
-  two.threads = 2;
-  Engine<HertzMindlinCoulomb> a(scene, one), b(scene, two);
-  for (int s = 0; s < 200; ++s) {
-    a.step(1e-8);
-    b.step(1e-8);
+  auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+  };
+  EngineOptions one;
+  Engine<HertzMindlinCoulomb> reference(scene, one);
+  for (int s = 0; s < 200; ++s) reference.step(1e-8);
+  REQUIRE(reference.contact_count() > scene.particles.size());
+  for (int threads : {2, 3}) {
+    EngineOptions options;
+    options.threads = threads;
+    Engine<HertzMindlinCoulomb> engine(scene, options);
+    for (int s = 0; s < 200; ++s) engine.step(1e-8);
+    CHECK(same_bits(reference.particles().position, engine.particles().position));
+    CHECK(same_bits(reference.particles().velocity, engine.particles().velocity));
+    CHECK(same_bits(reference.particles().angular_velocity, engine.particles().angular_velocity));
+    CHECK(same_bits(reference.forces(), engine.forces()));
+    CHECK(same_bits(reference.torques(), engine.torques()));
   }
-  bool identical = true;
-  for (std::size_t i = 0; i < scene.particles.size(); ++i) {
-    identical = identical && a.particles().position[i].x == b.particles().position[i].x &&
-                a.forces()[i].y == b.forces()[i].y && a.torques()[i].z == b.torques()[i].z;
-  }
-  CHECK(identical);
 }

@@ -1,8 +1,9 @@
 #pragma once
 // The DEM engine: forces from the contact laws of `Model` (contact_model.hpp), velocity Verlet
 // and FIRE on translations and (when the model has tangential springs) rotations, measures of
-// stress, coordination and balance. Deterministic: pair forces are written per pair and summed
-// per particle in a fixed order, so results are bitwise identical for any thread count.
+// stress, coordination and balance. Deterministic: each particle sums its pair forces in one
+// fixed order (its pairs as `second`, then as `first`, each in pair order) however many threads
+// run, so results are bitwise identical for any thread count.
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -97,8 +98,21 @@ class Engine {
   double critical_time_step() const;
 
  private:
+  /// What one pair in contact gives: the force on `second` by `first`, the torques on both,
+  /// overlap / (R_i + R_j).
+  struct PairContribution {
+    Vec3 force, torque_on_first, torque_on_second;
+    double overlap_ratio = 0.0;
+  };
   void rebuild(bool force_rebuild);
+  /// The contact laws for pair q (SPEC 1): stores its spring, force, Hertz force and overlap;
+  /// false (and zeros stored) when the spheres are apart.
+  bool interact(std::size_t q, double dt, PairContribution& out);
+  // The two ways of summing the pair forces; both return the largest overlap ratio.
+  double sum_forces_in_pair_order(double dt);
+  double compute_pair_forces(double dt);
   void accumulate();
+  [[noreturn]] void throw_not_finite() const;
   [[noreturn]] void throw_runaway(double dt) const;
 
   Scene scene_;
@@ -108,8 +122,9 @@ class Engine {
   std::vector<Vec3> force_, torque_, rotation_;
   PairList pairs_;
   bool pairs_dirty_ = true;
-  // Per pair: force on `second` by `first` (also in `second` order), the torques on `first` and
-  // on `second` (the latter in `second` order), Hertz force, overlap, tangential history.
+  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history; with more
+  // than one thread also the force in `second` order and the torques on `first` and on
+  // `second` (the latter in `second` order).
   std::vector<Vec3> pair_force_, pair_force_by_second_, torque_on_first_, torque_on_second_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
   double skin_ = 0.0;

@@ -93,100 +93,112 @@ void Engine<Model>::rebuild(bool force_rebuild) {
       if (previous[q] != PairList::no_previous) carried[q] = tangential_[static_cast<std::size_t>(previous[q])];
     }
     tangential_ = std::move(carried);
-    torque_on_first_.assign(m, {});
-    torque_on_second_.assign(m, {});
   }
   pair_force_.assign(m, {});
-  pair_force_by_second_.assign(m, {});
+  if (options_.threads > 1) {  // the per-pair buffers of compute_pair_forces
+    pair_force_by_second_.assign(m, {});
+    if constexpr (Model::tangential) {
+      torque_on_first_.assign(m, {});
+      torque_on_second_.assign(m, {});
+    }
+  }
   pair_normal_.assign(m, 0.0);
   pair_overlap_.assign(m, 0.0);
   pairs_dirty_ = false;
 }
 
 template <class Model>
-void Engine<Model>::compute_forces(double dt) {
-  rebuild(false);
+inline bool Engine<Model>::interact(std::size_t q, double dt, PairContribution& out) {
   const auto& x = scene_.particles.position;
   const auto& v = scene_.particles.velocity;
   const auto& w = scene_.particles.angular_velocity;
   const auto& radius = scene_.particles.radius;
-  const double friction = scene_.contact.friction;
+  const std::uint32_t i = pairs_.first[q];
+  const std::uint32_t j = pairs_.second[q];
+  const Vec3 r = x[j] - x[i] + pairs_.shift[q];
+  const double distance_squared = norm_squared(r);
+  const double reach = radius[i] + radius[j];
+  if (distance_squared >= reach * reach) {
+    pair_force_[q] = {};
+    pair_normal_[q] = 0.0;
+    pair_overlap_[q] = 0.0;
+    if constexpr (Model::tangential) tangential_[q] = {};  // SPEC 1: the spring is reset when the contact opens
+    return false;
+  }
+  // 1/|r| as |r| / |r|^2: the square root and the division run side by side instead of one
+  // after the other (the force kernel is bound by this chain's latency, not its throughput).
+  const double distance = std::sqrt(distance_squared);
+  const double overlap = reach - distance;
+  const Vec3 n = (distance * (1.0 / distance_squared)) * r;
+  const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
+  const auto response = theory::contact_response(pair, overlap);
   const double normal_damping = scene_.contact.normal_damping_ratio;
-  const double tangential_damping = scene_.contact.tangential_damping_ratio;
-  const auto pair_count = static_cast<std::int64_t>(pairs_.size());
-  double max_ratio = 0.0;
-#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : max_ratio)
-  for (std::int64_t q = 0; q < pair_count; ++q) {
-    const std::uint32_t i = pairs_.first[q];
-    const std::uint32_t j = pairs_.second[q];
-    const Vec3 r = x[j] - x[i] + pairs_.shift[q];
-    const double distance_squared = norm_squared(r);
-    const double reach = radius[i] + radius[j];
-    const std::uint32_t slot = pairs_.second_slot[q];
-    if (distance_squared >= reach * reach) {
-      pair_force_[q] = {};
-      pair_force_by_second_[slot] = {};
-      pair_normal_[q] = 0.0;
-      pair_overlap_[q] = 0.0;
-      if constexpr (Model::tangential) {
-        tangential_[q] = {};  // SPEC 1: the spring is reset when the contact opens
-        torque_on_first_[q] = {};
-        torque_on_second_[slot] = {};
-      }
-      continue;
-    }
-    const double distance = std::sqrt(distance_squared);
-    const double overlap = reach - distance;
-    const Vec3 n = (1.0 / distance) * r;
-    const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
-    const auto response = theory::contact_response(pair, overlap);
-    double normal = response.normal_force;
-    if (normal_damping > 0.0) {
-      const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-      normal -= 2 * normal_damping * std::sqrt(effective_mass * response.normal_stiffness) * dot(v[j] - v[i], n);
-    }
-    Vec3 force = normal * n;
-    if constexpr (Model::tangential) {
-      // Contact point at distance R - delta/2 from each centre, so a rigid rotation of the pair
-      // makes no slip.
-      const Vec3 relative = v[j] - v[i] - cross((radius[i] - 0.5 * overlap) * w[i] + (radius[j] - 0.5 * overlap) * w[j], n);
-      const Vec3 slip_velocity = relative - dot(relative, n) * n;
-      // Rotate the stored spring into the new tangent plane, keeping its magnitude.
-      Vec3 spring = tangential_[q];
-      const double before = norm_squared(spring);
-      if (before > 0.0) {
-        spring -= dot(spring, n) * n;
+  double normal = response.normal_force;
+  if (normal_damping > 0.0) {
+    const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    normal -= 2 * normal_damping * std::sqrt(effective_mass * response.normal_stiffness) * dot(v[j] - v[i], n);
+  }
+  Vec3 force = normal * n;
+  if constexpr (Model::tangential) {
+    // Contact point at distance R - delta/2 from each centre, so a rigid rotation of the pair
+    // makes no slip.
+    const Vec3 relative = v[j] - v[i] - cross((radius[i] - 0.5 * overlap) * w[i] + (radius[j] - 0.5 * overlap) * w[j], n);
+    const Vec3 slip_velocity = relative - dot(relative, n) * n;
+    // Rotate the stored spring into the new tangent plane, keeping its magnitude: project, then
+    // scale by sqrt(|T|^2 / |T_t|^2) = (1 - u)^-1/2, u = (T.n)^2 / |T|^2 the squared angle the
+    // normal turned through. u is tiny in a resolved step, and there the series to u^3 is
+    // exact to rounding (next term 35/128 u^4) and keeps the division and the root off the
+    // kernel's critical path.
+    Vec3 spring = tangential_[q];
+    const double before = norm_squared(spring);
+    if (before > 0.0) {
+      const double inverse_before = 1.0 / before;
+      const double along = dot(spring, n);
+      spring -= along * n;
+      const double u = along * along * inverse_before;
+      if (u < 1e-4) {
+        spring *= 1.0 + u * (0.5 + u * (0.375 + u * 0.3125));
+      } else {
         const double after = norm_squared(spring);
         if (after > 0.0) spring *= std::sqrt(before / after);
       }
-      // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
-      spring -= (response.tangential_stiffness * dt) * slip_velocity;
-      if constexpr (Model::sliding) {
-        const double cap = friction * response.normal_force;
-        const double magnitude_squared = norm_squared(spring);
-        if (magnitude_squared > cap * cap) spring *= cap / std::sqrt(magnitude_squared);
-      }
-      tangential_[q] = spring;
-      Vec3 tangential = spring;
-      if (tangential_damping > 0.0) {
-        const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-        tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
-      }
-      force += tangential;
-      // Both spheres feel (R - delta/2) c with c = -n x T.
-      const Vec3 lever = -cross(n, tangential);
-      torque_on_first_[q] = (radius[i] - 0.5 * overlap) * lever;
-      torque_on_second_[slot] = (radius[j] - 0.5 * overlap) * lever;
     }
-    pair_force_[q] = force;
-    pair_force_by_second_[slot] = force;
-    pair_normal_[q] = response.normal_force;
-    pair_overlap_[q] = overlap;
-    max_ratio = std::max(max_ratio, overlap / reach);
+    // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
+    spring -= (response.tangential_stiffness * dt) * slip_velocity;
+    if constexpr (Model::sliding) {
+      const double cap = scene_.contact.friction * response.normal_force;
+      const double magnitude_squared = norm_squared(spring);
+      if (magnitude_squared > cap * cap) spring *= cap / std::sqrt(magnitude_squared);
+    }
+    tangential_[q] = spring;
+    Vec3 tangential = spring;
+    const double tangential_damping = scene_.contact.tangential_damping_ratio;
+    if (tangential_damping > 0.0) {
+      const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+      tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
+    }
+    force += tangential;
+    // Both spheres feel (R - delta/2) c with c = -n x T.
+    const Vec3 lever = -cross(n, tangential);
+    out.torque_on_first = (radius[i] - 0.5 * overlap) * lever;
+    out.torque_on_second = (radius[j] - 0.5 * overlap) * lever;
   }
+  out.force = force;
+  out.overlap_ratio = overlap / reach;
+  pair_force_[q] = force;
+  pair_normal_[q] = response.normal_force;
+  pair_overlap_[q] = overlap;
+  return true;
+}
+
+template <class Model>
+void Engine<Model>::compute_forces(double dt) {
+  rebuild(false);
+  const double max_ratio = options_.threads == 1 ? sum_forces_in_pair_order(dt) : compute_pair_forces(dt);
   max_overlap_ratio_ = max_ratio;
-  accumulate();
+  if (options_.threads > 1) accumulate();
   ++force_evaluations_;
+  const auto& radius = scene_.particles.radius;
   if (max_ratio > options_.overlap_limit_fraction) {
     for (std::size_t q = 0; q < pairs_.size(); ++q) {
       if (pair_overlap_[q] / (radius[pairs_.first[q]] + radius[pairs_.second[q]]) == max_ratio) {
@@ -198,6 +210,67 @@ void Engine<Model>::compute_forces(double dt) {
   }
 }
 
+// One thread: each pair adds its force to both particles as it goes. Pairs are sorted by
+// `first` and first < second, so particle i receives every contribution as `second` (in pair
+// order) before its own pairs as `first` (in pair order): the order accumulate() uses, so one
+// and many threads give the same bits. Apart pairs add nothing (adding zeros changes no bit).
+template <class Model>
+double Engine<Model>::sum_forces_in_pair_order(double dt) {
+  const std::size_t n = scene_.particles.size();
+  std::fill(force_.begin(), force_.end(), Vec3{});
+  if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
+  bool finite = true;
+  double max_ratio = 0.0;
+  PairContribution c;
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f = force_[i], t = torque_[i];
+    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
+      if (!interact(q, dt, c)) continue;
+      max_ratio = std::max(max_ratio, c.overlap_ratio);
+      const std::uint32_t j = pairs_.second[q];
+      f -= c.force;
+      force_[j] += c.force;
+      if constexpr (Model::tangential) {
+        t += c.torque_on_first;
+        torque_[j] += c.torque_on_second;
+      }
+    }
+    force_[i] = f;
+    if constexpr (Model::tangential) torque_[i] = t;
+    finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+  }
+  if (!finite) throw_not_finite();
+  return max_ratio;
+}
+
+// Several threads: each pair writes its force once in pair order and once in the slot order of
+// its `second` particle; accumulate() then sums per particle.
+template <class Model>
+double Engine<Model>::compute_pair_forces(double dt) {
+  const auto pair_count = static_cast<std::int64_t>(pairs_.size());
+  double max_ratio = 0.0;
+#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : max_ratio)
+  for (std::int64_t q = 0; q < pair_count; ++q) {
+    PairContribution c;
+    const std::uint32_t slot = pairs_.second_slot[q];
+    if (interact(static_cast<std::size_t>(q), dt, c)) {
+      max_ratio = std::max(max_ratio, c.overlap_ratio);
+      pair_force_by_second_[slot] = c.force;
+      if constexpr (Model::tangential) {
+        torque_on_first_[q] = c.torque_on_first;
+        torque_on_second_[slot] = c.torque_on_second;
+      }
+    } else {
+      pair_force_by_second_[slot] = {};
+      if constexpr (Model::tangential) {
+        torque_on_first_[q] = {};
+        torque_on_second_[slot] = {};
+      }
+    }
+  }
+  return max_ratio;
+}
+
 template <class Model>
 void Engine<Model>::accumulate() {
   const auto n = static_cast<std::int64_t>(scene_.particles.size());
@@ -205,25 +278,29 @@ void Engine<Model>::accumulate() {
 #pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(&& : finite)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f{}, t{};
-    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
-      f -= pair_force_[q];
-      if constexpr (Model::tangential) t += torque_on_first_[q];
-    }
     for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
       f += pair_force_by_second_[k];
       if constexpr (Model::tangential) t += torque_on_second_[k];
+    }
+    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
+      f -= pair_force_[q];
+      if constexpr (Model::tangential) t += torque_on_first_[q];
     }
     force_[i] = f;
     if constexpr (Model::tangential) torque_[i] = t;
     finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
   }
-  if (!finite) {
-    for (std::size_t i = 0; i < force_.size(); ++i) {
-      if (!std::isfinite(norm_squared(force_[i]))) {
-        throw BlowUp("force on particle " + std::to_string(scene_.particles.id[i]) + " is not finite");
-      }
+  if (!finite) throw_not_finite();
+}
+
+template <class Model>
+void Engine<Model>::throw_not_finite() const {
+  for (std::size_t i = 0; i < force_.size(); ++i) {
+    if (!std::isfinite(norm_squared(force_[i]))) {
+      throw BlowUp("force on particle " + std::to_string(scene_.particles.id[i]) + " is not finite");
     }
   }
+  throw BlowUp("a force is not finite");
 }
 
 namespace detail {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "granmod/dem/contact_force.hpp"
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
@@ -98,16 +99,9 @@ class Engine {
   double critical_time_step() const;
 
  private:
-  /// What one pair in contact gives: the force on `second` by `first`, the torques on both,
-  /// overlap / (R_i + R_j).
-  struct PairContribution {
-    Vec3 force, torque_on_first, torque_on_second;
-    double overlap_ratio = 0.0;
-  };
   void rebuild(bool force_rebuild);
-  /// The contact laws for pair q (SPEC 1): stores its spring, force, Hertz force and overlap;
-  /// false (and zeros stored) when the spheres are apart.
-  bool interact(std::size_t q, double dt, PairContribution& out);
+  template <class Deliver>
+  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver);
   // The two ways of summing the pair forces; both return the largest overlap ratio.
   double sum_forces_in_pair_order(double dt);
   double compute_pair_forces(double dt);

@@ -4,6 +4,8 @@
 #include <numbers>
 #include <unordered_map>
 
+#include <omp.h>
+
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -108,90 +110,6 @@ void Engine<Model>::rebuild(bool force_rebuild) {
 }
 
 template <class Model>
-inline bool Engine<Model>::interact(std::size_t q, double dt, PairContribution& out) {
-  const auto& x = scene_.particles.position;
-  const auto& v = scene_.particles.velocity;
-  const auto& w = scene_.particles.angular_velocity;
-  const auto& radius = scene_.particles.radius;
-  const std::uint32_t i = pairs_.first[q];
-  const std::uint32_t j = pairs_.second[q];
-  const Vec3 r = x[j] - x[i] + pairs_.shift[q];
-  const double distance_squared = norm_squared(r);
-  const double reach = radius[i] + radius[j];
-  if (distance_squared >= reach * reach) {
-    pair_force_[q] = {};
-    pair_normal_[q] = 0.0;
-    pair_overlap_[q] = 0.0;
-    if constexpr (Model::tangential) tangential_[q] = {};  // SPEC 1: the spring is reset when the contact opens
-    return false;
-  }
-  // 1/|r| as |r| / |r|^2: the square root and the division run side by side instead of one
-  // after the other (the force kernel is bound by this chain's latency, not its throughput).
-  const double distance = std::sqrt(distance_squared);
-  const double overlap = reach - distance;
-  const Vec3 n = (distance * (1.0 / distance_squared)) * r;
-  const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
-  const auto response = theory::contact_response(pair, overlap);
-  const double normal_damping = scene_.contact.normal_damping_ratio;
-  double normal = response.normal_force;
-  if (normal_damping > 0.0) {
-    const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-    normal -= 2 * normal_damping * std::sqrt(effective_mass * response.normal_stiffness) * dot(v[j] - v[i], n);
-  }
-  Vec3 force = normal * n;
-  if constexpr (Model::tangential) {
-    // Contact point at distance R - delta/2 from each centre, so a rigid rotation of the pair
-    // makes no slip.
-    const Vec3 relative = v[j] - v[i] - cross((radius[i] - 0.5 * overlap) * w[i] + (radius[j] - 0.5 * overlap) * w[j], n);
-    const Vec3 slip_velocity = relative - dot(relative, n) * n;
-    // Rotate the stored spring into the new tangent plane, keeping its magnitude: project, then
-    // scale by sqrt(|T|^2 / |T_t|^2) = (1 - u)^-1/2, u = (T.n)^2 / |T|^2 the squared angle the
-    // normal turned through. u is tiny in a resolved step, and there the series to u^3 is
-    // exact to rounding (next term 35/128 u^4) and keeps the division and the root off the
-    // kernel's critical path.
-    Vec3 spring = tangential_[q];
-    const double before = norm_squared(spring);
-    if (before > 0.0) {
-      const double inverse_before = 1.0 / before;
-      const double along = dot(spring, n);
-      spring -= along * n;
-      const double u = along * along * inverse_before;
-      if (u < 1e-4) {
-        spring *= 1.0 + u * (0.5 + u * (0.375 + u * 0.3125));
-      } else {
-        const double after = norm_squared(spring);
-        if (after > 0.0) spring *= std::sqrt(before / after);
-      }
-    }
-    // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
-    spring -= (response.tangential_stiffness * dt) * slip_velocity;
-    if constexpr (Model::sliding) {
-      const double cap = scene_.contact.friction * response.normal_force;
-      const double magnitude_squared = norm_squared(spring);
-      if (magnitude_squared > cap * cap) spring *= cap / std::sqrt(magnitude_squared);
-    }
-    tangential_[q] = spring;
-    Vec3 tangential = spring;
-    const double tangential_damping = scene_.contact.tangential_damping_ratio;
-    if (tangential_damping > 0.0) {
-      const double effective_mass = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-      tangential -= (2 * tangential_damping * std::sqrt(effective_mass * response.tangential_stiffness)) * slip_velocity;
-    }
-    force += tangential;
-    // Both spheres feel (R - delta/2) c with c = -n x T.
-    const Vec3 lever = -cross(n, tangential);
-    out.torque_on_first = (radius[i] - 0.5 * overlap) * lever;
-    out.torque_on_second = (radius[j] - 0.5 * overlap) * lever;
-  }
-  out.force = force;
-  out.overlap_ratio = overlap / reach;
-  pair_force_[q] = force;
-  pair_normal_[q] = response.normal_force;
-  pair_overlap_[q] = overlap;
-  return true;
-}
-
-template <class Model>
 void Engine<Model>::compute_forces(double dt) {
   rebuild(false);
   const double max_ratio = options_.threads == 1 ? sum_forces_in_pair_order(dt) : compute_pair_forces(dt);
@@ -210,63 +128,131 @@ void Engine<Model>::compute_forces(double dt) {
   }
 }
 
-// One thread: each pair adds its force to both particles as it goes. Pairs are sorted by
+// Pairs [begin, end) in order: a pair apart has its stored state zeroed (SPEC 1: the spring is
+// reset when the contact opens); pairs in contact go through contact_force lane_count at a
+// time, and `deliver(q, result, lane)` receives them in pair order. Returns the largest
+// overlap / (R_i + R_j).
+template <class Model>
+template <class Deliver>
+double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver) {
+  const auto& p = scene_.particles;
+  std::uint32_t batch[lane_count];
+  Vec3 branch[lane_count];
+  int filled = 0;
+  double max_ratio = 0.0;
+  auto run_batch = [&] {
+    ContactState<Lanes> state;
+    const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+    for (int k = 0; k < lane_count; ++k) {
+      // Unused lanes repeat the first contact; their results are dropped.
+      const int from = k < filled ? k : 0;
+      const std::uint32_t q = batch[from], i = pairs_.first[q], j = pairs_.second[q];
+      state.branch.x.set(k, branch[from].x);
+      state.branch.y.set(k, branch[from].y);
+      state.branch.z.set(k, branch[from].z);
+      state.radius_first.set(k, p.radius[i]);
+      state.radius_second.set(k, p.radius[j]);
+      if (Model::tangential || damped) {
+        for (int c = 0; c < 3; ++c) {
+          state.velocity_first[c].set(k, p.velocity[i][c]);
+          state.velocity_second[c].set(k, p.velocity[j][c]);
+        }
+      }
+      if constexpr (Model::tangential) {
+        for (int c = 0; c < 3; ++c) {
+          state.angular_velocity_first[c].set(k, p.angular_velocity[i][c]);
+          state.angular_velocity_second[c].set(k, p.angular_velocity[j][c]);
+          state.spring[c].set(k, tangential_[q][c]);
+        }
+      }
+      if (damped) state.effective_mass.set(k, mass_[i] * mass_[j] / (mass_[i] + mass_[j]));
+    }
+    const ContactForce<Lanes> result = contact_force<Model>(material_pair_, scene_.contact, state, dt);
+    const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);
+    for (int k = 0; k < filled; ++k) {
+      const std::uint32_t q = batch[k];
+      pair_force_[q] = {result.force.x[k], result.force.y[k], result.force.z[k]};
+      pair_normal_[q] = result.normal_force[k];
+      pair_overlap_[q] = result.overlap[k];
+      if constexpr (Model::tangential) tangential_[q] = {result.spring.x[k], result.spring.y[k], result.spring.z[k]};
+      max_ratio = std::max(max_ratio, ratio[k]);
+      deliver(q, result, k);
+    }
+    filled = 0;
+  };
+  const auto& x = p.position;
+  for (std::size_t q = begin; q < end; ++q) {
+    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+    const Vec3 r = x[j] - x[i] + pairs_.shift[q];
+    const double reach = p.radius[i] + p.radius[j];
+    if (norm_squared(r) < reach * reach) {
+      batch[filled] = static_cast<std::uint32_t>(q);
+      branch[filled] = r;
+      if (++filled == lane_count) run_batch();
+    } else {
+      pair_force_[q] = {};
+      pair_normal_[q] = 0.0;
+      pair_overlap_[q] = 0.0;
+      if constexpr (Model::tangential) tangential_[q] = {};
+    }
+  }
+  if (filled > 0) run_batch();
+  return max_ratio;
+}
+
+namespace detail {
+inline Vec3 lane(const Vector3<Lanes>& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
+}  // namespace detail
+
+// One thread: each contact adds its force to both particles as it comes. Pairs are sorted by
 // `first` and first < second, so particle i receives every contribution as `second` (in pair
-// order) before its own pairs as `first` (in pair order): the order accumulate() uses, so one
-// and many threads give the same bits. Apart pairs add nothing (adding zeros changes no bit).
+// order) before its own as `first` (in pair order): the order accumulate() uses, so one and
+// many threads give the same bits. Apart pairs add nothing (adding zeros changes no bit).
 template <class Model>
 double Engine<Model>::sum_forces_in_pair_order(double dt) {
-  const std::size_t n = scene_.particles.size();
   std::fill(force_.begin(), force_.end(), Vec3{});
   if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
-  bool finite = true;
-  double max_ratio = 0.0;
-  PairContribution c;
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = force_[i], t = torque_[i];
-    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
-      if (!interact(q, dt, c)) continue;
-      max_ratio = std::max(max_ratio, c.overlap_ratio);
-      const std::uint32_t j = pairs_.second[q];
-      f -= c.force;
-      force_[j] += c.force;
-      if constexpr (Model::tangential) {
-        t += c.torque_on_first;
-        torque_[j] += c.torque_on_second;
-      }
+  const double max_ratio = for_each_contact(0, pairs_.size(), dt, [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+    const Vec3 force = detail::lane(c.force, k);
+    force_[i] -= force;
+    force_[j] += force;
+    if constexpr (Model::tangential) {
+      torque_[i] += detail::lane(c.torque_on_first, k);
+      torque_[j] += detail::lane(c.torque_on_second, k);
     }
-    force_[i] = f;
-    if constexpr (Model::tangential) torque_[i] = t;
-    finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
-  }
+  });
+  bool finite = true;
+  for (const Vec3& f : force_) finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
   if (!finite) throw_not_finite();
   return max_ratio;
 }
 
-// Several threads: each pair writes its force once in pair order and once in the slot order of
-// its `second` particle; accumulate() then sums per particle.
+// Several threads, each on its own range of pairs: each contact writes its force once in pair
+// order and once in the slot order of its `second` particle; accumulate() then sums per particle.
 template <class Model>
 double Engine<Model>::compute_pair_forces(double dt) {
-  const auto pair_count = static_cast<std::int64_t>(pairs_.size());
+  const std::size_t pair_count = pairs_.size();
+  std::fill(pair_force_by_second_.begin(), pair_force_by_second_.end(), Vec3{});
+  if constexpr (Model::tangential) {
+    std::fill(torque_on_first_.begin(), torque_on_first_.end(), Vec3{});
+    std::fill(torque_on_second_.begin(), torque_on_second_.end(), Vec3{});
+  }
   double max_ratio = 0.0;
-#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(max : max_ratio)
-  for (std::int64_t q = 0; q < pair_count; ++q) {
-    PairContribution c;
-    const std::uint32_t slot = pairs_.second_slot[q];
-    if (interact(static_cast<std::size_t>(q), dt, c)) {
-      max_ratio = std::max(max_ratio, c.overlap_ratio);
-      pair_force_by_second_[slot] = c.force;
-      if constexpr (Model::tangential) {
-        torque_on_first_[q] = c.torque_on_first;
-        torque_on_second_[slot] = c.torque_on_second;
-      }
-    } else {
-      pair_force_by_second_[slot] = {};
-      if constexpr (Model::tangential) {
-        torque_on_first_[q] = {};
-        torque_on_second_[slot] = {};
-      }
-    }
+  const int threads = options_.threads;
+#pragma omp parallel num_threads(threads) reduction(max : max_ratio)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto count = static_cast<std::size_t>(omp_get_num_threads());
+    max_ratio = for_each_contact(pair_count * t / count, pair_count * (t + 1) / count, dt,
+                                 [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+                                   const std::uint32_t slot = pairs_.second_slot[q];
+                                   pair_force_by_second_[slot] = detail::lane(c.force, k);
+                                   if constexpr (Model::tangential) {
+                                     torque_on_first_[q] = detail::lane(c.torque_on_first, k);
+                                     torque_on_second_[slot] = detail::lane(c.torque_on_second, k);
+                                   }
+                                 });
   }
   return max_ratio;
 }

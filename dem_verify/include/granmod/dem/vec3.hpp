@@ -2,29 +2,35 @@
 // Minimal 3-vector and 3x3 matrix for the DEM's inner loops: plain aggregates, inlined, no
 // expression templates (the force kernel wants predictable code, not generality).
 #include <cmath>
+#include <type_traits>
 
 namespace granmod::dem {
 
-struct Vec3 {
-  double x = 0.0, y = 0.0, z = 0.0;
+/// Three components of type T: double everywhere, dem::Lanes in the force kernel (several
+/// contacts side by side). The scalar factor of a product does not take part in deduction, so
+/// 2 * v and 0.5 * lanes both convert it to T.
+template <class T>
+struct Vector3 {
+  T x{}, y{}, z{};
 
-  Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
-  double operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
-  double& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
+  Vector3& operator+=(const Vector3& o) { x += o.x; y += o.y; z += o.z; return *this; }
+  Vector3& operator-=(const Vector3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  Vector3& operator*=(std::type_identity_t<T> s) { x *= s; y *= s; z *= s; return *this; }
+  T operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
+  T& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
 };
+using Vec3 = Vector3<double>;
 
-inline Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
-inline Vec3 operator-(Vec3 a, const Vec3& b) { return a -= b; }
-inline Vec3 operator-(const Vec3& a) { return {-a.x, -a.y, -a.z}; }
-inline Vec3 operator*(double s, Vec3 a) { return a *= s; }
-inline Vec3 operator*(Vec3 a, double s) { return a *= s; }
-inline double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline Vec3 cross(const Vec3& a, const Vec3& b) {
+template <class T> Vector3<T> operator+(Vector3<T> a, const Vector3<T>& b) { return a += b; }
+template <class T> Vector3<T> operator-(Vector3<T> a, const Vector3<T>& b) { return a -= b; }
+template <class T> Vector3<T> operator-(const Vector3<T>& a) { return {-a.x, -a.y, -a.z}; }
+template <class T> Vector3<T> operator*(std::type_identity_t<T> s, Vector3<T> a) { return a *= s; }
+template <class T> Vector3<T> operator*(Vector3<T> a, std::type_identity_t<T> s) { return a *= s; }
+template <class T> T dot(const Vector3<T>& a, const Vector3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class T> Vector3<T> cross(const Vector3<T>& a, const Vector3<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline double norm_squared(const Vec3& a) { return dot(a, a); }
+template <class T> T norm_squared(const Vector3<T>& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 
 /// Row-major 3x3 matrix; m[r][c].

@@ -14,4 +14,11 @@ granmod_library(granmod_dem dem
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
   PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
-target_compile_options(granmod_dem PUBLIC -fno-math-errno)
+# No contraction into fused multiply-adds: the force kernel gives the same bits on every x86-64,
+# whichever of its versions (lanes.hpp, GRANMOD_KERNEL_CLONES) the processor runs.
+# -Wno-psabi: Lanes (32-byte vectors) passed by value between inline functions prompts a
+# note about a GCC 4.6 ABI change that concerns no boundary of ours.
+target_compile_options(granmod_dem PUBLIC -fno-math-errno -ffp-contract=off -Wno-psabi)
+if(GRANMOD_SANITIZE)
+  target_compile_definitions(granmod_dem PUBLIC GRANMOD_NO_KERNEL_CLONES)
+endif()

@@ -100,8 +100,8 @@ class Engine {
 
  private:
   void rebuild(bool force_rebuild);
-  template <class Deliver>
-  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver);
+  template <class Deliver, class Apart>
+  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver, Apart&& apart);
   // The two ways of summing the pair forces; both return the largest overlap ratio.
   double sum_forces_in_pair_order(double dt);
   double compute_pair_forces(double dt);

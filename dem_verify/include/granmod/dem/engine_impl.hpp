@@ -129,12 +129,13 @@ void Engine<Model>::compute_forces(double dt) {
 }
 
 // Pairs [begin, end) in order: a pair apart has its stored state zeroed (SPEC 1: the spring is
-// reset when the contact opens); pairs in contact go through contact_force lane_count at a
-// time, and `deliver(q, result, lane)` receives them in pair order. Returns the largest
-// overlap / (R_i + R_j).
+// reset when the contact opens) and goes to `apart(q)`; pairs in contact go through
+// contact_force lane_count at a time, and `deliver(q, result, lane)` receives them in pair
+// order. Returns the largest overlap / (R_i + R_j).
 template <class Model>
-template <class Deliver>
-double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver) {
+template <class Deliver, class Apart>
+GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver,
+                                                             Apart&& apart) {
   const auto& p = scene_.particles;
   std::uint32_t batch[lane_count];
   Vec3 branch[lane_count];
@@ -194,6 +195,7 @@ double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, doubl
       pair_normal_[q] = 0.0;
       pair_overlap_[q] = 0.0;
       if constexpr (Model::tangential) tangential_[q] = {};
+      apart(static_cast<std::uint32_t>(q));
     }
   }
   if (filled > 0) run_batch();
@@ -212,7 +214,7 @@ template <class Model>
 double Engine<Model>::sum_forces_in_pair_order(double dt) {
   std::fill(force_.begin(), force_.end(), Vec3{});
   if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
-  const double max_ratio = for_each_contact(0, pairs_.size(), dt, [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+  auto add_to_both = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
     const Vec3 force = detail::lane(c.force, k);
     force_[i] -= force;
@@ -221,7 +223,8 @@ double Engine<Model>::sum_forces_in_pair_order(double dt) {
       torque_[i] += detail::lane(c.torque_on_first, k);
       torque_[j] += detail::lane(c.torque_on_second, k);
     }
-  });
+  };
+  const double max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
   bool finite = true;
   for (const Vec3& f : force_) finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
   if (!finite) throw_not_finite();
@@ -233,26 +236,29 @@ double Engine<Model>::sum_forces_in_pair_order(double dt) {
 template <class Model>
 double Engine<Model>::compute_pair_forces(double dt) {
   const std::size_t pair_count = pairs_.size();
-  std::fill(pair_force_by_second_.begin(), pair_force_by_second_.end(), Vec3{});
-  if constexpr (Model::tangential) {
-    std::fill(torque_on_first_.begin(), torque_on_first_.end(), Vec3{});
-    std::fill(torque_on_second_.begin(), torque_on_second_.end(), Vec3{});
-  }
+  auto store = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t slot = pairs_.second_slot[q];
+    pair_force_by_second_[slot] = detail::lane(c.force, k);
+    if constexpr (Model::tangential) {
+      torque_on_first_[q] = detail::lane(c.torque_on_first, k);
+      torque_on_second_[slot] = detail::lane(c.torque_on_second, k);
+    }
+  };
+  auto store_zeros = [&](std::uint32_t q) {
+    const std::uint32_t slot = pairs_.second_slot[q];
+    pair_force_by_second_[slot] = {};
+    if constexpr (Model::tangential) {
+      torque_on_first_[q] = {};
+      torque_on_second_[slot] = {};
+    }
+  };
   double max_ratio = 0.0;
   const int threads = options_.threads;
 #pragma omp parallel num_threads(threads) reduction(max : max_ratio)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto count = static_cast<std::size_t>(omp_get_num_threads());
-    max_ratio = for_each_contact(pair_count * t / count, pair_count * (t + 1) / count, dt,
-                                 [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-                                   const std::uint32_t slot = pairs_.second_slot[q];
-                                   pair_force_by_second_[slot] = detail::lane(c.force, k);
-                                   if constexpr (Model::tangential) {
-                                     torque_on_first_[q] = detail::lane(c.torque_on_first, k);
-                                     torque_on_second_[slot] = detail::lane(c.torque_on_second, k);
-                                   }
-                                 });
+    max_ratio = for_each_contact(pair_count * t / count, pair_count * (t + 1) / count, dt, store, store_zeros);
   }
   return max_ratio;
 }

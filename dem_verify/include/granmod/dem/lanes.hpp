@@ -12,6 +12,19 @@ namespace granmod::dem {
 
 inline constexpr int lane_count = 4;
 
+// For the engine's contact loop (gather, contact laws, scatter): on plain x86-64 builds it is
+// compiled twice, for AVX2 and for the baseline, and the loader picks the one this processor
+// runs (GCC function multiversioning; `flatten` inlines everything it calls into each
+// version). AVX2 holds a Lanes in one register instead of two and gathers with fewer
+// instructions. Neither version contracts into fused multiply-adds (-ffp-contract=off), so
+// both give the same bits. Sanitizer builds keep one version: their run-time would start after
+// the loader ran the version resolvers.
+#if defined(__x86_64__) && !defined(__AVX2__) && !defined(GRANMOD_NO_KERNEL_CLONES)
+#define GRANMOD_KERNEL_CLONES __attribute__((target_clones("avx2", "default"), flatten))
+#else
+#define GRANMOD_KERNEL_CLONES __attribute__((flatten))
+#endif
+
 struct Lanes {
   using Raw = double __attribute__((vector_size(lane_count * sizeof(double))));
   Raw v;

@@ -17,26 +17,35 @@ trap 'rm -rf "$work"' EXIT
 median() { sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
 atoms=$(/usr/bin/python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['particles']['x']))" "$packing")
 
-granmod_rate() {  # LAW THREADS
-  for _ in $(seq "$repeats"); do
-    "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json \
-      | /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)['particle_steps_per_second'])"
-  done | median
+granmod_rate() {  # LAW THREADS: one run
+  # The JSON is parsed after the run: a Python starting up beside a 2-thread run would take one
+  # of the two cores from it.
+  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$work/advance.json"
+  /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$work/advance.json"
 }
-lammps_rate() {  # STYLE PROCS
-  "$granmod" export-lammps "$packing" --out "$work/$1" --dt "$dt" --steps "$steps" --style "$1" >/dev/null
-  for _ in $(seq "$repeats"); do
-    (cd "$work/$1" && mpirun --allow-run-as-root --oversubscribe -np "$2" lmp -in in.granmod -log none 2>/dev/null) \
-      | awk -v n="$atoms" -v s="$steps" '/^Loop time of/ {print n * s / $4}'
-  done | median
+lammps_rate() {  # STYLE PROCS: one run
+  (cd "$work/$1" && mpirun --allow-run-as-root --oversubscribe -np "$2" lmp -in in.granmod -log none 2>/dev/null) \
+    | awk -v n="$atoms" -v s="$steps" '/^Loop time of/ {print n * s / $4}'
 }
+for style in granular gran/hertz/history; do
+  "$granmod" export-lammps "$packing" --out "$work/$style" --dt "$dt" --steps "$steps" --style "$style" >/dev/null
+done
 
 echo "packing $packing: $atoms particles, $steps steps of $dt s, median of $repeats runs"
+# The codes take turns within each repeat, so a change in the shared machine's speed between
+# repeats falls on all of them alike.
+for _ in $(seq "$repeats"); do
+  for threads in 1 2; do
+    echo "g$threads $(granmod_rate frictional "$threads")"
+    echo "f$threads $(granmod_rate frictionless "$threads")"
+    echo "l$threads $(lammps_rate granular "$threads")"
+    echo "h$threads $(lammps_rate gran/hertz/history "$threads")"
+  done
+done >"$work/runs.txt"
+rate() { awk -v key="$1" '$1 == key {print $2}' "$work/runs.txt" | median; }
+g1=$(rate g1); g2=$(rate g2); f1=$(rate f1); f2=$(rate f2)
+l1=$(rate l1); l2=$(rate l2); h1=$(rate h1); h2=$(rate h2)
 printf '%-44s %14s %14s\n' "code / contact law" "1 core" "2 cores"
-g1=$(granmod_rate frictional 1); g2=$(granmod_rate frictional 2)
-f1=$(granmod_rate frictionless 1); f2=$(granmod_rate frictionless 2)
-l1=$(lammps_rate granular 1); l2=$(lammps_rate granular 2)
-h1=$(lammps_rate gran/hertz/history 1); h2=$(lammps_rate gran/hertz/history 2)
 printf '%-44s %14.4g %14.4g\n' "granmod hertz-mindlin-coulomb" "$g1" "$g2"
 printf '%-44s %14.4g %14.4g\n' "granmod hertz (frictionless scene)" "$f1" "$f2"
 printf '%-44s %14.4g %14.4g\n' "LAMMPS granular (hertz/material, mindlin/force)" "$l1" "$l2"

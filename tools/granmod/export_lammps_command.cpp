@@ -99,7 +99,7 @@ int run_export(const ExportArguments& a) {
   // derives from (E, nu) in hertz/material + mindlin; gran/hertz/history takes Kn = (4/3) E*
   // and Kt = 8 G* directly.
   const double kn = 4.0 / 3.0 * mu / (1 - nu), kt = 8 * mu / (2 * (2 - nu));
-  const double skin = 0.1 * 2 * p.radius[0];
+  const double skin = EngineOptions{}.skin_fraction * 2 * p.radius[0];  // the engine's own skin
   {
     std::ofstream out(a.out_dir + "/in.granmod");
     out << std::setprecision(17);

@@ -24,7 +24,7 @@ class BlowUp : public std::runtime_error {
 };
 
 struct EngineOptions {
-  double skin_fraction = 0.1;          // Verlet skin / mean diameter
+  double skin_fraction = 0.05;         // Verlet skin / mean diameter
   double overlap_limit_fraction = 0.05;  // overlap / (R_i + R_j) that counts as a blow-up
   /// Runaway kinetic energy: a particle that moves more than this fraction of its radius in
   /// one time step has left the regime the integrator resolves (a Hertz contact lasts tens of

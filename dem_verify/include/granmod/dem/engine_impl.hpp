@@ -142,31 +142,40 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   int filled = 0;
   double max_ratio = 0.0;
   auto run_batch = [&] {
-    ContactState<Lanes> state;
-    const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+    // Unused lanes repeat the first contact; their results are dropped.
+    std::uint32_t first[lane_count], second[lane_count], slot[lane_count];
     for (int k = 0; k < lane_count; ++k) {
-      // Unused lanes repeat the first contact; their results are dropped.
-      const int from = k < filled ? k : 0;
-      const std::uint32_t q = batch[from], i = pairs_.first[q], j = pairs_.second[q];
-      state.branch.x.set(k, branch[from].x);
-      state.branch.y.set(k, branch[from].y);
-      state.branch.z.set(k, branch[from].z);
-      state.radius_first.set(k, p.radius[i]);
-      state.radius_second.set(k, p.radius[j]);
-      if (Model::tangential || damped) {
-        for (int c = 0; c < 3; ++c) {
-          state.velocity_first[c].set(k, p.velocity[i][c]);
-          state.velocity_second[c].set(k, p.velocity[j][c]);
-        }
-      }
-      if constexpr (Model::tangential) {
-        for (int c = 0; c < 3; ++c) {
-          state.angular_velocity_first[c].set(k, p.angular_velocity[i][c]);
-          state.angular_velocity_second[c].set(k, p.angular_velocity[j][c]);
-          state.spring[c].set(k, tangential_[q][c]);
-        }
-      }
-      if (damped) state.effective_mass.set(k, mass_[i] * mass_[j] / (mass_[i] + mass_[j]));
+      slot[k] = static_cast<std::uint32_t>(k < filled ? k : 0);
+      first[k] = pairs_.first[batch[slot[k]]];
+      second[k] = pairs_.second[batch[slot[k]]];
+    }
+    auto gather = [](const std::vector<Vec3>& values, const std::uint32_t* index) {
+      return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
+                            gather_lanes([&](int k) { return values[index[k]].y; }),
+                            gather_lanes([&](int k) { return values[index[k]].z; })};
+    };
+    ContactState<Lanes> state;
+    state.branch = {gather_lanes([&](int k) { return branch[slot[k]].x; }),
+                    gather_lanes([&](int k) { return branch[slot[k]].y; }),
+                    gather_lanes([&](int k) { return branch[slot[k]].z; })};
+    state.radius_first = gather_lanes([&](int k) { return p.radius[first[k]]; });
+    state.radius_second = gather_lanes([&](int k) { return p.radius[second[k]]; });
+    const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+    if (Model::tangential || damped) {
+      state.velocity_first = gather(p.velocity, first);
+      state.velocity_second = gather(p.velocity, second);
+    }
+    if constexpr (Model::tangential) {
+      std::uint32_t pair[lane_count];
+      for (int k = 0; k < lane_count; ++k) pair[k] = batch[slot[k]];
+      state.angular_velocity_first = gather(p.angular_velocity, first);
+      state.angular_velocity_second = gather(p.angular_velocity, second);
+      state.spring = gather(tangential_, pair);
+    }
+    if (damped) {
+      state.effective_mass = gather_lanes([&](int k) {
+        return mass_[first[k]] * mass_[second[k]] / (mass_[first[k]] + mass_[second[k]]);
+      });
     }
     const ContactForce<Lanes> result = contact_force<Model>(material_pair_, scene_.contact, state, dt);
     const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);

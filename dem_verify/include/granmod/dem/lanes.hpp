@@ -7,6 +7,7 @@
 // whichever contacts share its Lanes: results stay reproducible and thread-count independent.
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 namespace granmod::dem {
 
@@ -47,6 +48,15 @@ struct LaneMask {
   using Raw = std::int64_t __attribute__((vector_size(lane_count * sizeof(double))));
   Raw v;
 };
+
+/// The Lanes whose lane k is value(k), built in registers (writing lanes one by one through
+/// memory and reading the vector back stalls on every read).
+template <class Value>
+Lanes gather_lanes(Value&& value) {
+  return [&]<int... k>(std::integer_sequence<int, k...>) {
+    return Lanes(Lanes::Raw{value(k)...});
+  }(std::make_integer_sequence<int, lane_count>{});
+}
 
 inline Lanes operator+(Lanes a, Lanes b) { return Lanes(a.v + b.v); }
 inline Lanes operator-(Lanes a, Lanes b) { return Lanes(a.v - b.v); }

@@ -1,8 +1,8 @@
 #pragma once
 // Several doubles side by side (the GCC/Clang vector extension), so that the force kernel runs
 // several contacts at once: their long chains of dependent square roots and divisions overlap,
-// and the vector units do the arithmetic (two SSE2 registers per Lanes on plain x86-64, one
-// AVX register with -march=native). Every operation is element-wise IEEE arithmetic, so a
+// and the vector units do the arithmetic (two SSE2 registers per Lanes in the baseline
+// version, one AVX register in the AVX2 one). Every operation is element-wise IEEE arithmetic, so a
 // contact gets exactly the bits the scalar code would give it, whichever lane it sits in and
 // whichever contacts share its Lanes: results stay reproducible and thread-count independent.
 #include <cmath>

@@ -13,6 +13,7 @@
 
 using namespace granmod;
 using dem::ContactState;
+using dem::lane;
 using dem::Lanes;
 using dem::Vec3;
 
@@ -22,8 +23,6 @@ constexpr double radius = 1e-4;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 bool same_bits(const Vec3& a, const Vec3& b) { return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z); }
-
-Vec3 lane(const dem::Vector3<Lanes>& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
 
 /// Four contacts that take every branch of the laws: a fresh contact (no spring), a spring
 /// nearly in the tangent plane (small turn), one far out of it (large turn, exact rescale),

@@ -18,6 +18,9 @@ Vector3<Real> select(decltype(Real{} < Real{}) mask, const Vector3<Real>& when_t
           select(mask, when_true.z, when_false.z)};
 }
 
+/// Lane k of a vector of Lanes.
+inline Vec3 lane(const Vector3<Lanes>& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
+
 /// What the laws need of a contact's two spheres ("first" and "second").
 template <class Real>
 struct ContactState {

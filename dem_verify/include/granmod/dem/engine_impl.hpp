@@ -112,9 +112,14 @@ void Engine<Model>::rebuild(bool force_rebuild) {
 template <class Model>
 void Engine<Model>::compute_forces(double dt) {
   rebuild(false);
-  const double max_ratio = options_.threads == 1 ? sum_forces_in_pair_order(dt) : compute_pair_forces(dt);
+  double max_ratio = 0.0;
+  if (options_.threads == 1) {
+    max_ratio = sum_forces_in_pair_order(dt);
+  } else {
+    max_ratio = compute_pair_forces(dt);
+    accumulate();
+  }
   max_overlap_ratio_ = max_ratio;
-  if (options_.threads > 1) accumulate();
   ++force_evaluations_;
   const auto& radius = scene_.particles.radius;
   if (max_ratio > options_.overlap_limit_fraction) {
@@ -141,36 +146,33 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   Vec3 branch[lane_count];
   int filled = 0;
   double max_ratio = 0.0;
+  const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+  auto gather = [](const Vec3* values, const std::uint32_t* index) {
+    return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
+                          gather_lanes([&](int k) { return values[index[k]].y; }),
+                          gather_lanes([&](int k) { return values[index[k]].z; })};
+  };
   auto run_batch = [&] {
     // Unused lanes repeat the first contact; their results are dropped.
-    std::uint32_t first[lane_count], second[lane_count], slot[lane_count];
+    std::uint32_t slot[lane_count], pair[lane_count], first[lane_count], second[lane_count];
     for (int k = 0; k < lane_count; ++k) {
       slot[k] = static_cast<std::uint32_t>(k < filled ? k : 0);
-      first[k] = pairs_.first[batch[slot[k]]];
-      second[k] = pairs_.second[batch[slot[k]]];
+      pair[k] = batch[slot[k]];
+      first[k] = pairs_.first[pair[k]];
+      second[k] = pairs_.second[pair[k]];
     }
-    auto gather = [](const std::vector<Vec3>& values, const std::uint32_t* index) {
-      return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
-                            gather_lanes([&](int k) { return values[index[k]].y; }),
-                            gather_lanes([&](int k) { return values[index[k]].z; })};
-    };
     ContactState<Lanes> state;
-    state.branch = {gather_lanes([&](int k) { return branch[slot[k]].x; }),
-                    gather_lanes([&](int k) { return branch[slot[k]].y; }),
-                    gather_lanes([&](int k) { return branch[slot[k]].z; })};
+    state.branch = gather(branch, slot);
     state.radius_first = gather_lanes([&](int k) { return p.radius[first[k]]; });
     state.radius_second = gather_lanes([&](int k) { return p.radius[second[k]]; });
-    const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
     if (Model::tangential || damped) {
-      state.velocity_first = gather(p.velocity, first);
-      state.velocity_second = gather(p.velocity, second);
+      state.velocity_first = gather(p.velocity.data(), first);
+      state.velocity_second = gather(p.velocity.data(), second);
     }
     if constexpr (Model::tangential) {
-      std::uint32_t pair[lane_count];
-      for (int k = 0; k < lane_count; ++k) pair[k] = batch[slot[k]];
-      state.angular_velocity_first = gather(p.angular_velocity, first);
-      state.angular_velocity_second = gather(p.angular_velocity, second);
-      state.spring = gather(tangential_, pair);
+      state.angular_velocity_first = gather(p.angular_velocity.data(), first);
+      state.angular_velocity_second = gather(p.angular_velocity.data(), second);
+      state.spring = gather(tangential_.data(), pair);
     }
     if (damped) {
       state.effective_mass = gather_lanes([&](int k) {
@@ -181,10 +183,10 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
     const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);
     for (int k = 0; k < filled; ++k) {
       const std::uint32_t q = batch[k];
-      pair_force_[q] = {result.force.x[k], result.force.y[k], result.force.z[k]};
+      pair_force_[q] = lane(result.force, k);
       pair_normal_[q] = result.normal_force[k];
       pair_overlap_[q] = result.overlap[k];
-      if constexpr (Model::tangential) tangential_[q] = {result.spring.x[k], result.spring.y[k], result.spring.z[k]};
+      if constexpr (Model::tangential) tangential_[q] = lane(result.spring, k);
       max_ratio = std::max(max_ratio, ratio[k]);
       deliver(q, result, k);
     }
@@ -211,10 +213,6 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   return max_ratio;
 }
 
-namespace detail {
-inline Vec3 lane(const Vector3<Lanes>& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
-}  // namespace detail
-
 // One thread: each contact adds its force to both particles as it comes. Pairs are sorted by
 // `first` and first < second, so particle i receives every contribution as `second` (in pair
 // order) before its own as `first` (in pair order): the order accumulate() uses, so one and
@@ -225,12 +223,12 @@ double Engine<Model>::sum_forces_in_pair_order(double dt) {
   if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
   auto add_to_both = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-    const Vec3 force = detail::lane(c.force, k);
+    const Vec3 force = lane(c.force, k);
     force_[i] -= force;
     force_[j] += force;
     if constexpr (Model::tangential) {
-      torque_[i] += detail::lane(c.torque_on_first, k);
-      torque_[j] += detail::lane(c.torque_on_second, k);
+      torque_[i] += lane(c.torque_on_first, k);
+      torque_[j] += lane(c.torque_on_second, k);
     }
   };
   const double max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
@@ -247,10 +245,10 @@ double Engine<Model>::compute_pair_forces(double dt) {
   const std::size_t pair_count = pairs_.size();
   auto store = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t slot = pairs_.second_slot[q];
-    pair_force_by_second_[slot] = detail::lane(c.force, k);
+    pair_force_by_second_[slot] = lane(c.force, k);
     if constexpr (Model::tangential) {
-      torque_on_first_[q] = detail::lane(c.torque_on_first, k);
-      torque_on_second_[slot] = detail::lane(c.torque_on_second, k);
+      torque_on_first_[q] = lane(c.torque_on_first, k);
+      torque_on_second_[slot] = lane(c.torque_on_second, k);
     }
   };
   auto store_zeros = [&](std::uint32_t q) {

@@ -172,9 +172,8 @@ void PairList::update_shifts(const Cell& cell) {
 
 bool PairList::stale(std::span<const Vec3> positions) const {
   if (positions.size() != reference_.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;  // (skin/2)^2
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    if (norm_squared(positions[i] - reference_[i]) > limit) return true;
+    if (moved_beyond_half_skin(i, positions[i])) return true;
   }
   return false;
 }

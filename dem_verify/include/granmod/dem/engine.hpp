@@ -99,13 +99,17 @@ class Engine {
   double critical_time_step() const;
 
  private:
-  void rebuild(bool force_rebuild);
+  void rebuild();
+  void evaluate_forces(double dt);  // compute_forces on the current pair list
   template <class Deliver, class Apart>
   double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver, Apart&& apart);
   // The two ways of summing the pair forces; both return the largest overlap ratio.
   double sum_forces_in_pair_order(double dt);
-  double compute_pair_forces(double dt);
-  void accumulate();
+  double sum_forces_by_owner(double dt, bool& team_matches);
+  void partition_among_threads();
+  void sum_shared_particle(std::uint32_t i);
+  template <class Flags>
+  unsigned any_of_owned_particles(Flags&& flags);
   [[noreturn]] void throw_not_finite() const;
   [[noreturn]] void throw_runaway(double dt) const;
 
@@ -116,11 +120,19 @@ class Engine {
   std::vector<Vec3> force_, torque_, rotation_;
   PairList pairs_;
   bool pairs_dirty_ = true;
-  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history; with more
-  // than one thread also the force in `second` order and the torques on `first` and on
-  // `second` (the latter in `second` order).
+  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history. With more
+  // than one thread, for the pairs of shared particles only: the force in `second` order and
+  // the torques on `first` and on `second` (the latter in `second` order).
   std::vector<Vec3> pair_force_, pair_force_by_second_, torque_on_first_, torque_on_second_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
+  // With more than one thread: thread t owns particles [owned_from_[t], owned_from_[t + 1]) and
+  // computes the pairs whose `first` it owns. A particle is shared when some pair computed by
+  // another thread touches it; its forces go through the per-pair buffers and are summed after
+  // the contact loop. Every other particle's forces are added by its owner as they come.
+  std::vector<std::uint32_t> owned_from_;
+  std::vector<std::uint8_t> is_shared_;
+  std::vector<std::uint32_t> shared_particles_;  // in index order; thread t's from shared_from_[t]
+  std::vector<std::uint32_t> shared_from_;
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;
   std::uint64_t force_evaluations_ = 0;

@@ -68,7 +68,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   force_.assign(n, {});
   torque_.assign(n, {});
   rotation_.assign(n, {});
-  rebuild(true);
+  rebuild();
   if constexpr (Model::tangential) {
     std::unordered_map<std::uint64_t, Vec3> stored;
     for (const auto& h : scene_.history) {
@@ -85,8 +85,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
 }
 
 template <class Model>
-void Engine<Model>::rebuild(bool force_rebuild) {
-  if (!force_rebuild && !pairs_dirty_ && !pairs_.stale(scene_.particles.position)) return;
+void Engine<Model>::rebuild() {
   const auto previous = pairs_.build(scene_.cell, scene_.particles.position, scene_.particles.radius, skin_);
   const std::size_t m = pairs_.size();
   if constexpr (Model::tangential) {
@@ -97,12 +96,13 @@ void Engine<Model>::rebuild(bool force_rebuild) {
     tangential_ = std::move(carried);
   }
   pair_force_.assign(m, {});
-  if (options_.threads > 1) {  // the per-pair buffers of compute_pair_forces
+  if (options_.threads > 1) {  // the per-pair buffers of sum_forces_by_owner
     pair_force_by_second_.assign(m, {});
     if constexpr (Model::tangential) {
       torque_on_first_.assign(m, {});
       torque_on_second_.assign(m, {});
     }
+    partition_among_threads();
   }
   pair_normal_.assign(m, 0.0);
   pair_overlap_.assign(m, 0.0);
@@ -111,14 +111,17 @@ void Engine<Model>::rebuild(bool force_rebuild) {
 
 template <class Model>
 void Engine<Model>::compute_forces(double dt) {
-  rebuild(false);
+  if (pairs_dirty_ || pairs_.stale(scene_.particles.position)) rebuild();
+  evaluate_forces(dt);
+}
+
+template <class Model>
+void Engine<Model>::evaluate_forces(double dt) {
   double max_ratio = 0.0;
-  if (options_.threads == 1) {
-    max_ratio = sum_forces_in_pair_order(dt);
-  } else {
-    max_ratio = compute_pair_forces(dt);
-    accumulate();
-  }
+  bool team_matches = false;
+  if (options_.threads > 1) max_ratio = sum_forces_by_owner(dt, team_matches);
+  // One thread, or OpenMP gave fewer threads than the partition has: the same sums in order.
+  if (!team_matches) max_ratio = sum_forces_in_pair_order(dt);
   max_overlap_ratio_ = max_ratio;
   ++force_evaluations_;
   const auto& radius = scene_.particles.radius;
@@ -215,7 +218,7 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
 
 // One thread: each contact adds its force to both particles as it comes. Pairs are sorted by
 // `first` and first < second, so particle i receives every contribution as `second` (in pair
-// order) before its own as `first` (in pair order): the order accumulate() uses, so one and
+// order) before its own as `first` (in pair order): the order sum_forces_by_owner uses, so one and
 // many threads give the same bits. Apart pairs add nothing (adding zeros changes no bit).
 template <class Model>
 double Engine<Model>::sum_forces_in_pair_order(double dt) {
@@ -238,58 +241,114 @@ double Engine<Model>::sum_forces_in_pair_order(double dt) {
   return max_ratio;
 }
 
-// Several threads, each on its own range of pairs: each contact writes its force once in pair
-// order and once in the slot order of its `second` particle; accumulate() then sums per particle.
+// Thread t owns a contiguous range of particles holding about 1/T of the pairs as `first`,
+// and computes those pairs. Pairs are sorted by `first` and first < second, so a pair's
+// `second` belongs to the same thread or a later one; it is shared when it belongs to a later one.
 template <class Model>
-double Engine<Model>::compute_pair_forces(double dt) {
-  const std::size_t pair_count = pairs_.size();
-  auto store = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-    const std::uint32_t slot = pairs_.second_slot[q];
-    pair_force_by_second_[slot] = lane(c.force, k);
-    if constexpr (Model::tangential) {
-      torque_on_first_[q] = lane(c.torque_on_first, k);
-      torque_on_second_[slot] = lane(c.torque_on_second, k);
+void Engine<Model>::partition_among_threads() {
+  const std::size_t n = scene_.particles.size(), m = pairs_.size();
+  const auto threads = static_cast<std::size_t>(options_.threads);
+  const auto& offset = pairs_.first_offset;
+  owned_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
+  owned_from_[0] = 0;
+  for (std::size_t t = 1; t < threads; ++t) {
+    const std::size_t target = m * t / threads;
+    owned_from_[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
+    owned_from_[t] = std::clamp(owned_from_[t], owned_from_[t - 1], static_cast<std::uint32_t>(n));
+  }
+  is_shared_.assign(n, 0);
+  for (std::size_t t = 0; t < threads; ++t) {
+    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+      if (pairs_.second[q] >= owned_from_[t + 1]) is_shared_[pairs_.second[q]] = 1;
+    }
+  }
+  shared_particles_.clear();
+  shared_from_.assign(threads + 1, 0);
+  for (std::size_t t = 0; t < threads; ++t) {
+    shared_from_[t] = static_cast<std::uint32_t>(shared_particles_.size());
+    for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
+      if (is_shared_[i]) shared_particles_.push_back(i);
+    }
+  }
+  shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
+}
+
+// Several threads, each on the pairs of the particles it owns. A particle no other thread
+// touches gets its forces added as they come, in pair order, so as `second` before as `first`:
+// the order of sum_forces_in_pair_order. A shared particle's pairs write to the per-pair buffers
+// (by-second slots in pair order), which sum_shared_particle adds in that same order once every
+// thread is done. So one and many threads give the same bits. `team_matches` is false when
+// OpenMP ran a team of another size than the partition; then nothing was computed.
+template <class Model>
+double Engine<Model>::sum_forces_by_owner(double dt, bool& team_matches) {
+  const auto& shared = is_shared_;
+  auto deliver = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+    const Vec3 force = lane(c.force, k);
+    if (shared[i]) {
+      if constexpr (Model::tangential) torque_on_first_[q] = lane(c.torque_on_first, k);
+    } else {
+      force_[i] -= force;
+      if constexpr (Model::tangential) torque_[i] += lane(c.torque_on_first, k);
+    }
+    if (shared[j]) {
+      const std::uint32_t slot = pairs_.second_slot[q];
+      pair_force_by_second_[slot] = force;
+      if constexpr (Model::tangential) torque_on_second_[slot] = lane(c.torque_on_second, k);
+    } else {
+      force_[j] += force;
+      if constexpr (Model::tangential) torque_[j] += lane(c.torque_on_second, k);
     }
   };
   auto store_zeros = [&](std::uint32_t q) {
-    const std::uint32_t slot = pairs_.second_slot[q];
-    pair_force_by_second_[slot] = {};
     if constexpr (Model::tangential) {
-      torque_on_first_[q] = {};
-      torque_on_second_[slot] = {};
+      if (shared[pairs_.first[q]]) torque_on_first_[q] = {};
+    }
+    if (shared[pairs_.second[q]]) {
+      const std::uint32_t slot = pairs_.second_slot[q];
+      pair_force_by_second_[slot] = {};
+      if constexpr (Model::tangential) torque_on_second_[slot] = {};
     }
   };
-  double max_ratio = 0.0;
   const int threads = options_.threads;
-#pragma omp parallel num_threads(threads) reduction(max : max_ratio)
+  double max_ratio = 0.0;
+  bool finite = true, matches = true;
+#pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, matches)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto count = static_cast<std::size_t>(omp_get_num_threads());
-    max_ratio = for_each_contact(pair_count * t / count, pair_count * (t + 1) / count, dt, store, store_zeros);
+    // The same for every thread of the team, so all of them skip or all of them reach the barriers.
+    matches = omp_get_num_threads() == threads;
+    if (matches) {
+      const std::uint32_t from = owned_from_[t], to = owned_from_[t + 1];
+      std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
+      if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
+      max_ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver, store_zeros);
+#pragma omp barrier
+      for (std::uint32_t k = shared_from_[t]; k < shared_from_[t + 1]; ++k) sum_shared_particle(shared_particles_[k]);
+      for (std::uint32_t i = from; i < to; ++i) {
+        const Vec3& f = force_[i];
+        finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+      }
+    }
   }
+  team_matches = matches;
+  if (matches && !finite) throw_not_finite();
   return max_ratio;
 }
 
 template <class Model>
-void Engine<Model>::accumulate() {
-  const auto n = static_cast<std::int64_t>(scene_.particles.size());
-  bool finite = true;
-#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(&& : finite)
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f{}, t{};
-    for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
-      f += pair_force_by_second_[k];
-      if constexpr (Model::tangential) t += torque_on_second_[k];
-    }
-    for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
-      f -= pair_force_[q];
-      if constexpr (Model::tangential) t += torque_on_first_[q];
-    }
-    force_[i] = f;
-    if constexpr (Model::tangential) torque_[i] = t;
-    finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+void Engine<Model>::sum_shared_particle(std::uint32_t i) {
+  Vec3 f{}, t{};
+  for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
+    f += pair_force_by_second_[k];
+    if constexpr (Model::tangential) t += torque_on_second_[k];
   }
-  if (!finite) throw_not_finite();
+  for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
+    f -= pair_force_[q];
+    if constexpr (Model::tangential) t += torque_on_first_[q];
+  }
+  force_[i] = f;
+  if constexpr (Model::tangential) torque_[i] = t;
 }
 
 template <class Model>
@@ -318,10 +377,9 @@ inline Vec3 locally_damped(const Vec3& force, const Vec3& velocity, double alpha
 template <class Model>
 void Engine<Model>::step(double dt) {
   auto& p = scene_.particles;
-  const auto n = static_cast<std::int64_t>(p.size());
   const double half = 0.5 * dt;
   const double alpha = scene_.contact.local_damping;
-  auto kick = [&](std::int64_t i) {
+  auto kick = [&](std::size_t i) __attribute__((always_inline)) {
     if (alpha > 0.0) {
       p.velocity[i] += (half * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], alpha);
       if constexpr (Model::tangential) {
@@ -334,19 +392,50 @@ void Engine<Model>::step(double dt) {
   };
   // Runaway test: a step longer than the limit fraction of the radius (a NaN fails it too).
   const double limit_squared = options_.runaway_step_fraction * options_.runaway_step_fraction;
-  bool runaway = false;
-#pragma omp parallel for schedule(static) num_threads(options_.threads) reduction(|| : runaway)
-  for (std::int64_t i = 0; i < n; ++i) {
+  // The drift also tells whether the pair list went stale, so no serial pass looks again.
+  constexpr unsigned runaway = 1, moved_beyond_skin = 2;
+  const unsigned found = any_of_owned_particles([&](std::size_t i) {
     kick(i);
     const Vec3 move = dt * p.velocity[i];
     p.position[i] += move;
-    runaway = runaway || !(norm_squared(move) <= limit_squared * p.radius[i] * p.radius[i]);
     if constexpr (Model::tangential) rotation_[i] += dt * p.angular_velocity[i];
+    return (norm_squared(move) <= limit_squared * p.radius[i] * p.radius[i] ? 0u : runaway) |
+           (pairs_.moved_beyond_half_skin(i, p.position[i]) ? moved_beyond_skin : 0u);
+  });
+  if (found & runaway) throw_runaway(dt);
+  if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
+  evaluate_forces(dt);
+  any_of_owned_particles([&](std::size_t i) {
+    kick(i);
+    return 0u;
+  });
+}
+
+// `flags(i)` for every particle, each on the thread that owns it in the force loop (so a
+// particle's state stays in one core's cache), or all on one thread when there is one or when
+// OpenMP gives a team of another size. Returns the bitwise or of all flags.
+template <class Model>
+template <class Flags>
+unsigned Engine<Model>::any_of_owned_particles(Flags&& flags) {
+  auto over = [&](std::size_t from, std::size_t to) {
+    unsigned found = 0;
+    for (std::size_t i = from; i < to; ++i) found |= flags(i);
+    return found;
+  };
+  const std::size_t n = scene_.particles.size();
+  const int threads = options_.threads;
+  if (threads == 1) return over(0, n);
+  unsigned found = 0;
+#pragma omp parallel num_threads(threads) reduction(| : found)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    if (omp_get_num_threads() == threads) {
+      found = over(owned_from_[t], owned_from_[t + 1]);
+    } else if (t == 0) {
+      found = over(0, n);
+    }
   }
-  if (runaway) throw_runaway(dt);
-  compute_forces(dt);
-#pragma omp parallel for schedule(static) num_threads(options_.threads)
-  for (std::int64_t i = 0; i < n; ++i) kick(i);
+  return found;
 }
 
 template <class Model>

@@ -33,6 +33,10 @@ class PairList {
 
   /// True once some particle has moved more than skin/2 since the build.
   bool stale(std::span<const Vec3> positions) const;
+  /// Whether particle i, now at `position`, has moved more than skin/2 since the build.
+  bool moved_beyond_half_skin(std::size_t i, const Vec3& position) const {
+    return norm_squared(position - reference_[i]) > 0.25 * skin_ * skin_;
+  }
 
   std::size_t size() const { return first.size(); }
 

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <numbers>
 
+#include <omp.h>
+
 #include "granmod/dem/engine.hpp"
 #include "granmod/theory/errors.hpp"
 #include "scenes.hpp"
@@ -282,8 +284,10 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
 }
 
 TEST_CASE("results are bitwise identical for one, two and three threads", "[dem][threads]") {
-  // One thread sums each particle's pair forces as it goes, several threads through per-pair
-  // buffers: the two must agree bit for bit (same order of additions).
+  // One thread sums each particle's pair forces as it goes; several threads do so for the
+  // particles only they touch and through per-pair buffers for the others, with a partition
+  // that follows each thread's measured speed. All must agree bit for bit (same order of
+  // additions), whatever the partition.
   Scene scene = jittered_fcc(6, radius, 1.98 * radius, 0.02 * radius, 4);
   scene.contact.friction = 0.5;
   auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
@@ -293,15 +297,32 @@ TEST_CASE("results are bitwise identical for one, two and three threads", "[dem]
   Engine<HertzMindlinCoulomb> reference(scene, one);
   for (int s = 0; s < 200; ++s) reference.step(1e-8);
   REQUIRE(reference.contact_count() > scene.particles.size());
-  for (int threads : {2, 3}) {
-    EngineOptions options;
-    options.threads = threads;
-    Engine<HertzMindlinCoulomb> engine(scene, options);
-    for (int s = 0; s < 200; ++s) engine.step(1e-8);
+  auto check_same = [&](const Engine<HertzMindlinCoulomb>& engine) {
     CHECK(same_bits(reference.particles().position, engine.particles().position));
     CHECK(same_bits(reference.particles().velocity, engine.particles().velocity));
     CHECK(same_bits(reference.particles().angular_velocity, engine.particles().angular_velocity));
     CHECK(same_bits(reference.forces(), engine.forces()));
     CHECK(same_bits(reference.torques(), engine.torques()));
+  };
+  for (int threads : {2, 3}) {
+    for (int rebalance_interval : {0, 1, 50}) {  // fixed partition, a new one every step, the default
+      EngineOptions options;
+      options.threads = threads;
+      options.rebalance_interval = rebalance_interval;
+      Engine<HertzMindlinCoulomb> engine(scene, options);
+      for (int s = 0; s < 200; ++s) engine.step(1e-8);
+      check_same(engine);
+    }
   }
+  // Where OpenMP gives the engine a team of another size (here one: no active parallel
+  // levels allowed, as inside a parallel region with nesting off), it does each thread's
+  // share in turn.
+  EngineOptions two;
+  two.threads = 2;
+  Engine<HertzMindlinCoulomb> single_team(scene, two);
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(0);
+  for (int s = 0; s < 200; ++s) single_team.step(1e-8);
+  omp_set_max_active_levels(levels);
+  check_same(single_team);
 }

@@ -31,6 +31,10 @@ struct EngineOptions {
   /// steps), so its kinetic energy is no longer physical.
   double runaway_step_fraction = 0.1;
   int threads = 1;
+  /// With several threads: force evaluations between re-partitions of the particles among the
+  /// threads by each one's measured speed (cores of a shared machine run at different speeds);
+  /// 0 keeps equal pair counts. The results do not depend on the partition.
+  int rebalance_interval = 50;
 };
 
 /// One contact as measured: the analysis record stats/ and the packing file use.
@@ -102,12 +106,11 @@ class Engine {
   void rebuild();
   void evaluate_forces(double dt);  // compute_forces on the current pair list
   template <class Deliver, class Apart>
-  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver, Apart&& apart);
-  // The two ways of summing the pair forces; both return the largest overlap ratio.
-  double sum_forces_in_pair_order(double dt);
-  double sum_forces_by_owner(double dt, bool& team_matches);
+  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver, Apart apart);
+  double sum_forces(double dt);  // returns the largest overlap ratio
   void partition_among_threads();
-  void sum_shared_particle(std::uint32_t i);
+  void rebalance_threads();
+  void sum_shared_particle(std::size_t s);  // shared_particles_[s]
   template <class Flags>
   unsigned any_of_owned_particles(Flags&& flags);
   [[noreturn]] void throw_not_finite() const;
@@ -133,6 +136,14 @@ class Engine {
   std::vector<std::uint8_t> is_shared_;
   std::vector<std::uint32_t> shared_particles_;  // in index order; thread t's from shared_from_[t]
   std::vector<std::uint32_t> shared_from_;
+  std::vector<std::uint32_t> unshared_from_, unshared_to_;  // per thread: its longest unshared run
+  // Per pair: where its force on a shared `second` goes in the buffers; per shared particle s:
+  // the buffer slots it sums, shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
+  std::vector<std::uint32_t> buffer_slot_, shared_sources_, shared_source_from_;
+  // Each thread's share of the pairs, and the seconds each spent in its contact loop since the
+  // last re-partition.
+  std::vector<double> pair_share_, busy_seconds_;
+  int evaluations_since_rebalance_ = 0;
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;
   std::uint64_t force_evaluations_ = 0;

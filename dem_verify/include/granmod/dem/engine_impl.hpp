@@ -52,6 +52,11 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
     throw InvalidArgument("local damping must be in [0, 1), got " + format_number(scene_.contact.local_damping));
   }
   if (options_.threads < 1) throw InvalidArgument("threads must be >= 1, got " + std::to_string(options_.threads));
+  if (options_.rebalance_interval < 0) {
+    throw InvalidArgument("rebalance interval must be >= 0, got " + std::to_string(options_.rebalance_interval));
+  }
+  pair_share_.assign(options_.threads, 1.0 / options_.threads);
+  busy_seconds_.assign(options_.threads, 0.0);
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
   mass_.resize(n);
@@ -96,14 +101,14 @@ void Engine<Model>::rebuild() {
     tangential_ = std::move(carried);
   }
   pair_force_.assign(m, {});
-  if (options_.threads > 1) {  // the per-pair buffers of sum_forces_by_owner
+  if (options_.threads > 1) {  // the per-pair buffers of the shared particles
     pair_force_by_second_.assign(m, {});
     if constexpr (Model::tangential) {
       torque_on_first_.assign(m, {});
       torque_on_second_.assign(m, {});
     }
-    partition_among_threads();
   }
+  partition_among_threads();
   pair_normal_.assign(m, 0.0);
   pair_overlap_.assign(m, 0.0);
   pairs_dirty_ = false;
@@ -117,11 +122,11 @@ void Engine<Model>::compute_forces(double dt) {
 
 template <class Model>
 void Engine<Model>::evaluate_forces(double dt) {
-  double max_ratio = 0.0;
-  bool team_matches = false;
-  if (options_.threads > 1) max_ratio = sum_forces_by_owner(dt, team_matches);
-  // One thread, or OpenMP gave fewer threads than the partition has: the same sums in order.
-  if (!team_matches) max_ratio = sum_forces_in_pair_order(dt);
+  const double max_ratio = sum_forces(dt);
+  if (options_.threads > 1 && options_.rebalance_interval > 0 &&
+      ++evaluations_since_rebalance_ >= options_.rebalance_interval) {
+    rebalance_threads();
+  }
   max_overlap_ratio_ = max_ratio;
   ++force_evaluations_;
   const auto& radius = scene_.particles.radius;
@@ -142,9 +147,23 @@ void Engine<Model>::evaluate_forces(double dt) {
 // order. Returns the largest overlap / (R_i + R_j).
 template <class Model>
 template <class Deliver, class Apart>
-GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver&& deliver,
-                                                             Apart&& apart) {
+GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver,
+                                                             Apart apart) {
+  // Arrays as local pointers (and the callbacks as local copies): a store through one of them
+  // then cannot make the compiler reload the others from the engine in the screening loop.
   const auto& p = scene_.particles;
+  const Vec3* const x = p.position.data();
+  const double* const radius = p.radius.data();
+  const Vec3* const velocity = p.velocity.data();
+  const Vec3* const angular_velocity = p.angular_velocity.data();
+  const double* const mass = mass_.data();
+  const std::uint32_t* const first_of = pairs_.first.data();
+  const std::uint32_t* const second_of = pairs_.second.data();
+  const Vec3* const shift = pairs_.shift.data();
+  Vec3* const pair_force = pair_force_.data();
+  double* const pair_normal = pair_normal_.data();
+  double* const pair_overlap = pair_overlap_.data();
+  Vec3* const tangential = tangential_.data();
   std::uint32_t batch[lane_count];
   Vec3 branch[lane_count];
   int filled = 0;
@@ -161,83 +180,57 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
     for (int k = 0; k < lane_count; ++k) {
       slot[k] = static_cast<std::uint32_t>(k < filled ? k : 0);
       pair[k] = batch[slot[k]];
-      first[k] = pairs_.first[pair[k]];
-      second[k] = pairs_.second[pair[k]];
+      first[k] = first_of[pair[k]];
+      second[k] = second_of[pair[k]];
     }
     ContactState<Lanes> state;
     state.branch = gather(branch, slot);
-    state.radius_first = gather_lanes([&](int k) { return p.radius[first[k]]; });
-    state.radius_second = gather_lanes([&](int k) { return p.radius[second[k]]; });
+    state.radius_first = gather_lanes([&](int k) { return radius[first[k]]; });
+    state.radius_second = gather_lanes([&](int k) { return radius[second[k]]; });
     if (Model::tangential || damped) {
-      state.velocity_first = gather(p.velocity.data(), first);
-      state.velocity_second = gather(p.velocity.data(), second);
+      state.velocity_first = gather(velocity, first);
+      state.velocity_second = gather(velocity, second);
     }
     if constexpr (Model::tangential) {
-      state.angular_velocity_first = gather(p.angular_velocity.data(), first);
-      state.angular_velocity_second = gather(p.angular_velocity.data(), second);
-      state.spring = gather(tangential_.data(), pair);
+      state.angular_velocity_first = gather(angular_velocity, first);
+      state.angular_velocity_second = gather(angular_velocity, second);
+      state.spring = gather(tangential, pair);
     }
     if (damped) {
       state.effective_mass = gather_lanes([&](int k) {
-        return mass_[first[k]] * mass_[second[k]] / (mass_[first[k]] + mass_[second[k]]);
+        return mass[first[k]] * mass[second[k]] / (mass[first[k]] + mass[second[k]]);
       });
     }
     const ContactForce<Lanes> result = contact_force<Model>(material_pair_, scene_.contact, state, dt);
     const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);
     for (int k = 0; k < filled; ++k) {
       const std::uint32_t q = batch[k];
-      pair_force_[q] = lane(result.force, k);
-      pair_normal_[q] = result.normal_force[k];
-      pair_overlap_[q] = result.overlap[k];
-      if constexpr (Model::tangential) tangential_[q] = lane(result.spring, k);
+      pair_force[q] = lane(result.force, k);
+      pair_normal[q] = result.normal_force[k];
+      pair_overlap[q] = result.overlap[k];
+      if constexpr (Model::tangential) tangential[q] = lane(result.spring, k);
       max_ratio = std::max(max_ratio, ratio[k]);
       deliver(q, result, k);
     }
     filled = 0;
   };
-  const auto& x = p.position;
   for (std::size_t q = begin; q < end; ++q) {
-    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-    const Vec3 r = x[j] - x[i] + pairs_.shift[q];
-    const double reach = p.radius[i] + p.radius[j];
+    const std::uint32_t i = first_of[q], j = second_of[q];
+    const Vec3 r = x[j] - x[i] + shift[q];
+    const double reach = radius[i] + radius[j];
     if (norm_squared(r) < reach * reach) {
       batch[filled] = static_cast<std::uint32_t>(q);
       branch[filled] = r;
       if (++filled == lane_count) run_batch();
     } else {
-      pair_force_[q] = {};
-      pair_normal_[q] = 0.0;
-      pair_overlap_[q] = 0.0;
-      if constexpr (Model::tangential) tangential_[q] = {};
+      pair_force[q] = {};
+      pair_normal[q] = 0.0;
+      pair_overlap[q] = 0.0;
+      if constexpr (Model::tangential) tangential[q] = {};
       apart(static_cast<std::uint32_t>(q));
     }
   }
   if (filled > 0) run_batch();
-  return max_ratio;
-}
-
-// One thread: each contact adds its force to both particles as it comes. Pairs are sorted by
-// `first` and first < second, so particle i receives every contribution as `second` (in pair
-// order) before its own as `first` (in pair order): the order sum_forces_by_owner uses, so one and
-// many threads give the same bits. Apart pairs add nothing (adding zeros changes no bit).
-template <class Model>
-double Engine<Model>::sum_forces_in_pair_order(double dt) {
-  std::fill(force_.begin(), force_.end(), Vec3{});
-  if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
-  auto add_to_both = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-    const Vec3 force = lane(c.force, k);
-    force_[i] -= force;
-    force_[j] += force;
-    if constexpr (Model::tangential) {
-      torque_[i] += lane(c.torque_on_first, k);
-      torque_[j] += lane(c.torque_on_second, k);
-    }
-  };
-  const double max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
-  bool finite = true;
-  for (const Vec3& f : force_) finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
-  if (!finite) throw_not_finite();
   return max_ratio;
 }
 
@@ -251,8 +244,10 @@ void Engine<Model>::partition_among_threads() {
   const auto& offset = pairs_.first_offset;
   owned_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
   owned_from_[0] = 0;
+  double cumulative_share = 0.0;
   for (std::size_t t = 1; t < threads; ++t) {
-    const std::size_t target = m * t / threads;
+    cumulative_share += pair_share_[t - 1];
+    const auto target = static_cast<std::size_t>(static_cast<double>(m) * cumulative_share);
     owned_from_[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
     owned_from_[t] = std::clamp(owned_from_[t], owned_from_[t - 1], static_cast<std::uint32_t>(n));
   }
@@ -271,77 +266,195 @@ void Engine<Model>::partition_among_threads() {
     }
   }
   shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
-}
-
-// Several threads, each on the pairs of the particles it owns. A particle no other thread
-// touches gets its forces added as they come, in pair order, so as `second` before as `first`:
-// the order of sum_forces_in_pair_order. A shared particle's pairs write to the per-pair buffers
-// (by-second slots in pair order), which sum_shared_particle adds in that same order once every
-// thread is done. So one and many threads give the same bits. `team_matches` is false when
-// OpenMP ran a team of another size than the partition; then nothing was computed.
-template <class Model>
-double Engine<Model>::sum_forces_by_owner(double dt, bool& team_matches) {
-  const auto& shared = is_shared_;
-  auto deliver = [&](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-    const Vec3 force = lane(c.force, k);
-    if (shared[i]) {
-      if constexpr (Model::tangential) torque_on_first_[q] = lane(c.torque_on_first, k);
-    } else {
-      force_[i] -= force;
-      if constexpr (Model::tangential) torque_[i] += lane(c.torque_on_first, k);
+  // Buffer slots: first every pair whose `second` another thread owns, in pair order (the
+  // writing thread fills them front to back), then the owner's own pairs of each shared
+  // particle. So no cache line is written by two threads; each crossing line moves once.
+  const std::uint32_t no_slot = static_cast<std::uint32_t>(m);
+  buffer_slot_.assign(m, no_slot);
+  std::uint32_t next_slot = 0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+      if (pairs_.second[q] >= owned_from_[t + 1]) buffer_slot_[q] = next_slot++;
     }
-    if (shared[j]) {
-      const std::uint32_t slot = pairs_.second_slot[q];
-      pair_force_by_second_[slot] = force;
-      if constexpr (Model::tangential) torque_on_second_[slot] = lane(c.torque_on_second, k);
-    } else {
-      force_[j] += force;
-      if constexpr (Model::tangential) torque_[j] += lane(c.torque_on_second, k);
+  }
+  std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
+  for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
+  for (std::uint32_t j : shared_particles_) {
+    for (std::uint32_t k = pairs_.second_offset[j]; k < pairs_.second_offset[j + 1]; ++k) {
+      if (buffer_slot_[pair_at[k]] == no_slot) buffer_slot_[pair_at[k]] = next_slot++;
     }
-  };
-  auto store_zeros = [&](std::uint32_t q) {
-    if constexpr (Model::tangential) {
-      if (shared[pairs_.first[q]]) torque_on_first_[q] = {};
+  }
+  // What each shared particle sums, as `second` in pair order.
+  shared_sources_.clear();
+  shared_source_from_.assign(shared_particles_.size() + 1, 0);
+  for (std::size_t s = 0; s < shared_particles_.size(); ++s) {
+    const std::uint32_t j = shared_particles_[s];
+    for (std::uint32_t k = pairs_.second_offset[j]; k < pairs_.second_offset[j + 1]; ++k) {
+      shared_sources_.push_back(buffer_slot_[pair_at[k]]);
     }
-    if (shared[pairs_.second[q]]) {
-      const std::uint32_t slot = pairs_.second_slot[q];
-      pair_force_by_second_[slot] = {};
-      if constexpr (Model::tangential) torque_on_second_[slot] = {};
-    }
-  };
-  const int threads = options_.threads;
-  double max_ratio = 0.0;
-  bool finite = true, matches = true;
-#pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, matches)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    // The same for every thread of the team, so all of them skip or all of them reach the barriers.
-    matches = omp_get_num_threads() == threads;
-    if (matches) {
-      const std::uint32_t from = owned_from_[t], to = owned_from_[t + 1];
-      std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
-      if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
-      max_ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver, store_zeros);
-#pragma omp barrier
-      for (std::uint32_t k = shared_from_[t]; k < shared_from_[t + 1]; ++k) sum_shared_particle(shared_particles_[k]);
-      for (std::uint32_t i = from; i < to; ++i) {
-        const Vec3& f = force_[i];
-        finite = finite && std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z);
+    shared_source_from_[s + 1] = static_cast<std::uint32_t>(shared_sources_.size());
+  }
+  // Each thread's longest run of unshared particles (the middle of its slab, in spatial order).
+  unshared_from_.assign(threads, 0);
+  unshared_to_.assign(threads, 0);
+  for (std::size_t t = 0; t < threads; ++t) {
+    std::uint32_t run_from = owned_from_[t];
+    for (std::uint32_t i = owned_from_[t]; i <= owned_from_[t + 1]; ++i) {
+      if (i == owned_from_[t + 1] || is_shared_[i]) {
+        if (i - run_from > unshared_to_[t] - unshared_from_[t]) {
+          unshared_from_[t] = run_from;
+          unshared_to_[t] = i;
+        }
+        run_from = i + 1;
       }
     }
   }
-  team_matches = matches;
-  if (matches && !finite) throw_not_finite();
+}
+
+// Moves the partition towards equal busy times: each thread's new share is the mean of its old
+// one and its measured speed (pairs per second) over the speeds of all. Halfway steps keep
+// timing noise from throwing the partition about; a floor keeps every thread measured.
+template <class Model>
+void Engine<Model>::rebalance_threads() {
+  const std::size_t threads = pair_share_.size();
+  const auto& offset = pairs_.first_offset;
+  std::vector<double> speed(threads);
+  double total_speed = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    const double pairs = offset[owned_from_[t + 1]] - offset[owned_from_[t]];
+    speed[t] = busy_seconds_[t] > 0.0 ? std::max(pairs, 1.0) / busy_seconds_[t] : 0.0;
+    total_speed += speed[t];
+  }
+  evaluations_since_rebalance_ = 0;
+  std::fill(busy_seconds_.begin(), busy_seconds_.end(), 0.0);
+  if (!(total_speed > 0.0 && std::isfinite(total_speed))) return;
+  const double floor = 0.1 / static_cast<double>(threads);
+  double total_share = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    pair_share_[t] = std::max(floor, 0.5 * pair_share_[t] + 0.5 * speed[t] / total_speed);
+    total_share += pair_share_[t];
+  }
+  for (double& share : pair_share_) share /= total_share;
+  partition_among_threads();
+}
+
+// Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
+// other thread touches gets its forces added as the contacts come, in pair order: pairs are
+// sorted by `first` and first < second, so it receives every contribution as `second` before
+// its own as `first`. A shared particle's pairs write to the per-pair buffers instead (the
+// by-second slots in pair order), which sum_shared_particle adds in that same order once every
+// thread is done. So any number of threads, and any partition, give the same bits. Apart pairs
+// add nothing to a particle summed as it goes (adding zeros changes no bit) and zeros to a
+// buffer.
+template <class Model>
+double Engine<Model>::sum_forces(double dt) {
+  // The callbacks capture pointers, by value: see for_each_contact.
+  auto add_to_both = [force = force_.data(), torque = torque_.data(), first = pairs_.first.data(),
+                      second = pairs_.second.data()](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t i = first[q], j = second[q];
+    const Vec3 f = lane(c.force, k);
+    force[i] -= f;
+    force[j] += f;
+    if constexpr (Model::tangential) {
+      torque[i] += lane(c.torque_on_first, k);
+      torque[j] += lane(c.torque_on_second, k);
+    }
+  };
+  // The contact loop of thread t, timed for rebalance_threads; then, once all are done, its
+  // shared particles.
+  auto contacts_of = [&](std::size_t t) {
+    const double start = omp_get_wtime();
+    const std::uint32_t from = owned_from_[t], to = owned_from_[t + 1];
+    std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
+    if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
+    const std::uint32_t window_begin = unshared_from_[t], window_size = unshared_to_[t] - unshared_from_[t];
+    // Both particles inside the thread's run of unshared particles: the common case, told by
+    // two comparisons; otherwise the flags decide.
+    auto deliver = [add_to_both, force = force_.data(), torque = torque_.data(), by_second = pair_force_by_second_.data(),
+                    on_first = torque_on_first_.data(), on_second = torque_on_second_.data(), first = pairs_.first.data(),
+                    second = pairs_.second.data(), slot_of = buffer_slot_.data(), shared = is_shared_.data(),
+                    window_begin, window_size](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+      const std::uint32_t i = first[q], j = second[q];
+      if (i - window_begin < window_size && j - window_begin < window_size) return add_to_both(q, c, k);
+      const Vec3 f = lane(c.force, k);
+      if (shared[i]) {
+        if constexpr (Model::tangential) on_first[q] = lane(c.torque_on_first, k);
+      } else {
+        force[i] -= f;
+        if constexpr (Model::tangential) torque[i] += lane(c.torque_on_first, k);
+      }
+      if (shared[j]) {
+        const std::uint32_t slot = slot_of[q];
+        by_second[slot] = f;
+        if constexpr (Model::tangential) on_second[slot] = lane(c.torque_on_second, k);
+      } else {
+        force[j] += f;
+        if constexpr (Model::tangential) torque[j] += lane(c.torque_on_second, k);
+      }
+    };
+    auto store_zeros = [by_second = pair_force_by_second_.data(), on_first = torque_on_first_.data(),
+                        on_second = torque_on_second_.data(), first = pairs_.first.data(), second = pairs_.second.data(),
+                        slot_of = buffer_slot_.data(), shared = is_shared_.data(), window_begin,
+                        window_size](std::uint32_t q) {
+      if (first[q] - window_begin < window_size && second[q] - window_begin < window_size) return;
+      if constexpr (Model::tangential) {
+        if (shared[first[q]]) on_first[q] = {};
+      }
+      if (shared[second[q]]) {
+        const std::uint32_t slot = slot_of[q];
+        by_second[slot] = {};
+        if constexpr (Model::tangential) on_second[slot] = {};
+      }
+    };
+    const double ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver, store_zeros);
+    busy_seconds_[t] += omp_get_wtime() - start;
+    return ratio;
+  };
+  auto finish = [&](std::size_t t) {
+    for (std::uint32_t k = shared_from_[t]; k < shared_from_[t + 1]; ++k) sum_shared_particle(k);
+    bool finite = true;
+    for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
+      finite = finite && std::isfinite(force_[i].x) && std::isfinite(force_[i].y) && std::isfinite(force_[i].z);
+    }
+    return finite;
+  };
+  const int threads = options_.threads;
+  double max_ratio = 0.0;
+  bool finite = true, team_matches = true;
+  if (threads == 1) {
+    // Every particle unshared: the pair loop without the tests keeps more in registers.
+    std::fill(force_.begin(), force_.end(), Vec3{});
+    if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
+    max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
+    finite = finish(0);
+  } else {
+#pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, team_matches)
+    {
+      // The same for every thread of the team, so all of them skip or all of them reach the barrier.
+      team_matches = omp_get_num_threads() == threads;
+      if (team_matches) {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        max_ratio = contacts_of(t);
+#pragma omp barrier
+        finite = finish(t);
+      }
+    }
+    if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
+      for (std::size_t t = 0; t < pair_share_.size(); ++t) max_ratio = std::max(max_ratio, contacts_of(t));
+      for (std::size_t t = 0; t < pair_share_.size(); ++t) finite = finish(t) && finite;
+    }
+  }
+  if (!finite) throw_not_finite();
   return max_ratio;
 }
 
 template <class Model>
-void Engine<Model>::sum_shared_particle(std::uint32_t i) {
+void Engine<Model>::sum_shared_particle(std::size_t s) {
+  const std::uint32_t i = shared_particles_[s];
   Vec3 f{}, t{};
-  for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
-    f += pair_force_by_second_[k];
-    if constexpr (Model::tangential) t += torque_on_second_[k];
+  for (std::uint32_t k = shared_source_from_[s]; k < shared_source_from_[s + 1]; ++k) {
+    f += pair_force_by_second_[shared_sources_[k]];
+    if constexpr (Model::tangential) t += torque_on_second_[shared_sources_[k]];
   }
   for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
     f -= pair_force_[q];
@@ -394,7 +507,7 @@ void Engine<Model>::step(double dt) {
   const double limit_squared = options_.runaway_step_fraction * options_.runaway_step_fraction;
   // The drift also tells whether the pair list went stale, so no serial pass looks again.
   constexpr unsigned runaway = 1, moved_beyond_skin = 2;
-  const unsigned found = any_of_owned_particles([&](std::size_t i) {
+  const unsigned found = any_of_owned_particles([&](std::size_t i) __attribute__((always_inline)) {
     kick(i);
     const Vec3 move = dt * p.velocity[i];
     p.position[i] += move;
@@ -405,7 +518,7 @@ void Engine<Model>::step(double dt) {
   if (found & runaway) throw_runaway(dt);
   if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
   evaluate_forces(dt);
-  any_of_owned_particles([&](std::size_t i) {
+  any_of_owned_particles([&](std::size_t i) __attribute__((always_inline)) {
     kick(i);
     return 0u;
   });

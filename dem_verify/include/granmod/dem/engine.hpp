@@ -140,8 +140,8 @@ class Engine {
   // Per pair: where its force on a shared `second` goes in the buffers; per shared particle s:
   // the buffer slots it sums, shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
   std::vector<std::uint32_t> buffer_slot_, shared_sources_, shared_source_from_;
-  // Each thread's share of the pairs, and the seconds each spent on its own particles (contact
-  // loop, shared sums, kicks and drift) since the last re-partition.
+  // Each thread's share of the pairs, and the seconds each spent in its contact loop since the
+  // last re-partition.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
   double skin_ = 0.0;

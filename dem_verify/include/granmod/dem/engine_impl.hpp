@@ -360,7 +360,7 @@ double Engine<Model>::sum_forces(double dt) {
       torque[j] += lane(c.torque_on_second, k);
     }
   };
-  // The contact loop of thread t (timed, for rebalance_threads); then, once all are done, its
+  // The contact loop of thread t, timed for rebalance_threads; then, once all are done, its
   // shared particles.
   auto contacts_of = [&](std::size_t t) {
     const double start = omp_get_wtime();
@@ -436,9 +436,7 @@ double Engine<Model>::sum_forces(double dt) {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
         max_ratio = contacts_of(t);
 #pragma omp barrier
-        const double start = omp_get_wtime();
         finite = finish(t);
-        busy_seconds_[t] += omp_get_wtime() - start;
       }
     }
     if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
@@ -528,9 +526,7 @@ void Engine<Model>::step(double dt) {
 
 // `flags(i)` for every particle, each on the thread that owns it in the force loop (so a
 // particle's state stays in one core's cache), or all on one thread when there is one or when
-// OpenMP gives a team of another size. Returns the bitwise or of all flags. The time counts
-// towards the thread's busy time: the owner of particles another thread reads in its contact
-// loop pays for taking their cache lines back here.
+// OpenMP gives a team of another size. Returns the bitwise or of all flags.
 template <class Model>
 template <class Flags>
 unsigned Engine<Model>::any_of_owned_particles(Flags&& flags) {
@@ -547,9 +543,7 @@ unsigned Engine<Model>::any_of_owned_particles(Flags&& flags) {
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     if (omp_get_num_threads() == threads) {
-      const double start = omp_get_wtime();
       found = over(owned_from_[t], owned_from_[t + 1]);
-      busy_seconds_[t] += omp_get_wtime() - start;
     } else if (t == 0) {
       found = over(0, n);
     }

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Benchmark (not a test): plain dynamics on the same packing in granmod and in Debian's LAMMPS
 # (both pair styles), on 1 and 2 cores, as particle-steps per second; median of REPEATS runs each.
+# Also two independent one-thread granmod runs at once, for what the machine gives two cores
+# that share no memory.
 #   bash bench/dem_throughput.sh PACKING.json [STEPS=2000] [REPEATS=3] [DT=2e-8]
 # Needs a built tree (build/release, from scripts/quickstart run) and `apt-get install lammps`.
 set -euo pipefail
@@ -23,6 +25,13 @@ granmod_rate() {  # LAW THREADS: one run
   "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$work/advance.json"
   /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$work/advance.json"
 }
+side_by_side_rate() {  # two independent one-thread runs at once: the sum of their rates
+  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law frictional --threads 1 --format json >"$work/a.json" &
+  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law frictional --threads 1 --format json >"$work/b.json"
+  wait
+  /usr/bin/python3 -c "import json,sys; print(sum(json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]))" \
+    "$work/a.json" "$work/b.json"
+}
 lammps_rate() {  # STYLE PROCS: one run
   (cd "$work/$1" && mpirun --allow-run-as-root --oversubscribe -np "$2" lmp -in in.granmod -log none 2>/dev/null) \
     | awk -v n="$atoms" -v s="$steps" '/^Loop time of/ {print n * s / $4}'
@@ -41,20 +50,23 @@ for _ in $(seq "$repeats"); do
     echo "l$threads $(lammps_rate granular "$threads")"
     echo "h$threads $(lammps_rate gran/hertz/history "$threads")"
   done
+  echo "s2 $(side_by_side_rate)"
 done >"$work/runs.txt"
 rate() { awk -v key="$1" '$1 == key {print $2}' "$work/runs.txt" | median; }
-g1=$(rate g1); g2=$(rate g2); f1=$(rate f1); f2=$(rate f2)
+g1=$(rate g1); g2=$(rate g2); f1=$(rate f1); f2=$(rate f2); s2=$(rate s2)
 l1=$(rate l1); l2=$(rate l2); h1=$(rate h1); h2=$(rate h2)
 printf '%-44s %14s %14s\n' "code / contact law" "1 core" "2 cores"
 printf '%-44s %14.4g %14.4g\n' "granmod hertz-mindlin-coulomb" "$g1" "$g2"
 printf '%-44s %14.4g %14.4g\n' "granmod hertz (frictionless scene)" "$f1" "$f2"
 printf '%-44s %14.4g %14.4g\n' "LAMMPS granular (hertz/material, mindlin/force)" "$l1" "$l2"
 printf '%-44s %14.4g %14.4g\n' "LAMMPS gran/hertz/history" "$h1" "$h2"
-/usr/bin/python3 - "$g1" "$g2" "$f1" "$l1" "$h1" <<'PY'
+printf '%-44s %14s %14.4g\n' "granmod, two 1-core runs side by side (sum)" "" "$s2"
+/usr/bin/python3 - "$g1" "$g2" "$f1" "$l1" "$h1" "$s2" <<'PY'
 import sys
-g1, g2, f1, l1, h1 = map(float, sys.argv[1:])
+g1, g2, f1, l1, h1, s2 = map(float, sys.argv[1:])
 best = max(l1, h1)
 print(f"granmod / faster LAMMPS style, 1 core: {g1 / best:.2f} (target >= 2)")
 print(f"granmod 2 cores / 1 core: {g2 / g1:.2f} (target >= 1.8)")
+print(f"two independent 1-core runs / 1 core: {s2 / g1:.2f} (what the machine gives processes that share no memory)")
 print(f"frictionless / frictional scene, granmod 1 core: {f1 / g1:.2f}")
 PY

@@ -104,10 +104,14 @@ class Engine {
 
  private:
   void rebuild();
-  void evaluate_forces(double dt);  // compute_forces on the current pair list
+  /// compute_forces on the current pair list; then `then(from, to)` on each thread's own
+  /// particles [from, to), once their forces are final (the second half-kick of a step).
+  template <class Then>
+  void evaluate_forces(double dt, Then&& then);
   template <class Deliver, class Apart>
   double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver, Apart apart);
-  double sum_forces(double dt);  // returns the largest overlap ratio
+  template <class Then>
+  double sum_forces(double dt, Then&& then);  // returns the largest overlap ratio
   void partition_among_threads();
   void rebalance_threads();
   void sum_shared_particle(std::size_t s);  // shared_particles_[s]

@@ -117,12 +117,13 @@ void Engine<Model>::rebuild() {
 template <class Model>
 void Engine<Model>::compute_forces(double dt) {
   if (pairs_dirty_ || pairs_.stale(scene_.particles.position)) rebuild();
-  evaluate_forces(dt);
+  evaluate_forces(dt, [](std::size_t, std::size_t) {});
 }
 
 template <class Model>
-void Engine<Model>::evaluate_forces(double dt) {
-  const double max_ratio = sum_forces(dt);
+template <class Then>
+void Engine<Model>::evaluate_forces(double dt, Then&& then) {
+  const double max_ratio = sum_forces(dt, then);
   if (options_.threads > 1 && options_.rebalance_interval > 0 &&
       ++evaluations_since_rebalance_ >= options_.rebalance_interval) {
     rebalance_threads();
@@ -347,7 +348,8 @@ void Engine<Model>::rebalance_threads() {
 // add nothing to a particle summed as it goes (adding zeros changes no bit) and zeros to a
 // buffer.
 template <class Model>
-double Engine<Model>::sum_forces(double dt) {
+template <class Then>
+double Engine<Model>::sum_forces(double dt, Then&& then) {
   // The callbacks capture pointers, by value: see for_each_contact.
   auto add_to_both = [force = force_.data(), torque = torque_.data(), first = pairs_.first.data(),
                       second = pairs_.second.data()](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
@@ -427,6 +429,7 @@ double Engine<Model>::sum_forces(double dt) {
     if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
     max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
     finite = finish(0);
+    then(0, force_.size());
   } else {
 #pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, team_matches)
     {
@@ -437,11 +440,13 @@ double Engine<Model>::sum_forces(double dt) {
         max_ratio = contacts_of(t);
 #pragma omp barrier
         finite = finish(t);
+        then(owned_from_[t], owned_from_[t + 1]);  // no barrier: the thread's own particles
       }
     }
     if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
       for (std::size_t t = 0; t < pair_share_.size(); ++t) max_ratio = std::max(max_ratio, contacts_of(t));
       for (std::size_t t = 0; t < pair_share_.size(); ++t) finite = finish(t) && finite;
+      then(0, force_.size());
     }
   }
   if (!finite) throw_not_finite();
@@ -517,10 +522,9 @@ void Engine<Model>::step(double dt) {
   });
   if (found & runaway) throw_runaway(dt);
   if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
-  evaluate_forces(dt);
-  any_of_owned_particles([&](std::size_t i) __attribute__((always_inline)) {
-    kick(i);
-    return 0u;
+  // The second half-kick in the force loop's parallel region, each thread on its own particles.
+  evaluate_forces(dt, [&](std::size_t from, std::size_t to) {
+    for (std::size_t i = from; i < to; ++i) kick(i);
   });
 }
 

@@ -3,7 +3,8 @@
 // and FIRE on translations and (when the model has tangential springs) rotations, measures of
 // stress, coordination and balance. Deterministic: each particle sums its pair forces in one
 // fixed order (its pairs as `second`, then as `first`, each in pair order) however many threads
-// run, so results are bitwise identical for any thread count.
+// run and however the particles are divided among them, so results are bitwise identical for
+// any thread count.
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -128,8 +129,8 @@ class Engine {
   PairList pairs_;
   bool pairs_dirty_ = true;
   // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history. With more
-  // than one thread, for the pairs of shared particles only: the force in `second` order and
-  // the torques on `first` and on `second` (the latter in `second` order).
+  // than one thread, for the pairs of shared particles only: the torque on `first` (at the pair
+  // index) and the force and torque on `second` (at buffer_slot_).
   std::vector<Vec3> pair_force_, pair_force_by_second_, torque_on_first_, torque_on_second_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
   // With more than one thread: thread t owns particles [owned_from_[t], owned_from_[t + 1]) and

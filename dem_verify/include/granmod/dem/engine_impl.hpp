@@ -342,9 +342,9 @@ void Engine<Model>::rebalance_threads() {
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
 // other thread touches gets its forces added as the contacts come, in pair order: pairs are
 // sorted by `first` and first < second, so it receives every contribution as `second` before
-// its own as `first`. A shared particle's pairs write to the per-pair buffers instead (the
-// by-second slots in pair order), which sum_shared_particle adds in that same order once every
-// thread is done. So any number of threads, and any partition, give the same bits. Apart pairs
+// its own as `first`. A shared particle's pairs write to per-pair buffer slots instead
+// (partition_among_threads lays them out), which sum_shared_particle adds in that same order
+// once every thread is done. So any number of threads, and any partition, give the same bits. Apart pairs
 // add nothing to a particle summed as it goes (adding zeros changes no bit) and zeros to a
 // buffer.
 template <class Model>

@@ -252,10 +252,19 @@ void Engine<Model>::partition_among_threads() {
     owned_from_[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
     owned_from_[t] = std::clamp(owned_from_[t], owned_from_[t - 1], static_cast<std::uint32_t>(n));
   }
+  // Buffer slots: first every pair whose `second` another thread owns, in pair order (the
+  // writing thread fills them front to back), then the owner's own pairs of each shared
+  // particle. So no cache line is written by two threads; each crossing line moves once.
+  const std::uint32_t no_slot = static_cast<std::uint32_t>(m);
+  buffer_slot_.assign(m, no_slot);
+  std::uint32_t next_slot = 0;
   is_shared_.assign(n, 0);
   for (std::size_t t = 0; t < threads; ++t) {
     for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
-      if (pairs_.second[q] >= owned_from_[t + 1]) is_shared_[pairs_.second[q]] = 1;
+      if (pairs_.second[q] >= owned_from_[t + 1]) {
+        is_shared_[pairs_.second[q]] = 1;
+        buffer_slot_[q] = next_slot++;
+      }
     }
   }
   shared_particles_.clear();
@@ -267,31 +276,18 @@ void Engine<Model>::partition_among_threads() {
     }
   }
   shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
-  // Buffer slots: first every pair whose `second` another thread owns, in pair order (the
-  // writing thread fills them front to back), then the owner's own pairs of each shared
-  // particle. So no cache line is written by two threads; each crossing line moves once.
-  const std::uint32_t no_slot = static_cast<std::uint32_t>(m);
-  buffer_slot_.assign(m, no_slot);
-  std::uint32_t next_slot = 0;
-  for (std::size_t t = 0; t < threads; ++t) {
-    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
-      if (pairs_.second[q] >= owned_from_[t + 1]) buffer_slot_[q] = next_slot++;
-    }
-  }
+  // What each shared particle sums, as `second` in pair order; its owner's pairs get their
+  // slots here.
   std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
   for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
-  for (std::uint32_t j : shared_particles_) {
-    for (std::uint32_t k = pairs_.second_offset[j]; k < pairs_.second_offset[j + 1]; ++k) {
-      if (buffer_slot_[pair_at[k]] == no_slot) buffer_slot_[pair_at[k]] = next_slot++;
-    }
-  }
-  // What each shared particle sums, as `second` in pair order.
   shared_sources_.clear();
   shared_source_from_.assign(shared_particles_.size() + 1, 0);
   for (std::size_t s = 0; s < shared_particles_.size(); ++s) {
     const std::uint32_t j = shared_particles_[s];
     for (std::uint32_t k = pairs_.second_offset[j]; k < pairs_.second_offset[j + 1]; ++k) {
-      shared_sources_.push_back(buffer_slot_[pair_at[k]]);
+      std::uint32_t& slot = buffer_slot_[pair_at[k]];
+      if (slot == no_slot) slot = next_slot++;
+      shared_sources_.push_back(slot);
     }
     shared_source_from_[s + 1] = static_cast<std::uint32_t>(shared_sources_.size());
   }
@@ -344,9 +340,9 @@ void Engine<Model>::rebalance_threads() {
 // sorted by `first` and first < second, so it receives every contribution as `second` before
 // its own as `first`. A shared particle's pairs write to per-pair buffer slots instead
 // (partition_among_threads lays them out), which sum_shared_particle adds in that same order
-// once every thread is done. So any number of threads, and any partition, give the same bits. Apart pairs
-// add nothing to a particle summed as it goes (adding zeros changes no bit) and zeros to a
-// buffer.
+// once every thread is done. So any number of threads, and any partition, give the same bits.
+// Apart pairs add nothing to a particle summed as it goes (adding zeros changes no bit) and
+// zeros to a buffer.
 template <class Model>
 template <class Then>
 double Engine<Model>::sum_forces(double dt, Then&& then) {
@@ -444,8 +440,8 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
       }
     }
     if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
-      for (std::size_t t = 0; t < pair_share_.size(); ++t) max_ratio = std::max(max_ratio, contacts_of(t));
-      for (std::size_t t = 0; t < pair_share_.size(); ++t) finite = finish(t) && finite;
+      for (int t = 0; t < threads; ++t) max_ratio = std::max(max_ratio, contacts_of(t));
+      for (int t = 0; t < threads; ++t) finite = finish(t) && finite;
       then(0, force_.size());
     }
   }

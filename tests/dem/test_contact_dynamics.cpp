@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <span>
 
 #include <omp.h>
 
@@ -290,7 +291,7 @@ TEST_CASE("results are bitwise identical for one, two and three threads", "[dem]
   // additions), whatever the partition.
   Scene scene = jittered_fcc(6, radius, 1.98 * radius, 0.02 * radius, 4);
   scene.contact.friction = 0.5;
-  auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  auto same_bits = [](std::span<const Vec3> a, std::span<const Vec3> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
   };
   EngineOptions one;

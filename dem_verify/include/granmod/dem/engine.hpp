@@ -7,6 +7,7 @@
 // any thread count.
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -91,8 +92,10 @@ class Engine {
   std::vector<Vec3>& positions() { return scene_.particles.position; }
   std::vector<Vec3>& velocities() { return scene_.particles.velocity; }
   std::vector<Vec3>& angular_velocities() { return scene_.particles.angular_velocity; }
-  const std::vector<Vec3>& forces() const { return force_; }
-  const std::vector<Vec3>& torques() const { return torque_; }
+  /// Per particle; views valid until the next force evaluation (the arrays behind them also
+  /// hold the threads' per-pair slots, which a neighbour rebuild may move).
+  std::span<const Vec3> forces() const { return {force_.data(), scene_.particles.size()}; }
+  std::span<const Vec3> torques() const { return {torque_.data(), scene_.particles.size()}; }
   const std::vector<double>& inverse_mass() const { return inverse_mass_; }
   const std::vector<double>& inverse_inertia() const { return inverse_inertia_; }
   std::uint64_t force_evaluations() const { return force_evaluations_; }
@@ -109,8 +112,8 @@ class Engine {
   /// particles [from, to), once their forces are final (the second half-kick of a step).
   template <class Then>
   void evaluate_forces(double dt, Then&& then);
-  template <class Deliver, class Apart>
-  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver, Apart apart);
+  template <class Deliver>
+  double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver);
   template <class Then>
   double sum_forces(double dt, Then&& then);  // returns the largest overlap ratio
   void partition_among_threads();
@@ -128,23 +131,18 @@ class Engine {
   std::vector<Vec3> force_, torque_, rotation_;
   PairList pairs_;
   bool pairs_dirty_ = true;
-  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history. With more
-  // than one thread, for the pairs of shared particles only: the torque on `first` (at the pair
-  // index) and the force and torque on `second` (at buffer_slot_).
-  std::vector<Vec3> pair_force_, pair_force_by_second_, torque_on_first_, torque_on_second_, tangential_;
+  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history.
+  std::vector<Vec3> pair_force_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
   // With more than one thread: thread t owns particles [owned_from_[t], owned_from_[t + 1]) and
   // computes the pairs whose `first` it owns. A particle is shared when some pair computed by
-  // another thread touches it; its forces go through the per-pair buffers and are summed after
-  // the contact loop. Every other particle's forces are added by its owner as they come.
-  std::vector<std::uint32_t> owned_from_;
-  std::vector<std::uint8_t> is_shared_;
-  std::vector<std::uint32_t> shared_particles_;  // in index order; thread t's from shared_from_[t]
-  std::vector<std::uint32_t> shared_from_;
-  std::vector<std::uint32_t> unshared_from_, unshared_to_;  // per thread: its longest unshared run
-  // Per pair: where its force on a shared `second` goes in the buffers; per shared particle s:
-  // the buffer slots it sums, shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
-  std::vector<std::uint32_t> buffer_slot_, shared_sources_, shared_source_from_;
+  // another thread touches it. force_ and torque_ hold the n particles, then one slot per end of
+  // a pair at a shared particle (thread t writes [slot_from_[t], slot_from_[t + 1])): pair q
+  // delivers to target_of_first_[q] and target_of_second_[q], a particle or its slot. Shared
+  // particle s (shared_particles_[s], in index order, thread t's from shared_from_[t]) sums the
+  // slots shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
+  std::vector<std::uint32_t> owned_from_, slot_from_, target_of_first_, target_of_second_;
+  std::vector<std::uint32_t> shared_particles_, shared_from_, shared_sources_, shared_source_from_;
   // Each thread's share of the pairs, and the seconds each spent in its contact loop since the
   // last re-partition.
   std::vector<double> pair_share_, busy_seconds_;

@@ -101,13 +101,6 @@ void Engine<Model>::rebuild() {
     tangential_ = std::move(carried);
   }
   pair_force_.assign(m, {});
-  if (options_.threads > 1) {  // the per-pair buffers of the shared particles
-    pair_force_by_second_.assign(m, {});
-    if constexpr (Model::tangential) {
-      torque_on_first_.assign(m, {});
-      torque_on_second_.assign(m, {});
-    }
-  }
   partition_among_threads();
   pair_normal_.assign(m, 0.0);
   pair_overlap_.assign(m, 0.0);
@@ -143,13 +136,12 @@ void Engine<Model>::evaluate_forces(double dt, Then&& then) {
 }
 
 // Pairs [begin, end) in order: a pair apart has its stored state zeroed (SPEC 1: the spring is
-// reset when the contact opens) and goes to `apart(q)`; pairs in contact go through
+// reset when the contact opens); pairs in contact go through
 // contact_force lane_count at a time, and `deliver(q, result, lane)` receives them in pair
 // order. Returns the largest overlap / (R_i + R_j).
 template <class Model>
-template <class Deliver, class Apart>
-GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver,
-                                                             Apart apart) {
+template <class Deliver>
+GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver) {
   // Arrays as local pointers (and the callbacks as local copies): a store through one of them
   // then cannot make the compiler reload the others from the engine in the screening loop.
   const auto& p = scene_.particles;
@@ -228,7 +220,6 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
       pair_normal[q] = 0.0;
       pair_overlap[q] = 0.0;
       if constexpr (Model::tangential) tangential[q] = {};
-      apart(static_cast<std::uint32_t>(q));
     }
   }
   if (filled > 0) run_batch();
@@ -252,60 +243,60 @@ void Engine<Model>::partition_among_threads() {
     owned_from_[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
     owned_from_[t] = std::clamp(owned_from_[t], owned_from_[t - 1], static_cast<std::uint32_t>(n));
   }
-  // Buffer slots: first every pair whose `second` another thread owns, in pair order (the
-  // writing thread fills them front to back), then the owner's own pairs of each shared
-  // particle. So no cache line is written by two threads; each crossing line moves once.
-  const std::uint32_t no_slot = static_cast<std::uint32_t>(m);
-  buffer_slot_.assign(m, no_slot);
-  std::uint32_t next_slot = 0;
-  is_shared_.assign(n, 0);
-  for (std::size_t t = 0; t < threads; ++t) {
-    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
-      if (pairs_.second[q] >= owned_from_[t + 1]) {
-        is_shared_[pairs_.second[q]] = 1;
-        buffer_slot_[q] = next_slot++;
-      }
-    }
-  }
+  slot_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
   shared_particles_.clear();
   shared_from_.assign(threads + 1, 0);
+  shared_sources_.clear();
+  shared_source_from_.assign(1, 0);
+  if (threads == 1) {  // no slots: the contact loop delivers to pairs_.first and pairs_.second
+    target_of_first_.clear();
+    target_of_second_.clear();
+    force_.resize(n);
+    if constexpr (Model::tangential) torque_.resize(n);
+    return;
+  }
+  std::vector<std::uint8_t> shared(n, 0);
+  for (std::size_t t = 0; t < threads; ++t) {
+    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+      if (pairs_.second[q] >= owned_from_[t + 1]) shared[pairs_.second[q]] = 1;
+    }
+  }
+  // Every end of a pair at a shared particle gets a slot of its own after the n particles, so
+  // the contact loop delivers each end to one index with no test. Thread t's slots come in
+  // pair order, from a fresh cache line (8 Vec3 = 3 lines): no line has two writers.
+  target_of_first_.resize(m);
+  target_of_second_.resize(m);
+  constexpr std::uint32_t slots_per_line_group = 8;
+  std::uint32_t next_slot = static_cast<std::uint32_t>(n);
+  for (std::size_t t = 0; t < threads; ++t) {
+    next_slot = (next_slot + slots_per_line_group - 1) / slots_per_line_group * slots_per_line_group;
+    slot_from_[t] = next_slot;
+    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+      const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+      target_of_first_[q] = shared[i] ? next_slot++ : i;
+      target_of_second_[q] = shared[j] ? next_slot++ : j;
+    }
+  }
+  slot_from_[threads] = next_slot;
+  force_.resize(next_slot);
+  if constexpr (Model::tangential) torque_.resize(next_slot);
+  // What each shared particle sums, in the canonical order: as `second` in pair order, then
+  // as `first` in pair order.
+  std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
+  for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
   for (std::size_t t = 0; t < threads; ++t) {
     shared_from_[t] = static_cast<std::uint32_t>(shared_particles_.size());
     for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
-      if (is_shared_[i]) shared_particles_.push_back(i);
+      if (!shared[i]) continue;
+      shared_particles_.push_back(i);
+      for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
+        shared_sources_.push_back(target_of_second_[pair_at[k]]);
+      }
+      for (std::uint32_t q = offset[i]; q < offset[i + 1]; ++q) shared_sources_.push_back(target_of_first_[q]);
+      shared_source_from_.push_back(static_cast<std::uint32_t>(shared_sources_.size()));
     }
   }
   shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
-  // What each shared particle sums, as `second` in pair order; its owner's pairs get their
-  // slots here.
-  std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
-  for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
-  shared_sources_.clear();
-  shared_source_from_.assign(shared_particles_.size() + 1, 0);
-  for (std::size_t s = 0; s < shared_particles_.size(); ++s) {
-    const std::uint32_t j = shared_particles_[s];
-    for (std::uint32_t k = pairs_.second_offset[j]; k < pairs_.second_offset[j + 1]; ++k) {
-      std::uint32_t& slot = buffer_slot_[pair_at[k]];
-      if (slot == no_slot) slot = next_slot++;
-      shared_sources_.push_back(slot);
-    }
-    shared_source_from_[s + 1] = static_cast<std::uint32_t>(shared_sources_.size());
-  }
-  // Each thread's longest run of unshared particles (the middle of its slab, in spatial order).
-  unshared_from_.assign(threads, 0);
-  unshared_to_.assign(threads, 0);
-  for (std::size_t t = 0; t < threads; ++t) {
-    std::uint32_t run_from = owned_from_[t];
-    for (std::uint32_t i = owned_from_[t]; i <= owned_from_[t + 1]; ++i) {
-      if (i == owned_from_[t + 1] || is_shared_[i]) {
-        if (i - run_from > unshared_to_[t] - unshared_from_[t]) {
-          unshared_from_[t] = run_from;
-          unshared_to_[t] = i;
-        }
-        run_from = i + 1;
-      }
-    }
-  }
 }
 
 // Moves the partition towards equal busy times: each thread's new share is the mean of its old
@@ -338,18 +329,22 @@ void Engine<Model>::rebalance_threads() {
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
 // other thread touches gets its forces added as the contacts come, in pair order: pairs are
 // sorted by `first` and first < second, so it receives every contribution as `second` before
-// its own as `first`. A shared particle's pairs write to per-pair buffer slots instead
-// (partition_among_threads lays them out), which sum_shared_particle adds in that same order
-// once every thread is done. So any number of threads, and any partition, give the same bits.
-// Apart pairs add nothing to a particle summed as it goes (adding zeros changes no bit) and
-// zeros to a buffer.
+// its own as `first`. Each end of a pair at a shared particle goes to a slot of its own
+// (partition_among_threads lays them out), and sum_shared_particle adds the slots in that same
+// order once every thread is done. So any number of threads, and any partition, give the same
+// bits. Apart pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0
+// changes no bit.
 template <class Model>
 template <class Then>
 double Engine<Model>::sum_forces(double dt, Then&& then) {
-  // The callbacks capture pointers, by value: see for_each_contact.
-  auto add_to_both = [force = force_.data(), torque = torque_.data(), first = pairs_.first.data(),
-                      second = pairs_.second.data()](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-    const std::uint32_t i = first[q], j = second[q];
+  const int threads = options_.threads;
+  const std::size_t n = scene_.particles.size();
+  // The callback captures pointers, by value: see for_each_contact.
+  auto deliver = [force = force_.data(), torque = torque_.data(),
+                  to_first = threads == 1 ? pairs_.first.data() : target_of_first_.data(),
+                  to_second = threads == 1 ? pairs_.second.data() : target_of_second_.data()](
+                     std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t i = to_first[q], j = to_second[q];
     const Vec3 f = lane(c.force, k);
     force[i] -= f;
     force[j] += f;
@@ -358,53 +353,18 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
       torque[j] += lane(c.torque_on_second, k);
     }
   };
+  auto zero = [&](std::size_t from, std::size_t to) {
+    std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
+    if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
+  };
   // The contact loop of thread t, timed for rebalance_threads; then, once all are done, its
   // shared particles.
   auto contacts_of = [&](std::size_t t) {
     const double start = omp_get_wtime();
-    const std::uint32_t from = owned_from_[t], to = owned_from_[t + 1];
-    std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
-    if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
-    const std::uint32_t window_begin = unshared_from_[t], window_size = unshared_to_[t] - unshared_from_[t];
-    // Both particles inside the thread's run of unshared particles: the common case, told by
-    // two comparisons; otherwise the flags decide.
-    auto deliver = [add_to_both, force = force_.data(), torque = torque_.data(), by_second = pair_force_by_second_.data(),
-                    on_first = torque_on_first_.data(), on_second = torque_on_second_.data(), first = pairs_.first.data(),
-                    second = pairs_.second.data(), slot_of = buffer_slot_.data(), shared = is_shared_.data(),
-                    window_begin, window_size](std::uint32_t q, const ContactForce<Lanes>& c, int k) {
-      const std::uint32_t i = first[q], j = second[q];
-      if (i - window_begin < window_size && j - window_begin < window_size) return add_to_both(q, c, k);
-      const Vec3 f = lane(c.force, k);
-      if (shared[i]) {
-        if constexpr (Model::tangential) on_first[q] = lane(c.torque_on_first, k);
-      } else {
-        force[i] -= f;
-        if constexpr (Model::tangential) torque[i] += lane(c.torque_on_first, k);
-      }
-      if (shared[j]) {
-        const std::uint32_t slot = slot_of[q];
-        by_second[slot] = f;
-        if constexpr (Model::tangential) on_second[slot] = lane(c.torque_on_second, k);
-      } else {
-        force[j] += f;
-        if constexpr (Model::tangential) torque[j] += lane(c.torque_on_second, k);
-      }
-    };
-    auto store_zeros = [by_second = pair_force_by_second_.data(), on_first = torque_on_first_.data(),
-                        on_second = torque_on_second_.data(), first = pairs_.first.data(), second = pairs_.second.data(),
-                        slot_of = buffer_slot_.data(), shared = is_shared_.data(), window_begin,
-                        window_size](std::uint32_t q) {
-      if (first[q] - window_begin < window_size && second[q] - window_begin < window_size) return;
-      if constexpr (Model::tangential) {
-        if (shared[first[q]]) on_first[q] = {};
-      }
-      if (shared[second[q]]) {
-        const std::uint32_t slot = slot_of[q];
-        by_second[slot] = {};
-        if constexpr (Model::tangential) on_second[slot] = {};
-      }
-    };
-    const double ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver, store_zeros);
+    zero(owned_from_[t], owned_from_[t + 1]);
+    zero(slot_from_[t], slot_from_[t + 1]);
+    const double ratio = for_each_contact(pairs_.first_offset[owned_from_[t]], pairs_.first_offset[owned_from_[t + 1]],
+                                          dt, deliver);
     busy_seconds_[t] += omp_get_wtime() - start;
     return ratio;
   };
@@ -416,16 +376,12 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
     }
     return finite;
   };
-  const int threads = options_.threads;
   double max_ratio = 0.0;
   bool finite = true, team_matches = true;
   if (threads == 1) {
-    // Every particle unshared: the pair loop without the tests keeps more in registers.
-    std::fill(force_.begin(), force_.end(), Vec3{});
-    if constexpr (Model::tangential) std::fill(torque_.begin(), torque_.end(), Vec3{});
-    max_ratio = for_each_contact(0, pairs_.size(), dt, add_to_both, [](std::uint32_t) {});
+    max_ratio = contacts_of(0);
     finite = finish(0);
-    then(0, force_.size());
+    then(0, n);
   } else {
 #pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, team_matches)
     {
@@ -442,7 +398,7 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
     if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
       for (int t = 0; t < threads; ++t) max_ratio = std::max(max_ratio, contacts_of(t));
       for (int t = 0; t < threads; ++t) finite = finish(t) && finite;
-      then(0, force_.size());
+      then(0, n);
     }
   }
   if (!finite) throw_not_finite();
@@ -451,23 +407,19 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
 
 template <class Model>
 void Engine<Model>::sum_shared_particle(std::size_t s) {
-  const std::uint32_t i = shared_particles_[s];
   Vec3 f{}, t{};
   for (std::uint32_t k = shared_source_from_[s]; k < shared_source_from_[s + 1]; ++k) {
-    f += pair_force_by_second_[shared_sources_[k]];
-    if constexpr (Model::tangential) t += torque_on_second_[shared_sources_[k]];
+    f += force_[shared_sources_[k]];
+    if constexpr (Model::tangential) t += torque_[shared_sources_[k]];
   }
-  for (std::uint32_t q = pairs_.first_offset[i]; q < pairs_.first_offset[i + 1]; ++q) {
-    f -= pair_force_[q];
-    if constexpr (Model::tangential) t += torque_on_first_[q];
-  }
+  const std::uint32_t i = shared_particles_[s];
   force_[i] = f;
   if constexpr (Model::tangential) torque_[i] = t;
 }
 
 template <class Model>
 void Engine<Model>::throw_not_finite() const {
-  for (std::size_t i = 0; i < force_.size(); ++i) {
+  for (std::size_t i = 0; i < scene_.particles.size(); ++i) {
     if (!std::isfinite(norm_squared(force_[i]))) {
       throw BlowUp("force on particle " + std::to_string(scene_.particles.id[i]) + " is not finite");
     }
@@ -629,7 +581,7 @@ Mat3 Engine<Model>::kinetic_stress() const {
 template <class Model>
 BalanceMeasures Engine<Model>::balance() const {
   double largest = 0.0;
-  for (const auto& f : force_) largest = std::max(largest, norm(f));
+  for (const auto& f : forces()) largest = std::max(largest, norm(f));
   double total = 0.0;
   std::size_t count = 0;
   for (std::size_t q = 0; q < pairs_.size(); ++q) {

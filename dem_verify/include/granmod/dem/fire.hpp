@@ -37,8 +37,6 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
   int positive_steps = 0;
   auto& v = engine.velocities();
   auto& w = engine.angular_velocities();
-  const auto& f = engine.forces();
-  const auto& t = engine.torques();
   const auto& inverse_mass = engine.inverse_mass();
   const auto& inverse_inertia = engine.inverse_inertia();
   for (std::uint64_t step = 0; step < options.max_steps; ++step) {
@@ -46,6 +44,7 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
       return {step, true};
     }
     // Power and norms in acceleration space, so grains of any mass mix alike.
+    const auto f = engine.forces(), t = engine.torques();  // views that a step may move
     double power = 0.0, v_norm = 0.0, a_norm = 0.0, w_norm = 0.0, b_norm = 0.0;
     for (std::size_t i = 0; i < v.size(); ++i) {
       power += dot(f[i], v[i]);

@@ -261,27 +261,50 @@ void Engine<Model>::partition_among_threads() {
       if (pairs_.second[q] >= owned_from_[t + 1]) shared[pairs_.second[q]] = 1;
     }
   }
-  // Every end of a pair at a shared particle gets a slot of its own after the n particles, so
-  // the contact loop delivers each end to one index with no test. Thread t's slots come in
-  // pair order, from a fresh cache line (8 Vec3 = 3 lines): no line has two writers.
+  // Slots after the n particles, so the contact loop delivers each end of a pair to one index
+  // with no test. A shared particle's contributions as `second` come in canonical order thread
+  // by thread (pairs are sorted by `first`), so those of the first thread to touch it are a
+  // prefix of its sum: that thread adds them up in one slot as they come, the same additions in
+  // the same order. Every other end at a shared particle gets a slot of its own. Thread t's
+  // slots start on a fresh cache line (8 Vec3 = 3 lines), so no line has two writers; its
+  // prefix slots come first, in particle order, so their owners read them front to back.
   target_of_first_.resize(m);
   target_of_second_.resize(m);
   constexpr std::uint32_t slots_per_line_group = 8;
+  constexpr std::uint32_t no_slot = ~std::uint32_t{0}, pending = no_slot - 1;
+  std::vector<std::uint32_t> prefix_slot(n, no_slot), prefix_particles;
   std::uint32_t next_slot = static_cast<std::uint32_t>(n);
   for (std::size_t t = 0; t < threads; ++t) {
     next_slot = (next_slot + slots_per_line_group - 1) / slots_per_line_group * slots_per_line_group;
     slot_from_[t] = next_slot;
-    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+    const std::uint32_t pairs_from = offset[owned_from_[t]], pairs_to = offset[owned_from_[t + 1]];
+    prefix_particles.clear();
+    for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
+      const std::uint32_t j = pairs_.second[q];
+      if (j >= owned_from_[t + 1] && prefix_slot[j] == no_slot) {
+        prefix_slot[j] = pending;
+        prefix_particles.push_back(j);
+      }
+    }
+    std::sort(prefix_particles.begin(), prefix_particles.end());
+    for (std::uint32_t j : prefix_particles) prefix_slot[j] = next_slot++;
+    for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
       target_of_first_[q] = shared[i] ? next_slot++ : i;
-      target_of_second_[q] = shared[j] ? next_slot++ : j;
+      if (!shared[j]) {
+        target_of_second_[q] = j;
+      } else if (prefix_slot[j] >= slot_from_[t]) {  // t laid it out: t's part is the prefix
+        target_of_second_[q] = prefix_slot[j];
+      } else {
+        target_of_second_[q] = next_slot++;
+      }
     }
   }
   slot_from_[threads] = next_slot;
   force_.resize(next_slot);
   if constexpr (Model::tangential) torque_.resize(next_slot);
-  // What each shared particle sums, in the canonical order: as `second` in pair order, then
-  // as `first` in pair order.
+  // What each shared particle sums, in the canonical order: as `second` in pair order (its
+  // prefix slot once), then as `first` in pair order.
   std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
   for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
   for (std::size_t t = 0; t < threads; ++t) {
@@ -289,8 +312,10 @@ void Engine<Model>::partition_among_threads() {
     for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
       if (!shared[i]) continue;
       shared_particles_.push_back(i);
+      shared_sources_.push_back(prefix_slot[i]);
       for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
-        shared_sources_.push_back(target_of_second_[pair_at[k]]);
+        const std::uint32_t slot = target_of_second_[pair_at[k]];
+        if (slot != prefix_slot[i]) shared_sources_.push_back(slot);
       }
       for (std::uint32_t q = offset[i]; q < offset[i + 1]; ++q) shared_sources_.push_back(target_of_first_[q]);
       shared_source_from_.push_back(static_cast<std::uint32_t>(shared_sources_.size()));

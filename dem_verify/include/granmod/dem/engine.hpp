@@ -147,6 +147,7 @@ class Engine {
   // last re-partition.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
+  bool claim_lines_ahead_ = false;  // step(): PREFETCHW ahead of the drift and kicks (several threads)
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;
   std::uint64_t force_evaluations_ = 0;

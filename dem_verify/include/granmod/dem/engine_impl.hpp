@@ -56,6 +56,10 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
     throw InvalidArgument("rebalance interval must be >= 0, got " + std::to_string(options_.rebalance_interval));
   }
   pair_share_.assign(options_.threads, 1.0 / options_.threads);
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  claim_lines_ahead_ = options_.threads > 1 && __builtin_cpu_supports("prfchw");
+#endif
   busy_seconds_.assign(options_.threads, 0.0);
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
@@ -463,6 +467,16 @@ inline Vec3 locally_damped(const Vec3& force, const Vec3& velocity, double alpha
   return out;
 }
 
+// PREFETCHW: brings a cache line in the state a store needs, without waiting for it. Callers
+// check that the CPU has it (claim_lines_ahead_); elsewhere than x86-64 it does nothing.
+inline void prefetch_for_write(const void* address) {
+#if defined(__x86_64__)
+  asm volatile("prefetchw %0" : : "m"(*static_cast<const char*>(address)));
+#else
+  (void)address;
+#endif
+}
+
 }  // namespace detail
 
 template <class Model>
@@ -470,6 +484,19 @@ void Engine<Model>::step(double dt) {
   auto& p = scene_.particles;
   const double half = 0.5 * dt;
   const double alpha = scene_.contact.local_damping;
+  // With several threads, the lines of a slab's face particles were last read by a neighbour's
+  // contact loop. Claiming them for writing some particles ahead overlaps those hand-backs
+  // instead of stalling each store (10k packing, 2 threads: drift 45 -> 40 us per step); with
+  // one thread the extra instructions only cost, so it is off there.
+  constexpr std::size_t claim_distance = 32;
+  const std::size_t claim_below = claim_lines_ahead_ && p.size() > claim_distance ? p.size() - claim_distance : 0;
+  auto claim_ahead = [&](std::size_t i, bool position) __attribute__((always_inline)) {
+    if (i < claim_below) {
+      detail::prefetch_for_write(&p.velocity[i + claim_distance]);
+      if constexpr (Model::tangential) detail::prefetch_for_write(&p.angular_velocity[i + claim_distance]);
+      if (position) detail::prefetch_for_write(&p.position[i + claim_distance]);
+    }
+  };
   auto kick = [&](std::size_t i) __attribute__((always_inline)) {
     if (alpha > 0.0) {
       p.velocity[i] += (half * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], alpha);
@@ -486,6 +513,7 @@ void Engine<Model>::step(double dt) {
   // The drift also tells whether the pair list went stale, so no serial pass looks again.
   constexpr unsigned runaway = 1, moved_beyond_skin = 2;
   const unsigned found = any_of_owned_particles([&](std::size_t i) __attribute__((always_inline)) {
+    claim_ahead(i, true);
     kick(i);
     const Vec3 move = dt * p.velocity[i];
     p.position[i] += move;
@@ -497,7 +525,10 @@ void Engine<Model>::step(double dt) {
   if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
   // The second half-kick in the force loop's parallel region, each thread on its own particles.
   evaluate_forces(dt, [&](std::size_t from, std::size_t to) {
-    for (std::size_t i = from; i < to; ++i) kick(i);
+    for (std::size_t i = from; i < to; ++i) {
+      claim_ahead(i, false);
+      kick(i);
+    }
   });
 }
 

@@ -284,9 +284,9 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
   CHECK_NOTHROW(fast.step(1e-8));
 }
 
-TEST_CASE("results are bitwise identical for one, two and three threads", "[dem][threads]") {
+TEST_CASE("results are bitwise identical for one, two, three and eight threads", "[dem][threads]") {
   // One thread sums each particle's pair forces as it goes; several threads do so for the
-  // particles only they touch and through per-pair buffers for the others, with a partition
+  // particles only they touch and through slots for the others, with a partition
   // that follows each thread's measured speed. All must agree bit for bit (same order of
   // additions), whatever the partition.
   Scene scene = jittered_fcc(6, radius, 1.98 * radius, 0.02 * radius, 4);
@@ -305,7 +305,9 @@ TEST_CASE("results are bitwise identical for one, two and three threads", "[dem]
     CHECK(same_bits(reference.forces(), engine.forces()));
     CHECK(same_bits(reference.torques(), engine.torques()));
   };
-  for (int threads : {2, 3}) {
+  // Eight threads make slabs thinner than a contact's reach: a particle then gets forces from
+  // up to three other threads (the first one's summed in one slot, the others' pair by pair).
+  for (int threads : {2, 3, 8}) {
     for (int rebalance_interval : {0, 1, 50}) {  // fixed partition, a new one every step, the default
       EngineOptions options;
       options.threads = threads;

@@ -136,9 +136,10 @@ class Engine {
   std::vector<double> pair_normal_, pair_overlap_;
   // With more than one thread: thread t owns particles [owned_from_[t], owned_from_[t + 1]) and
   // computes the pairs whose `first` it owns. A particle is shared when some pair computed by
-  // another thread touches it. force_ and torque_ hold the n particles, then one slot per end of
-  // a pair at a shared particle (thread t writes [slot_from_[t], slot_from_[t + 1])): pair q
-  // delivers to target_of_first_[q] and target_of_second_[q], a particle or its slot. Shared
+  // another thread touches it. force_ and torque_ hold the n particles, then slots (thread t
+  // writes [slot_from_[t], slot_from_[t + 1])): per shared particle one for the part of the
+  // first thread that touches it, and one per other end of a pair at a shared particle. Pair q
+  // delivers to target_of_first_[q] and target_of_second_[q], each a particle or a slot. Shared
   // particle s (shared_particles_[s], in index order, thread t's from shared_from_[t]) sums the
   // slots shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
   std::vector<std::uint32_t> owned_from_, slot_from_, target_of_first_, target_of_second_;

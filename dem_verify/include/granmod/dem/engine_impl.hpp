@@ -358,7 +358,7 @@ void Engine<Model>::rebalance_threads() {
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
 // other thread touches gets its forces added as the contacts come, in pair order: pairs are
 // sorted by `first` and first < second, so it receives every contribution as `second` before
-// its own as `first`. Each end of a pair at a shared particle goes to a slot of its own
+// its own as `first`. The ends of pairs at a shared particle go to slots
 // (partition_among_threads lays them out), and sum_shared_particle adds the slots in that same
 // order once every thread is done. So any number of threads, and any partition, give the same
 // bits. Apart pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0

@@ -19,18 +19,23 @@ trap 'rm -rf "$work"' EXIT
 median() { sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
 atoms=$(/usr/bin/python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['particles']['x']))" "$packing")
 
+advance() {  # LAW THREADS OUT.json: one granmod run
+  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$3"
+}
+rate_sum() {  # OUT.json...: the sum of their particle-steps per second
+  /usr/bin/python3 -c "import json,sys; print(sum(json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]))" "$@"
+}
 granmod_rate() {  # LAW THREADS: one run
   # The JSON is parsed after the run: a Python starting up beside a 2-thread run would take one
   # of the two cores from it.
-  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$work/advance.json"
-  /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['particle_steps_per_second'])" "$work/advance.json"
+  advance "$1" "$2" "$work/advance.json"
+  rate_sum "$work/advance.json"
 }
 side_by_side_rate() {  # two independent one-thread runs at once: the sum of their rates
-  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law frictional --threads 1 --format json >"$work/a.json" &
-  "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law frictional --threads 1 --format json >"$work/b.json"
+  advance frictional 1 "$work/a.json" &
+  advance frictional 1 "$work/b.json"
   wait
-  /usr/bin/python3 -c "import json,sys; print(sum(json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]))" \
-    "$work/a.json" "$work/b.json"
+  rate_sum "$work/a.json" "$work/b.json"
 }
 lammps_rate() {  # STYLE PROCS: one run
   (cd "$work/$1" && mpirun --allow-run-as-root --oversubscribe -np "$2" lmp -in in.granmod -log none 2>/dev/null) \

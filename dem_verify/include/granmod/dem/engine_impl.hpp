@@ -259,12 +259,6 @@ void Engine<Model>::partition_among_threads() {
     if constexpr (Model::tangential) torque_.resize(n);
     return;
   }
-  std::vector<std::uint8_t> shared(n, 0);
-  for (std::size_t t = 0; t < threads; ++t) {
-    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
-      if (pairs_.second[q] >= owned_from_[t + 1]) shared[pairs_.second[q]] = 1;
-    }
-  }
   // Slots after the n particles, so the contact loop delivers each end of a pair to one index
   // with no test. A shared particle's contributions as `second` come in canonical order thread
   // by thread (pairs are sorted by `first`), so those of the first thread to touch it are a
@@ -275,8 +269,11 @@ void Engine<Model>::partition_among_threads() {
   target_of_first_.resize(m);
   target_of_second_.resize(m);
   constexpr std::uint32_t slots_per_line_group = 8;
-  constexpr std::uint32_t no_slot = ~std::uint32_t{0}, pending = no_slot - 1;
-  std::vector<std::uint32_t> prefix_slot(n, no_slot), prefix_particles;
+  // A particle is shared once a thread before its owner reaches it (later threads' pairs never
+  // reach back), so thread t's first pass marks the particles whose prefix it sums, and every
+  // mark thread t's second pass reads is already made.
+  std::vector<std::uint8_t> shared(n, 0);
+  std::vector<std::uint32_t> prefix_slot(n, 0), prefix_particles;
   std::uint32_t next_slot = static_cast<std::uint32_t>(n);
   for (std::size_t t = 0; t < threads; ++t) {
     next_slot = (next_slot + slots_per_line_group - 1) / slots_per_line_group * slots_per_line_group;
@@ -285,8 +282,8 @@ void Engine<Model>::partition_among_threads() {
     prefix_particles.clear();
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t j = pairs_.second[q];
-      if (j >= owned_from_[t + 1] && prefix_slot[j] == no_slot) {
-        prefix_slot[j] = pending;
+      if (j >= owned_from_[t + 1] && !shared[j]) {
+        shared[j] = 1;
         prefix_particles.push_back(j);
       }
     }

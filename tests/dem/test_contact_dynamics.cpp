@@ -284,7 +284,44 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
   CHECK_NOTHROW(fast.step(1e-8));
 }
 
-TEST_CASE("results are bitwise identical for one, two, three and eight threads", "[dem][threads]") {
+TEST_CASE("a blow-up inside a multi-step advance throws where step-by-step stepping does", "[dem][blowup]") {
+  // A head-on collision at 200 m/s: the overlap passes 5 % of R_i + R_j (the Hertz maximum of
+  // the first test's formula is 0.14 R) some 60 steps of 1 ns in, each moving a sphere 1e-3 R.
+  Scene scene = two_spheres(radius, 0.0, 20 * radius);
+  scene.particles.velocity = {{100.0, 0.0, 0.0}, {-100.0, 0.0, 0.0}};
+  scene.particles.angular_velocity.assign(2, {});
+  for (int threads : {1, 2}) {
+    EngineOptions options;
+    options.threads = threads;
+    Engine<FrictionlessHertz> stepped(scene, options), advanced(scene, options);
+    std::string stepped_message, advanced_message;
+    try {
+      for (int s = 0; s < 1000; ++s) stepped.step(1e-9);
+    } catch (const BlowUp& error) {
+      stepped_message = error.what();
+    }
+    try {
+      advanced.advance(1e-9, 1000);
+    } catch (const BlowUp& error) {
+      advanced_message = error.what();
+    }
+    CHECK_THAT(stepped_message, Catch::Contains("overlap of contact (0, 1)"));
+    CHECK(advanced_message == stepped_message);
+    CHECK(advanced.force_evaluations() == stepped.force_evaluations());
+    CHECK(stepped.force_evaluations() > 20);
+    CHECK(stepped.force_evaluations() < 1000);
+  }
+  // A runaway in the first drift, with one thread and with two.
+  scene.particles.velocity[1] = {0.0, 0.2 * radius / 1e-8, 0.0};
+  for (int threads : {1, 2}) {
+    EngineOptions options;
+    options.threads = threads;
+    Engine<FrictionlessHertz> engine(scene, options);
+    CHECK_THROWS_WITH(engine.advance(1e-8, 10), Catch::Contains("runaway kinetic energy: particle 1"));
+  }
+}
+
+TEST_CASE("results are bitwise identical for one, two, three and eight threads, step by step or in one advance", "[dem][threads]") {
   // One thread sums each particle's pair forces as it goes; several threads do so for the
   // particles only they touch and through slots for the others, with a partition
   // that follows each thread's measured speed. All must agree bit for bit (same order of
@@ -315,8 +352,16 @@ TEST_CASE("results are bitwise identical for one, two, three and eight threads",
       Engine<HertzMindlinCoulomb> engine(scene, options);
       for (int s = 0; s < 200; ++s) engine.step(1e-8);
       check_same(engine);
+      // All the steps at once: one pass between evaluations, one parallel region.
+      Engine<HertzMindlinCoulomb> advanced(scene, options);
+      advanced.advance(1e-8, 150);
+      advanced.advance(1e-8, 50);
+      check_same(advanced);
     }
   }
+  Engine<HertzMindlinCoulomb> advanced_alone(scene, one);
+  advanced_alone.advance(1e-8, 200);
+  check_same(advanced_alone);
   // Where OpenMP gives the engine a team of another size (here one: no active parallel
   // levels allowed, as inside a parallel region with nesting off), it does each thread's
   // share in turn.
@@ -325,7 +370,8 @@ TEST_CASE("results are bitwise identical for one, two, three and eight threads",
   Engine<HertzMindlinCoulomb> single_team(scene, two);
   const int levels = omp_get_max_active_levels();
   omp_set_max_active_levels(0);
-  for (int s = 0; s < 200; ++s) single_team.step(1e-8);
+  for (int s = 0; s < 100; ++s) single_team.step(1e-8);
+  single_team.advance(1e-8, 100);
   omp_set_max_active_levels(levels);
   check_same(single_team);
 }

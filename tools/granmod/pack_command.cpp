@@ -146,12 +146,15 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   // A blow-up stops the run; the state of the last thousandth step is saved beside the output.
   Scene last_good = engine.snapshot();
   std::size_t last_good_step = 0;
+  constexpr std::size_t save_every = 1000;
   try {
-    for (std::size_t s = 0; s < steps; ++s) {
-      engine.step(dt);
-      if ((s + 1) % 1000 == 0) {
+    for (std::size_t done = 0; done < steps;) {
+      const std::size_t chunk = std::min(save_every, steps - done);
+      engine.advance(dt, chunk);
+      done += chunk;
+      if (chunk == save_every) {
         last_good = engine.snapshot();
-        last_good_step = s + 1;
+        last_good_step = done;
       }
     }
   } catch (const BlowUp& error) {

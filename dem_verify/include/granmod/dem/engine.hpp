@@ -66,7 +66,13 @@ class Engine {
   /// moved the particles since the last call (it sets the tangential spring increments).
   void compute_forces(double dt);
   /// One velocity-Verlet step (SPEC: translations and rotations).
-  void step(double dt);
+  void step(double dt) { advance(dt, 1); }
+  /// `steps` velocity-Verlet steps, bit for bit what calling step(dt) that many times gives.
+  /// Faster: between two force evaluations one pass over the particles does the second
+  /// half-kick of a step and the first half-kick and drift of the next (the state between them
+  /// is never seen), and with several threads one parallel region holds every step. A blow-up
+  /// throws from the step where it happens, as step() would.
+  void advance(double dt, std::size_t steps);
   /// Homogeneous deformation x -> (I + grad) x of the cell and every particle. Contacts feel
   /// the affine relative displacement: their tangential springs are loaded by grad r_ij.
   void deform(const Mat3& displacement_gradient);
@@ -108,19 +114,36 @@ class Engine {
 
  private:
   void rebuild();
-  /// compute_forces on the current pair list; then `then(from, to)` on each thread's own
-  /// particles [from, to), once their forces are final (the second half-kick of a step).
-  template <class Then>
-  void evaluate_forces(double dt, Then&& then);
+  // Per-particle parts of a velocity-Verlet step, with the step's constants.
+  struct StepConstants {
+    double dt, half_dt, local_damping, runaway_step_squared;
+    std::size_t claim_below;  // particles below this index claim lines claim_distance ahead
+  };
+  static constexpr std::size_t claim_distance = 32;
+  // Bits of what a pass over particles found.
+  static constexpr unsigned runaway = 1, moved_beyond_skin = 2, force_not_finite = 4;
+  StepConstants step_constants(double dt) const;
+  void claim_lines_ahead(std::size_t i, bool position, const StepConstants& c);
+  void half_kick(std::size_t i, const StepConstants& c);
+  unsigned drift(std::size_t i, const StepConstants& c);
+  bool force_finite(std::size_t i) const;
+  /// Particles [from, to): with `close_step` the second half-kick of a step (and the check that
+  /// the forces are finite), then with `open_step` the first half-kick and drift of the next.
+  template <bool close_step, bool open_step>
+  unsigned particle_pass(std::size_t from, std::size_t to, const StepConstants& c);
+  void advance_alone(double dt, std::size_t steps);
+  bool advance_on_team(double dt, std::size_t steps);  // false: OpenMP gave a team of another size
+  /// Thread t's contact loop, or, `alone`, every pair delivered straight to its particles.
+  /// Returns the largest overlap ratio.
+  double contact_loop(std::size_t t, double dt, bool alone);
   template <class Deliver>
   double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver);
-  template <class Then>
-  double sum_forces(double dt, Then&& then);  // returns the largest overlap ratio
+  void sum_shared_particles(std::size_t t);  // thread t's, once every contact loop is done
+  bool rebalance_due() const;
+  /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
+  void end_evaluation(double max_ratio, bool finite);
   void partition_among_threads();
   void rebalance_threads();
-  void sum_shared_particle(std::size_t s);  // shared_particles_[s]
-  template <class Flags>
-  unsigned any_of_owned_particles(Flags&& flags);
   [[noreturn]] void throw_not_finite() const;
   [[noreturn]] void throw_runaway(double dt) const;
 
@@ -148,7 +171,7 @@ class Engine {
   // last re-partition.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
-  bool claim_lines_ahead_ = false;  // step(): PREFETCHW ahead of the drift and kicks (several threads)
+  bool claim_lines_ahead_ = false;  // PREFETCHW ahead of the drift and kicks (several threads)
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;
   std::uint64_t force_evaluations_ = 0;

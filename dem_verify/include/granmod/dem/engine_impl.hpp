@@ -1,6 +1,7 @@
 #pragma once
 // Implementation of Engine<Model> (included by engine.hpp).
 #include <algorithm>
+#include <exception>
 #include <numbers>
 #include <unordered_map>
 
@@ -114,21 +115,45 @@ void Engine<Model>::rebuild() {
 template <class Model>
 void Engine<Model>::compute_forces(double dt) {
   if (pairs_dirty_ || pairs_.stale(scene_.particles.position)) rebuild();
-  evaluate_forces(dt, [](std::size_t, std::size_t) {});
+  if (rebalance_due()) rebalance_threads();
+  const int threads = options_.threads;
+  double max_ratio = 0.0;
+  bool finite = true, team_matches = threads > 1;
+  if (threads > 1) {
+#pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, team_matches)
+    {
+      // The same for every thread of the team, so all of them skip or all of them reach the barrier.
+      team_matches = omp_get_num_threads() == threads;
+      if (team_matches) {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        max_ratio = contact_loop(t, dt, false);
+#pragma omp barrier
+        sum_shared_particles(t);
+        for (std::size_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) finite = finite && force_finite(i);
+      }
+    }
+  }
+  if (!team_matches) {  // one thread, or OpenMP gave a team of another size
+    max_ratio = contact_loop(0, dt, true);
+    for (std::size_t i = 0; i < scene_.particles.size(); ++i) finite = finite && force_finite(i);
+  }
+  end_evaluation(max_ratio, finite);
 }
 
 template <class Model>
-template <class Then>
-void Engine<Model>::evaluate_forces(double dt, Then&& then) {
-  const double max_ratio = sum_forces(dt, then);
-  if (options_.threads > 1 && options_.rebalance_interval > 0 &&
-      ++evaluations_since_rebalance_ >= options_.rebalance_interval) {
-    rebalance_threads();
-  }
+bool Engine<Model>::rebalance_due() const {
+  return options_.threads > 1 && options_.rebalance_interval > 0 &&
+         evaluations_since_rebalance_ >= options_.rebalance_interval;
+}
+
+template <class Model>
+void Engine<Model>::end_evaluation(double max_ratio, bool finite) {
+  if (!finite) throw_not_finite();
   max_overlap_ratio_ = max_ratio;
   ++force_evaluations_;
-  const auto& radius = scene_.particles.radius;
+  ++evaluations_since_rebalance_;
   if (max_ratio > options_.overlap_limit_fraction) {
+    const auto& radius = scene_.particles.radius;
     for (std::size_t q = 0; q < pairs_.size(); ++q) {
       if (pair_overlap_[q] / (radius[pairs_.first[q]] + radius[pairs_.second[q]]) == max_ratio) {
         throw BlowUp("overlap of contact (" + std::to_string(scene_.particles.id[pairs_.first[q]]) + ", " +
@@ -356,19 +381,25 @@ void Engine<Model>::rebalance_threads() {
 // other thread touches gets its forces added as the contacts come, in pair order: pairs are
 // sorted by `first` and first < second, so it receives every contribution as `second` before
 // its own as `first`. The ends of pairs at a shared particle go to slots
-// (partition_among_threads lays them out), and sum_shared_particle adds the slots in that same
+// (partition_among_threads lays them out), and sum_shared_particles adds the slots in that same
 // order once every thread is done. So any number of threads, and any partition, give the same
-// bits. Apart pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0
-// changes no bit.
+// bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
+// pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
 template <class Model>
-template <class Then>
-double Engine<Model>::sum_forces(double dt, Then&& then) {
-  const int threads = options_.threads;
-  const std::size_t n = scene_.particles.size();
+double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
+  const double start = omp_get_wtime();
+  const std::size_t from = alone ? 0 : owned_from_[t], to = alone ? scene_.particles.size() : owned_from_[t + 1];
+  const bool direct = alone || options_.threads == 1;
+  std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
+  if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
+  if (!direct) {
+    std::fill(force_.begin() + slot_from_[t], force_.begin() + slot_from_[t + 1], Vec3{});
+    if constexpr (Model::tangential) std::fill(torque_.begin() + slot_from_[t], torque_.begin() + slot_from_[t + 1], Vec3{});
+  }
   // The callback captures pointers, by value: see for_each_contact.
   auto deliver = [force = force_.data(), torque = torque_.data(),
-                  to_first = threads == 1 ? pairs_.first.data() : target_of_first_.data(),
-                  to_second = threads == 1 ? pairs_.second.data() : target_of_second_.data()](
+                  to_first = direct ? pairs_.first.data() : target_of_first_.data(),
+                  to_second = direct ? pairs_.second.data() : target_of_second_.data()](
                      std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t i = to_first[q], j = to_second[q];
     const Vec3 f = lane(c.force, k);
@@ -379,68 +410,23 @@ double Engine<Model>::sum_forces(double dt, Then&& then) {
       torque[j] += lane(c.torque_on_second, k);
     }
   };
-  auto zero = [&](std::size_t from, std::size_t to) {
-    std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
-    if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
-  };
-  // The contact loop of thread t, timed for rebalance_threads; then, once all are done, its
-  // shared particles.
-  auto contacts_of = [&](std::size_t t) {
-    const double start = omp_get_wtime();
-    zero(owned_from_[t], owned_from_[t + 1]);
-    zero(slot_from_[t], slot_from_[t + 1]);
-    const double ratio = for_each_contact(pairs_.first_offset[owned_from_[t]], pairs_.first_offset[owned_from_[t + 1]],
-                                          dt, deliver);
-    busy_seconds_[t] += omp_get_wtime() - start;
-    return ratio;
-  };
-  auto finish = [&](std::size_t t) {
-    for (std::uint32_t k = shared_from_[t]; k < shared_from_[t + 1]; ++k) sum_shared_particle(k);
-    bool finite = true;
-    for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
-      finite = finite && std::isfinite(force_[i].x) && std::isfinite(force_[i].y) && std::isfinite(force_[i].z);
-    }
-    return finite;
-  };
-  double max_ratio = 0.0;
-  bool finite = true, team_matches = true;
-  if (threads == 1) {
-    max_ratio = contacts_of(0);
-    finite = finish(0);
-    then(0, n);
-  } else {
-#pragma omp parallel num_threads(threads) reduction(max : max_ratio) reduction(&& : finite, team_matches)
-    {
-      // The same for every thread of the team, so all of them skip or all of them reach the barrier.
-      team_matches = omp_get_num_threads() == threads;
-      if (team_matches) {
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        max_ratio = contacts_of(t);
-#pragma omp barrier
-        finite = finish(t);
-        then(owned_from_[t], owned_from_[t + 1]);  // no barrier: the thread's own particles
-      }
-    }
-    if (!team_matches) {  // OpenMP gave a team of another size: the same work, in turn
-      for (int t = 0; t < threads; ++t) max_ratio = std::max(max_ratio, contacts_of(t));
-      for (int t = 0; t < threads; ++t) finite = finish(t) && finite;
-      then(0, n);
-    }
-  }
-  if (!finite) throw_not_finite();
+  const double max_ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver);
+  if (!alone) busy_seconds_[t] += omp_get_wtime() - start;  // for rebalance_threads
   return max_ratio;
 }
 
 template <class Model>
-void Engine<Model>::sum_shared_particle(std::size_t s) {
-  Vec3 f{}, t{};
-  for (std::uint32_t k = shared_source_from_[s]; k < shared_source_from_[s + 1]; ++k) {
-    f += force_[shared_sources_[k]];
-    if constexpr (Model::tangential) t += torque_[shared_sources_[k]];
+void Engine<Model>::sum_shared_particles(std::size_t t) {
+  for (std::uint32_t s = shared_from_[t]; s < shared_from_[t + 1]; ++s) {
+    Vec3 f{}, torque{};
+    for (std::uint32_t k = shared_source_from_[s]; k < shared_source_from_[s + 1]; ++k) {
+      f += force_[shared_sources_[k]];
+      if constexpr (Model::tangential) torque += torque_[shared_sources_[k]];
+    }
+    const std::uint32_t i = shared_particles_[s];
+    force_[i] = f;
+    if constexpr (Model::tangential) torque_[i] = torque;
   }
-  const std::uint32_t i = shared_particles_[s];
-  force_[i] = f;
-  if constexpr (Model::tangential) torque_[i] = t;
 }
 
 template <class Model>
@@ -477,83 +463,177 @@ inline void prefetch_for_write(const void* address) {
 }  // namespace detail
 
 template <class Model>
-void Engine<Model>::step(double dt) {
-  auto& p = scene_.particles;
-  const double half = 0.5 * dt;
-  const double alpha = scene_.contact.local_damping;
-  // With several threads, the lines of a slab's face particles were last read by a neighbour's
-  // contact loop. Claiming them for writing some particles ahead overlaps those hand-backs
-  // instead of stalling each store (10k packing, 2 threads: drift 45 -> 40 us per step); with
-  // one thread the extra instructions only cost, so it is off there.
-  constexpr std::size_t claim_distance = 32;
-  const std::size_t claim_below = claim_lines_ahead_ && p.size() > claim_distance ? p.size() - claim_distance : 0;
-  auto claim_ahead = [&](std::size_t i, bool position) __attribute__((always_inline)) {
-    if (i < claim_below) {
-      detail::prefetch_for_write(&p.velocity[i + claim_distance]);
-      if constexpr (Model::tangential) detail::prefetch_for_write(&p.angular_velocity[i + claim_distance]);
-      if (position) detail::prefetch_for_write(&p.position[i + claim_distance]);
-    }
-  };
-  auto kick = [&](std::size_t i) __attribute__((always_inline)) {
-    if (alpha > 0.0) {
-      p.velocity[i] += (half * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], alpha);
-      if constexpr (Model::tangential) {
-        p.angular_velocity[i] += (half * inverse_inertia_[i]) * detail::locally_damped(torque_[i], p.angular_velocity[i], alpha);
-      }
-    } else {
-      p.velocity[i] += (half * inverse_mass_[i]) * force_[i];
-      if constexpr (Model::tangential) p.angular_velocity[i] += (half * inverse_inertia_[i]) * torque_[i];
-    }
-  };
-  // Runaway test: a step longer than the limit fraction of the radius (a NaN fails it too).
-  const double limit_squared = options_.runaway_step_fraction * options_.runaway_step_fraction;
-  // The drift also tells whether the pair list went stale, so no serial pass looks again.
-  constexpr unsigned runaway = 1, moved_beyond_skin = 2;
-  const unsigned found = any_of_owned_particles([&](std::size_t i) __attribute__((always_inline)) {
-    claim_ahead(i, true);
-    kick(i);
-    const Vec3 move = dt * p.velocity[i];
-    p.position[i] += move;
-    if constexpr (Model::tangential) rotation_[i] += dt * p.angular_velocity[i];
-    return (norm_squared(move) <= limit_squared * p.radius[i] * p.radius[i] ? 0u : runaway) |
-           (pairs_.moved_beyond_half_skin(i, p.position[i]) ? moved_beyond_skin : 0u);
-  });
-  if (found & runaway) throw_runaway(dt);
-  if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
-  // The second half-kick in the force loop's parallel region, each thread on its own particles.
-  evaluate_forces(dt, [&](std::size_t from, std::size_t to) {
-    for (std::size_t i = from; i < to; ++i) {
-      claim_ahead(i, false);
-      kick(i);
-    }
-  });
+typename Engine<Model>::StepConstants Engine<Model>::step_constants(double dt) const {
+  const std::size_t n = scene_.particles.size();
+  return {dt, 0.5 * dt, scene_.contact.local_damping, options_.runaway_step_fraction * options_.runaway_step_fraction,
+          claim_lines_ahead_ && n > claim_distance ? n - claim_distance : 0};
 }
 
-// `flags(i)` for every particle, each on the thread that owns it in the force loop (so a
-// particle's state stays in one core's cache), or all on one thread when there is one or when
-// OpenMP gives a team of another size. Returns the bitwise or of all flags.
+// With several threads, the lines of a slab's face particles were last read by a neighbour's
+// contact loop. Claiming them for writing some particles ahead overlaps those hand-backs
+// instead of stalling each store (10k packing, 2 threads: drift 45 -> 40 us per step); with
+// one thread the extra instructions only cost, so it is off there (claim_below = 0).
 template <class Model>
-template <class Flags>
-unsigned Engine<Model>::any_of_owned_particles(Flags&& flags) {
-  auto over = [&](std::size_t from, std::size_t to) {
-    unsigned found = 0;
-    for (std::size_t i = from; i < to; ++i) found |= flags(i);
-    return found;
-  };
-  const std::size_t n = scene_.particles.size();
-  const int threads = options_.threads;
-  if (threads == 1) return over(0, n);
+[[gnu::always_inline]] inline void Engine<Model>::claim_lines_ahead(std::size_t i, bool position, const StepConstants& c) {
+  if (i < c.claim_below) {
+    auto& p = scene_.particles;
+    detail::prefetch_for_write(&p.velocity[i + claim_distance]);
+    if constexpr (Model::tangential) detail::prefetch_for_write(&p.angular_velocity[i + claim_distance]);
+    if (position) detail::prefetch_for_write(&p.position[i + claim_distance]);
+  }
+}
+
+template <class Model>
+[[gnu::always_inline]] inline void Engine<Model>::half_kick(std::size_t i, const StepConstants& c) {
+  auto& p = scene_.particles;
+  if (c.local_damping > 0.0) {
+    p.velocity[i] += (c.half_dt * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], c.local_damping);
+    if constexpr (Model::tangential) {
+      p.angular_velocity[i] +=
+          (c.half_dt * inverse_inertia_[i]) * detail::locally_damped(torque_[i], p.angular_velocity[i], c.local_damping);
+    }
+  } else {
+    p.velocity[i] += (c.half_dt * inverse_mass_[i]) * force_[i];
+    if constexpr (Model::tangential) p.angular_velocity[i] += (c.half_dt * inverse_inertia_[i]) * torque_[i];
+  }
+}
+
+// The drift also tells whether the pair list went stale, so no serial pass looks again, and
+// whether the step was longer than the runaway fraction of the radius (a NaN fails that too).
+template <class Model>
+[[gnu::always_inline]] inline unsigned Engine<Model>::drift(std::size_t i, const StepConstants& c) {
+  auto& p = scene_.particles;
+  const Vec3 move = c.dt * p.velocity[i];
+  p.position[i] += move;
+  if constexpr (Model::tangential) rotation_[i] += c.dt * p.angular_velocity[i];
+  return (norm_squared(move) <= c.runaway_step_squared * p.radius[i] * p.radius[i] ? 0u : runaway) |
+         (pairs_.moved_beyond_half_skin(i, p.position[i]) ? moved_beyond_skin : 0u);
+}
+
+template <class Model>
+[[gnu::always_inline]] inline bool Engine<Model>::force_finite(std::size_t i) const {
+  return std::isfinite(force_[i].x) && std::isfinite(force_[i].y) && std::isfinite(force_[i].z);
+}
+
+template <class Model>
+template <bool close_step, bool open_step>
+unsigned Engine<Model>::particle_pass(std::size_t from, std::size_t to, const StepConstants& c) {
   unsigned found = 0;
-#pragma omp parallel num_threads(threads) reduction(| : found)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    if (omp_get_num_threads() == threads) {
-      found = over(owned_from_[t], owned_from_[t + 1]);
-    } else if (t == 0) {
-      found = over(0, n);
+  for (std::size_t i = from; i < to; ++i) {
+    claim_lines_ahead(i, open_step, c);
+    if constexpr (close_step) {
+      found |= force_finite(i) ? 0u : force_not_finite;
+      half_kick(i, c);
+    }
+    if constexpr (open_step) {
+      half_kick(i, c);  // the same force again: two half-kicks, as two separate steps do them
+      found |= drift(i, c);
     }
   }
   return found;
+}
+
+template <class Model>
+void Engine<Model>::advance(double dt, std::size_t steps) {
+  if (steps == 0) return;
+  if (options_.threads > 1 && advance_on_team(dt, steps)) return;
+  advance_alone(dt, steps);
+}
+
+// One thread, or a team of another size than asked for: every particle and pair in turn.
+template <class Model>
+void Engine<Model>::advance_alone(double dt, std::size_t steps) {
+  const StepConstants c = step_constants(dt);
+  const std::size_t n = scene_.particles.size();
+  unsigned found = particle_pass<false, true>(0, n, c);
+  for (std::size_t s = 0; s < steps; ++s) {
+    if (found & runaway) throw_runaway(dt);
+    if (rebalance_due()) rebalance_threads();
+    if (pairs_dirty_ || (found & moved_beyond_skin)) rebuild();
+    const double max_ratio = contact_loop(0, dt, true);
+    found = s + 1 < steps ? particle_pass<true, true>(0, n, c) : particle_pass<true, false>(0, n, c);
+    end_evaluation(max_ratio, !(found & force_not_finite));
+  }
+}
+
+// Each thread drifts and kicks the particles it owns in the force loop (so a particle's state
+// stays in one core's cache). A step meets the team twice: once the drift is done (what it
+// found decides on a rebuild or a stop, the same way on every thread) and once every contact
+// loop is done (the shared particles' sums read other threads' slots). A rebuild or a
+// re-partition runs on thread 0 while the others wait. The throws come after the region, in
+// the order step() would raise them.
+template <class Model>
+bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
+  const int threads = options_.threads;
+  const StepConstants c = step_constants(dt);
+  struct alignas(64) Report {  // one thread's latest pass, a cache line each
+    unsigned found = 0;
+    double max_ratio = 0.0;  // of the evaluation before it
+  };
+  std::vector<Report> report(static_cast<std::size_t>(threads));
+  const bool dirty = pairs_dirty_;
+  bool team_matches = true;
+  bool unchecked = false;           // the latest evaluation is not yet counted and checked
+  std::exception_ptr serial_error;  // from a rebuild or re-partition
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    if (omp_get_num_threads() != threads) {
+      if (t == 0) team_matches = false;
+    } else {
+      report[t].found = particle_pass<false, true>(owned_from_[t], owned_from_[t + 1], c);
+      int since_rebalance = evaluations_since_rebalance_;  // each thread's copy; thread 0 keeps the engine's
+      for (std::size_t s = 0; s < steps; ++s) {
+#pragma omp barrier
+        // Every thread reads the same reports, so all take the same branches to the same barriers.
+        unsigned found = 0;
+        double max_ratio = 0.0;
+        for (const Report& r : report) {
+          found |= r.found;
+          max_ratio = std::max(max_ratio, r.max_ratio);
+        }
+        if (s > 0 && ((found & force_not_finite) || max_ratio > options_.overlap_limit_fraction)) break;
+        if (s > 0 && t == 0) {
+          unchecked = false;
+          end_evaluation(max_ratio, true);  // cannot throw: checked above
+        }
+        if (found & runaway) break;
+        const bool rebalance_now = options_.rebalance_interval > 0 && since_rebalance >= options_.rebalance_interval;
+        const bool rebuild_now = (s == 0 && dirty) || (found & moved_beyond_skin);
+        if (rebalance_now) since_rebalance = 0;
+        if (rebalance_now || rebuild_now) {
+          if (t == 0) {
+            try {
+              if (rebalance_now) rebalance_threads();
+              if (rebuild_now) rebuild();
+            } catch (...) {
+              serial_error = std::current_exception();
+            }
+          }
+#pragma omp barrier
+          if (serial_error) break;
+        }
+        const double ratio = contact_loop(t, dt, false);
+#pragma omp barrier
+        sum_shared_particles(t);
+        const std::size_t from = owned_from_[t], to = owned_from_[t + 1];
+        report[t] = {s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c), ratio};
+        ++since_rebalance;
+        if (t == 0) unchecked = true;
+      }
+    }
+  }
+  if (serial_error) std::rethrow_exception(serial_error);
+  if (!team_matches) return false;
+  unsigned found = 0;
+  double max_ratio = 0.0;
+  for (const Report& r : report) {
+    found |= r.found;
+    max_ratio = std::max(max_ratio, r.max_ratio);
+  }
+  if (unchecked) end_evaluation(max_ratio, !(found & force_not_finite));
+  if (found & runaway) throw_runaway(dt);
+  return true;
 }
 
 template <class Model>

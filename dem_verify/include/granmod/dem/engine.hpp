@@ -143,6 +143,7 @@ class Engine {
   /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
   void end_evaluation(double max_ratio, bool finite);
   void partition_among_threads();
+  std::vector<std::uint32_t> owned_ranges_for_shares() const;  // owned_from_ for pair_share_
   void rebalance_threads();
   [[noreturn]] void throw_not_finite() const;
   [[noreturn]] void throw_runaway(double dt) const;

@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include "granmod/dem/spin_barrier.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -263,15 +264,7 @@ void Engine<Model>::partition_among_threads() {
   const std::size_t n = scene_.particles.size(), m = pairs_.size();
   const auto threads = static_cast<std::size_t>(options_.threads);
   const auto& offset = pairs_.first_offset;
-  owned_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
-  owned_from_[0] = 0;
-  double cumulative_share = 0.0;
-  for (std::size_t t = 1; t < threads; ++t) {
-    cumulative_share += pair_share_[t - 1];
-    const auto target = static_cast<std::size_t>(static_cast<double>(m) * cumulative_share);
-    owned_from_[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
-    owned_from_[t] = std::clamp(owned_from_[t], owned_from_[t - 1], static_cast<std::uint32_t>(n));
-  }
+  owned_from_ = owned_ranges_for_shares();
   slot_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
   shared_particles_.clear();
   shared_from_.assign(threads + 1, 0);
@@ -350,6 +343,23 @@ void Engine<Model>::partition_among_threads() {
   shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
 }
 
+template <class Model>
+std::vector<std::uint32_t> Engine<Model>::owned_ranges_for_shares() const {
+  const std::size_t n = scene_.particles.size(), m = pairs_.size();
+  const auto threads = static_cast<std::size_t>(options_.threads);
+  const auto& offset = pairs_.first_offset;
+  std::vector<std::uint32_t> from(threads + 1, static_cast<std::uint32_t>(n));
+  from[0] = 0;
+  double cumulative_share = 0.0;
+  for (std::size_t t = 1; t < threads; ++t) {
+    cumulative_share += pair_share_[t - 1];
+    const auto target = static_cast<std::size_t>(static_cast<double>(m) * cumulative_share);
+    from[t] = static_cast<std::uint32_t>(std::lower_bound(offset.begin(), offset.end(), target) - offset.begin());
+    from[t] = std::clamp(from[t], from[t - 1], static_cast<std::uint32_t>(n));
+  }
+  return from;
+}
+
 // Moves the partition towards equal busy times: each thread's new share is the mean of its old
 // one and its measured speed (pairs per second) over the speeds of all. Halfway steps keep
 // timing noise from throwing the partition about; a floor keeps every thread measured.
@@ -374,7 +384,18 @@ void Engine<Model>::rebalance_threads() {
     total_share += pair_share_[t];
   }
   for (double& share : pair_share_) share /= total_share;
-  partition_among_threads();
+  // A new layout costs about a contact loop (10k packing: 300 us against steps of 300 us), so
+  // timing noise that would move no boundary by more than 0.5 % of the pairs (an imbalance of
+  // about 2 us a step) leaves it as it is; the shares keep following the speeds, so a lasting
+  // change still gets through.
+  const auto proposed = owned_ranges_for_shares();
+  const double tolerance = 0.005 * static_cast<double>(pairs_.size());
+  for (std::size_t t = 1; t < threads; ++t) {
+    if (std::abs(static_cast<double>(offset[proposed[t]]) - static_cast<double>(offset[owned_from_[t]])) > tolerance) {
+      partition_among_threads();
+      return;
+    }
+  }
 }
 
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
@@ -575,6 +596,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
   bool team_matches = true;
   bool unchecked = false;           // the latest evaluation is not yet counted and checked
   std::exception_ptr serial_error;  // from a rebuild or re-partition
+  SpinBarrier team_barrier(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -584,7 +606,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
       report[t].found = particle_pass<false, true>(owned_from_[t], owned_from_[t + 1], c);
       int since_rebalance = evaluations_since_rebalance_;  // each thread's copy; thread 0 keeps the engine's
       for (std::size_t s = 0; s < steps; ++s) {
-#pragma omp barrier
+        team_barrier.arrive_and_wait();
         // Every thread reads the same reports, so all take the same branches to the same barriers.
         unsigned found = 0;
         double max_ratio = 0.0;
@@ -610,11 +632,11 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
               serial_error = std::current_exception();
             }
           }
-#pragma omp barrier
+        team_barrier.arrive_and_wait();
           if (serial_error) break;
         }
         const double ratio = contact_loop(t, dt, false);
-#pragma omp barrier
+        team_barrier.arrive_and_wait();
         sum_shared_particles(t);
         const std::size_t from = owned_from_[t], to = owned_from_[t + 1];
         report[t] = {s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c), ratio};

@@ -592,6 +592,14 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
     double max_ratio = 0.0;  // of the evaluation before it
   };
   std::vector<Report> report(static_cast<std::size_t>(threads));
+  auto all_reports = [&report] {  // what every pass found, and the largest ratio
+    Report all;
+    for (const Report& r : report) {
+      all.found |= r.found;
+      all.max_ratio = std::max(all.max_ratio, r.max_ratio);
+    }
+    return all;
+  };
   const bool dirty = pairs_dirty_;
   bool team_matches = true;
   bool unchecked = false;           // the latest evaluation is not yet counted and checked
@@ -608,12 +616,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
       for (std::size_t s = 0; s < steps; ++s) {
         team_barrier.arrive_and_wait();
         // Every thread reads the same reports, so all take the same branches to the same barriers.
-        unsigned found = 0;
-        double max_ratio = 0.0;
-        for (const Report& r : report) {
-          found |= r.found;
-          max_ratio = std::max(max_ratio, r.max_ratio);
-        }
+        const auto [found, max_ratio] = all_reports();
         if (s > 0 && ((found & force_not_finite) || max_ratio > options_.overlap_limit_fraction)) break;
         if (s > 0 && t == 0) {
           unchecked = false;
@@ -632,7 +635,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
               serial_error = std::current_exception();
             }
           }
-        team_barrier.arrive_and_wait();
+          team_barrier.arrive_and_wait();
           if (serial_error) break;
         }
         const double ratio = contact_loop(t, dt, false);
@@ -647,12 +650,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
   }
   if (serial_error) std::rethrow_exception(serial_error);
   if (!team_matches) return false;
-  unsigned found = 0;
-  double max_ratio = 0.0;
-  for (const Report& r : report) {
-    found |= r.found;
-    max_ratio = std::max(max_ratio, r.max_ratio);
-  }
+  const auto [found, max_ratio] = all_reports();
   if (unchecked) end_evaluation(max_ratio, !(found & force_not_finite));
   if (found & runaway) throw_runaway(dt);
   return true;

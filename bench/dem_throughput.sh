@@ -22,16 +22,16 @@ atoms=$(/usr/bin/python3 -c "import json,sys; print(len(json.load(open(sys.argv[
 advance() {  # LAW THREADS OUT.json: one granmod run
   "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$3"
 }
-rate_sum() {  # OUT.json...: the sum of their particle-steps per second
-  /usr/bin/python3 -c "import json,sys; print(sum(json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]))" "$@"
+rate_sum() {  # OUT.json...: the sum of their particle-steps per second, then the slowest and fastest
+  /usr/bin/python3 -c "import json,sys; r=[json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]]; print(sum(r), min(r), max(r))" "$@"
 }
 granmod_rate() {  # LAW THREADS: one run
   # The JSON is parsed after the run: a Python starting up beside a 2-thread run would take one
   # of the two cores from it.
   advance "$1" "$2" "$work/advance.json"
-  rate_sum "$work/advance.json"
+  rate_sum "$work/advance.json" | cut -d' ' -f1
 }
-side_by_side_rate() {  # two independent one-thread runs at once: the sum of their rates
+side_by_side_rate() {  # two independent one-thread runs at once: the sum of their rates, the slower, the faster
   advance frictional 1 "$work/a.json" &
   advance frictional 1 "$work/b.json"
   wait
@@ -57,8 +57,8 @@ for _ in $(seq "$repeats"); do
   done
   echo "s2 $(side_by_side_rate)"
 done >"$work/runs.txt"
-rate() { awk -v key="$1" '$1 == key {print $2}' "$work/runs.txt" | median; }
-g1=$(rate g1); g2=$(rate g2); f1=$(rate f1); f2=$(rate f2); s2=$(rate s2)
+rate() { awk -v key="$1" -v column="${2:-2}" '$1 == key {print $column}' "$work/runs.txt" | median; }
+g1=$(rate g1); g2=$(rate g2); f1=$(rate f1); f2=$(rate f2); s2=$(rate s2); s_slow=$(rate s2 3); s_fast=$(rate s2 4)
 l1=$(rate l1); l2=$(rate l2); h1=$(rate h1); h2=$(rate h2)
 printf '%-44s %14s %14s\n' "code / contact law" "1 core" "2 cores"
 printf '%-44s %14.4g %14.4g\n' "granmod hertz-mindlin-coulomb" "$g1" "$g2"
@@ -66,12 +66,15 @@ printf '%-44s %14.4g %14.4g\n' "granmod hertz (frictionless scene)" "$f1" "$f2"
 printf '%-44s %14.4g %14.4g\n' "LAMMPS granular (hertz/material, mindlin/force)" "$l1" "$l2"
 printf '%-44s %14.4g %14.4g\n' "LAMMPS gran/hertz/history" "$h1" "$h2"
 printf '%-44s %14s %14.4g\n' "granmod, two 1-core runs side by side (sum)" "" "$s2"
-/usr/bin/python3 - "$g1" "$g2" "$f1" "$l1" "$h1" "$s2" <<'PY'
+printf '%-44s %14s %14s\n' "  the same, the slower and the faster run" "" "$(printf '%.4g / %.4g' "$s_slow" "$s_fast")"
+/usr/bin/python3 - "$g1" "$g2" "$f1" "$l1" "$h1" "$s2" "$s_slow" "$s_fast" <<'PY'
 import sys
-g1, g2, f1, l1, h1, s2 = map(float, sys.argv[1:])
+g1, g2, f1, l1, h1, s2, s_slow, s_fast = map(float, sys.argv[1:])
 best = max(l1, h1)
 print(f"granmod / faster LAMMPS style, 1 core: {g1 / best:.2f} (target >= 2)")
 print(f"granmod 2 cores / 1 core: {g2 / g1:.2f} (target >= 1.8)")
 print(f"two independent 1-core runs / 1 core: {s2 / g1:.2f} (what the machine gives processes that share no memory)")
+print(f"slower / faster of the two side-by-side runs: {s_slow / s_fast:.2f} (below 1: the cores ran at different speeds, "
+      f"and no 2-core run can beat 1 + that ratio of the faster)")
 print(f"frictionless / frictional scene, granmod 1 core: {f1 / g1:.2f}")
 PY

@@ -127,6 +127,7 @@ class Engine {
   void half_kick(std::size_t i, const StepConstants& c);
   unsigned drift(std::size_t i, const StepConstants& c);
   bool force_finite(std::size_t i) const;
+  bool forces_finite(std::size_t from, std::size_t to) const;  // particles [from, to)
   /// Particles [from, to): with `close_step` the second half-kick of a step (and the check that
   /// the forces are finite), then with `open_step` the first half-kick and drift of the next.
   template <bool close_step, bool open_step>

@@ -130,13 +130,13 @@ void Engine<Model>::compute_forces(double dt) {
         max_ratio = contact_loop(t, dt, false);
 #pragma omp barrier
         sum_shared_particles(t);
-        for (std::size_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) finite = finite && force_finite(i);
+        finite = forces_finite(owned_from_[t], owned_from_[t + 1]);
       }
     }
   }
   if (!team_matches) {  // one thread, or OpenMP gave a team of another size
     max_ratio = contact_loop(0, dt, true);
-    for (std::size_t i = 0; i < scene_.particles.size(); ++i) finite = finite && force_finite(i);
+    finite = forces_finite(0, scene_.particles.size());
   }
   end_evaluation(max_ratio, finite);
 }
@@ -534,6 +534,13 @@ template <class Model>
 template <class Model>
 [[gnu::always_inline]] inline bool Engine<Model>::force_finite(std::size_t i) const {
   return std::isfinite(force_[i].x) && std::isfinite(force_[i].y) && std::isfinite(force_[i].z);
+}
+
+template <class Model>
+bool Engine<Model>::forces_finite(std::size_t from, std::size_t to) const {
+  bool finite = true;
+  for (std::size_t i = from; i < to; ++i) finite = finite && force_finite(i);
+  return finite;
 }
 
 template <class Model>

@@ -1,5 +1,5 @@
-// The spinning barrier of the engine's thread team: nobody passes before all arrive, and what
-// each wrote before it is what the others read after it.
+// The spinning barrier and the progress counters of the engine's thread team: nobody passes
+// before the others arrive (or publish), and what they wrote before is what is read after.
 #include <catch2/catch.hpp>
 #include <vector>
 
@@ -7,6 +7,7 @@
 
 #include "granmod/dem/spin_barrier.hpp"
 
+using granmod::dem::ProgressCounters;
 using granmod::dem::SpinBarrier;
 
 TEST_CASE("the spinning barrier holds every thread until all arrive and shows their writes", "[dem][threads]") {
@@ -26,6 +27,36 @@ TEST_CASE("the spinning barrier holds every thread until all arrive and shows th
           barrier.arrive_and_wait();
           for (int seen : round_of) mismatches += seen != r;
           barrier.arrive_and_wait();  // nobody starts the next round while another still reads
+        }
+      }
+    }
+    REQUIRE(team == threads);
+    CHECK(mismatches == 0);
+  }
+}
+
+TEST_CASE("a progress counter holds its waiter until the count is published and shows the writes before it", "[dem][threads]") {
+  // Thread u writes round r, then publishes r; every later thread waits for r and reads it.
+  // The writers do not wait for the readers, so a reader that passes too early sees an older round.
+  for (int threads : {2, 3, 8}) {
+    constexpr int rounds = 2000;
+    std::vector<int> round_of(static_cast<std::size_t>(threads), 0);
+    ProgressCounters published(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
+    SpinBarrier barrier(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
+    int mismatches = 0, team = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : mismatches)
+    {
+      if (omp_get_num_threads() == threads) {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        if (t == 0) team = threads;
+        for (int r = 1; r <= rounds; ++r) {
+          round_of[t] = r;
+          published.publish(static_cast<unsigned>(t), static_cast<std::uint64_t>(r));
+          for (std::size_t u = 0; u < t; ++u) {
+            published.wait_for(static_cast<unsigned>(u), static_cast<std::uint64_t>(r));
+            mismatches += round_of[u] != r;
+          }
+          barrier.arrive_and_wait();  // nobody writes the next round while another still reads
         }
       }
     }

@@ -169,8 +169,11 @@ class Engine {
   // slots shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
   std::vector<std::uint32_t> owned_from_, slot_from_, target_of_first_, target_of_second_;
   std::vector<std::uint32_t> shared_particles_, shared_from_, shared_sources_, shared_source_from_;
-  // Each thread's share of the pairs, and the seconds each spent in its contact loop since the
-  // last re-partition.
+  // Thread t's particles [interior_from_[t], interior_to_[t]) are no other thread's pair ends:
+  // their forces are complete when t's own contact loop is.
+  std::vector<std::uint32_t> interior_from_, interior_to_;
+  // Each thread's share of the pairs, and the seconds each spent working since the last
+  // re-partition: in its contact loops, and in `advance` also in its kicks, drifts and sums.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
   bool claim_lines_ahead_ = false;  // PREFETCHW ahead of the drift and kicks (several threads)

@@ -341,6 +341,21 @@ void Engine<Model>::partition_among_threads() {
     }
   }
   shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
+  // Each thread's interior: the longest run of its particles between its shared ones.
+  interior_from_.resize(threads);
+  interior_to_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
+    std::uint32_t gap_from = owned_from_[t];
+    interior_from_[t] = interior_to_[t] = gap_from;
+    for (std::uint32_t s = shared_from_[t]; s <= shared_from_[t + 1]; ++s) {
+      const std::uint32_t gap_to = s < shared_from_[t + 1] ? shared_particles_[s] : owned_from_[t + 1];
+      if (gap_to - gap_from > interior_to_[t] - interior_from_[t]) {
+        interior_from_[t] = gap_from;
+        interior_to_[t] = gap_to;
+      }
+      gap_from = gap_to + 1;
+    }
+  }
 }
 
 template <class Model>
@@ -585,11 +600,12 @@ void Engine<Model>::advance_alone(double dt, std::size_t steps) {
 }
 
 // Each thread drifts and kicks the particles it owns in the force loop (so a particle's state
-// stays in one core's cache). A step meets the team twice: once the drift is done (what it
-// found decides on a rebuild or a stop, the same way on every thread) and once every contact
-// loop is done (the shared particles' sums read other threads' slots). A rebuild or a
-// re-partition runs on thread 0 while the others wait. The throws come after the region, in
-// the order step() would raise them.
+// stays in one core's cache). A step meets the whole team once, when the drift is done (what
+// it found decides on a rebuild or a stop, the same way on every thread). After its contact
+// loop a thread kicks and drifts its interior at once, then waits for the contact loops of the
+// threads before it alone (the shared particles' sums read their slots) before the rest. A
+// rebuild or a re-partition runs on thread 0 while the others wait. The throws come after the
+// region, in the order step() would raise them.
 template <class Model>
 bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
   const int threads = options_.threads;
@@ -612,6 +628,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
   bool unchecked = false;           // the latest evaluation is not yet counted and checked
   std::exception_ptr serial_error;  // from a rebuild or re-partition
   SpinBarrier team_barrier(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
+  ProgressCounters contact_loops_done(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -646,10 +663,23 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
           if (serial_error) break;
         }
         const double ratio = contact_loop(t, dt, false);
-        team_barrier.arrive_and_wait();
+        contact_loops_done.publish(static_cast<unsigned>(t), s + 1);
+        const double pass_start = omp_get_wtime();
+        auto pass = [&](std::size_t from, std::size_t to) {
+          return s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c);
+        };
+        // The interior first: its forces are complete, and no other thread reads its particles.
+        unsigned found_now = pass(interior_from_[t], interior_to_[t]);
+        // The shared particles need the slots of the threads before t (later threads' pairs
+        // never reach back), and thread t's contact loop reads none of theirs, so it waits for
+        // those alone.
+        const double wait_start = omp_get_wtime();
+        for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), s + 1);
+        const double waited = omp_get_wtime() - wait_start;
         sum_shared_particles(t);
-        const std::size_t from = owned_from_[t], to = owned_from_[t + 1];
-        report[t] = {s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c), ratio};
+        found_now |= pass(owned_from_[t], interior_from_[t]) | pass(interior_to_[t], owned_from_[t + 1]);
+        report[t] = {found_now, ratio};
+        busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
         ++since_rebalance;
         if (t == 0) unchecked = true;
       }

@@ -7,6 +7,7 @@
 // any thread count.
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -16,6 +17,7 @@
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
+#include "granmod/dem/spin_barrier.hpp"
 
 namespace granmod::dem {
 
@@ -139,7 +141,6 @@ class Engine {
   double contact_loop(std::size_t t, double dt, bool alone);
   template <class Deliver>
   double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver);
-  void sum_shared_particles(std::size_t t);  // thread t's, once every contact loop is done
   bool rebalance_due() const;
   /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
   void end_evaluation(double max_ratio, bool finite);
@@ -164,13 +165,31 @@ class Engine {
   // another thread touches it. force_ and torque_ hold the n particles, then slots (thread t
   // writes [slot_from_[t], slot_from_[t + 1])): per shared particle one for the part of the
   // first thread that touches it, and one per other end of a pair at a shared particle. Pair q
-  // delivers to target_of_first_[q] and target_of_second_[q], each a particle or a slot. Shared
-  // particle s (shared_particles_[s], in index order, thread t's from shared_from_[t]) sums the
-  // slots shared_sources_[shared_source_from_[s] .. shared_source_from_[s + 1]).
+  // delivers to target_of_first_[q] and target_of_second_[q], each a particle or a slot.
   std::vector<std::uint32_t> owned_from_, slot_from_, target_of_first_, target_of_second_;
-  std::vector<std::uint32_t> shared_particles_, shared_from_, shared_sources_, shared_source_from_;
-  // Thread t's particles [interior_from_[t], interior_to_[t]) are no other thread's pair ends:
-  // their forces are complete when t's own contact loop is.
+  // Particle s of a list (particles[s], in index order, thread t's from from[t]) gets the sum of
+  // the slots sources[source_from[s] .. source_from[s + 1]).
+  struct SlotSums {
+    std::vector<std::uint32_t> particles, from, sources, source_from;
+    void clear(std::size_t threads) {
+      particles.clear();
+      from.assign(threads + 1, 0);
+      sources.clear();
+      source_from.assign(1, 0);
+    }
+  };
+  void add_up_slots(const SlotSums& sums, std::size_t t);  // thread t's particles of the list
+  // Shared particles, once the threads before the owner are through their contact loops: every
+  // slot. Handed-off ones (shared, and past the owner's longest run of unshared particles), by
+  // their owner in its contact loop before it first reaches one: the slots of the threads
+  // before, once each has passed handoff_ready_pair_ (its last pair at a later thread's
+  // handed-off particle); thread t first reaches one of its own at handoff_wait_pair_[t].
+  SlotSums shared_, handed_off_;
+  std::vector<std::uint32_t> handoff_ready_pair_, handoff_wait_pair_;
+  std::unique_ptr<ProgressCounters> handoffs_ready_;  // contact loops past handoff_ready_pair_
+  std::vector<std::uint64_t> team_loops_;              // contact loops thread t ran on the team
+  // Thread t's particles [interior_from_[t], interior_to_[t]) are no thread's shared ones: their
+  // forces are complete when t's own contact loop is, and no other thread reads them after it.
   std::vector<std::uint32_t> interior_from_, interior_to_;
   // Each thread's share of the pairs, and the seconds each spent working since the last
   // re-partition: in its contact loops, and in `advance` also in its kicks, drifts and sums.

@@ -63,6 +63,11 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   claim_lines_ahead_ = options_.threads > 1 && __builtin_cpu_supports("prfchw");
 #endif
   busy_seconds_.assign(options_.threads, 0.0);
+  team_loops_.assign(options_.threads, 0);
+  if (options_.threads > 1) {
+    handoffs_ready_ = std::make_unique<ProgressCounters>(static_cast<unsigned>(options_.threads),
+                                                          static_cast<unsigned>(omp_get_num_procs()));
+  }
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
   mass_.resize(n);
@@ -129,7 +134,7 @@ void Engine<Model>::compute_forces(double dt) {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
         max_ratio = contact_loop(t, dt, false);
 #pragma omp barrier
-        sum_shared_particles(t);
+        add_up_slots(shared_, t);
         finite = forces_finite(owned_from_[t], owned_from_[t + 1]);
       }
     }
@@ -266,10 +271,8 @@ void Engine<Model>::partition_among_threads() {
   const auto& offset = pairs_.first_offset;
   owned_from_ = owned_ranges_for_shares();
   slot_from_.assign(threads + 1, static_cast<std::uint32_t>(n));
-  shared_particles_.clear();
-  shared_from_.assign(threads + 1, 0);
-  shared_sources_.clear();
-  shared_source_from_.assign(1, 0);
+  shared_.clear(threads);
+  handed_off_.clear(threads);
   if (threads == 1) {  // no slots: the contact loop delivers to pairs_.first and pairs_.second
     target_of_first_.clear();
     target_of_second_.clear();
@@ -290,13 +293,26 @@ void Engine<Model>::partition_among_threads() {
   // A particle is shared once a thread before its owner reaches it (later threads' pairs never
   // reach back), so thread t's first pass marks the particles whose prefix it sums, and every
   // mark thread t's second pass reads is already made.
-  std::vector<std::uint8_t> shared(n, 0);
+  std::vector<std::uint8_t> shared(n, 0), handed_off(n, 0);
   std::vector<std::uint32_t> prefix_slot(n, 0), prefix_particles;
   std::uint32_t next_slot = static_cast<std::uint32_t>(n);
   for (std::size_t t = 0; t < threads; ++t) {
     next_slot = (next_slot + slots_per_line_group - 1) / slots_per_line_group * slots_per_line_group;
     slot_from_[t] = next_slot;
     const std::uint32_t pairs_from = offset[owned_from_[t]], pairs_to = offset[owned_from_[t + 1]];
+    // Thread t's shared particles past its longest run of unshared ones are handed off (on a
+    // slab, the face at the periodic wrap, which thread 0 computes at the start of its loop
+    // and thread t reaches last): see contact_loop. Their marks are all made by now.
+    std::uint32_t run_from = owned_from_[t], longest_from = run_from, longest_to = run_from;
+    for (std::uint32_t i = owned_from_[t]; i <= owned_from_[t + 1]; ++i) {
+      if (i < owned_from_[t + 1] && !shared[i]) continue;
+      if (i - run_from > longest_to - longest_from) {
+        longest_from = run_from;
+        longest_to = i;
+      }
+      run_from = i + 1;
+    }
+    for (std::uint32_t i = longest_to; i < owned_from_[t + 1]; ++i) handed_off[i] = shared[i];
     prefix_particles.clear();
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t j = pairs_.second[q];
@@ -309,8 +325,8 @@ void Engine<Model>::partition_among_threads() {
     for (std::uint32_t j : prefix_particles) prefix_slot[j] = next_slot++;
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-      target_of_first_[q] = shared[i] ? next_slot++ : i;
-      if (!shared[j]) {
+      target_of_first_[q] = shared[i] && !handed_off[i] ? next_slot++ : i;
+      if (!shared[j] || handed_off[j]) {  // handed off: t owns it
         target_of_second_[q] = j;
       } else if (prefix_slot[j] >= slot_from_[t]) {  // t laid it out: t's part is the prefix
         target_of_second_[q] = prefix_slot[j];
@@ -327,28 +343,56 @@ void Engine<Model>::partition_among_threads() {
   std::vector<std::uint32_t> pair_at(m);  // the pairs in `second` order
   for (std::uint32_t q = 0; q < m; ++q) pair_at[pairs_.second_slot[q]] = q;
   for (std::size_t t = 0; t < threads; ++t) {
-    shared_from_[t] = static_cast<std::uint32_t>(shared_particles_.size());
+    shared_.from[t] = static_cast<std::uint32_t>(shared_.particles.size());
+    handed_off_.from[t] = static_cast<std::uint32_t>(handed_off_.particles.size());
     for (std::uint32_t i = owned_from_[t]; i < owned_from_[t + 1]; ++i) {
+      if (handed_off[i]) {  // what the threads before t deliver: the first pairs in `second` order
+        handed_off_.particles.push_back(i);
+        handed_off_.sources.push_back(prefix_slot[i]);
+        for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
+          const std::uint32_t q = pair_at[k];
+          if (pairs_.first[q] >= owned_from_[t]) break;
+          if (target_of_second_[q] != prefix_slot[i]) handed_off_.sources.push_back(target_of_second_[q]);
+        }
+        handed_off_.source_from.push_back(static_cast<std::uint32_t>(handed_off_.sources.size()));
+        continue;
+      }
       if (!shared[i]) continue;
-      shared_particles_.push_back(i);
-      shared_sources_.push_back(prefix_slot[i]);
+      shared_.particles.push_back(i);
+      shared_.sources.push_back(prefix_slot[i]);
       for (std::uint32_t k = pairs_.second_offset[i]; k < pairs_.second_offset[i + 1]; ++k) {
         const std::uint32_t slot = target_of_second_[pair_at[k]];
-        if (slot != prefix_slot[i]) shared_sources_.push_back(slot);
+        if (slot != prefix_slot[i]) shared_.sources.push_back(slot);
       }
-      for (std::uint32_t q = offset[i]; q < offset[i + 1]; ++q) shared_sources_.push_back(target_of_first_[q]);
-      shared_source_from_.push_back(static_cast<std::uint32_t>(shared_sources_.size()));
+      for (std::uint32_t q = offset[i]; q < offset[i + 1]; ++q) shared_.sources.push_back(target_of_first_[q]);
+      shared_.source_from.push_back(static_cast<std::uint32_t>(shared_.sources.size()));
     }
   }
-  shared_from_[threads] = static_cast<std::uint32_t>(shared_particles_.size());
+  shared_.from[threads] = static_cast<std::uint32_t>(shared_.particles.size());
+  handed_off_.from[threads] = static_cast<std::uint32_t>(handed_off_.particles.size());
+  // Where each thread's loop is through the pairs that deliver to later threads' handed-off
+  // particles, and where it first reaches one of its own.
+  handoff_ready_pair_.resize(threads);
+  handoff_wait_pair_.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) {
+    const std::uint32_t pairs_from = offset[owned_from_[t]], pairs_to = offset[owned_from_[t + 1]];
+    handoff_ready_pair_[t] = pairs_from;
+    handoff_wait_pair_[t] = pairs_to;
+    for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
+      const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+      const bool later_thread = j >= owned_from_[t + 1];
+      if (handed_off[j] && later_thread) handoff_ready_pair_[t] = q + 1;
+      if (handed_off[i] || (handed_off[j] && !later_thread)) handoff_wait_pair_[t] = std::min(handoff_wait_pair_[t], q);
+    }
+  }
   // Each thread's interior: the longest run of its particles between its shared ones.
   interior_from_.resize(threads);
   interior_to_.resize(threads);
   for (std::size_t t = 0; t < threads; ++t) {
     std::uint32_t gap_from = owned_from_[t];
     interior_from_[t] = interior_to_[t] = gap_from;
-    for (std::uint32_t s = shared_from_[t]; s <= shared_from_[t + 1]; ++s) {
-      const std::uint32_t gap_to = s < shared_from_[t + 1] ? shared_particles_[s] : owned_from_[t + 1];
+    for (std::uint32_t s = shared_.from[t]; s <= shared_.from[t + 1]; ++s) {
+      const std::uint32_t gap_to = s < shared_.from[t + 1] ? shared_.particles[s] : owned_from_[t + 1];
       if (gap_to - gap_from > interior_to_[t] - interior_from_[t]) {
         interior_from_[t] = gap_from;
         interior_to_[t] = gap_to;
@@ -417,8 +461,9 @@ void Engine<Model>::rebalance_threads() {
 // other thread touches gets its forces added as the contacts come, in pair order: pairs are
 // sorted by `first` and first < second, so it receives every contribution as `second` before
 // its own as `first`. The ends of pairs at a shared particle go to slots
-// (partition_among_threads lays them out), and sum_shared_particles adds the slots in that same
-// order once every thread is done. So any number of threads, and any partition, give the same
+// (partition_among_threads lays them out), and add_up_slots adds the slots in that same order
+// once the threads before are done (or, for a handed-off particle, the slots of the threads
+// before, and then its owner goes on as for an unshared one). So any number of threads, and any partition, give the same
 // bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
 // pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
 template <class Model>
@@ -446,20 +491,50 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
       torque[j] += lane(c.torque_on_second, k);
     }
   };
-  const double max_ratio = for_each_contact(pairs_.first_offset[from], pairs_.first_offset[to], dt, deliver);
-  if (!alone) busy_seconds_[t] += omp_get_wtime() - start;  // for rebalance_threads
+  const std::size_t begin = pairs_.first_offset[from], end = pairs_.first_offset[to];
+  if (direct) return for_each_contact(begin, end, dt, deliver);
+  // Handed-off particles: thread t publishes once its loop is through the pairs that deliver
+  // to later threads' handed-off particles, and before its first pair at one of its own it
+  // waits for the threads before it to publish, adds their slots (in canonical order, as the
+  // shared sums would) into the particle, and then delivers its own contributions straight to
+  // it, as to an unshared particle. Thread 0 waits for nobody, so the chain of waits ends.
+  const std::uint64_t loop = team_loops_[t] + 1;
+  double waited = 0.0;
+  auto publish = [&] { handoffs_ready_->publish(static_cast<unsigned>(t), loop); };
+  auto take_over = [&] {
+    const double wait_start = omp_get_wtime();
+    for (std::size_t u = 0; u < t; ++u) handoffs_ready_->wait_for(static_cast<unsigned>(u), loop);
+    waited = omp_get_wtime() - wait_start;
+    add_up_slots(handed_off_, t);
+  };
+  const std::size_t ready = handoff_ready_pair_[t], wait = handoff_wait_pair_[t];
+  double max_ratio = 0.0;
+  if (ready <= wait) {
+    max_ratio = for_each_contact(begin, ready, dt, deliver);
+    publish();
+    max_ratio = std::max(max_ratio, for_each_contact(ready, wait, dt, deliver));
+    if (wait < end) take_over();
+  } else {
+    max_ratio = for_each_contact(begin, wait, dt, deliver);
+    take_over();
+    max_ratio = std::max(max_ratio, for_each_contact(wait, ready, dt, deliver));
+    publish();
+  }
+  max_ratio = std::max(max_ratio, for_each_contact(std::max(ready, wait), end, dt, deliver));
+  team_loops_[t] = loop;
+  busy_seconds_[t] += omp_get_wtime() - start - waited;  // for rebalance_threads
   return max_ratio;
 }
 
 template <class Model>
-void Engine<Model>::sum_shared_particles(std::size_t t) {
-  for (std::uint32_t s = shared_from_[t]; s < shared_from_[t + 1]; ++s) {
+void Engine<Model>::add_up_slots(const SlotSums& sums, std::size_t t) {
+  for (std::uint32_t s = sums.from[t]; s < sums.from[t + 1]; ++s) {
     Vec3 f{}, torque{};
-    for (std::uint32_t k = shared_source_from_[s]; k < shared_source_from_[s + 1]; ++k) {
-      f += force_[shared_sources_[k]];
-      if constexpr (Model::tangential) torque += torque_[shared_sources_[k]];
+    for (std::uint32_t k = sums.source_from[s]; k < sums.source_from[s + 1]; ++k) {
+      f += force_[sums.sources[k]];
+      if constexpr (Model::tangential) torque += torque_[sums.sources[k]];
     }
-    const std::uint32_t i = shared_particles_[s];
+    const std::uint32_t i = sums.particles[s];
     force_[i] = f;
     if constexpr (Model::tangential) torque_[i] = torque;
   }
@@ -676,7 +751,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
         const double wait_start = omp_get_wtime();
         for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), s + 1);
         const double waited = omp_get_wtime() - wait_start;
-        sum_shared_particles(t);
+        add_up_slots(shared_, t);
         found_now |= pass(owned_from_[t], interior_from_[t]) | pass(interior_to_[t], owned_from_[t + 1]);
         report[t] = {found_now, ratio};
         busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <exception>
 #include <numbers>
+#include <tuple>
+#include <utility>
 #include <unordered_map>
 
 #include <omp.h>
@@ -264,6 +266,24 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
 // Thread t owns a contiguous range of particles holding about 1/T of the pairs as `first`,
 // and computes those pairs. Pairs are sorted by `first` and first < second, so a pair's
 // `second` belongs to the same thread or a later one; it is shared when it belongs to a later one.
+namespace detail {
+
+// The longest run [from, to) of particles in [begin, end) that all satisfy `member` (the first
+// of equal length; an empty run at `begin` when none does).
+template <class Member>
+std::pair<std::uint32_t, std::uint32_t> longest_run(std::uint32_t begin, std::uint32_t end, Member member) {
+  std::pair<std::uint32_t, std::uint32_t> longest{begin, begin};
+  std::uint32_t run_from = begin;
+  for (std::uint32_t i = begin; i <= end; ++i) {
+    if (i < end && member(i)) continue;
+    if (i - run_from > longest.second - longest.first) longest = {run_from, i};
+    run_from = i + 1;
+  }
+  return longest;
+}
+
+}  // namespace detail
+
 template <class Model>
 void Engine<Model>::partition_among_threads() {
   const std::size_t n = scene_.particles.size(), m = pairs_.size();
@@ -303,16 +323,8 @@ void Engine<Model>::partition_among_threads() {
     // Thread t's shared particles past its longest run of unshared ones are handed off (on a
     // slab, the face at the periodic wrap, which thread 0 computes at the start of its loop
     // and thread t reaches last): see contact_loop. Their marks are all made by now.
-    std::uint32_t run_from = owned_from_[t], longest_from = run_from, longest_to = run_from;
-    for (std::uint32_t i = owned_from_[t]; i <= owned_from_[t + 1]; ++i) {
-      if (i < owned_from_[t + 1] && !shared[i]) continue;
-      if (i - run_from > longest_to - longest_from) {
-        longest_from = run_from;
-        longest_to = i;
-      }
-      run_from = i + 1;
-    }
-    for (std::uint32_t i = longest_to; i < owned_from_[t + 1]; ++i) handed_off[i] = shared[i];
+    const auto unshared = detail::longest_run(owned_from_[t], owned_from_[t + 1], [&](std::uint32_t i) { return !shared[i]; });
+    for (std::uint32_t i = unshared.second; i < owned_from_[t + 1]; ++i) handed_off[i] = shared[i];
     prefix_particles.clear();
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t j = pairs_.second[q];
@@ -385,20 +397,12 @@ void Engine<Model>::partition_among_threads() {
       if (handed_off[i] || (handed_off[j] && !later_thread)) handoff_wait_pair_[t] = std::min(handoff_wait_pair_[t], q);
     }
   }
-  // Each thread's interior: the longest run of its particles between its shared ones.
+  // Each thread's interior: the longest run of its particles that wait for no shared sum.
   interior_from_.resize(threads);
   interior_to_.resize(threads);
   for (std::size_t t = 0; t < threads; ++t) {
-    std::uint32_t gap_from = owned_from_[t];
-    interior_from_[t] = interior_to_[t] = gap_from;
-    for (std::uint32_t s = shared_.from[t]; s <= shared_.from[t + 1]; ++s) {
-      const std::uint32_t gap_to = s < shared_.from[t + 1] ? shared_.particles[s] : owned_from_[t + 1];
-      if (gap_to - gap_from > interior_to_[t] - interior_from_[t]) {
-        interior_from_[t] = gap_from;
-        interior_to_[t] = gap_to;
-      }
-      gap_from = gap_to + 1;
-    }
+    std::tie(interior_from_[t], interior_to_[t]) = detail::longest_run(
+        owned_from_[t], owned_from_[t + 1], [&](std::uint32_t i) { return !shared[i] || handed_off[i]; });
   }
 }
 
@@ -463,8 +467,8 @@ void Engine<Model>::rebalance_threads() {
 // its own as `first`. The ends of pairs at a shared particle go to slots
 // (partition_among_threads lays them out), and add_up_slots adds the slots in that same order
 // once the threads before are done (or, for a handed-off particle, the slots of the threads
-// before, and then its owner goes on as for an unshared one). So any number of threads, and any partition, give the same
-// bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
+// before, and then its owner goes on as for an unshared one). So any number of threads, and
+// any partition, give the same bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
 // pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
 template <class Model>
 double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
@@ -743,7 +747,8 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
         auto pass = [&](std::size_t from, std::size_t to) {
           return s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c);
         };
-        // The interior first: its forces are complete, and no other thread reads its particles.
+        // The interior first: its forces are complete, and no other thread reads its particles
+        // now (a handed-off one was read before this thread's contact loop got past it).
         unsigned found_now = pass(interior_from_[t], interior_to_[t]);
         // The shared particles need the slots of the threads before t (later threads' pairs
         // never reach back), and thread t's contact loop reads none of theirs, so it waits for

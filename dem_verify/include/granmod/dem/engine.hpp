@@ -144,7 +144,8 @@ class Engine {
   bool rebalance_due() const;
   /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
   void end_evaluation(double max_ratio, bool finite);
-  void partition_among_threads();
+  void partition_among_threads();  // lay_out_threads, timed for rebalance_threads
+  void lay_out_threads();
   std::vector<std::uint32_t> owned_ranges_for_shares() const;  // owned_from_ for pair_share_
   void rebalance_threads();
   [[noreturn]] void throw_not_finite() const;
@@ -195,6 +196,10 @@ class Engine {
   // re-partition: in its contact loops, and in `advance` also in its kicks, drifts and sums.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
+  // The wall time the latest layout cost to make, and what uneven shares have cost the team
+  // since (the slowest thread's busy time over the mean): a rebalance re-partitions once the
+  // second exceeds the first.
+  double partition_seconds_ = 0.0, unbalanced_seconds_ = 0.0;
   bool claim_lines_ahead_ = false;  // PREFETCHW ahead of the drift and kicks (several threads)
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;

@@ -286,6 +286,14 @@ std::pair<std::uint32_t, std::uint32_t> longest_run(std::uint32_t begin, std::ui
 
 template <class Model>
 void Engine<Model>::partition_among_threads() {
+  const double start = omp_get_wtime();
+  lay_out_threads();
+  partition_seconds_ = omp_get_wtime() - start;
+  unbalanced_seconds_ = 0.0;
+}
+
+template <class Model>
+void Engine<Model>::lay_out_threads() {
   const std::size_t n = scene_.particles.size(), m = pairs_.size();
   const auto threads = static_cast<std::size_t>(options_.threads);
   const auto& offset = pairs_.first_offset;
@@ -425,21 +433,29 @@ std::vector<std::uint32_t> Engine<Model>::owned_ranges_for_shares() const {
 
 // Moves the partition towards equal busy times: each thread's new share is the mean of its old
 // one and its measured speed (pairs per second) over the speeds of all. Halfway steps keep
-// timing noise from throwing the partition about; a floor keeps every thread measured.
+// timing noise from throwing the partition about; a floor keeps every thread measured. A new
+// layout is made only once the time uneven shares have cost the team since the last one (each
+// interval, the slowest thread's busy time over the mean) exceeds what that one took to make
+// (10k packing: 0.4-0.6 ms, while the team waits): a lasting imbalance gets through within
+// an interval or two, and timing noise re-partitions seldom (rent or buy: at most twice the
+// cost of the best choice made in hindsight).
 template <class Model>
 void Engine<Model>::rebalance_threads() {
   const std::size_t threads = pair_share_.size();
   const auto& offset = pairs_.first_offset;
   std::vector<double> speed(threads);
-  double total_speed = 0.0;
+  double total_speed = 0.0, slowest = 0.0, mean = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
     const double pairs = offset[owned_from_[t + 1]] - offset[owned_from_[t]];
     speed[t] = busy_seconds_[t] > 0.0 ? std::max(pairs, 1.0) / busy_seconds_[t] : 0.0;
     total_speed += speed[t];
+    slowest = std::max(slowest, busy_seconds_[t]);
+    mean += busy_seconds_[t] / static_cast<double>(threads);
   }
   evaluations_since_rebalance_ = 0;
   std::fill(busy_seconds_.begin(), busy_seconds_.end(), 0.0);
   if (!(total_speed > 0.0 && std::isfinite(total_speed))) return;
+  unbalanced_seconds_ += slowest - mean;
   const double floor = 0.1 / static_cast<double>(threads);
   double total_share = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
@@ -447,18 +463,7 @@ void Engine<Model>::rebalance_threads() {
     total_share += pair_share_[t];
   }
   for (double& share : pair_share_) share /= total_share;
-  // A new layout costs about a contact loop (10k packing: 300 us against steps of 300 us), so
-  // timing noise that would move no boundary by more than 0.5 % of the pairs (an imbalance of
-  // about 2 us a step) leaves it as it is; the shares keep following the speeds, so a lasting
-  // change still gets through.
-  const auto proposed = owned_ranges_for_shares();
-  const double tolerance = 0.005 * static_cast<double>(pairs_.size());
-  for (std::size_t t = 1; t < threads; ++t) {
-    if (std::abs(static_cast<double>(offset[proposed[t]]) - static_cast<double>(offset[owned_from_[t]])) > tolerance) {
-      partition_among_threads();
-      return;
-    }
-  }
+  if (unbalanced_seconds_ > partition_seconds_ && owned_ranges_for_shares() != owned_from_) partition_among_threads();
 }
 
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no

@@ -35,8 +35,9 @@ struct EngineOptions {
   /// steps), so its kinetic energy is no longer physical.
   double runaway_step_fraction = 0.1;
   int threads = 1;
-  /// With several threads: force evaluations between re-partitions of the particles among the
-  /// threads by each one's measured speed (cores of a shared machine run at different speeds);
+  /// With several threads: force evaluations between rebalances, which move each thread's
+  /// share of the particles towards its measured speed (cores of a shared machine run at
+  /// different speeds) and re-partition once the unevenness has cost more than a new layout;
   /// 0 keeps equal pair counts. The results do not depend on the partition.
   int rebalance_interval = 50;
 };
@@ -193,7 +194,7 @@ class Engine {
   // forces are complete when t's own contact loop is, and no other thread reads them after it.
   std::vector<std::uint32_t> interior_from_, interior_to_;
   // Each thread's share of the pairs, and the seconds each spent working since the last
-  // re-partition: in its contact loops, and in `advance` also in its kicks, drifts and sums.
+  // rebalance: in its contact loops, and in `advance` also in its kicks, drifts and sums.
   std::vector<double> pair_share_, busy_seconds_;
   int evaluations_since_rebalance_ = 0;
   // The wall time the latest layout cost to make, and what uneven shares have cost the team

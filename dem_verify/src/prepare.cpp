@@ -101,7 +101,7 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     relax_options.time_scale_cap = time_scale;
     relax_options.unjammed_pressure = unjammed_pressure;
     steps += relax_to_balance(engine, relax_options).steps;
-    last_good = engine.snapshot();
+    engine.snapshot(last_good);
     return measure(engine);
   };
 

@@ -152,8 +152,8 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
       const std::size_t chunk = std::min(save_every, steps - done);
       engine.advance(dt, chunk);
       done += chunk;
-      if (chunk == save_every) {
-        last_good = engine.snapshot();
+      if (chunk == save_every && done < steps) {  // after the last chunk nothing can blow up
+        engine.snapshot(last_good);
         last_good_step = done;
       }
     }

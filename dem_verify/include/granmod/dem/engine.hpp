@@ -95,6 +95,7 @@ class Engine {
   // --- state -----------------------------------------------------------------------------
   const Scene& scene() const { return scene_; }
   Scene snapshot() const;  // scene with the current contact history, for files and restarts
+  void snapshot(Scene& into) const;  // the same into `into`, reusing its storage
   ContactParameters& contact_parameters() { return scene_.contact; }
   const Particles& particles() const { return scene_.particles; }
   /// Moving particles by hand (tests, preparation): the pair list notices on the next force call.

@@ -922,14 +922,22 @@ double Engine<Model>::solid_fraction() const {
 
 template <class Model>
 Scene Engine<Model>::snapshot() const {
-  Scene copy = scene_;
-  copy.history.clear();
+  Scene copy;
+  snapshot(copy);
+  return copy;
+}
+
+// Assigning member by member keeps `into`'s vectors where they are large enough, so a run that
+// saves its last good state every so often allocates (and faults in) its storage once.
+template <class Model>
+void Engine<Model>::snapshot(Scene& into) const {
+  into = scene_;
+  into.history.clear();
   if constexpr (Model::tangential) {
     for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      if (pair_overlap_[q] > 0.0) copy.history.push_back({pairs_.first[q], pairs_.second[q], tangential_[q]});
+      if (pair_overlap_[q] > 0.0) into.history.push_back({pairs_.first[q], pairs_.second[q], tangential_[q]});
     }
   }
-  return copy;
 }
 
 template <class Model>

@@ -436,9 +436,8 @@ std::vector<std::uint32_t> Engine<Model>::owned_ranges_for_shares() const {
 // timing noise from throwing the partition about; a floor keeps every thread measured. A new
 // layout is made only once the time uneven shares have cost the team since the last one (each
 // interval, the slowest thread's busy time over the mean) exceeds what that one took to make
-// (10k packing: 0.4-0.6 ms, while the team waits): a lasting imbalance gets through within
-// an interval or two, and timing noise re-partitions seldom (rent or buy: at most twice the
-// cost of the best choice made in hindsight).
+// (10k packing: 0.4-0.6 ms, while the team waits; the rent-or-buy rule): a lasting imbalance
+// gets through within an interval or two, and timing noise re-partitions seldom.
 template <class Model>
 void Engine<Model>::rebalance_threads() {
   const std::size_t threads = pair_share_.size();

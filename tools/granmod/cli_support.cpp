@@ -116,6 +116,14 @@ void with_option(const std::string& option, const std::function<void()>& action)
   }
 }
 
+void as_usage_error(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const granmod::InvalidArgument& error) {
+    throw UsageError(error.what());
+  }
+}
+
 std::string exact(double value) { return granmod::format_number(value); }
 
 std::string rounded(double value, int digits) {

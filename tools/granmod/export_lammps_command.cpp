@@ -59,7 +59,7 @@ int run_export(const ExportArguments& a) {
   const double steps = parse_number("--steps", a.steps);
   if (steps < 1 || steps != std::floor(steps)) throw UsageError("--steps: must be a whole number >= 1, got '" + a.steps + "'");
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   const Scene& scene = data.scene;
   double dt = 0.0;
   if (a.dt.empty()) {

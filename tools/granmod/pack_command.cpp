@@ -195,7 +195,7 @@ int run_advance(const AdvanceArguments& a) {
   parse_choice("--format", a.format, {"table", "json"});
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   // "file": the scene's own law, sliding friction when it has any, frictionless Hertz otherwise.
   if (law == "frictionless" || (law == "file" && data.scene.contact.friction == 0)) {
     return advance<FrictionlessHertz>(data, a, steps, threads);

@@ -75,7 +75,7 @@ constexpr const char* voigt_order = "11 22 33 23 13 12, engineering shear strain
 
 int run_linear_response(const ProbeArguments& a, const std::string& format) {
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   // The probe's contact law (SPEC 5: nothing slides): Mindlin springs and rotations, whatever
   // friction made the packing.
   const LinearResponseOptions options = linear_options(a);
@@ -155,7 +155,7 @@ ordered_json tensor_probe_json(const TensorProbeResult& t) {
 int run_tensor_probe_command(const ProbeArguments& a, const std::string& format) {
   const ProbeOptions options = probe_options(a, "tensor");
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   TensorProbeResult t;
   with_option(a.file, [&] { t = run_tensor_probe(data.scene, options); });
   if (format == "json") {
@@ -184,7 +184,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     options.on_rung = [](const std::string& model) { std::cerr << "ladder: " << model << "...\n"; };
   }
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   Ladder ladder;
   with_option(a.file, [&] { ladder = run_ladder(data.scene, options); });
   const auto& m = ladder.theory.measurement;
@@ -243,7 +243,7 @@ int run_probe_command(const ProbeArguments& a) {
   if (mode == "tensor") return run_tensor_probe_command(a, format);
   const ProbeOptions options = probe_options(a, mode);
   PackingData data;
-  with_option(a.file, [&] { data = read_packing(a.file); });
+  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   ProbeResult result;
   with_option(a.file, [&] { result = run_probe(data.scene, options); });
   const auto& z = result.irreversibility;

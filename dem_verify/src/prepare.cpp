@@ -8,6 +8,7 @@
 
 #include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
 
 namespace granmod::dem {
@@ -109,9 +110,10 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
   bool converged = false;
   try {
   // 1. Compress the gas in affine steps, each relaxed, until it carries stress. A frictionless
-  //    packing is taken well past p0 first and approached from above (SPEC 8): servoed from
-  //    below it sits under its static jamming density and unjams when relaxed.
-  const double compress_until = Model::tangential ? unjammed_pressure : 10 * p0;
+  //    packing is taken well past p0 first (to 10 p0, or as far as the overlaps allow) and
+  //    approached from above (SPEC 8): servoed from below it sits under its static jamming
+  //    density and unjams when relaxed.
+  const double compress_until = Model::tangential ? unjammed_pressure : std::min(10 * p0, largest_preparation_pressure(options));
   constexpr std::uint64_t compress_relaxation_cap = 5000;
   m = relax(1e-2);
   while (m.pressure < compress_until || m.coordination.rattler_fraction >= 0.5) {
@@ -146,7 +148,7 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
   // it (friction makes p path dependent, so no other bound is trusted).
   double strain = 0.0;
   double unjammed_strain = -INFINITY;
-  while (steps < options.max_steps && outer < 200) {
+  while (steps < options.max_steps && outer < options.max_servo_iterations) {
     ++outer;
     const double pressure_error = (m.pressure - p0) / p0;
     const bool stress_ok = std::abs(pressure_error) <= tol.pressure && m.deviatoric_over_p <= tol.deviatoric;
@@ -217,9 +219,30 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
 
 }  // namespace
 
+double largest_preparation_pressure(const PreparationOptions& options) {
+  require_positive("radius (m)", options.radius);
+  const EngineOptions engine;
+  const auto pair = theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
+  const double force = theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
+  const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
+  return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
+}
+
 PreparationResult prepare_packing(const PreparationOptions& options,
                                   const std::function<void(const PreparationProgress&)>& progress) {
+  if (options.particles < smallest_packing) {
+    throw InvalidArgument("a packing needs at least " + std::to_string(smallest_packing) + " particles, got " +
+                          std::to_string(options.particles));
+  }
   require_positive("pressure p0 (Pa)", options.pressure);
+  if (const double largest = largest_preparation_pressure(options); options.pressure > largest) {
+    throw InvalidArgument("pressure p0 " + format_number(options.pressure) + " Pa is above " + format_number(largest) +
+                          " Pa, where the mean Hertz overlap reaches " + format_number(largest_mean_overlap_share) +
+                          " of the blow-up limit");
+  }
+  if (options.max_servo_iterations < 1) {
+    throw InvalidArgument("max servo iterations must be >= 1, got " + std::to_string(options.max_servo_iterations));
+  }
   require_finite("preparation friction", options.preparation_friction);
   if (options.preparation_friction < 0) {
     throw InvalidArgument("preparation friction must be >= 0, got " + format_number(options.preparation_friction));

@@ -7,10 +7,12 @@ granmod=$1
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 expect_usage_error --n pack --n 1 --mu-prep 0.3 --out "$work/x.json"
+expect_usage_error "[14, 1e+08]" pack --n 12 --mu-prep 0.3 --out "$work/x.json"
 expect_usage_error --mu-prep pack --n 100 --mu-prep -1 --out "$work/x.json"
 expect_usage_error --mu-prep pack --n 100 --out "$work/x.json"
 expect_usage_error --out pack --n 100 --mu-prep 0.3
 expect_usage_error --p0 pack --n 100 --p0 0 --mu-prep 0.3 --out "$work/x.json"
+expect_usage_error "blow-up limit" pack --n 100 --p0 1e9 --mu-prep 0.3 --out "$work/x.json"
 expect_usage_error --phi0 pack --n 100 --mu-prep 0.3 --phi0 0.7 --out "$work/x.json"
 expect_usage_error "cannot open" advance "$work/missing.json" --steps 10
 expect_usage_error --steps advance "$work/missing.json"

@@ -2,8 +2,10 @@
 // isostatic (Z* close to 6), Z falls as the preparation friction grows; the packing file
 // round-trips the state, springs included.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -98,4 +100,19 @@ TEST_CASE("bad packing files and options are refused", "[dem][file]") {
   options.preparation_friction = -0.1;
   CHECK_THROWS_AS(prepare_packing(options), granmod::InvalidArgument);
   CHECK_THROWS_AS(random_gas(10, 1e-4, 0.6, 1), granmod::InvalidArgument);
+  options.preparation_friction = 0.3;
+  options.pressure = 1.01 * largest_preparation_pressure(options);
+  CHECK_THROWS_WITH(prepare_packing(options), Catch::Contains("blow-up limit"));
+}
+
+TEST_CASE("the largest preparation pressure is where the mean Hertz overlap is a quarter of the blow-up limit", "[dem]") {
+  // Worked by hand for glass (mu = 29 GPa, nu = 0.2), R = 0.1 mm: E = 2 mu (1 + nu), E* of two
+  // identical spheres E / (2 (1 - nu^2)), R* = R / 2; the limit 0.05 (R_i + R_j) gives
+  // delta = 0.25 * 0.05 * 2R; F = (4/3) E* sqrt(R* delta) delta; p = Z phi F / (pi d^2), Z = 6, phi = 0.64.
+  const PreparationOptions options;
+  const double radius = 1e-4, young = 2 * 29e9 * 1.2, effective_modulus = young / (2 * (1 - 0.04));
+  const double overlap = 0.25 * 0.05 * 2 * radius;
+  const double force = 4.0 / 3.0 * effective_modulus * std::sqrt(radius / 2 * overlap) * overlap;
+  const double pressure = 6 * 0.64 * force / (std::numbers::pi * 4 * radius * radius);
+  CHECK_THAT(largest_preparation_pressure(options), WithinRel(pressure, 1e-12));
 }

@@ -132,6 +132,11 @@ std::string rounded(double value, int digits) {
   return buffer;
 }
 
+std::string rounded_down(double value, int digits) {
+  const double unit = std::pow(10.0, std::floor(std::log10(value)) - (digits - 1));
+  return rounded(std::floor(value / unit) * unit, digits);
+}
+
 Table::Table(std::vector<std::string> columns) : columns_(std::move(columns)) {}
 
 void Table::add_row(std::vector<std::string> cells) {

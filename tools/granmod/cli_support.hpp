@@ -45,6 +45,9 @@ void as_usage_error(const std::function<void()>& action);
 std::string exact(double value);
 /// `digits` significant digits, for tables meant for people.
 std::string rounded(double value, int digits = 5);
+/// `digits` significant digits of a positive value, rounded towards zero: an upper bound shown
+/// this way is one the user can pass.
+std::string rounded_down(double value, int digits);
 
 /// Wall seconds since `start` on the steady clock.
 inline double seconds_since(std::chrono::steady_clock::time_point start) {

@@ -53,8 +53,13 @@ ordered_json measurement_json(const Measurement& m) {
 
 int run_pack(const PackArguments& a) {
   PreparationOptions options;
-  options.particles = parse_whole_number("--n", a.particles, 2, 1e8);
-  options.pressure = parse_in_open_interval("--p0", a.pressure, 0.0, 1e12, "(0, 1e12) Pa");
+  options.particles = parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
+  options.pressure = parse_number("--p0", a.pressure);
+  if (const double largest = largest_preparation_pressure(options); !(options.pressure > 0 && options.pressure <= largest)) {
+    throw UsageError("--p0: must be in (0, " + rounded_down(largest, 4) +
+                     "] Pa (above, the mean Hertz overlap of these glass spheres passes " + exact(largest_mean_overlap_share) +
+                     " of the blow-up limit, 5 % of R_i + R_j), got '" + a.pressure + "'");
+  }
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
   if (options.preparation_friction < 0) throw UsageError("--mu-prep: must be >= 0, got '" + a.friction + "'");
@@ -119,7 +124,8 @@ int run_pack(const PackArguments& a) {
               << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations << " servo iterations\n";
   }
   if (!result.converged) {
-    std::cerr << "granmod pack: did not reach the tolerances within --max-steps; the state reached is in " << a.out << '\n';
+    std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations
+              << " servo iterations; the state reached is in " << a.out << '\n';
     return 1;
   }
   return 0;
@@ -216,8 +222,15 @@ Command add_pack_command(CLI::App& parent) {
       "Hertz). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
       "backbone over the mean contact force all within their tolerances (rattlers are reported\n"
       "apart). Writes the packing file (dem_verify/README.md); exit 1 if the tolerances were not met.");
-  app->add_option("--n", a->particles, "Number of particles, >= 2")->capture_default_str();
-  app->add_option("--p0", a->pressure, "Target pressure in Pa, > 0")->capture_default_str();
+  app->add_option("--n", a->particles,
+                  "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
+      ->capture_default_str();
+  app->add_option("--p0", a->pressure,
+                  "Target pressure in Pa, in (0, " + rounded_down(largest_preparation_pressure({}), 4) +
+                      "]: above, Hertz overlaps near the\n"
+                      "blow-up limit. Tested from 10 kPa up to it; below, the servo may stop\n"
+                      "short of the tolerances (exit 1)")
+      ->capture_default_str();
   app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, >= 0 (required)");
   app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")->capture_default_str();
   app->add_option("--seed", a->seed, "Seed of the random gas")->capture_default_str();

@@ -281,14 +281,19 @@ std::vector<double> values_or(const std::string& option, const std::string& text
 int run_sweep(const SweepArguments& a) {
   const std::string scale = parse_choice("--scale", a.scale, {"small", "paper"});
   const Grid grid = preset(scale);
-  const std::size_t particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 2, 1e8);
+  const std::size_t particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
   const auto frictions = values_or("--mu-prep", a.frictions, grid.frictions);
   const auto pressures = values_or("--p0", a.pressures, grid.pressures);
   const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
   for (double mu : frictions)
     if (mu < 0) throw UsageError("--mu-prep: every value must be >= 0, got " + exact(mu));
-  for (double p : pressures)
-    if (!(p > 0 && p < 1e12)) throw UsageError("--p0: every value must lie in (0, 1e12) Pa, got " + exact(p));
+  const double largest_pressure = largest_preparation_pressure(PreparationOptions{});
+  for (double p : pressures) {
+    if (!(p > 0 && p <= largest_pressure)) {
+      throw UsageError("--p0: every value must lie in (0, " + rounded_down(largest_pressure, 4) +
+                       "] Pa (granmod pack's bound for these spheres), got " + exact(p));
+    }
+  }
   for (double s : seeds)
     if (s < 0 || s != std::floor(s) || s > 9007199254740992.0) throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
   const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));

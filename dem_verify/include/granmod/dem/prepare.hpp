@@ -16,6 +16,10 @@ struct EquilibriumTolerances {
   double unbalanced = 1e-4;  // largest net force (and torque / R) on the backbone / mean contact force
 };
 
+/// The fewest spheres prepare_packing takes: with fewer, the periodic cube of a packing as dense
+/// as spheres can be (phi = 0.74) is narrower than twice the neighbour cutoff 2R + skin.
+inline constexpr std::size_t smallest_packing = 14;
+
 struct PreparationOptions {
   std::size_t particles = 1000;
   double pressure = 1e5;               // p0, Pa
@@ -30,7 +34,18 @@ struct PreparationOptions {
   /// FIRE's largest time step as a fraction of the stiffest contact's sqrt(m*/K_N), taken
   /// afresh for every relaxation (0.35 is a quarter to a half of the stability limit).
   double fire_max_step_fraction = 0.35;
+  int max_servo_iterations = 200;  // affine steps of the servo to p0 (stage 2)
 };
+
+/// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
+/// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit
+/// (EngineOptions' overlap_limit_fraction of R_i + R_j). A packing's largest contact forces are
+/// several times its mean: a frictionless 10,000-sphere packing blew up on its way to p0 at
+/// a share of 0.4 (its largest overlap 3.1 times the mean). Glass, d = 0.2 mm: 4.128e7 Pa.
+/// (Hertz contacts are a poor model of glass long before; that is a physical choice, this a
+/// numerical limit.)
+inline constexpr double largest_mean_overlap_share = 0.25;
+double largest_preparation_pressure(const PreparationOptions& options);
 
 /// A blow-up during preparation, with the last relaxed state before it.
 class PreparationBlowUp : public BlowUp {
@@ -65,7 +80,8 @@ struct PreparationResult {
 /// seeded). Throws granmod::InvalidArgument above solid fraction 0.45 (addition jams there).
 Scene random_gas(std::size_t particles, double radius, double solid_fraction, std::uint64_t seed);
 
-/// Throws granmod::InvalidArgument for bad options; throws BlowUp if the physics breaks down.
+/// Throws granmod::InvalidArgument for bad options (p0 above largest_preparation_pressure
+/// among them); throws BlowUp if the physics breaks down.
 PreparationResult prepare_packing(const PreparationOptions& options,
                                   const std::function<void(const PreparationProgress&)>& progress = {});
 

@@ -23,7 +23,7 @@ atoms=$(/usr/bin/python3 -c "import json,sys; print(len(json.load(open(sys.argv[
 
 pin=()  # the command prefix that pins a one-core run, set per run below
 advance() {  # LAW THREADS OUT.json: one granmod run
-  "${pin[@]}" "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json >"$3"
+  "${pin[@]}" "$granmod" advance "$packing" --steps "$steps" --dt "$dt" --law "$1" --threads "$2" --format json --quiet >"$3"
 }
 rate_sum() {  # OUT.json...: the sum of their particle-steps per second, then the slowest and fastest
   /usr/bin/python3 -c "import json,sys; r=[json.load(open(f))['particle_steps_per_second'] for f in sys.argv[1:]]; print(sum(r), min(r), max(r))" "$@"

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -139,6 +140,7 @@ struct AdvanceArguments {
   std::string out;
   std::string format = "table";
   std::string law = "file";
+  bool quiet = false;
 };
 
 template <class Model>
@@ -153,6 +155,8 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   Scene last_good = engine.snapshot();
   std::size_t last_good_step = 0;
   constexpr std::size_t save_every = 1000;
+  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  auto last_print = start;
   try {
     for (std::size_t done = 0; done < steps;) {
       const std::size_t chunk = std::min(save_every, steps - done);
@@ -162,8 +166,18 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
         engine.snapshot(last_good);
         last_good_step = done;
       }
+      if (show_progress && std::chrono::steady_clock::now() - last_print >= std::chrono::milliseconds(500)) {
+        last_print = std::chrono::steady_clock::now();
+        const double seconds = seconds_since(start);
+        std::fprintf(stderr, "\rstep %zu of %zu (%.1f %%)  %.4g particle-steps/s  largest overlap %.3g of R_i + R_j  %.0f s left ",
+                     done, steps, 100.0 * static_cast<double>(done) / static_cast<double>(steps),
+                     static_cast<double>(done) * static_cast<double>(engine.particles().size()) / seconds,
+                     engine.max_overlap_ratio(), seconds * static_cast<double>(steps - done) / static_cast<double>(done));
+      }
     }
+    if (show_progress && last_print != start) std::cerr << '\n';
   } catch (const BlowUp& error) {
+    if (show_progress && last_print != start) std::cerr << '\n';
     const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
     write_scene_packing(saved, last_good,
                 ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
@@ -259,6 +273,7 @@ Command add_advance_command(CLI::App& parent) {
   app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
   app->add_option("--out", a->out, "Write the final state as a packing file");
   app->add_option("--format", a->format, "table or json")->capture_default_str();
+  app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   app->add_option("--law", a->law,
                   "Contact law compiled in: file (sliding friction if the file has friction, else "
                   "frictionless), frictionless, frictional, or no-slip (Mindlin without the Coulomb check)")

@@ -182,6 +182,12 @@ class Engine {
     }
   };
   void add_up_slots(const SlotSums& sums, std::size_t t);  // thread t's particles of the list
+  /// Loads the positions (and velocities, and the spins of a model with them) of `particles`
+  /// into this core's cache.
+  void pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const;
+  // Thread t's pairs reach the later threads' particles faces_read_[faces_read_from_[t] ..
+  // faces_read_from_[t + 1]) (a slab's two faces on the periodic cell).
+  std::vector<std::uint32_t> faces_read_, faces_read_from_;
   // Shared particles, once the threads before the owner are through their contact loops: every
   // slot. Handed-off ones (shared, and past the owner's longest run of unshared particles), by
   // their owner in its contact loop before it first reaches one: the slots of the threads

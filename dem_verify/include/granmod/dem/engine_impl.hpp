@@ -1,6 +1,7 @@
 #pragma once
 // Implementation of Engine<Model> (included by engine.hpp).
 #include <algorithm>
+#include <bit>
 #include <exception>
 #include <numbers>
 #include <tuple>
@@ -405,6 +406,22 @@ void Engine<Model>::lay_out_threads() {
       if (handed_off[i] || (handed_off[j] && !later_thread)) handoff_wait_pair_[t] = std::min(handoff_wait_pair_[t], q);
     }
   }
+  // The later threads' particles each thread's pairs reach, in index order (see contact_loop).
+  faces_read_.clear();
+  faces_read_from_.assign(1, 0);
+  std::vector<std::uint32_t> read_by(n, static_cast<std::uint32_t>(threads));  // the latest thread that listed it
+  for (std::size_t t = 0; t < threads; ++t) {
+    const auto first_of_thread = static_cast<std::uint32_t>(faces_read_.size());
+    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
+      const std::uint32_t j = pairs_.second[q];
+      if (j >= owned_from_[t + 1] && read_by[j] != t) {
+        read_by[j] = static_cast<std::uint32_t>(t);
+        faces_read_.push_back(j);
+      }
+    }
+    std::sort(faces_read_.begin() + first_of_thread, faces_read_.end());
+    faces_read_from_.push_back(static_cast<std::uint32_t>(faces_read_.size()));
+  }
   // Each thread's interior: the longest run of its particles that wait for no shared sum.
   interior_from_.resize(threads);
   interior_to_.resize(threads);
@@ -506,6 +523,15 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   // waits for the threads before it to publish, adds their slots (in canonical order, as the
   // shared sums would) into the particle, and then delivers its own contributions straight to
   // it, as to an unshared particle. Thread 0 waits for nobody, so the chain of waits ends.
+  // The later threads' face particles this loop reads were written by their owners' drifts,
+  // and a line another core has written comes over on a demand miss, one stall at a time in
+  // the loop; loaded first in one tight loop, the misses overlap. (Software prefetches of the
+  // same lines changed nothing here.) With the fetch-back in take_over: 10k packing, 2 threads,
+  // 2.802e7 -> 2.858e7 and 2.722e7 -> 2.831e7 particle-steps/s (medians of 10 alternating runs).
+  const bool reads_velocities =
+      Model::tangential || scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+  pull_in_state(std::span(faces_read_).subspan(faces_read_from_[t], faces_read_from_[t + 1] - faces_read_from_[t]),
+                reads_velocities);
   const std::uint64_t loop = team_loops_[t] + 1;
   double waited = 0.0;
   auto publish = [&] { handoffs_ready_->publish(static_cast<unsigned>(t), loop); };
@@ -514,6 +540,12 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
     for (std::size_t u = 0; u < t; ++u) handoffs_ready_->wait_for(static_cast<unsigned>(u), loop);
     waited = omp_get_wtime() - wait_start;
     add_up_slots(handed_off_, t);
+    // The threads before read these particles at the start of their loops and took the lines
+    // with them (on this project's AMD machines a line its owner has written goes to the
+    // reader for keeps, as the timings show: this thread's last pairs, at these particles, ran
+    // 25-40 % slow), so fetching them back in one go beats a miss at each pair.
+    pull_in_state(std::span(handed_off_.particles).subspan(handed_off_.from[t], handed_off_.from[t + 1] - handed_off_.from[t]),
+                  reads_velocities);
   };
   const std::size_t ready = handoff_ready_pair_[t], wait = handoff_wait_pair_[t];
   double max_ratio = 0.0;
@@ -546,6 +578,21 @@ void Engine<Model>::add_up_slots(const SlotSums& sums, std::size_t t) {
     force_[i] = f;
     if constexpr (Model::tangential) torque_[i] = torque;
   }
+}
+
+template <class Model>
+void Engine<Model>::pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const {
+  const auto& p = scene_.particles;
+  std::uint64_t sink = 0;  // integer ORs: the loads do not wait on one another
+  for (const std::uint32_t i : particles) {
+    // .x and .z: a Vec3 may straddle two lines
+    sink |= std::bit_cast<std::uint64_t>(p.position[i].x) | std::bit_cast<std::uint64_t>(p.position[i].z);
+    if (velocities) sink |= std::bit_cast<std::uint64_t>(p.velocity[i].x) | std::bit_cast<std::uint64_t>(p.velocity[i].z);
+    if constexpr (Model::tangential) {
+      sink |= std::bit_cast<std::uint64_t>(p.angular_velocity[i].x) | std::bit_cast<std::uint64_t>(p.angular_velocity[i].z);
+    }
+  }
+  asm volatile("" : : "r"(sink));  // the loads are the point; keeps the compiler from dropping them
 }
 
 template <class Model>

@@ -109,18 +109,14 @@ std::string parse_choice(const std::string& option, const std::string& text,
 }
 
 void with_option(const std::string& option, const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const granmod::InvalidArgument& error) {
-    throw UsageError(option + ": " + error.what());
-  }
+  as_usage_error(action, option + ": ");
 }
 
-void as_usage_error(const std::function<void()>& action) {
+void as_usage_error(const std::function<void()>& action, const std::string& prefix) {
   try {
     action();
   } catch (const granmod::InvalidArgument& error) {
-    throw UsageError(error.what());
+    throw UsageError(prefix + error.what());
   }
 }
 

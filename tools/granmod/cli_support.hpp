@@ -37,9 +37,9 @@ std::string parse_choice(const std::string& option, const std::string& text,
 
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
 void with_option(const std::string& option, const std::function<void()>& action);
-/// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError with its message
-/// as it is (for errors that already name their input, such as a packing file's path).
-void as_usage_error(const std::function<void()>& action);
+/// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError with `prefix` and
+/// its message (no prefix for errors that already name their input, such as a packing file's path).
+void as_usage_error(const std::function<void()>& action, const std::string& prefix = "");
 
 /// Shortest text that reads back to the same double (for CSV and JSON-like exactness).
 std::string exact(double value);

@@ -144,6 +144,9 @@ class Engine {
   template <class Deliver>
   double for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver);
   bool rebalance_due() const;
+  bool viscously_damped() const {  // the contact law then reads the velocities too
+    return scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+  }
   /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
   void end_evaluation(double max_ratio, bool finite);
   void partition_among_threads();  // lay_out_threads, timed for rebalance_threads

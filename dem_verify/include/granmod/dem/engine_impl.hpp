@@ -199,7 +199,7 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   Vec3 branch[lane_count];
   int filled = 0;
   double max_ratio = 0.0;
-  const bool damped = scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+  const bool damped = viscously_damped();
   auto gather = [](const Vec3* values, const std::uint32_t* index) {
     return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
                           gather_lanes([&](int k) { return values[index[k]].y; }),
@@ -324,6 +324,11 @@ void Engine<Model>::lay_out_threads() {
   // mark thread t's second pass reads is already made.
   std::vector<std::uint8_t> shared(n, 0), handed_off(n, 0);
   std::vector<std::uint32_t> prefix_slot(n, 0), prefix_particles;
+  // The same pass lists the later threads' particles each thread's pairs reach, in index order
+  // (see contact_loop); read_by is the latest thread that listed a particle.
+  std::vector<std::uint32_t> read_by(n, static_cast<std::uint32_t>(threads));
+  faces_read_.clear();
+  faces_read_from_.assign(1, 0);
   std::uint32_t next_slot = static_cast<std::uint32_t>(n);
   for (std::size_t t = 0; t < threads; ++t) {
     next_slot = (next_slot + slots_per_line_group - 1) / slots_per_line_group * slots_per_line_group;
@@ -335,14 +340,22 @@ void Engine<Model>::lay_out_threads() {
     const auto unshared = detail::longest_run(owned_from_[t], owned_from_[t + 1], [&](std::uint32_t i) { return !shared[i]; });
     for (std::uint32_t i = unshared.second; i < owned_from_[t + 1]; ++i) handed_off[i] = shared[i];
     prefix_particles.clear();
+    const auto faces_from = static_cast<std::uint32_t>(faces_read_.size());
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t j = pairs_.second[q];
-      if (j >= owned_from_[t + 1] && !shared[j]) {
+      if (j < owned_from_[t + 1]) continue;
+      if (!shared[j]) {
         shared[j] = 1;
         prefix_particles.push_back(j);
       }
+      if (read_by[j] != t) {
+        read_by[j] = static_cast<std::uint32_t>(t);
+        faces_read_.push_back(j);
+      }
     }
     std::sort(prefix_particles.begin(), prefix_particles.end());
+    std::sort(faces_read_.begin() + faces_from, faces_read_.end());
+    faces_read_from_.push_back(static_cast<std::uint32_t>(faces_read_.size()));
     for (std::uint32_t j : prefix_particles) prefix_slot[j] = next_slot++;
     for (std::uint32_t q = pairs_from; q < pairs_to; ++q) {
       const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
@@ -405,22 +418,6 @@ void Engine<Model>::lay_out_threads() {
       if (handed_off[j] && later_thread) handoff_ready_pair_[t] = q + 1;
       if (handed_off[i] || (handed_off[j] && !later_thread)) handoff_wait_pair_[t] = std::min(handoff_wait_pair_[t], q);
     }
-  }
-  // The later threads' particles each thread's pairs reach, in index order (see contact_loop).
-  faces_read_.clear();
-  faces_read_from_.assign(1, 0);
-  std::vector<std::uint32_t> read_by(n, static_cast<std::uint32_t>(threads));  // the latest thread that listed it
-  for (std::size_t t = 0; t < threads; ++t) {
-    const auto first_of_thread = static_cast<std::uint32_t>(faces_read_.size());
-    for (std::uint32_t q = offset[owned_from_[t]]; q < offset[owned_from_[t + 1]]; ++q) {
-      const std::uint32_t j = pairs_.second[q];
-      if (j >= owned_from_[t + 1] && read_by[j] != t) {
-        read_by[j] = static_cast<std::uint32_t>(t);
-        faces_read_.push_back(j);
-      }
-    }
-    std::sort(faces_read_.begin() + first_of_thread, faces_read_.end());
-    faces_read_from_.push_back(static_cast<std::uint32_t>(faces_read_.size()));
   }
   // Each thread's interior: the longest run of its particles that wait for no shared sum.
   interior_from_.resize(threads);
@@ -528,8 +525,7 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   // the loop; loaded first in one tight loop, the misses overlap. (Software prefetches of the
   // same lines changed nothing here.) With the fetch-back in take_over: 10k packing, 2 threads,
   // 2.802e7 -> 2.858e7 and 2.722e7 -> 2.831e7 particle-steps/s (medians of 10 alternating runs).
-  const bool reads_velocities =
-      Model::tangential || scene_.contact.normal_damping_ratio > 0.0 || scene_.contact.tangential_damping_ratio > 0.0;
+  const bool reads_velocities = Model::tangential || viscously_damped();  // as for_each_contact gathers them
   pull_in_state(std::span(faces_read_).subspan(faces_read_from_[t], faces_read_from_[t + 1] - faces_read_from_[t]),
                 reads_velocities);
   const std::uint64_t loop = team_loops_[t] + 1;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "preparation_pressure.hpp"
 #include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
@@ -56,9 +57,9 @@ int run_pack(const PackArguments& a) {
   PreparationOptions options;
   options.particles = parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
   options.pressure = parse_number("--p0", a.pressure);
-  if (const double largest = largest_preparation_pressure(options); !(options.pressure > 0 && options.pressure <= largest)) {
-    throw UsageError("--p0: must be in (0, " + rounded_down(largest, 4) +
-                     "] Pa (above, the mean Hertz overlap of these glass spheres passes " + exact(largest_mean_overlap_share) +
+  if (!accepted_pressure(options.pressure)) {
+    throw UsageError("--p0: must be in " + pressure_range() +
+                     " Pa (above, the mean Hertz overlap of these glass spheres passes " + exact(largest_mean_overlap_share) +
                      " of the blow-up limit, 5 % of R_i + R_j), got '" + a.pressure + "'");
   }
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
@@ -157,6 +158,9 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   constexpr std::size_t save_every = 1000;
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   auto last_print = start;
+  auto end_progress_line = [&] {  // after a progress line, before what comes next
+    if (show_progress && last_print != start) std::cerr << '\n';
+  };
   try {
     for (std::size_t done = 0; done < steps;) {
       const std::size_t chunk = std::min(save_every, steps - done);
@@ -175,9 +179,9 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
                      engine.max_overlap_ratio(), seconds * static_cast<double>(steps - done) / static_cast<double>(done));
       }
     }
-    if (show_progress && last_print != start) std::cerr << '\n';
+    end_progress_line();
   } catch (const BlowUp& error) {
-    if (show_progress && last_print != start) std::cerr << '\n';
+    end_progress_line();
     const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
     write_scene_packing(saved, last_good,
                 ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
@@ -240,8 +244,8 @@ Command add_pack_command(CLI::App& parent) {
                   "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
       ->capture_default_str();
   app->add_option("--p0", a->pressure,
-                  "Target pressure in Pa, in (0, " + rounded_down(largest_preparation_pressure({}), 4) +
-                      "]: above, Hertz overlaps near the\n"
+                  "Target pressure in Pa, in " + pressure_range() +
+                      ": above, Hertz overlaps near the\n"
                       "blow-up limit. Tested from 10 kPa up to it; below, the servo may stop\n"
                       "short of the tolerances (exit 1)")
       ->capture_default_str();

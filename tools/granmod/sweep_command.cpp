@@ -17,6 +17,7 @@
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
+#include "preparation_pressure.hpp"
 #include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/ladder.hpp"
@@ -287,11 +288,10 @@ int run_sweep(const SweepArguments& a) {
   const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
   for (double mu : frictions)
     if (mu < 0) throw UsageError("--mu-prep: every value must be >= 0, got " + exact(mu));
-  const double largest_pressure = largest_preparation_pressure(PreparationOptions{});
   for (double p : pressures) {
-    if (!(p > 0 && p <= largest_pressure)) {
-      throw UsageError("--p0: every value must lie in (0, " + rounded_down(largest_pressure, 4) +
-                       "] Pa (granmod pack's bound for these spheres), got " + exact(p));
+    if (!accepted_pressure(p)) {
+      throw UsageError("--p0: every value must lie in " + pressure_range() +
+                       " Pa (granmod pack's bound for these spheres), got " + exact(p));
     }
   }
   for (double s : seeds)

@@ -159,6 +159,9 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
   std::vector<std::uint32_t> fill(second_offset.begin(), second_offset.end() - 1);
   for (std::size_t p = 0; p < pairs.size(); ++p) second_slot[p] = fill[second[p]]++;
   reference_.assign(positions.begin(), positions.end());
+  reach_ = cutoff;
+  map_since_build_ = Mat3::identity();
+  allowed_displacement_squared_ = 0.25 * skin * skin;
   ++builds;
   return previous;
 }
@@ -170,10 +173,30 @@ void PairList::update_shifts(const Cell& cell) {
   }
 }
 
+// A pair left out at the build was further apart than R_i + R_j + skin. Since then its
+// separation r has changed by (A - I) r plus the two particles' displacements against the
+// affine field A (each at most delta): |r_now| >= (1 - e) |r| - 2 delta with e = |A - I|
+// (bounded by the Frobenius norm). It stays out of contact while 2 delta <= skin - e reach:
+// the allowance below, for every separation at once since (1 - e) |r| grows with |r|.
+bool PairList::strain_affinely(const Mat3& map) {
+  for (auto& x : reference_) x = map * x;
+  map_since_build_ = map * map_since_build_;
+  double strain_squared = 0.0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double e = map_since_build_.m[a][b] - (a == b ? 1.0 : 0.0);
+      strain_squared += e * e;
+    }
+  const double room = skin_ - std::sqrt(strain_squared) * reach_;
+  if (!(room >= 0.5 * skin_)) return false;
+  allowed_displacement_squared_ = 0.25 * room * room;
+  return true;
+}
+
 bool PairList::stale(std::span<const Vec3> positions) const {
   if (positions.size() != reference_.size()) return true;
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    if (moved_beyond_half_skin(i, positions[i])) return true;
+    if (moved_beyond_allowance(i, positions[i])) return true;
   }
   return false;
 }

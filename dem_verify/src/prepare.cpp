@@ -94,8 +94,12 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     progress({stage, outer, m.pressure, m.solid_fraction, m.coordination.z, m.unbalanced_force_ratio, steps,
               seconds > 0 ? static_cast<double>(steps) / seconds : 0.0});
   };
-  auto relax = [&](double tolerance, std::uint64_t step_cap = 200000) {
+  auto relax = [&](double tolerance, std::uint64_t step_cap = 200000, double target_pressure = 0.0) {
     RelaxOptions relax_options;
+    relax_options.target_pressure = target_pressure;
+    // Inside the final tolerances, so that the state measured after the relaxation meets them.
+    relax_options.pressure_tolerance = 0.5 * tol.pressure;
+    relax_options.deviatoric_tolerance = 0.5 * tol.deviatoric;
     relax_options.tolerance = tolerance;
     relax_options.max_steps = std::min<std::uint64_t>(step_cap, options.max_steps > steps ? options.max_steps - steps : 0);
     relax_options.max_step_fraction = options.fire_max_step_fraction;
@@ -108,6 +112,24 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
 
   Measurement m{};
   bool converged = false;
+  // Relaxation with the cell relaxed too, under p0 (CellControl), in stretches that each report
+  // progress, at most max_servo_iterations of them. Near jamming the affine steps of the
+  // fixed-cell servo below fail (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1
+  // below 1 kPa): their shear steps rearrange the network about as much as they unload it,
+  // and q/p stays at 0.1.
+  auto relax_under_p0 = [&] {
+    constexpr std::uint64_t stress_controlled_chunk = 20000;
+    for (int stretch = 0; stretch < options.max_servo_iterations && steps < options.max_steps; ++stretch) {
+      ++outer;
+      m = relax(tol.unbalanced, stress_controlled_chunk, p0);
+      report("servo", m);
+      if (std::abs(m.pressure - p0) <= tol.pressure * p0 && m.deviatoric_over_p <= tol.deviatoric &&
+          backbone_balanced(m, tol.unbalanced)) {
+        return true;
+      }
+    }
+    return false;
+  };
   try {
   // 1. Compress the gas in affine steps, each relaxed, until it carries stress. A frictionless
   //    packing is taken well past p0 first (to 10 p0, or as far as the overlaps allow) and
@@ -136,77 +158,84 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
       m = relax(1e-3);
       report("compress", m);
     }
+    // 2. Down to p0 with the cell relaxed too (relax_under_p0).
+    converged = relax_under_p0();
   }
 
-  // 2. Servo to p0 (SPEC 8): relax at fixed cell, then one affine step that cancels the stress
-  //    error, sized by the stiffness seen in the previous step. p^(2/3) is close to linear in
-  //    the volume strain for Hertz contacts, so the volume step works on it.
-  double volumetric_slope = 0.0;  // d(p^(2/3)) / d(eps_v), from the last step
-  double shear_modulus = 0.0;     // from the last deviatoric response
-  // Volume strain (compression positive) since the servo began, and the largest strain at which
-  // the packing was last seen unjammed: a decompression never goes more than half way back to
-  // it (friction makes p path dependent, so no other bound is trusted).
-  double strain = 0.0;
-  double unjammed_strain = -INFINITY;
-  while (steps < options.max_steps && outer < options.max_servo_iterations) {
-    ++outer;
-    const double pressure_error = (m.pressure - p0) / p0;
-    const bool stress_ok = std::abs(pressure_error) <= tol.pressure && m.deviatoric_over_p <= tol.deviatoric;
-    if (stress_ok && backbone_balanced(m, tol.unbalanced)) {
-      converged = true;
-      break;
-    }
-    const double theta = affine_bulk_modulus(engine);
-    const double p_now = std::max(m.pressure, 0.0);
-    double volume_step = 0.0;
-    if (p_now < unjammed_pressure || m.coordination.rattler_fraction >= 0.5) {
-      // Unjammed again (a frictional network can let go when unloaded): compress.
-      unjammed_strain = strain;
-      volume_step = 5e-4;
-      strain += volume_step;
-    } else if (std::abs(pressure_error) > 0.3 * tol.pressure) {
-      double slope = volumetric_slope;
-      const double affine_slope = 2.0 / 3.0 * theta / std::cbrt(p_now);
-      if (!(slope > 0.05 * affine_slope && slope < 2 * affine_slope)) slope = affine_slope;
-      volume_step = std::clamp((std::cbrt(p0 * p0) - std::cbrt(p_now * p_now)) / slope, -2e-3, 2e-3);
-      if (std::isfinite(unjammed_strain)) volume_step = std::max(volume_step, 0.5 * (unjammed_strain - strain));
-      strain += volume_step;
-    }
-    // Deviatoric step: cancel s with the modulus seen last time (the affine value to start).
-    const double g = shear_modulus > 0.0 ? shear_modulus : theta;
-    Mat3 gradient = Mat3::diagonal(-volume_step / 3, -volume_step / 3, -volume_step / 3);
-    Mat3 deviator_step;
-    if (m.deviatoric_over_p > 0.3 * tol.deviatoric && g > 0) {
+  if constexpr (Model::tangential) {
+    // 2. With friction: servo to p0 (SPEC 8): relax at fixed cell, then one affine step that
+    //    cancels the stress error, sized by the stiffness seen in the previous step. p^(2/3) is
+    //    close to linear in the volume strain for Hertz contacts, so the volume step works on it.
+    double volumetric_slope = 0.0;  // d(p^(2/3)) / d(eps_v), from the last step
+    double shear_modulus = 0.0;     // from the last deviatoric response
+    // Volume strain (compression positive) since the servo began, and the largest strain at which
+    // the packing was last seen unjammed: a decompression never goes more than half way back to
+    // it (friction makes p path dependent, so no other bound is trusted).
+    double strain = 0.0;
+    double unjammed_strain = -INFINITY;
+    while (steps < options.max_steps && outer < options.max_servo_iterations) {
+      ++outer;
+      const double pressure_error = (m.pressure - p0) / p0;
+      const bool stress_ok = std::abs(pressure_error) <= tol.pressure && m.deviatoric_over_p <= tol.deviatoric;
+      if (stress_ok && backbone_balanced(m, tol.unbalanced)) {
+        converged = true;
+        break;
+      }
+      const double theta = affine_bulk_modulus(engine);
+      const double p_now = std::max(m.pressure, 0.0);
+      double volume_step = 0.0;
+      if (p_now < unjammed_pressure || m.coordination.rattler_fraction >= 0.5) {
+        // Unjammed again (a frictional network can let go when unloaded): compress.
+        unjammed_strain = strain;
+        volume_step = 5e-4;
+        strain += volume_step;
+      } else if (std::abs(pressure_error) > 0.3 * tol.pressure) {
+        double slope = volumetric_slope;
+        const double affine_slope = 2.0 / 3.0 * theta / std::cbrt(p_now);
+        if (!(slope > 0.05 * affine_slope && slope < 2 * affine_slope)) slope = affine_slope;
+        volume_step = std::clamp((std::cbrt(p0 * p0) - std::cbrt(p_now * p_now)) / slope, -2e-3, 2e-3);
+        if (std::isfinite(unjammed_strain)) volume_step = std::max(volume_step, 0.5 * (unjammed_strain - strain));
+        strain += volume_step;
+      }
+      // Deviatoric step: cancel s with the modulus seen last time (the affine value to start).
+      const double g = shear_modulus > 0.0 ? shear_modulus : theta;
+      Mat3 gradient = Mat3::diagonal(-volume_step / 3, -volume_step / 3, -volume_step / 3);
+      Mat3 deviator_step;
+      if (m.deviatoric_over_p > 0.3 * tol.deviatoric && g > 0) {
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            const double s = m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0);
+            // Compression positive: a positive stress excess is removed by extension.
+            deviator_step.m[a][b] = std::clamp(s / (2 * g), -1e-3, 1e-3);
+            gradient.m[a][b] += deviator_step.m[a][b];
+          }
+      }
+      const Mat3 before = m.contact_stress;
+      const double p_before = p_now;
+      engine.deform(gradient);
+      // Relax well enough that the stress read next is trustworthy at the size of its error.
+      const double relax_tolerance = std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m.deviatoric_over_p)));
+      m = relax(relax_tolerance);
+      report("servo", m);
+      if (volume_step != 0.0 && m.pressure > unjammed_pressure && p_before > unjammed_pressure) {
+        volumetric_slope = (std::cbrt(m.pressure * m.pressure) - std::cbrt(p_before * p_before)) / volume_step;
+      }
+      double ds_de = 0.0, de_de = 0.0;
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) {
-          const double s = m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0);
-          // Compression positive: a positive stress excess is removed by extension.
-          deviator_step.m[a][b] = std::clamp(s / (2 * g), -1e-3, 1e-3);
-          gradient.m[a][b] += deviator_step.m[a][b];
+          const double ds = (m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0)) - (before.m[a][b] - (a == b ? p_before : 0.0));
+          ds_de += -ds * deviator_step.m[a][b];
+          de_de += deviator_step.m[a][b] * deviator_step.m[a][b];
         }
-    }
-    const Mat3 before = m.contact_stress;
-    const double p_before = p_now;
-    engine.deform(gradient);
-    // Relax well enough that the stress read next is trustworthy at the size of its error.
-    const double relax_tolerance = std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m.deviatoric_over_p)));
-    m = relax(relax_tolerance);
-    report("servo", m);
-    if (volume_step != 0.0 && m.pressure > unjammed_pressure && p_before > unjammed_pressure) {
-      volumetric_slope = (std::cbrt(m.pressure * m.pressure) - std::cbrt(p_before * p_before)) / volume_step;
-    }
-    double ds_de = 0.0, de_de = 0.0;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        const double ds = (m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0)) - (before.m[a][b] - (a == b ? p_before : 0.0));
-        ds_de += -ds * deviator_step.m[a][b];
-        de_de += deviator_step.m[a][b] * deviator_step.m[a][b];
+      // Keep the last believable estimate: near jamming G is tiny (SPEC 8) but never above affine.
+      if (de_de > 0) {
+        const double measured = ds_de / (2 * de_de);
+        if (measured > 0.002 * theta && measured < 2 * theta) shear_modulus = measured;
       }
-    // Keep the last believable estimate: near jamming G is tiny (SPEC 8) but never above affine.
-    if (de_de > 0) {
-      const double measured = ds_de / (2 * de_de);
-      if (measured > 0.002 * theta && measured < 2 * theta) shear_modulus = measured;
     }
+    // What the servo could not reach, stress-controlled relaxation can; a fallback only, so
+    // that packings the servo makes stay as they were (data/paper).
+    if (!converged) converged = relax_under_p0();
   }
 
   } catch (const BlowUp& error) {

@@ -123,11 +123,12 @@ int run_pack(const PackArguments& a) {
               << "  phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
               << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers " << rounded(m.coordination.rattler_fraction, 4)
               << "\n  " << result.steps << " steps, " << result.force_evaluations << " force evaluations, "
-              << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations << " servo iterations\n";
+              << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations
+              << " servo iterations (stress-controlled: stretches of up to 20000 steps)\n";
   }
   if (!result.converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations
-              << " servo iterations; the state reached is in " << a.out << '\n';
+              << " servo iterations (each kind); the state reached is in " << a.out << '\n';
     return 1;
   }
   return 0;
@@ -236,8 +237,10 @@ Command add_pack_command(CLI::App& parent) {
       "pack",
       "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
       "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0, compressed in affine steps\n"
-      "relaxed by FIRE, then servoed to p0 (SPEC 5, 8) with Coulomb friction mu_prep (0: frictionless\n"
-      "Hertz). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
+      "relaxed by FIRE, then brought to p0 (SPEC 5, 8) with Coulomb friction mu_prep (0: frictionless\n"
+      "Hertz): frictionless by FIRE with the cell relaxed under p0 too, with friction by a servo of\n"
+      "fixed-cell relaxations and affine steps (and the stress-controlled FIRE where that falls\n"
+      "short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
       "backbone over the mean contact force all within their tolerances (rattlers are reported\n"
       "apart). Writes the packing file (dem_verify/README.md); exit 1 if the tolerances were not met.");
   app->add_option("--n", a->particles,
@@ -246,8 +249,7 @@ Command add_pack_command(CLI::App& parent) {
   app->add_option("--p0", a->pressure,
                   "Target pressure in Pa, in " + pressure_range() +
                       ": above, Hertz overlaps near the\n"
-                      "blow-up limit. Tested from 10 kPa up to it; below, the servo may stop\n"
-                      "short of the tolerances (exit 1)")
+                      "blow-up limit. Tested from 10 Pa up to it")
       ->capture_default_str();
   app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, >= 0 (required)");
   app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")->capture_default_str();

@@ -79,6 +79,11 @@ class Engine {
   /// Homogeneous deformation x -> (I + grad) x of the cell and every particle. Contacts feel
   /// the affine relative displacement: their tangential springs are loaded by grad r_ij.
   void deform(const Mat3& displacement_gradient);
+  /// The same deformation without its force evaluation and with the neighbour list kept
+  /// where the strain since its build allows (PairList::strain_affinely): for cells that move
+  /// a little every step (stress-controlled relaxation, fire.hpp). The forces stay those of
+  /// the old positions until the next evaluation.
+  void strain_affinely(const Mat3& displacement_gradient);
   void zero_velocities();
 
   // --- measures --------------------------------------------------------------------------

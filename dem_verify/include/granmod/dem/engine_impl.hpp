@@ -669,7 +669,7 @@ template <class Model>
   p.position[i] += move;
   if constexpr (Model::tangential) rotation_[i] += c.dt * p.angular_velocity[i];
   return (norm_squared(move) <= c.runaway_step_squared * p.radius[i] * p.radius[i] ? 0u : runaway) |
-         (pairs_.moved_beyond_half_skin(i, p.position[i]) ? moved_beyond_skin : 0u);
+         (pairs_.moved_beyond_allowance(i, p.position[i]) ? moved_beyond_skin : 0u);
 }
 
 template <class Model>
@@ -839,7 +839,7 @@ void Engine<Model>::throw_runaway(double dt) const {
 }
 
 template <class Model>
-void Engine<Model>::deform(const Mat3& gradient) {
+void Engine<Model>::strain_affinely(const Mat3& gradient) {
   auto& p = scene_.particles;
   if constexpr (Model::tangential) {
     // The affine field moves the two centres apart by grad r: load the springs with its
@@ -865,6 +865,12 @@ void Engine<Model>::deform(const Mat3& gradient) {
   for (auto& position : p.position) position = map * position;
   scene_.cell.deform(gradient);
   pairs_.update_shifts(scene_.cell);
+  if (!pairs_.strain_affinely(map)) pairs_dirty_ = true;
+}
+
+template <class Model>
+void Engine<Model>::deform(const Mat3& gradient) {
+  strain_affinely(gradient);
   pairs_dirty_ = true;
   compute_forces(0.0);
 }

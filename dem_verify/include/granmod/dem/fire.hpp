@@ -23,15 +23,32 @@ struct FireOptions {
   int check_every = 10;  // steps between convergence checks
 };
 
+/// Stress control: the cell takes part in the relaxation as more degrees of freedom, its
+/// symmetric strain driven by the generalised force V (sigma - p0 I) (sigma the contact stress,
+/// compression positive), so FIRE minimises the enthalpy U + p0 V over the particles and the
+/// cell's size and shape together (the variable-cell relaxation of atomistic codes; for
+/// frictionless spheres, Dagois-Bohy et al., PRL 109, 095703, 2012). The relaxed state then
+/// carries p0 with no deviatoric stress and balanced forces at once, where an outer loop of
+/// fixed-cell relaxations and affine steps meets rearrangements near jamming (SPEC 8).
+struct CellControl {
+  double pressure;  // p0, Pa
+  /// Inertia of the cell coordinates L * strain (L = V^(1/3)), kg. With a fixed share of
+  /// the particles' mass the cell's frequency, sqrt(L theta / M), falls as N^(-1/3) like the
+  /// packing's slowest modes.
+  double mass;
+};
+
 struct FireResult {
   std::uint64_t steps;
   bool converged;
 };
 
 /// Runs FIRE until `converged(engine)` (checked every `check_every` steps) or max_steps.
+/// With `cell`, the cell relaxes too (CellControl); the forces are then evaluated once more
+/// at the end, so that the state returned is consistent with its last strain.
 template <class Model>
 FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
-                      const std::function<bool(const Engine<Model>&)>& converged) {
+                      const std::function<bool(const Engine<Model>&)>& converged, const CellControl* cell = nullptr) {
   double dt = options.initial_time_step;
   double alpha = options.alpha_start;
   int positive_steps = 0;
@@ -39,13 +56,41 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
   auto& w = engine.angular_velocities();
   const auto& inverse_mass = engine.inverse_mass();
   const auto& inverse_inertia = engine.inverse_inertia();
+  Mat3 strain_rate;  // of the cell, symmetric, 1/s
+  Mat3 cell_force;   // on the strain, V (sigma - p0 I), J
+  Mat3 cell_push;    // cell_force over the inertia in strain units, L^2 M: 1/s^2
+  auto push_cell = [&] {
+    const double volume = engine.scene().cell.volume();
+    // The symmetric part: a strain rate without spin (with friction, sigma of an unbalanced
+    // state need not be symmetric).
+    const Mat3 stress = engine.contact_stress();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        cell_force.m[a][b] = volume * (0.5 * (stress.m[a][b] + stress.m[b][a]) - (a == b ? cell->pressure : 0.0));
+    cell_push = (1.0 / (std::cbrt(volume * volume) * cell->mass)) * cell_force;
+  };
+  if (cell) push_cell();
+  auto finish = [&](FireResult result) {
+    if (cell) engine.compute_forces(0.0);
+    return result;
+  };
   for (std::uint64_t step = 0; step < options.max_steps; ++step) {
     if (step % static_cast<std::uint64_t>(options.check_every) == 0 && converged(engine)) {
-      return {step, true};
+      return finish({step, true});
     }
-    // Power and norms in acceleration space, so grains of any mass mix alike.
+    // Power and norms in acceleration space, so grains of any mass mix alike (the cell's in
+    // its length coordinates L * strain).
     const auto f = engine.forces(), t = engine.torques();  // views that a step may move
     double power = 0.0, v_norm = 0.0, a_norm = 0.0, w_norm = 0.0, b_norm = 0.0;
+    if (cell) {
+      const double length_squared = std::cbrt(engine.scene().cell.volume() * engine.scene().cell.volume());
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          power += cell_force.m[a][b] * strain_rate.m[a][b];
+          v_norm += length_squared * strain_rate.m[a][b] * strain_rate.m[a][b];
+          a_norm += length_squared * cell_push.m[a][b] * cell_push.m[a][b];
+        }
+    }
     for (std::size_t i = 0; i < v.size(); ++i) {
       power += dot(f[i], v[i]);
       v_norm += norm_squared(v[i]);
@@ -63,19 +108,27 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
         v[i] = (1 - alpha) * v[i] + (scale_v * inverse_mass[i]) * f[i];
         if constexpr (Model::tangential) w[i] = (1 - alpha) * w[i] + (scale_w * inverse_inertia[i]) * t[i];
       }
+      strain_rate = (1 - alpha) * strain_rate + scale_v * cell_push;
       if (++positive_steps > options.delay_steps) {
         dt = std::min(dt * options.increase, options.max_time_step);
         alpha *= options.alpha_shrink;
       }
     } else {
       engine.zero_velocities();
+      strain_rate = Mat3{};
       dt *= options.decrease;
       alpha = options.alpha_start;
       positive_steps = 0;
     }
     engine.step(dt);
+    if (cell) {
+      // Symplectic Euler for the cell, after the particles' step.
+      push_cell();
+      strain_rate = strain_rate + dt * cell_push;
+      engine.strain_affinely(dt * strain_rate);
+    }
   }
-  return {options.max_steps, converged(engine)};
+  return finish({options.max_steps, converged(engine)});
 }
 
 }  // namespace granmod::dem

@@ -31,11 +31,18 @@ class PairList {
   /// After the cell is deformed: recompute the Cartesian image shifts.
   void update_shifts(const Cell& cell);
 
-  /// True once some particle has moved more than skin/2 since the build.
+  /// After the cell and every particle were mapped x -> map x (map = I + displacement
+  /// gradient): the build's reference positions follow the map, so the displacement test below
+  /// sees only how far particles moved against the affine field, and what it allows shrinks
+  /// with the strain since the build. Returns false once that strain alone takes half the
+  /// skin: the list is then to be rebuilt (update_shifts is still the caller's).
+  bool strain_affinely(const Mat3& map);
+
+  /// True once some particle has moved further than allowed (skin/2 without strain) since the build.
   bool stale(std::span<const Vec3> positions) const;
-  /// Whether particle i, now at `position`, has moved more than skin/2 since the build.
-  bool moved_beyond_half_skin(std::size_t i, const Vec3& position) const {
-    return norm_squared(position - reference_[i]) > 0.25 * skin_ * skin_;
+  /// Whether particle i, now at `position`, has moved further than allowed since the build.
+  bool moved_beyond_allowance(std::size_t i, const Vec3& position) const {
+    return norm_squared(position - reference_[i]) > allowed_displacement_squared_;
   }
 
   std::size_t size() const { return first.size(); }
@@ -57,6 +64,9 @@ class PairList {
  private:
   std::vector<Vec3> reference_;
   double skin_ = 0.0;
+  double reach_ = 0.0;  // 2 R_max + skin: the farthest a listed pair can be apart at the build
+  Mat3 map_since_build_ = Mat3::identity();
+  double allowed_displacement_squared_ = 0.0;
 };
 
 }  // namespace granmod::dem

@@ -34,7 +34,10 @@ struct PreparationOptions {
   /// FIRE's largest time step as a fraction of the stiffest contact's sqrt(m*/K_N), taken
   /// afresh for every relaxation (0.35 is a quarter to a half of the stability limit).
   double fire_max_step_fraction = 0.35;
-  int max_servo_iterations = 200;  // affine steps of the servo to p0 (stage 2)
+  /// Stage 2's budget: affine steps of the servo to p0 (with friction), and as many stretches
+  /// of up to 20,000 steps of the stress-controlled relaxation (frictionless; with friction
+  /// after a servo that fell short). PreparationResult::outer_iterations counts both.
+  int max_servo_iterations = 200;
 };
 
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a

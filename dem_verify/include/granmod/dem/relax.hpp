@@ -23,6 +23,12 @@ struct RelaxOptions {
   double max_step_fraction = 0.35;
   double time_scale_cap = INFINITY;  // s; the time scale to use when there are no contacts yet
   double unjammed_pressure = 0.0;    // Pa; below it a state counts as relaxed (it only fades)
+  /// > 0: the cell relaxes too, under this isotropic stress (CellControl, its inertia a tenth
+  /// of the particles' mass), and the state counts as relaxed only once its stress is also within
+  /// the two tolerances below. unjammed_pressure is then not used.
+  double target_pressure = 0.0;  // Pa
+  double pressure_tolerance = 1e-3;    // |p - p0| / p0
+  double deviatoric_tolerance = 1e-3;  // q / p
 };
 
 /// Relaxes, then zeroes the velocities. Returns the steps taken and whether it balanced.
@@ -32,9 +38,25 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
   FireOptions fire{0.05 * contact_time, options.max_step_fraction * contact_time};
   fire.max_steps = options.max_steps;
   const double tolerance = options.tolerance;
+  const bool stress_controlled = options.target_pressure > 0;
+  CellControl cell{options.target_pressure, 0.0};
+  if (stress_controlled) {
+    for (std::size_t i = 0; i < engine.inverse_mass().size(); ++i) cell.mass += 1.0 / engine.inverse_mass()[i];
+    // A tenth of it: fewest steps to p0 among 0.01, 0.1, 1 and 10 times the mass (200
+    // frictionless spheres, 100 Pa: 0.8-1.0, 0.54-0.87, 1.36-1.43 and 1.16-1.25 million steps,
+    // seeds 1 and 2; at 100 kPa 0.1 and 0.01 alike). Cell and packing slow down alike with N.
+    cell.mass *= 0.1;
+  }
   const auto result = fire_relax<Model>(engine, fire, [&](const Engine<Model>& e) {
-    if (e.contact_count() == 0) return true;
-    if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+    if (stress_controlled) {
+      const Mat3 stress = e.contact_stress();
+      const double pressure = stress.trace() / 3;
+      if (!(std::abs(pressure - options.target_pressure) <= options.pressure_tolerance * options.target_pressure)) return false;
+      if (!(deviatoric_ratio(stress) <= options.deviatoric_tolerance)) return false;
+    } else {
+      if (e.contact_count() == 0) return true;
+      if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+    }
     // Cheap test over every particle first; the backbone test (rattlers removed) only when
     // the worst particle is within reach of the tolerance.
     const double mean_force = e.balance().mean_normal_force;
@@ -46,7 +68,7 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
     if (worst <= tolerance * mean_force) return true;
     if (worst > 100 * tolerance * mean_force) return false;
     return backbone_balanced(measure(e), tolerance);
-  });
+  }, stress_controlled ? &cell : nullptr);
   engine.zero_velocities();
   return result;
 }

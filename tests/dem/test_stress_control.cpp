@@ -1,0 +1,126 @@
+// Stress control (fire.hpp's CellControl) and the affine strain that keeps the neighbour list
+// (PairList::strain_affinely): a strain that closes a gap wider than the skin still brings the
+// contact in; a sheared FCC lattice relaxed under p0 returns to a cube at the analytic overlap;
+// a frictionless packing near jamming (100 Pa) reaches every tolerance.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/dem/relax.hpp"
+#include "scenes.hpp"
+
+using namespace granmod::dem;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+constexpr double radius = 1e-4;
+// Glass (SPEC 1): E* of two identical spheres E / (2 (1 - nu^2)), E = 2 mu (1 + nu).
+constexpr double effective_modulus = 2 * 29e9 * 1.2 / (2 * (1 - 0.04));
+double hertz_force(double overlap) { return 4.0 / 3.0 * effective_modulus * std::sqrt(radius / 2 * overlap) * overlap; }
+
+// 100 spheres near jamming, at 100 Pa, with the default tolerances.
+PreparationResult near_jamming(double friction, std::uint64_t seed, int servo_iterations = 200) {
+  PreparationOptions options;
+  options.particles = 100;
+  options.pressure = 100;
+  options.preparation_friction = friction;
+  options.seed = seed;
+  options.max_servo_iterations = servo_iterations;
+  return prepare_packing(options);
+}
+
+void check_every_tolerance(const PreparationResult& result) {
+  const Measurement& m = result.measurement;
+  CHECK(result.converged);
+  CHECK(std::abs(m.pressure - 100) / 100 <= 1e-3);
+  CHECK(m.deviatoric_over_p <= 1e-3);
+  CHECK(m.unbalanced_force_ratio <= 1e-4);
+  CHECK(m.unbalanced_torque_ratio <= 1e-4);
+}
+}  // namespace
+
+TEST_CASE("an affine strain kept from the neighbour list still brings in the contacts it closes", "[dem][stress]") {
+  // Two spheres 0.15 R apart, wider than the skin (0.05 d = 0.1 R), so not listed: compressed
+  // along x in steps of 1e-3 until they overlap by 0.01 R. No particle moves against the affine
+  // field, so only the strain since the build can tell the list to grow. Once inside the cell,
+  // once across its boundary (the pair's periodic image shift moves with the cell).
+  const double edge = 20 * radius, gap = 0.15 * radius;
+  const double start = 2 * radius + gap, end = 1.99 * radius;
+  for (const bool across : {false, true}) {
+    Scene scene = granmod::test::two_spheres(radius, gap, edge);
+    if (across) {
+      scene.particles.position[0].x = 0.5 * radius;
+      scene.particles.position[1].x = edge + 0.5 * radius - start;
+    }
+    Engine<FrictionlessHertz> engine(scene, {});
+    REQUIRE(engine.contact_count() == 0);
+    const int increments = 75;
+    const double step = std::pow(end / start, 1.0 / increments) - 1;
+    for (int k = 0; k < increments; ++k) {
+      engine.strain_affinely(Mat3::diagonal(step, 0, 0));
+      engine.compute_forces(0.0);
+    }
+    INFO((across ? "across the boundary" : "inside the cell"));
+    REQUIRE(engine.contact_count() == 1);
+    const auto contact = engine.contacts().front();
+    CHECK_THAT(contact.overlap, WithinRel(2 * radius - end, 1e-9));
+    CHECK_THAT(contact.normal_force, WithinRel(hertz_force(2 * radius - end), 1e-8));
+    CHECK(engine.neighbour_builds() > 1);
+  }
+}
+
+TEST_CASE("a sheared FCC lattice relaxed under p0 returns to a cube at the analytic overlap", "[dem][stress]") {
+  // Target: the FCC pressure 2 sqrt(2) P(delta) / l^2 (l = 2R - delta) at delta = 1e-3 R. The
+  // lattice starts at another overlap with a shear: every sphere is a centre of symmetry, so
+  // only the cell moves, and the enthalpy minimum is the cube of nearest-neighbour distance l.
+  const double overlap = 1e-3 * radius, spacing = 2 * radius - overlap;
+  const double target = 2 * std::sqrt(2.0) * hertz_force(overlap) / (spacing * spacing);
+  Engine<FrictionlessHertz> engine(granmod::test::fcc(3, radius, 2 * radius - 2e-3 * radius), {});
+  Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
+  shear.m[0][1] = shear.m[1][0] = 3e-4;
+  shear.m[1][2] = shear.m[2][1] = -2e-4;
+  engine.deform(shear);
+  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+  RelaxOptions options;
+  options.tolerance = 1e-6;
+  options.target_pressure = target;
+  options.pressure_tolerance = 1e-7;
+  options.deviatoric_tolerance = 1e-7;
+  options.max_steps = 200000;
+  const FireResult result = relax_to_balance(engine, options);
+  REQUIRE(result.converged);
+  const Mat3 stress = engine.contact_stress();
+  CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
+  CHECK(deviatoric_ratio(stress) <= 2e-7);
+  // A cube up to a rotation: the metric H^T H of the lattice is (3 a)^2 I, a = sqrt(2) l.
+  const Mat3& h = engine.scene().cell.lattice();
+  const double side_squared = 18 * spacing * spacing;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double metric = 0.0;
+      for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
+      CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
+    }
+  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+}
+
+TEST_CASE("a frictionless packing near jamming (100 Pa) reaches every tolerance", "[dem][stress][pack]") {
+  const PreparationResult result = near_jamming(0.0, 2);
+  check_every_tolerance(result);
+  // Maxwell's count for the N' spheres of the backbone in a periodic cell: 3 (N' - 1) degrees
+  // of freedom need Z* >= 6 (1 - 1/N'); 100 Pa is close enough to jamming that few are extra.
+  const auto& coordination = result.measurement.coordination;
+  const double backbone = (1 - coordination.rattler_fraction) * 100;
+  CHECK(coordination.z_star >= 6 * (1 - 1 / backbone) - 1e-12);
+  CHECK(coordination.z_star < 6.2);
+}
+
+TEST_CASE("with friction, what the servo leaves unconverged the stress-controlled relaxation finishes", "[dem][stress][pack]") {
+  // mu_prep = 1 near jamming: the fixed-cell servo does not converge in 20 steps here (nor in
+  // 200, measured), and the relaxation under p0 that follows does.
+  const PreparationResult result = near_jamming(1.0, 3, 20);
+  CHECK(result.outer_iterations > 20);  // the fallback ran
+  check_every_tolerance(result);
+}

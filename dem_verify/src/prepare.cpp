@@ -122,7 +122,7 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     for (int stretch = 0; stretch < options.max_servo_iterations && steps < options.max_steps; ++stretch) {
       ++outer;
       m = relax(tol.unbalanced, stress_controlled_chunk, p0);
-      report("servo", m);
+      report("stress", m);
       if (std::abs(m.pressure - p0) <= tol.pressure * p0 && m.deviatoric_over_p <= tol.deviatoric &&
           backbone_balanced(m, tol.unbalanced)) {
         return true;

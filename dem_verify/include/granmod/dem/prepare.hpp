@@ -58,7 +58,7 @@ class PreparationBlowUp : public BlowUp {
 };
 
 struct PreparationProgress {
-  const char* stage;  // "compress" or "servo"
+  const char* stage;  // "compress", "servo" or "stress" (stress-controlled relaxation)
   int outer_iteration;
   double pressure;
   double solid_fraction;

@@ -86,7 +86,10 @@ int run_pack(const PackArguments& a) {
                              {"deviatoric_tolerance", options.tolerances.deviatoric},
                              {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
                              {"relaxation", "FIRE (Bitzek et al. 2006), max step 0.35 sqrt(m*/K_N)"},
-                             {"mass_scaling", 1.0}, {"time_scaling", "none: quasi-static affine steps, each relaxed by FIRE"},
+                             {"mass_scaling", 1.0},
+                             {"time_scaling",
+                              "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
+                              "short) FIRE with the cell relaxed under p0, its inertia 0.1 x the particles' mass"},
                              {"granmod_version", GRANMOD_VERSION}};
   PreparationResult result;
   try {

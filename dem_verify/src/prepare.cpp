@@ -112,21 +112,21 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
 
   Measurement m{};
   bool converged = false;
+  auto meets_tolerances = [&](const Measurement& state) {
+    return std::abs(state.pressure - p0) <= tol.pressure * p0 && state.deviatoric_over_p <= tol.deviatoric &&
+           backbone_balanced(state, tol.unbalanced);
+  };
   // Relaxation with the cell relaxed too, under p0 (CellControl), in stretches that each report
   // progress, at most max_servo_iterations of them. Near jamming the affine steps of the
   // fixed-cell servo below fail (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1
   // below 1 kPa): their shear steps rearrange the network about as much as they unload it,
   // and q/p stays at 0.1.
   auto relax_under_p0 = [&] {
-    constexpr std::uint64_t stress_controlled_chunk = 20000;
     for (int stretch = 0; stretch < options.max_servo_iterations && steps < options.max_steps; ++stretch) {
       ++outer;
-      m = relax(tol.unbalanced, stress_controlled_chunk, p0);
+      m = relax(tol.unbalanced, stress_controlled_stretch, p0);
       report("stress", m);
-      if (std::abs(m.pressure - p0) <= tol.pressure * p0 && m.deviatoric_over_p <= tol.deviatoric &&
-          backbone_balanced(m, tol.unbalanced)) {
-        return true;
-      }
+      if (meets_tolerances(m)) return true;
     }
     return false;
   };
@@ -176,8 +176,7 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     while (steps < options.max_steps && outer < options.max_servo_iterations) {
       ++outer;
       const double pressure_error = (m.pressure - p0) / p0;
-      const bool stress_ok = std::abs(pressure_error) <= tol.pressure && m.deviatoric_over_p <= tol.deviatoric;
-      if (stress_ok && backbone_balanced(m, tol.unbalanced)) {
+      if (meets_tolerances(m)) {
         converged = true;
         break;
       }

@@ -15,6 +15,7 @@
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
+#include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
@@ -89,7 +90,8 @@ int run_pack(const PackArguments& a) {
                              {"mass_scaling", 1.0},
                              {"time_scaling",
                               "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
-                              "short) FIRE with the cell relaxed under p0, its inertia 0.1 x the particles' mass"},
+                              "short) FIRE with the cell relaxed under p0, its inertia " + exact(cell_inertia_share) +
+                                  " x the particles' mass"},
                              {"granmod_version", GRANMOD_VERSION}};
   PreparationResult result;
   try {
@@ -127,7 +129,7 @@ int run_pack(const PackArguments& a) {
               << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers " << rounded(m.coordination.rattler_fraction, 4)
               << "\n  " << result.steps << " steps, " << result.force_evaluations << " force evaluations, "
               << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations
-              << " servo iterations (stress-controlled: stretches of up to 20000 steps)\n";
+              << " servo iterations (stress-controlled: stretches of up to " << stress_controlled_stretch << " steps)\n";
   }
   if (!result.converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations

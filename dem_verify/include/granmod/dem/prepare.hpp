@@ -35,10 +35,15 @@ struct PreparationOptions {
   /// afresh for every relaxation (0.35 is a quarter to a half of the stability limit).
   double fire_max_step_fraction = 0.35;
   /// Stage 2's budget: affine steps of the servo to p0 (with friction), and as many stretches
-  /// of up to 20,000 steps of the stress-controlled relaxation (frictionless; with friction
-  /// after a servo that fell short). PreparationResult::outer_iterations counts both.
+  /// of up to stress_controlled_stretch steps of the stress-controlled relaxation
+  /// (frictionless; with friction after a servo that fell short). PreparationResult::
+  /// outer_iterations counts both.
   int max_servo_iterations = 200;
 };
+
+/// Time steps in one stretch of the stress-controlled relaxation: each ends with a progress
+/// report and restarts FIRE.
+inline constexpr std::uint64_t stress_controlled_stretch = 20000;
 
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
 /// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit

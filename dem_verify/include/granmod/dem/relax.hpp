@@ -14,6 +14,12 @@ namespace granmod::dem {
 /// slowly (SPEC 8), to a hundred times it. A state that is mostly rattlers is not a packing.
 bool backbone_balanced(const Measurement& m, double tolerance);
 
+/// The cell's inertia under stress control, as a share of the particles' mass (CellControl).
+/// A tenth: fewest steps to p0 among 0.01, 0.1, 1 and 10 times the mass (200 frictionless
+/// spheres, 100 Pa: 0.8-1.0, 0.54-0.87, 1.36-1.43 and 1.16-1.25 million steps, seeds 1 and 2;
+/// at 100 kPa 0.1 and 0.01 alike). Cell and packing slow down alike with N.
+inline constexpr double cell_inertia_share = 0.1;
+
 struct RelaxOptions {
   double tolerance = 1e-4;
   std::uint64_t max_steps = 200000;
@@ -23,8 +29,8 @@ struct RelaxOptions {
   double max_step_fraction = 0.35;
   double time_scale_cap = INFINITY;  // s; the time scale to use when there are no contacts yet
   double unjammed_pressure = 0.0;    // Pa; below it a state counts as relaxed (it only fades)
-  /// > 0: the cell relaxes too, under this isotropic stress (CellControl, its inertia a tenth
-  /// of the particles' mass), and the state counts as relaxed only once its stress is also within
+  /// > 0: the cell relaxes too, under this isotropic stress (CellControl, its inertia
+  /// cell_inertia_share of the particles' mass), and the state counts as relaxed only once its stress is also within
   /// the two tolerances below. unjammed_pressure is then not used.
   double target_pressure = 0.0;  // Pa
   double pressure_tolerance = 1e-3;    // |p - p0| / p0
@@ -42,10 +48,7 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
   CellControl cell{options.target_pressure, 0.0};
   if (stress_controlled) {
     for (std::size_t i = 0; i < engine.inverse_mass().size(); ++i) cell.mass += 1.0 / engine.inverse_mass()[i];
-    // A tenth of it: fewest steps to p0 among 0.01, 0.1, 1 and 10 times the mass (200
-    // frictionless spheres, 100 Pa: 0.8-1.0, 0.54-0.87, 1.36-1.43 and 1.16-1.25 million steps,
-    // seeds 1 and 2; at 100 kPa 0.1 and 0.01 alike). Cell and packing slow down alike with N.
-    cell.mass *= 0.1;
+    cell.mass *= cell_inertia_share;
   }
   const auto result = fire_relax<Model>(engine, fire, [&](const Engine<Model>& e) {
     if (stress_controlled) {

@@ -21,6 +21,7 @@ expect_usage_error "--column" fit-forces "$work/ok.csv" --column 3
 expect_usage_error "--models" fit-forces "$work/ok.csv" --models gamma,pareto
 expect_usage_error "--bootstrap" fit-forces "$work/ok.csv" --bootstrap -1
 expect_usage_error "--format" fit-forces "$work/ok.csv" --format xml
+expect_usage_error "no folder $work/missing" fit-forces "$work/ok.csv" --histogram "$work/missing/h.csv"
 
 /usr/bin/python3 - "$work" <<'PY'
 import random, sys

@@ -16,6 +16,9 @@ expect_usage_error "blow-up limit" pack --n 100 --p0 1e9 --mu-prep 0.3 --out "$w
 expect_usage_error --phi0 pack --n 100 --mu-prep 0.3 --phi0 0.7 --out "$work/x.json"
 expect_usage_error "cannot open" advance "$work/missing.json" --steps 10
 expect_usage_error --steps advance "$work/missing.json"
+# An output that could not be written at the end is refused before any work is done.
+expect_usage_error "no folder $work/missing" pack --n 100 --mu-prep 0.3 --out "$work/missing/x.json"
+expect_usage_error "is a folder" pack --n 100 --mu-prep 0.3 --out "$work"
 
 "$granmod" pack --n 200 --p0 1e5 --mu-prep 0.5 --seed 2 --out "$work/p.json" --format json >"$work/pack.json" \
   || fail "pack did not converge or failed"
@@ -118,6 +121,8 @@ expect_usage_error --solver probe "$work/p.json" --linear --solver qr
   || fail "packing.data does not list 200 atoms"
 grep -q "^pair_style granular" "$work/lammps/in.granmod" || fail "in.granmod has no pair_style granular"
 expect_usage_error --style export-lammps "$work/p.json" --out "$work/l2" --style hooke
+expect_usage_error "cannot create the folder" export-lammps "$work/p.json" --out "$work/p.json"
+expect_usage_error "no folder $work/missing" advance "$work/p.json" --steps 10 --out "$work/missing/q.json"
 if command -v lmp >/dev/null 2>&1; then
   lammps_p=$(cd "$work/lammps" && lmp -in in.granmod -log none 2>/dev/null | awk '$1 == "0" && NF == 4 {print $4}')
   echo "LAMMPS pressure at step 0: $lammps_p Pa"

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/dem/engine.hpp"
@@ -69,7 +70,7 @@ int run_export(const ExportArguments& a) {
     dt = parse_number("--dt", a.dt);
     if (!(dt > 0)) throw UsageError("--dt: must be > 0 s, got '" + a.dt + "'");
   }
-  std::filesystem::create_directories(a.out_dir);
+  require_writable_folder("--out", a.out_dir);
   const LammpsFrame frame = lammps_frame(scene.cell);
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;
   const auto& p = scene.particles;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "column_file.hpp"
 #include "commands.hpp"
@@ -81,6 +82,7 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   bootstrap.replicas = parse_whole_number("--bootstrap", arguments.bootstrap, 0, 1e6);
   bootstrap.seed = parse_whole_number("--seed", arguments.seed, 0, 9007199254740992.0);
   const std::size_t bins = parse_whole_number("--bins", arguments.bins, 1, 1e6);
+  if (!arguments.histogram_path.empty()) require_writable_file("--histogram", arguments.histogram_path);
 
   const ColumnData data = read_force_column(arguments.file, arguments.column);
   std::unique_ptr<ForceSample> sample;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "preparation_pressure.hpp"
 #include "preparation_progress.hpp"
@@ -75,6 +76,7 @@ int run_pack(const PackArguments& a) {
   options.max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
+  require_writable_file("--out", a.out);
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
@@ -224,6 +226,7 @@ int run_advance(const AdvanceArguments& a) {
   const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
   parse_choice("--format", a.format, {"table", "json"});
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
+  if (!a.out.empty()) require_writable_file("--out", a.out);
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   // "file": the scene's own law, sliding friction when it has any, frictionless Hertz otherwise.

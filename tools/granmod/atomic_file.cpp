@@ -33,6 +33,20 @@ std::string folder_of(const std::string& path) {
   return parent.empty() ? std::string(".") : parent.string();
 }
 
+// Why new files cannot be made in `folder`, or empty. It makes one and removes it: the only
+// test that read-only mounts, special file systems and root's rights all answer truthfully.
+std::string folder_problem(const std::string& folder) {
+  std::error_code error;
+  if (!std::filesystem::exists(folder, error)) return "no folder " + folder;
+  if (!std::filesystem::is_directory(folder, error)) return folder + " is not a folder";
+  const std::string probe = (std::filesystem::path(folder) / (".granmod-write-check." + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) return "cannot make files in " + folder + " (" + std::strerror(errno) + ")";
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return {};
+}
+
 }  // namespace
 
 void publish_file(const std::string& temporary, const std::string& path) {
@@ -59,27 +73,9 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   publish_file(temporary, path);
 }
 
-namespace {
-
-// Why new files cannot be made in `folder`, or empty. It makes one and removes it: the only
-// test that read-only mounts, special file systems and root's rights all answer truthfully.
-std::string folder_problem(const std::string& folder) {
-  std::error_code error;
-  if (!std::filesystem::exists(folder, error)) return "no folder " + folder;
-  if (!std::filesystem::is_directory(folder, error)) return folder + " is not a folder";
-  const std::string probe = (std::filesystem::path(folder) / (".granmod-write-check." + std::to_string(::getpid()))).string();
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-  if (fd < 0) return "cannot make files in " + folder + " (" + std::strerror(errno) + ")";
-  ::close(fd);
-  ::unlink(probe.c_str());
-  return {};
-}
-
-}  // namespace
-
 void require_writable_file(const std::string& option, const std::string& path) {
   std::error_code error;
-  std::string problem = std::filesystem::is_directory(path, error) ? "it is a folder; give a file name" : folder_problem(folder_of(path));
+  const std::string problem = std::filesystem::is_directory(path, error) ? "it is a folder; give a file name" : folder_problem(folder_of(path));
   if (!problem.empty()) throw UsageError(option + ": cannot write " + path + ": " + problem);
 }
 

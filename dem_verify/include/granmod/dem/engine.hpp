@@ -94,6 +94,14 @@ class Engine {
   double elastic_energy() const;        // Hertz + tangential springs, J
   std::size_t contact_count() const;    // pairs in contact
   std::vector<ContactRecord> contacts() const;
+  /// visit(first, second, normal_force) for each pair in contact, in pair order (the order of
+  /// contacts()): what the balance and coordination measures read, without building records.
+  template <class Visit>
+  void visit_contacts(Visit&& visit) const {
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      if (pair_overlap_[q] > 0.0) visit(pairs_.first[q], pairs_.second[q], pair_normal_[q]);
+    }
+  }
   double solid_fraction() const;
   double max_overlap_ratio() const { return max_overlap_ratio_; }
 

@@ -881,12 +881,15 @@ void Engine<Model>::zero_velocities() {
   for (auto& w : scene_.particles.angular_velocity) w = {};
 }
 
+// Every pair, with no test: a pair apart holds a zero force (for_each_contact), and adding its
+// +-0 terms changes no bit of a sum that starts at +0 (round to nearest never makes such a sum
+// -0), so this is the sum over the contacts in pair order, without a branch that the mix of
+// contacts and gaps in the list mispredicts.
 template <class Model>
 Mat3 Engine<Model>::contact_stress() const {
   Mat3 sum;
   const auto& x = scene_.particles.position;
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (pair_overlap_[q] <= 0.0) continue;
     const Vec3 r = x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q];
     sum = sum + outer(pair_force_[q], r);
   }

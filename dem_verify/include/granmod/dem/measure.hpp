@@ -51,16 +51,15 @@ Measurement measure(const Engine<Model>& engine) {
   m.pressure = m.contact_stress.trace() / 3;
   m.deviatoric_over_p = deviatoric_ratio(m.contact_stress);
   m.solid_fraction = engine.solid_fraction();
-  const auto records = engine.contacts();
-  m.contacts = records.size();
+  // Called every few steps near balance (relax.hpp): only what the measures read, no records.
   std::vector<stats::ContactPair> pairs;
-  pairs.reserve(records.size());
   double total = 0.0;
-  for (const auto& c : records) {
-    pairs.push_back({c.first, c.second, c.normal_force});
-    total += c.normal_force;
-  }
-  m.mean_normal_force = records.empty() ? 0.0 : total / static_cast<double>(records.size());
+  engine.visit_contacts([&](std::uint32_t first, std::uint32_t second, double normal_force) {
+    pairs.push_back({first, second, normal_force});
+    total += normal_force;
+  });
+  m.contacts = pairs.size();
+  m.mean_normal_force = pairs.empty() ? 0.0 : total / static_cast<double>(pairs.size());
   stats::CoordinationOptions options;
   options.friction = Model::tangential ? stats::ContactFriction::frictional : stats::ContactFriction::frictionless;
   m.coordination = stats::coordination(engine.particles().size(), pairs, options);

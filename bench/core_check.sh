@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Benchmark helper (not a test): are the machine's two cores alike right now? Per core
-# (taskset), a short one-thread `granmod advance` on PACKING, an interpreter loop that touches
-# almost no memory (throughput-bound) and a chain of dependent multiply-adds (latency-bound),
-# REPEATS times in turn. On this project's virtual machines one core
-# often runs both at 0.5-0.8 of the other's rate for minutes (which core flips), while a
-# latency-bound chain of dependent multiply-adds runs alike on both: the slow core shares its
-# execution resources with something outside the guest (most likely the other hardware thread
-# of its physical core), not its clock. That caps every 2-core run (bench/README.md).
+# (taskset), REPEATS times in turn: a short one-thread `granmod advance` on PACKING, an
+# interpreter loop that touches almost no memory (throughput-bound) and a compiled chain of
+# dependent multiply-adds (latency-bound). On this project's virtual machines one core often
+# runs the first two at 0.5-0.8 of the other's rate for minutes (which core flips) while the
+# chain runs alike on both: the slow core shares its execution resources with something outside
+# the guest (most likely the other hardware thread of its physical core); its clock is the
+# same. That caps every 2-core run (bench/README.md).
 #   bash bench/core_check.sh PACKING.json [REPEATS=3] [STEPS=1000]
 set -euo pipefail
 packing=$1

@@ -160,9 +160,7 @@ PreparationResult run(const PreparationOptions& options, const std::function<voi
     }
     // 2. Down to p0 with the cell relaxed too (relax_under_p0).
     converged = relax_under_p0();
-  }
-
-  if constexpr (Model::tangential) {
+  } else {
     // 2. With friction: servo to p0 (SPEC 8): relax at fixed cell, then one affine step that
     //    cancels the stress error, sized by the stiffness seen in the previous step. p^(2/3) is
     //    close to linear in the volume strain for Hertz contacts, so the volume step works on it.

@@ -1,6 +1,5 @@
 // granmod export-lammps: the same scene as a LAMMPS data file and input script, so one packing
 // runs in both codes (same contact law, material and time step).
-#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>

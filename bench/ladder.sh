@@ -28,4 +28,10 @@ for k, rung in enumerate(runs[0]["ladder"]):
     print(f"{rung['model']:>18} {rung['bulk'] / 1e6:10.5g} {rung['shear'] / 1e6:10.5g} {median[rung['model']]:10.3g} "
           f"{rung['relative_error']['bulk']:9.3f} {rung['relative_error']['shear']:9.3f}")
 print(f"linear_response / nonlinear time: {median['linear_response'] / median['nonlinear']:.3g}")
+lr = runs[0]["linear_response"]
+stages = {k: statistics.median(run["linear_response"]["stage_seconds"][k] for run in runs) for k in lr["stage_seconds"]}
+print(f"linear response: {lr['degrees_of_freedom']} degrees of freedom, iterations {lr['iterations']}, "
+      f"residual {lr['residual']:.2g}, factor non-zeros {lr['factor_nonzeros']}, floppy {lr['floppy_modes']}, "
+      f"negative modes excited {lr['negative_modes_excited']}, peak memory {lr['peak_memory_bytes'] / 1e9:.2f} GB; "
+      "median seconds: " + ", ".join(f"{k} {v:.3g}" for k, v in stages.items()))
 PY

@@ -1,5 +1,10 @@
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# CHOLMOD (Debian libsuitesparse-dev) for the linear response's supernodal Cholesky; it calls
+# whichever BLAS the system provides (Debian's alternatives: OpenBLAS once libopenblas-dev is in).
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
 granmod_library(granmod_dem dem
   src/cell.cpp
   src/pair_list.cpp
@@ -8,11 +13,13 @@ granmod_library(granmod_dem dem
   src/packing_file.cpp
   src/probe.cpp
   src/linear_response.cpp
+  src/prestressed_solver.cpp
   src/ladder.cpp)
 # The engine is a header template (the contact laws are compile-time policies), so OpenMP and
 # the theory headers are part of its public interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
-  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
+  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR})
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
 # No contraction into fused multiply-adds: the force kernel gives the same bits on every x86-64,
 # whichever of its versions (lanes.hpp, GRANMOD_KERNEL_CLONES) the processor runs.

@@ -97,7 +97,7 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
     ladder.linear = linear_response(scene, linear);
     add("linear_response", ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
   } catch (const InvalidArgument& error) {
-    // The other rungs still stand: a network too floppy for CG is itself a finding.
+    // The other rungs still stand: a solver that refuses (CG near isostaticity) is itself a finding.
     add("linear_response", NAN, NAN, seconds_since(start));
     ladder.rungs.back().failure = error.what();
   }

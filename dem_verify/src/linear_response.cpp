@@ -5,11 +5,13 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/voigt.hpp"
 #include "granmod/theory/errors.hpp"
+#include "prestressed_solver.hpp"
 
 namespace granmod::dem {
 
@@ -52,10 +54,11 @@ struct LinearContact {
     if (block % 2 == 1) return Matrix3::Zero();
     return block == 0 ? Matrix3(-Matrix3::Identity()) : Matrix3(Matrix3::Identity());
   }
-  // The 3x3 block of this contact's stiffness K_ab = B_a^T S B_b - C_a^T G C_b.
-  Matrix3 block(int a, int b_) const {
-    return b[a].transpose() * stiffness * b[b_] - c(a).transpose() * prestress * c(b_);
-  }
+  // The 3x3 blocks of this contact's stiffness K_ab = B_a^T S B_b - C_a^T G C_b: the springs'
+  // part and the prestress part (both positive semi-definite), and K itself.
+  Matrix3 spring_block(int a, int b_) const { return b[a].transpose() * stiffness * b[b_]; }
+  Matrix3 prestress_block(int a, int b_) const { return c(a).transpose() * prestress * c(b_); }
+  Matrix3 block(int a, int b_) const { return spring_block(a, b_) - prestress_block(a, b_); }
   // The force on block a when every contact follows the displacement gradient `grad`:
   // f_a = -B_a^T S g + C_a^T G g, g = grad l.
   Vector3 affine_load(int a, const Matrix3& grad) const {
@@ -300,17 +303,23 @@ DofMap dof_map(const Network& network) {
   return map;
 }
 
+// Which part of K = K0 - G to assemble.
+enum class Part { whole, springs, prestress };
+
 template <int Options>
-Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofMap& map) {
+Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofMap& map, Part part = Part::whole) {
   std::vector<Eigen::Triplet<double>> triplets;
   const int blocks = network.rotations ? 4 : 2;
+  triplets.reserve(network.contacts.size() * static_cast<std::size_t>(9 * blocks * blocks));
   for (const auto& c : network.contacts) {
     for (int ai = 0; ai < blocks; ++ai) {
       // Block order (u_i, theta_i, u_j, theta_j); without rotations only u_i, u_j.
       const int a = network.rotations ? ai : 2 * ai;
       for (int bi = 0; bi < blocks; ++bi) {
         const int b = network.rotations ? bi : 2 * bi;
-        const Matrix3 k = c.block(a, b);
+        const Matrix3 k = part == Part::whole     ? c.block(a, b)
+                          : part == Part::springs ? c.spring_block(a, b)
+                                                  : c.prestress_block(a, b);
         for (int r = 0; r < 3; ++r)
           for (int s = 0; s < 3; ++s) {
             const std::int64_t row = map.index(a < 2 ? c.i : c.j, 3 * (a % 2) + r);
@@ -352,62 +361,282 @@ Matrix3 stress_sum(const Network& network, const DofMap& map, const Matrix3& gra
 
 }  // namespace
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// The degrees of freedom of one particle: 6 (3 without rotations), 3 fewer for the held one.
+int particle_dofs(const DofMap& map, std::uint32_t particle) {
+  if (map.first[particle] < 0) return 0;
+  return static_cast<std::int64_t>(particle) == map.held ? map.per_particle - 3 : map.per_particle;
+}
+
+// K0 and G in one pass, straight into the scaled S K S and S (K0 + G) S of the MINRES solver.
+// Both share one block pattern: every degree of freedom of a particle has as rows the degrees
+// of freedom of that particle and its contact neighbours, in order; no triplets to sort.
+detail::PrestressedSystem assemble_prestressed(const Network& network, const DofMap& map) {
+  const std::size_t particles = network.particles();
+  const int blocks = network.rotations ? 4 : 2;
+  auto block_particle = [](const LinearContact& c, int a) { return a < 2 ? c.i : c.j; };
+  auto block_of = [&](int k) { return network.rotations ? k : 2 * k; };
+
+  std::vector<std::vector<std::uint32_t>> neighbours(particles);
+  for (std::uint32_t p = 0; p < particles; ++p)
+    if (particle_dofs(map, p) > 0) neighbours[p].push_back(p);
+  for (const auto& c : network.contacts) {
+    neighbours[c.i].push_back(c.j);
+    neighbours[c.j].push_back(c.i);
+  }
+  // Per particle: the offset of each neighbour's rows within its columns, and their count.
+  std::vector<std::vector<int>> offsets(particles);
+  for (std::uint32_t p = 0; p < particles; ++p) {
+    auto& list = neighbours[p];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    offsets[p].resize(list.size() + 1, 0);
+    for (std::size_t q = 0; q < list.size(); ++q) offsets[p][q + 1] = offsets[p][q] + particle_dofs(map, list[q]);
+  }
+  const auto n = static_cast<Eigen::Index>(map.count);
+  std::vector<int> outer(static_cast<std::size_t>(n) + 1, 0);
+  for (std::uint32_t p = 0; p < particles; ++p)
+    for (int k = 0; k < particle_dofs(map, p); ++k) {
+      const auto column = static_cast<std::size_t>(map.first[p] + k);
+      outer[column + 1] = outer[column] + offsets[p].back();
+    }
+  Eigen::SparseMatrix<double> stiffness(n, n);
+  stiffness.resizeNonZeros(outer.back());
+  std::copy(outer.begin(), outer.end(), stiffness.outerIndexPtr());
+  int* inner = stiffness.innerIndexPtr();
+  for (std::uint32_t p = 0; p < particles; ++p)
+    for (int k = 0; k < particle_dofs(map, p); ++k) {
+      int position = outer[static_cast<std::size_t>(map.first[p] + k)];
+      for (const std::uint32_t q : neighbours[p])
+        for (int r = 0; r < particle_dofs(map, q); ++r) inner[position++] = static_cast<int>(map.first[q] + r);
+    }
+  // The scale first: the diagonal of K0 + G, from the contacts' diagonal blocks.
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
+  for (const auto& c : network.contacts)
+    for (int ai = 0; ai < blocks; ++ai) {
+      const int a = block_of(ai);
+      const Matrix3 k = c.spring_block(a, a) + c.prestress_block(a, a);
+      for (int r = 0; r < 3; ++r) {
+        const std::int64_t row = map.index(block_particle(c, a), 3 * (a % 2) + r);
+        if (row >= 0) diagonal[row] += k(r, r);
+      }
+    }
+  Eigen::VectorXd scale(n);
+  for (Eigen::Index i = 0; i < n; ++i) scale[i] = diagonal[i] > 0 ? 1 / std::sqrt(diagonal[i]) : 1.0;
+
+  std::fill(stiffness.valuePtr(), stiffness.valuePtr() + outer.back(), 0.0);
+  Eigen::SparseMatrix<double> resisting = stiffness;
+  double* k_values = stiffness.valuePtr();
+  double* m_values = resisting.valuePtr();
+  for (const auto& c : network.contacts)
+    for (int bi = 0; bi < blocks; ++bi) {
+      const int b = block_of(bi);
+      const std::uint32_t column_particle = block_particle(c, b);
+      const auto& list = neighbours[column_particle];
+      for (int ai = 0; ai < blocks; ++ai) {
+        const int a = block_of(ai);
+        const std::uint32_t row_particle = block_particle(c, a);
+        const auto slot = std::lower_bound(list.begin(), list.end(), row_particle) - list.begin();
+        const int block_offset = offsets[column_particle][static_cast<std::size_t>(slot)];
+        const int held_shift = static_cast<std::int64_t>(row_particle) == map.held ? 3 : 0;
+        const Matrix3 springs = c.spring_block(a, b), prestress = c.prestress_block(a, b);
+        for (int s = 0; s < 3; ++s) {
+          const std::int64_t column = map.index(column_particle, 3 * (b % 2) + s);
+          if (column < 0) continue;
+          for (int r = 0; r < 3; ++r) {
+            const std::int64_t row = map.index(row_particle, 3 * (a % 2) + r);
+            if (row < 0) continue;
+            const std::size_t at = static_cast<std::size_t>(outer[static_cast<std::size_t>(column)] + block_offset +
+                                                            3 * (a % 2) + r - held_shift);
+            const double both = scale[row] * scale[column];
+            k_values[at] += both * (springs(r, s) - prestress(r, s));
+            m_values[at] += both * (springs(r, s) + prestress(r, s));
+          }
+        }
+      }
+    }
+  return {std::move(stiffness), std::move(resisting), std::move(scale)};
+}
+
+// The six affine loads as the columns of one matrix.
+Eigen::MatrixXd global_loads(const Network& network, const DofMap& map) {
+  Eigen::MatrixXd loads(map.count, 6);
+  for (std::size_t mode = 0; mode < 6; ++mode) loads.col(static_cast<Eigen::Index>(mode)) = global_load(network, map, network.grads[mode]);
+  return loads;
+}
+
+// The worst relative residual |f - K q| / |f| over the columns.
+double worst_residual(const Eigen::SparseMatrix<double>& k, const Eigen::MatrixXd& loads, const Eigen::MatrixXd& q) {
+  const Eigen::MatrixXd r = loads - k * q;
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < loads.cols(); ++c) {
+    const double norm = loads.col(c).norm();
+    if (norm > 0) worst = std::max(worst, r.col(c).norm() / norm);
+  }
+  return worst;
+}
+
+// MINRES on K preconditioned by the supernodal Cholesky of K0 + G (prestressed_solver.hpp).
+Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                                     const LinearResponseOptions& options, LinearResponse& result) {
+  auto start = Clock::now();
+  const detail::PrestressedSystem system = assemble_prestressed(network, map);
+  result.stages.assemble = seconds_since(start);
+  detail::PrestressedSolveOptions solve;
+  solve.residual = options.residual;
+  solve.floppy_pivot = options.floppy_pivot;
+  detail::set_blas_threads(options.threads);
+  // Each strain's affine energy (V times its affine modulus) is the scale for what the negative
+  // modes add to it.
+  const ElasticTensor affine_tensor = affine(network);
+  Eigen::VectorXd reference_work(6);
+  for (std::size_t mode = 0; mode < 6; ++mode)
+    reference_work[static_cast<Eigen::Index>(mode)] = network.volume * std::abs(affine_tensor.stiffness[mode][mode]);
+  const detail::PrestressedSolve s = detail::solve_prestressed(system, loads, reference_work, solve);
+  result.stages.order = s.seconds_order;
+  result.stages.factor = s.seconds_factor;
+  result.stages.solve = s.seconds_solve;
+  result.residual = s.residual;
+  result.floppy_modes = s.floppy_modes;
+  result.negative_modes_excited = s.negative_modes_excited;
+  result.negative_work_fraction = s.negative_work_fraction;
+  result.condition_estimate = s.condition_estimate;
+  result.iterations = s.iterations;
+  result.refinements = s.refinements;
+  result.factor_nonzeros = s.factor_nonzeros;
+  result.factor_flops = s.factor_flops;
+  result.factor_peak_bytes = s.factor_peak_bytes;
+  result.preconditioner_shift = s.shift;
+  result.ordering = s.ordering;
+  result.solver = "MINRES preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering + " ordering)";
+  if (s.negative_modes_excited > 0) {
+    result.unstable = true;
+    result.warnings.push_back("the strain loads excite " + std::to_string(s.negative_modes_excited) +
+                              " negative mode(s) of the stiffness matrix (they change a modulus by up to " +
+                              format_number(s.negative_work_fraction) +
+                              " of its affine value): the state is unstable and the moduli are those of a saddle point");
+  }
+  return s.solution;
+}
+
+// Sparse LDL^T of the scaled K: the matrix is symmetric; near isostaticity it is singular or
+// indefinite, which LDL^T (unlike LL^T) factorises, and by Sylvester's law of inertia its
+// pivots count the negative modes.
+Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                           const LinearResponseOptions& options, LinearResponse& result) {
+  auto start = Clock::now();
+  const Eigen::SparseMatrix<double> k = assemble<Eigen::ColMajor>(network, map);
+  const Eigen::SparseMatrix<double> resisting =
+      assemble<Eigen::ColMajor>(network, map, Part::springs) + assemble<Eigen::ColMajor>(network, map, Part::prestress);
+  const Eigen::VectorXd scale = detail::unit_diagonal_scaling(resisting);
+  // A degree of freedom that no contact touches (a sphere spinning about the axis of its only
+  // contacts) has an empty row: floppy by inspection, and an exact zero pivot LDL^T cannot take.
+  std::vector<Eigen::Triplet<double>> kept;
+  const Eigen::VectorXd diagonal = resisting.diagonal();
+  for (Eigen::Index i = 0; i < diagonal.size(); ++i)
+    if (diagonal[i] > 0) kept.emplace_back(static_cast<int>(kept.size()), static_cast<int>(i), 1.0);
+  Eigen::SparseMatrix<double> select(static_cast<Eigen::Index>(kept.size()), diagonal.size());
+  select.setFromTriplets(kept.begin(), kept.end());
+  const Eigen::SparseMatrix<double> scaled = select * scale.asDiagonal() * k * scale.asDiagonal() * select.transpose();
+  result.stages.assemble = seconds_since(start);
+  start = Clock::now();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  solver.analyzePattern(scaled);
+  result.stages.order = seconds_since(start);
+  start = Clock::now();
+  solver.factorize(scaled);
+  if (solver.info() != Eigen::Success) throw InvalidArgument("linear response: the stiffness matrix could not be factorised");
+  result.stages.factor = seconds_since(start);
+  const Eigen::VectorXd pivots = solver.vectorD();
+  std::size_t floppy = static_cast<std::size_t>(diagonal.size() - scaled.rows()), negative = 0;
+  double largest = 0, smallest = INFINITY;
+  for (Eigen::Index i = 0; i < pivots.size(); ++i) {
+    const double magnitude = std::abs(pivots[i]);
+    if (magnitude <= options.floppy_pivot) {
+      ++floppy;
+    } else {
+      largest = std::max(largest, magnitude);
+      smallest = std::min(smallest, magnitude);
+      if (pivots[i] < 0) ++negative;
+    }
+  }
+  result.floppy_modes = floppy;
+  result.negative_modes = negative;
+  result.condition_estimate = largest / smallest;
+  result.factor_nonzeros = static_cast<double>(solver.matrixL().nestedExpression().nonZeros()) + static_cast<double>(pivots.size());
+  start = Clock::now();
+  const Eigen::MatrixXd kept_solution = solver.solve(select * (scale.asDiagonal() * loads));
+  const Eigen::MatrixXd q = scale.asDiagonal() * (select.transpose() * kept_solution);
+  result.stages.solve = seconds_since(start);
+  result.residual = worst_residual(k, loads, q);
+  result.solver = "Eigen SimplicialLDLT (sparse LDL^T of the scaled matrix, AMD ordering)";
+  return q;
+}
+
+// Conjugate gradients need only a consistent right-hand side, which the affine load is (a
+// floppy mode moves no contact, so it does no work against the load); a row-major matrix lets
+// Eigen spread the mat-vec over the OpenMP threads, row by row, so the result does not depend
+// on their number.
+Eigen::MatrixXd solve_conjugate_gradient(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                                         const LinearResponseOptions& options, LinearResponse& result) {
+  auto start = Clock::now();
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> k = assemble<Eigen::RowMajor>(network, map);
+  result.stages.assemble = seconds_since(start);
+  start = Clock::now();
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::Lower | Eigen::Upper> solver(k);
+  solver.setTolerance(options.cg_tolerance);
+  solver.setMaxIterations(static_cast<Eigen::Index>(options.cg_max_iterations));
+  std::size_t iterations = 0;
+  Eigen::MatrixXd q(loads.rows(), loads.cols());
+  for (Eigen::Index mode = 0; mode < loads.cols(); ++mode) {
+    q.col(mode) = solver.solve(loads.col(mode));
+    iterations = std::max(iterations, static_cast<std::size_t>(solver.iterations()));
+    if (solver.info() != Eigen::Success) {
+      throw InvalidArgument("linear response: conjugate gradients stopped at relative residual " +
+                            format_number(solver.error()) + " after " + std::to_string(solver.iterations()) +
+                            " iterations; the network is close to floppy: use the cholmod-minres solver");
+    }
+  }
+  result.stages.solve = seconds_since(start);
+  result.iterations = iterations;
+  result.residual = worst_residual(Eigen::SparseMatrix<double>(k), loads, q);
+  result.solver = "Eigen ConjugateGradient (Jacobi preconditioner)";
+  return q;
+}
+
+}  // namespace
+
 LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& options) {
+  auto start = Clock::now();
   const Network network = linearise(scene, options.rotations);
   const DofMap map = dof_map(network);
+  const Eigen::MatrixXd loads = global_loads(network, map);
+  const double linearise_seconds = seconds_since(start);
+
   LinearResponse result{};
   result.degrees_of_freedom = static_cast<std::size_t>(map.count);
   result.contacts_used = network.contacts.size();
   result.rattlers = network.rattlers;
-  const bool direct = options.solver == LinearSolver::ldlt ||
-                      (options.solver == LinearSolver::automatic && result.degrees_of_freedom <= options.direct_limit);
-  std::array<Eigen::VectorXd, 6> solutions;
-  if (direct) {
-    // Sparse LDL^T: the matrix is symmetric; near isostaticity it is singular or indefinite,
-    // which LDL^T (unlike LL^T) factorises and shows in its pivots.
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(assemble<Eigen::ColMajor>(network, map));
-    if (solver.info() != Eigen::Success) throw InvalidArgument("linear response: the stiffness matrix could not be factorised");
-    const Eigen::VectorXd pivots = solver.vectorD();
-    const double largest = pivots.cwiseAbs().maxCoeff();
-    std::size_t floppy = 0;
-    for (Eigen::Index k = 0; k < pivots.size(); ++k)
-      if (pivots[k] <= options.floppy_pivot * largest) ++floppy;
-    const double smallest = pivots.cwiseAbs().minCoeff();
-    result.floppy_modes = floppy;
-    result.condition_estimate = smallest > 0 ? largest / smallest : INFINITY;
-    for (std::size_t mode = 0; mode < 6; ++mode) solutions[mode] = solver.solve(global_load(network, map, network.grads[mode]));
-    result.solver = "Eigen SimplicialLDLT (sparse LDL^T, AMD ordering)";
-  } else {
-    // Conjugate gradients need only a consistent right-hand side, which the affine load is
-    // (a floppy mode moves no contact, so it does no work against the load); a row-major matrix
-    // lets Eigen spread the mat-vec over the OpenMP threads, row by row, so the result does not
-    // depend on their number.
-    const Eigen::SparseMatrix<double, Eigen::RowMajor> k = assemble<Eigen::RowMajor>(network, map);
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::Lower | Eigen::Upper> solver(k);
-    solver.setTolerance(options.cg_tolerance);
-    solver.setMaxIterations(static_cast<Eigen::Index>(options.cg_max_iterations));
-    std::size_t iterations = 0;
-    double residual = 0.0;
-    for (std::size_t mode = 0; mode < 6; ++mode) {
-      solutions[mode] = solver.solve(global_load(network, map, network.grads[mode]));
-      iterations = std::max(iterations, static_cast<std::size_t>(solver.iterations()));
-      residual = std::max(residual, solver.error());
-      if (solver.info() != Eigen::Success) {
-        throw InvalidArgument("linear response: conjugate gradients stopped at relative residual " +
-                              format_number(solver.error()) + " after " + std::to_string(solver.iterations()) +
-                              " iterations; the network is close to floppy: use the LDL^T solver to count floppy modes");
-      }
-    }
-    result.iterations = iterations;
-    result.residual = residual;
-    result.solver = "Eigen ConjugateGradient (Jacobi preconditioner)";
+  Eigen::MatrixXd q;
+  switch (options.solver) {
+    case LinearSolver::automatic:
+    case LinearSolver::cholmod_minres: q = solve_cholmod_minres(network, map, loads, options, result); break;
+    case LinearSolver::ldlt: q = solve_ldlt(network, map, loads, options, result); break;
+    case LinearSolver::conjugate_gradient: q = solve_conjugate_gradient(network, map, loads, options, result); break;
   }
+  result.stages.assemble += linearise_seconds;
   std::array<std::array<double, 6>, 6> c{};
   for (std::size_t mode = 0; mode < 6; ++mode) {
-    const auto column = network.voigt_column(stress_sum(network, map, network.grads[mode], solutions[mode]), network.grads[mode]);
+    const Eigen::VectorXd solution = q.col(static_cast<Eigen::Index>(mode));
+    const auto column = network.voigt_column(stress_sum(network, map, network.grads[mode], solution), network.grads[mode]);
     for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
   }
   result.elastic = ElasticTensor::from_stiffness(c);
+  result.peak_memory_bytes = detail::peak_resident_bytes();
   return result;
 }
 

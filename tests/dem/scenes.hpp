@@ -46,4 +46,35 @@ inline dem::Scene jittered_fcc(int n, double radius, double spacing, double jitt
   return scene;
 }
 
+/// Simple cubic crystal of n^3 spheres, nearest-neighbour distance `spacing`, radius
+/// `radius` times (1 + u), u uniform in [-radius_jitter, radius_jitter] (seeded; 0: all equal).
+inline dem::Scene simple_cubic(int n, double radius, double spacing, double radius_jitter = 0.0, std::uint64_t seed = 1) {
+  dem::Scene scene;
+  scene.cell = dem::Cell::cube(n * spacing);
+  std::mt19937_64 engine(seed);
+  std::uniform_real_distribution<double> uniform(-radius_jitter, radius_jitter);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        scene.particles.position.push_back({(i + 0.5) * spacing, (j + 0.5) * spacing, (k + 0.5) * spacing});
+        scene.particles.radius.push_back(radius * (1 + uniform(engine)));
+      }
+  const std::size_t count = scene.particles.position.size();
+  scene.particles.velocity.assign(count, {});
+  scene.particles.angular_velocity.assign(count, {});
+  return scene;
+}
+
+/// A periodic straight chain of n spheres along x (each touching two neighbours), in a cell
+/// `width` wide in y and z so that no sphere touches the images across those faces.
+inline dem::Scene chain(int n, double radius, double spacing, double width) {
+  dem::Scene scene;
+  scene.cell = dem::Cell(dem::Mat3::diagonal(n * spacing, width, width));
+  for (int i = 0; i < n; ++i) scene.particles.position.push_back({(i + 0.5) * spacing, width / 2, width / 2});
+  scene.particles.radius.assign(static_cast<std::size_t>(n), radius);
+  scene.particles.velocity.assign(static_cast<std::size_t>(n), {});
+  scene.particles.angular_velocity.assign(static_cast<std::size_t>(n), {});
+  return scene;
+}
+
 }  // namespace granmod::test

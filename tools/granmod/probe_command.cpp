@@ -38,8 +38,12 @@ struct ProbeArguments {
 
 LinearResponseOptions linear_options(const ProbeArguments& a) {
   LinearResponseOptions options;
-  const std::string solver = parse_choice("--solver", a.solver, {"auto", "ldlt", "cg"});
-  options.solver = solver == "ldlt" ? LinearSolver::ldlt : solver == "cg" ? LinearSolver::conjugate_gradient : LinearSolver::automatic;
+  const std::string solver = parse_choice("--solver", a.solver, {"auto", "cholmod-minres", "ldlt", "cg"});
+  options.solver = solver == "ldlt"             ? LinearSolver::ldlt
+                   : solver == "cg"             ? LinearSolver::conjugate_gradient
+                   : solver == "cholmod-minres" ? LinearSolver::cholmod_minres
+                                                : LinearSolver::automatic;
+  options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
   return options;
 }
 
@@ -65,6 +69,32 @@ ordered_json optional_json(const std::optional<T>& value) {
   return value ? ordered_json(*value) : ordered_json(nullptr);
 }
 
+// What the linear-response solver saw (null where a solver does not measure it).
+ordered_json linear_diagnostics_json(const LinearResponse& r) {
+  return {{"solver", r.solver},
+          {"degrees_of_freedom", r.degrees_of_freedom},
+          {"contacts_used", r.contacts_used},
+          {"rattlers_removed", r.rattlers},
+          {"residual", r.residual},
+          {"floppy_modes", optional_json(r.floppy_modes)},
+          {"negative_modes", optional_json(r.negative_modes)},
+          {"negative_modes_excited", optional_json(r.negative_modes_excited)},
+          {"negative_work_fraction", optional_json(r.negative_work_fraction)},
+          {"unstable", r.unstable},
+          {"condition_estimate", optional_json(r.condition_estimate)},
+          {"iterations", optional_json(r.iterations)},
+          {"refinements", optional_json(r.refinements)},
+          {"factor_nonzeros", optional_json(r.factor_nonzeros)},
+          {"factor_flops", optional_json(r.factor_flops)},
+          {"factor_peak_bytes", optional_json(r.factor_peak_bytes)},
+          {"peak_memory_bytes", r.peak_memory_bytes},
+          {"preconditioner_shift", optional_json(r.preconditioner_shift)},
+          {"ordering", optional_json(r.ordering)},
+          {"stage_seconds",
+           {{"assemble", r.stages.assemble}, {"order", r.stages.order}, {"factor", r.stages.factor}, {"solve", r.stages.solve}}},
+          {"warnings", r.warnings}};
+}
+
 // Exit status 1 with one line when a relaxation ran out of steps (the results are still printed).
 int report_unconverged() {
   std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
@@ -84,26 +114,28 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   with_option(a.file, [&] { r = linear_response(data.scene, options); });
   const double seconds = seconds_since(start);
   ordered_json out = {{"bulk", r.elastic.bulk}, {"shear", r.elastic.shear}, {"shear_12", r.elastic.shear_12},
-                      {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order},
-                      {"degrees_of_freedom", r.degrees_of_freedom}, {"contacts_used", r.contacts_used},
-                      {"rattlers_removed", r.rattlers}, {"floppy_modes", optional_json(r.floppy_modes)},
-                      {"condition_estimate", optional_json(r.condition_estimate)},
-                      {"iterations", optional_json(r.iterations)}, {"residual", optional_json(r.residual)},
-                      {"solver", r.solver},
-                      {"rotations", options.rotations}, {"seconds", seconds},
-                      {"parameters", {{"file", a.file}, {"granmod_version", GRANMOD_VERSION}}}};
+                      {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order}};
+  out.update(linear_diagnostics_json(r));
+  out["rotations"] = options.rotations;
+  out["seconds"] = seconds;
+  out["parameters"] = {{"file", a.file}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
+    for (const auto& w : r.warnings) std::cerr << "granmod probe: warning: " << w << '\n';
     return 0;
   }
   std::cout << "linear response of " << a.file << " (" << r.degrees_of_freedom << " degrees of freedom, " << r.contacts_used
-            << " contacts, " << r.rattlers << " rattlers removed, ";
-  if (r.floppy_modes) {
-    std::cout << *r.floppy_modes << " floppy modes, condition ~" << rounded(*r.condition_estimate, 3);
-  } else {
-    std::cout << *r.iterations << " CG iterations, residual " << rounded(*r.residual, 2);
-  }
-  std::cout << ", " << rounded(seconds, 3) << " s; " << r.solver << ")\n";
+            << " contacts, " << r.rattlers << " rattlers removed; " << r.solver << ")\n  ";
+  if (r.floppy_modes) std::cout << *r.floppy_modes << " floppy modes, ";
+  if (r.negative_modes) std::cout << *r.negative_modes << " negative modes, ";
+  if (r.negative_modes_excited) std::cout << *r.negative_modes_excited << " negative modes excited by the loads, ";
+  if (r.iterations) std::cout << *r.iterations << " iterations, ";
+  if (r.factor_nonzeros) std::cout << "factor non-zeros " << rounded(*r.factor_nonzeros, 3) << ", ";
+  std::cout << "residual " << rounded(r.residual, 2) << ", " << rounded(seconds, 3) << " s (assemble "
+            << rounded(r.stages.assemble, 3) << ", order " << rounded(r.stages.order, 3) << ", factor "
+            << rounded(r.stages.factor, 3) << ", solve " << rounded(r.stages.solve, 3) << "), peak memory "
+            << rounded(r.peak_memory_bytes / 1e6, 4) << " MB\n";
+  for (const auto& w : r.warnings) std::cout << "warning: " << w << '\n';
   print_tensor(r.elastic);
   return 0;
 }
@@ -205,10 +237,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
                     {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
                     {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
                     {"warnings", ladder.theory.warnings}}},
-        {"linear_response", {{"solver", lr.solver}, {"degrees_of_freedom", lr.degrees_of_freedom},
-                             {"floppy_modes", optional_json(lr.floppy_modes)},
-                             {"condition_estimate", optional_json(lr.condition_estimate)},
-                             {"iterations", optional_json(lr.iterations)}, {"residual", optional_json(lr.residual)}}},
+        {"linear_response", linear_diagnostics_json(lr)},
         {"nonlinear", tensor_probe_json(ladder.nonlinear)},
         {"parameters", {{"file", a.file}, {"tolerance", options.probe.unbalanced_tolerance},
                         {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}}}};
@@ -225,6 +254,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     }
     table.write_aligned(std::cout);
     for (const auto& w : ladder.theory.warnings) std::cout << "warning: " << w << '\n';
+    for (const auto& w : lr.warnings) std::cout << "warning: linear_response: " << w << '\n';
     for (const auto& r : ladder.rungs)
       if (!r.failure.empty()) std::cout << r.model << ": " << r.failure << '\n';
   }
@@ -316,15 +346,19 @@ Command add_probe_command(CLI::App& parent) {
   app->add_flag("--central", a->central, "Also relax -strain from R and report the central-difference modulus");
   app->add_flag("--linear", a->linear,
                 "Instead of the nonlinear probe: the linear response of the contact network as it stands "
-                "(6x6 elastic tensor, isotropic bulk and shear moduli, floppy modes, condition estimate)");
+                "(6x6 elastic tensor, isotropic bulk and shear moduli; floppy and negative modes, residual, "
+                "iterations, factor size, peak memory, seconds per stage)");
   app->add_flag("--ladder", a->ladder,
                 "The ladder of models on this packing, each with its wall time and its error against the "
                 "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
                 "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
   app->add_flag("--quiet", a->quiet, "No progress on stderr");
   app->add_option("--solver", a->solver,
-                  "Linear response solver: ldlt (exact, counts floppy modes), cg (conjugate gradients, "
-                  "fast at N ~ 1e4) or auto (ldlt up to 20,000 degrees of freedom)")
+                  "Linear response solver: cholmod-minres (MINRES on the exact matrix, preconditioned by a "
+                  "CHOLMOD supernodal Cholesky of springs + |prestress|; relative residual 1e-10), ldlt "
+                  "(Eigen sparse LDL^T: exact, counts negative modes, slow above ~20,000 degrees of freedom), "
+                  "cg (Jacobi conjugate gradients, residual 1e-6; stalls near isostaticity) or auto "
+                  "(cholmod-minres). --threads sets the BLAS threads of the factorisation")
       ->capture_default_str();
   app->add_option("--format", a->format, "table or json")->capture_default_str();
   return {app, [a] { return run_probe_command(*a); }};

@@ -149,6 +149,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
     LadderOptions options;
     options.probe.unbalanced_tolerance = tolerance;
     options.probe.threads = threads;
+    options.linear.threads = threads;
     try {
       const Ladder ladder = run_ladder(packing.scene, options);
       for (const auto& r : ladder.rungs) {

@@ -42,8 +42,8 @@ struct LadderRung {
   double seconds;     // wall time of this rung alone
   double bulk_error;  // (bulk - nonlinear) / nonlinear
   double shear_error;
-  /// Why this rung has no moduli (they are NaN then): the linear response refuses a network
-  /// too close to floppy for conjugate gradients. Empty when the rung succeeded.
+  /// Why this rung has no moduli (they are NaN then): the linear-response solver refused (the
+  /// conjugate gradients near isostaticity, say). Empty when the rung succeeded.
   std::string failure;
 };
 

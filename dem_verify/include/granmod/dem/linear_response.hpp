@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "granmod/dem/scene.hpp"
 
@@ -27,20 +28,29 @@ struct ElasticTensor {
 };
 
 enum class LinearSolver {
-  automatic,           // LDL^T up to `direct_limit` degrees of freedom, conjugate gradients above
-  ldlt,                // Eigen SimplicialLDLT: exact, counts floppy modes, slow fill-in at N ~ 1e4
+  automatic,           // cholmod_minres
+  cholmod_minres,      // MINRES on K, preconditioned by CHOLMOD's supernodal LL^T of K0 + G: exact, fast
+  ldlt,                // Eigen SimplicialLDLT of K: exact, counts negative and floppy pivots, slow fill-in
   conjugate_gradient,  // Eigen ConjugateGradient, Jacobi preconditioner, OpenMP mat-vec
 };
 
 struct LinearResponseOptions {
   bool rotations = true;  // false: frictionless contacts (K_T = 0), translations only
-  double floppy_pivot = 1e-10;  // an LDL^T pivot below this times the largest counts as floppy
   LinearSolver solver = LinearSolver::automatic;
-  std::size_t direct_limit = 20'000;  // degrees of freedom (about 3,500 frictional particles)
-  double cg_tolerance = 1e-6;          // relative residual |K q - f| / |f| per strain mode
+  /// A pivot of the unit-diagonal (scaled) matrix below this in magnitude is a floppy mode
+  /// (cholmod_minres: of K0 + G; ldlt: of K, where a pivot below -floppy_pivot is negative).
+  double floppy_pivot = 1e-8;
+  double residual = 1e-10;     // cholmod_minres: |f - K q| / |f| per strain mode, unshifted K
+  double cg_tolerance = 1e-6;  // relative residual |K q - f| / |f| per strain mode
   /// Converged solves of 10,000-sphere packings took up to ~15,000 iterations at 1e-6; near
   /// isostaticity (Z* ~ 4.3) CG stalls, and a cap makes it refuse in minutes rather than hours.
   std::size_t cg_max_iterations = 100'000;
+  int threads = 0;  // OpenBLAS threads for the factorisation (0: OpenBLAS's own default)
+};
+
+/// Wall time of each stage of the solve, seconds (order and factor are zero for CG).
+struct LinearResponseStages {
+  double assemble = 0, order = 0, factor = 0, solve = 0;
 };
 
 struct LinearResponse {
@@ -48,14 +58,36 @@ struct LinearResponse {
   std::size_t degrees_of_freedom;
   std::size_t contacts_used;  // between non-rattlers
   std::size_t rattlers;       // removed with their contacts
-  /// LDL^T only: pivots below floppy_pivot x the largest, and largest / smallest pivot.
-  std::optional<std::size_t> floppy_modes;
-  std::optional<double> condition_estimate;
-  /// Conjugate gradients only: the most iterations and the worst relative residual over the
-  /// six strain modes.
-  std::optional<std::size_t> iterations;
-  std::optional<double> residual;
   std::string solver;
+  /// The worst relative residual |f - K q| / |f| over the six strain modes, unshifted K.
+  double residual = 0.0;
+  /// cholmod_minres: tiny pivots of the scaled K0 + G (modes that neither springs nor prestress
+  /// resist); ldlt: tiny pivots of the scaled K. Null with CG.
+  std::optional<std::size_t> floppy_modes;
+  /// ldlt only: the negative pivots of the scaled K, its exact count of negative modes (Sylvester).
+  std::optional<std::size_t> negative_modes;
+  /// cholmod_minres only: negative Ritz values of the preconditioned K (the Lanczos process of
+  /// MINRES, started from each strain's load) that change that strain's modulus by more than
+  /// 1e-6 of its affine value (the most over the six strains), and the change they make
+  /// together, as that fraction (the worst strain).
+  std::optional<std::size_t> negative_modes_excited;
+  std::optional<double> negative_work_fraction;
+  /// Largest / smallest non-floppy pivot of the scaled matrix factorised (direct solvers).
+  std::optional<double> condition_estimate;
+  /// Iterative solvers: the most iterations over the six strain modes (all refinement passes).
+  std::optional<std::size_t> iterations;
+  std::optional<std::size_t> refinements;   // cholmod_minres: passes after the first
+  std::optional<double> factor_nonzeros;    // direct solvers: non-zeros of the factor L
+  std::optional<double> factor_flops;       // cholmod_minres: floating-point operations of the factorisation
+  std::optional<double> factor_peak_bytes;  // cholmod_minres: CHOLMOD's peak allocation
+  std::optional<double> preconditioner_shift;  // cholmod_minres: added to the unit diagonal
+  std::optional<std::string> ordering;          // cholmod_minres: the fill-reducing ordering chosen
+  double peak_memory_bytes = 0.0;  // the process's peak resident memory after the solve
+  LinearResponseStages stages;
+  /// A load that excites negative modes: the network is unstable under that strain and the
+  /// linear answer is a saddle point, not a relaxed state.
+  bool unstable = false;
+  std::vector<std::string> warnings;
 };
 
 /// Kept: the normal and tangential contact stiffnesses K_N(delta), K_T(delta) acting on the
@@ -65,8 +97,7 @@ struct LinearResponse {
 /// the turning of the tangential forces already carried and the change of the lever arms, both
 /// O(|T| / (K_T l)). Rattlers (stats/ rule) and their contacts are removed; the three rigid
 /// translations are removed by holding one particle. Throws granmod::InvalidArgument when
-/// nothing is left to solve, or when conjugate gradients do not converge (a network close to
-/// floppy: the LDL^T solver then counts the floppy modes).
+/// nothing is left to solve, or when an iterative solver does not reach its residual.
 LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& options = {});
 
 /// The approximations below the linear response, on the same linearised network.

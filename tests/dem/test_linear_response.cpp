@@ -1,0 +1,130 @@
+// The linear-response solvers (issue 19): the default (MINRES preconditioned by CHOLMOD's
+// supernodal Cholesky of K0 + G) against LDL^T and closed forms, and the modes it reports on
+// networks whose floppy and negative modes can be counted by hand.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "granmod/dem/linear_response.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "scenes.hpp"
+
+using namespace granmod::dem;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+constexpr double radius = 1e-4;
+
+LinearResponseOptions with_solver(LinearSolver solver, bool rotations = true) {
+  LinearResponseOptions options;
+  options.solver = solver;
+  options.rotations = rotations;
+  return options;
+}
+
+}  // namespace
+
+TEST_CASE("cholmod-minres equals LDL^T on a random frictional packing to 1e-9", "[dem][linear]") {
+  PreparationOptions preparation;
+  preparation.particles = 300;
+  preparation.preparation_friction = 0.3;
+  preparation.seed = 7;
+  const PreparationResult packing = prepare_packing(preparation);
+  REQUIRE(packing.converged);
+  const LinearResponse exact = linear_response(packing.scene, with_solver(LinearSolver::ldlt));
+  const LinearResponse fast = linear_response(packing.scene, with_solver(LinearSolver::cholmod_minres));
+  CHECK(fast.residual <= 1e-10);
+  CHECK(exact.residual <= 1e-10);
+  REQUIRE(fast.iterations);
+  CHECK(*fast.iterations < 100);  // the preconditioned spectrum lies in [-1, 1]
+  CHECK(fast.factor_nonzeros);
+  CHECK(fast.stages.factor >= 0);
+  CHECK(fast.peak_memory_bytes > 0);
+  double largest = 0;
+  for (const auto& row : exact.elastic.stiffness)
+    for (double v : row) largest = std::max(largest, std::abs(v));
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) CHECK_THAT(fast.elastic.stiffness[a][b], WithinAbs(exact.elastic.stiffness[a][b], 1e-9 * largest));
+  CHECK_THAT(fast.elastic.bulk, WithinRel(exact.elastic.bulk, 1e-9));
+  CHECK_THAT(fast.elastic.shear, WithinRel(exact.elastic.shear, 1e-9));
+  // A packing in balance: whatever negative modes the prestress makes, the strains do not reach them.
+  CHECK_FALSE(fast.unstable);
+  CHECK(fast.warnings.empty());
+}
+
+TEST_CASE("cholmod-minres reproduces the FCC lattice's exact bulk modulus (SPEC 7)", "[dem][linear]") {
+  const double spacing = 2 * radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, radius, spacing);
+  const double overlap = 2 * radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * radius * overlap) / 0.8;
+  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double n = 108, volume = n * std::pow(spacing, 3) / std::sqrt(2.0);
+  const double pressure = 2 * std::sqrt(2.0) * force / (spacing * spacing);
+  const double exact = 6 * n * kn * spacing * spacing / (9 * volume) + 2.0 / 3.0 * pressure;
+  for (const bool rotations : {true, false}) {
+    const LinearResponse r = linear_response(lattice, with_solver(LinearSolver::cholmod_minres, rotations));
+    CHECK_THAT(r.elastic.bulk, WithinRel(exact, 1e-9));
+    CHECK(r.floppy_modes == std::size_t{0});
+    CHECK_FALSE(r.unstable);
+  }
+}
+
+TEST_CASE("a straight frictional chain: its spins and gears are floppy, its bending modes negative", "[dem][linear]") {
+  // Each sphere touches two neighbours on one axis. Spinning about that axis moves no contact
+  // point, under springs and prestress alike: n floppy modes. Sideways, per direction, the
+  // tangential springs leave n - 1 zero-energy modes (2n - 1 unknowns of displacement and
+  // rotation, one sphere held, against n contact constraints). Where the centres move, the
+  // compressive prestress makes such a mode negative (the chain buckles); with n even, one per
+  // direction moves no centre (neighbours rolling on each other like gears) and stays floppy.
+  for (const int n : {5, 6}) {
+    const std::size_t gears = n % 2 == 0 ? 2 : 0;
+    const Scene chain = granmod::test::chain(n, radius, 2 * radius * (1 - 1e-3), 10 * radius);
+    const LinearResponse ldlt = linear_response(chain, with_solver(LinearSolver::ldlt));
+    CHECK(ldlt.rattlers == 0);
+    CHECK(ldlt.contacts_used == std::size_t(n));
+    CHECK(ldlt.floppy_modes.value() == std::size_t(n) + gears);
+    CHECK(ldlt.negative_modes.value() == std::size_t(2 * (n - 1)) - gears);
+    const LinearResponse fast = linear_response(chain, with_solver(LinearSolver::cholmod_minres));
+    CHECK(fast.floppy_modes.value() == std::size_t(n) + gears);
+    // The chain is uniform: every sphere is a centre of symmetry, no strain loads a bending mode.
+    CHECK(fast.negative_modes_excited.value() == 0);
+    CHECK_FALSE(fast.unstable);
+    CHECK_THAT(fast.elastic.stiffness[0][0], WithinRel(ldlt.elastic.stiffness[0][0], 1e-9));
+  }
+}
+
+TEST_CASE("a frictionless simple cubic lattice: its line slides are negative modes, excited once radii vary",
+          "[dem][linear]") {
+  // Without tangential springs every line of spheres along an axis slides along it at no spring
+  // energy (3 L^2 lines, less the three through the held sphere), and the prestress of the
+  // contacts to the neighbouring lines makes each slide negative.
+  const int lattice = 4;
+  const double spacing = 2 * radius * (1 - 1e-3);
+  const LinearResponse uniform_ldlt =
+      linear_response(granmod::test::simple_cubic(lattice, radius, spacing), with_solver(LinearSolver::ldlt, false));
+  CHECK(uniform_ldlt.floppy_modes.value() == 0);
+  CHECK(uniform_ldlt.negative_modes.value() == std::size_t(3 * lattice * lattice - 3));
+  // Equal spheres: by symmetry no strain loads a slide, and the state is the affine one.
+  const LinearResponse uniform =
+      linear_response(granmod::test::simple_cubic(lattice, radius, spacing), with_solver(LinearSolver::cholmod_minres, false));
+  CHECK(uniform.negative_modes_excited.value() == 0);
+  CHECK_FALSE(uniform.unstable);
+  CHECK_THAT(uniform.elastic.bulk, WithinRel(uniform_ldlt.elastic.bulk, 1e-9));
+
+  // Radii varied by up to 3e-4 (overlaps by up to 30 %): the contacts' prestress differs, a
+  // shear strain pushes whole lines along themselves, and only the (negative) prestress resists.
+  // Flagged, with a warning.
+  const Scene varied = granmod::test::simple_cubic(lattice, radius, spacing, 3e-4, 3);
+  const LinearResponse unstable = linear_response(varied, with_solver(LinearSolver::cholmod_minres, false));
+  CHECK(unstable.residual <= 1e-10);
+  CHECK(unstable.negative_modes_excited.value() > 0);
+  CHECK(unstable.negative_work_fraction.value() > 1e-4);
+  CHECK(unstable.unstable);
+  REQUIRE(unstable.warnings.size() == 1);
+  CHECK_THAT(unstable.warnings[0], Catch::Contains("unstable"));
+  // The solve is still exact: LDL^T gives the same (saddle-point) tensor.
+  const LinearResponse varied_ldlt = linear_response(varied, with_solver(LinearSolver::ldlt, false));
+  CHECK(varied_ldlt.negative_modes.value() == std::size_t(3 * lattice * lattice - 3));
+  CHECK_THAT(unstable.elastic.shear, WithinRel(varied_ldlt.elastic.shear, 1e-8));
+}

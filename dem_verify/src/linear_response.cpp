@@ -359,10 +359,6 @@ Matrix3 stress_sum(const Network& network, const DofMap& map, const Matrix3& gra
   return sum;
 }
 
-}  // namespace
-
-namespace {
-
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 

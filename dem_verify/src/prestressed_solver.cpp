@@ -11,6 +11,7 @@
 #include <cstring>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 #include "granmod/theory/errors.hpp"
@@ -48,9 +49,12 @@ class SupernodalFactor : public Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<
   SupernodalFactor() {
     cholmod().print = 0;  // failures are reported by this module, not on stderr
     // SuiteSparse's allocator is one process-wide table; these two entries behave as malloc
-    // and calloc do, so setting them again (or from another solver) changes nothing else.
-    SuiteSparse_config.malloc_func = huge_page_malloc;
-    SuiteSparse_config.calloc_func = huge_page_calloc;
+    // and calloc do, so nothing else in the process sees a difference.
+    static std::once_flag allocator;
+    std::call_once(allocator, [] {
+      SuiteSparse_config.malloc_func = huge_page_malloc;
+      SuiteSparse_config.calloc_func = huge_page_calloc;
+    });
   }
 
   // The pivots: squares of L's diagonal, in the factor's (permuted) order.

@@ -85,8 +85,27 @@ bulk = (c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9
 assert abs(bulk / linear["bulk"] - 1) < 1e-12
 # The nonlinear probe (secant, 1 % stress change) and the linear response agree to a few %.
 assert abs(probe["modulus"] / linear["bulk"] - 1) < 0.05, (probe["modulus"], linear["bulk"])
-for key in ("floppy_modes", "condition_estimate", "degrees_of_freedom", "solver"):
-    assert key in linear, key
+for key in ("floppy_modes", "condition_estimate", "degrees_of_freedom", "solver", "negative_modes_excited",
+            "factor_nonzeros", "factor_flops", "peak_memory_bytes", "iterations"):
+    assert key in linear and linear[key] is not None, key
+assert linear["solver"].startswith("MINRES"), linear["solver"]
+assert linear["residual"] <= 1e-10 and linear["unstable"] is False and linear["warnings"] == []
+assert set(linear["stage_seconds"]) == {"assemble", "order", "factor", "solve"}
+assert all(v >= 0 for v in linear["stage_seconds"].values())
+PY
+
+# The other two solvers give the same tensor (LDL^T exactly, CG to its residual 1e-6).
+for solver in ldlt cg; do
+  "$granmod" probe "$work/p.json" --linear --solver $solver --format json >"$work/linear_$solver.json" \
+    || fail "probe --linear --solver $solver failed"
+done
+/usr/bin/python3 - "$work/linear.json" "$work/linear_ldlt.json" "$work/linear_cg.json" <<'PY' || failures=$((failures + 1))
+import json, sys
+fast, ldlt, cg = (json.load(open(f)) for f in sys.argv[1:4])
+assert abs(fast["bulk"] / ldlt["bulk"] - 1) < 1e-9 and abs(fast["shear"] / ldlt["shear"] - 1) < 1e-9
+assert abs(fast["bulk"] / cg["bulk"] - 1) < 1e-6 and abs(fast["shear"] / cg["shear"] - 1) < 1e-6
+assert ldlt["negative_modes"] is not None and fast["negative_modes"] is None
+assert cg["floppy_modes"] is None and cg["factor_nonzeros"] is None
 PY
 
 "$granmod" probe "$work/p.json" --ladder --quiet --format json >"$work/ladder.json" || fail "probe --ladder failed"

@@ -512,9 +512,10 @@ Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, 
   if (s.negative_modes_excited > 0) {
     result.unstable = true;
     result.warnings.push_back("the strain loads excite " + std::to_string(s.negative_modes_excited) +
-                              " negative mode(s) of the stiffness matrix (they change a modulus by up to " +
+                              " negative mode(s) of the linearised stiffness matrix K0 - G (they change a modulus by " +
                               format_number(s.negative_work_fraction) +
-                              " of its affine value): the state is unstable and the moduli are those of a saddle point");
+                              " of its affine value): under this linearisation the state is unstable, a saddle point, "
+                              "and the moduli are those of the saddle; compare the nonlinear probe");
   }
   return s.solution;
 }

@@ -23,8 +23,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// The factor of a 10,000-sphere packing takes ~300 MB, and touching it page by page (4 KiB)
-// cost a fifth of the factorisation on this project's machines. Blocks of 8 MiB and more are
+// The factor of a 10,000-sphere packing takes ~300 MB, and the page faults of first touching
+// it in 4 KiB pages were a fifth of a one-thread profile. Blocks of 8 MiB and more are
 // therefore asked for on 2 MiB boundaries and marked for transparent huge pages (where the
 // kernel offers them; nothing changes elsewhere). The memory is ordinary: free() releases it.
 void* huge_page_malloc(std::size_t bytes) {
@@ -240,7 +240,11 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   factor.cholmod().nmethods = 1;
   factor.cholmod().method[0].ordering = CHOLMOD_NESDIS;
   factor.analyzePattern(m);
-  if (factor.info() != Eigen::Success) throw InvalidArgument("linear response: CHOLMOD could not order the stiffness matrix");
+  if (factor.info() != Eigen::Success) {
+    throw InvalidArgument(factor.cholmod().status == CHOLMOD_OUT_OF_MEMORY
+                              ? "linear response: out of memory ordering the stiffness matrix; --solver cg needs no factor"
+                              : "linear response: CHOLMOD could not order the stiffness matrix");
+  }
   result.seconds_order = seconds_since(start);
   result.ordering = factor.ordering();
   result.factor_nonzeros = factor.cholmod().lnz;
@@ -256,6 +260,11 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
     if (factor.info() == Eigen::Success) {
       result.shift = shift;
       break;
+    }
+    if (factor.cholmod().status == CHOLMOD_OUT_OF_MEMORY) {
+      throw InvalidArgument("linear response: out of memory for the factor (" + format_number(result.factor_nonzeros) +
+                            " non-zeros, about " + format_number(8e-9 * result.factor_nonzeros) +
+                            " GB); --solver cg needs no factor");
     }
     if (shift > 1e-6) throw InvalidArgument("linear response: the scaled K0 + G could not be factorised even shifted by 1e-6");
   }

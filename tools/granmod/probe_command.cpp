@@ -14,6 +14,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/errors.hpp"
+#include "probe_reports.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -47,12 +48,6 @@ LinearResponseOptions linear_options(const ProbeArguments& a) {
   return options;
 }
 
-ordered_json tensor_json(const ElasticTensor& t) {
-  ordered_json rows = ordered_json::array();
-  for (const auto& row : t.stiffness) rows.push_back(row);
-  return rows;
-}
-
 void print_tensor(const ElasticTensor& t) {
   std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear " << rounded(t.shear, 6)
             << " Pa (isotropic averages), dsigma_12/dgamma_12 " << rounded(t.shear_12, 6)
@@ -64,44 +59,11 @@ void print_tensor(const ElasticTensor& t) {
   }
 }
 
-template <class T>
-ordered_json optional_json(const std::optional<T>& value) {
-  return value ? ordered_json(*value) : ordered_json(nullptr);
-}
-
-// What the linear-response solver saw (null where a solver does not measure it).
-ordered_json linear_diagnostics_json(const LinearResponse& r) {
-  return {{"solver", r.solver},
-          {"degrees_of_freedom", r.degrees_of_freedom},
-          {"contacts_used", r.contacts_used},
-          {"rattlers_removed", r.rattlers},
-          {"residual", r.residual},
-          {"floppy_modes", optional_json(r.floppy_modes)},
-          {"negative_modes", optional_json(r.negative_modes)},
-          {"negative_modes_excited", optional_json(r.negative_modes_excited)},
-          {"negative_work_fraction", optional_json(r.negative_work_fraction)},
-          {"unstable", r.unstable},
-          {"condition_estimate", optional_json(r.condition_estimate)},
-          {"iterations", optional_json(r.iterations)},
-          {"refinements", optional_json(r.refinements)},
-          {"factor_nonzeros", optional_json(r.factor_nonzeros)},
-          {"factor_flops", optional_json(r.factor_flops)},
-          {"factor_peak_bytes", optional_json(r.factor_peak_bytes)},
-          {"peak_memory_bytes", r.peak_memory_bytes},
-          {"preconditioner_shift", optional_json(r.preconditioner_shift)},
-          {"ordering", optional_json(r.ordering)},
-          {"stage_seconds",
-           {{"assemble", r.stages.assemble}, {"order", r.stages.order}, {"factor", r.stages.factor}, {"solve", r.stages.solve}}},
-          {"warnings", r.warnings}};
-}
-
 // Exit status 1 with one line when a relaxation ran out of steps (the results are still printed).
 int report_unconverged() {
   std::cerr << "granmod probe: a relaxation did not reach the tolerance within --max-steps\n";
   return 1;
 }
-
-constexpr const char* voigt_order = "11 22 33 23 13 12, engineering shear strains, compression positive";
 
 int run_linear_response(const ProbeArguments& a, const std::string& format) {
   PackingData data;
@@ -113,9 +75,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   LinearResponse r;
   with_option(a.file, [&] { r = linear_response(data.scene, options); });
   const double seconds = seconds_since(start);
-  ordered_json out = {{"bulk", r.elastic.bulk}, {"shear", r.elastic.shear}, {"shear_12", r.elastic.shear_12},
-                      {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order}};
-  out.update(linear_diagnostics_json(r));
+  ordered_json out = linear_response_json(r);
   out["rotations"] = options.rotations;
   out["seconds"] = seconds;
   out["parameters"] = {{"file", a.file}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
@@ -140,17 +100,6 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   return 0;
 }
 
-ordered_json matrix_json(const Mat3& m) {
-  ordered_json rows = ordered_json::array();
-  for (const auto& row : m.m) rows.push_back({row[0], row[1], row[2]});
-  return rows;
-}
-
-ordered_json ratio_json(const stats::RatioMeasure& r) {
-  return {{"mean_ratio", r.mean_ratio}, {"ratio_of_sums", r.ratio_of_sums}, {"used", r.used},
-          {"left_out", r.left_out}, {"floor", r.floor}};
-}
-
 ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
   ProbeOptions options;
   options.mode = mode == "shear" ? ProbeMode::shear : ProbeMode::volume;
@@ -165,23 +114,6 @@ ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
   options.max_steps_per_stage = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   options.central_difference = a.central;
   return options;
-}
-
-ordered_json stage_json(const ProbeStage& stage) {
-  return {{"steps", stage.steps}, {"seconds", stage.seconds}, {"converged", stage.converged}};
-}
-
-ordered_json tensor_probe_json(const TensorProbeResult& t) {
-  ordered_json strain = ordered_json::array(), stages = ordered_json::array();
-  for (std::size_t k = 0; k < 6; ++k) {
-    strain.push_back(t.strain[k]);
-    ordered_json stage = {{"forward", stage_json(t.forward[k])}};
-    if (t.reverse[k]) stage["reverse"] = stage_json(*t.reverse[k]);
-    stages.push_back(stage);
-  }
-  return {{"bulk", t.elastic.bulk}, {"shear", t.elastic.shear}, {"shear_12", t.elastic.shear_12},
-          {"stiffness_voigt", tensor_json(t.elastic)}, {"voigt_order", voigt_order}, {"strain", strain},
-          {"stages", stages}, {"seconds", t.seconds}, {"converged", t.converged}, {"friction", t.friction_model}};
 }
 
 int run_tensor_probe_command(const ProbeArguments& a, const std::string& format) {
@@ -222,25 +154,9 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   const auto& m = ladder.theory.measurement;
   const auto& lr = ladder.linear;
   if (format == "json") {
-    ordered_json rungs = ordered_json::array();
-    for (const auto& r : ladder.rungs) {
-      rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
-                       {"relative_error", {{"bulk", r.bulk_error}, {"shear", r.shear_error}}}});
-      if (!r.failure.empty()) rungs.back()["failure"] = r.failure;
-    }
-    ordered_json out = {
-        {"ladder", rungs},
-        {"packing", {{"particles", data.scene.particles.size()}, {"pressure", m.pressure}, {"phi", m.solid_fraction},
-                     {"Z", m.coordination.z}, {"Z_star", m.coordination.z_star},
-                     {"rattler_fraction", m.coordination.rattler_fraction}}},
-        {"theory", {{"fitted_family", ladder.theory.fitted_family},
-                    {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
-                    {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
-                    {"warnings", ladder.theory.warnings}}},
-        {"linear_response", linear_diagnostics_json(lr)},
-        {"nonlinear", tensor_probe_json(ladder.nonlinear)},
-        {"parameters", {{"file", a.file}, {"tolerance", options.probe.unbalanced_tolerance},
-                        {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}}}};
+    ordered_json out = ladder_json(ladder, data.scene.particles.size());
+    out["parameters"] = {{"file", a.file}, {"tolerance", options.probe.unbalanced_tolerance},
+                         {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}};
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
@@ -278,30 +194,10 @@ int run_probe_command(const ProbeArguments& a) {
   with_option(a.file, [&] { result = run_probe(data.scene, options); });
   const auto& z = result.irreversibility;
   const bool converged = result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
-  ordered_json out = {
-      {"modulus", result.modulus},
-      {"modulus_kind", result.mode == ProbeMode::volume ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma_12"},
-      {"central_modulus", result.central_modulus ? ordered_json(*result.central_modulus) : ordered_json(nullptr)},
-      {"mode", mode},
-      {"strain", result.strain},
-      {"stress", {{"R", matrix_json(result.reference.stress)}, {"F", matrix_json(result.forward.stress)},
-                  {"B", matrix_json(result.backward.stress)}}},
-      {"zeta", ratio_json(z.zeta)},
-      {"chi", ratio_json(z.chi)},
-      {"contacts", {{"reference", z.reference}, {"matched", z.matched}, {"left_out", z.zeta.left_out},
-                    {"gained", z.gained}, {"lost", z.lost}}},
-      {"steps", {{"F", result.forward.steps}, {"B", result.backward.steps},
-                 {"reverse", result.reverse ? ordered_json(result.reverse->steps) : ordered_json(nullptr)}}},
-      {"seconds", {{"F", result.forward.seconds}, {"B", result.backward.seconds},
-                   {"reverse", result.reverse ? ordered_json(result.reverse->seconds) : ordered_json(nullptr)}}},
-      {"converged", converged},
-      {"reference", {{"pressure", result.reference_measurement.pressure},
-                     {"Z", result.reference_measurement.coordination.z},
-                     {"Z_star", result.reference_measurement.coordination.z_star},
-                     {"phi", result.reference_measurement.solid_fraction}}},
-      {"parameters", {{"file", a.file}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
-                      {"friction", result.friction_model}, {"central_difference", options.central_difference},
-                      {"granmod_version", GRANMOD_VERSION}}}};
+  ordered_json out = probe_json(result);
+  out["parameters"] = {{"file", a.file}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
+                       {"friction", result.friction_model}, {"central_difference", options.central_difference},
+                       {"granmod_version", GRANMOD_VERSION}};
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
   } else {

@@ -1,5 +1,5 @@
 # The probe's JSON documents, shared with the Python module (python/).
-add_library(granmod_reports STATIC probe_reports.cpp)
+add_library(granmod_reports STATIC probe_reports.cpp fit_reports.cpp)
 target_link_libraries(granmod_reports PUBLIC granmod::dem nlohmann_json::nlohmann_json)
 target_include_directories(granmod_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 granmod_warnings(granmod_reports)

@@ -15,6 +15,7 @@
 #include "granmod/stats/histogram.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
+#include "fit_reports.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -99,60 +100,22 @@ int run_fit_forces(const FitForcesArguments& arguments) {
       }
     };
   }
-  const std::vector<ModelFit> fits = fit_models(*sample, families, bootstrap);
-  const std::size_t best = best_by_aic(fits);
-  std::vector<std::string> warnings;
-  std::optional<TailFit> tail;
-  try {
-    tail = fit_exponential_tail(*sample, tail_min);
-  } catch (const granmod::InvalidArgument& error) {
-    warnings.push_back(error.what());
-  }
-  if (sample->zero_count() > 0) {
-    warnings.push_back(std::to_string(sample->zero_count()) + " zero force(s) left out of every fit");
-  }
-  const double sample_factor = theory::stiffness_factor_sample(data.values);
+  const ForceFitReport report = fit_force_sample(*sample, data.values, families, bootstrap, tail_min);
+  const std::vector<ModelFit>& fits = report.fits;
+  const std::size_t best = report.best;
+  const std::vector<std::string>& warnings = report.warnings;
+  const double sample_factor = report.sample_factor;
   const double best_factor = stiffness_factor(fits[best].law);
   if (!arguments.histogram_path.empty()) write_histogram(arguments.histogram_path, *sample, bins, fits);
 
   if (format == "json") {
-    ordered_json models = ordered_json::array();
-    for (const auto& f : fits) {
-      ordered_json params = ordered_json::object();
-      for (const auto& p : parameters(f.law)) params[p.name] = p.value;
-      ordered_json ci = ordered_json::object();
-      for (const auto& interval : f.intervals) ci[interval.name] = {interval.low, interval.high};
-      models.push_back({{"name", family_name(family_of(f.law))},
-                        {"params", params},
-                        {"loglik", f.log_likelihood},
-                        {"aic", f.aic},
-                        {"bic", f.bic},
-                        {"ks", {{"statistic", f.ks.statistic}, {"p_value", f.ks.p_value}}},
-                        {"ci", ci},
-                        {"bootstrap_replicas_used", f.bootstrap_replicas_used},
-                        {"stiffness_factor", stiffness_factor(f.law)}});
-    }
-    ordered_json out = {
-        {"file", arguments.file},
-        {"file_format", data.file_format},
-        {"column", data.column},
-        {"n", sample->size()},
-        {"n_zero", sample->zero_count()},
-        {"mean", sample->mean_force()},
-        {"models", models},
-        {"best", family_name(family_of(fits[best].law))},
-        {"tail", tail ? ordered_json{{"beta", tail->beta}, {"stderr", tail->standard_error},
-                                     {"f_min", tail->f_min}, {"n", tail->count}}
-                      : ordered_json(nullptr)},
-        {"stiffness_factor",
-         {{"sample", sample_factor}, {"best_model", best_factor},
-          {"exponential", theory::stiffness_factor_exponential()}}},
-        {"warnings", warnings},
-        {"parameters",
-         {{"models", arguments.models}, {"tail_min", tail_min}, {"bootstrap", bootstrap.replicas},
-          {"seed", bootstrap.seed}, {"ci_level", bootstrap.level},
-          {"histogram", arguments.histogram_path}, {"bins", bins},
-          {"granmod_version", GRANMOD_VERSION}}}};
+    ordered_json out = {{"file", arguments.file}, {"file_format", data.file_format}, {"column", data.column}};
+    out.update(force_fit_json(*sample, report));
+    out["parameters"] =
+        {{"models", arguments.models}, {"tail_min", tail_min}, {"bootstrap", bootstrap.replicas},
+         {"seed", bootstrap.seed}, {"ci_level", bootstrap.level},
+         {"histogram", arguments.histogram_path}, {"bins", bins},
+         {"granmod_version", GRANMOD_VERSION}};
     std::cout << out.dump(2) << '\n';
     return 0;
   }
@@ -173,7 +136,9 @@ int run_fit_forces(const FitForcesArguments& arguments) {
     for (const auto& p : parameters(f.law)) {
       params += (params.empty() ? "" : " ") + p.name + "=" + rounded(p.value, 5);
       for (const auto& interval : f.intervals) {
-        if (interval.name == p.name) params += "[" + rounded(interval.low, 4) + "," + rounded(interval.high, 4) + "]";
+        if (interval.name != p.name) continue;
+        // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "[" + std::string here.
+        params.append("[").append(rounded(interval.low, 4)).append(",").append(rounded(interval.high, 4)).append("]");
       }
     }
     table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8),
@@ -181,7 +146,7 @@ int run_fit_forces(const FitForcesArguments& arguments) {
                    rounded(stiffness_factor(f.law), 6), i == best ? "*" : ""});
   }
   table.write_aligned(std::cout);
-  if (tail) {
+  if (const auto& tail = report.tail) {
     std::cout << "tail f > " << exact(tail->f_min) << ": beta = " << rounded(tail->beta, 5) << " +- "
               << rounded(tail->standard_error, 3) << " (n = " << tail->count << ")\n";
   }

@@ -12,9 +12,12 @@ option(GRANMOD_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(GRANMOD_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANMOD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANMOD_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
+option(GRANMOD_BUILD_PYTHON "Build the Python module when pybind11 and Python 3 are found (not with GRANMOD_SANITIZE)" ON)
 option(GRANMOD_NATIVE "Optimise for this machine's processor (-march=native); binaries then run only on such processors" OFF)
 
 include(GNUInstallDirs)
+# The static libraries also go into the Python module, a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(cmake/GranmodWarnings.cmake)
 include(cmake/GranmodLibrary.cmake)
 
@@ -46,6 +49,21 @@ if(GRANMOD_BUILD_TESTS)
   include(CTest)
   include(Catch)
   add_subdirectory(tests)
+endif()
+
+# After the tests: the module's pytest suite registers with CTest.
+if(GRANMOD_BUILD_PYTHON AND NOT GRANMOD_SANITIZE)
+  # Debian's interpreter, which sees Debian's numpy (the first python3 on PATH may not).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: the Python module is not built (Debian: pybind11-dev python3-dev)")
+  endif()
 endif()
 
 # Installed CMake package: find_package(granmod) gives granmod::theory and granmod::stats.

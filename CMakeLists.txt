@@ -48,10 +48,10 @@ if(GRANMOD_BUILD_TESTS)
   find_package(Catch2 2.13 REQUIRED)
   include(CTest)
   include(Catch)
-  add_subdirectory(tests)
 endif()
 
-# After the tests: the module's pytest suite registers with CTest.
+# After include(CTest), so that its pytest suite registers; before tests/, whose notebook test
+# imports it.
 if(GRANMOD_BUILD_PYTHON AND NOT GRANMOD_SANITIZE)
   # Debian's interpreter, which sees Debian's numpy (the first python3 on PATH may not).
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -64,6 +64,10 @@ if(GRANMOD_BUILD_PYTHON AND NOT GRANMOD_SANITIZE)
   else()
     message(STATUS "pybind11 not found: the Python module is not built (Debian: pybind11-dev python3-dev)")
   endif()
+endif()
+
+if(GRANMOD_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()
 
 # Installed CMake package: find_package(granmod) gives granmod::theory and granmod::stats.

@@ -6,8 +6,14 @@ if(NOT GRANMOD_SANITIZE)
   set(small_sweep ${CMAKE_BINARY_DIR}/sweep-small)
   add_test(NAME sweep/small COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_small.sh $<TARGET_FILE:granmod> ${small_sweep})
   set_tests_properties(sweep/small PROPERTIES FIXTURES_SETUP small_sweep)
-  add_test(NAME notebooks/figures
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebooks.sh ${PROJECT_SOURCE_DIR}/notebooks ${small_sweep}
-            ${CMAKE_BINARY_DIR}/notebook-figures)
-  set_tests_properties(notebooks/figures PROPERTIES FIXTURES_REQUIRED small_sweep)
+  # The notebook draws its theory curves through the Python module.
+  if(TARGET granmod_python)
+    add_test(NAME notebooks/figures
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebooks.sh ${PROJECT_SOURCE_DIR}/notebooks ${small_sweep}
+              ${CMAKE_BINARY_DIR}/notebook-figures)
+    set_tests_properties(notebooks/figures PROPERTIES FIXTURES_REQUIRED small_sweep
+      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:granmod_python>")
+  else()
+    message(STATUS "no Python module: the notebook test is not run")
+  endif()
 endif()

@@ -140,6 +140,16 @@ std::vector<Eigen::Index> active_columns(const std::vector<MinresColumn>& column
   return active;
 }
 
+// r' M^-1 r for y = M^-1 r: never negative for a positive definite M, except by round-off once
+// r itself has vanished against the start (`start` = sqrt(b' M^-1 b)), which counts as zero.
+template <class R, class Y>
+double preconditioned_norm2(const R& r, const Y& y, double start) {
+  const double ry = r.dot(y);
+  if (ry >= 0) return ry;
+  if (-ry <= 1e-24 * start * start) return 0.0;
+  throw InvalidArgument("linear response: the preconditioner is not positive definite");
+}
+
 // Runs preconditioned MINRES on a x = b for each column of b, from x = 0, until each column's
 // preconditioned residual estimate falls below `tolerance` times its start.
 template <class Apply, class Precondition>
@@ -151,8 +161,7 @@ Eigen::MatrixXd minres(const Apply& apply, const Precondition& precondition, con
   columns.assign(static_cast<std::size_t>(m), {});
   for (Eigen::Index c = 0; c < m; ++c) {
     auto& col = columns[static_cast<std::size_t>(c)];
-    const double by = b.col(c).dot(y.col(c));
-    if (by < 0) throw InvalidArgument("linear response: the preconditioner is not positive definite");
+    const double by = preconditioned_norm2(b.col(c), y.col(c), 0.0);
     col.beta1 = col.beta = col.phibar = std::sqrt(by);
     col.active = col.beta1 > 0;
   }
@@ -177,8 +186,7 @@ Eigen::MatrixXd minres(const Apply& apply, const Precondition& precondition, con
       const Eigen::Index c = active[a];
       auto& col = columns[static_cast<std::size_t>(c)];
       y.col(c) = preconditioned.col(static_cast<Eigen::Index>(a));
-      const double ry = r2.col(c).dot(y.col(c));
-      if (ry < 0) throw InvalidArgument("linear response: the preconditioner is not positive definite");
+      const double ry = preconditioned_norm2(r2.col(c), y.col(c), col.beta1);
       col.old_beta = col.beta;
       col.beta = std::sqrt(ry);
       col.offdiagonal.push_back(col.beta);

@@ -158,7 +158,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
         if (!r.failure.empty()) row["ladder_error"] = r.failure;
       }
     } catch (const granmod::InvalidArgument& error) {
-      // Near isostaticity the linear response may refuse (floppy network); the point stands.
+      // A ladder that cannot run at all (no contacts between non-rattlers, say) leaves the point standing.
       row["ladder_error"] = error.what();
     }
     ladder_seconds = seconds_since(ladder_start);

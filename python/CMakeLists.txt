@@ -3,7 +3,7 @@
 pybind11_add_module(granmod_python NO_EXTRAS granmod_module.cpp)  # no LTO: a long serial link for nothing measurable
 set_target_properties(granmod_python PROPERTIES OUTPUT_NAME granmod
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod_reports)
+target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod_cli_common)
 target_compile_definitions(granmod_python PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_warnings(granmod_python)
 

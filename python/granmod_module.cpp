@@ -11,17 +11,22 @@
 #include <string>
 #include <vector>
 
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
 #include "fit_reports.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/force_sample.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/fluctuation.hpp"
 #include "granmod/theory/prediction.hpp"
+#include "pack_run.hpp"
+#include "preparation_pressure.hpp"
 #include "probe_reports.hpp"
 
 namespace py = pybind11;
@@ -358,6 +363,62 @@ py::object ladder(const std::string& path, const std::string& solver, double tol
   return to_python(document);
 }
 
+double in_open_interval(const char* name, double value, double low, double high) {
+  if (!(value > low && value < high)) {
+    throw py::value_error(std::string(name) + ": must be in (" + format_number(low) + ", " + format_number(high) +
+                          "), got " + format_number(value));
+  }
+  return value;
+}
+
+// `granmod pack --out OUT --format json`: the same checks, the same file, the same summary.
+// `progress`, if given, is called with a dict at each of the preparation's progress reports.
+py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep, std::uint64_t seed, int threads,
+                double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
+                double max_steps, const py::object& progress) {
+  dem::PreparationOptions options;
+  if (n < dem::smallest_packing || n > 100'000'000) {
+    throw py::value_error("n: must be in [" + std::to_string(dem::smallest_packing) + ", 1e8], got " + std::to_string(n));
+  }
+  options.particles = n;
+  if (!cli::accepted_pressure(p0)) {
+    throw py::value_error("p0: must be in " + cli::pressure_range() + " Pa, got " + format_number(p0));
+  }
+  options.pressure = p0;
+  if (!(mu_prep >= 0) || !std::isfinite(mu_prep)) throw py::value_error("mu_prep: must be >= 0, got " + format_number(mu_prep));
+  options.preparation_friction = mu_prep;
+  options.seed = seed;
+  options.threads = thread_count(threads);
+  options.initial_solid_fraction = in_open_interval("phi0", phi0, 0.0, 0.45);
+  options.tolerances.pressure = in_open_interval("pressure_tolerance", pressure_tolerance, 0.0, 1.0);
+  options.tolerances.deviatoric = in_open_interval("deviatoric_tolerance", deviatoric_tolerance, 0.0, 1.0);
+  options.tolerances.unbalanced = in_open_interval("unbalanced_tolerance", unbalanced_tolerance, 0.0, 1.0);
+  if (!(max_steps >= 1 && max_steps <= 1e15)) throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
+  options.max_steps = static_cast<std::uint64_t>(max_steps);
+  try {
+    cli::require_writable_file("out", out);
+  } catch (const cli::UsageError& error) {
+    throw py::value_error(error.what());
+  }
+  std::function<void(const dem::PreparationProgress&)> report;
+  if (!progress.is_none()) {
+    report = [&progress](const dem::PreparationProgress& p) {
+      const py::gil_scoped_acquire acquire;
+      progress(py::dict(py::arg("stage") = p.stage, py::arg("outer_iteration") = p.outer_iteration,
+                        py::arg("pressure") = p.pressure, py::arg("solid_fraction") = p.solid_fraction,
+                        py::arg("coordination") = p.coordination,
+                        py::arg("unbalanced_force_ratio") = p.unbalanced_force_ratio, py::arg("steps") = p.steps,
+                        py::arg("steps_per_second") = p.steps_per_second));
+    };
+  }
+  nlohmann::ordered_json summary;
+  {
+    py::gil_scoped_release release;
+    summary = with_name("pack", [&] { return cli::make_packing(options, out, report); });
+  }
+  return to_python(summary);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(granmod, m) {
@@ -372,6 +433,14 @@ PYBIND11_MODULE(granmod, m) {
         "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
         "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
         "such as fit_forces(...)['stiffness_factor']['sample']). Raises ValueError on bad input.");
+  m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = 1000, py::arg("p0") = 1e5, py::arg("mu_prep"),
+        py::arg("seed") = 1, py::arg("threads") = 1, py::arg("phi0") = 0.3, py::arg("pressure_tolerance") = 1e-3,
+        py::arg("deviatoric_tolerance") = 1e-3, py::arg("unbalanced_tolerance") = 1e-4, py::arg("max_steps") = 2e7,
+        py::arg("progress") = py::none(),
+        "Makes a packing (`granmod pack`): n spheres of the paper's glass compressed to p0 (Pa) with\n"
+        "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
+        "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"
+        "(stage, steps, pressure, coordination, ...) at each progress report.");
   m.def("fit_forces", &fit_forces, py::arg("forces"), py::kw_only(),
         py::arg("models") = std::vector<std::string>{"exponential", "gamma", "weibull", "lognormal", "mueth"},
         py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,

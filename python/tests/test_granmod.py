@@ -162,3 +162,39 @@ def test_bad_keywords_of_the_packing_calls(packing):
         with pytest.raises(ValueError) as error:
             call()
         assert message in str(error.value)
+
+
+def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
+    ours, theirs = tmp_path / "ours.json", tmp_path / "theirs.json"
+    reports = []
+    summary = granmod.pack(str(ours), n=100, p0=1e5, mu_prep=0.3, seed=4, progress=reports.append)
+    reference = cli("pack", "--n", "100", "--p0", "1e5", "--mu-prep", "0.3", "--seed", "4", "--out", str(theirs),
+                    "--format", "json")
+    a, b = json.load(open(ours)), json.load(open(theirs))
+    assert a["particles"] == b["particles"] and a["contacts"] == b["contacts"] and a["cell"] == b["cell"]
+    for key in ("phi", "Z", "Z_star", "pressure", "steps", "force_evaluations", "converged", "contact_law"):
+        assert summary[key] == reference[key], key
+    assert summary["converged"]
+    assert reports and all({"stage", "steps", "pressure", "coordination"} <= set(r) for r in reports)
+    # The packing it wrote is one every other call reads.
+    assert granmod.read_packing(str(ours))["particles"]["radius"].shape == (100,)
+
+
+@pytest.mark.parametrize("keywords, message", [
+    (dict(mu_prep=-1.0), "mu_prep"),
+    (dict(mu_prep=0.3, p0=1e9), "p0: must be in (0, "),
+    (dict(mu_prep=0.3, n=5), "n: must be in [14"),
+    (dict(mu_prep=0.3, phi0=0.6), "phi0"),
+    (dict(mu_prep=0.3, threads=0), "threads"),
+])
+def test_pack_refuses_bad_keywords(tmp_path, keywords, message):
+    with pytest.raises(ValueError) as error:
+        granmod.pack(str(tmp_path / "p.json"), **keywords)
+    assert message in str(error.value)
+    assert not (tmp_path / "p.json").exists()
+
+
+def test_pack_refuses_an_unwritable_output_before_any_work():
+    with pytest.raises(ValueError) as error:
+        granmod.pack("/nonexistent/folder/p.json", mu_prep=0.3)
+    assert "/nonexistent/folder/p.json" in str(error.value)

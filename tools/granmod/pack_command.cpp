@@ -11,6 +11,7 @@
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "preparation_pressure.hpp"
+#include "pack_run.hpp"
 #include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
@@ -41,20 +42,6 @@ struct PackArguments {
   bool quiet = false;
 };
 
-ordered_json measurement_json(const Measurement& m) {
-  return {{"phi", m.solid_fraction},
-          {"Z", m.coordination.z},
-          {"Z_star", m.coordination.z_star},
-          {"rattler_fraction", m.coordination.rattler_fraction},
-          {"pressure", m.pressure},
-          {"deviatoric_over_p", m.deviatoric_over_p},
-          {"unbalanced_force_ratio", m.unbalanced_force_ratio},
-          {"unbalanced_torque_ratio", m.unbalanced_torque_ratio},
-          {"rattler_unbalanced_force_ratio", m.rattler_unbalanced_ratio},
-          {"kinetic_pressure", m.kinetic_stress.trace() / 3},
-          {"contacts", m.contacts}};
-}
-
 int run_pack(const PackArguments& a) {
   PreparationOptions options;
   options.particles = parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
@@ -81,59 +68,34 @@ int run_pack(const PackArguments& a) {
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
 
-  ordered_json parameters = {{"n", options.particles}, {"p0", options.pressure}, {"mu_prep", options.preparation_friction},
-                             {"phi0", options.initial_solid_fraction}, {"seed", options.seed}, {"threads", options.threads},
-                             {"radius", options.radius}, {"shear_modulus", options.material.elastic.shear_modulus()},
-                             {"poisson", options.material.elastic.poisson_ratio()}, {"density", options.material.density},
-                             {"pressure_tolerance", options.tolerances.pressure},
-                             {"deviatoric_tolerance", options.tolerances.deviatoric},
-                             {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
-                             {"relaxation", "FIRE (Bitzek et al. 2006), max step 0.35 sqrt(m*/K_N)"},
-                             {"mass_scaling", 1.0},
-                             {"time_scaling",
-                              "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
-                              "short) FIRE with the cell relaxed under p0, its inertia " + exact(cell_inertia_share) +
-                                  " x the particles' mass"},
-                             {"granmod_version", GRANMOD_VERSION}};
-  PreparationResult result;
+  ordered_json summary;
   try {
-    result = prepare_packing(options, progress);
-  } catch (const PreparationBlowUp& error) {
+    summary = make_packing(options, a.out, progress);
+  } catch (...) {
     if (show_progress) std::cerr << '\n';
-    const std::string saved = a.out + ".last-good.json";
-    write_scene_packing(saved, error.last_good_state,
-                ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
-    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
+    throw;
   }
   if (show_progress) std::cerr << '\n';
-  ordered_json summary = measurement_json(result.measurement);
-  summary["converged"] = result.converged;
-  summary["outer_iterations"] = result.outer_iterations;
-  summary["steps"] = result.steps;
-  summary["force_evaluations"] = result.force_evaluations;
-  summary["wall_seconds"] = result.wall_seconds;
-  summary["seed"] = options.seed;
-  summary["contact_law"] = result.contact_law;
-  summary["parameters"] = parameters;
-  write_scene_packing(a.out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
-
+  const bool converged = summary["converged"].get<bool>();
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
   } else {
-    const Measurement& m = result.measurement;
-    std::cout << "packing written to " << a.out << (result.converged ? "" : " (NOT converged)") << "\n"
+    auto number = [&](const char* key) { return summary[key].get<double>(); };
+    std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
               << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction) << ", seed "
-              << options.seed << ", law " << result.contact_law << "\n"
-              << "  p = " << rounded(m.pressure, 7) << " Pa (target " << exact(options.pressure) << "), q/p = "
-              << rounded(m.deviatoric_over_p, 3) << ", unbalanced force ratio " << rounded(m.unbalanced_force_ratio, 3)
-              << " (torque " << rounded(m.unbalanced_torque_ratio, 3) << ")\n"
-              << "  phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
-              << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers " << rounded(m.coordination.rattler_fraction, 4)
-              << "\n  " << result.steps << " steps, " << result.force_evaluations << " force evaluations, "
-              << rounded(result.wall_seconds, 4) << " s, " << result.outer_iterations
-              << " servo iterations (stress-controlled: stretches of up to " << stress_controlled_stretch << " steps)\n";
+              << options.seed << ", law " << summary["contact_law"].get<std::string>() << "\n"
+              << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure) << "), q/p = "
+              << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
+              << rounded(number("unbalanced_force_ratio"), 3) << " (torque " << rounded(number("unbalanced_torque_ratio"), 3)
+              << ")\n"
+              << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5) << ", Z* = "
+              << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4) << "\n  "
+              << summary["steps"].get<std::uint64_t>() << " steps, " << summary["force_evaluations"].get<std::uint64_t>()
+              << " force evaluations, " << rounded(number("wall_seconds"), 4) << " s, "
+              << summary["outer_iterations"].get<int>() << " servo iterations (stress-controlled: stretches of up to "
+              << stress_controlled_stretch << " steps)\n";
   }
-  if (!result.converged) {
+  if (!converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations
               << " servo iterations (each kind); the state reached is in " << a.out << '\n';
     return 1;

@@ -1,0 +1,67 @@
+#include "pack_run.hpp"
+
+#include <stdexcept>
+
+#include "cli_support.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/relax.hpp"
+
+namespace granmod::cli {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+
+ordered_json measurement_json(const Measurement& m) {
+  return {{"phi", m.solid_fraction},
+          {"Z", m.coordination.z},
+          {"Z_star", m.coordination.z_star},
+          {"rattler_fraction", m.coordination.rattler_fraction},
+          {"pressure", m.pressure},
+          {"deviatoric_over_p", m.deviatoric_over_p},
+          {"unbalanced_force_ratio", m.unbalanced_force_ratio},
+          {"unbalanced_torque_ratio", m.unbalanced_torque_ratio},
+          {"rattler_unbalanced_force_ratio", m.rattler_unbalanced_ratio},
+          {"kinetic_pressure", m.kinetic_stress.trace() / 3},
+          {"contacts", m.contacts}};
+}
+
+ordered_json make_packing(const PreparationOptions& options, const std::string& out,
+                          const std::function<void(const PreparationProgress&)>& progress) {
+  ordered_json parameters = {{"n", options.particles}, {"p0", options.pressure}, {"mu_prep", options.preparation_friction},
+                             {"phi0", options.initial_solid_fraction}, {"seed", options.seed}, {"threads", options.threads},
+                             {"radius", options.radius}, {"shear_modulus", options.material.elastic.shear_modulus()},
+                             {"poisson", options.material.elastic.poisson_ratio()}, {"density", options.material.density},
+                             {"pressure_tolerance", options.tolerances.pressure},
+                             {"deviatoric_tolerance", options.tolerances.deviatoric},
+                             {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
+                             {"relaxation", "FIRE (Bitzek et al. 2006), max step 0.35 sqrt(m*/K_N)"},
+                             {"mass_scaling", 1.0},
+                             {"time_scaling",
+                              "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
+                              "short) FIRE with the cell relaxed under p0, its inertia " + exact(cell_inertia_share) +
+                                  " x the particles' mass"},
+                             {"granmod_version", GRANMOD_VERSION}};
+  PreparationResult result;
+  try {
+    result = prepare_packing(options, progress);
+  } catch (const PreparationBlowUp& error) {
+    const std::string saved = out + ".last-good.json";
+    write_scene_packing(saved, error.last_good_state,
+                ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
+    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
+  }
+  ordered_json summary = measurement_json(result.measurement);
+  summary["converged"] = result.converged;
+  summary["outer_iterations"] = result.outer_iterations;
+  summary["steps"] = result.steps;
+  summary["force_evaluations"] = result.force_evaluations;
+  summary["wall_seconds"] = result.wall_seconds;
+  summary["seed"] = options.seed;
+  summary["contact_law"] = result.contact_law;
+  summary["parameters"] = parameters;
+  write_scene_packing(out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
+
+  return summary;
+}
+
+}  // namespace granmod::cli

@@ -1,0 +1,23 @@
+#pragma once
+// What `granmod pack` does once its options are checked: prepare the packing, write it with its
+// provenance, and return the summary it prints as JSON. Shared by the command and the Python
+// module, so that both write the same file.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/prepare.hpp"
+
+namespace granmod::cli {
+
+/// The state's measures as `pack` and `advance` report them.
+nlohmann::ordered_json measurement_json(const dem::Measurement& m);
+
+/// Prepares the packing and writes it to `out` (atomically); returns the summary (measures,
+/// steps, seconds, parameters), which the file's provenance holds too. On a blow-up the last
+/// good state is saved to OUT.last-good.json and std::runtime_error says so.
+nlohmann::ordered_json make_packing(const dem::PreparationOptions& options, const std::string& out,
+                                    const std::function<void(const dem::PreparationProgress&)>& progress = {});
+
+}  // namespace granmod::cli

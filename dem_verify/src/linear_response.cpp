@@ -303,11 +303,8 @@ DofMap dof_map(const Network& network) {
   return map;
 }
 
-// Which part of K = K0 - G to assemble.
-enum class Part { whole, springs, prestress };
-
 template <int Options>
-Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofMap& map, Part part = Part::whole) {
+Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofMap& map) {
   std::vector<Eigen::Triplet<double>> triplets;
   const int blocks = network.rotations ? 4 : 2;
   triplets.reserve(network.contacts.size() * static_cast<std::size_t>(9 * blocks * blocks));
@@ -317,9 +314,7 @@ Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofM
       const int a = network.rotations ? ai : 2 * ai;
       for (int bi = 0; bi < blocks; ++bi) {
         const int b = network.rotations ? bi : 2 * bi;
-        const Matrix3 k = part == Part::whole     ? c.block(a, b)
-                          : part == Part::springs ? c.spring_block(a, b)
-                                                  : c.prestress_block(a, b);
+        const Matrix3 k = c.block(a, b);
         for (int r = 0; r < 3; ++r)
           for (int s = 0; s < 3; ++s) {
             const std::int64_t row = map.index(a < 2 ? c.i : c.j, 3 * (a % 2) + r);
@@ -410,7 +405,8 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
       for (const std::uint32_t q : neighbours[p])
         for (int r = 0; r < particle_dofs(map, q); ++r) inner[position++] = static_cast<int>(map.first[q] + r);
     }
-  // The scale first: the diagonal of K0 + G, from the contacts' diagonal blocks.
+  // The scale first, from the diagonal of K0 + G (the contacts' diagonal blocks): it makes the
+  // pivots of translations (N/m) and rotations (N m/rad) comparable.
   Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
   for (const auto& c : network.contacts)
     for (int ai = 0; ai < blocks; ++ai) {
@@ -465,9 +461,8 @@ Eigen::MatrixXd global_loads(const Network& network, const DofMap& map) {
   return loads;
 }
 
-// The worst relative residual |f - K q| / |f| over the columns.
-double worst_residual(const Eigen::SparseMatrix<double>& k, const Eigen::MatrixXd& loads, const Eigen::MatrixXd& q) {
-  const Eigen::MatrixXd r = loads - k * q;
+// The worst relative residual |r| / |f| over the columns, r = f - K q.
+double worst_residual(const Eigen::MatrixXd& r, const Eigen::MatrixXd& loads) {
   double worst = 0.0;
   for (Eigen::Index c = 0; c < loads.cols(); ++c) {
     const double norm = loads.col(c).norm();
@@ -526,19 +521,18 @@ Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, 
 Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
                            const LinearResponseOptions& options, LinearResponse& result) {
   auto start = Clock::now();
-  const Eigen::SparseMatrix<double> k = assemble<Eigen::ColMajor>(network, map);
-  const Eigen::SparseMatrix<double> resisting =
-      assemble<Eigen::ColMajor>(network, map, Part::springs) + assemble<Eigen::ColMajor>(network, map, Part::prestress);
-  const Eigen::VectorXd scale = detail::unit_diagonal_scaling(resisting);
+  // The same scaled S K S as the MINRES solver's, so both count modes on one scale.
+  const detail::PrestressedSystem system = assemble_prestressed(network, map);
+  const Eigen::VectorXd& scale = system.scale;
   // A degree of freedom that no contact touches (a sphere spinning about the axis of its only
   // contacts) has an empty row: floppy by inspection, and an exact zero pivot LDL^T cannot take.
   std::vector<Eigen::Triplet<double>> kept;
-  const Eigen::VectorXd diagonal = resisting.diagonal();
+  const Eigen::VectorXd diagonal = system.resisting.diagonal();
   for (Eigen::Index i = 0; i < diagonal.size(); ++i)
     if (diagonal[i] > 0) kept.emplace_back(static_cast<int>(kept.size()), static_cast<int>(i), 1.0);
   Eigen::SparseMatrix<double> select(static_cast<Eigen::Index>(kept.size()), diagonal.size());
   select.setFromTriplets(kept.begin(), kept.end());
-  const Eigen::SparseMatrix<double> scaled = select * scale.asDiagonal() * k * scale.asDiagonal() * select.transpose();
+  const Eigen::SparseMatrix<double> scaled = select * system.stiffness * select.transpose();
   result.stages.assemble = seconds_since(start);
   start = Clock::now();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
@@ -566,10 +560,12 @@ Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eige
   result.condition_estimate = largest / smallest;
   result.factor_nonzeros = static_cast<double>(solver.matrixL().nestedExpression().nonZeros()) + static_cast<double>(pivots.size());
   start = Clock::now();
-  const Eigen::MatrixXd kept_solution = solver.solve(select * (scale.asDiagonal() * loads));
-  const Eigen::MatrixXd q = scale.asDiagonal() * (select.transpose() * kept_solution);
+  const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
+  const Eigen::MatrixXd y = select.transpose() * Eigen::MatrixXd(solver.solve(select * scaled_loads));
   result.stages.solve = seconds_since(start);
-  result.residual = worst_residual(k, loads, q);
+  // f - K q = S^-1 (S f - S K S y), q = S y.
+  result.residual = worst_residual(scale.cwiseInverse().asDiagonal() * (scaled_loads - system.stiffness * y), loads);
+  const Eigen::MatrixXd q = scale.asDiagonal() * y;
   result.solver = "Eigen SimplicialLDLT (sparse LDL^T of the scaled matrix, AMD ordering)";
   return q;
 }
@@ -600,7 +596,7 @@ Eigen::MatrixXd solve_conjugate_gradient(const Network& network, const DofMap& m
   }
   result.stages.solve = seconds_since(start);
   result.iterations = iterations;
-  result.residual = worst_residual(Eigen::SparseMatrix<double>(k), loads, q);
+  result.residual = worst_residual(loads - k * q, loads);
   result.solver = "Eigen ConjugateGradient (Jacobi preconditioner)";
   return q;
 }

@@ -214,13 +214,6 @@ Eigen::MatrixXd minres(const Apply& apply, const Precondition& precondition, con
 
 }  // namespace
 
-Eigen::VectorXd unit_diagonal_scaling(const Eigen::SparseMatrix<double>& matrix) {
-  Eigen::VectorXd scale(matrix.rows());
-  const Eigen::VectorXd diagonal = matrix.diagonal();
-  for (Eigen::Index k = 0; k < scale.size(); ++k) scale[k] = diagonal[k] > 0 ? 1 / std::sqrt(diagonal[k]) : 1.0;
-  return scale;
-}
-
 void set_blas_threads(int threads) {
   using Setter = void (*)(int);
   if (threads <= 0) return;

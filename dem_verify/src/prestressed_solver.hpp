@@ -57,10 +57,6 @@ struct PrestressedSolve {
 PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen::MatrixXd& loads,
                                    const Eigen::VectorXd& reference_work, const PrestressedSolveOptions& options = {});
 
-/// Symmetric diagonal scaling 1 / sqrt(diag) of a matrix (1 where the diagonal is not positive):
-/// it makes the pivots of translations (N/m) and rotations (N m/rad) comparable.
-Eigen::VectorXd unit_diagonal_scaling(const Eigen::SparseMatrix<double>& matrix);
-
 /// Sets the number of OpenBLAS threads when the BLAS in use is OpenBLAS (no effect otherwise).
 void set_blas_threads(int threads);
 

@@ -7,6 +7,7 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
 granmod_library(granmod_dem dem
   src/cell.cpp
+  src/scene.cpp
   src/pair_list.cpp
   src/measure.cpp
   src/prepare.cpp

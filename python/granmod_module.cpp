@@ -5,10 +5,17 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "atomic_file.hpp"
@@ -192,12 +199,78 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
   return to_python(document);
 }
 
-dem::PackingData load(const std::string& path) {
+// A packing in memory: the scene (particles, cell, material, contact parameters and springs)
+// and what made it. Python sees the particle arrays as numpy views of this storage, so edits
+// in place reach the analyses and write_packing without a copy.
+struct Packing {
+  dem::PackingData data;
+  std::string source;  // the file it was read from; empty when built from arrays
+};
+
+// Library errors named after the thing they concern (a file or an argument).
+dem::Scene validated_copy(const Packing& packing) {
+  const std::string name = packing.source.empty() ? std::string("packing") : packing.source;
   try {
-    return dem::read_packing(path);  // its messages name the file
+    dem::validate_scene(packing.data.scene);
+  } catch (const InvalidArgument& error) {
+    throw py::value_error(name + ": " + error.what());
+  }
+  return packing.data.scene;
+}
+
+std::shared_ptr<Packing> read_packing(const py::object& path) {
+  auto packing = std::make_shared<Packing>();
+  packing->source = py::str(py::module_::import("os").attr("fspath")(path));
+  try {
+    packing->data = dem::read_packing(packing->source);  // its messages name the file
   } catch (const InvalidArgument& error) {
     throw py::value_error(error.what());
   }
+  return packing;
+}
+
+// What the analyses take: a Packing, or the path of a packing file. The scene to analyse is a
+// copy, so Python may go on editing while the GIL is released.
+struct SceneToAnalyse {
+  dem::Scene scene;
+  std::string source;  // the file; empty for a packing built in Python
+  std::string name() const { return source.empty() ? "packing" : source; }
+  nlohmann::ordered_json file() const { return source.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(source); }
+};
+
+SceneToAnalyse scene_to_analyse(const py::object& packing) {
+  if (py::isinstance<Packing>(packing)) {
+    const Packing& p = packing.cast<const Packing&>();
+    return {validated_copy(p), p.source};
+  }
+  const auto loaded = read_packing(packing);
+  return {std::move(loaded->data.scene), loaded->source};
+}
+
+// The contacts of a scene as measured under the law its friction implies, indexed like the
+// scene's own particles (the engine keeps its own, spatial, order; the ids map it back).
+std::vector<dem::ContactRecord> measured_contacts(const dem::Scene& scene) {
+  std::vector<dem::ContactRecord> contacts;
+  std::vector<std::uint64_t> engine_ids;
+  auto measure = [&](const auto& engine) {
+    contacts = engine.contacts();
+    engine_ids = engine.scene().particles.id;
+  };
+  if (scene.contact.friction > 0) {
+    measure(dem::Engine<dem::HertzMindlinCoulomb>(scene, {}));
+  } else {
+    measure(dem::Engine<dem::FrictionlessHertz>(scene, {}));
+  }
+  std::unordered_map<std::uint64_t, std::uint32_t> index_of_id;
+  for (std::size_t i = 0; i < scene.particles.id.size(); ++i) index_of_id[scene.particles.id[i]] = static_cast<std::uint32_t>(i);
+  if (scene.particles.id.empty()) {
+    for (std::size_t i = 0; i < engine_ids.size(); ++i) index_of_id[i] = static_cast<std::uint32_t>(i);
+  }
+  for (auto& c : contacts) {
+    c.first = index_of_id.at(engine_ids[c.first]);
+    c.second = index_of_id.at(engine_ids[c.second]);
+  }
+  return contacts;
 }
 
 py::array_t<double> vectors(const std::vector<dem::Vec3>& v) {
@@ -211,23 +284,132 @@ py::array_t<double> vectors(const std::vector<dem::Vec3>& v) {
   return out;
 }
 
-// A packing file as numpy arrays: particles, the contacts as measured under the file's law,
-// the cell (lattice vectors as columns), material and contact parameters.
-py::dict read_packing(const std::string& path) {
-  const dem::PackingData data = load(path);
-  const dem::Scene& scene = data.scene;
-  std::vector<dem::ContactRecord> contacts;
-  if (scene.contact.friction > 0) {
-    contacts = dem::Engine<dem::HertzMindlinCoulomb>(scene, {}).contacts();
-  } else {
-    contacts = dem::Engine<dem::FrictionlessHertz>(scene, {}).contacts();
+template <class T>
+py::array_t<T> column(const std::vector<T>& values) {
+  return py::array_t<T>(static_cast<py::ssize_t>(values.size()), values.data());
+}
+
+// An (N, 3) float64 view of a vector of Vec3 (three packed doubles each), kept alive by `owner`.
+py::array vector_view(std::vector<dem::Vec3>& values, const py::handle& owner) {
+  static_assert(sizeof(dem::Vec3) == 3 * sizeof(double) && std::is_standard_layout_v<dem::Vec3>);
+  const auto n = static_cast<py::ssize_t>(values.size());
+  return py::array_t<double>({n, py::ssize_t{3}}, {py::ssize_t{sizeof(dem::Vec3)}, py::ssize_t{sizeof(double)}},
+                             reinterpret_cast<double*>(values.data()), owner);
+}
+
+template <class T>
+py::array column_view(std::vector<T>& values, const py::handle& owner) {
+  return py::array_t<T>({static_cast<py::ssize_t>(values.size())}, {py::ssize_t{sizeof(T)}}, values.data(), owner);
+}
+
+std::vector<dem::Vec3> vectors_from(const char* name, const py::object& array, std::size_t rows) {
+  const auto a = DoubleArray::ensure(array);
+  if (!a || a.ndim() != 2 || a.shape(1) != 3 || static_cast<std::size_t>(a.shape(0)) != rows) {
+    throw py::value_error(std::string(name) + ": must be an array of shape (" + std::to_string(rows) + ", 3)");
   }
-  py::dict particles;
-  particles["id"] = py::array_t<std::uint64_t>(static_cast<py::ssize_t>(scene.particles.id.size()), scene.particles.id.data());
-  particles["position"] = vectors(scene.particles.position);
-  particles["velocity"] = vectors(scene.particles.velocity);
-  particles["angular_velocity"] = vectors(scene.particles.angular_velocity);
-  particles["radius"] = py::array_t<double>(static_cast<py::ssize_t>(scene.particles.radius.size()), scene.particles.radius.data());
+  std::vector<dem::Vec3> out(rows);
+  std::memcpy(static_cast<void*>(out.data()), a.data(), rows * sizeof(dem::Vec3));
+  return out;
+}
+
+template <class T>
+std::vector<T> column_from(const char* name, const py::object& array, std::optional<std::size_t> rows) {
+  const auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!a || a.ndim() != 1 || (rows && static_cast<std::size_t>(a.shape(0)) != *rows)) {
+    throw py::value_error(std::string(name) + ": must be a one-dimensional array" +
+                          (rows ? " of length " + std::to_string(*rows) : std::string()));
+  }
+  return std::vector<T>(a.data(), a.data() + a.shape(0));
+}
+
+// Assignments copy into the existing storage, so views handed out before stay valid.
+void assign_vectors(const char* name, std::vector<dem::Vec3>& into, const py::object& value) {
+  const auto values = vectors_from(name, value, into.size());
+  std::copy(values.begin(), values.end(), into.begin());
+}
+
+template <class T>
+void assign_column(const char* name, std::vector<T>& into, const py::object& value) {
+  const auto values = column_from<T>(name, value, into.size());
+  std::copy(values.begin(), values.end(), into.begin());
+}
+
+dem::Cell cell_from(const py::object& lattice) {
+  const auto a = DoubleArray::ensure(lattice);
+  if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3) {
+    throw py::value_error("lattice: must be a 3x3 array whose columns are the cell vectors (m)");
+  }
+  dem::Mat3 m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m.m[r][c] = a.at(r, c);
+  return with_name("lattice", [&] { return dem::Cell(m); });
+}
+
+py::array_t<double> lattice_of(const dem::Cell& cell) {
+  py::array_t<double> lattice({py::ssize_t{3}, py::ssize_t{3}});
+  auto l = lattice.mutable_unchecked<2>();
+  for (py::ssize_t r = 0; r < 3; ++r)
+    for (py::ssize_t c = 0; c < 3; ++c) l(r, c) = cell.lattice().m[r][c];
+  return lattice;
+}
+
+std::string json_text(const py::object& value) {
+  if (value.is_none()) return "{}";
+  if (!py::isinstance<py::dict>(value)) throw py::value_error("provenance: must be a dict (a JSON object) or None");
+  return py::str(py::module_::import("json").attr("dumps")(value));
+}
+
+// Packing(position, radius, lattice, ...): a packing built from arrays.
+std::shared_ptr<Packing> packing_from_arrays(const py::object& position, const py::object& radius,
+                                             const py::object& lattice, const py::object& velocity,
+                                             const py::object& angular_velocity, const py::object& ids,
+                                             double shear_modulus, double poisson, double density, double friction,
+                                             const py::object& springs, const py::object& provenance) {
+  auto packing = std::make_shared<Packing>();
+  dem::Scene& scene = packing->data.scene;
+  dem::Particles& p = scene.particles;
+  p.radius = column_from<double>("radius", radius, std::nullopt);
+  const std::size_t n = p.radius.size();
+  p.position = vectors_from("position", position, n);
+  p.velocity = velocity.is_none() ? std::vector<dem::Vec3>(n) : vectors_from("velocity", velocity, n);
+  p.angular_velocity =
+      angular_velocity.is_none() ? std::vector<dem::Vec3>(n) : vectors_from("angular_velocity", angular_velocity, n);
+  if (ids.is_none()) {
+    p.id.resize(n);
+    for (std::size_t i = 0; i < n; ++i) p.id[i] = i;
+  } else {
+    p.id = column_from<std::uint64_t>("id", ids, n);
+  }
+  scene.cell = cell_from(lattice);
+  with_name("shear_modulus", [&] { return theory::Material(shear_modulus, 0.2, 1.0); });
+  with_name("poisson", [&] { return theory::Material(1.0, poisson, 1.0); });
+  scene.material.elastic = theory::Material(shear_modulus, poisson, 1.0);
+  scene.material.density = density;
+  scene.contact.friction = friction;
+  if (!springs.is_none()) {
+    const py::dict s = springs.cast<py::dict>();
+    for (const char* key : {"first", "second", "tangential_force"}) {
+      if (!s.contains(key)) throw py::value_error(std::string("springs: needs '") + key + "'");
+    }
+    const auto first = column_from<std::int64_t>("springs['first']", s["first"], std::nullopt);
+    const auto second = column_from<std::int64_t>("springs['second']", s["second"], first.size());
+    const auto force = vectors_from("springs['tangential_force']", s["tangential_force"], first.size());
+    for (std::size_t c = 0; c < first.size(); ++c) {
+      for (const std::int64_t index : {first[c], second[c]}) {
+        if (index < 0 || static_cast<std::uint64_t>(index) >= n) {
+          throw py::value_error("springs: contact " + std::to_string(c) + " names particle " + std::to_string(index) +
+                                ", the particles are 0.." + std::to_string(n == 0 ? 0 : n - 1));
+        }
+      }
+      scene.history.push_back({static_cast<std::uint32_t>(first[c]), static_cast<std::uint32_t>(second[c]), force[c]});
+    }
+  }
+  packing->data.provenance_json = json_text(provenance);
+  validated_copy(*packing);
+  return packing;
+}
+
+py::dict contact_arrays(const std::vector<dem::ContactRecord>& contacts) {
   std::vector<std::uint32_t> first, second;
   std::vector<double> overlap, normal_force;
   std::vector<dem::Vec3> branch, force, tangential;
@@ -240,32 +422,33 @@ py::dict read_packing(const std::string& path) {
     force.push_back(c.force);
     tangential.push_back(c.tangential_force);
   }
-  const auto count = static_cast<py::ssize_t>(contacts.size());
-  py::dict contact_arrays;
-  contact_arrays["first"] = py::array_t<std::uint32_t>(count, first.data());
-  contact_arrays["second"] = py::array_t<std::uint32_t>(count, second.data());
-  contact_arrays["overlap"] = py::array_t<double>(count, overlap.data());
-  contact_arrays["normal_force"] = py::array_t<double>(count, normal_force.data());
-  contact_arrays["branch"] = vectors(branch);
-  contact_arrays["force"] = vectors(force);
-  contact_arrays["tangential_force"] = vectors(tangential);
-  py::array_t<double> lattice({py::ssize_t{3}, py::ssize_t{3}});
-  auto l = lattice.mutable_unchecked<2>();
-  for (py::ssize_t r = 0; r < 3; ++r)
-    for (py::ssize_t c = 0; c < 3; ++c) l(r, c) = scene.cell.lattice().m[r][c];
-  py::dict result;
-  result["particles"] = particles;
-  result["contacts"] = contact_arrays;
-  result["lattice"] = lattice;
-  result["volume"] = scene.cell.volume();
-  result["material"] = py::dict(py::arg("shear_modulus") = scene.material.elastic.shear_modulus(),
-                                py::arg("poisson") = scene.material.elastic.poisson_ratio(),
-                                py::arg("diameter") = scene.material.elastic.diameter(),
-                                py::arg("density") = scene.material.density);
-  result["friction"] = scene.contact.friction;
-  result["provenance"] = data.provenance_json.empty() ? py::object(py::none())
-                                                      : py::module_::import("json").attr("loads")(data.provenance_json);
-  return result;
+  py::dict out;
+  out["first"] = column(first);
+  out["second"] = column(second);
+  out["overlap"] = column(overlap);
+  out["normal_force"] = column(normal_force);
+  out["branch"] = vectors(branch);
+  out["force"] = vectors(force);
+  out["tangential_force"] = vectors(tangential);
+  return out;
+}
+
+py::dict contacts_of(const Packing& packing) {
+  const dem::Scene scene = validated_copy(packing);
+  return contact_arrays(with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); }));
+}
+
+// write_packing(packing, path): the file `granmod` reads, in the packing's own particle order.
+void write_packing(const Packing& packing, const py::object& path) {
+  const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
+  try {
+    cli::require_writable_file("path", file);
+  } catch (const cli::UsageError& error) {
+    throw py::value_error(error.what());
+  }
+  const dem::Scene scene = validated_copy(packing);
+  const auto contacts = with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); });
+  dem::write_packing(file, scene, contacts, packing.data.provenance_json);
 }
 
 dem::LinearSolver linear_solver(const std::string& name) {
@@ -282,19 +465,19 @@ int thread_count(int threads) {
 }
 
 // `granmod probe FILE --linear --format json`.
-py::object linear_response(const std::string& path, const std::string& solver, int threads) {
+py::object linear_response(const py::object& packing, const std::string& solver, int threads) {
   dem::LinearResponseOptions options;
   options.solver = linear_solver(solver);
   options.threads = thread_count(threads);
-  const dem::PackingData data = load(path);
+  const SceneToAnalyse input = scene_to_analyse(packing);
   dem::LinearResponse r;
   {
     py::gil_scoped_release release;
-    r = with_name(path, [&] { return dem::linear_response(data.scene, options); });
+    r = with_name(input.name(), [&] { return dem::linear_response(input.scene, options); });
   }
   nlohmann::ordered_json document = cli::linear_response_json(r);
   document["rotations"] = options.rotations;
-  document["parameters"] = {{"file", path}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
+  document["parameters"] = {{"file", input.file()}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
 }
 
@@ -317,48 +500,62 @@ dem::ProbeOptions probe_options(const std::optional<double>& strain, double tole
 }
 
 // `granmod probe FILE --mode volume|shear|tensor --format json`.
-py::object probe(const std::string& path, const std::string& mode, const std::optional<double>& strain, double tolerance,
-                 int threads, bool central, double max_steps) {
+py::object probe(const py::object& packing, const std::string& mode, const std::optional<double>& strain,
+                 double tolerance, int threads, bool central, double max_steps) {
   if (mode != "volume" && mode != "shear" && mode != "tensor") {
     throw py::value_error("mode: must be volume, shear or tensor, got '" + mode + "'");
   }
   dem::ProbeOptions options = probe_options(strain, tolerance, threads, central, max_steps);
   options.mode = mode == "shear" ? dem::ProbeMode::shear : dem::ProbeMode::volume;
-  const dem::PackingData data = load(path);
+  const SceneToAnalyse input = scene_to_analyse(packing);
   nlohmann::ordered_json document;
   std::string friction;
   {
     py::gil_scoped_release release;
     if (mode == "tensor") {
-      const auto t = with_name(path, [&] { return dem::run_tensor_probe(data.scene, options); });
+      const auto t = with_name(input.name(), [&] { return dem::run_tensor_probe(input.scene, options); });
       document = cli::tensor_probe_json(t);
       document["mode"] = "tensor";
     } else {
-      const auto result = with_name(path, [&] { return dem::run_probe(data.scene, options); });
+      const auto result = with_name(input.name(), [&] { return dem::run_probe(input.scene, options); });
       document = cli::probe_json(result);
       friction = result.friction_model;
     }
   }
-  document["parameters"] = {{"file", path}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
-                            {"central_difference", options.central_difference}, {"granmod_version", GRANMOD_VERSION}};
+  document["parameters"] = {{"file", input.file()}, {"tolerance", options.unbalanced_tolerance},
+                            {"threads", options.threads}, {"central_difference", options.central_difference},
+                            {"granmod_version", GRANMOD_VERSION}};
   if (!friction.empty()) document["parameters"]["friction"] = friction;
   return to_python(document);
 }
 
-// `granmod probe FILE --ladder --format json`.
-py::object ladder(const std::string& path, const std::string& solver, double tolerance, int threads, double max_steps) {
+// `granmod probe FILE --ladder --format json`. `progress`, if given, is called with a dict
+// (rung, index, count, elapsed_seconds) before each rung.
+py::object ladder(const py::object& packing, const std::string& solver, double tolerance, int threads, double max_steps,
+                  const py::object& progress) {
   dem::LadderOptions options;
   options.probe = probe_options(std::nullopt, tolerance, threads, false, max_steps);
   options.linear.solver = linear_solver(solver);
   options.linear.threads = options.probe.threads;
-  const dem::PackingData data = load(path);
+  const SceneToAnalyse input = scene_to_analyse(packing);
+  constexpr int rung_count = 7;  // theory x2, the three networks, linear response, nonlinear
+  int rung_index = 0;
+  const auto start = std::chrono::steady_clock::now();
+  if (!progress.is_none()) {
+    options.on_rung = [&](const std::string& model) {
+      const py::gil_scoped_acquire acquire;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      progress(py::dict(py::arg("rung") = model, py::arg("index") = rung_index++, py::arg("count") = rung_count,
+                        py::arg("elapsed_seconds") = elapsed));
+    };
+  }
   dem::Ladder result;
   {
     py::gil_scoped_release release;
-    result = with_name(path, [&] { return dem::run_ladder(data.scene, options); });
+    result = with_name(input.name(), [&] { return dem::run_ladder(input.scene, options); });
   }
-  nlohmann::ordered_json document = cli::ladder_json(result, data.scene.particles.size());
-  document["parameters"] = {{"file", path}, {"tolerance", options.probe.unbalanced_tolerance},
+  nlohmann::ordered_json document = cli::ladder_json(result, input.scene.particles.size());
+  document["parameters"] = {{"file", input.file()}, {"tolerance", options.probe.unbalanced_tolerance},
                             {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
 }
@@ -446,18 +643,117 @@ PYBIND11_MODULE(granmod, m) {
         py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,
         "Fits force-law families to an array of contact forces (any unit; fits are of f = P / mean):\n"
         "the content of `granmod fit-forces --format json` as Python objects.");
+  py::class_<Packing, std::shared_ptr<Packing>>(m, "Packing", R"(A packing: spheres in a periodic cell, with material, contact parameters and springs. SI units.
+
+Packing(position, radius, lattice, *, velocity=None, angular_velocity=None, id=None,
+        shear_modulus=29e9, poisson=0.2, density=2500.0, friction=0.0, springs=None, provenance=None)
+builds one from arrays: position (N, 3) m, radius (N,) m, lattice 3x3 m whose columns are the cell
+vectors; velocity, angular_velocity (N, 3) (zero if None); id (N,) distinct integers (0..N-1 if None);
+springs: None (no tangential springs) or a dict of 'first', 'second' (particle indices) and
+'tangential_force' (M, 3) N. read_packing(path) reads one from a file.
+
+position, velocity, angular_velocity, radius and id are numpy views of the packing's own storage:
+edits in place (p.position[:, 0] += 1e-9) reach write_packing and the analyses, which check the
+packing before use and raise ValueError naming what is wrong. Assigning an array of the same shape
+copies into that storage (views taken before stay valid); the particle count is fixed.)")
+      .def(py::init(&packing_from_arrays), py::arg("position"), py::arg("radius"), py::arg("lattice"), py::kw_only(),
+           py::arg("velocity") = py::none(), py::arg("angular_velocity") = py::none(), py::arg("id") = py::none(),
+           py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("density") = 2500.0,
+           py::arg("friction") = 0.0, py::arg("springs") = py::none(), py::arg("provenance") = py::none())
+      .def("__len__", [](const Packing& p) { return p.data.scene.particles.size(); })
+      .def("__repr__",
+           [](const Packing& p) {
+             return "<granmod.Packing: " + std::to_string(p.data.scene.particles.size()) + " spheres, volume " +
+                    format_number(p.data.scene.cell.volume()) + " m^3, friction " +
+                    format_number(p.data.scene.contact.friction) +
+                    (p.source.empty() ? std::string(">") : ", from " + p.source + ">");
+           })
+      .def_property(
+          "position", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.position, self); },
+          [](Packing& p, const py::object& v) { assign_vectors("position", p.data.scene.particles.position, v); },
+          "(N, 3) float64 view, m")
+      .def_property(
+          "velocity", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.velocity, self); },
+          [](Packing& p, const py::object& v) { assign_vectors("velocity", p.data.scene.particles.velocity, v); },
+          "(N, 3) float64 view, m/s")
+      .def_property(
+          "angular_velocity", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.angular_velocity, self); },
+          [](Packing& p, const py::object& v) { assign_vectors("angular_velocity", p.data.scene.particles.angular_velocity, v); },
+          "(N, 3) float64 view, rad/s")
+      .def_property(
+          "radius", [](py::object self) { return column_view(self.cast<Packing&>().data.scene.particles.radius, self); },
+          [](Packing& p, const py::object& v) { assign_column<double>("radius", p.data.scene.particles.radius, v); },
+          "(N,) float64 view, m")
+      .def_property(
+          "id", [](py::object self) { return column_view(self.cast<Packing&>().data.scene.particles.id, self); },
+          [](Packing& p, const py::object& v) { assign_column<std::uint64_t>("id", p.data.scene.particles.id, v); },
+          "(N,) uint64 view: each particle's stable identity")
+      .def_property(
+          "lattice", [](const Packing& p) { return lattice_of(p.data.scene.cell); },
+          [](Packing& p, const py::object& lattice) { p.data.scene.cell = cell_from(lattice); },
+          "3x3 array (a copy), columns are the cell vectors, m; assign a new one to change the cell")
+      .def_property_readonly("volume", [](const Packing& p) { return p.data.scene.cell.volume(); }, "cell volume, m^3")
+      .def_property_readonly(
+          "material",
+          [](const Packing& p) {
+            return py::dict(py::arg("shear_modulus") = p.data.scene.material.elastic.shear_modulus(),
+                            py::arg("poisson") = p.data.scene.material.elastic.poisson_ratio(),
+                            py::arg("density") = p.data.scene.material.density);
+          },
+          "dict: shear_modulus Pa, poisson, density kg/m^3")
+      .def_property(
+          "friction", [](const Packing& p) { return p.data.scene.contact.friction; },
+          [](Packing& p, double friction) {
+            dem::ContactParameters contact = p.data.scene.contact;
+            contact.friction = friction;
+            try {
+              dem::validate_contact_parameters(contact);  // its message names the friction
+            } catch (const InvalidArgument& error) {
+              throw py::value_error(error.what());
+            }
+            p.data.scene.contact = contact;
+          },
+          "Coulomb friction coefficient of the contacts (0: frictionless Hertz), in [0, 100]")
+      .def_property_readonly(
+          "springs",
+          [](const Packing& p) {
+            std::vector<std::uint32_t> first, second;
+            std::vector<dem::Vec3> force;
+            for (const auto& h : p.data.scene.history) {
+              first.push_back(h.first);
+              second.push_back(h.second);
+              force.push_back(h.tangential_force);
+            }
+            return py::dict(py::arg("first") = column(first), py::arg("second") = column(second),
+                            py::arg("tangential_force") = vectors(force));
+          },
+          "dict of arrays (copies): the tangential springs the packing carries, by particle index")
+      .def_property_readonly(
+          "provenance",
+          [](const Packing& p) { return py::module_::import("json").attr("loads")(p.data.provenance_json.empty() ? "{}" : p.data.provenance_json); },
+          "dict: what made the packing (command, parameters, seed, measures)")
+      .def_property_readonly("source", [](const Packing& p) { return p.source.empty() ? py::object(py::none()) : py::object(py::str(p.source)); },
+                             "the file it was read from, or None")
+      .def("contacts", &contacts_of,
+           "The contacts as measured under the packing's law, as a dict of arrays: first, second (particle\n"
+           "indices), overlap m, normal_force N, branch (M, 3) m, force (M, 3) N on `second`, tangential_force.")
+      .def("copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
+      .def("write", &write_packing, py::arg("path"), "write_packing(self, path).");
+
   m.def("read_packing", &read_packing, py::arg("path"),
-        "A granmod packing file as numpy arrays: particles (id, position (N, 3) m, velocity, angular_velocity,\n"
-        "radius), contacts as measured under the file's law (first, second, overlap m, normal_force N,\n"
-        "branch, force, tangential_force), lattice (3x3, columns are the cell vectors, m), volume,\n"
-        "material, friction, provenance.");
-  m.def("linear_response", &linear_response, py::arg("path"), py::kw_only(), py::arg("solver") = "auto",
+        "Reads a granmod packing file (str or path-like) into a Packing. Raises ValueError naming the file.");
+  m.def("write_packing", &write_packing, py::arg("packing"), py::arg("path"),
+        "Writes a Packing as a granmod packing file (atomically), in the packing's own particle order,\n"
+        "with its contacts measured under its law; every granmod command reads it.");
+
+  m.def("linear_response", &linear_response, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto",
         py::arg("threads") = 1,
-        "The exact linear response of a packing file: `granmod probe PATH --linear --format json`.");
-  m.def("probe", &probe, py::arg("path"), py::kw_only(), py::arg("mode") = "volume", py::arg("strain") = py::none(),
+        "The exact linear response of a Packing or packing file: `granmod probe FILE --linear --format json`.");
+  m.def("probe", &probe, py::arg("packing"), py::kw_only(), py::arg("mode") = "volume", py::arg("strain") = py::none(),
         py::arg("tolerance") = 1e-4, py::arg("threads") = 1, py::arg("central") = false, py::arg("max_steps") = 2e6,
-        "A strain probe of a packing file: `granmod probe PATH --mode MODE --format json`.");
-  m.def("ladder", &ladder, py::arg("path"), py::kw_only(), py::arg("solver") = "auto", py::arg("tolerance") = 1e-4,
-        py::arg("threads") = 1, py::arg("max_steps") = 2e6,
-        "The ladder of models on a packing file: `granmod probe PATH --ladder --format json`.");
+        "A strain probe of a Packing or packing file: `granmod probe FILE --mode MODE --format json`.");
+  m.def("ladder", &ladder, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto", py::arg("tolerance") = 1e-4,
+        py::arg("threads") = 1, py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),
+        "The ladder of models on a Packing or packing file: `granmod probe FILE --ladder --format json`.\n"
+        "progress: a callable taking a dict (rung, index, count, elapsed_seconds) before each rung.");
 }

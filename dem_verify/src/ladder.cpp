@@ -33,11 +33,19 @@ PackingTheory packing_theory(const Scene& scene) {
   }
   start = Clock::now();
   const stats::ForceSample sample(forces);
-  if (sample.size() < 2 || sample.degenerate()) throw InvalidArgument("theory of a packing: too few distinct contact forces to fit");
-  const auto fits = stats::fit_models(sample, stats::all_families);
-  const auto& best = fits[stats::best_by_aic(fits)];
-  result.fitted_family = std::string(stats::family_name(stats::family_of(best.law)));
-  result.fitted_stiffness_factor = stats::stiffness_factor(best.law);
+  if (sample.size() < 2) throw InvalidArgument("theory of a packing: fewer than two contact forces");
+  // A crystal's forces are equal up to round-off: no family fits them, and the fitted rung
+  // says so while the others stand.
+  try {
+    if (sample.degenerate()) throw InvalidArgument("every contact force is the same");
+    const auto fits = stats::fit_models(sample, stats::all_families);
+    const auto& best = fits[stats::best_by_aic(fits)];
+    result.fitted_family = std::string(stats::family_name(stats::family_of(best.law)));
+    result.fitted_stiffness_factor = stats::stiffness_factor(best.law);
+  } catch (const InvalidArgument& error) {
+    result.fit_failure = std::string("no force law fits these contact forces (") + error.what() + ")";
+    result.fitted_stiffness_factor = NAN;
+  }
   result.fit_seconds = seconds_since(start);
   result.sample_stiffness_factor = theory::stiffness_factor_sample(forces);
 
@@ -51,8 +59,13 @@ PackingTheory packing_theory(const Scene& scene) {
   start = Clock::now();
   result.exponential = theory::predict(request);
   result.prediction_seconds = seconds_since(start);
-  request.forces = theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
-  result.fitted = theory::predict(request);
+  if (result.fit_failure.empty()) {
+    request.forces = theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
+    result.fitted = theory::predict(request);
+  } else {
+    const theory::Moduli<double> none{NAN, NAN};
+    result.fitted = {NAN, NAN, NAN, none, none, {none, none, none}, {}};
+  }
   request.forces = theory::ForceAverage::from_factor("measured", result.sample_stiffness_factor);
   result.measured = theory::predict(request);
   result.warnings = result.exponential.warnings;
@@ -76,6 +89,7 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   announce("theory_fitted");
   add("theory_fitted", theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
       theory.measure_seconds + theory.fit_seconds + theory.prediction_seconds);
+  ladder.rungs.back().failure = theory.fit_failure;
 
   // Each rung linearises the packing itself, so its time is what a user choosing it would pay.
   const std::pair<const char*, NetworkApproximation> approximations[] = {

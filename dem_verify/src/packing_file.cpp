@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -99,10 +100,12 @@ PackingData read_packing(const std::string& path) {
   } catch (const std::exception& error) {
     throw InvalidArgument(path + ": not a JSON packing file (" + error.what() + ")");
   }
-  if (document.value("format", "") != "granmod-packing") throw InvalidArgument(path + ": not a granmod packing file");
-  if (document.value("version", 0) != packing_format_version) {
-    throw InvalidArgument(path + ": packing format version " + document["version"].dump() + ", this granmod reads " +
-                          std::to_string(packing_format_version));
+  if (!document.is_object() || !document.contains("format") || document["format"] != "granmod-packing") {
+    throw InvalidArgument(path + ": not a granmod packing file (no \"format\": \"granmod-packing\")");
+  }
+  if (!document.contains("version") || document["version"] != packing_format_version) {
+    throw InvalidArgument(path + ": packing format version " + (document.contains("version") ? document["version"].dump() : "missing") +
+                          ", this granmod reads " + std::to_string(packing_format_version));
   }
   try {
     PackingData data;
@@ -123,6 +126,7 @@ PackingData read_packing(const std::string& path) {
     const auto& particles = document.at("particles");
     const auto x = particles.at("x").get<std::vector<double>>();
     const std::size_t n = x.size();
+    if (n == 0) throw InvalidArgument("the packing has no particles");
     auto column = [&](const ordered_json& table, const char* name, std::size_t size) {
       auto values = table.at(name).get<std::vector<double>>();
       if (values.size() != size) throw InvalidArgument(std::string("column '") + name + "' has " + std::to_string(values.size()) + " entries, expected " + std::to_string(size));
@@ -143,15 +147,22 @@ PackingData read_packing(const std::string& path) {
       scene.particles.angular_velocity[i] = {wx[i], wy[i], wz[i]};
     }
     const auto& contacts = document.at("contacts");
-    const auto first = contacts.at("first").get<std::vector<std::uint32_t>>();
-    const auto second = contacts.at("second").get<std::vector<std::uint32_t>>();
+    const auto first = contacts.at("first").get<std::vector<double>>();
     const std::size_t m = first.size();
-    if (second.size() != m) throw InvalidArgument("contact columns 'first' and 'second' differ in length");
+    const auto second = column(contacts, "second", m);
     const auto tx = column(contacts, "tangential_x", m), ty = column(contacts, "tangential_y", m), tz = column(contacts, "tangential_z", m);
+    // Indices as numbers, so that -1 or 1.5 is named rather than wrapped or truncated.
+    auto particle_index = [&](const char* name, std::size_t c, double value) {
+      if (!(value >= 0 && value < static_cast<double>(n) && value == std::floor(value))) {
+        throw InvalidArgument("contact " + std::to_string(c) + ": '" + name + "' is " + format_number(value) +
+                              ", a particle index must be an integer in [0, " + std::to_string(n - 1) + "]");
+      }
+      return static_cast<std::uint32_t>(value);
+    };
     for (std::size_t c = 0; c < m; ++c) {
-      if (first[c] >= n || second[c] >= n) throw InvalidArgument("contact " + std::to_string(c) + " names a particle beyond " + std::to_string(n));
-      scene.history.push_back({first[c], second[c], {tx[c], ty[c], tz[c]}});
+      scene.history.push_back({particle_index("first", c, first[c]), particle_index("second", c, second[c]), {tx[c], ty[c], tz[c]}});
     }
+    validate_scene(scene);
     data.provenance_json = document.contains("provenance") ? document["provenance"].dump() : "{}";
     return data;
   } catch (const InvalidArgument& error) {

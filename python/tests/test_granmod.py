@@ -101,20 +101,137 @@ def test_read_packing_gives_numpy_arrays_consistent_with_the_file(packing):
     p = granmod.read_packing(packing)
     raw = json.load(open(packing))
     n = len(raw["particles"]["x"])
-    assert p["particles"]["position"].shape == (n, 3)
-    assert np.array_equal(p["particles"]["position"][:, 0], np.array(raw["particles"]["x"]))
-    assert p["particles"]["radius"].shape == (n,)
-    assert p["volume"] == pytest.approx(abs(np.linalg.det(p["lattice"])), rel=1e-12)
-    c = p["contacts"]
+    assert len(p) == n and p.source == packing
+    assert p.position.shape == (n, 3) and p.position.dtype == np.float64
+    assert np.array_equal(p.position[:, 0], np.array(raw["particles"]["x"]))
+    assert np.array_equal(p.id, np.array(raw["particles"]["id"]))
+    assert p.radius.shape == (n,)
+    assert p.friction == raw["contact_parameters"]["friction"]
+    assert p.volume == pytest.approx(abs(np.linalg.det(p.lattice)), rel=1e-12)
+    assert np.array_equal(p.springs["tangential_force"][:, 2], np.array(raw["contacts"]["tangential_z"]))
+    c = p.contacts()
     assert len(c["first"]) == len(raw["contacts"]["first"])
     # Each contact's overlap is r_i + r_j - |branch|.
-    r = p["particles"]["radius"]
+    r = p.radius
     assert np.allclose(r[c["first"]] + r[c["second"]] - np.linalg.norm(c["branch"], axis=1), c["overlap"],
                        rtol=0, atol=1e-12 * r.mean())
     # The contact stress sum f l / V (f on `second`, pushing it along the branch vector when
     # compressed: compression positive) gives the file's pressure, about p0.
-    stress = np.einsum("ci,cj->ij", c["force"], c["branch"]) / p["volume"]
+    stress = np.einsum("ci,cj->ij", c["force"], c["branch"]) / p.volume
     assert np.trace(stress) / 3 == pytest.approx(1e5, rel=2e-3)
+
+
+def test_particle_arrays_are_views_of_the_packing(packing):
+    p = granmod.read_packing(packing)
+    a, b = p.position, p.position
+    assert np.shares_memory(a, b) and a.flags.writeable
+    a[0, 0] += 1e-9
+    assert b[0, 0] == a[0, 0]
+    p.position += 1e-9  # in place: the view taken before sees it
+    assert a[1, 1] == p.position[1, 1]
+    radius = p.radius
+    p.radius = np.full(len(p), 1e-4)  # copied into the storage the earlier view shows
+    assert np.all(radius == 1e-4)
+    copy = p.copy()
+    copy.position[0, 0] = 0.0
+    assert p.position[0, 0] != 0.0
+    with pytest.raises(ValueError, match=r"position: must be an array of shape \(200, 3\)"):
+        p.position = np.zeros((3, 3))
+
+
+def fcc(cells, radius, spacing):
+    """FCC crystal (SPEC 7): cells^3 cubic cells of 4 spheres, nearest neighbours `spacing` apart."""
+    a = spacing * math.sqrt(2)
+    basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    grid = np.array([[i, j, k] for i in range(cells) for j in range(cells) for k in range(cells)], float)
+    position = ((grid[:, None, :] + basis[None, :, :] + 0.25) * a).reshape(-1, 3)
+    return granmod.Packing(position, np.full(len(position), radius), np.eye(3) * cells * a)
+
+
+def fcc_exact_bulk(radius, spacing, n):
+    """SPEC 7: dp/de = sum_c K_N l^2 / (9 V) + (2/3) p, glass (mu 29 GPa, nu 0.2), six contacts per sphere."""
+    overlap = 2 * radius - spacing
+    estar = 29e9 / 0.8  # E / (2 (1 - nu^2)) = mu / (1 - nu)
+    kn = estar * math.sqrt(2 * radius * overlap)
+    force = 2 / 3 * estar * math.sqrt(2 * radius) * overlap ** 1.5
+    volume = n * spacing ** 3 / math.sqrt(2)
+    pressure = 6 * n * force * spacing / (3 * volume)
+    return 6 * n * kn * spacing ** 2 / (9 * volume) + 2 / 3 * pressure
+
+
+def test_a_packing_built_from_arrays_has_the_fcc_lattice_s_exact_modulus(tmp_path):
+    radius, spacing = 1e-4, 2e-4 * (1 - 1e-3)
+    p = fcc(3, radius, spacing)
+    assert len(p) == 108 and p.source is None
+    c = p.contacts()
+    assert len(c["first"]) == 108 * 6
+    assert np.allclose(c["overlap"], 2 * radius - spacing, rtol=1e-9)
+    lin = granmod.linear_response(p)
+    assert lin["parameters"]["file"] is None
+    assert lin["bulk"] == pytest.approx(fcc_exact_bulk(radius, spacing, 108), rel=1e-9)
+    # Compressed further by editing the arrays in place: the modulus follows the new spacing.
+    squeeze = 1 - 1e-3
+    p.position *= squeeze
+    p.lattice = p.lattice * squeeze
+    lin = granmod.linear_response(p)
+    assert lin["bulk"] == pytest.approx(fcc_exact_bulk(radius, spacing * squeeze, 108), rel=1e-9)
+    # Written, it is a file the command line reads and finds the same.
+    p.write(tmp_path / "fcc.json")
+    assert cli("probe", str(tmp_path / "fcc.json"), "--linear", "--format", "json")["bulk"] == lin["bulk"]
+
+
+def test_write_read_round_trip_keeps_order_springs_and_results(packing, tmp_path):
+    p = granmod.read_packing(packing)
+    granmod.write_packing(p, tmp_path / "again.json")
+    a, b = json.load(open(packing)), json.load(open(tmp_path / "again.json"))
+    assert a["particles"] == b["particles"] and a["cell"] == b["cell"]
+    # The same contacts; each spring as stored, up to its projection on the tangent plane when
+    # the law loads it (last bits).
+    springs = lambda d: sorted(zip(d["contacts"]["first"], d["contacts"]["second"], d["contacts"]["tangential_x"],
+                                   d["contacts"]["tangential_y"], d["contacts"]["tangential_z"]))
+    sa, sb = np.array(springs(a)), np.array(springs(b))
+    assert np.array_equal(sa[:, :2], sb[:, :2])
+    assert np.allclose(sa[:, 2:], sb[:, 2:], rtol=1e-13, atol=1e-13 * np.abs(sa[:, 2:]).max())
+    assert cli("probe", str(tmp_path / "again.json"), "--linear", "--format", "json")["bulk"] == \
+        pytest.approx(cli("probe", packing, "--linear", "--format", "json")["bulk"], rel=1e-12)
+    # A packing rebuilt from the arrays and springs alone measures the same contacts.
+    rebuilt = granmod.Packing(p.position, p.radius, p.lattice, id=p.id, friction=p.friction, springs=p.springs)
+    for name in ("first", "second", "normal_force", "tangential_force"):
+        assert np.array_equal(rebuilt.contacts()[name], p.contacts()[name]), name
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda p: p.position.__setitem__((3, 0), np.nan), "position of particle 3 is not finite"),
+    (lambda p: p.radius.__setitem__(5, -1.0), "radius of particle 5 must be positive"),
+    (lambda p: p.id.__setitem__(1, p.id[0]), "particle ids are not distinct"),
+])
+def test_an_edited_packing_is_checked_before_use(packing, edit, message):
+    p = granmod.read_packing(packing)
+    edit(p)
+    for call in (lambda: granmod.linear_response(p), lambda: p.contacts(), lambda: p.write("/tmp/never.json")):
+        with pytest.raises(ValueError) as error:
+            call()
+        assert message in str(error.value) and packing in str(error.value)
+
+
+def test_bad_arrays_and_parameters_of_a_packing():
+    good = dict(position=np.zeros((2, 3)) + [[0, 0, 0], [1e-3, 0, 0]], radius=np.full(2, 1e-4), lattice=np.eye(3) * 1e-2)
+    for changes, message in [(dict(position=np.zeros((3, 3))), "position: must be an array of shape (2, 3)"),
+                             (dict(lattice=np.zeros((3, 3))), "lattice"),
+                             (dict(lattice=np.eye(2)), "lattice: must be a 3x3 array"),
+                             (dict(friction=-0.5), "friction must be in [0, 100], got -0.5"),
+                             (dict(poisson=0.6), "poisson"),
+                             (dict(springs=dict(first=[0], second=[2], tangential_force=np.zeros((1, 3)))),
+                              "springs: contact 0 names particle 2"),
+                             (dict(springs=dict(first=[1], second=[1], tangential_force=np.zeros((1, 3)))),
+                              "names particle 1 twice")]:
+        with pytest.raises(ValueError) as error:
+            granmod.Packing(**{**good, **changes})
+        assert message in str(error.value), (changes, str(error.value))
+    p = granmod.Packing(**good)
+    with pytest.raises(ValueError, match=r"friction must be in \[0, 100\]"):
+        p.friction = 1e300
+    assert p.friction == 0.0
 
 
 def test_linear_response_probe_and_ladder_equal_the_cli(packing):
@@ -129,9 +246,23 @@ def test_linear_response_probe_and_ladder_equal_the_cli(packing):
         assert vol[key] == ref[key], key
     # The probe and the linear response agree to a few per cent (secant of a 1 % stress change).
     assert vol["modulus"] == pytest.approx(lin["bulk"], rel=0.05)
-    rungs = granmod.ladder(packing)["ladder"]
+    reports = []
+    rungs = granmod.ladder(packing, progress=reports.append)["ladder"]
     assert [r["model"] for r in rungs][-2:] == ["linear_response", "nonlinear"]
     assert rungs[-2]["bulk"] == pytest.approx(lin["bulk"], rel=1e-9)
+    # One report before each rung, in order.
+    assert [r["rung"] for r in reports] == [r["model"] for r in rungs]
+    assert [r["index"] for r in reports] == list(range(len(rungs))) and reports[0]["count"] == len(rungs)
+    # A Packing and its file give the same numbers.
+    assert granmod.linear_response(granmod.read_packing(packing))["bulk"] == lin["bulk"]
+
+
+def test_a_progress_callback_that_raises_stops_the_ladder(packing):
+    def stop(report):
+        if report["rung"] == "linear_response":
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        granmod.ladder(packing, progress=stop)
 
 
 @pytest.mark.parametrize("call, message", [
@@ -177,7 +308,7 @@ def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
     assert summary["converged"]
     assert reports and all({"stage", "steps", "pressure", "coordination"} <= set(r) for r in reports)
     # The packing it wrote is one every other call reads.
-    assert granmod.read_packing(str(ours))["particles"]["radius"].shape == (100,)
+    assert granmod.read_packing(ours).radius.shape == (100,)
 
 
 @pytest.mark.parametrize("keywords, message", [

@@ -72,6 +72,28 @@ TEST_CASE("FCC lattice: every network rung and the tensor probe equal the affine
   CHECK_THAT(tensor.elastic.shear, WithinRel(affine.shear, 1e-5));
 }
 
+TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the fitted rung without moduli", "[dem][ladder]") {
+  const double spacing = 2 * radius * (1 - 1e-3);
+  LadderOptions options;
+  options.probe.strain = 1e-6;
+  options.probe.central_difference = true;
+  const Ladder ladder = run_ladder(granmod::test::fcc(3, radius, spacing), options);
+  REQUIRE(ladder.rungs.size() == 7);
+  for (const auto& rung : ladder.rungs) {
+    INFO(rung.model);
+    if (rung.model == "theory_fitted") {
+      CHECK_THAT(rung.failure, Catch::Contains("no force law fits"));
+      CHECK(std::isnan(rung.bulk));
+    } else {
+      CHECK(rung.failure.empty());
+      CHECK(std::isfinite(rung.bulk));
+    }
+  }
+  CHECK_THAT(ladder.rungs[5].bulk, WithinRel(fcc_bulk(spacing, 3), 1e-9));  // linear_response
+  // Every force equal: the sample's own stiffness factor <f^(1/3)> is 1.
+  CHECK_THAT(ladder.theory.sample_stiffness_factor, WithinRel(1.0, 1e-12));
+}
+
 TEST_CASE("random packing: conjugate gradients equal LDL^T and the affine rung bounds the relaxed ones", "[dem][ladder]") {
   const PreparationResult& packing = small_packing();
   REQUIRE(packing.converged);

@@ -116,3 +116,50 @@ TEST_CASE("the largest preparation pressure is where the mean Hertz overlap is a
   const double pressure = 6 * 0.64 * force / (std::numbers::pi * 4 * radius * radius);
   CHECK_THAT(largest_preparation_pressure(options), WithinRel(pressure, 1e-12));
 }
+
+namespace {
+
+// A two-sphere packing file with one contact, its fields given as JSON text.
+std::string two_sphere_file(const std::string& version, const std::string& friction, const std::string& first,
+                            const std::string& second, const std::string& radius1 = "1e-4") {
+  return R"({"format": "granmod-packing", "version": )" + version +
+         R"(, "cell": {"lattice_rows": [[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, 1e-3]]},
+ "material": {"shear_modulus": 29e9, "poisson": 0.2, "density": 2500},
+ "contact_parameters": {"friction": )" + friction +
+         R"(, "normal_damping_ratio": 0, "tangential_damping_ratio": 0},
+ "particles": {"id": [0, 1], "x": [1e-4, 2.999e-4], "y": [1e-4, 1e-4], "z": [1e-4, 1e-4], "radius": [1e-4, )" +
+         radius1 + R"(], "vx": [0, 0], "vy": [0, 0], "vz": [0, 0], "wx": [0, 0], "wy": [0, 0], "wz": [0, 0]},
+ "contacts": {"first": [)" + first + R"(], "second": [)" + second +
+         R"(], "tangential_x": [0], "tangential_y": [0], "tangential_z": [0]}})";
+}
+
+std::string read_error(const std::string& text) {
+  const std::string path = "granmod_bad_values.json";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  std::string message;
+  try {
+    read_packing(path);
+  } catch (const granmod::InvalidArgument& error) {
+    message = error.what();
+  }
+  std::remove(path.c_str());
+  return message;
+}
+
+}  // namespace
+
+TEST_CASE("a packing file's values are checked with the rules of a scene, naming the file", "[dem][file]") {
+  CHECK(read_error(two_sphere_file("1", "0.3", "0", "1")).empty());
+  using Catch::Contains;
+  CHECK_THAT(read_error(two_sphere_file("1", "-0.5", "0", "1")), Contains("granmod_bad_values.json: friction must be in [0, 100], got -0.5"));
+  CHECK_THAT(read_error(two_sphere_file("1", "1e300", "0", "1")), Contains("friction must be in [0, 100]"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1.5", "1")), Contains("contact 0: 'first' is 1.5, a particle index must be an integer in [0, 1]"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "-1")), Contains("'second' is -1"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1", "1")), Contains("contact 0 names particle 1 twice"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "1", "-1e-4")), Contains("radius of particle 1 must be positive"));
+  CHECK_THAT(read_error(two_sphere_file("\"1\"", "0.3", "0", "1")), Contains("packing format version \"1\", this granmod reads 1"));
+  CHECK_THAT(read_error("[1, 2]"), Contains("granmod_bad_values.json: not a granmod packing file"));
+  CHECK_THAT(read_error("\"granmod-packing\""), Contains("not a granmod packing file"));
+}

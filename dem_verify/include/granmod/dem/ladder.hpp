@@ -22,7 +22,8 @@ struct PackingTheory {
   theory::Prediction exponential;  // exponential forces, Gamma(4/3)
   theory::Prediction fitted;       // the best (lowest AIC) of the stats/ families
   theory::Prediction measured;     // the forces themselves: <f^(1/3)> of the sample
-  std::string fitted_family;
+  std::string fitted_family;       // empty when no family fits (fit_failure says why)
+  std::string fit_failure;         // fitted is NaN then (a crystal's equal forces, say)
   double fitted_stiffness_factor;
   double sample_stiffness_factor;  // <f^(1/3)> of the forces themselves
   double measure_seconds;     // building the network and measuring it

@@ -64,4 +64,14 @@ struct Scene {
   std::vector<ContactHistory> history;  // to restore springs when a scene is loaded
 };
 
+/// Throws granmod::InvalidArgument naming the first field that no scene may hold: particle
+/// arrays of different lengths or none, a non-finite position, velocity or angular velocity, a
+/// radius that is not positive and finite, an id given twice, contact parameters outside their
+/// ranges (friction in [0, 100], damping ratios in [0, 1], local damping in [0, 1)), a contact
+/// history naming a particle beyond the count or one particle twice, or a non-finite spring.
+/// Readers of files and bindings call it on what they were given; the engine trusts it.
+void validate_scene(const Scene& scene);
+/// The contact-parameter part of validate_scene.
+void validate_contact_parameters(const ContactParameters& contact);
+
 }  // namespace granmod::dem

@@ -8,6 +8,9 @@ find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its alloc
 granmod_library(granmod_dem dem
   src/cell.cpp
   src/scene.cpp
+  src/engine_frictionless.cpp
+  src/engine_coulomb.cpp
+  src/engine_no_slip.cpp
   src/pair_list.cpp
   src/measure.cpp
   src/prepare.cpp
@@ -16,10 +19,11 @@ granmod_library(granmod_dem dem
   src/linear_response.cpp
   src/prestressed_solver.cpp
   src/ladder.cpp)
-# The engine is a header template (the contact laws are compile-time policies), so OpenMP and
-# the theory headers are part of its public interface.
+# The engine is a template over the contact law (compile-time policies), instantiated once per
+# law in the library (src/engine_*.cpp). The theory headers and OpenMP stay part of its public
+# interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
-  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+  PRIVATE granmod::io nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
 target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR})
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
 # No contraction into fused multiply-adds: the force kernel gives the same bits on every x86-64,

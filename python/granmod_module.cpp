@@ -22,6 +22,7 @@
 #include "cli_support.hpp"
 #include "fit_reports.hpp"
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/measure.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -250,27 +251,15 @@ SceneToAnalyse scene_to_analyse(const py::object& packing) {
 // The contacts of a scene as measured under the law its friction implies, indexed like the
 // scene's own particles (the engine keeps its own, spatial, order; the ids map it back).
 std::vector<dem::ContactRecord> measured_contacts(const dem::Scene& scene) {
-  std::vector<dem::ContactRecord> contacts;
-  std::vector<std::uint64_t> engine_ids;
-  auto measure = [&](const auto& engine) {
-    contacts = engine.contacts();
-    engine_ids = engine.scene().particles.id;
-  };
-  if (scene.contact.friction > 0) {
-    measure(dem::Engine<dem::HertzMindlinCoulomb>(scene, {}));
-  } else {
-    measure(dem::Engine<dem::FrictionlessHertz>(scene, {}));
-  }
+  dem::MeasuredScene measured = dem::measure_scene(scene);
   std::unordered_map<std::uint64_t, std::uint32_t> index_of_id;
   for (std::size_t i = 0; i < scene.particles.id.size(); ++i) index_of_id[scene.particles.id[i]] = static_cast<std::uint32_t>(i);
-  if (scene.particles.id.empty()) {
-    for (std::size_t i = 0; i < engine_ids.size(); ++i) index_of_id[i] = static_cast<std::uint32_t>(i);
-  }
-  for (auto& c : contacts) {
+  const std::vector<std::uint64_t>& engine_ids = measured.scene.particles.id;
+  for (auto& c : measured.contacts) {
     c.first = index_of_id.at(engine_ids[c.first]);
     c.second = index_of_id.at(engine_ids[c.second]);
   }
-  return contacts;
+  return std::move(measured.contacts);
 }
 
 py::array_t<double> vectors(const std::vector<dem::Vec3>& v) {

@@ -3,6 +3,11 @@
 
 namespace granmod::dem {
 
+MeasuredScene measure_scene(const Scene& scene) {
+  return with_law(law_for_friction(scene.contact.friction),
+                  [&](auto model) { return measured(Engine<decltype(model)>(scene, {})); });
+}
+
 double deviatoric_ratio(const Mat3& stress) {
   const double p = stress.trace() / 3;
   double ss = 0.0;

@@ -1,8 +1,5 @@
 #include "granmod/dem/packing_file.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -21,24 +19,6 @@ std::vector<double> component(const std::vector<Vec3>& values, int k) {
   std::vector<double> out(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) out[i] = values[i][k];
   return out;
-}
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + path);
-  std::size_t written = 0;
-  while (written < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
-    if (n <= 0) {
-      ::close(fd);
-      throw std::runtime_error("cannot write " + path);
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || std::rename(temporary.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error("cannot write " + path);
-  }
 }
 
 }  // namespace
@@ -88,7 +68,7 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"tangential_x", component(tangential, 0)}, {"tangential_y", component(tangential, 1)},
         {"tangential_z", component(tangential, 2)}}},
       {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
-  write_atomically(path, document.dump(1) + "\n");
+  io::write_file_atomically(path, document.dump(1) + "\n");
 }
 
 PackingData read_packing(const std::string& path) {

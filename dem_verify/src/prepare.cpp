@@ -273,8 +273,8 @@ PreparationResult prepare_packing(const PreparationOptions& options,
   if (options.preparation_friction < 0) {
     throw InvalidArgument("preparation friction must be >= 0, got " + format_number(options.preparation_friction));
   }
-  if (options.preparation_friction == 0.0) return run<FrictionlessHertz>(options, progress);
-  return run<HertzMindlinCoulomb>(options, progress);
+  return with_law(law_for_friction(options.preparation_friction),
+                  [&](auto model) { return run<decltype(model)>(options, progress); });
 }
 
 }  // namespace granmod::dem

@@ -68,7 +68,7 @@ TEST_CASE("the packing file round-trips positions, springs and measures", "[dem]
   const auto& result = packing_with(0.3);
   const std::string path = "granmod_test_packing.json";
   const Engine<HertzMindlinCoulomb> original(result.scene, {});
-  write_packing(path, original, R"({"command": "test"})");
+  write_packing(path, measured(original), R"({"command": "test"})");
   const PackingData data = read_packing(path);
   std::remove(path.c_str());
   const Scene written = original.snapshot();

@@ -14,20 +14,6 @@
 namespace granmod::cli {
 namespace {
 
-[[noreturn]] void fail(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
-}
-
-void sync_path(const std::string& path, int flags) {
-  const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) fail("cannot open", path);
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    fail("cannot sync", path);
-  }
-  ::close(fd);
-}
-
 std::string folder_of(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
   return parent.empty() ? std::string(".") : parent.string();
@@ -48,30 +34,6 @@ std::string folder_problem(const std::string& folder) {
 }
 
 }  // namespace
-
-void publish_file(const std::string& temporary, const std::string& path) {
-  sync_path(temporary, O_RDONLY);
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) fail("cannot rename " + temporary + " to", path);
-  sync_path(folder_of(path), O_RDONLY | O_DIRECTORY);
-}
-
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) fail("cannot create", temporary);
-  std::size_t written = 0;
-  while (written < contents.size()) {
-    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      ::close(fd);
-      fail("cannot write", temporary);
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::close(fd) != 0) fail("cannot close", temporary);
-  publish_file(temporary, path);
-}
 
 void require_writable_file(const std::string& option, const std::string& path) {
   std::error_code error;

@@ -1,15 +1,16 @@
 // granmod export-lammps: the same scene as a LAMMPS data file and input script, so one packing
 // runs in both codes (same contact law, material and time step).
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
@@ -73,9 +74,9 @@ int run_export(const ExportArguments& a) {
   const LammpsFrame frame = lammps_frame(scene.cell);
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;
   const auto& p = scene.particles;
+  std::ostringstream data_file, deck;
   {
-    std::ofstream out(a.out_dir + "/packing.data");
-    if (!out) throw UsageError("--out: cannot write in " + a.out_dir);
+    std::ostringstream& out = data_file;
     out << std::setprecision(17);
     out << "LAMMPS data file written by granmod " << GRANMOD_VERSION << " from " << a.file << "\n\n"
         << p.size() << " atoms\n1 atom types\n\n"
@@ -101,7 +102,7 @@ int run_export(const ExportArguments& a) {
   const double kn = 4.0 / 3.0 * mu / (1 - nu), kt = 8 * mu / (2 * (2 - nu));
   const double skin = EngineOptions{}.skin_fraction * 2 * p.radius[0];  // the engine's own skin
   {
-    std::ofstream out(a.out_dir + "/in.granmod");
+    std::ostringstream& out = deck;
     out << std::setprecision(17);
     out << "# LAMMPS input written by granmod " << GRANMOD_VERSION << " for " << a.file << "\n"
         << "# Same scene: Hertz normal force, incremental Mindlin tangential force capped by Coulomb\n"
@@ -122,6 +123,12 @@ int run_export(const ExportArguments& a) {
         << "timestep " << dt << "\n"
         << "thermo_style custom step atoms ke press\nthermo " << static_cast<long long>(steps) << "\n"
         << "run " << static_cast<long long>(steps) << "\n";
+  }
+  try {
+    io::write_file_atomically(a.out_dir + "/packing.data", data_file.str());
+    io::write_file_atomically(a.out_dir + "/in.granmod", deck.str());
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--out: ") + error.what());
   }
   std::cout << "wrote " << a.out_dir << "/packing.data and " << a.out_dir << "/in.granmod (" << style << ", dt = " << exact(dt)
             << " s, " << static_cast<long long>(steps) << " steps" << (triclinic ? ", triclinic cell" : "") << ")\n"

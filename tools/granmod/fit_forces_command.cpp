@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.hpp"
@@ -16,6 +17,7 @@
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "fit_reports.hpp"
+#include "granmod/io/atomic_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -63,15 +65,13 @@ void write_histogram(const std::string& path, const ForceSample& sample, std::si
       table.add_row(row);
     }
   }
-  // Write beside the target, then rename: a reader never sees half a file.
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) throw UsageError("--histogram: cannot write " + path);
-    table.write_csv(out);
-    if (!out.flush()) throw UsageError("--histogram: cannot write " + path);
+  std::ostringstream csv;
+  table.write_csv(csv);
+  try {
+    io::write_file_atomically(path, csv.str());
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--histogram: ") + error.what());
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw UsageError("--histogram: cannot write " + path);
 }
 
 int run_fit_forces(const FitForcesArguments& arguments) {

@@ -153,7 +153,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   } catch (const BlowUp& error) {
     end_progress_line();
     const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
-    write_scene_packing(saved, last_good,
+    write_packing(saved, measure_scene(last_good),
                 ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; the state at step " +
                              std::to_string(last_good_step) + " is saved to " + saved);
@@ -170,7 +170,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   out["particle_steps_per_second"] = rate;
   out["neighbour_builds"] = engine.neighbour_builds();
   if (!a.out.empty()) {
-    write_packing(a.out, engine, ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
+    write_packing(a.out, measured(engine), ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
   }
   if (a.format == "json") {
     std::cout << out.dump(2) << '\n';
@@ -191,12 +191,12 @@ int run_advance(const AdvanceArguments& a) {
   if (!a.out.empty()) require_writable_file("--out", a.out);
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
-  // "file": the scene's own law, sliding friction when it has any, frictionless Hertz otherwise.
-  if (law == "frictionless" || (law == "file" && data.scene.contact.friction == 0)) {
-    return advance<FrictionlessHertz>(data, a, steps, threads);
-  }
-  if (law == "no-slip") return advance<HertzMindlinNoSlip>(data, a, steps, threads);
-  return advance<HertzMindlinCoulomb>(data, a, steps, threads);
+  // "file": the law the scene's own friction implies.
+  const ContactLaw chosen = law == "file"           ? law_for_friction(data.scene.contact.friction)
+                            : law == "frictionless" ? ContactLaw::frictionless_hertz
+                            : law == "no-slip"      ? ContactLaw::hertz_mindlin_no_slip
+                                                    : ContactLaw::hertz_mindlin_coulomb;
+  return with_law(chosen, [&](auto model) { return advance<decltype(model)>(data, a, steps, threads); });
 }
 
 }  // namespace

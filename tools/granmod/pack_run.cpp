@@ -46,7 +46,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
     result = prepare_packing(options, progress);
   } catch (const PreparationBlowUp& error) {
     const std::string saved = out + ".last-good.json";
-    write_scene_packing(saved, error.last_good_state,
+    write_packing(saved, measure_scene(error.last_good_state),
                 ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
@@ -59,7 +59,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
   summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;
-  write_scene_packing(out, result.scene, ordered_json{{"command", "pack"}, {"result", summary}}.dump());
+  write_packing(out, measure_scene(result.scene), ordered_json{{"command", "pack"}, {"result", summary}}.dump());
 
   return summary;
 }

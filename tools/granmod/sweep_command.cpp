@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "atomic_file.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "cli_support.hpp"
 #include "preparation_pressure.hpp"
 #include "preparation_progress.hpp"
@@ -88,7 +89,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
   if (show_progress) std::cerr << '\n';
   if (!packing_path.empty()) {
-    write_scene_packing(packing_path, packing.scene,
+    write_packing(packing_path, measure_scene(packing.scene),
                         ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
   }
   const double preparation_seconds = seconds_since(start);
@@ -203,7 +204,7 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
     for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << (row.contains(columns[c]) ? csv_cell(row[columns[c]]) : "");
     csv << '\n';
   }
-  write_file_atomically((out / "sweep.csv").string(), csv.str());
+  io::write_file_atomically((out / "sweep.csv").string(), csv.str());
 
   std::ostringstream md;
   md << "| mu_prep | p0 (Pa) | seed | phi | Z* | x0 | Theta (MPa) | Theta / AS | Theta / FL exp | Theta / FL meas "
@@ -222,7 +223,7 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
   md << "\nAS: average strain, exponential forces (SPEC 2, 3). FL exp, FL meas: pair fluctuation (SPEC 4) with "
         "exponential forces and with the packing's own forces. Measured Theta and G from the volume and shear "
         "probes (SPEC 5); zeta and chi as mean of ratios; s: wall seconds for the point.\n";
-  write_file_atomically((out / "sweep.md").string(), md.str());
+  io::write_file_atomically((out / "sweep.md").string(), md.str());
 
   std::ostringstream ladder;
   ladder << "mu_prep,p0,seed,Z_star,model,bulk,shear,seconds,bulk_error,shear_error\n";
@@ -236,7 +237,7 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
              << number_or_empty(rung["bulk_error"]) << ',' << number_or_empty(rung["shear_error"]) << '\n';
     }
   }
-  write_file_atomically((out / "ladder.csv").string(), ladder.str());
+  io::write_file_atomically((out / "ladder.csv").string(), ladder.str());
 }
 
 // The theory's normalised moduli over Z in [4, 22/3] (SPEC 2, 4), for the figures' curves.
@@ -251,7 +252,7 @@ void write_theory_curve(const fs::path& out) {
     csv << exact(z) << ',' << exact(n.average_strain.bulk) << ',' << exact(n.average_strain.shear) << ','
         << exact(n.fluctuation.bulk) << ',' << exact(n.fluctuation.shear) << '\n';
   }
-  write_file_atomically((out / "theory_curve.csv").string(), csv.str());
+  io::write_file_atomically((out / "theory_curve.csv").string(), csv.str());
 }
 
 // A finished point file, checked against this sweep's settings (never mixed with others).
@@ -315,7 +316,7 @@ int run_sweep(const SweepArguments& a) {
   const ordered_json settings = settings_json(particles, tolerance, with_ladder);
   ordered_json manifest = {{"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
                            {"seeds", seeds}, {"threads", threads}, {"granmod_version", GRANMOD_VERSION}};
-  write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
+  io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
   std::vector<PointKey> keys;
@@ -340,7 +341,7 @@ int run_sweep(const SweepArguments& a) {
     ordered_json point = compute_point(key, particles, tolerance, with_ladder, threads, packing_path, show_progress);
     point["settings"] = settings;
     point["granmod_version"] = GRANMOD_VERSION;
-    write_file_atomically(file.string(), point.dump(1) + "\n");
+    io::write_file_atomically(file.string(), point.dump(1) + "\n");
     write_tables(out, folder_points(points_dir, settings));
     if (show_progress) std::cerr << "  done in " << rounded(point["row"]["point_seconds"].get<double>(), 4) << " s\n";
   }
@@ -355,7 +356,7 @@ int run_sweep(const SweepArguments& a) {
   }
   std::sort(names.begin(), names.end());
   manifest["points_in_tables"] = names;
-  write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
+  io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   std::cout << "sweep: " << keys.size() << " points (" << reused << " already done); the tables in " << out.string()
             << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold " << points.size() << " points\n";
   bool converged = true;

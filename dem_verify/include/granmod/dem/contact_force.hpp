@@ -21,6 +21,24 @@ Vector3<Real> select(decltype(Real{} < Real{}) mask, const Vector3<Real>& when_t
 /// Lane k of a vector of Lanes.
 inline Vec3 lane(const Vector3<Lanes>& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
 
+/// Incremental Mindlin (SPEC 1): the spring (force on `second`) after the contact points moved
+/// apart by `displacement` in the tangent plane, dT = -K_T du_t. `stiffness` is K_T, or K_T dt
+/// when `displacement` is a velocity. The force loop and the affine strain both load it here.
+template <class Real>
+Vector3<Real> mindlin_loaded(const Vector3<Real>& spring, Real stiffness, const Vector3<Real>& displacement) {
+  return spring - stiffness * displacement;
+}
+
+/// Coulomb (SPEC 1): the spring scaled back to |T| = cap = mu_f P where it exceeds it (sliding).
+template <class Real>
+Vector3<Real> coulomb_capped(const Vector3<Real>& spring, Real cap) {
+  using std::sqrt;
+  const Real magnitude_squared = norm_squared(spring);
+  const auto slides = magnitude_squared > cap * cap;
+  if (!any(slides)) return spring;
+  return select(slides, (cap / sqrt(magnitude_squared)) * spring, spring);
+}
+
 /// What the laws need of a contact's two spheres ("first" and "second").
 template <class Real>
 struct ContactState {
@@ -93,14 +111,8 @@ ContactForce<Real> contact_force(const theory::HertzMindlinPair<double>& materia
       scale = select(small, scale, select(after > Real(0.0), sqrt(before / after), Real(1.0)));
     }
     spring = select(has_spring, scale * projected, spring);
-    // Incremental Mindlin: dT = -K_T(delta) du_t (force on `second`, SPEC 1).
-    spring -= (response.tangential_stiffness * dt) * slip_velocity;
-    if constexpr (Model::sliding) {
-      const Real cap = contact.friction * response.normal_force;
-      const Real magnitude_squared = norm_squared(spring);
-      const auto slides = magnitude_squared > cap * cap;
-      if (any(slides)) spring = select(slides, (cap / sqrt(magnitude_squared)) * spring, spring);
-    }
+    spring = mindlin_loaded(spring, response.tangential_stiffness * dt, slip_velocity);
+    if constexpr (Model::sliding) spring = coulomb_capped(spring, contact.friction * response.normal_force);
     out.spring = spring;
     Vector3<Real> tangential = spring;
     if (contact.tangential_damping_ratio > 0.0) {

@@ -23,4 +23,27 @@ struct HertzMindlinNoSlip {
   static constexpr const char* name = "hertz-mindlin-no-slip";
 };
 
+/// The three laws by name, for choices made at run time.
+enum class ContactLaw { frictionless_hertz, hertz_mindlin_coulomb, hertz_mindlin_no_slip };
+
+/// The law a scene's Coulomb friction mu_f implies (validated >= 0, scene.hpp): Hertz-Mindlin
+/// capped by Coulomb when mu_f > 0, frictionless Hertz when mu_f = 0. The one place that
+/// decides it.
+constexpr ContactLaw law_for_friction(double friction) {
+  return friction > 0 ? ContactLaw::hertz_mindlin_coulomb : ContactLaw::frictionless_hertz;
+}
+
+/// Calls `f` with a value of the law's model type (FrictionlessHertz{}, ...), so a run-time
+/// choice reaches the compile-time policy in one switch: with_law(law, [&](auto model) {
+/// Engine<decltype(model)> engine(...); ... }).
+template <class F>
+decltype(auto) with_law(ContactLaw law, F&& f) {
+  switch (law) {
+    case ContactLaw::frictionless_hertz: return f(FrictionlessHertz{});
+    case ContactLaw::hertz_mindlin_coulomb: return f(HertzMindlinCoulomb{});
+    case ContactLaw::hertz_mindlin_no_slip: break;
+  }
+  return f(HertzMindlinNoSlip{});
+}
+
 }  // namespace granmod::dem

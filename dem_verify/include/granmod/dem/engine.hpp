@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "granmod/dem/contact_force.hpp"
+#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
@@ -40,17 +41,6 @@ struct EngineOptions {
   /// different speeds) and re-partition once the unevenness has cost more than a new layout;
   /// 0 keeps equal pair counts. The results do not depend on the partition.
   int rebalance_interval = 50;
-};
-
-/// One contact as measured: the analysis record stats/ and the packing file use.
-struct ContactRecord {
-  std::uint32_t first;
-  std::uint32_t second;
-  Vec3 branch;            // x_second - x_first (nearest image), m
-  double overlap;         // m
-  double normal_force;    // elastic Hertz part, N
-  Vec3 force;             // total force on `second` by `first`, N
-  Vec3 tangential_force;  // spring state (history), N
 };
 
 struct BalanceMeasures {
@@ -230,6 +220,10 @@ class Engine {
   std::uint64_t force_evaluations_ = 0;
 };
 
-}  // namespace granmod::dem
+// The three contact laws are instantiated once each, in src/engine_*.cpp (the implementation,
+// src/engine_impl.hpp, is private): other translation units compile against the declarations.
+extern template class Engine<FrictionlessHertz>;
+extern template class Engine<HertzMindlinCoulomb>;
+extern template class Engine<HertzMindlinNoSlip>;
 
-#include "granmod/dem/engine_impl.hpp"
+}  // namespace granmod::dem

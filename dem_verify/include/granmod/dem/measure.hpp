@@ -40,6 +40,16 @@ double affine_bulk_modulus(const Engine<Model>& engine) {
   return sum / (9 * engine.scene().cell.volume());
 }
 
+/// The engine's state and its contacts, as a packing file records them.
+template <class Model>
+MeasuredScene measured(const Engine<Model>& engine) {
+  return {engine.snapshot(), engine.contacts()};
+}
+
+/// A scene as an engine under the law its friction implies holds it (contact_model.hpp:
+/// law_for_friction), with its contacts.
+MeasuredScene measure_scene(const Scene& scene);
+
 /// Pressure-normalised von Mises measure of a stress tensor: sqrt(3/2 s:s) / p.
 double deviatoric_ratio(const Mat3& stress);
 

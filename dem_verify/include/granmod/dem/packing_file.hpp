@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "granmod/dem/engine.hpp"
+#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/scene.hpp"
 
 namespace granmod::dem {
@@ -17,28 +17,16 @@ struct PackingData {
   std::string provenance_json;  // what made it (command, parameters, seed, measures), as JSON
 };
 
-/// Writes atomically (temporary file, fsync, rename). `contacts` are the measured contacts of
-/// the state, indexed like `scene` (engine.contacts() with engine.snapshot(): use the overload
+/// Writes atomically (granmod/io/atomic_file.hpp). `contacts` are the measured contacts of the
+/// state, indexed like `scene` (engine.contacts() with engine.snapshot(): use the overload
 /// below); `provenance_json` must be a JSON object (or empty).
 /// Throws std::runtime_error when the file cannot be written.
 void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
                    const std::string& provenance_json);
 
-/// The engine's state with its contacts: both in the engine's own particle order (which the
-/// file keeps, with each particle's stable `id`).
-template <class Model>
-void write_packing(const std::string& path, const Engine<Model>& engine, const std::string& provenance_json) {
-  write_packing(path, engine.snapshot(), engine.contacts(), provenance_json);
-}
-
-/// A scene with its contacts measured under the law its friction implies (Coulomb-capped
-/// Hertz-Mindlin when friction > 0, frictionless Hertz otherwise).
-inline void write_scene_packing(const std::string& path, const Scene& scene, const std::string& provenance_json) {
-  if (scene.contact.friction > 0) {
-    write_packing(path, Engine<HertzMindlinCoulomb>(scene, {}), provenance_json);
-  } else {
-    write_packing(path, Engine<FrictionlessHertz>(scene, {}), provenance_json);
-  }
+/// The same for a scene as measured (engine.hpp: measure_scene(scene), measured(engine)).
+inline void write_packing(const std::string& path, const MeasuredScene& state, const std::string& provenance_json) {
+  write_packing(path, state.scene, state.contacts, provenance_json);
 }
 
 /// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another

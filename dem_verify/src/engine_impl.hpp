@@ -1,5 +1,8 @@
 #pragma once
-// Implementation of Engine<Model> (included by engine.hpp).
+// Implementation of Engine<Model>, included only by the translation units that instantiate it
+// (engine_frictionless.cpp, engine_coulomb.cpp, engine_no_slip.cpp).
+#include "granmod/dem/engine.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <exception>

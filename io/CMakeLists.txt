@@ -1,0 +1,2 @@
+granmod_library(granmod_io io
+  src/atomic_file.cpp)

@@ -1,0 +1,20 @@
+#pragma once
+// Files that are either absent or whole: a killed run never leaves half a result behind. The
+// one writer every file of granmod goes through (packings, sweep points, tables).
+#include <string>
+
+namespace granmod::io {
+
+/// Writes `contents` to `path` through a temporary file in the same folder
+/// (`path.tmp.<pid>`): write, fsync, rename over `path`, fsync the folder. Throws
+/// std::runtime_error naming the path and the system's reason on failure, and removes the
+/// temporary file then.
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+/// Moves a finished file into place the same way (fsync it, rename, fsync the folder).
+void publish_file(const std::string& temporary, const std::string& path);
+
+/// The temporary name write_file_atomically uses for `path` in this process.
+std::string temporary_name(const std::string& path);
+
+}  // namespace granmod::io

@@ -856,12 +856,8 @@ void Engine<Model>::strain_affinely(const Mat3& gradient) {
       const Vec3 du = gradient * r;
       const Vec3 slip = du - dot(du, n) * n;
       const auto pair = theory::with_radii(material_pair_, p.radius[i], p.radius[j]);
-      tangential_[q] -= theory::tangential_stiffness(pair, pair_overlap_[q]) * slip;
-      if constexpr (Model::sliding) {
-        const double cap = scene_.contact.friction * pair_normal_[q];
-        const double magnitude = norm(tangential_[q]);
-        if (magnitude > cap) tangential_[q] *= magnitude > 0.0 ? cap / magnitude : 0.0;
-      }
+      tangential_[q] = mindlin_loaded(tangential_[q], theory::tangential_stiffness(pair, pair_overlap_[q]), slip);
+      if constexpr (Model::sliding) tangential_[q] = coulomb_capped(tangential_[q], scene_.contact.friction * pair_normal_[q]);
     }
   }
   const Mat3 map = Mat3::identity() + gradient;

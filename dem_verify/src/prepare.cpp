@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
+#include "granmod/theory/force_average.hpp"
 #include "granmod/theory/prediction.hpp"
 
 namespace granmod::dem {
@@ -59,189 +61,263 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
 
-template <class Model>
-PreparationResult run(const PreparationOptions& options, const std::function<void(const PreparationProgress&)>& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  Scene scene = random_gas(options.particles, options.radius, options.initial_solid_fraction, options.seed);
-  scene.material = options.material;
-  scene.contact.friction = options.preparation_friction;
-  EngineOptions engine_options;
-  engine_options.threads = options.threads;
-  Engine<Model> engine(std::move(scene), engine_options);
-
-  // Time scale from the theory: the contact stiffness at p0 with uniform forces (SPEC 3).
-  theory::PredictionRequest request;
-  request.material = options.material.elastic;
-  request.packing = theory::PackingState::counting_every_particle(6.0, 0.64);
-  request.pressure = options.pressure;
-  request.forces = theory::ForceAverage::uniform();
-  request.extrapolation = theory::Extrapolation::allow;
-  const double stiffness = theory::predict(request).normal_stiffness;
+// The contact time scale sqrt(m* / K_N) (m* = m/2 for identical spheres) of a Z = 6,
+// phi = 0.64 packing at p0 with uniform forces (SPEC 3): FIRE's time step before there are
+// contacts to take it from.
+double preparation_time_scale(const PreparationOptions& options) {
+  const theory::Material& material = options.material.elastic;
+  const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
+  const auto pair = theory::identical_spheres(material);
+  const double mean_force = theory::mean_normal_force(packing, material.diameter(), options.pressure);
+  const double stiffness = theory::ForceAverage::uniform().stiffness_factor *
+                           theory::normal_stiffness(pair, theory::overlap_for_normal_force(pair, mean_force));
   const double mass = options.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(options.radius, 3);
-  const double time_scale = std::sqrt(0.5 * mass / stiffness);
+  return std::sqrt(0.5 * mass / stiffness);
+}
 
-  Scene last_good = engine.snapshot();
-  const auto& tol = options.tolerances;
-  const double p0 = options.pressure;
+// One preparation (SPEC 5, 8) as named stages over one engine: compress the gas until it
+// carries stress, then bring it to p0, frictionless by relaxing the cell under p0 from above,
+// with friction by the servo of fixed-cell relaxations and affine steps (and the
+// stress-controlled relaxation where the servo falls short).
+template <class Model>
+class Preparation {
+ public:
+  Preparation(const PreparationOptions& options, const std::function<void(const PreparationProgress&)>& progress)
+      : options_(options),
+        progress_(progress),
+        start_(Clock::now()),
+        time_scale_(preparation_time_scale(options)),
+        engine_(gas(options), engine_options(options)),
+        last_good_(engine_.snapshot()) {}
+
+  PreparationResult run() {
+    bool converged = false;
+    try {
+      compress();
+      if constexpr (!Model::tangential) {
+        make_sure_above_p0();
+        converged = relax_under_p0();
+      } else {
+        converged = servo();
+        // What the servo could not reach, stress-controlled relaxation can; a fallback only, so
+        // that packings the servo makes stay as they were (data/paper).
+        if (!converged) converged = relax_under_p0();
+      }
+    } catch (const BlowUp& error) {
+      throw PreparationBlowUp(error.what(), std::move(last_good_));
+    }
+    return {engine_.snapshot(), m_,      converged, outer_, steps_, engine_.force_evaluations(),
+            seconds(),          Model::name};
+  }
+
+ private:
+  static Scene gas(const PreparationOptions& options) {
+    Scene scene = random_gas(options.particles, options.radius, options.initial_solid_fraction, options.seed);
+    scene.material = options.material;
+    scene.contact.friction = options.preparation_friction;
+    return scene;
+  }
+  static EngineOptions engine_options(const PreparationOptions& options) {
+    EngineOptions engine;
+    engine.threads = options.threads;
+    return engine;
+  }
+  double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  double p0() const { return options_.pressure; }
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
-  const double unjammed_pressure = 1e-3 * p0;
-  std::uint64_t steps = 0;
-  int outer = 0;
-  auto report = [&](const char* stage, const Measurement& m) {
-    if (!progress) return;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    progress({stage, outer, m.pressure, m.solid_fraction, m.coordination.z, m.unbalanced_force_ratio, steps,
-              seconds > 0 ? static_cast<double>(steps) / seconds : 0.0});
-  };
-  auto relax = [&](double tolerance, std::uint64_t step_cap = 200000, double target_pressure = 0.0) {
+  double unjammed_pressure() const { return 1e-3 * p0(); }
+
+  void report(const char* stage) const {
+    if (!progress_) return;
+    const double elapsed = seconds();
+    progress_({stage, outer_, m_.pressure, m_.solid_fraction, m_.coordination.z, m_.unbalanced_force_ratio, steps_,
+               elapsed > 0 ? static_cast<double>(steps_) / elapsed : 0.0});
+  }
+
+  // FIRE to `tolerance` at fixed cell, or with the cell under `target_pressure`; keeps the
+  // state as the last good one and measures it.
+  void relax(double tolerance, std::uint64_t step_cap = 200000, std::optional<double> target_pressure = {}) {
+    const auto& tol = options_.tolerances;
     RelaxOptions relax_options;
     relax_options.target_pressure = target_pressure;
     // Inside the final tolerances, so that the state measured after the relaxation meets them.
     relax_options.pressure_tolerance = 0.5 * tol.pressure;
     relax_options.deviatoric_tolerance = 0.5 * tol.deviatoric;
     relax_options.tolerance = tolerance;
-    relax_options.max_steps = std::min<std::uint64_t>(step_cap, options.max_steps > steps ? options.max_steps - steps : 0);
-    relax_options.max_step_fraction = options.fire_max_step_fraction;
-    relax_options.time_scale_cap = time_scale;
-    relax_options.unjammed_pressure = unjammed_pressure;
-    steps += relax_to_balance(engine, relax_options).steps;
-    engine.snapshot(last_good);
-    return measure(engine);
-  };
+    relax_options.max_steps = std::min<std::uint64_t>(step_cap, options_.max_steps > steps_ ? options_.max_steps - steps_ : 0);
+    relax_options.max_step_fraction = options_.fire_max_step_fraction;
+    relax_options.time_scale_cap = time_scale_;
+    relax_options.unjammed_pressure = unjammed_pressure();
+    steps_ += relax_to_balance(engine_, relax_options).steps;
+    engine_.snapshot(last_good_);
+    m_ = measure(engine_);
+  }
 
-  Measurement m{};
-  bool converged = false;
-  auto meets_tolerances = [&](const Measurement& state) {
-    return std::abs(state.pressure - p0) <= tol.pressure * p0 && state.deviatoric_over_p <= tol.deviatoric &&
-           backbone_balanced(state, tol.unbalanced);
-  };
-  // Relaxation with the cell relaxed too, under p0 (CellControl), in stretches that each report
-  // progress, at most max_servo_iterations of them. Near jamming the affine steps of the
-  // fixed-cell servo below fail (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1
-  // below 1 kPa): their shear steps rearrange the network about as much as they unload it,
-  // and q/p stays at 0.1.
-  auto relax_under_p0 = [&] {
-    for (int stretch = 0; stretch < options.max_servo_iterations && steps < options.max_steps; ++stretch) {
-      ++outer;
-      m = relax(tol.unbalanced, stress_controlled_stretch, p0);
-      report("stress", m);
-      if (meets_tolerances(m)) return true;
+  bool meets_tolerances() const {
+    const auto& tol = options_.tolerances;
+    return std::abs(m_.pressure - p0()) <= tol.pressure * p0() && m_.deviatoric_over_p <= tol.deviatoric &&
+           backbone_balanced(m_, tol.unbalanced);
+  }
+
+  void compress_by(double volumetric_strain) {
+    engine_.deform(Mat3::diagonal(-volumetric_strain / 3, -volumetric_strain / 3, -volumetric_strain / 3));
+  }
+
+  // Stage 1: compress the gas in affine steps, each relaxed, until it carries stress. A
+  // frictionless packing is taken well past p0 first (to 10 p0, or as far as the overlaps
+  // allow) and approached from above (SPEC 8): servoed from below it sits under its static
+  // jamming density and unjams when relaxed.
+  void compress() {
+    compress_until_ = Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
+    constexpr std::uint64_t compress_relaxation_cap = 5000;
+    relax(1e-2);
+    while (m_.pressure < compress_until_ || m_.coordination.rattler_fraction >= 0.5) {
+      const double phi = m_.solid_fraction;
+      compress_by(phi < 0.5 ? 0.02 : (phi < 0.6 ? 0.005 : 0.001));
+      // Near jamming an unjammed state relaxes very slowly and need not be finished: the next
+      // compression step overtakes it.
+      relax(1e-2, compress_relaxation_cap);
+      report("compress");
+      if (steps_ >= options_.max_steps) break;
+    }
+  }
+
+  // Frictionless, after stage 1: loosely relaxed over-compressed states still lose pressure
+  // when relaxed well; make sure the starting point is really above p0 before coming down.
+  void make_sure_above_p0() {
+    relax(1e-3);
+    while (m_.pressure < compress_until_ / 3 && steps_ < options_.max_steps) {
+      compress_by(1e-3);
+      relax(1e-3);
+      report("compress");
+    }
+  }
+
+  // Stage 2, frictionless (and the frictional fallback): relaxation with the cell relaxed too,
+  // under p0 (CellControl), in stretches that each report progress, at most
+  // max_servo_iterations of them. Near jamming the affine steps of the servo fail
+  // (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1 below 1 kPa): their shear steps
+  // rearrange the network about as much as they unload it, and q/p stays at 0.1.
+  bool relax_under_p0() {
+    for (int stretch = 0; stretch < options_.max_servo_iterations && steps_ < options_.max_steps; ++stretch) {
+      ++outer_;
+      relax(options_.tolerances.unbalanced, stress_controlled_stretch, p0());
+      report("stress");
+      if (meets_tolerances()) return true;
     }
     return false;
-  };
-  try {
-  // 1. Compress the gas in affine steps, each relaxed, until it carries stress. A frictionless
-  //    packing is taken well past p0 first (to 10 p0, or as far as the overlaps allow) and
-  //    approached from above (SPEC 8): servoed from below it sits under its static jamming
-  //    density and unjams when relaxed.
-  const double compress_until = Model::tangential ? unjammed_pressure : std::min(10 * p0, largest_preparation_pressure(options));
-  constexpr std::uint64_t compress_relaxation_cap = 5000;
-  m = relax(1e-2);
-  while (m.pressure < compress_until || m.coordination.rattler_fraction >= 0.5) {
-    const double phi = m.solid_fraction;
-    const double step = phi < 0.5 ? 0.02 : (phi < 0.6 ? 0.005 : 0.001);  // volumetric strain
-    engine.deform(Mat3::diagonal(-step / 3, -step / 3, -step / 3));
-    // Near jamming an unjammed state relaxes very slowly and need not be finished: the next
-    // compression step overtakes it.
-    m = relax(1e-2, compress_relaxation_cap);
-    report("compress", m);
-    if (steps >= options.max_steps) break;
   }
 
-  if constexpr (!Model::tangential) {
-    // Loosely relaxed over-compressed states still lose pressure when relaxed well; make sure
-    // the starting point is really above p0 before coming down.
-    m = relax(1e-3);
-    while (m.pressure < compress_until / 3 && steps < options.max_steps) {
-      engine.deform(Mat3::diagonal(-1e-3 / 3, -1e-3 / 3, -1e-3 / 3));
-      m = relax(1e-3);
-      report("compress", m);
+  // Stage 2 with friction: servo to p0 (SPEC 8): relax at fixed cell, then one affine step that
+  // cancels the stress error, sized by the stiffness seen in the previous step.
+  bool servo() {
+    while (steps_ < options_.max_steps && outer_ < options_.max_servo_iterations) {
+      ++outer_;
+      if (meets_tolerances()) return true;
+      servo_step();
     }
-    // 2. Down to p0 with the cell relaxed too (relax_under_p0).
-    converged = relax_under_p0();
-  } else {
-    // 2. With friction: servo to p0 (SPEC 8): relax at fixed cell, then one affine step that
-    //    cancels the stress error, sized by the stiffness seen in the previous step. p^(2/3) is
-    //    close to linear in the volume strain for Hertz contacts, so the volume step works on it.
+    return false;
+  }
+
+  // The volume step of the servo (compression positive), from the pressure error. p^(2/3) is
+  // close to linear in the volume strain for Hertz contacts, so the step works on it.
+  double servo_volume_step(double affine_bulk) {
+    const auto& tol = options_.tolerances;
+    const double pressure_error = (m_.pressure - p0()) / p0();
+    const double p_now = std::max(m_.pressure, 0.0);
+    double volume_step = 0.0;
+    if (p_now < unjammed_pressure() || m_.coordination.rattler_fraction >= 0.5) {
+      // Unjammed again (a frictional network can let go when unloaded): compress.
+      servo_.unjammed_strain = servo_.strain;
+      volume_step = 5e-4;
+      servo_.strain += volume_step;
+    } else if (std::abs(pressure_error) > 0.3 * tol.pressure) {
+      double slope = servo_.volumetric_slope;
+      const double affine_slope = 2.0 / 3.0 * affine_bulk / std::cbrt(p_now);
+      if (!(slope > 0.05 * affine_slope && slope < 2 * affine_slope)) slope = affine_slope;
+      volume_step = std::clamp((std::cbrt(p0() * p0()) - std::cbrt(p_now * p_now)) / slope, -2e-3, 2e-3);
+      if (std::isfinite(servo_.unjammed_strain)) {
+        volume_step = std::max(volume_step, 0.5 * (servo_.unjammed_strain - servo_.strain));
+      }
+      servo_.strain += volume_step;
+    }
+    return volume_step;
+  }
+
+  // The deviatoric step, if q/p calls for one: cancel s with the modulus seen last time (the
+  // affine value to start).
+  std::optional<Mat3> servo_deviator_step(double affine_bulk) const {
+    const double g = servo_.shear_modulus > 0.0 ? servo_.shear_modulus : affine_bulk;
+    if (!(m_.deviatoric_over_p > 0.3 * options_.tolerances.deviatoric && g > 0)) return std::nullopt;
+    Mat3 step;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const double s = m_.contact_stress.m[a][b] - (a == b ? m_.pressure : 0.0);
+        // Compression positive: a positive stress excess is removed by extension.
+        step.m[a][b] = std::clamp(s / (2 * g), -1e-3, 1e-3);
+      }
+    return step;
+  }
+
+  void servo_step() {
+    const auto& tol = options_.tolerances;
+    const double pressure_error = (m_.pressure - p0()) / p0();
+    const double affine_bulk = affine_bulk_modulus(engine_);
+    const double volume_step = servo_volume_step(affine_bulk);
+    Mat3 gradient = Mat3::diagonal(-volume_step / 3, -volume_step / 3, -volume_step / 3);
+    Mat3 deviator_step;
+    if (const auto step = servo_deviator_step(affine_bulk)) {
+      deviator_step = *step;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) gradient.m[a][b] += deviator_step.m[a][b];
+    }
+    const Mat3 stress_before = m_.contact_stress;
+    const double p_before = std::max(m_.pressure, 0.0);
+    engine_.deform(gradient);
+    // Relax well enough that the stress read next is trustworthy at the size of its error.
+    relax(std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m_.deviatoric_over_p))));
+    report("servo");
+    if (volume_step != 0.0 && m_.pressure > unjammed_pressure() && p_before > unjammed_pressure()) {
+      servo_.volumetric_slope = (std::cbrt(m_.pressure * m_.pressure) - std::cbrt(p_before * p_before)) / volume_step;
+    }
+    double ds_de = 0.0, de_de = 0.0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const double ds = (m_.contact_stress.m[a][b] - (a == b ? m_.pressure : 0.0)) -
+                          (stress_before.m[a][b] - (a == b ? p_before : 0.0));
+        ds_de += -ds * deviator_step.m[a][b];
+        de_de += deviator_step.m[a][b] * deviator_step.m[a][b];
+      }
+    // Keep the last believable estimate: near jamming G is tiny (SPEC 8) but never above affine.
+    if (de_de > 0) {
+      const double measured = ds_de / (2 * de_de);
+      if (measured > 0.002 * affine_bulk && measured < 2 * affine_bulk) servo_.shear_modulus = measured;
+    }
+  }
+
+  const PreparationOptions& options_;
+  const std::function<void(const PreparationProgress&)>& progress_;
+  Clock::time_point start_;
+  double time_scale_;
+  Engine<Model> engine_;
+  Scene last_good_;
+  Measurement m_{};
+  std::uint64_t steps_ = 0;
+  int outer_ = 0;
+  double compress_until_ = 0.0;  // Pa, stage 1's target
+  // What the servo learnt from its previous steps.
+  struct ServoMemory {
     double volumetric_slope = 0.0;  // d(p^(2/3)) / d(eps_v), from the last step
     double shear_modulus = 0.0;     // from the last deviatoric response
-    // Volume strain (compression positive) since the servo began, and the largest strain at which
-    // the packing was last seen unjammed: a decompression never goes more than half way back to
-    // it (friction makes p path dependent, so no other bound is trusted).
+    // Volume strain (compression positive) since the servo began, and the largest strain at
+    // which the packing was last seen unjammed: a decompression never goes more than half way
+    // back to it (friction makes p path dependent, so no other bound is trusted).
     double strain = 0.0;
     double unjammed_strain = -INFINITY;
-    while (steps < options.max_steps && outer < options.max_servo_iterations) {
-      ++outer;
-      const double pressure_error = (m.pressure - p0) / p0;
-      if (meets_tolerances(m)) {
-        converged = true;
-        break;
-      }
-      const double theta = affine_bulk_modulus(engine);
-      const double p_now = std::max(m.pressure, 0.0);
-      double volume_step = 0.0;
-      if (p_now < unjammed_pressure || m.coordination.rattler_fraction >= 0.5) {
-        // Unjammed again (a frictional network can let go when unloaded): compress.
-        unjammed_strain = strain;
-        volume_step = 5e-4;
-        strain += volume_step;
-      } else if (std::abs(pressure_error) > 0.3 * tol.pressure) {
-        double slope = volumetric_slope;
-        const double affine_slope = 2.0 / 3.0 * theta / std::cbrt(p_now);
-        if (!(slope > 0.05 * affine_slope && slope < 2 * affine_slope)) slope = affine_slope;
-        volume_step = std::clamp((std::cbrt(p0 * p0) - std::cbrt(p_now * p_now)) / slope, -2e-3, 2e-3);
-        if (std::isfinite(unjammed_strain)) volume_step = std::max(volume_step, 0.5 * (unjammed_strain - strain));
-        strain += volume_step;
-      }
-      // Deviatoric step: cancel s with the modulus seen last time (the affine value to start).
-      const double g = shear_modulus > 0.0 ? shear_modulus : theta;
-      Mat3 gradient = Mat3::diagonal(-volume_step / 3, -volume_step / 3, -volume_step / 3);
-      Mat3 deviator_step;
-      if (m.deviatoric_over_p > 0.3 * tol.deviatoric && g > 0) {
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) {
-            const double s = m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0);
-            // Compression positive: a positive stress excess is removed by extension.
-            deviator_step.m[a][b] = std::clamp(s / (2 * g), -1e-3, 1e-3);
-            gradient.m[a][b] += deviator_step.m[a][b];
-          }
-      }
-      const Mat3 before = m.contact_stress;
-      const double p_before = p_now;
-      engine.deform(gradient);
-      // Relax well enough that the stress read next is trustworthy at the size of its error.
-      const double relax_tolerance = std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m.deviatoric_over_p)));
-      m = relax(relax_tolerance);
-      report("servo", m);
-      if (volume_step != 0.0 && m.pressure > unjammed_pressure && p_before > unjammed_pressure) {
-        volumetric_slope = (std::cbrt(m.pressure * m.pressure) - std::cbrt(p_before * p_before)) / volume_step;
-      }
-      double ds_de = 0.0, de_de = 0.0;
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) {
-          const double ds = (m.contact_stress.m[a][b] - (a == b ? m.pressure : 0.0)) - (before.m[a][b] - (a == b ? p_before : 0.0));
-          ds_de += -ds * deviator_step.m[a][b];
-          de_de += deviator_step.m[a][b] * deviator_step.m[a][b];
-        }
-      // Keep the last believable estimate: near jamming G is tiny (SPEC 8) but never above affine.
-      if (de_de > 0) {
-        const double measured = ds_de / (2 * de_de);
-        if (measured > 0.002 * theta && measured < 2 * theta) shear_modulus = measured;
-      }
-    }
-    // What the servo could not reach, stress-controlled relaxation can; a fallback only, so
-    // that packings the servo makes stay as they were (data/paper).
-    if (!converged) converged = relax_under_p0();
-  }
-
-  } catch (const BlowUp& error) {
-    throw PreparationBlowUp(error.what(), std::move(last_good));
-  }
-  PreparationResult result{engine.snapshot(), m, converged, outer, steps, engine.force_evaluations(),
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), Model::name};
-  return result;
-}
+  } servo_;
+};
 
 }  // namespace
 
@@ -274,7 +350,7 @@ PreparationResult prepare_packing(const PreparationOptions& options,
     throw InvalidArgument("preparation friction must be >= 0, got " + format_number(options.preparation_friction));
   }
   return with_law(law_for_friction(options.preparation_friction),
-                  [&](auto model) { return run<decltype(model)>(options, progress); });
+                  [&](auto model) { return Preparation<decltype(model)>(options, progress).run(); });
 }
 
 }  // namespace granmod::dem

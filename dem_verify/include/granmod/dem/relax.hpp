@@ -3,9 +3,11 @@
 // strain probes: FIRE until the force-carrying backbone balances to a tolerance.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "granmod/dem/fire.hpp"
 #include "granmod/dem/measure.hpp"
+#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 
@@ -29,10 +31,11 @@ struct RelaxOptions {
   double max_step_fraction = 0.35;
   double time_scale_cap = INFINITY;  // s; the time scale to use when there are no contacts yet
   double unjammed_pressure = 0.0;    // Pa; below it a state counts as relaxed (it only fades)
-  /// > 0: the cell relaxes too, under this isotropic stress (CellControl, its inertia
-  /// cell_inertia_share of the particles' mass), and the state counts as relaxed only once its stress is also within
-  /// the two tolerances below. unjammed_pressure is then not used.
-  double target_pressure = 0.0;  // Pa
+  /// Stress control: the cell relaxes too, under this isotropic stress (CellControl, its
+  /// inertia cell_inertia_share of the particles' mass), and the state counts as relaxed only
+  /// once its stress is also within the two tolerances below. unjammed_pressure is then not
+  /// used. Empty: the cell stays fixed.
+  std::optional<double> target_pressure;  // Pa, > 0
   double pressure_tolerance = 1e-3;    // |p - p0| / p0
   double deviatoric_tolerance = 1e-3;  // q / p
 };
@@ -44,8 +47,11 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
   FireOptions fire{0.05 * contact_time, options.max_step_fraction * contact_time};
   fire.max_steps = options.max_steps;
   const double tolerance = options.tolerance;
-  const bool stress_controlled = options.target_pressure > 0;
-  CellControl cell{options.target_pressure, 0.0};
+  const bool stress_controlled = options.target_pressure.has_value();
+  if (stress_controlled && !(*options.target_pressure > 0)) {
+    throw InvalidArgument("relaxation: target pressure must be > 0 Pa, got " + format_number(*options.target_pressure));
+  }
+  CellControl cell{options.target_pressure.value_or(0.0), 0.0};
   if (stress_controlled) {
     for (std::size_t i = 0; i < engine.inverse_mass().size(); ++i) cell.mass += 1.0 / engine.inverse_mass()[i];
     cell.mass *= cell_inertia_share;
@@ -54,7 +60,8 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
     if (stress_controlled) {
       const Mat3 stress = e.contact_stress();
       const double pressure = stress.trace() / 3;
-      if (!(std::abs(pressure - options.target_pressure) <= options.pressure_tolerance * options.target_pressure)) return false;
+      const double target = *options.target_pressure;
+      if (!(std::abs(pressure - target) <= options.pressure_tolerance * target)) return false;
       if (!(deviatoric_ratio(stress) <= options.deviatoric_tolerance)) return false;
     } else {
       if (e.contact_count() == 0) return true;

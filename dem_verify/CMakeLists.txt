@@ -8,6 +8,7 @@ find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its alloc
 granmod_library(granmod_dem dem
   src/cell.cpp
   src/scene.cpp
+  src/thread_layout.cpp
   src/engine_frictionless.cpp
   src/engine_coulomb.cpp
   src/engine_no_slip.cpp

@@ -605,11 +605,8 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
   return to_python(summary);
 }
 
-}  // namespace
-
-PYBIND11_MODULE(granmod, m) {
-  m.doc() = "granmod: elasticity of granular sphere packings (theory, force fits, packing analyses). SI units.";
-  m.attr("__version__") = GRANMOD_VERSION;
+// predict, fit_forces and pack: the theory, the force fits and the preparation.
+void bind_theory_and_pack(py::module_& m) {
   m.def("predict", &predict, py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(),
         py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("diameter") = 2e-4,
         py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
@@ -632,6 +629,10 @@ PYBIND11_MODULE(granmod, m) {
         py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,
         "Fits force-law families to an array of contact forces (any unit; fits are of f = P / mean):\n"
         "the content of `granmod fit-forces --format json` as Python objects.");
+}
+
+// The Packing class: numpy views of a packing in memory.
+void bind_packing(py::module_& m) {
   py::class_<Packing, std::shared_ptr<Packing>>(m, "Packing", R"(A packing: spheres in a periodic cell, with material, contact parameters and springs. SI units.
 
 Packing(position, radius, lattice, *, velocity=None, angular_velocity=None, id=None,
@@ -729,6 +730,10 @@ copies into that storage (views taken before stay valid); the particle count is 
       .def("copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
       .def("write", &write_packing, py::arg("path"), "write_packing(self, path).");
 
+}
+
+// Packing files and the analyses of a packing.
+void bind_files_and_analyses(py::module_& m) {
   m.def("read_packing", &read_packing, py::arg("path"),
         "Reads a granmod packing file (str or path-like) into a Packing. Raises ValueError naming the file.");
   m.def("write_packing", &write_packing, py::arg("packing"), py::arg("path"),
@@ -745,4 +750,14 @@ copies into that storage (views taken before stay valid); the particle count is 
         py::arg("threads") = 1, py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),
         "The ladder of models on a Packing or packing file: `granmod probe FILE --ladder --format json`.\n"
         "progress: a callable taking a dict (rung, index, count, elapsed_seconds) before each rung.");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(granmod, m) {
+  m.doc() = "granmod: elasticity of granular sphere packings (theory, force fits, packing analyses). SI units.";
+  m.attr("__version__") = GRANMOD_VERSION;
+  bind_theory_and_pack(m);
+  bind_packing(m);  // before the functions that take or return a Packing, for their signatures
+  bind_files_and_analyses(m);
 }

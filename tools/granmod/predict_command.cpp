@@ -96,6 +96,29 @@ std::string joined(const std::vector<std::string>& lines) {
   return text;
 }
 
+// The columns of `--format csv`, the same names as the Python module's predict().
+void write_predict_csv(const std::vector<PredictPoint>& points, double phi) {
+  Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
+               "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
+               "shear_fluctuation_Pa", "bulk_average_strain_normalised",
+               "shear_average_strain_normalised", "bulk_fluctuation_normalised",
+               "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
+               "shear_fluctuation_over_average_strain", "warnings"});
+  for (const auto& point : points) {
+    const Prediction& p = point.prediction;
+    table.add_row({exact(point.coordination), exact(phi), exact(point.pressure),
+                   exact(p.mean_normal_force), exact(p.normal_stiffness),
+                   exact(p.tangential_stiffness), exact(p.average_strain.bulk),
+                   exact(p.average_strain.shear), exact(p.fluctuation.bulk),
+                   exact(p.fluctuation.shear), exact(p.normalised.average_strain.bulk),
+                   exact(p.normalised.average_strain.shear), exact(p.normalised.fluctuation.bulk),
+                   exact(p.normalised.fluctuation.shear),
+                   exact(p.normalised.fluctuation_over_average_strain.bulk),
+                   exact(p.normalised.fluctuation_over_average_strain.shear), joined(p.warnings)});
+  }
+  table.write_csv(std::cout);
+}
+
 int run_predict(const PredictArguments& arguments) {
   // Parse and check everything before printing anything: bad input leaves stdout empty.
   const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
@@ -158,25 +181,7 @@ int run_predict(const PredictArguments& arguments) {
     }
   }
   if (format == "csv") {
-    Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
-                 "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
-                 "shear_fluctuation_Pa", "bulk_average_strain_normalised",
-                 "shear_average_strain_normalised", "bulk_fluctuation_normalised",
-                 "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
-                 "shear_fluctuation_over_average_strain", "warnings"});
-    for (const auto& point : points) {
-      const Prediction& p = point.prediction;
-      table.add_row({exact(point.coordination), exact(phi), exact(point.pressure),
-                     exact(p.mean_normal_force), exact(p.normal_stiffness),
-                     exact(p.tangential_stiffness), exact(p.average_strain.bulk),
-                     exact(p.average_strain.shear), exact(p.fluctuation.bulk),
-                     exact(p.fluctuation.shear), exact(p.normalised.average_strain.bulk),
-                     exact(p.normalised.average_strain.shear), exact(p.normalised.fluctuation.bulk),
-                     exact(p.normalised.fluctuation.shear),
-                     exact(p.normalised.fluctuation_over_average_strain.bulk),
-                     exact(p.normalised.fluctuation_over_average_strain.shear), joined(p.warnings)});
-    }
-    table.write_csv(std::cout);
+    write_predict_csv(points, phi);
     return 0;
   }
   std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu)

@@ -19,6 +19,7 @@
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/dem/spin_barrier.hpp"
+#include "granmod/dem/thread_layout.hpp"
 
 namespace granmod::dem {
 
@@ -152,9 +153,7 @@ class Engine {
   }
   /// The end of a force evaluation: counts, and throws if it blew up (largest overlap ratio).
   void end_evaluation(double max_ratio, bool finite);
-  void partition_among_threads();  // lay_out_threads, timed for rebalance_threads
-  void lay_out_threads();
-  std::vector<std::uint32_t> owned_ranges_for_shares() const;  // owned_from_ for pair_share_
+  void partition_among_threads();  // layout_.lay_out, timed for rebalance_threads
   void rebalance_threads();
   [[noreturn]] void throw_not_finite() const;
   [[noreturn]] void throw_runaway(double dt) const;
@@ -169,43 +168,13 @@ class Engine {
   // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history.
   std::vector<Vec3> pair_force_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
-  // With more than one thread: thread t owns particles [owned_from_[t], owned_from_[t + 1]) and
-  // computes the pairs whose `first` it owns. A particle is shared when some pair computed by
-  // another thread touches it. force_ and torque_ hold the n particles, then slots (thread t
-  // writes [slot_from_[t], slot_from_[t + 1])): per shared particle one for the part of the
-  // first thread that touches it, and one per other end of a pair at a shared particle. Pair q
-  // delivers to target_of_first_[q] and target_of_second_[q], each a particle or a slot.
-  std::vector<std::uint32_t> owned_from_, slot_from_, target_of_first_, target_of_second_;
-  // Particle s of a list (particles[s], in index order, thread t's from from[t]) gets the sum of
-  // the slots sources[source_from[s] .. source_from[s + 1]).
-  struct SlotSums {
-    std::vector<std::uint32_t> particles, from, sources, source_from;
-    void clear(std::size_t threads) {
-      particles.clear();
-      from.assign(threads + 1, 0);
-      sources.clear();
-      source_from.assign(1, 0);
-    }
-  };
-  void add_up_slots(const SlotSums& sums, std::size_t t);  // thread t's particles of the list
+  ThreadLayout layout_;  // how the threads share an evaluation (thread_layout.hpp)
+  void add_up_slots(const ThreadLayout::SlotSums& sums, std::size_t t);  // thread t's particles of the list
   /// Loads the positions (and velocities, and the spins of a model with them) of `particles`
   /// into this core's cache.
   void pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const;
-  // Thread t's pairs reach the later threads' particles faces_read_[faces_read_from_[t] ..
-  // faces_read_from_[t + 1]) (a slab's two faces on the periodic cell).
-  std::vector<std::uint32_t> faces_read_, faces_read_from_;
-  // Shared particles, once the threads before the owner are through their contact loops: every
-  // slot. Handed-off ones (shared, and past the owner's longest run of unshared particles), by
-  // their owner in its contact loop before it first reaches one: the slots of the threads
-  // before, once each has passed handoff_ready_pair_ (its last pair at a later thread's
-  // handed-off particle); thread t first reaches one of its own at handoff_wait_pair_[t].
-  SlotSums shared_, handed_off_;
-  std::vector<std::uint32_t> handoff_ready_pair_, handoff_wait_pair_;
-  std::unique_ptr<ProgressCounters> handoffs_ready_;  // contact loops past handoff_ready_pair_
+  std::unique_ptr<ProgressCounters> handoffs_ready_;  // contact loops past layout_.handoff_ready_pair
   std::vector<std::uint64_t> team_loops_;              // contact loops thread t ran on the team
-  // Thread t's particles [interior_from_[t], interior_to_[t]) are no thread's shared ones: their
-  // forces are complete when t's own contact loop is, and no other thread reads them after it.
-  std::vector<std::uint32_t> interior_from_, interior_to_;
   // Each thread's share of the pairs, and the seconds each spent working since the last
   // rebalance: in its contact loops, and in `advance` also in its kicks, drifts and sums.
   std::vector<double> pair_share_, busy_seconds_;

@@ -97,6 +97,14 @@ Real normal_elastic_energy(const HertzMindlinPair<Real>& pair, Real overlap) {
   return Real(2) / Real(5) * normal_force(pair, overlap) * overlap;
 }
 
+/// Elastic energy stored in the tangential spring carrying `tangential_force_squared` = |T|^2
+/// at this overlap: |T|^2 / (2 K_T(delta)) (SPEC 1; the spring's stiffness at the current
+/// overlap, as the incremental law loads it).
+template <class Real>
+Real tangential_elastic_energy(const HertzMindlinPair<Real>& pair, Real overlap, Real tangential_force_squared) {
+  return tangential_force_squared / (2 * tangential_stiffness(pair, overlap));
+}
+
 /// K_T / K_N for identical spheres, 2 (1 - nu) / (2 - nu): independent of the overlap.
 template <class Real>
 Real tangential_to_normal_stiffness_ratio(Real poisson_ratio) {

@@ -1,0 +1,265 @@
+#pragma once
+// Part of Engine<Model>'s implementation (engine_impl.hpp, which includes it at its end):
+// the contact loop over the pairs, the threads' shares of it and their slot sums.
+#include "engine_impl.hpp"
+
+namespace granmod::dem {
+
+// Pairs [begin, end) in order: a pair apart has its stored state zeroed (SPEC 1: the spring is
+// reset when the contact opens); pairs in contact go through
+// contact_force lane_count at a time, and `deliver(q, result, lane)` receives them in pair
+// order. Returns the largest overlap / (R_i + R_j).
+template <class Model>
+template <class Deliver>
+GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver) {
+  // Arrays as local pointers (and the callbacks as local copies): a store through one of them
+  // then cannot make the compiler reload the others from the engine in the screening loop.
+  const auto& p = scene_.particles;
+  const Vec3* const x = p.position.data();
+  const double* const radius = p.radius.data();
+  const Vec3* const velocity = p.velocity.data();
+  const Vec3* const angular_velocity = p.angular_velocity.data();
+  const double* const mass = mass_.data();
+  const std::uint32_t* const first_of = pairs_.first.data();
+  const std::uint32_t* const second_of = pairs_.second.data();
+  const Vec3* const shift = pairs_.shift.data();
+  Vec3* const pair_force = pair_force_.data();
+  double* const pair_normal = pair_normal_.data();
+  double* const pair_overlap = pair_overlap_.data();
+  Vec3* const tangential = tangential_.data();
+  std::uint32_t batch[lane_count];
+  Vec3 branch[lane_count];
+  int filled = 0;
+  double max_ratio = 0.0;
+  const bool damped = viscously_damped();
+  auto gather = [](const Vec3* values, const std::uint32_t* index) {
+    return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
+                          gather_lanes([&](int k) { return values[index[k]].y; }),
+                          gather_lanes([&](int k) { return values[index[k]].z; })};
+  };
+  auto run_batch = [&] {
+    // Unused lanes repeat the first contact; their results are dropped.
+    std::uint32_t slot[lane_count], pair[lane_count], first[lane_count], second[lane_count];
+    for (int k = 0; k < lane_count; ++k) {
+      slot[k] = static_cast<std::uint32_t>(k < filled ? k : 0);
+      pair[k] = batch[slot[k]];
+      first[k] = first_of[pair[k]];
+      second[k] = second_of[pair[k]];
+    }
+    ContactState<Lanes> state;
+    state.branch = gather(branch, slot);
+    state.radius_first = gather_lanes([&](int k) { return radius[first[k]]; });
+    state.radius_second = gather_lanes([&](int k) { return radius[second[k]]; });
+    if (Model::tangential || damped) {
+      state.velocity_first = gather(velocity, first);
+      state.velocity_second = gather(velocity, second);
+    }
+    if constexpr (Model::tangential) {
+      state.angular_velocity_first = gather(angular_velocity, first);
+      state.angular_velocity_second = gather(angular_velocity, second);
+      state.spring = gather(tangential, pair);
+    }
+    if (damped) {
+      state.effective_mass = gather_lanes([&](int k) {
+        return mass[first[k]] * mass[second[k]] / (mass[first[k]] + mass[second[k]]);
+      });
+    }
+    const ContactForce<Lanes> result = contact_force<Model>(material_pair_, scene_.contact, state, dt);
+    const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);
+    for (int k = 0; k < filled; ++k) {
+      const std::uint32_t q = batch[k];
+      pair_force[q] = lane(result.force, k);
+      pair_normal[q] = result.normal_force[k];
+      pair_overlap[q] = result.overlap[k];
+      if constexpr (Model::tangential) tangential[q] = lane(result.spring, k);
+      max_ratio = std::max(max_ratio, ratio[k]);
+      deliver(q, result, k);
+    }
+    filled = 0;
+  };
+  for (std::size_t q = begin; q < end; ++q) {
+    const std::uint32_t i = first_of[q], j = second_of[q];
+    const Vec3 r = x[j] - x[i] + shift[q];
+    const double reach = radius[i] + radius[j];
+    if (norm_squared(r) < reach * reach) {
+      batch[filled] = static_cast<std::uint32_t>(q);
+      branch[filled] = r;
+      if (++filled == lane_count) run_batch();
+    } else {
+      pair_force[q] = {};
+      pair_normal[q] = 0.0;
+      pair_overlap[q] = 0.0;
+      if constexpr (Model::tangential) tangential[q] = {};
+    }
+  }
+  if (filled > 0) run_batch();
+  return max_ratio;
+}
+
+template <class Model>
+void Engine<Model>::partition_among_threads() {
+  const double start = omp_get_wtime();
+  const std::size_t entries = layout_.lay_out(pairs_, scene_.particles.size(), pair_share_);
+  force_.resize(entries);
+  if constexpr (Model::tangential) torque_.resize(entries);
+  partition_seconds_ = omp_get_wtime() - start;
+  unbalanced_seconds_ = 0.0;
+}
+
+// Moves the partition towards equal busy times: each thread's new share is the mean of its old
+// one and its measured speed (pairs per second) over the speeds of all. Halfway steps keep
+// timing noise from throwing the partition about; a floor keeps every thread measured. A new
+// layout is made only once the time uneven shares have cost the team since the last one (each
+// interval, the slowest thread's busy time over the mean) exceeds what that one took to make
+// (10k packing: 0.4-0.6 ms, while the team waits; the rent-or-buy rule): a lasting imbalance
+// gets through within an interval or two, and timing noise re-partitions seldom.
+template <class Model>
+void Engine<Model>::rebalance_threads() {
+  const std::size_t threads = pair_share_.size();
+  const auto& offset = pairs_.first_offset;
+  std::vector<double> speed(threads);
+  double total_speed = 0.0, slowest = 0.0, mean = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    const double pairs = offset[layout_.owned_from[t + 1]] - offset[layout_.owned_from[t]];
+    speed[t] = busy_seconds_[t] > 0.0 ? std::max(pairs, 1.0) / busy_seconds_[t] : 0.0;
+    total_speed += speed[t];
+    slowest = std::max(slowest, busy_seconds_[t]);
+    mean += busy_seconds_[t] / static_cast<double>(threads);
+  }
+  evaluations_since_rebalance_ = 0;
+  std::fill(busy_seconds_.begin(), busy_seconds_.end(), 0.0);
+  if (!(total_speed > 0.0 && std::isfinite(total_speed))) return;
+  unbalanced_seconds_ += slowest - mean;
+  const double floor = 0.1 / static_cast<double>(threads);
+  double total_share = 0.0;
+  for (std::size_t t = 0; t < threads; ++t) {
+    pair_share_[t] = std::max(floor, 0.5 * pair_share_[t] + 0.5 * speed[t] / total_speed);
+    total_share += pair_share_[t];
+  }
+  for (double& share : pair_share_) share /= total_share;
+  if (unbalanced_seconds_ > partition_seconds_ && ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), pair_share_) != layout_.owned_from) partition_among_threads();
+}
+
+// Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
+// other thread touches gets its forces added as the contacts come, in pair order: pairs are
+// sorted by `first` and first < second, so it receives every contribution as `second` before
+// its own as `first`. The ends of pairs at a shared particle go to slots
+// (partition_among_threads lays them out), and add_up_slots adds the slots in that same order
+// once the threads before are done (or, for a handed-off particle, the slots of the threads
+// before, and then its owner goes on as for an unshared one). So any number of threads, and
+// any partition, give the same bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
+// pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
+template <class Model>
+double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
+  const double start = omp_get_wtime();
+  const std::size_t from = alone ? 0 : layout_.owned_from[t], to = alone ? scene_.particles.size() : layout_.owned_from[t + 1];
+  const bool direct = alone || options_.threads == 1;
+  std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
+  if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
+  if (!direct) {
+    std::fill(force_.begin() + layout_.slot_from[t], force_.begin() + layout_.slot_from[t + 1], Vec3{});
+    if constexpr (Model::tangential) std::fill(torque_.begin() + layout_.slot_from[t], torque_.begin() + layout_.slot_from[t + 1], Vec3{});
+  }
+  // The callback captures pointers, by value: see for_each_contact.
+  auto deliver = [force = force_.data(), torque = torque_.data(),
+                  to_first = direct ? pairs_.first.data() : layout_.target_of_first.data(),
+                  to_second = direct ? pairs_.second.data() : layout_.target_of_second.data()](
+                     std::uint32_t q, const ContactForce<Lanes>& c, int k) {
+    const std::uint32_t i = to_first[q], j = to_second[q];
+    const Vec3 f = lane(c.force, k);
+    force[i] -= f;
+    force[j] += f;
+    if constexpr (Model::tangential) {
+      torque[i] += lane(c.torque_on_first, k);
+      torque[j] += lane(c.torque_on_second, k);
+    }
+  };
+  const std::size_t begin = pairs_.first_offset[from], end = pairs_.first_offset[to];
+  if (direct) return for_each_contact(begin, end, dt, deliver);
+  // Handed-off particles: thread t publishes once its loop is through the pairs that deliver
+  // to later threads' handed-off particles, and before its first pair at one of its own it
+  // waits for the threads before it to publish, adds their slots (in canonical order, as the
+  // shared sums would) into the particle, and then delivers its own contributions straight to
+  // it, as to an unshared particle. Thread 0 waits for nobody, so the chain of waits ends.
+  // The later threads' face particles this loop reads were written by their owners' drifts,
+  // and a line another core has written comes over on a demand miss, one stall at a time in
+  // the loop; loaded first in one tight loop, the misses overlap. (Software prefetches of the
+  // same lines changed nothing here.) With the fetch-back in take_over: 10k packing, 2 threads,
+  // 2.802e7 -> 2.858e7 and 2.722e7 -> 2.831e7 particle-steps/s (medians of 10 alternating runs).
+  const bool reads_velocities = Model::tangential || viscously_damped();  // as for_each_contact gathers them
+  pull_in_state(std::span(layout_.faces_read).subspan(layout_.faces_read_from[t], layout_.faces_read_from[t + 1] - layout_.faces_read_from[t]),
+                reads_velocities);
+  const std::uint64_t loop = team_loops_[t] + 1;
+  double waited = 0.0;
+  auto publish = [&] { handoffs_ready_->publish(static_cast<unsigned>(t), loop); };
+  auto take_over = [&] {
+    const double wait_start = omp_get_wtime();
+    for (std::size_t u = 0; u < t; ++u) handoffs_ready_->wait_for(static_cast<unsigned>(u), loop);
+    waited = omp_get_wtime() - wait_start;
+    add_up_slots(layout_.handed_off, t);
+    // The threads before read these particles at the start of their loops and took the lines
+    // with them (on this project's AMD machines a line its owner has written goes to the
+    // reader for keeps, as the timings show: this thread's last pairs, at these particles, ran
+    // 25-40 % slow), so fetching them back in one go beats a miss at each pair.
+    pull_in_state(std::span(layout_.handed_off.particles).subspan(layout_.handed_off.from[t], layout_.handed_off.from[t + 1] - layout_.handed_off.from[t]),
+                  reads_velocities);
+  };
+  const std::size_t ready = layout_.handoff_ready_pair[t], wait = layout_.handoff_wait_pair[t];
+  double max_ratio = 0.0;
+  if (ready <= wait) {
+    max_ratio = for_each_contact(begin, ready, dt, deliver);
+    publish();
+    max_ratio = std::max(max_ratio, for_each_contact(ready, wait, dt, deliver));
+    if (wait < end) take_over();
+  } else {
+    max_ratio = for_each_contact(begin, wait, dt, deliver);
+    take_over();
+    max_ratio = std::max(max_ratio, for_each_contact(wait, ready, dt, deliver));
+    publish();
+  }
+  max_ratio = std::max(max_ratio, for_each_contact(std::max(ready, wait), end, dt, deliver));
+  team_loops_[t] = loop;
+  busy_seconds_[t] += omp_get_wtime() - start - waited;  // for rebalance_threads
+  return max_ratio;
+}
+
+template <class Model>
+void Engine<Model>::add_up_slots(const ThreadLayout::SlotSums& sums, std::size_t t) {
+  for (std::uint32_t s = sums.from[t]; s < sums.from[t + 1]; ++s) {
+    Vec3 f{}, torque{};
+    for (std::uint32_t k = sums.source_from[s]; k < sums.source_from[s + 1]; ++k) {
+      f += force_[sums.sources[k]];
+      if constexpr (Model::tangential) torque += torque_[sums.sources[k]];
+    }
+    const std::uint32_t i = sums.particles[s];
+    force_[i] = f;
+    if constexpr (Model::tangential) torque_[i] = torque;
+  }
+}
+
+template <class Model>
+void Engine<Model>::pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const {
+  const auto& p = scene_.particles;
+  std::uint64_t sink = 0;  // integer ORs: the loads do not wait on one another
+  for (const std::uint32_t i : particles) {
+    // .x and .z: a Vec3 may straddle two lines
+    sink |= std::bit_cast<std::uint64_t>(p.position[i].x) | std::bit_cast<std::uint64_t>(p.position[i].z);
+    if (velocities) sink |= std::bit_cast<std::uint64_t>(p.velocity[i].x) | std::bit_cast<std::uint64_t>(p.velocity[i].z);
+    if constexpr (Model::tangential) {
+      sink |= std::bit_cast<std::uint64_t>(p.angular_velocity[i].x) | std::bit_cast<std::uint64_t>(p.angular_velocity[i].z);
+    }
+  }
+  asm volatile("" : : "r"(sink));  // the loads are the point; keeps the compiler from dropping them
+}
+
+template <class Model>
+void Engine<Model>::throw_not_finite() const {
+  for (std::size_t i = 0; i < scene_.particles.size(); ++i) {
+    if (!std::isfinite(norm_squared(force_[i]))) {
+      throw BlowUp("force on particle " + std::to_string(scene_.particles.id[i]) + " is not finite");
+    }
+  }
+  throw BlowUp("a force is not finite");
+}
+
+}  // namespace granmod::dem

@@ -1,0 +1,132 @@
+#pragma once
+// Part of Engine<Model>'s implementation (engine_impl.hpp, which includes it at its end):
+// the measures of a state (stress, balance, energies, contacts, time step).
+#include "engine_impl.hpp"
+
+namespace granmod::dem {
+
+// Every pair, with no test: a pair apart holds a zero force (for_each_contact), and adding its
+// +-0 terms changes no bit of a sum that starts at +0 (round to nearest never makes such a sum
+// -0), so this is the sum over the contacts in pair order, without a branch that the mix of
+// contacts and gaps in the list mispredicts.
+template <class Model>
+Mat3 Engine<Model>::contact_stress() const {
+  Mat3 sum;
+  const auto& x = scene_.particles.position;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const Vec3 r = x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q];
+    sum = sum + outer(pair_force_[q], r);
+  }
+  return (1.0 / scene_.cell.volume()) * sum;
+}
+
+template <class Model>
+Mat3 Engine<Model>::kinetic_stress() const {
+  Mat3 sum;
+  const auto& v = scene_.particles.velocity;
+  for (std::size_t i = 0; i < v.size(); ++i) sum = sum + mass_[i] * outer(v[i], v[i]);
+  return (1.0 / scene_.cell.volume()) * sum;
+}
+
+template <class Model>
+BalanceMeasures Engine<Model>::balance() const {
+  double largest = 0.0;
+  for (const auto& f : forces()) largest = std::max(largest, norm(f));
+  double total = 0.0;
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] > 0.0) {
+      total += pair_normal_[q];
+      ++count;
+    }
+  }
+  return {largest, count ? total / static_cast<double>(count) : 0.0};
+}
+
+template <class Model>
+double Engine<Model>::kinetic_energy() const {
+  const auto& p = scene_.particles;
+  double energy = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    energy += 0.5 * mass_[i] * norm_squared(p.velocity[i]);
+    if constexpr (Model::tangential) energy += 0.5 / inverse_inertia_[i] * norm_squared(p.angular_velocity[i]);
+  }
+  return energy;
+}
+
+template <class Model>
+double Engine<Model>::elastic_energy() const {
+  double energy = 0.0;
+  const auto& radius = scene_.particles.radius;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    const auto pair = theory::with_radii(material_pair_, radius[pairs_.first[q]], radius[pairs_.second[q]]);
+    energy += theory::normal_elastic_energy(pair, pair_overlap_[q]);
+    if constexpr (Model::tangential) {
+      energy += theory::tangential_elastic_energy(pair, pair_overlap_[q], norm_squared(tangential_[q]));
+    }
+  }
+  return energy;
+}
+
+template <class Model>
+std::size_t Engine<Model>::contact_count() const {
+  return static_cast<std::size_t>(std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));
+}
+
+template <class Model>
+std::vector<ContactRecord> Engine<Model>::contacts() const {
+  std::vector<ContactRecord> records;
+  const auto& x = scene_.particles.position;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    ContactRecord record{pairs_.first[q], pairs_.second[q], x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q],
+                         pair_overlap_[q], pair_normal_[q], pair_force_[q], {}};
+    if constexpr (Model::tangential) record.tangential_force = tangential_[q];
+    records.push_back(record);
+  }
+  return records;
+}
+
+template <class Model>
+double Engine<Model>::solid_fraction() const {
+  double volume = 0.0;
+  for (double r : scene_.particles.radius) volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  return volume / scene_.cell.volume();
+}
+
+template <class Model>
+Scene Engine<Model>::snapshot() const {
+  Scene copy;
+  snapshot(copy);
+  return copy;
+}
+
+// Assigning member by member keeps `into`'s vectors where they are large enough, so a run that
+// saves its last good state every so often allocates (and faults in) its storage once.
+template <class Model>
+void Engine<Model>::snapshot(Scene& into) const {
+  into = scene_;
+  into.history.clear();
+  if constexpr (Model::tangential) {
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      if (pair_overlap_[q] > 0.0) into.history.push_back({pairs_.first[q], pairs_.second[q], tangential_[q]});
+    }
+  }
+}
+
+template <class Model>
+double Engine<Model>::critical_time_step() const {
+  double smallest = INFINITY;
+  const auto& radius = scene_.particles.radius;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (pair_overlap_[q] <= 0.0) continue;
+    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+    const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
+    const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    smallest = std::min(smallest, std::sqrt(m / theory::normal_stiffness(pair, pair_overlap_[q])));
+  }
+  return smallest;
+}
+
+}  // namespace granmod::dem

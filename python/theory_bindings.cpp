@@ -1,0 +1,247 @@
+// The Python module's theory (predict), force fits (fit_forces) and preparation (pack).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <array>
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
+#include "fit_reports.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/stats/force_laws.hpp"
+#include "granmod/stats/force_sample.hpp"
+#include "granmod/theory/fluctuation.hpp"
+#include "granmod/theory/prediction.hpp"
+#include "pack_run.hpp"
+#include "preparation_pressure.hpp"
+
+#include "module_support.hpp"
+
+namespace granmod::python {
+
+namespace {
+
+theory::ForceAverage force_average(const py::object& forces) {
+  if (py::isinstance<py::float_>(forces) || py::isinstance<py::int_>(forces)) {
+    const double factor = forces.cast<double>();
+    return with_name("forces", [&] { return theory::ForceAverage::from_factor("factor:" + format_number(factor), factor); });
+  }
+  const std::string text = py::str(forces);
+  if (text == "exponential") return theory::ForceAverage::exponential();
+  if (text == "uniform") return theory::ForceAverage::uniform();
+  auto number_after = [&](std::size_t prefix) {
+    std::size_t used = 0;
+    double value = NAN;
+    try {
+      value = std::stod(text.substr(prefix), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text.size() - prefix) {
+      throw py::value_error("forces: '" + text.substr(prefix) + "' is not a number");
+    }
+    return value;
+  };
+  if (text.rfind("gamma:", 0) == 0) {
+    const double shape = number_after(6);
+    return with_name("forces", [&] { return theory::ForceAverage::gamma(shape); });
+  }
+  if (text.rfind("factor:", 0) == 0) {
+    const double factor = number_after(7);
+    return with_name("forces", [&] { return theory::ForceAverage::from_factor(text, factor); });
+  }
+  throw py::value_error("forces: must be exponential, uniform, gamma:K (K > 0), factor:S (0 < S <= 1) or a number S; got '" +
+                        text + "'");
+}
+
+// SPEC 2-4 over broadcast arrays of Z, phi, p0 (and x0): the columns of `granmod predict
+// --format csv`, each an array of the broadcast shape, and the warnings per point.
+py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, double shear_modulus, double poisson,
+                 double diameter, const py::object& rattler_fraction, const py::object& forces,
+                 const std::string& bulk_bracket, bool extrapolate) {
+  const py::module_ numpy = py::module_::import("numpy");
+  const bool excludes_rattlers = !rattler_fraction.is_none();
+  const py::tuple broadcast = numpy.attr("broadcast_arrays")(
+      numpy.attr("asarray")(z, "float64"), numpy.attr("asarray")(phi, "float64"), numpy.attr("asarray")(p0, "float64"),
+      numpy.attr("asarray")(excludes_rattlers ? rattler_fraction : py::float_(0.0), "float64"));
+  std::array<DoubleArray, 4> inputs;
+  for (std::size_t k = 0; k < 4; ++k) inputs[k] = DoubleArray::ensure(numpy.attr("ascontiguousarray")(broadcast[k]));
+  const std::vector<py::ssize_t> shape(inputs[0].shape(), inputs[0].shape() + inputs[0].ndim());
+
+  if (bulk_bracket != "corrected" && bulk_bracket != "printed") {
+    throw py::value_error("bulk_bracket: must be corrected or printed, got '" + bulk_bracket + "'");
+  }
+  theory::PredictionRequest request;
+  with_name("shear_modulus", [&] { return theory::Material(shear_modulus, 0.2, 1.0); });
+  with_name("poisson", [&] { return theory::Material(1.0, poisson, 1.0); });
+  with_name("diameter", [&] { return theory::Material(1.0, 0.2, diameter); });
+  request.material = theory::Material(shear_modulus, poisson, diameter);
+  request.forces = force_average(forces);
+  request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
+  request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
+
+  static const char* const columns[] = {"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
+                                        "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
+                                        "shear_fluctuation_Pa", "bulk_average_strain_normalised",
+                                        "shear_average_strain_normalised", "bulk_fluctuation_normalised",
+                                        "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
+                                        "shear_fluctuation_over_average_strain"};
+  constexpr std::size_t column_count = std::size(columns);
+  std::vector<py::array_t<double>> out;
+  for (std::size_t c = 0; c < column_count; ++c) out.emplace_back(shape);
+  std::vector<double*> data;
+  for (auto& a : out) data.push_back(a.mutable_data());
+  py::list warnings;
+  const double* zs = inputs[0].data();
+  const double* phis = inputs[1].data();
+  const double* pressures = inputs[2].data();
+  const double* rattlers = inputs[3].data();
+  for (py::ssize_t i = 0; i < inputs[0].size(); ++i) {
+    const double zi = zs[i];
+    if (!extrapolate && (zi < theory::fluctuation_z_min - 1e-9 || zi > theory::fluctuation_z_max + 1e-9)) {
+      throw py::value_error("z: " + format_number(zi) +
+                            " is outside [4, 22/3], the range the pair-fluctuation polynomials were fitted on; "
+                            "pass extrapolate=True to use them there");
+    }
+    request.packing = with_name(excludes_rattlers ? "rattler_fraction" : "z", [&] {
+      return excludes_rattlers ? theory::PackingState::excluding_rattlers(zi, phis[i], rattlers[i])
+                               : theory::PackingState::counting_every_particle(zi, phis[i]);
+    });
+    request.pressure = pressures[i];
+    const theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
+    const double values[column_count] = {zi,
+                                         phis[i],
+                                         pressures[i],
+                                         p.mean_normal_force,
+                                         p.normal_stiffness,
+                                         p.tangential_stiffness,
+                                         p.average_strain.bulk,
+                                         p.average_strain.shear,
+                                         p.fluctuation.bulk,
+                                         p.fluctuation.shear,
+                                         p.normalised.average_strain.bulk,
+                                         p.normalised.average_strain.shear,
+                                         p.normalised.fluctuation.bulk,
+                                         p.normalised.fluctuation.shear,
+                                         p.normalised.fluctuation_over_average_strain.bulk,
+                                         p.normalised.fluctuation_over_average_strain.shear};
+    for (std::size_t c = 0; c < column_count; ++c) data[c][i] = values[c];
+    warnings.append(py::cast(p.warnings));
+  }
+  py::dict result;
+  for (std::size_t c = 0; c < column_count; ++c) result[columns[c]] = out[c];
+  result["warnings"] = warnings;
+  return result;
+}
+
+// `granmod fit-forces --format json` for an array of contact forces.
+py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>& models, double tail_min,
+                      std::size_t bootstrap, std::uint64_t seed) {
+  std::vector<stats::Family> families;
+  for (const auto& name : models) families.push_back(with_name("models", [&] { return stats::parse_family(name); }));
+  if (families.empty()) throw py::value_error("models: name at least one of exponential, gamma, weibull, lognormal, mueth");
+  if (!(tail_min >= 0)) throw py::value_error("tail_min: must be >= 0, got " + format_number(tail_min));
+  const std::vector<double> values(forces.data(), forces.data() + forces.size());
+  stats::BootstrapOptions options;
+  options.replicas = bootstrap;
+  options.seed = seed;
+  std::optional<stats::ForceSample> sample;
+  with_name("forces", [&] { sample.emplace(values); return 0; });
+  if (sample->size() < 2 || sample->degenerate()) {
+    throw py::value_error("forces: " + std::to_string(sample->size()) +
+                          " positive force(s), all equal; fitting needs at least two different forces");
+  }
+  cli::ForceFitReport report;
+  {
+    py::gil_scoped_release release;
+    report = cli::fit_force_sample(*sample, values, families, options, tail_min);
+  }
+  nlohmann::ordered_json document = cli::force_fit_json(*sample, report);
+  document["parameters"] = {{"models", models}, {"tail_min", tail_min}, {"bootstrap", bootstrap}, {"seed", seed},
+                            {"ci_level", options.level}, {"granmod_version", GRANMOD_VERSION}};
+  return to_python(document);
+}
+
+// `granmod pack --out OUT --format json`: the same checks, the same file, the same summary.
+// `progress`, if given, is called with a dict at each of the preparation's progress reports.
+py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep, std::uint64_t seed, int threads,
+                double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
+                double max_steps, const py::object& progress) {
+  dem::PreparationOptions options;
+  if (n < dem::smallest_packing || n > 100'000'000) {
+    throw py::value_error("n: must be in [" + std::to_string(dem::smallest_packing) + ", 1e8], got " + std::to_string(n));
+  }
+  options.particles = n;
+  if (!cli::accepted_pressure(p0)) {
+    throw py::value_error("p0: must be in " + cli::pressure_range() + " Pa, got " + format_number(p0));
+  }
+  options.pressure = p0;
+  if (!(mu_prep >= 0) || !std::isfinite(mu_prep)) throw py::value_error("mu_prep: must be >= 0, got " + format_number(mu_prep));
+  options.preparation_friction = mu_prep;
+  options.seed = seed;
+  options.threads = thread_count(threads);
+  options.initial_solid_fraction = in_open_interval("phi0", phi0, 0.0, 0.45);
+  options.tolerances.pressure = in_open_interval("pressure_tolerance", pressure_tolerance, 0.0, 1.0);
+  options.tolerances.deviatoric = in_open_interval("deviatoric_tolerance", deviatoric_tolerance, 0.0, 1.0);
+  options.tolerances.unbalanced = in_open_interval("unbalanced_tolerance", unbalanced_tolerance, 0.0, 1.0);
+  if (!(max_steps >= 1 && max_steps <= 1e15)) throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
+  options.max_steps = static_cast<std::uint64_t>(max_steps);
+  try {
+    cli::require_writable_file("out", out);
+  } catch (const cli::UsageError& error) {
+    throw py::value_error(error.what());
+  }
+  std::function<void(const dem::PreparationProgress&)> report;
+  if (!progress.is_none()) {
+    report = [&progress](const dem::PreparationProgress& p) {
+      const py::gil_scoped_acquire acquire;
+      progress(py::dict(py::arg("stage") = p.stage, py::arg("outer_iteration") = p.outer_iteration,
+                        py::arg("pressure") = p.pressure, py::arg("solid_fraction") = p.solid_fraction,
+                        py::arg("coordination") = p.coordination,
+                        py::arg("unbalanced_force_ratio") = p.unbalanced_force_ratio, py::arg("steps") = p.steps,
+                        py::arg("steps_per_second") = p.steps_per_second));
+    };
+  }
+  nlohmann::ordered_json summary;
+  {
+    py::gil_scoped_release release;
+    summary = with_name("pack", [&] { return cli::make_packing(options, out, report); });
+  }
+  return to_python(summary);
+}
+
+}  // namespace
+
+// predict, fit_forces and pack: the theory, the force fits and the preparation.
+void bind_theory_and_pack(py::module_& m) {
+  m.def("predict", &predict, py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(),
+        py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("diameter") = 2e-4,
+        py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
+        py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false,
+        "Predicted moduli (SPEC 2-4) for Z, phi, p0 (Pa): scalars or arrays, broadcast like numpy.\n"
+        "Returns a dict of arrays named like the columns of `granmod predict --format csv`, plus\n"
+        "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
+        "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
+        "such as fit_forces(...)['stiffness_factor']['sample']). Raises ValueError on bad input.");
+  m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = 1000, py::arg("p0") = 1e5, py::arg("mu_prep"),
+        py::arg("seed") = 1, py::arg("threads") = 1, py::arg("phi0") = 0.3, py::arg("pressure_tolerance") = 1e-3,
+        py::arg("deviatoric_tolerance") = 1e-3, py::arg("unbalanced_tolerance") = 1e-4, py::arg("max_steps") = 2e7,
+        py::arg("progress") = py::none(),
+        "Makes a packing (`granmod pack`): n spheres of the paper's glass compressed to p0 (Pa) with\n"
+        "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
+        "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"
+        "(stage, steps, pressure, coordination, ...) at each progress report.");
+  m.def("fit_forces", &fit_forces, py::arg("forces"), py::kw_only(),
+        py::arg("models") = std::vector<std::string>{"exponential", "gamma", "weibull", "lognormal", "mueth"},
+        py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,
+        "Fits force-law families to an array of contact forces (any unit; fits are of f = P / mean):\n"
+        "the content of `granmod fit-forces --format json` as Python objects.");
+}
+
+}  // namespace granmod::python

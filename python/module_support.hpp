@@ -72,6 +72,7 @@ SceneToAnalyse scene_to_analyse(const py::object& packing);
 // analysis_bindings.cpp.
 void bind_theory_and_pack(py::module_& m);
 void bind_packing(py::module_& m);
+void bind_packing_files(py::module_& m);
 void bind_analyses(py::module_& m);
 
 }  // namespace granmod::python

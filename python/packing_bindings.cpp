@@ -210,26 +210,15 @@ std::shared_ptr<Packing> packing_from_arrays(const py::object& position, const p
 }
 
 py::dict contact_arrays(const std::vector<dem::ContactRecord>& contacts) {
-  std::vector<std::uint32_t> first, second;
-  std::vector<double> overlap, normal_force;
-  std::vector<dem::Vec3> branch, force, tangential;
-  for (const auto& c : contacts) {
-    first.push_back(c.first);
-    second.push_back(c.second);
-    overlap.push_back(c.overlap);
-    normal_force.push_back(c.normal_force);
-    branch.push_back(c.branch);
-    force.push_back(c.force);
-    tangential.push_back(c.tangential_force);
-  }
+  const dem::ContactColumns c(contacts);
   py::dict out;
-  out["first"] = column(first);
-  out["second"] = column(second);
-  out["overlap"] = column(overlap);
-  out["normal_force"] = column(normal_force);
-  out["branch"] = vectors(branch);
-  out["force"] = vectors(force);
-  out["tangential_force"] = vectors(tangential);
+  out["first"] = column(c.first);
+  out["second"] = column(c.second);
+  out["overlap"] = column(c.overlap);
+  out["normal_force"] = column(c.normal_force);
+  out["branch"] = vectors(c.branch);
+  out["force"] = vectors(c.force);
+  out["tangential_force"] = vectors(c.tangential_force);
   return out;
 }
 
@@ -352,7 +341,10 @@ copies into that storage (views taken before stay valid); the particle count is 
       .def("copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
       .def("write", &write_packing, py::arg("path"), "write_packing(self, path).");
 
+}
 
+// read_packing and write_packing: packing files.
+void bind_packing_files(py::module_& m) {
   m.def("read_packing", &read_packing, py::arg("path"),
         "Reads a granmod packing file (str or path-like) into a Packing. Raises ValueError naming the file.");
   m.def("write_packing", &write_packing, py::arg("packing"), py::arg("path"),

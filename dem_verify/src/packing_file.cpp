@@ -28,18 +28,7 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
   const auto& p = scene.particles;
   ordered_json lattice = ordered_json::array();
   for (const auto& row : scene.cell.lattice().m) lattice.push_back({row[0], row[1], row[2]});
-  std::vector<std::uint32_t> first, second;
-  std::vector<Vec3> branch, force, tangential;
-  std::vector<double> overlap, normal;
-  for (const auto& c : contacts) {
-    first.push_back(c.first);
-    second.push_back(c.second);
-    branch.push_back(c.branch);
-    force.push_back(c.force);
-    tangential.push_back(c.tangential_force);
-    overlap.push_back(c.overlap);
-    normal.push_back(c.normal_force);
-  }
+  const ContactColumns c(contacts);
   ordered_json document = {
       {"format", "granmod-packing"},
       {"version", packing_format_version},
@@ -61,12 +50,12 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"wx", component(p.angular_velocity, 0)}, {"wy", component(p.angular_velocity, 1)},
         {"wz", component(p.angular_velocity, 2)}}},
       {"contacts",
-       {{"first", first}, {"second", second},
-        {"branch_x", component(branch, 0)}, {"branch_y", component(branch, 1)}, {"branch_z", component(branch, 2)},
-        {"overlap", overlap}, {"normal_force", normal},
-        {"force_x", component(force, 0)}, {"force_y", component(force, 1)}, {"force_z", component(force, 2)},
-        {"tangential_x", component(tangential, 0)}, {"tangential_y", component(tangential, 1)},
-        {"tangential_z", component(tangential, 2)}}},
+       {{"first", c.first}, {"second", c.second},
+        {"branch_x", component(c.branch, 0)}, {"branch_y", component(c.branch, 1)}, {"branch_z", component(c.branch, 2)},
+        {"overlap", c.overlap}, {"normal_force", c.normal_force},
+        {"force_x", component(c.force, 0)}, {"force_y", component(c.force, 1)}, {"force_z", component(c.force, 2)},
+        {"tangential_x", component(c.tangential_force, 0)}, {"tangential_y", component(c.tangential_force, 1)},
+        {"tangential_z", component(c.tangential_force, 2)}}},
       {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
   io::write_file_atomically(path, document.dump(1) + "\n");
 }

@@ -17,6 +17,7 @@ granmod_library(granmod_dem dem
   src/prepare.cpp
   src/packing_file.cpp
   src/probe.cpp
+  src/linear_network.cpp
   src/linear_response.cpp
   src/prestressed_solver.cpp
   src/ladder.cpp)

@@ -34,7 +34,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
                              {"pressure_tolerance", options.tolerances.pressure},
                              {"deviatoric_tolerance", options.tolerances.deviatoric},
                              {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
-                             {"relaxation", "FIRE (Bitzek et al. 2006), max step 0.35 sqrt(m*/K_N)"},
+                             {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
                              {"mass_scaling", 1.0},
                              {"time_scaling",
                               "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "

@@ -1,0 +1,147 @@
+#include "linear_network.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/theory/errors.hpp"
+
+namespace granmod::dem {
+
+ElasticTensor ElasticTensor::from_stiffness(const std::array<std::array<double, 6>, 6>& c) {
+  ElasticTensor t{};
+  t.stiffness = c;
+  t.bulk = (c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9;
+  t.shear = (c[0][0] + c[1][1] + c[2][2] - c[0][1] - c[0][2] - c[1][2] + 3 * (c[3][3] + c[4][4] + c[5][5])) / 15;
+  t.shear_12 = c[5][5];
+  return t;
+}
+
+namespace detail {
+
+template <class Model>
+Network linearise(const Scene& scene) {
+  const Engine<Model> engine(scene, {});
+  const Measurement m = measure(engine);
+  Network network;
+  network.rattler = m.coordination.is_rattler;
+  network.rattlers = m.coordination.rattlers;
+  network.rotations = Model::tangential;
+  network.volume = engine.scene().cell.volume();
+  for (int r = 0; r < 3; ++r)
+    for (int s = 0; s < 3; ++s) network.stress(r, s) = m.contact_stress.m[r][s];
+  const auto& radius = engine.particles().radius;
+  const auto pair = theory::identical_spheres(engine.scene().material.elastic);
+  for (const auto& record : engine.contacts()) {
+    if (network.rattler[record.first] || network.rattler[record.second]) continue;
+    LinearContact c{};
+    c.i = record.first;
+    c.j = record.second;
+    c.branch = eigen(record.branch);
+    c.force = eigen(record.force);
+    const double length = c.branch.norm();
+    const Vector3 normal = c.branch / length;
+    const auto p = theory::with_radii(pair, radius[c.i], radius[c.j]);
+    const double kn = theory::normal_stiffness(p, record.overlap);
+    const double kt = Model::tangential ? theory::tangential_stiffness(p, record.overlap) : 0.0;
+    const Matrix3 nn = normal * normal.transpose();
+    const Matrix3 perpendicular = Matrix3::Identity() - nn;
+    c.stiffness = kn * nn + kt * perpendicular;
+    c.prestress = record.normal_force / length * perpendicular;
+    const double arm_i = radius[c.i] - 0.5 * record.overlap, arm_j = radius[c.j] - 0.5 * record.overlap;
+    c.b = {Matrix3(-Matrix3::Identity()), cross_matrix(normal, arm_i), Matrix3::Identity(), cross_matrix(normal, arm_j)};
+    network.contacts.push_back(c);
+  }
+  if (network.contacts.empty()) throw InvalidArgument("linear response: no contacts between non-rattlers");
+  return network;
+}
+
+Network linearise(const Scene& scene, bool rotations) {
+  return rotations ? linearise<HertzMindlinNoSlip>(scene) : linearise<FrictionlessHertz>(scene);
+}
+
+// Solves a small symmetric block exactly where it is stiff: a pseudo-inverse that leaves a
+// floppy direction (a particle spinning about its only contact axis, say) at zero.
+template <int Size>
+Eigen::Matrix<double, Size, 1> local_solve(const Eigen::Matrix<double, Size, Size>& k,
+                                           const Eigen::Matrix<double, Size, 1>& f) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Size, Size>> eigen(0.5 * (k + k.transpose()));
+  const auto& values = eigen.eigenvalues();
+  const double cutoff = 1e-12 * values.cwiseAbs().maxCoeff();
+  Eigen::Matrix<double, Size, 1> projected = eigen.eigenvectors().transpose() * f;
+  for (int a = 0; a < Size; ++a) projected[a] = std::abs(values[a]) > cutoff ? projected[a] / values[a] : 0.0;
+  return eigen.eigenvectors() * projected;
+}
+
+ElasticTensor local_particle(const Network& network) {
+  const auto blocks = network.diagonal_blocks();
+  std::array<std::array<double, 6>, 6> c{};
+  for (std::size_t mode = 0; mode < 6; ++mode) {
+    const Matrix3& grad = network.grads[mode];
+    const auto f = network.loads(grad);
+    std::vector<Vector6> q(network.particles(), Vector6::Zero());
+    for (std::size_t i = 0; i < q.size(); ++i)
+      if (!network.rattler[i]) q[i] = local_solve<6>(blocks[i], f[i]);
+    Matrix3 sum = Matrix3::Zero();
+    for (const auto& contact : network.contacts) sum += contact.stress_change(grad, q[contact.i], q[contact.j]);
+    const auto column = network.voigt_column(sum, grad);
+    for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
+  }
+  return ElasticTensor::from_stiffness(c);
+}
+
+// Each contact's force change from its own pair (i, j) relaxed with every other particle
+// following the strain: a 12x12 solve per contact. A second contact between the same two
+// particles (through another periodic image, in a tiny cell) counts as a neighbour.
+ElasticTensor local_pair(const Network& network) {
+  using Matrix12 = Eigen::Matrix<double, 12, 12>;
+  using Vector12 = Eigen::Matrix<double, 12, 1>;
+  const auto blocks = network.diagonal_blocks();
+  std::array<std::vector<Vector6>, 6> loads;
+  for (std::size_t mode = 0; mode < 6; ++mode) loads[mode] = network.loads(network.grads[mode]);
+  std::array<Matrix3, 6> sums;
+  sums.fill(Matrix3::Zero());
+  for (const auto& contact : network.contacts) {
+    Matrix12 k;
+    const Matrix6 coupling = network.coupling_block(contact);
+    k << blocks[contact.i], coupling, coupling.transpose(), blocks[contact.j];
+    for (std::size_t mode = 0; mode < 6; ++mode) {
+      Vector12 f;
+      f << loads[mode][contact.i], loads[mode][contact.j];
+      const Vector12 q = local_solve<12>(k, f);
+      sums[mode] += contact.stress_change(network.grads[mode], q.head<6>(), q.tail<6>());
+    }
+  }
+  std::array<std::array<double, 6>, 6> c{};
+  for (std::size_t mode = 0; mode < 6; ++mode) {
+    const auto column = network.voigt_column(sums[mode], network.grads[mode]);
+    for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
+  }
+  return ElasticTensor::from_stiffness(c);
+}
+
+ElasticTensor affine(const Network& network) {
+  std::array<std::array<double, 6>, 6> c{};
+  for (std::size_t mode = 0; mode < 6; ++mode) {
+    Matrix3 sum = Matrix3::Zero();
+    for (const auto& contact : network.contacts)
+      sum += contact.stress_change(network.grads[mode], Vector6::Zero(), Vector6::Zero());
+    const auto column = network.voigt_column(sum, network.grads[mode]);
+    for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
+  }
+  return ElasticTensor::from_stiffness(c);
+}
+
+}  // namespace detail
+
+ElasticTensor network_approximation(const Scene& scene, NetworkApproximation approximation, bool rotations) {
+  const detail::Network network = detail::linearise(scene, rotations);
+  switch (approximation) {
+    case NetworkApproximation::affine: return detail::affine(network);
+    case NetworkApproximation::local_particle: return detail::local_particle(network);
+    case NetworkApproximation::local_pair: return detail::local_pair(network);
+  }
+  throw InvalidArgument("network approximation: unknown kind");
+}
+
+}  // namespace granmod::dem

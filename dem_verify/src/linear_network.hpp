@@ -1,0 +1,154 @@
+#pragma once
+// The linearised contact network of a packing (linear_response.hpp): its backbone contacts, the
+// per-particle blocks and loads, and the network rungs that need no global solve. Private to
+// the library: linear_network.cpp builds it, linear_response.cpp solves on it.
+#include <Eigen/Dense>
+#include <array>
+#include <vector>
+
+#include "granmod/dem/linear_response.hpp"
+#include "granmod/dem/voigt.hpp"
+
+namespace granmod::dem::detail {
+
+using Matrix3 = Eigen::Matrix3d;
+using Vector3 = Eigen::Vector3d;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+inline Vector3 eigen(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+// N theta = s (n x theta).
+inline Matrix3 cross_matrix(const Vector3& n, double s) {
+  Matrix3 m;
+  m << 0, -s * n.z(), s * n.y(), s * n.z(), 0, -s * n.x(), -s * n.y(), s * n.x(), 0;
+  return m;
+}
+
+// One contact between non-rattlers, linearised (see the header for what is kept). Its four
+// blocks act on (u_i, theta_i, u_j, theta_j): B maps them to the relative displacement of the
+// contact points, C = (-I, 0, I, 0) to that of the centres.
+struct LinearContact {
+  std::uint32_t i, j;
+  Vector3 branch, force;
+  Matrix3 stiffness;  // S = K_N nn + K_T (I - nn), on the contact-point displacement
+  Matrix3 prestress;  // G = (P / l) (I - nn), on the centre displacement
+  std::array<Matrix3, 4> b;
+
+  Matrix3 c(int block) const {
+    if (block % 2 == 1) return Matrix3::Zero();
+    return block == 0 ? Matrix3(-Matrix3::Identity()) : Matrix3(Matrix3::Identity());
+  }
+  // The 3x3 blocks of this contact's stiffness K_ab = B_a^T S B_b - C_a^T G C_b: the springs'
+  // part and the prestress part (both positive semi-definite), and K itself.
+  Matrix3 spring_block(int a, int b_) const { return b[a].transpose() * stiffness * b[b_]; }
+  Matrix3 prestress_block(int a, int b_) const { return c(a).transpose() * prestress * c(b_); }
+  Matrix3 block(int a, int b_) const { return spring_block(a, b_) - prestress_block(a, b_); }
+  // The force on block a when every contact follows the displacement gradient `grad`:
+  // f_a = -B_a^T S g + C_a^T G g, g = grad l.
+  Vector3 affine_load(int a, const Matrix3& grad) const {
+    const Vector3 g = grad * branch;
+    return -(b[a].transpose() * (stiffness * g)) + c(a).transpose() * (prestress * g);
+  }
+  // This contact's part of V dsigma for the fluctuations q_i, q_j (6 each) on top of `grad`:
+  // the force change times the branch vector plus the force times the branch vector's change.
+  Matrix3 stress_change(const Matrix3& grad, const Vector6& qi, const Vector6& qj) const {
+    const Vector3 g = grad * branch;
+    const Vector3 points = g + b[0] * qi.head<3>() + b[1] * qi.tail<3>() + b[2] * qj.head<3>() + b[3] * qj.tail<3>();
+    const Vector3 centres = g - qi.head<3>() + qj.head<3>();
+    const Vector3 force_change = -(stiffness * points) + prestress * centres;
+    return force_change * branch.transpose() + force * centres.transpose();
+  }
+};
+
+// The six unit compression-positive strains in Voigt order with engineering shears, as
+// displacement gradients (grad = -eps).
+inline std::array<Matrix3, 6> unit_gradients() {
+  std::array<Matrix3, 6> grads;
+  for (int mode = 0; mode < 6; ++mode) {
+    const Mat3 eps = voigt_unit_strain(mode);
+    Matrix3& grad = grads[static_cast<std::size_t>(mode)];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) grad(r, c) = -eps.m[r][c];
+  }
+  return grads;
+}
+
+// The linearised network of a packing: its backbone contacts and the per-particle blocks that
+// the local rungs need.
+struct Network {
+  std::vector<LinearContact> contacts;
+  std::vector<bool> rattler;
+  std::size_t rattlers = 0;
+  bool rotations = true;
+  double volume = 0.0;
+  Matrix3 stress;  // contact stress of the state, Pa
+  std::array<Matrix3, 6> grads = unit_gradients();
+
+  std::size_t particles() const { return rattler.size(); }
+
+  // Per-particle diagonal blocks K_ii (6x6). Without rotations the rotation block is the
+  // identity with no load: it decouples and stays at zero.
+  std::vector<Matrix6> diagonal_blocks() const {
+    std::vector<Matrix6> blocks(particles(), Matrix6::Zero());
+    for (const auto& c : contacts) {
+      for (int side = 0; side < 2; ++side) {
+        Matrix6& k = blocks[side == 0 ? c.i : c.j];
+        const int first = 2 * side;
+        k.block<3, 3>(0, 0) += c.block(first, first);
+        if (rotations) {
+          k.block<3, 3>(0, 3) += c.block(first, first + 1);
+          k.block<3, 3>(3, 0) += c.block(first + 1, first);
+          k.block<3, 3>(3, 3) += c.block(first + 1, first + 1);
+        }
+      }
+    }
+    if (!rotations)
+      for (auto& k : blocks) k.block<3, 3>(3, 3) = Matrix3::Identity();
+    return blocks;
+  }
+  // Per-particle affine loads for one strain mode (6 each).
+  std::vector<Vector6> loads(const Matrix3& grad) const {
+    std::vector<Vector6> f(particles(), Vector6::Zero());
+    for (const auto& c : contacts) {
+      f[c.i].head<3>() += c.affine_load(0, grad);
+      f[c.j].head<3>() += c.affine_load(2, grad);
+      if (rotations) {
+        f[c.i].tail<3>() += c.affine_load(1, grad);
+        f[c.j].tail<3>() += c.affine_load(3, grad);
+      }
+    }
+    return f;
+  }
+  // The 6x6 off-diagonal block K_ij of contact c (6 x 6 on (u_i, theta_i) x (u_j, theta_j)).
+  Matrix6 coupling_block(const LinearContact& c) const {
+    Matrix6 k = Matrix6::Zero();
+    k.block<3, 3>(0, 0) = c.block(0, 2);
+    if (rotations) {
+      k.block<3, 3>(0, 3) = c.block(0, 3);
+      k.block<3, 3>(3, 0) = c.block(1, 2);
+      k.block<3, 3>(3, 3) = c.block(1, 3);
+    }
+    return k;
+  }
+  // One Voigt column of the tensor from V dsigma summed over the contacts.
+  std::array<double, 6> voigt_column(const Matrix3& sum, const Matrix3& grad) const {
+    const Matrix3 change = sum / volume - grad.trace() * stress;
+    Mat3 m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m.m[r][c] = change(r, c);
+    return voigt_components(m);
+  }
+};
+
+/// The network of `scene` under the no-slip law (rotations) or frictionless Hertz (without).
+/// Throws InvalidArgument when no contact joins two non-rattlers.
+Network linearise(const Scene& scene, bool rotations);
+
+// The network rungs (SPEC 5; linear_response.hpp): the affine field, each particle relaxed
+// alone, each contact's pair relaxed alone.
+ElasticTensor affine(const Network& network);
+ElasticTensor local_particle(const Network& network);
+ElasticTensor local_pair(const Network& network);
+
+}  // namespace granmod::dem::detail

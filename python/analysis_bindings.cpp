@@ -53,8 +53,10 @@ dem::ProbeOptions probe_options(const std::optional<double>& strain, double tole
     }
     options.strain = strain;
   }
-  if (!(tolerance > 0 && tolerance < 1)) throw py::value_error("tolerance: must be in (0, 1), got " + format_number(tolerance));
-  if (!(max_steps >= 1 && max_steps <= 1e15)) throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
+  if (!(tolerance > 0 && tolerance < 1))
+    throw py::value_error("tolerance: must be in (0, 1), got " + format_number(tolerance));
+  if (!(max_steps >= 1 && max_steps <= 1e15))
+    throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
   options.unbalanced_tolerance = tolerance;
   options.threads = thread_count(threads);
   options.central_difference = central;
@@ -85,8 +87,10 @@ py::object probe(const py::object& packing, const std::string& mode, const std::
       friction = result.friction_model;
     }
   }
-  document["parameters"] = {{"file", input.file()}, {"tolerance", options.unbalanced_tolerance},
-                            {"threads", options.threads}, {"central_difference", options.central_difference},
+  document["parameters"] = {{"file", input.file()},
+                            {"tolerance", options.unbalanced_tolerance},
+                            {"threads", options.threads},
+                            {"central_difference", options.central_difference},
                             {"granmod_version", GRANMOD_VERSION}};
   if (!friction.empty()) document["parameters"]["friction"] = friction;
   return to_python(document);
@@ -118,8 +122,10 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
     result = with_name(input.name(), [&] { return dem::run_ladder(input.scene, options); });
   }
   nlohmann::ordered_json document = cli::ladder_json(result, input.scene.particles.size());
-  document["parameters"] = {{"file", input.file()}, {"tolerance", options.probe.unbalanced_tolerance},
-                            {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}};
+  document["parameters"] = {{"file", input.file()},
+                            {"tolerance", options.probe.unbalanced_tolerance},
+                            {"threads", options.probe.threads},
+                            {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
 }
 

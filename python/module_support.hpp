@@ -34,7 +34,8 @@ auto with_name(const std::string& name, F&& f) {
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 inline int thread_count(int threads) {
-  if (threads < 1 || threads > 1024) throw py::value_error("threads: must be in [1, 1024], got " + std::to_string(threads));
+  if (threads < 1 || threads > 1024)
+    throw py::value_error("threads: must be in [1, 1024], got " + std::to_string(threads));
   return threads;
 }
 
@@ -54,7 +55,6 @@ struct Packing {
   std::string source;  // the file it was read from; empty when built from arrays
 };
 
-
 // The packing's scene, checked (validate_scene); ValueError naming the packing's file otherwise.
 dem::Scene validated_copy(const Packing& packing);
 
@@ -64,7 +64,9 @@ struct SceneToAnalyse {
   dem::Scene scene;
   std::string source;  // the file; empty for a packing built in Python
   std::string name() const { return source.empty() ? "packing" : source; }
-  nlohmann::ordered_json file() const { return source.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(source); }
+  nlohmann::ordered_json file() const {
+    return source.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(source);
+  }
 };
 SceneToAnalyse scene_to_analyse(const py::object& packing);
 

@@ -64,7 +64,8 @@ namespace {
 std::vector<dem::ContactRecord> measured_contacts(const dem::Scene& scene) {
   dem::MeasuredScene measured = dem::measure_scene(scene);
   std::unordered_map<std::uint64_t, std::uint32_t> index_of_id;
-  for (std::size_t i = 0; i < scene.particles.id.size(); ++i) index_of_id[scene.particles.id[i]] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < scene.particles.id.size(); ++i)
+    index_of_id[scene.particles.id[i]] = static_cast<std::uint32_t>(i);
   const std::vector<std::uint64_t>& engine_ids = measured.scene.particles.id;
   for (auto& c : measured.contacts) {
     c.first = index_of_id.at(engine_ids[c.first]);
@@ -224,7 +225,8 @@ py::dict contact_arrays(const std::vector<dem::ContactRecord>& contacts) {
 
 py::dict contacts_of(const Packing& packing) {
   const dem::Scene scene = validated_copy(packing);
-  return contact_arrays(with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); }));
+  return contact_arrays(
+      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); }));
 }
 
 // write_packing(packing, path): the file `granmod` reads, in the packing's own particle order.
@@ -236,7 +238,8 @@ void write_packing(const Packing& packing, const py::object& path) {
     throw py::value_error(error.what());
   }
   const dem::Scene scene = validated_copy(packing);
-  const auto contacts = with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); });
+  const auto contacts =
+      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); });
   dem::write_packing(file, scene, contacts, packing.data.provenance_json);
 }
 
@@ -244,7 +247,8 @@ void write_packing(const Packing& packing, const py::object& path) {
 
 // The Packing class (numpy views of a packing in memory) and packing files.
 void bind_packing(py::module_& m) {
-  py::class_<Packing, std::shared_ptr<Packing>>(m, "Packing", R"(A packing: spheres in a periodic cell, with material, contact parameters and springs. SI units.
+  py::class_<Packing, std::shared_ptr<Packing>>(
+      m, "Packing", R"(A packing: spheres in a periodic cell, with material, contact parameters and springs. SI units.
 
 Packing(position, radius, lattice, *, velocity=None, angular_velocity=None, id=None,
         shear_modulus=29e9, poisson=0.2, density=2500.0, friction=0.0, springs=None, provenance=None)
@@ -270,19 +274,27 @@ copies into that storage (views taken before stay valid); the particle count is 
                     (p.source.empty() ? std::string(">") : ", from " + p.source + ">");
            })
       .def_property(
-          "position", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.position, self); },
+          "position",
+          [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.position, self); },
           [](Packing& p, const py::object& v) { assign_vectors("position", p.data.scene.particles.position, v); },
           "(N, 3) float64 view, m")
       .def_property(
-          "velocity", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.velocity, self); },
+          "velocity",
+          [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.velocity, self); },
           [](Packing& p, const py::object& v) { assign_vectors("velocity", p.data.scene.particles.velocity, v); },
           "(N, 3) float64 view, m/s")
       .def_property(
-          "angular_velocity", [](py::object self) { return vector_view(self.cast<Packing&>().data.scene.particles.angular_velocity, self); },
-          [](Packing& p, const py::object& v) { assign_vectors("angular_velocity", p.data.scene.particles.angular_velocity, v); },
+          "angular_velocity",
+          [](py::object self) {
+            return vector_view(self.cast<Packing&>().data.scene.particles.angular_velocity, self);
+          },
+          [](Packing& p, const py::object& v) {
+            assign_vectors("angular_velocity", p.data.scene.particles.angular_velocity, v);
+          },
           "(N, 3) float64 view, rad/s")
       .def_property(
-          "radius", [](py::object self) { return column_view(self.cast<Packing&>().data.scene.particles.radius, self); },
+          "radius",
+          [](py::object self) { return column_view(self.cast<Packing&>().data.scene.particles.radius, self); },
           [](Packing& p, const py::object& v) { assign_column<double>("radius", p.data.scene.particles.radius, v); },
           "(N,) float64 view, m")
       .def_property(
@@ -293,7 +305,8 @@ copies into that storage (views taken before stay valid); the particle count is 
           "lattice", [](const Packing& p) { return lattice_of(p.data.scene.cell); },
           [](Packing& p, const py::object& lattice) { p.data.scene.cell = cell_from(lattice); },
           "3x3 array (a copy), columns are the cell vectors, m; assign a new one to change the cell")
-      .def_property_readonly("volume", [](const Packing& p) { return p.data.scene.cell.volume(); }, "cell volume, m^3")
+      .def_property_readonly(
+          "volume", [](const Packing& p) { return p.data.scene.cell.volume(); }, "cell volume, m^3")
       .def_property_readonly(
           "material",
           [](const Packing& p) {
@@ -331,16 +344,21 @@ copies into that storage (views taken before stay valid); the particle count is 
           "dict of arrays (copies): the tangential springs the packing carries, by particle index")
       .def_property_readonly(
           "provenance",
-          [](const Packing& p) { return py::module_::import("json").attr("loads")(p.data.provenance_json.empty() ? "{}" : p.data.provenance_json); },
+          [](const Packing& p) {
+            return py::module_::import("json").attr("loads")(p.data.provenance_json.empty() ? "{}"
+                                                                                            : p.data.provenance_json);
+          },
           "dict: what made the packing (command, parameters, seed, measures)")
-      .def_property_readonly("source", [](const Packing& p) { return p.source.empty() ? py::object(py::none()) : py::object(py::str(p.source)); },
-                             "the file it was read from, or None")
+      .def_property_readonly(
+          "source",
+          [](const Packing& p) { return p.source.empty() ? py::object(py::none()) : py::object(py::str(p.source)); },
+          "the file it was read from, or None")
       .def("contacts", &contacts_of,
            "The contacts as measured under the packing's law, as a dict of arrays: first, second (particle\n"
            "indices), overlap m, normal_force N, branch (M, 3) m, force (M, 3) N on `second`, tangential_force.")
-      .def("copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
+      .def(
+          "copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
       .def("write", &write_packing, py::arg("path"), "write_packing(self, path).");
-
 }
 
 // read_packing and write_packing: packing files.

@@ -30,7 +30,8 @@ namespace {
 theory::ForceAverage force_average(const py::object& forces) {
   if (py::isinstance<py::float_>(forces) || py::isinstance<py::int_>(forces)) {
     const double factor = forces.cast<double>();
-    return with_name("forces", [&] { return theory::ForceAverage::from_factor("factor:" + format_number(factor), factor); });
+    return with_name("forces",
+                     [&] { return theory::ForceAverage::from_factor("factor:" + format_number(factor), factor); });
   }
   const std::string text = py::str(forces);
   if (text == "exponential") return theory::ForceAverage::exponential();
@@ -56,8 +57,8 @@ theory::ForceAverage force_average(const py::object& forces) {
     const double factor = number_after(7);
     return with_name("forces", [&] { return theory::ForceAverage::from_factor(text, factor); });
   }
-  throw py::value_error("forces: must be exponential, uniform, gamma:K (K > 0), factor:S (0 < S <= 1) or a number S; got '" +
-                        text + "'");
+  throw py::value_error(
+      "forces: must be exponential, uniform, gamma:K (K > 0), factor:S (0 < S <= 1) or a number S; got '" + text + "'");
 }
 
 // SPEC 2-4 over broadcast arrays of Z, phi, p0 (and x0): the columns of `granmod predict
@@ -86,11 +87,21 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
 
-  static const char* const columns[] = {"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
-                                        "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
-                                        "shear_fluctuation_Pa", "bulk_average_strain_normalised",
-                                        "shear_average_strain_normalised", "bulk_fluctuation_normalised",
-                                        "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
+  static const char* const columns[] = {"Z",
+                                        "phi",
+                                        "p0_Pa",
+                                        "P_mean_N",
+                                        "K_N_N_per_m",
+                                        "K_T_N_per_m",
+                                        "bulk_average_strain_Pa",
+                                        "shear_average_strain_Pa",
+                                        "bulk_fluctuation_Pa",
+                                        "shear_fluctuation_Pa",
+                                        "bulk_average_strain_normalised",
+                                        "shear_average_strain_normalised",
+                                        "bulk_fluctuation_normalised",
+                                        "shear_fluctuation_normalised",
+                                        "bulk_fluctuation_over_average_strain",
                                         "shear_fluctuation_over_average_strain"};
   constexpr std::size_t column_count = std::size(columns);
   std::vector<py::array_t<double>> out;
@@ -145,14 +156,18 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
                       std::size_t bootstrap, std::uint64_t seed) {
   std::vector<stats::Family> families;
   for (const auto& name : models) families.push_back(with_name("models", [&] { return stats::parse_family(name); }));
-  if (families.empty()) throw py::value_error("models: name at least one of exponential, gamma, weibull, lognormal, mueth");
+  if (families.empty())
+    throw py::value_error("models: name at least one of exponential, gamma, weibull, lognormal, mueth");
   if (!(tail_min >= 0)) throw py::value_error("tail_min: must be >= 0, got " + format_number(tail_min));
   const std::vector<double> values(forces.data(), forces.data() + forces.size());
   stats::BootstrapOptions options;
   options.replicas = bootstrap;
   options.seed = seed;
   std::optional<stats::ForceSample> sample;
-  with_name("forces", [&] { sample.emplace(values); return 0; });
+  with_name("forces", [&] {
+    sample.emplace(values);
+    return 0;
+  });
   if (sample->size() < 2 || sample->degenerate()) {
     throw py::value_error("forces: " + std::to_string(sample->size()) +
                           " positive force(s), all equal; fitting needs at least two different forces");
@@ -163,8 +178,8 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
     report = cli::fit_force_sample(*sample, values, families, options, tail_min);
   }
   nlohmann::ordered_json document = cli::force_fit_json(*sample, report);
-  document["parameters"] = {{"models", models}, {"tail_min", tail_min}, {"bootstrap", bootstrap}, {"seed", seed},
-                            {"ci_level", options.level}, {"granmod_version", GRANMOD_VERSION}};
+  document["parameters"] = {{"models", models}, {"tail_min", tail_min},      {"bootstrap", bootstrap},
+                            {"seed", seed},     {"ci_level", options.level}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
 }
 
@@ -175,14 +190,16 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
                 double max_steps, const py::object& progress) {
   dem::PreparationOptions options;
   if (n < dem::smallest_packing || n > 100'000'000) {
-    throw py::value_error("n: must be in [" + std::to_string(dem::smallest_packing) + ", 1e8], got " + std::to_string(n));
+    throw py::value_error("n: must be in [" + std::to_string(dem::smallest_packing) + ", 1e8], got " +
+                          std::to_string(n));
   }
   options.particles = n;
   if (!cli::accepted_pressure(p0)) {
     throw py::value_error("p0: must be in " + cli::pressure_range() + " Pa, got " + format_number(p0));
   }
   options.pressure = p0;
-  if (!(mu_prep >= 0) || !std::isfinite(mu_prep)) throw py::value_error("mu_prep: must be >= 0, got " + format_number(mu_prep));
+  if (!(mu_prep >= 0) || !std::isfinite(mu_prep))
+    throw py::value_error("mu_prep: must be >= 0, got " + format_number(mu_prep));
   options.preparation_friction = mu_prep;
   options.seed = seed;
   options.threads = thread_count(threads);
@@ -190,7 +207,8 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
   options.tolerances.pressure = in_open_interval("pressure_tolerance", pressure_tolerance, 0.0, 1.0);
   options.tolerances.deviatoric = in_open_interval("deviatoric_tolerance", deviatoric_tolerance, 0.0, 1.0);
   options.tolerances.unbalanced = in_open_interval("unbalanced_tolerance", unbalanced_tolerance, 0.0, 1.0);
-  if (!(max_steps >= 1 && max_steps <= 1e15)) throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
+  if (!(max_steps >= 1 && max_steps <= 1e15))
+    throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
   options.max_steps = static_cast<std::uint64_t>(max_steps);
   try {
     cli::require_writable_file("out", out);

@@ -13,3 +13,10 @@ if(NOT GRANMOD_SANITIZE)
             -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer-check
             -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 endif()
+
+# The sources' format (.clang-format), where clang-format is installed (the quick start
+# installs it); once, in the plain build.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT AND NOT GRANMOD_SANITIZE)
+  add_test(NAME format/clang-format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format)
+endif()

@@ -11,7 +11,8 @@ namespace granmod::dem {
 // order. Returns the largest overlap / (R_i + R_j).
 template <class Model>
 template <class Deliver>
-GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt, Deliver deliver) {
+GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, std::size_t end, double dt,
+                                                             Deliver deliver) {
   // Arrays as local pointers (and the callbacks as local copies): a store through one of them
   // then cannot make the compiler reload the others from the engine in the screening loop.
   const auto& p = scene_.particles;
@@ -60,9 +61,8 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
       state.spring = gather(tangential, pair);
     }
     if (damped) {
-      state.effective_mass = gather_lanes([&](int k) {
-        return mass[first[k]] * mass[second[k]] / (mass[first[k]] + mass[second[k]]);
-      });
+      state.effective_mass =
+          gather_lanes([&](int k) { return mass[first[k]] * mass[second[k]] / (mass[first[k]] + mass[second[k]]); });
     }
     const ContactForce<Lanes> result = contact_force<Model>(material_pair_, scene_.contact, state, dt);
     const Lanes ratio = result.overlap / (state.radius_first + state.radius_second);
@@ -137,7 +137,9 @@ void Engine<Model>::rebalance_threads() {
     total_share += pair_share_[t];
   }
   for (double& share : pair_share_) share /= total_share;
-  if (unbalanced_seconds_ > partition_seconds_ && ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), pair_share_) != layout_.owned_from) partition_among_threads();
+  if (unbalanced_seconds_ > partition_seconds_ &&
+      ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), pair_share_) != layout_.owned_from)
+    partition_among_threads();
 }
 
 // Thread t computes the pairs of the particles it owns (one thread owns all). A particle no
@@ -147,18 +149,20 @@ void Engine<Model>::rebalance_threads() {
 // (partition_among_threads lays them out), and add_up_slots adds the slots in that same order
 // once the threads before are done (or, for a handed-off particle, the slots of the threads
 // before, and then its owner goes on as for an unshared one). So any number of threads, and
-// any partition, give the same bits; so does one thread delivering every pair straight to its particles (`alone`). Apart
-// pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
+// any partition, give the same bits; so does one thread delivering every pair straight to its particles (`alone`).
+// Apart pairs add nothing: a slot stays zero, and adding zero to a sum that starts at +0 changes no bit.
 template <class Model>
 double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   const double start = omp_get_wtime();
-  const std::size_t from = alone ? 0 : layout_.owned_from[t], to = alone ? scene_.particles.size() : layout_.owned_from[t + 1];
+  const std::size_t from = alone ? 0 : layout_.owned_from[t],
+                    to = alone ? scene_.particles.size() : layout_.owned_from[t + 1];
   const bool direct = alone || options_.threads == 1;
   std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
   if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
   if (!direct) {
     std::fill(force_.begin() + layout_.slot_from[t], force_.begin() + layout_.slot_from[t + 1], Vec3{});
-    if constexpr (Model::tangential) std::fill(torque_.begin() + layout_.slot_from[t], torque_.begin() + layout_.slot_from[t + 1], Vec3{});
+    if constexpr (Model::tangential)
+      std::fill(torque_.begin() + layout_.slot_from[t], torque_.begin() + layout_.slot_from[t + 1], Vec3{});
   }
   // The callback captures pointers, by value: see for_each_contact.
   auto deliver = [force = force_.data(), torque = torque_.data(),
@@ -187,7 +191,8 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   // same lines changed nothing here.) With the fetch-back in take_over: 10k packing, 2 threads,
   // 2.802e7 -> 2.858e7 and 2.722e7 -> 2.831e7 particle-steps/s (medians of 10 alternating runs).
   const bool reads_velocities = Model::tangential || viscously_damped();  // as for_each_contact gathers them
-  pull_in_state(std::span(layout_.faces_read).subspan(layout_.faces_read_from[t], layout_.faces_read_from[t + 1] - layout_.faces_read_from[t]),
+  pull_in_state(std::span(layout_.faces_read)
+                    .subspan(layout_.faces_read_from[t], layout_.faces_read_from[t + 1] - layout_.faces_read_from[t]),
                 reads_velocities);
   const std::uint64_t loop = team_loops_[t] + 1;
   double waited = 0.0;
@@ -201,7 +206,8 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
     // with them (on this project's AMD machines a line its owner has written goes to the
     // reader for keeps, as the timings show: this thread's last pairs, at these particles, ran
     // 25-40 % slow), so fetching them back in one go beats a miss at each pair.
-    pull_in_state(std::span(layout_.handed_off.particles).subspan(layout_.handed_off.from[t], layout_.handed_off.from[t + 1] - layout_.handed_off.from[t]),
+    pull_in_state(std::span(layout_.handed_off.particles)
+                      .subspan(layout_.handed_off.from[t], layout_.handed_off.from[t + 1] - layout_.handed_off.from[t]),
                   reads_velocities);
   };
   const std::size_t ready = layout_.handoff_ready_pair[t], wait = layout_.handoff_wait_pair[t];
@@ -244,9 +250,11 @@ void Engine<Model>::pull_in_state(std::span<const std::uint32_t> particles, bool
   for (const std::uint32_t i : particles) {
     // .x and .z: a Vec3 may straddle two lines
     sink |= std::bit_cast<std::uint64_t>(p.position[i].x) | std::bit_cast<std::uint64_t>(p.position[i].z);
-    if (velocities) sink |= std::bit_cast<std::uint64_t>(p.velocity[i].x) | std::bit_cast<std::uint64_t>(p.velocity[i].z);
+    if (velocities)
+      sink |= std::bit_cast<std::uint64_t>(p.velocity[i].x) | std::bit_cast<std::uint64_t>(p.velocity[i].z);
     if constexpr (Model::tangential) {
-      sink |= std::bit_cast<std::uint64_t>(p.angular_velocity[i].x) | std::bit_cast<std::uint64_t>(p.angular_velocity[i].z);
+      sink |=
+          std::bit_cast<std::uint64_t>(p.angular_velocity[i].x) | std::bit_cast<std::uint64_t>(p.angular_velocity[i].z);
     }
   }
   asm volatile("" : : "r"(sink));  // the loads are the point; keeps the compiler from dropping them

@@ -10,8 +10,8 @@
 #include <exception>
 #include <numbers>
 #include <tuple>
-#include <utility>
 #include <unordered_map>
+#include <utility>
 
 #include <omp.h>
 
@@ -51,7 +51,8 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
       }
       p = std::move(sorted);
       for (auto& h : scene_.history) {
-        if (h.first >= n || h.second >= n) throw InvalidArgument("contact history names a particle beyond " + std::to_string(n));
+        if (h.first >= n || h.second >= n)
+          throw InvalidArgument("contact history names a particle beyond " + std::to_string(n));
         h.first = new_index[h.first];
         h.second = new_index[h.second];
       }
@@ -74,7 +75,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   team_loops_.assign(options_.threads, 0);
   if (options_.threads > 1) {
     handoffs_ready_ = std::make_unique<ProgressCounters>(static_cast<unsigned>(options_.threads),
-                                                          static_cast<unsigned>(omp_get_num_procs()));
+                                                         static_cast<unsigned>(omp_get_num_procs()));
   }
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
@@ -181,5 +182,5 @@ void Engine<Model>::end_evaluation(double max_ratio, bool finite) {
 }  // namespace granmod::dem
 
 #include "engine_contacts.hpp"
-#include "engine_steps.hpp"
 #include "engine_measures.hpp"
+#include "engine_steps.hpp"

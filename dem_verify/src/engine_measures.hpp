@@ -71,7 +71,8 @@ double Engine<Model>::elastic_energy() const {
 
 template <class Model>
 std::size_t Engine<Model>::contact_count() const {
-  return static_cast<std::size_t>(std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));
+  return static_cast<std::size_t>(
+      std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));
 }
 
 template <class Model>
@@ -80,8 +81,13 @@ std::vector<ContactRecord> Engine<Model>::contacts() const {
   const auto& x = scene_.particles.position;
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
     if (pair_overlap_[q] <= 0.0) continue;
-    ContactRecord record{pairs_.first[q], pairs_.second[q], x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q],
-                         pair_overlap_[q], pair_normal_[q], pair_force_[q], {}};
+    ContactRecord record{pairs_.first[q],
+                         pairs_.second[q],
+                         x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q],
+                         pair_overlap_[q],
+                         pair_normal_[q],
+                         pair_force_[q],
+                         {}};
     if constexpr (Model::tangential) record.tangential_force = tangential_[q];
     records.push_back(record);
   }

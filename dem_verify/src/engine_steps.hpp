@@ -40,7 +40,8 @@ typename Engine<Model>::StepConstants Engine<Model>::step_constants(double dt) c
 // instead of stalling each store (10k packing, 2 threads: drift 45 -> 40 us per step); with
 // one thread the extra instructions only cost, so it is off there (claim_below = 0).
 template <class Model>
-[[gnu::always_inline]] inline void Engine<Model>::claim_lines_ahead(std::size_t i, bool position, const StepConstants& c) {
+[[gnu::always_inline]] inline void Engine<Model>::claim_lines_ahead(std::size_t i, bool position,
+                                                                    const StepConstants& c) {
   if (i < c.claim_below) {
     auto& p = scene_.particles;
     detail::prefetch_for_write(&p.velocity[i + claim_distance]);
@@ -55,8 +56,8 @@ template <class Model>
   if (c.local_damping > 0.0) {
     p.velocity[i] += (c.half_dt * inverse_mass_[i]) * detail::locally_damped(force_[i], p.velocity[i], c.local_damping);
     if constexpr (Model::tangential) {
-      p.angular_velocity[i] +=
-          (c.half_dt * inverse_inertia_[i]) * detail::locally_damped(torque_[i], p.angular_velocity[i], c.local_damping);
+      p.angular_velocity[i] += (c.half_dt * inverse_inertia_[i]) *
+                               detail::locally_damped(torque_[i], p.angular_velocity[i], c.local_damping);
     }
   } else {
     p.velocity[i] += (c.half_dt * inverse_mass_[i]) * force_[i];
@@ -208,7 +209,8 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
         for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), s + 1);
         const double waited = omp_get_wtime() - wait_start;
         add_up_slots(layout_.shared, t);
-        found_now |= pass(layout_.owned_from[t], layout_.interior_from[t]) | pass(layout_.interior_to[t], layout_.owned_from[t + 1]);
+        found_now |= pass(layout_.owned_from[t], layout_.interior_from[t]) |
+                     pass(layout_.interior_to[t], layout_.owned_from[t + 1]);
         report[t] = {found_now, ratio};
         busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
         ++since_rebalance;
@@ -258,7 +260,8 @@ void Engine<Model>::strain_affinely(const Mat3& gradient) {
       const Vec3 slip = du - dot(du, n) * n;
       const auto pair = theory::with_radii(material_pair_, p.radius[i], p.radius[j]);
       tangential_[q] = mindlin_loaded(tangential_[q], theory::tangential_stiffness(pair, pair_overlap_[q]), slip);
-      if constexpr (Model::sliding) tangential_[q] = coulomb_capped(tangential_[q], scene_.contact.friction * pair_normal_[q]);
+      if constexpr (Model::sliding)
+        tangential_[q] = coulomb_capped(tangential_[q], scene_.contact.friction * pair_normal_[q]);
     }
   }
   const Mat3 map = Mat3::identity() + gradient;

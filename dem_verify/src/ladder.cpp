@@ -60,7 +60,8 @@ PackingTheory packing_theory(const Scene& scene) {
   result.exponential = theory::predict(request);
   result.prediction_seconds = seconds_since(start);
   if (result.fit_failure.empty()) {
-    request.forces = theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
+    request.forces =
+        theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
     result.fitted = theory::predict(request);
   } else {
     const theory::Moduli<double> none{NAN, NAN};

@@ -49,7 +49,8 @@ Network linearise(const Scene& scene) {
     c.stiffness = kn * nn + kt * perpendicular;
     c.prestress = record.normal_force / length * perpendicular;
     const double arm_i = radius[c.i] - 0.5 * record.overlap, arm_j = radius[c.j] - 0.5 * record.overlap;
-    c.b = {Matrix3(-Matrix3::Identity()), cross_matrix(normal, arm_i), Matrix3::Identity(), cross_matrix(normal, arm_j)};
+    c.b = {Matrix3(-Matrix3::Identity()), cross_matrix(normal, arm_i), Matrix3::Identity(),
+           cross_matrix(normal, arm_j)};
     network.contacts.push_back(c);
   }
   if (network.contacts.empty()) throw InvalidArgument("linear response: no contacts between non-rattlers");
@@ -137,9 +138,12 @@ ElasticTensor affine(const Network& network) {
 ElasticTensor network_approximation(const Scene& scene, NetworkApproximation approximation, bool rotations) {
   const detail::Network network = detail::linearise(scene, rotations);
   switch (approximation) {
-    case NetworkApproximation::affine: return detail::affine(network);
-    case NetworkApproximation::local_particle: return detail::local_particle(network);
-    case NetworkApproximation::local_pair: return detail::local_pair(network);
+    case NetworkApproximation::affine:
+      return detail::affine(network);
+    case NetworkApproximation::local_particle:
+      return detail::local_particle(network);
+    case NetworkApproximation::local_pair:
+      return detail::local_pair(network);
   }
   throw InvalidArgument("network approximation: unknown kind");
 }

@@ -71,7 +71,8 @@ Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofM
           for (int s = 0; s < 3; ++s) {
             const std::int64_t row = map.index(a < 2 ? c.i : c.j, 3 * (a % 2) + r);
             const std::int64_t col = map.index(b < 2 ? c.i : c.j, 3 * (b % 2) + s);
-            if (row >= 0 && col >= 0 && k(r, s) != 0.0) triplets.emplace_back(static_cast<int>(row), static_cast<int>(col), k(r, s));
+            if (row >= 0 && col >= 0 && k(r, s) != 0.0)
+              triplets.emplace_back(static_cast<int>(row), static_cast<int>(col), k(r, s));
           }
       }
     }
@@ -209,7 +210,8 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
 // The six affine loads as the columns of one matrix.
 Eigen::MatrixXd global_loads(const Network& network, const DofMap& map) {
   Eigen::MatrixXd loads(map.count, 6);
-  for (std::size_t mode = 0; mode < 6; ++mode) loads.col(static_cast<Eigen::Index>(mode)) = global_load(network, map, network.grads[mode]);
+  for (std::size_t mode = 0; mode < 6; ++mode)
+    loads.col(static_cast<Eigen::Index>(mode)) = global_load(network, map, network.grads[mode]);
   return loads;
 }
 
@@ -292,7 +294,8 @@ Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eige
   result.stages.order = seconds_since(start);
   start = Clock::now();
   solver.factorize(scaled);
-  if (solver.info() != Eigen::Success) throw InvalidArgument("linear response: the stiffness matrix could not be factorised");
+  if (solver.info() != Eigen::Success)
+    throw InvalidArgument("linear response: the stiffness matrix could not be factorised");
   result.stages.factor = seconds_since(start);
   const Eigen::VectorXd pivots = solver.vectorD();
   std::size_t floppy = static_cast<std::size_t>(diagonal.size() - scaled.rows()), negative = 0;
@@ -310,7 +313,8 @@ Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eige
   result.floppy_modes = floppy;
   result.negative_modes = negative;
   result.condition_estimate = largest / smallest;
-  result.factor_nonzeros = static_cast<double>(solver.matrixL().nestedExpression().nonZeros()) + static_cast<double>(pivots.size());
+  result.factor_nonzeros =
+      static_cast<double>(solver.matrixL().nestedExpression().nonZeros()) + static_cast<double>(pivots.size());
   start = Clock::now();
   const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
   const Eigen::MatrixXd y = select.transpose() * Eigen::MatrixXd(solver.solve(select * scaled_loads));
@@ -369,15 +373,22 @@ LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& 
   Eigen::MatrixXd q;
   switch (options.solver) {
     case LinearSolver::automatic:
-    case LinearSolver::cholmod_minres: q = solve_cholmod_minres(network, map, loads, options, result); break;
-    case LinearSolver::ldlt: q = solve_ldlt(network, map, loads, options, result); break;
-    case LinearSolver::conjugate_gradient: q = solve_conjugate_gradient(network, map, loads, options, result); break;
+    case LinearSolver::cholmod_minres:
+      q = solve_cholmod_minres(network, map, loads, options, result);
+      break;
+    case LinearSolver::ldlt:
+      q = solve_ldlt(network, map, loads, options, result);
+      break;
+    case LinearSolver::conjugate_gradient:
+      q = solve_conjugate_gradient(network, map, loads, options, result);
+      break;
   }
   result.stages.assemble += linearise_seconds;
   std::array<std::array<double, 6>, 6> c{};
   for (std::size_t mode = 0; mode < 6; ++mode) {
     const Eigen::VectorXd solution = q.col(static_cast<Eigen::Index>(mode));
-    const auto column = network.voigt_column(stress_sum(network, map, network.grads[mode], solution), network.grads[mode]);
+    const auto column =
+        network.voigt_column(stress_sum(network, map, network.grads[mode], solution), network.grads[mode]);
     for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
   }
   result.elastic = ElasticTensor::from_stiffness(c);

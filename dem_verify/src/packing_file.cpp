@@ -44,17 +44,30 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"tangential_damping_ratio", scene.contact.tangential_damping_ratio},
         {"local_damping", scene.contact.local_damping}}},
       {"particles",
-       {{"id", p.id}, {"x", component(p.position, 0)}, {"y", component(p.position, 1)}, {"z", component(p.position, 2)},
+       {{"id", p.id},
+        {"x", component(p.position, 0)},
+        {"y", component(p.position, 1)},
+        {"z", component(p.position, 2)},
         {"radius", p.radius},
-        {"vx", component(p.velocity, 0)}, {"vy", component(p.velocity, 1)}, {"vz", component(p.velocity, 2)},
-        {"wx", component(p.angular_velocity, 0)}, {"wy", component(p.angular_velocity, 1)},
+        {"vx", component(p.velocity, 0)},
+        {"vy", component(p.velocity, 1)},
+        {"vz", component(p.velocity, 2)},
+        {"wx", component(p.angular_velocity, 0)},
+        {"wy", component(p.angular_velocity, 1)},
         {"wz", component(p.angular_velocity, 2)}}},
       {"contacts",
-       {{"first", c.first}, {"second", c.second},
-        {"branch_x", component(c.branch, 0)}, {"branch_y", component(c.branch, 1)}, {"branch_z", component(c.branch, 2)},
-        {"overlap", c.overlap}, {"normal_force", c.normal_force},
-        {"force_x", component(c.force, 0)}, {"force_y", component(c.force, 1)}, {"force_z", component(c.force, 2)},
-        {"tangential_x", component(c.tangential_force, 0)}, {"tangential_y", component(c.tangential_force, 1)},
+       {{"first", c.first},
+        {"second", c.second},
+        {"branch_x", component(c.branch, 0)},
+        {"branch_y", component(c.branch, 1)},
+        {"branch_z", component(c.branch, 2)},
+        {"overlap", c.overlap},
+        {"normal_force", c.normal_force},
+        {"force_x", component(c.force, 0)},
+        {"force_y", component(c.force, 1)},
+        {"force_z", component(c.force, 2)},
+        {"tangential_x", component(c.tangential_force, 0)},
+        {"tangential_y", component(c.tangential_force, 1)},
         {"tangential_z", component(c.tangential_force, 2)}}},
       {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
   io::write_file_atomically(path, document.dump(1) + "\n");
@@ -73,7 +86,8 @@ PackingData read_packing(const std::string& path) {
     throw InvalidArgument(path + ": not a granmod packing file (no \"format\": \"granmod-packing\")");
   }
   if (!document.contains("version") || document["version"] != packing_format_version) {
-    throw InvalidArgument(path + ": packing format version " + (document.contains("version") ? document["version"].dump() : "missing") +
+    throw InvalidArgument(path + ": packing format version " +
+                          (document.contains("version") ? document["version"].dump() : "missing") +
                           ", this granmod reads " + std::to_string(packing_format_version));
   }
   try {
@@ -85,7 +99,8 @@ PackingData read_packing(const std::string& path) {
       for (int c = 0; c < 3; ++c) lattice.m[r][c] = rows.at(r).at(c).get<double>();
     scene.cell = Cell(lattice);
     const auto& material = document.at("material");
-    scene.material.elastic = theory::Material(material.at("shear_modulus").get<double>(), material.at("poisson").get<double>(), 1.0);
+    scene.material.elastic =
+        theory::Material(material.at("shear_modulus").get<double>(), material.at("poisson").get<double>(), 1.0);
     scene.material.density = material.at("density").get<double>();
     const auto& contact = document.at("contact_parameters");
     scene.contact.friction = contact.at("friction").get<double>();
@@ -98,7 +113,9 @@ PackingData read_packing(const std::string& path) {
     if (n == 0) throw InvalidArgument("the packing has no particles");
     auto column = [&](const ordered_json& table, const char* name, std::size_t size) {
       auto values = table.at(name).get<std::vector<double>>();
-      if (values.size() != size) throw InvalidArgument(std::string("column '") + name + "' has " + std::to_string(values.size()) + " entries, expected " + std::to_string(size));
+      if (values.size() != size)
+        throw InvalidArgument(std::string("column '") + name + "' has " + std::to_string(values.size()) +
+                              " entries, expected " + std::to_string(size));
       return values;
     };
     const auto y = column(particles, "y", n), z = column(particles, "z", n);
@@ -119,7 +136,8 @@ PackingData read_packing(const std::string& path) {
     const auto first = contacts.at("first").get<std::vector<double>>();
     const std::size_t m = first.size();
     const auto second = column(contacts, "second", m);
-    const auto tx = column(contacts, "tangential_x", m), ty = column(contacts, "tangential_y", m), tz = column(contacts, "tangential_z", m);
+    const auto tx = column(contacts, "tangential_x", m), ty = column(contacts, "tangential_y", m),
+               tz = column(contacts, "tangential_z", m);
     // Indices as numbers, so that -1 or 1.5 is named rather than wrapped or truncated.
     auto particle_index = [&](const char* name, std::size_t c, double value) {
       if (!(value >= 0 && value < static_cast<double>(n) && value == std::floor(value))) {
@@ -129,7 +147,8 @@ PackingData read_packing(const std::string& path) {
       return static_cast<std::uint32_t>(value);
     };
     for (std::size_t c = 0; c < m; ++c) {
-      scene.history.push_back({particle_index("first", c, first[c]), particle_index("second", c, second[c]), {tx[c], ty[c], tz[c]}});
+      scene.history.push_back(
+          {particle_index("first", c, first[c]), particle_index("second", c, second[c]), {tx[c], ty[c], tz[c]}});
     }
     validate_scene(scene);
     data.provenance_json = document.contains("provenance") ? document["provenance"].dump() : "{}";

@@ -46,8 +46,8 @@ std::vector<std::uint32_t> spatial_order(const Cell& cell, std::span<const Vec3>
   return order;
 }
 
-std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> positions,
-                                          std::span<const double> radii, double skin) {
+std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> positions, std::span<const double> radii,
+                                          double skin) {
   const std::size_t n = positions.size();
   skin_ = skin;
   const double max_radius = n ? *std::max_element(radii.begin(), radii.end()) : 0.0;
@@ -55,9 +55,8 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
   const Vec3 faces = cell.face_distances();
   const double smallest_face = std::min({faces.x, faces.y, faces.z});
   if (2 * cutoff > smallest_face) {
-    throw InvalidArgument("periodic cell too small: its smallest face distance " +
-                          format_number(smallest_face) + " m must exceed twice the cutoff 2 R_max + skin = " +
-                          format_number(cutoff) + " m");
+    throw InvalidArgument("periodic cell too small: its smallest face distance " + format_number(smallest_face) +
+                          " m must exceed twice the cutoff 2 R_max + skin = " + format_number(cutoff) + " m");
   }
   std::vector<Vec3> fractional(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -105,7 +104,8 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
               img[k] = static_cast<std::int8_t>(c[k] < 0 ? -1 : (c[k] >= bins[k] ? 1 : 0));
               wrapped[k] = c[k] - img[k] * bins[k];
             }
-            const std::size_t bin = (static_cast<std::size_t>(wrapped[0]) * bins[1] + wrapped[1]) * bins[2] + wrapped[2];
+            const std::size_t bin =
+                (static_cast<std::size_t>(wrapped[0]) * bins[1] + wrapped[1]) * bins[2] + wrapped[2];
             for (std::uint32_t m = head[bin]; m < head[bin + 1]; ++m) {
               const std::uint32_t j = members[m];
               if (j > i) consider(static_cast<std::uint32_t>(i), j, img);
@@ -119,8 +119,9 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
     for (std::uint32_t i = 0; i < n; ++i) {
       for (std::uint32_t j = i + 1; j < n; ++j) {
         const Vec3 ds = fractional[j] - fractional[i];
-        consider(i, j, {static_cast<std::int8_t>(-std::nearbyint(ds.x)), static_cast<std::int8_t>(-std::nearbyint(ds.y)),
-                        static_cast<std::int8_t>(-std::nearbyint(ds.z))});
+        consider(i, j,
+                 {static_cast<std::int8_t>(-std::nearbyint(ds.x)), static_cast<std::int8_t>(-std::nearbyint(ds.y)),
+                  static_cast<std::int8_t>(-std::nearbyint(ds.z))});
       }
     }
   }

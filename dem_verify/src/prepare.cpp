@@ -9,8 +9,8 @@
 
 #include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
-#include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/force_average.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
 
 namespace granmod::dem {
@@ -19,7 +19,8 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
   if (particles < 2) throw InvalidArgument("particles must be >= 2, got " + std::to_string(particles));
   require_positive("radius (m)", radius);
   require_in_open_interval("initial solid fraction", solid_fraction, 0.0, 0.45, "(0, 0.45)");
-  const double volume = static_cast<double>(particles) * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius / solid_fraction;
+  const double volume =
+      static_cast<double>(particles) * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius / solid_fraction;
   const double edge = std::cbrt(volume);
   Scene scene;
   scene.cell = Cell::cube(edge);
@@ -108,8 +109,7 @@ class Preparation {
     } catch (const BlowUp& error) {
       throw PreparationBlowUp(error.what(), std::move(last_good_));
     }
-    return {engine_.snapshot(), m_,      converged, outer_, steps_, engine_.force_evaluations(),
-            seconds(),          Model::name};
+    return {engine_.snapshot(), m_, converged, outer_, steps_, engine_.force_evaluations(), seconds(), Model::name};
   }
 
  private:
@@ -146,7 +146,8 @@ class Preparation {
     relax_options.pressure_tolerance = 0.5 * tol.pressure;
     relax_options.deviatoric_tolerance = 0.5 * tol.deviatoric;
     relax_options.tolerance = tolerance;
-    relax_options.max_steps = std::min<std::uint64_t>(step_cap, options_.max_steps > steps_ ? options_.max_steps - steps_ : 0);
+    relax_options.max_steps =
+        std::min<std::uint64_t>(step_cap, options_.max_steps > steps_ ? options_.max_steps - steps_ : 0);
     relax_options.max_step_fraction = options_.fire_max_step_fraction;
     relax_options.time_scale_cap = time_scale_;
     relax_options.unjammed_pressure = unjammed_pressure();
@@ -170,7 +171,8 @@ class Preparation {
   // allow) and approached from above (SPEC 8): servoed from below it sits under its static
   // jamming density and unjams when relaxed.
   void compress() {
-    compress_until_ = Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
+    compress_until_ =
+        Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
     constexpr std::uint64_t compress_relaxation_cap = 5000;
     relax(1e-2);
     while (m_.pressure < compress_until_ || m_.coordination.rattler_fraction >= 0.5) {
@@ -324,8 +326,10 @@ class Preparation {
 double largest_preparation_pressure(const PreparationOptions& options) {
   require_positive("radius (m)", options.radius);
   const EngineOptions engine;
-  const auto pair = theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
-  const double force = theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
+  const auto pair =
+      theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
+  const double force =
+      theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
   const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
   return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
 }

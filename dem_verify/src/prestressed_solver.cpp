@@ -7,9 +7,9 @@
 #include <Eigen/CholmodSupport>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <cmath>
 #include <limits>
 #include <mutex>
 #include <vector>
@@ -80,12 +80,18 @@ class SupernodalFactor : public Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<
 
   std::string ordering() {
     switch (cholmod().method[cholmod().selected].ordering) {
-      case CHOLMOD_NATURAL: return "natural";
-      case CHOLMOD_AMD: return "AMD";
-      case CHOLMOD_METIS: return "METIS";
-      case CHOLMOD_NESDIS: return "nested dissection";
-      case CHOLMOD_COLAMD: return "COLAMD";
-      default: return "other";
+      case CHOLMOD_NATURAL:
+        return "natural";
+      case CHOLMOD_AMD:
+        return "AMD";
+      case CHOLMOD_METIS:
+        return "METIS";
+      case CHOLMOD_NESDIS:
+        return "nested dissection";
+      case CHOLMOD_COLAMD:
+        return "COLAMD";
+      default:
+        return "other";
     }
   }
 };
@@ -242,9 +248,10 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   factor.cholmod().method[0].ordering = CHOLMOD_NESDIS;
   factor.analyzePattern(m);
   if (factor.info() != Eigen::Success) {
-    throw InvalidArgument(factor.cholmod().status == CHOLMOD_OUT_OF_MEMORY
-                              ? "linear response: out of memory ordering the stiffness matrix; --solver cg needs no factor"
-                              : "linear response: CHOLMOD could not order the stiffness matrix");
+    throw InvalidArgument(
+        factor.cholmod().status == CHOLMOD_OUT_OF_MEMORY
+            ? "linear response: out of memory ordering the stiffness matrix; --solver cg needs no factor"
+            : "linear response: CHOLMOD could not order the stiffness matrix");
   }
   result.seconds_order = seconds_since(start);
   result.ordering = factor.ordering();
@@ -267,7 +274,8 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
                             " non-zeros, about " + format_number(8e-9 * result.factor_nonzeros) +
                             " GB); --solver cg needs no factor");
     }
-    if (shift > 1e-6) throw InvalidArgument("linear response: the scaled K0 + G could not be factorised even shifted by 1e-6");
+    if (shift > 1e-6)
+      throw InvalidArgument("linear response: the scaled K0 + G could not be factorised even shifted by 1e-6");
   }
   result.seconds_factor = seconds_since(start);
   result.factor_peak_bytes = static_cast<double>(factor.cholmod().memory_usage);
@@ -295,7 +303,8 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   std::vector<std::size_t> iterations(columns.size()), refinements(columns.size(), 0);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     iterations[c] = columns[c].iterations;
-    const NegativeModes modes = negative_modes(columns[c], reference_work[static_cast<Eigen::Index>(c)], options.excited_share);
+    const NegativeModes modes =
+        negative_modes(columns[c], reference_work[static_cast<Eigen::Index>(c)], options.excited_share);
     result.negative_modes_excited = std::max(result.negative_modes_excited, modes.excited);
     result.negative_work_fraction = std::max(result.negative_work_fraction, modes.work_fraction);
   }
@@ -313,7 +322,8 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
       if (relative[c] > options.residual) unmet.push_back(c);
     const Eigen::MatrixXd remaining = scaled_loads(Eigen::all, unmet) - k * y(Eigen::all, unmet);
     std::vector<MinresColumn> refinement;
-    const Eigen::MatrixXd correction = minres(apply, precondition, remaining, inner, options.max_iterations, refinement);
+    const Eigen::MatrixXd correction =
+        minres(apply, precondition, remaining, inner, options.max_iterations, refinement);
     for (std::size_t a = 0; a < unmet.size(); ++a) {
       const auto c = static_cast<std::size_t>(unmet[a]);
       y.col(unmet[a]) += correction.col(static_cast<Eigen::Index>(a));

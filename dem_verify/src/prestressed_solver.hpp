@@ -22,7 +22,7 @@ struct PrestressedSystem {
 };
 
 struct PrestressedSolveOptions {
-  double residual = 1e-10;        // |f - K q| / |f| per load, on the unscaled, unshifted system
+  double residual = 1e-10;             // |f - K q| / |f| per load, on the unscaled, unshifted system
   std::size_t max_iterations = 2'000;  // MINRES iterations per pass and load
   std::size_t max_refinements = 4;     // passes of MINRES on the remaining residual
   /// A pivot of the scaled K0 + G (unit diagonal) below this is a floppy mode: neither the springs
@@ -34,7 +34,7 @@ struct PrestressedSolveOptions {
 };
 
 struct PrestressedSolve {
-  Eigen::MatrixXd solution;  // one column per load
+  Eigen::MatrixXd solution;     // one column per load
   std::size_t iterations = 0;   // the most MINRES iterations (all passes) over the loads
   std::size_t refinements = 0;  // passes after the first, the most over the loads
   double residual = 0.0;        // the worst |f - K q| / |f| over the loads

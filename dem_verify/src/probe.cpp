@@ -54,12 +54,15 @@ std::vector<stats::ContactState> contact_states(const Engine<Model>& engine,
     const Vec3 n = (1.0 / norm(c.branch)) * c.branch;
     if (record_reference) reference[key] = {n, radius[c.first] - 0.5 * c.overlap, radius[c.second] - 0.5 * c.overlap};
     const auto it = reference.find(key);
-    const ReferenceContact geometry = it != reference.end() ? it->second
-                                                            : ReferenceContact{n, radius[c.first], radius[c.second]};
+    const ReferenceContact geometry =
+        it != reference.end() ? it->second : ReferenceContact{n, radius[c.first], radius[c.second]};
     // Relative displacement of the two contact points: centres plus rotations (SPEC 5).
-    const Vec3 u = c.branch - cross(geometry.arm_first * theta[c.first] + geometry.arm_second * theta[c.second], geometry.normal);
-    states.push_back({static_cast<std::size_t>(ids[c.first]), static_cast<std::size_t>(ids[c.second]),
-                      {u.x, u.y, u.z}, {c.force.x, c.force.y, c.force.z}});
+    const Vec3 u =
+        c.branch - cross(geometry.arm_first * theta[c.first] + geometry.arm_second * theta[c.second], geometry.normal);
+    states.push_back({static_cast<std::size_t>(ids[c.first]),
+                      static_cast<std::size_t>(ids[c.second]),
+                      {u.x, u.y, u.z},
+                      {c.force.x, c.force.y, c.force.z}});
   }
   return states;
 }
@@ -82,7 +85,9 @@ double default_strain(const Engine<Model>& engine, const Measurement& r, StrainK
   const double theta = affine_bulk_modulus(engine);
   const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
   const double shear = theta * (0.6 + 0.9 * ratio);
-  const double modulus = kind == StrainKind::volume ? theta : kind == StrainKind::shear ? shear : theta + 4.0 / 3.0 * shear;
+  const double modulus = kind == StrainKind::volume  ? theta
+                         : kind == StrainKind::shear ? shear
+                                                     : theta + 4.0 / 3.0 * shear;
   return 0.01 * r.pressure / modulus;
 }
 
@@ -119,9 +124,10 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   const Measurement r = measure(engine);
   if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
 
-  const double strain = options.strain ? checked_strain(*options.strain)
-                                       : default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume
-                                                                                                     : StrainKind::shear);
+  const double strain =
+      options.strain
+          ? checked_strain(*options.strain)
+          : default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
   const RelaxOptions relax = relax_options(options);
   auto stage = [&](const Mat3& gradient) { return relaxed_stage(engine, gradient, relax); };
 
@@ -151,7 +157,8 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
     // -strain from R, on a fresh engine at the reference state (its springs included).
     Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
     result.reverse = relaxed_stage(reverse_engine, displacement_gradient(options.mode, -strain), relax);
-    result.central_modulus = modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
+    result.central_modulus =
+        modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
   }
   return result;
 }

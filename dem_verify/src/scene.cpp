@@ -13,7 +13,8 @@ bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 
 void require_vectors_finite(const char* name, const std::vector<Vec3>& values) {
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (!finite(values[i])) throw InvalidArgument(std::string(name) + " of particle " + std::to_string(i) + " is not finite");
+    if (!finite(values[i]))
+      throw InvalidArgument(std::string(name) + " of particle " + std::to_string(i) + " is not finite");
   }
 }
 
@@ -70,7 +71,8 @@ void validate_scene(const Scene& scene) {
     if (h.first == h.second) {
       throw InvalidArgument("contact " + std::to_string(c) + " names particle " + std::to_string(h.first) + " twice");
     }
-    if (!finite(h.tangential_force)) throw InvalidArgument("tangential force of contact " + std::to_string(c) + " is not finite");
+    if (!finite(h.tangential_force))
+      throw InvalidArgument("tangential force of contact " + std::to_string(c) + " is not finite");
   }
 }
 

@@ -173,7 +173,8 @@ void ThreadLayout::find_handoff_points(const PairList& pairs, const Marks& marks
       const std::uint32_t i = pairs.first[q], j = pairs.second[q];
       const bool later_thread = j >= owned_from[t + 1];
       if (is_handed_off[j] && later_thread) handoff_ready_pair[t] = q + 1;
-      if (is_handed_off[i] || (is_handed_off[j] && !later_thread)) handoff_wait_pair[t] = std::min(handoff_wait_pair[t], q);
+      if (is_handed_off[i] || (is_handed_off[j] && !later_thread))
+        handoff_wait_pair[t] = std::min(handoff_wait_pair[t], q);
     }
   }
   // Each thread's interior: the longest run of its particles that wait for no shared sum.
@@ -185,8 +186,8 @@ void ThreadLayout::find_handoff_points(const PairList& pairs, const Marks& marks
   }
 }
 
-
-std::vector<std::uint32_t> ThreadLayout::owned_ranges(const PairList& pairs, std::size_t n, const std::vector<double>& pair_share) {
+std::vector<std::uint32_t> ThreadLayout::owned_ranges(const PairList& pairs, std::size_t n,
+                                                      const std::vector<double>& pair_share) {
   const std::size_t m = pairs.size();
   const std::size_t threads = pair_share.size();
   const auto& offset = pairs.first_offset;
@@ -201,6 +202,5 @@ std::vector<std::uint32_t> ThreadLayout::owned_ranges(const PairList& pairs, std
   }
   return from;
 }
-
 
 }  // namespace granmod::dem

@@ -8,8 +8,7 @@
 namespace granmod::stats {
 namespace {
 
-ContactNumberDistribution distribution(const std::vector<std::size_t>& degree,
-                                       const std::vector<bool>& excluded) {
+ContactNumberDistribution distribution(const std::vector<std::size_t>& degree, const std::vector<bool>& excluded) {
   ContactNumberDistribution result{{}, 0.0, 0.0};
   std::size_t counted = 0;
   for (std::size_t i = 0; i < degree.size(); ++i) {
@@ -46,8 +45,8 @@ CoordinationStats coordination(std::size_t particle_count, std::span<const Conta
     const auto& contact = contacts[c];
     if (contact.first >= particle_count || contact.second >= particle_count) {
       throw InvalidArgument("coordination: contact " + std::to_string(c) + " names particle " +
-                            std::to_string(std::max(contact.first, contact.second)) +
-                            ", outside [0, " + std::to_string(particle_count - 1) + "]");
+                            std::to_string(std::max(contact.first, contact.second)) + ", outside [0, " +
+                            std::to_string(particle_count - 1) + "]");
     }
     if (contact.first == contact.second) {
       throw InvalidArgument("coordination: contact " + std::to_string(c) + " joins particle " +
@@ -97,8 +96,7 @@ CoordinationStats coordination(std::size_t particle_count, std::span<const Conta
   }
   std::size_t backbone_contacts = 0;
   for (const auto& contact : contacts) {
-    if (contact.normal_force > options.force_threshold && !rattler[contact.first] &&
-        !rattler[contact.second]) {
+    if (contact.normal_force > options.force_threshold && !rattler[contact.first] && !rattler[contact.second]) {
       ++backbone_contacts;
     }
   }
@@ -113,8 +111,7 @@ CoordinationStats coordination(std::size_t particle_count, std::span<const Conta
   stats.rattler_fraction = static_cast<double>(rattlers) / static_cast<double>(particle_count);
   stats.z_star = rattlers == particle_count
                      ? 0.0
-                     : 2.0 * static_cast<double>(backbone_contacts) /
-                           static_cast<double>(particle_count - rattlers);
+                     : 2.0 * static_cast<double>(backbone_contacts) / static_cast<double>(particle_count - rattlers);
   stats.min_contacts = min_contacts;
   stats.all_particles = distribution(degree, std::vector<bool>(particle_count, false));
   stats.without_rattlers = distribution(remaining, rattler);

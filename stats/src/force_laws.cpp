@@ -76,8 +76,8 @@ ForceLaw fit_gamma(const ForceSample& sample) {
                           1 / k - boost::math::trigamma(k, DoublePolicy()));
   };
   std::uintmax_t iterations = 100;
-  const double shape = boost::math::tools::newton_raphson_iterate(
-      equation, start, start / 100, start * 100, root_digits, iterations);
+  const double shape =
+      boost::math::tools::newton_raphson_iterate(equation, start, start / 100, start * 100, root_digits, iterations);
   return GammaLaw(shape, mean_f / shape);
 }
 
@@ -106,8 +106,8 @@ ForceLaw fit_weibull(const ForceSample& sample) {
   const double sd_log = std::sqrt(spread.value() / n);
   const double start = std::numbers::pi / (sd_log * std::sqrt(6.0));
   std::uintmax_t iterations = 100;
-  const double shape = boost::math::tools::newton_raphson_iterate(
-      equation, start, start / 100, start * 100, root_digits, iterations);
+  const double shape =
+      boost::math::tools::newton_raphson_iterate(equation, start, start / 100, start * 100, root_digits, iterations);
   CompensatedSum power_sum;
   for (double log_f : logs) power_sum.add(std::exp(shape * (log_f - log_max)));
   const double scale = std::exp(log_max + std::log(power_sum.value() / n) / shape);
@@ -128,8 +128,7 @@ double mueth_beta_for(double b, double sample_mean) {
   auto residual = [b, sample_mean](double beta) { return mueth_mean(b, beta) - sample_mean; };
   boost::math::tools::eps_tolerance<double> tolerance(root_digits);
   std::uintmax_t iterations = 200;
-  const auto bracket =
-      boost::math::tools::toms748_solve(residual, 1e-6, 1e4, tolerance, iterations);
+  const auto bracket = boost::math::tools::toms748_solve(residual, 1e-6, 1e4, tolerance, iterations);
   return (bracket.first + bracket.second) / 2;
 }
 
@@ -144,13 +143,11 @@ ForceLaw fit_mueth(const ForceSample& sample) {
     const double beta = mueth_beta_for(b, sample_mean);
     CompensatedSum log_shape;
     for (double mi : m) log_shape.add(std::log1p(-b + b * mi));
-    return n * std::log(mueth_integrals(b, beta).normalisation) - log_shape.value() +
-           beta * sample.sum();
+    return n * std::log(mueth_integrals(b, beta).normalisation) - log_shape.value() + beta * sample.sum();
   };
   // b in [-10, 1): b <= 1 keeps w(0) >= 0; far below -10 the law is a narrow peak at f = 0.
   std::uintmax_t iterations = 200;
-  const auto best = boost::math::tools::brent_find_minima(negative_profile, -10.0, 1.0 - 1e-9, 40,
-                                                          iterations);
+  const auto best = boost::math::tools::brent_find_minima(negative_profile, -10.0, 1.0 - 1e-9, 40, iterations);
   const double b = best.first;
   return MuethLaw(b, mueth_beta_for(b, sample_mean));
 }
@@ -184,11 +181,16 @@ MuethLaw::MuethLaw(double b_, double beta_) : b(b_), beta(beta_), a(0.0), scaled
 
 std::string_view family_name(Family family) {
   switch (family) {
-    case Family::exponential: return "exponential";
-    case Family::gamma: return "gamma";
-    case Family::weibull: return "weibull";
-    case Family::lognormal: return "lognormal";
-    case Family::mueth: return "mueth";
+    case Family::exponential:
+      return "exponential";
+    case Family::gamma:
+      return "gamma";
+    case Family::weibull:
+      return "weibull";
+    case Family::lognormal:
+      return "lognormal";
+    case Family::mueth:
+      return "mueth";
   }
   return "unknown";
 }
@@ -202,144 +204,142 @@ Family parse_family(std::string_view name) {
 }
 
 Family family_of(const ForceLaw& law) {
-  return std::visit(Overloaded{[](const ExponentialLaw&) { return Family::exponential; },
-                               [](const GammaLaw&) { return Family::gamma; },
-                               [](const WeibullLaw&) { return Family::weibull; },
-                               [](const LognormalLaw&) { return Family::lognormal; },
-                               [](const MuethLaw&) { return Family::mueth; }},
-                    law);
+  return std::visit(
+      Overloaded{[](const ExponentialLaw&) { return Family::exponential; },
+                 [](const GammaLaw&) { return Family::gamma; }, [](const WeibullLaw&) { return Family::weibull; },
+                 [](const LognormalLaw&) { return Family::lognormal; }, [](const MuethLaw&) { return Family::mueth; }},
+      law);
 }
 
 double pdf(const ForceLaw& law, double f) {
   if (f <= 0.0) return 0.0;
   return std::visit(
-      Overloaded{
-          [f](const ExponentialLaw& l) { return l.rate * std::exp(-l.rate * f); },
-          [f](const GammaLaw& l) { return boost::math::gamma_p_derivative(l.shape, f / l.scale, DoublePolicy()) / l.scale; },
-          [f](const WeibullLaw& l) {
-            const double x = f / l.scale;
-            return l.shape / l.scale * std::pow(x, l.shape - 1) * std::exp(-std::pow(x, l.shape));
-          },
-          [f](const LognormalLaw& l) {
-            const double z = (std::log(f) - l.log_mean) / l.log_sd;
-            return std::exp(-z * z / 2) / (f * l.log_sd * std::sqrt(2 * std::numbers::pi));
-          },
-          [f](const MuethLaw& l) {
-            return l.a * (1 - l.b * std::exp(-f * f)) * std::exp(-l.beta * f);
-          }},
+      Overloaded{[f](const ExponentialLaw& l) { return l.rate * std::exp(-l.rate * f); },
+                 [f](const GammaLaw& l) {
+                   return boost::math::gamma_p_derivative(l.shape, f / l.scale, DoublePolicy()) / l.scale;
+                 },
+                 [f](const WeibullLaw& l) {
+                   const double x = f / l.scale;
+                   return l.shape / l.scale * std::pow(x, l.shape - 1) * std::exp(-std::pow(x, l.shape));
+                 },
+                 [f](const LognormalLaw& l) {
+                   const double z = (std::log(f) - l.log_mean) / l.log_sd;
+                   return std::exp(-z * z / 2) / (f * l.log_sd * std::sqrt(2 * std::numbers::pi));
+                 },
+                 [f](const MuethLaw& l) { return l.a * (1 - l.b * std::exp(-f * f)) * std::exp(-l.beta * f); }},
       law);
 }
 
 double cdf(const ForceLaw& law, double f) {
   if (f <= 0.0) return 0.0;
   return std::visit(
-      Overloaded{
-          [f](const ExponentialLaw& l) { return -std::expm1(-l.rate * f); },
-          [f](const GammaLaw& l) { return boost::math::gamma_p(l.shape, f / l.scale, DoublePolicy()); },
-          [f](const WeibullLaw& l) { return -std::expm1(-std::pow(f / l.scale, l.shape)); },
-          [f](const LognormalLaw& l) {
-            return 0.5 * std::erfc(-(std::log(f) - l.log_mean) / (l.log_sd * std::numbers::sqrt2));
-          },
-          [f](const MuethLaw& l) {
-            // int_0^f e^(-t^2 - beta t) dt = (sqrt(pi)/2) [erfcx(beta/2) - erfcx(f + beta/2) e^(-f^2 - beta f)]
-            const double gaussian_part =
-                sqrt_pi / 2 *
-                (l.scaled_erfc_half_beta - erfcx(f + l.beta / 2) * std::exp(-f * f - l.beta * f));
-            const double value = l.a * (-std::expm1(-l.beta * f) / l.beta - l.b * gaussian_part);
-            return std::min(1.0, std::max(0.0, value));
-          }},
+      Overloaded{[f](const ExponentialLaw& l) { return -std::expm1(-l.rate * f); },
+                 [f](const GammaLaw& l) { return boost::math::gamma_p(l.shape, f / l.scale, DoublePolicy()); },
+                 [f](const WeibullLaw& l) { return -std::expm1(-std::pow(f / l.scale, l.shape)); },
+                 [f](const LognormalLaw& l) {
+                   return 0.5 * std::erfc(-(std::log(f) - l.log_mean) / (l.log_sd * std::numbers::sqrt2));
+                 },
+                 [f](const MuethLaw& l) {
+                   // int_0^f e^(-t^2 - beta t) dt = (sqrt(pi)/2) [erfcx(beta/2) - erfcx(f + beta/2) e^(-f^2 - beta f)]
+                   const double gaussian_part =
+                       sqrt_pi / 2 * (l.scaled_erfc_half_beta - erfcx(f + l.beta / 2) * std::exp(-f * f - l.beta * f));
+                   const double value = l.a * (-std::expm1(-l.beta * f) / l.beta - l.b * gaussian_part);
+                   return std::min(1.0, std::max(0.0, value));
+                 }},
       law);
 }
 
 double mean(const ForceLaw& law) {
-  return std::visit(
-      Overloaded{[](const ExponentialLaw& l) { return 1 / l.rate; },
-                 [](const GammaLaw& l) { return l.shape * l.scale; },
-                 [](const WeibullLaw& l) { return l.scale * std::tgamma(1 + 1 / l.shape); },
-                 [](const LognormalLaw& l) { return std::exp(l.log_mean + l.log_sd * l.log_sd / 2); },
-                 [](const MuethLaw& l) { return mueth_mean(l.b, l.beta); }},
-      law);
+  return std::visit(Overloaded{[](const ExponentialLaw& l) { return 1 / l.rate; },
+                               [](const GammaLaw& l) { return l.shape * l.scale; },
+                               [](const WeibullLaw& l) { return l.scale * std::tgamma(1 + 1 / l.shape); },
+                               [](const LognormalLaw& l) { return std::exp(l.log_mean + l.log_sd * l.log_sd / 2); },
+                               [](const MuethLaw& l) { return mueth_mean(l.b, l.beta); }},
+                    law);
 }
 
 std::vector<NamedValue> parameters(const ForceLaw& law) {
-  return std::visit(
-      Overloaded{[](const ExponentialLaw& l) { return std::vector<NamedValue>{{"rate", l.rate}}; },
-                 [](const GammaLaw& l) {
-                   return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
-                 },
-                 [](const WeibullLaw& l) {
-                   return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
-                 },
-                 [](const LognormalLaw& l) {
-                   return std::vector<NamedValue>{{"log_mean", l.log_mean}, {"log_sd", l.log_sd}};
-                 },
-                 [](const MuethLaw& l) {
-                   return std::vector<NamedValue>{{"b", l.b}, {"beta", l.beta}, {"a", l.a}};
-                 }},
-      law);
+  return std::visit(Overloaded{[](const ExponentialLaw& l) {
+                                 return std::vector<NamedValue>{{"rate", l.rate}};
+                               },
+                               [](const GammaLaw& l) {
+                                 return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
+                               },
+                               [](const WeibullLaw& l) {
+                                 return std::vector<NamedValue>{{"shape", l.shape}, {"scale", l.scale}};
+                               },
+                               [](const LognormalLaw& l) {
+                                 return std::vector<NamedValue>{{"log_mean", l.log_mean}, {"log_sd", l.log_sd}};
+                               },
+                               [](const MuethLaw& l) {
+                                 return std::vector<NamedValue>{{"b", l.b}, {"beta", l.beta}, {"a", l.a}};
+                               }},
+                    law);
 }
 
-int free_parameter_count(const ForceLaw& law) {
-  return std::holds_alternative<ExponentialLaw>(law) ? 1 : 2;
-}
+int free_parameter_count(const ForceLaw& law) { return std::holds_alternative<ExponentialLaw>(law) ? 1 : 2; }
 
 double log_likelihood(const ForceLaw& law, const ForceSample& sample) {
   const double n = static_cast<double>(sample.size());
-  return std::visit(
-      Overloaded{
-          [&](const ExponentialLaw& l) { return n * std::log(l.rate) - l.rate * sample.sum(); },
-          [&](const GammaLaw& l) {
-            return -n * (std::lgamma(l.shape) + l.shape * std::log(l.scale)) +
-                   (l.shape - 1) * sample.sum_log() - sample.sum() / l.scale;
-          },
-          [&](const WeibullLaw& l) {
-            const double log_scale = std::log(l.scale);
-            CompensatedSum power_sum;
-            for (double log_f : sample.log_sorted()) power_sum.add(std::exp(l.shape * (log_f - log_scale)));
-            return n * (std::log(l.shape) - l.shape * log_scale) + (l.shape - 1) * sample.sum_log() -
-                   power_sum.value();
-          },
-          [&](const LognormalLaw& l) {
-            CompensatedSum squares;
-            for (double log_f : sample.log_sorted()) {
-              squares.add((log_f - l.log_mean) * (log_f - l.log_mean));
-            }
-            return -n * std::log(l.log_sd * std::sqrt(2 * std::numbers::pi)) - sample.sum_log() -
-                   squares.value() / (2 * l.log_sd * l.log_sd);
-          },
-          [&](const MuethLaw& l) {
-            CompensatedSum log_shape;
-            for (double f : sample.sorted()) log_shape.add(std::log1p(-l.b - l.b * std::expm1(-f * f)));
-            return n * std::log(l.a) + log_shape.value() - l.beta * sample.sum();
-          }},
-      law);
+  return std::visit(Overloaded{[&](const ExponentialLaw& l) { return n * std::log(l.rate) - l.rate * sample.sum(); },
+                               [&](const GammaLaw& l) {
+                                 return -n * (std::lgamma(l.shape) + l.shape * std::log(l.scale)) +
+                                        (l.shape - 1) * sample.sum_log() - sample.sum() / l.scale;
+                               },
+                               [&](const WeibullLaw& l) {
+                                 const double log_scale = std::log(l.scale);
+                                 CompensatedSum power_sum;
+                                 for (double log_f : sample.log_sorted())
+                                   power_sum.add(std::exp(l.shape * (log_f - log_scale)));
+                                 return n * (std::log(l.shape) - l.shape * log_scale) +
+                                        (l.shape - 1) * sample.sum_log() - power_sum.value();
+                               },
+                               [&](const LognormalLaw& l) {
+                                 CompensatedSum squares;
+                                 for (double log_f : sample.log_sorted()) {
+                                   squares.add((log_f - l.log_mean) * (log_f - l.log_mean));
+                                 }
+                                 return -n * std::log(l.log_sd * std::sqrt(2 * std::numbers::pi)) - sample.sum_log() -
+                                        squares.value() / (2 * l.log_sd * l.log_sd);
+                               },
+                               [&](const MuethLaw& l) {
+                                 CompensatedSum log_shape;
+                                 for (double f : sample.sorted())
+                                   log_shape.add(std::log1p(-l.b - l.b * std::expm1(-f * f)));
+                                 return n * std::log(l.a) + log_shape.value() - l.beta * sample.sum();
+                               }},
+                    law);
 }
 
 double stiffness_factor(const ForceLaw& law) {
-  return std::visit(
-      Overloaded{[](const ExponentialLaw&) { return theory::stiffness_factor_exponential(); },
-                 [](const GammaLaw& l) { return theory::stiffness_factor_gamma(l.shape); },
-                 [](const WeibullLaw& l) {
-                   // <f^a> = lambda^a Gamma(1 + a/k): s = Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3).
-                   return boost::math::tgamma(1 + 1 / (3 * l.shape)) /
-                          std::cbrt(boost::math::tgamma(1 + 1 / l.shape));
-                 },
-                 // <f^a> = exp(a mu + a^2 sigma^2 / 2): s = exp(-sigma^2 / 9).
-                 [](const LognormalLaw& l) { return std::exp(-l.log_sd * l.log_sd / 9); },
-                 [&law](const MuethLaw&) {
-                   return theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
-                 }},
-      law);
+  return std::visit(Overloaded{[](const ExponentialLaw&) { return theory::stiffness_factor_exponential(); },
+                               [](const GammaLaw& l) { return theory::stiffness_factor_gamma(l.shape); },
+                               [](const WeibullLaw& l) {
+                                 // <f^a> = lambda^a Gamma(1 + a/k): s = Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3).
+                                 return boost::math::tgamma(1 + 1 / (3 * l.shape)) /
+                                        std::cbrt(boost::math::tgamma(1 + 1 / l.shape));
+                               },
+                               // <f^a> = exp(a mu + a^2 sigma^2 / 2): s = exp(-sigma^2 / 9).
+                               [](const LognormalLaw& l) { return std::exp(-l.log_sd * l.log_sd / 9); },
+                               [&law](const MuethLaw&) {
+                                 return theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
+                               }},
+                    law);
 }
 
 ForceLaw fit(Family family, const ForceSample& sample) {
   require_fittable(sample);
   switch (family) {
-    case Family::exponential: return ExponentialLaw(static_cast<double>(sample.size()) / sample.sum());
-    case Family::gamma: return fit_gamma(sample);
-    case Family::weibull: return fit_weibull(sample);
-    case Family::lognormal: return fit_lognormal(sample);
-    case Family::mueth: return fit_mueth(sample);
+    case Family::exponential:
+      return ExponentialLaw(static_cast<double>(sample.size()) / sample.sum());
+    case Family::gamma:
+      return fit_gamma(sample);
+    case Family::weibull:
+      return fit_weibull(sample);
+    case Family::lognormal:
+      return fit_lognormal(sample);
+    case Family::mueth:
+      return fit_mueth(sample);
   }
   throw InvalidArgument("unknown model family");
 }

@@ -110,8 +110,8 @@ TailFit fit_exponential_tail(const ForceSample& sample, double f_min) {
   const auto first = std::upper_bound(forces.begin(), forces.end(), f_min);
   const auto count = static_cast<std::size_t>(forces.end() - first);
   if (count < 2) {
-    throw InvalidArgument("tail fit: " + std::to_string(count) + " normalised force(s) above f_min = " +
-                          format_number(f_min) + "; need at least 2");
+    throw InvalidArgument("tail fit: " + std::to_string(count) +
+                          " normalised force(s) above f_min = " + format_number(f_min) + "; need at least 2");
   }
   CompensatedSum excess;
   for (auto it = first; it != forces.end(); ++it) excess.add(*it - f_min);

@@ -31,14 +31,14 @@ StateIndex index_state(std::span<const ContactState> state, const char* name) {
   for (const auto& contact : state) {
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(contact.displacement[k]) || !std::isfinite(contact.force[k])) {
-        throw InvalidArgument(std::string("irreversibility: contact (") + std::to_string(contact.first) +
-                              ", " + std::to_string(contact.second) + ") in state " + name +
+        throw InvalidArgument(std::string("irreversibility: contact (") + std::to_string(contact.first) + ", " +
+                              std::to_string(contact.second) + ") in state " + name +
                               " has a non-finite displacement or force");
       }
     }
     if (!index.emplace(key_of(contact), &contact).second) {
-      throw InvalidArgument(std::string("irreversibility: contact (") + std::to_string(contact.first) +
-                            ", " + std::to_string(contact.second) + ") is listed twice in state " + name);
+      throw InvalidArgument(std::string("irreversibility: contact (") + std::to_string(contact.first) + ", " +
+                            std::to_string(contact.second) + ") is listed twice in state " + name);
     }
   }
   return index;
@@ -77,14 +77,11 @@ RatioMeasure ratio_measure(const std::vector<double>& forward, const std::vector
 
 }  // namespace
 
-Irreversibility irreversibility(std::span<const ContactState> reference,
-                                std::span<const ContactState> forward,
-                                std::span<const ContactState> backward,
-                                const IrreversibilityOptions& options) {
+Irreversibility irreversibility(std::span<const ContactState> reference, std::span<const ContactState> forward,
+                                std::span<const ContactState> backward, const IrreversibilityOptions& options) {
   require_finite("irreversibility: relative floor", options.relative_floor);
   if (options.relative_floor < 0.0) {
-    throw InvalidArgument("irreversibility: relative floor must be >= 0, got " +
-                          format_number(options.relative_floor));
+    throw InvalidArgument("irreversibility: relative floor must be >= 0, got " + format_number(options.relative_floor));
   }
   const StateIndex r = index_state(reference, "R");
   const StateIndex f = index_state(forward, "F");

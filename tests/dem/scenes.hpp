@@ -48,7 +48,8 @@ inline dem::Scene jittered_fcc(int n, double radius, double spacing, double jitt
 
 /// Simple cubic crystal of n^3 spheres, nearest-neighbour distance `spacing`, radius
 /// `radius` times (1 + u), u uniform in [-radius_jitter, radius_jitter] (seeded; 0: all equal).
-inline dem::Scene simple_cubic(int n, double radius, double spacing, double radius_jitter = 0.0, std::uint64_t seed = 1) {
+inline dem::Scene simple_cubic(int n, double radius, double spacing, double radius_jitter = 0.0,
+                               std::uint64_t seed = 1) {
   dem::Scene scene;
   scene.cell = dem::Cell::cube(n * spacing);
   std::mt19937_64 engine(seed);

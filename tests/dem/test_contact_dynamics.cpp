@@ -13,11 +13,11 @@
 #include "scenes.hpp"
 
 using namespace granmod::dem;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
 using granmod::test::fcc;
 using granmod::test::jittered_fcc;
 using granmod::test::two_spheres;
-using Catch::Matchers::WithinAbs;
-using Catch::Matchers::WithinRel;
 
 namespace {
 
@@ -193,7 +193,7 @@ TEST_CASE("forces do not change under rigid translation or a change of periodic 
   const Vec3 offset{0.37 * radius, -1.3 * radius, 2.1 * radius};
   for (auto& x : moved.particles.position) x += offset;
   const Vec3 lattice_a{moved.cell.lattice().m[0][0], 0, 0};
-  moved.particles.position[3] += lattice_a;   // another image of particle 3
+  moved.particles.position[3] += lattice_a;  // another image of particle 3
   moved.particles.position[5] -= 2.0 * lattice_a;
   Engine<FrictionlessHertz> translated(moved, {});
   const double scale = reference.balance().mean_normal_force;
@@ -321,7 +321,8 @@ TEST_CASE("a blow-up inside a multi-step advance throws where step-by-step stepp
   }
 }
 
-TEST_CASE("results are bitwise identical for one, two, three and eight threads, step by step or in one advance", "[dem][threads]") {
+TEST_CASE("results are bitwise identical for one, two, three and eight threads, step by step or in one advance",
+          "[dem][threads]") {
   // One thread sums each particle's pair forces as it goes; several threads do so for the
   // particles only they touch and through slots for the others, with a partition
   // that follows each thread's measured speed. All must agree bit for bit (same order of

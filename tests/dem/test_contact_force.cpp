@@ -2,8 +2,8 @@
 // exactly the bits of the scalar laws, in every branch (new contact, small and large turns of
 // the normal, sliding, damping), whichever lane it sits in and whichever version (AVX2 or
 // baseline) of the engine's loop the processor runs.
-#include <catch2/catch.hpp>
 #include <array>
+#include <catch2/catch.hpp>
 #include <cstring>
 #include <random>
 
@@ -22,7 +22,9 @@ namespace {
 constexpr double radius = 1e-4;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
-bool same_bits(const Vec3& a, const Vec3& b) { return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z); }
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
 
 /// Four contacts that take every branch of the laws: a fresh contact (no spring), a spring
 /// nearly in the tangent plane (small turn), one far out of it (large turn, exact rescale),
@@ -30,7 +32,9 @@ bool same_bits(const Vec3& a, const Vec3& b) { return same_bits(a.x, b.x) && sam
 std::array<ContactState<double>, dem::lane_count> four_contacts() {
   std::mt19937_64 engine(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  auto random_vector = [&](double scale) { return Vec3{scale * unit(engine), scale * unit(engine), scale * unit(engine)}; };
+  auto random_vector = [&](double scale) {
+    return Vec3{scale * unit(engine), scale * unit(engine), scale * unit(engine)};
+  };
   std::array<ContactState<double>, dem::lane_count> states{};
   for (int k = 0; k < dem::lane_count; ++k) {
     ContactState<double>& s = states[static_cast<std::size_t>(k)];
@@ -47,7 +51,7 @@ std::array<ContactState<double>, dem::lane_count> four_contacts() {
     const Vec3 tangent = dem::cross(n, Vec3{0.3, -0.5, 0.8});
     if (k == 1) s.spring = 1e-4 * tangent + 1e-9 * n;  // u ~ 1e-10
     if (k == 2) s.spring = 1e-4 * tangent + 3e-5 * n;  // u ~ 0.1
-    if (k == 3) s.spring = 1.0 * tangent;               // far above mu P
+    if (k == 3) s.spring = 1.0 * tangent;              // far above mu P
   }
   return states;
 }
@@ -75,7 +79,8 @@ void check_lanes_match_scalar(const dem::ContactParameters& contact, const std::
   const auto together = dem::contact_force<Model>(pair, contact, packed, dt);
   bool sliding_seen = false;
   for (int k = 0; k < dem::lane_count; ++k) {
-    const auto alone = dem::contact_force<Model>(pair, contact, states[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])], dt);
+    const auto alone = dem::contact_force<Model>(
+        pair, contact, states[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])], dt);
     CHECK(same_bits(lane(together.force, k), alone.force));
     CHECK(same_bits(lane(together.spring, k), alone.spring));
     CHECK(same_bits(lane(together.torque_on_first, k), alone.torque_on_first));

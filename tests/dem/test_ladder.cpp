@@ -72,7 +72,8 @@ TEST_CASE("FCC lattice: every network rung and the tensor probe equal the affine
   CHECK_THAT(tensor.elastic.shear, WithinRel(affine.shear, 1e-5));
 }
 
-TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the fitted rung without moduli", "[dem][ladder]") {
+TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the fitted rung without moduli",
+          "[dem][ladder]") {
   const double spacing = 2 * radius * (1 - 1e-3);
   LadderOptions options;
   options.probe.strain = 1e-6;
@@ -94,7 +95,8 @@ TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the f
   CHECK_THAT(ladder.theory.sample_stiffness_factor, WithinRel(1.0, 1e-12));
 }
 
-TEST_CASE("random packing: conjugate gradients equal LDL^T and the affine rung bounds the relaxed ones", "[dem][ladder]") {
+TEST_CASE("random packing: conjugate gradients equal LDL^T and the affine rung bounds the relaxed ones",
+          "[dem][ladder]") {
   const PreparationResult& packing = small_packing();
   REQUIRE(packing.converged);
   LinearResponseOptions direct, iterative;
@@ -129,8 +131,8 @@ TEST_CASE("random packing: the ladder's order, its reference and its closed-form
   const PreparationResult& packing = small_packing();
   REQUIRE(packing.converged);
   const Ladder ladder = run_ladder(packing.scene, {});
-  const char* names[] = {"theory_exponential", "theory_fitted", "affine", "local_particle",
-                         "local_pair", "linear_response", "nonlinear"};
+  const char* names[] = {"theory_exponential", "theory_fitted",   "affine",   "local_particle",
+                         "local_pair",         "linear_response", "nonlinear"};
   REQUIRE(ladder.rungs.size() == 7);
   for (std::size_t k = 0; k < 7; ++k) {
     CHECK(ladder.rungs[k].model == names[k]);
@@ -148,7 +150,8 @@ TEST_CASE("random packing: the ladder's order, its reference and its closed-form
   const auto& m = ladder.theory.measurement;
   const double z = m.coordination.z_star, phi = m.solid_fraction * (1 - m.coordination.rattler_fraction);
   const double mu = 29e9, nu = 0.2, d = 2 * radius, pi = std::acos(-1.0);
-  const double kn = d * std::tgamma(4.0 / 3.0) * std::cbrt(3 * pi * mu * mu * m.pressure / (2 * (1 - nu) * (1 - nu) * z * phi));
+  const double kn =
+      d * std::tgamma(4.0 / 3.0) * std::cbrt(3 * pi * mu * mu * m.pressure / (2 * (1 - nu) * (1 - nu) * z * phi));
   const double bracket = 2.8 * z + 14.5 / std::pow(z, 3) - 38 / (z * z) + 33.6 / z - 12.7;
   CHECK_THAT(ladder.rungs[0].bulk, WithinRel(phi * kn / (5 * pi * d) * bracket, 1e-10));
 }

@@ -45,7 +45,8 @@ TEST_CASE("cholmod-minres equals LDL^T on a random frictional packing to 1e-9", 
   for (const auto& row : exact.elastic.stiffness)
     for (double v : row) largest = std::max(largest, std::abs(v));
   for (int a = 0; a < 6; ++a)
-    for (int b = 0; b < 6; ++b) CHECK_THAT(fast.elastic.stiffness[a][b], WithinAbs(exact.elastic.stiffness[a][b], 1e-9 * largest));
+    for (int b = 0; b < 6; ++b)
+      CHECK_THAT(fast.elastic.stiffness[a][b], WithinAbs(exact.elastic.stiffness[a][b], 1e-9 * largest));
   CHECK_THAT(fast.elastic.bulk, WithinRel(exact.elastic.bulk, 1e-9));
   CHECK_THAT(fast.elastic.shear, WithinRel(exact.elastic.shear, 1e-9));
   // A packing in balance: whatever negative modes the prestress makes, the strains do not reach them.
@@ -106,8 +107,8 @@ TEST_CASE("a frictionless simple cubic lattice: its line slides are negative mod
   CHECK(uniform_ldlt.floppy_modes.value() == 0);
   CHECK(uniform_ldlt.negative_modes.value() == std::size_t(3 * lattice * lattice - 3));
   // Equal spheres: by symmetry no strain loads a slide, and the state is the affine one.
-  const LinearResponse uniform =
-      linear_response(granmod::test::simple_cubic(lattice, radius, spacing), with_solver(LinearSolver::cholmod_minres, false));
+  const LinearResponse uniform = linear_response(granmod::test::simple_cubic(lattice, radius, spacing),
+                                                 with_solver(LinearSolver::cholmod_minres, false));
   CHECK(uniform.negative_modes_excited.value() == 0);
   CHECK_FALSE(uniform.unstable);
   CHECK_THAT(uniform.elastic.bulk, WithinRel(uniform_ldlt.elastic.bulk, 1e-9));

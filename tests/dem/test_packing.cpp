@@ -105,7 +105,8 @@ TEST_CASE("bad packing files and options are refused", "[dem][file]") {
   CHECK_THROWS_WITH(prepare_packing(options), Catch::Contains("blow-up limit"));
 }
 
-TEST_CASE("the largest preparation pressure is where the mean Hertz overlap is a quarter of the blow-up limit", "[dem]") {
+TEST_CASE("the largest preparation pressure is where the mean Hertz overlap is a quarter of the blow-up limit",
+          "[dem]") {
   // Worked by hand for glass (mu = 29 GPa, nu = 0.2), R = 0.1 mm: E = 2 mu (1 + nu), E* of two
   // identical spheres E / (2 (1 - nu^2)), R* = R / 2; the limit 0.05 (R_i + R_j) gives
   // delta = 0.25 * 0.05 * 2R; F = (4/3) E* sqrt(R* delta) delta; p = Z phi F / (pi d^2), Z = 6, phi = 0.64.
@@ -125,12 +126,13 @@ std::string two_sphere_file(const std::string& version, const std::string& frict
   return R"({"format": "granmod-packing", "version": )" + version +
          R"(, "cell": {"lattice_rows": [[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, 1e-3]]},
  "material": {"shear_modulus": 29e9, "poisson": 0.2, "density": 2500},
- "contact_parameters": {"friction": )" + friction +
+ "contact_parameters": {"friction": )" +
+         friction +
          R"(, "normal_damping_ratio": 0, "tangential_damping_ratio": 0},
  "particles": {"id": [0, 1], "x": [1e-4, 2.999e-4], "y": [1e-4, 1e-4], "z": [1e-4, 1e-4], "radius": [1e-4, )" +
          radius1 + R"(], "vx": [0, 0], "vy": [0, 0], "vz": [0, 0], "wx": [0, 0], "wy": [0, 0], "wz": [0, 0]},
- "contacts": {"first": [)" + first + R"(], "second": [)" + second +
-         R"(], "tangential_x": [0], "tangential_y": [0], "tangential_z": [0]}})";
+ "contacts": {"first": [)" +
+         first + R"(], "second": [)" + second + R"(], "tangential_x": [0], "tangential_y": [0], "tangential_z": [0]}})";
 }
 
 std::string read_error(const std::string& text) {
@@ -153,13 +155,17 @@ std::string read_error(const std::string& text) {
 TEST_CASE("a packing file's values are checked with the rules of a scene, naming the file", "[dem][file]") {
   CHECK(read_error(two_sphere_file("1", "0.3", "0", "1")).empty());
   using Catch::Contains;
-  CHECK_THAT(read_error(two_sphere_file("1", "-0.5", "0", "1")), Contains("granmod_bad_values.json: friction must be in [0, 100], got -0.5"));
+  CHECK_THAT(read_error(two_sphere_file("1", "-0.5", "0", "1")),
+             Contains("granmod_bad_values.json: friction must be in [0, 100], got -0.5"));
   CHECK_THAT(read_error(two_sphere_file("1", "1e300", "0", "1")), Contains("friction must be in [0, 100]"));
-  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1.5", "1")), Contains("contact 0: 'first' is 1.5, a particle index must be an integer in [0, 1]"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1.5", "1")),
+             Contains("contact 0: 'first' is 1.5, a particle index must be an integer in [0, 1]"));
   CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "-1")), Contains("'second' is -1"));
   CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1", "1")), Contains("contact 0 names particle 1 twice"));
-  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "1", "-1e-4")), Contains("radius of particle 1 must be positive"));
-  CHECK_THAT(read_error(two_sphere_file("\"1\"", "0.3", "0", "1")), Contains("packing format version \"1\", this granmod reads 1"));
+  CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "1", "-1e-4")),
+             Contains("radius of particle 1 must be positive"));
+  CHECK_THAT(read_error(two_sphere_file("\"1\"", "0.3", "0", "1")),
+             Contains("packing format version \"1\", this granmod reads 1"));
   CHECK_THAT(read_error("[1, 2]"), Contains("granmod_bad_values.json: not a granmod packing file"));
   CHECK_THAT(read_error("\"granmod-packing\""), Contains("not a granmod packing file"));
 }

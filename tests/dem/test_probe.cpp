@@ -48,7 +48,9 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
   CHECK_THAT(linear.elastic.bulk, WithinRel(exact, 1e-9));
   CHECK(linear.floppy_modes == std::size_t{0});
   for (int a = 0; a < 6; ++a)
-    for (int b = 0; b < 6; ++b) CHECK_THAT(linear.elastic.stiffness[a][b], WithinAbs(linear.elastic.stiffness[b][a], 1e-12 * linear.elastic.bulk));
+    for (int b = 0; b < 6; ++b)
+      CHECK_THAT(linear.elastic.stiffness[a][b],
+                 WithinAbs(linear.elastic.stiffness[b][a], 1e-12 * linear.elastic.bulk));
 }
 
 TEST_CASE("random packing: volume and shear probes, reversible volume increments", "[dem][probe]") {

@@ -52,20 +52,22 @@ TEST_CASE("the spinning barrier holds every thread until all arrive and shows th
   }
 }
 
-TEST_CASE("a progress counter holds its waiter until the count is published and shows the writes before it", "[dem][threads]") {
+TEST_CASE("a progress counter holds its waiter until the count is published and shows the writes before it",
+          "[dem][threads]") {
   // Thread u writes round r, then publishes r; every later thread waits for r and reads it.
   // The writers do not wait for the readers, so a reader that passes too early sees an older round.
   for (int threads : {2, 3, 8}) {
     ProgressCounters published(static_cast<unsigned>(threads), static_cast<unsigned>(omp_get_num_procs()));
-    CHECK(mismatches_in_rounds(threads, [&](std::size_t t, int r, const std::vector<int>& round_of, SpinBarrier& barrier) {
-            published.publish(static_cast<unsigned>(t), static_cast<std::uint64_t>(r));
-            int mismatches = 0;
-            for (std::size_t u = 0; u < t; ++u) {
-              published.wait_for(static_cast<unsigned>(u), static_cast<std::uint64_t>(r));
-              mismatches += round_of[u] != r;
-            }
-            barrier.arrive_and_wait();  // nobody writes the next round while another still reads
-            return mismatches;
-          }) == 0);
+    CHECK(mismatches_in_rounds(threads,
+                               [&](std::size_t t, int r, const std::vector<int>& round_of, SpinBarrier& barrier) {
+                                 published.publish(static_cast<unsigned>(t), static_cast<std::uint64_t>(r));
+                                 int mismatches = 0;
+                                 for (std::size_t u = 0; u < t; ++u) {
+                                   published.wait_for(static_cast<unsigned>(u), static_cast<std::uint64_t>(r));
+                                   mismatches += round_of[u] != r;
+                                 }
+                                 barrier.arrive_and_wait();  // nobody writes the next round while another still reads
+                                 return mismatches;
+                               }) == 0);
   }
 }

@@ -117,7 +117,8 @@ TEST_CASE("a frictionless packing near jamming (100 Pa) reaches every tolerance"
   CHECK(coordination.z_star < 6.2);
 }
 
-TEST_CASE("with friction, what the servo leaves unconverged the stress-controlled relaxation finishes", "[dem][stress][pack]") {
+TEST_CASE("with friction, what the servo leaves unconverged the stress-controlled relaxation finishes",
+          "[dem][stress][pack]") {
   // mu_prep = 1 near jamming: the fixed-cell servo does not converge in 20 steps here (nor in
   // 200, measured), and the relaxation under p0 that follows does.
   const PreparationResult result = near_jamming(1.0, 3, 20);

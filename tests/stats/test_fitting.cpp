@@ -8,10 +8,10 @@
 #include "samplers.hpp"
 
 using namespace granmod::stats;
-using granmod::test::draw;
-using granmod::test::draw_mueth;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
+using granmod::test::draw;
+using granmod::test::draw_mueth;
 
 namespace {
 
@@ -46,16 +46,18 @@ const double mueth_b = 0.75;
 std::vector<Truth> truths() {
   // Raw samples carry an arbitrary force scale (mN); normalisation must remove it.
   return {
-      {Family::gamma, {{"shape", 2.5}, {"scale", 1 / 2.5}},
+      {Family::gamma,
+       {{"shape", 2.5}, {"scale", 1 / 2.5}},
        [](std::size_t n, std::uint64_t s) { return draw(std::gamma_distribution<double>(2.5, 3e-3), n, s); }},
-      {Family::weibull, {{"shape", 1.7}, {"scale", 1 / std::tgamma(1 + 1 / 1.7)}},
+      {Family::weibull,
+       {{"shape", 1.7}, {"scale", 1 / std::tgamma(1 + 1 / 1.7)}},
        [](std::size_t n, std::uint64_t s) { return draw(std::weibull_distribution<double>(1.7, 2e-3), n, s); }},
-      {Family::lognormal, {{"log_mean", -0.6 * 0.6 / 2}, {"log_sd", 0.6}},
+      {Family::lognormal,
+       {{"log_mean", -0.6 * 0.6 / 2}, {"log_sd", 0.6}},
        [](std::size_t n, std::uint64_t s) { return draw(std::lognormal_distribution<double>(-5.0, 0.6), n, s); }},
-      {Family::mueth, {{"b", mueth_b}, {"beta", mueth_beta_with_unit_mean(mueth_b)}},
-       [](std::size_t n, std::uint64_t s) {
-         return draw_mueth(mueth_b, mueth_beta_with_unit_mean(mueth_b), n, s);
-       }},
+      {Family::mueth,
+       {{"b", mueth_b}, {"beta", mueth_beta_with_unit_mean(mueth_b)}},
+       [](std::size_t n, std::uint64_t s) { return draw_mueth(mueth_b, mueth_beta_with_unit_mean(mueth_b), n, s); }},
   };
 }
 
@@ -87,11 +89,20 @@ TEST_CASE("fitted parameters maximise the likelihood", "[stats][fit]") {
         (which == 0 ? p0 : p1) *= 1 + step;
         ForceLaw moved = law;
         switch (truth.family) {
-          case Family::gamma: moved = GammaLaw(p0, p1); break;
-          case Family::weibull: moved = WeibullLaw(p0, p1); break;
-          case Family::lognormal: moved = LognormalLaw(p0, p1); break;
-          case Family::mueth: moved = MuethLaw(p0, p1); break;
-          case Family::exponential: break;
+          case Family::gamma:
+            moved = GammaLaw(p0, p1);
+            break;
+          case Family::weibull:
+            moved = WeibullLaw(p0, p1);
+            break;
+          case Family::lognormal:
+            moved = LognormalLaw(p0, p1);
+            break;
+          case Family::mueth:
+            moved = MuethLaw(p0, p1);
+            break;
+          case Family::exponential:
+            break;
         }
         INFO(family_name(truth.family) << " parameter " << which << " step " << step);
         CHECK(log_likelihood(moved, sample) <= best + 1e-9 * std::abs(best));

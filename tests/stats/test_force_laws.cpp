@@ -9,15 +9,14 @@
 #include "samplers.hpp"
 
 using namespace granmod::stats;
-using granmod::test::simpson;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
+using granmod::test::simpson;
 
 namespace {
 
 std::vector<ForceLaw> example_laws() {
-  return {ExponentialLaw(1.3), GammaLaw(2.5, 0.4), WeibullLaw(1.7, 1.1), LognormalLaw(-0.2, 0.6),
-          MuethLaw(0.75, 1.5)};
+  return {ExponentialLaw(1.3), GammaLaw(2.5, 0.4), WeibullLaw(1.7, 1.1), LognormalLaw(-0.2, 0.6), MuethLaw(0.75, 1.5)};
 }
 
 }  // namespace
@@ -28,8 +27,7 @@ TEST_CASE("densities integrate to 1, to their mean and to their CDF", "[stats][l
     // [1e-9, 40] holds everything but < 1e-12 of each of these laws.
     auto density = [&law](double f) { return pdf(law, f); };
     CHECK_THAT(simpson(density, 1e-9, 40.0, 400000), WithinAbs(1.0, 1e-6));
-    CHECK_THAT(simpson([&](double f) { return f * pdf(law, f); }, 1e-9, 40.0, 400000),
-               WithinRel(mean(law), 1e-6));
+    CHECK_THAT(simpson([&](double f) { return f * pdf(law, f); }, 1e-9, 40.0, 400000), WithinRel(mean(law), 1e-6));
     for (double f : {0.3, 1.0, 2.5}) {
       CHECK_THAT(cdf(law, f), WithinAbs(simpson(density, 1e-9, f, 100000), 1e-6));
     }
@@ -42,7 +40,9 @@ TEST_CASE("the Mueth constant a normalises the density", "[stats][laws]") {
   // Mueth, Jaeger & Nagel fitted a = 3, b = 0.75, beta = 1.5 to a histogram; with b and beta
   // fixed, normalisation alone gives a close to their 3.
   const MuethLaw law(0.75, 1.5);
-  CHECK_THAT(law.a, WithinRel(1.0 / simpson([](double f) { return (1 - 0.75 * std::exp(-f * f)) * std::exp(-1.5 * f); }, 0.0, 60.0, 600000), 1e-9));
+  CHECK_THAT(law.a, WithinRel(1.0 / simpson([](double f) { return (1 - 0.75 * std::exp(-f * f)) * std::exp(-1.5 * f); },
+                                            0.0, 60.0, 600000),
+                              1e-9));
   CHECK(law.a > 2.5);
   CHECK(law.a < 3.5);
 }
@@ -50,8 +50,7 @@ TEST_CASE("the Mueth constant a normalises the density", "[stats][laws]") {
 TEST_CASE("stiffness factors: closed forms equal theory's quadrature", "[stats][laws]") {
   for (const ForceLaw& law : example_laws()) {
     INFO(family_name(family_of(law)));
-    const double by_quadrature =
-        granmod::theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
+    const double by_quadrature = granmod::theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
     CHECK_THAT(stiffness_factor(law), WithinRel(by_quadrature, 1e-9));
     CHECK(stiffness_factor(law) <= 1.0);
   }

@@ -11,9 +11,7 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-ContactState contact(std::size_t i, std::size_t j, double u, double f) {
-  return {i, j, {u, 0.0, 0.0}, {0.0, f, 0.0}};
-}
+ContactState contact(std::size_t i, std::size_t j, double u, double f) { return {i, j, {u, 0.0, 0.0}, {0.0, f, 0.0}}; }
 
 }  // namespace
 

@@ -59,8 +59,7 @@ TEST_CASE("the fitted range [4, 22/3] is enforced unless extrapolation is allowe
 }
 
 TEST_CASE("the printed bracket carries a warning and a negative bulk modulus", "[theory][fluctuation]") {
-  const auto m = pair_fluctuation_moduli(6.0, 0.64, 2e-4, 1e5, 8e4, BulkBracket::printed,
-                                         Extrapolation::refuse);
+  const auto m = pair_fluctuation_moduli(6.0, 0.64, 2e-4, 1e5, 8e4, BulkBracket::printed, Extrapolation::refuse);
   CHECK(m.moduli.bulk < 0.0);
   CHECK(m.warnings.size() == 2);  // printed form, non-positive bulk
 }

@@ -22,8 +22,7 @@ TEST_CASE("exponential forces give Gamma(4/3)", "[theory][forces]") {
 
 TEST_CASE("the factor does not depend on the force scale or normalisation", "[theory][forces]") {
   const double pbar = 3.7e-3;  // N
-  const double scaled = stiffness_factor_density(
-      [pbar](double p) { return 42.0 * std::exp(-p / pbar); });
+  const double scaled = stiffness_factor_density([pbar](double p) { return 42.0 * std::exp(-p / pbar); });
   CHECK_THAT(scaled, WithinRel(stiffness_factor_exponential(), 1e-10));
 }
 
@@ -36,29 +35,25 @@ TEST_CASE("gamma shape k: closed form, quadrature and limits", "[theory][forces]
     CHECK_THAT(by_quadrature, WithinRel(stiffness_factor_gamma(k), 1e-10));
   }
   // Shape 2 by hand: Gamma(7/3)/(Gamma(2) 2^(1/3)) = (4/3)(1/3) Gamma(1/3) / 2^(1/3).
-  CHECK_THAT(stiffness_factor_gamma(2.0),
-             WithinRel(4.0 / 9.0 * std::tgamma(1.0 / 3.0) / std::cbrt(2.0), 1e-14));
+  CHECK_THAT(stiffness_factor_gamma(2.0), WithinRel(4.0 / 9.0 * std::tgamma(1.0 / 3.0) / std::cbrt(2.0), 1e-14));
   // Narrow distributions approach uniform forces; Gamma(k) alone would overflow here.
   CHECK_THAT(stiffness_factor_gamma(1e6), WithinRel(1.0, 1e-6));
   CHECK(std::isfinite(stiffness_factor_gamma(500.0)));
   CHECK(stiffness_factor_gamma(500.0) < 1.0);
   CHECK_THROWS_AS(stiffness_factor_gamma(0.0), granmod::InvalidArgument);
-  CHECK_THROWS_AS(stiffness_factor_gamma(std::numeric_limits<double>::quiet_NaN()),
-                  granmod::InvalidArgument);
+  CHECK_THROWS_AS(stiffness_factor_gamma(std::numeric_limits<double>::quiet_NaN()), granmod::InvalidArgument);
 }
 
 TEST_CASE("half-normal forces: quadrature against moments of the normal law", "[theory][forces]") {
   // w ~ exp(-P^2/2): <P^a> = 2^(a/2) Gamma((a+1)/2) / Gamma(1/2).
   auto moment = [](double a) { return std::pow(2.0, a / 2) * std::tgamma((a + 1) / 2) / std::sqrt(std::numbers::pi); };
   const double expected = moment(1.0 / 3.0) / std::cbrt(moment(1.0));
-  CHECK_THAT(stiffness_factor_density([](double p) { return std::exp(-p * p / 2); }),
-             WithinRel(expected, 1e-10));
+  CHECK_THAT(stiffness_factor_density([](double p) { return std::exp(-p * p / 2); }), WithinRel(expected, 1e-10));
 }
 
 TEST_CASE("bad densities are refused, never a silent NaN", "[theory][forces]") {
   CHECK_THROWS_AS(stiffness_factor_density([](double) { return 0.0; }), granmod::InvalidArgument);
-  CHECK_THROWS_AS(stiffness_factor_density([](double f) { return -std::exp(-f); }),
-                  granmod::InvalidArgument);
+  CHECK_THROWS_AS(stiffness_factor_density([](double f) { return -std::exp(-f); }), granmod::InvalidArgument);
   CHECK_THROWS_AS(stiffness_factor_density([](double f) { return f < 1 ? std::nan("") : std::exp(-f); }),
                   granmod::InvalidArgument);
   CHECK_THROWS_AS(stiffness_factor_density({}), granmod::InvalidArgument);
@@ -91,8 +86,7 @@ TEST_CASE("bad samples are refused with the index", "[theory][forces]") {
   CHECK_THROWS_AS(stiffness_factor_sample(std::vector<double>{}), granmod::InvalidArgument);
   CHECK_THROWS_AS(stiffness_factor_sample(std::vector<double>{0.0, 0.0}), granmod::InvalidArgument);
   CHECK_THROWS_WITH(stiffness_factor_sample(std::vector<double>{1.0, -1.0}), Catch::Contains("index 1"));
-  CHECK_THROWS_AS(stiffness_factor_sample(std::vector<double>{1.0, std::nan("")}),
-                  granmod::InvalidArgument);
+  CHECK_THROWS_AS(stiffness_factor_sample(std::vector<double>{1.0, std::nan("")}), granmod::InvalidArgument);
   CHECK_THROWS_AS(ForceAverage::from_factor("x", 1.2), granmod::InvalidArgument);
   CHECK_THROWS_AS(ForceAverage::from_factor("x", 0.0), granmod::InvalidArgument);
 }

@@ -26,8 +26,7 @@ TEST_CASE("force and stiffnesses at 1 um overlap match SPEC 1 by hand", "[theory
   CHECK_THAT(normal_force(pair, overlap), WithinRel(0.3417682775734979, 1e-14));
   CHECK_THAT(normal_stiffness(pair, overlap), WithinRel(512652.416360247, 1e-14));
   CHECK_THAT(tangential_stiffness(pair, overlap), WithinRel(455691.036764664, 1e-14));
-  CHECK_THAT(tangential_stiffness(pair, overlap) / normal_stiffness(pair, overlap),
-             WithinRel(1.6 / 1.8, 1e-15));
+  CHECK_THAT(tangential_stiffness(pair, overlap) / normal_stiffness(pair, overlap), WithinRel(1.6 / 1.8, 1e-15));
   CHECK_THAT(tangential_to_normal_stiffness_ratio(0.2), WithinRel(1.6 / 1.8, 1e-15));
 }
 

@@ -24,8 +24,8 @@ Prediction glass(double z, double p0, double phi = 0.64) {
 // SPEC 3's closed form of the averaged normal stiffness, in long double:
 // K_N = d s [3 pi mu^2 p0 / (2 (1-nu)^2 Z phi)]^(1/3). It takes another route than the library
 // (which goes through Pbar and the overlap), so agreement tests both.
-long double reference_normal_stiffness(long double z, long double phi, long double p0, long double mu,
-                                       long double nu, long double d, long double factor) {
+long double reference_normal_stiffness(long double z, long double phi, long double p0, long double mu, long double nu,
+                                       long double d, long double factor) {
   const long double pi = std::numbers::pi_v<long double>;
   return d * factor * std::cbrt(3 * pi * mu * mu * p0 / (2 * (1 - nu) * (1 - nu) * z * phi));
 }
@@ -33,7 +33,9 @@ long double reference_normal_stiffness(long double z, long double phi, long doub
 }  // namespace
 
 TEST_CASE("SPEC 6 reference values to 4 significant figures", "[theory][prediction]") {
-  struct Row { double z, p0, kn, kt, bulk_mpa, shear_mpa; };
+  struct Row {
+    double z, p0, kn, kt, bulk_mpa, shear_mpa;
+  };
   const Row rows[] = {{6, 1e6, 2.0943e5, 1.8616e5, 371.7, 444.4},
                       {4, 5e4, 8.8322e4, 7.8508e4, 85.5, 68.7},
                       {6, 1e7, 4.5121e5, 4.0108e5, 800.8, 957.4}};
@@ -116,8 +118,7 @@ TEST_CASE("double results match long-double references to 1e-12 at the extremes"
           const long double kn = reference_normal_stiffness(z, 0.64L, p0, 29e9L, nu, d, factor);
           const long double kt = kn * tangential_to_normal_stiffness_ratio<long double>(nu);
           const auto af = average_strain_moduli<long double>(z, 0.64L, d, kn, kt);
-          const auto pf = pair_fluctuation_moduli_unchecked<long double>(z, 0.64L, d, kn, kt,
-                                                                          BulkBracket::corrected);
+          const auto pf = pair_fluctuation_moduli_unchecked<long double>(z, 0.64L, d, kn, kt, BulkBracket::corrected);
           CHECK_THAT(p.normal_stiffness, WithinRel(static_cast<double>(kn), 1e-12));
           CHECK_THAT(p.tangential_stiffness, WithinRel(static_cast<double>(kt), 1e-12));
           CHECK_THAT(p.average_strain.bulk, WithinRel(static_cast<double>(af.bulk), 1e-12));

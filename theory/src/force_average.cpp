@@ -43,22 +43,21 @@ double moment_integrand(double force, void* params) {
   return std::pow(force, integrand->power) * weight;
 }
 
-double density_moment(const std::function<double(double)>& density, double power,
-                      const QuadratureOptions& options, gsl_integration_workspace* workspace) {
+double density_moment(const std::function<double(double)>& density, double power, const QuadratureOptions& options,
+                      gsl_integration_workspace* workspace) {
   MomentIntegrand integrand{&density, power};
   gsl_function function{&moment_integrand, &integrand};
   double result = 0.0;
   double abs_error = 0.0;
-  const int status = gsl_integration_qagiu(&function, 0.0, 0.0, options.relative_tolerance,
-                                           options.workspace_intervals, workspace, &result,
-                                           &abs_error);
+  const int status = gsl_integration_qagiu(&function, 0.0, 0.0, options.relative_tolerance, options.workspace_intervals,
+                                           workspace, &result, &abs_error);
   if (integrand.invalid_weight_at >= 0.0) {
     throw InvalidArgument("force density: w(P) must be finite and >= 0, it is not at P = " +
                           format_number(integrand.invalid_weight_at));
   }
   if (status != GSL_SUCCESS || !std::isfinite(result) || !(result > 0.0)) {
-    throw InvalidArgument("force density: quadrature of the moment P^" + format_number(power) +
-                          " failed (" + gsl_strerror(status) + ", value " + format_number(result) +
+    throw InvalidArgument("force density: quadrature of the moment P^" + format_number(power) + " failed (" +
+                          gsl_strerror(status) + ", value " + format_number(result) +
                           "); the density must be non-negative, integrable on [0, inf) and not "
                           "identically zero");
   }
@@ -77,8 +76,7 @@ double stiffness_factor_gamma(double shape) {
   return boost::math::tgamma_ratio(shape + 1.0 / 3.0, shape) / std::cbrt(shape);
 }
 
-double stiffness_factor_density(const std::function<double(double)>& density,
-                                const QuadratureOptions& options) {
+double stiffness_factor_density(const std::function<double(double)>& density, const QuadratureOptions& options) {
   if (!density) throw InvalidArgument("force density: no function given");
   require_positive("quadrature relative tolerance", options.relative_tolerance);
   GslHandlerOff handler_off;
@@ -98,8 +96,8 @@ double stiffness_factor_sample(std::span<const double> forces) {
   for (std::size_t i = 0; i < forces.size(); ++i) {
     const double force = forces[i];
     if (!std::isfinite(force) || force < 0.0) {
-      throw InvalidArgument("force sample: value " + format_number(force) + " at index " +
-                            std::to_string(i) + " must be finite and >= 0");
+      throw InvalidArgument("force sample: value " + format_number(force) + " at index " + std::to_string(i) +
+                            " must be finite and >= 0");
     }
     sum_force.add(force);
     sum_cube_root.add(std::cbrt(force));
@@ -119,8 +117,7 @@ ForceAverage ForceAverage::gamma(double shape) {
   return {"gamma:" + format_number(shape), stiffness_factor_gamma(shape)};
 }
 
-ForceAverage ForceAverage::from_density(std::string name,
-                                        const std::function<double(double)>& density) {
+ForceAverage ForceAverage::from_density(std::string name, const std::function<double(double)>& density) {
   return {std::move(name), stiffness_factor_density(density)};
 }
 
@@ -132,8 +129,7 @@ ForceAverage ForceAverage::from_factor(std::string name, double stiffness_factor
   require_finite("stiffness factor", stiffness_factor);
   // Jensen: <f^(1/3)> <= <f>^(1/3) = 1; a small excess is rounding.
   if (!(stiffness_factor > 0.0 && stiffness_factor <= 1.0 + 1e-12)) {
-    throw InvalidArgument("stiffness factor <f^(1/3)> must be in (0, 1], got " +
-                          format_number(stiffness_factor));
+    throw InvalidArgument("stiffness factor <f^(1/3)> must be in (0, 1], got " + format_number(stiffness_factor));
   }
   return {std::move(name), stiffness_factor};
 }

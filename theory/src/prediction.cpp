@@ -7,18 +7,13 @@
 
 namespace granmod::theory {
 
-PackingState::PackingState(double coordination, double solid_fraction, double rattler_fraction,
-                           CoordinationCount count)
-    : coordination_(coordination),
-      solid_fraction_(solid_fraction),
-      rattler_fraction_(rattler_fraction),
-      count_(count) {
+PackingState::PackingState(double coordination, double solid_fraction, double rattler_fraction, CoordinationCount count)
+    : coordination_(coordination), solid_fraction_(solid_fraction), rattler_fraction_(rattler_fraction), count_(count) {
   require_positive("coordination number Z", coordination);
   require_in_open_interval("solid fraction phi", solid_fraction, 0.0, 1.0, "(0, 1)");
   require_finite("rattler fraction x0", rattler_fraction);
   if (!(rattler_fraction >= 0.0 && rattler_fraction < 1.0)) {
-    throw InvalidArgument("rattler fraction x0 must be in [0, 1), got " +
-                          format_number(rattler_fraction));
+    throw InvalidArgument("rattler fraction x0 must be in [0, 1), got " + format_number(rattler_fraction));
   }
 }
 
@@ -26,10 +21,8 @@ PackingState PackingState::counting_every_particle(double coordination, double s
   return PackingState(coordination, solid_fraction, 0.0, CoordinationCount::every_particle);
 }
 
-PackingState PackingState::excluding_rattlers(double coordination, double solid_fraction,
-                                              double rattler_fraction) {
-  return PackingState(coordination, solid_fraction, rattler_fraction,
-                      CoordinationCount::without_rattlers);
+PackingState PackingState::excluding_rattlers(double coordination, double solid_fraction, double rattler_fraction) {
+  return PackingState(coordination, solid_fraction, rattler_fraction, CoordinationCount::without_rattlers);
 }
 
 double mean_normal_force(const PackingState& packing, double diameter, double pressure) {
@@ -51,28 +44,23 @@ Prediction predict(const PredictionRequest& request) {
   // <K> = s K(Pbar): K ~ delta^(1/2) ~ P^(1/3) (SPEC 3).
   const auto pair = identical_spheres(material);
   const double mean_overlap = overlap_for_normal_force(pair, result.mean_normal_force);
-  const double factor = ForceAverage::from_factor(request.forces.name,
-                                                  request.forces.stiffness_factor)
-                            .stiffness_factor;
+  const double factor =
+      ForceAverage::from_factor(request.forces.name, request.forces.stiffness_factor).stiffness_factor;
   result.normal_stiffness = factor * normal_stiffness(pair, mean_overlap);
   result.tangential_stiffness = factor * tangential_stiffness(pair, mean_overlap);
 
-  result.average_strain = average_strain_moduli(z, phi, diameter, result.normal_stiffness,
-                                                result.tangential_stiffness);
-  FluctuationModuli fluctuation = pair_fluctuation_moduli(
-      z, phi, diameter, result.normal_stiffness, result.tangential_stiffness,
-      request.bulk_bracket, request.extrapolation);
+  result.average_strain = average_strain_moduli(z, phi, diameter, result.normal_stiffness, result.tangential_stiffness);
+  FluctuationModuli fluctuation =
+      pair_fluctuation_moduli(z, phi, diameter, result.normal_stiffness, result.tangential_stiffness,
+                              request.bulk_bracket, request.extrapolation);
   result.fluctuation = fluctuation.moduli;
   result.warnings = std::move(fluctuation.warnings);
 
   const double scale = phi * result.normal_stiffness / (std::numbers::pi * diameter);
-  result.normalised.average_strain = {result.average_strain.bulk / scale,
-                                      result.average_strain.shear / scale};
-  result.normalised.fluctuation = {result.fluctuation.bulk / scale,
-                                   result.fluctuation.shear / scale};
-  result.normalised.fluctuation_over_average_strain = {
-      result.fluctuation.bulk / result.average_strain.bulk,
-      result.fluctuation.shear / result.average_strain.shear};
+  result.normalised.average_strain = {result.average_strain.bulk / scale, result.average_strain.shear / scale};
+  result.normalised.fluctuation = {result.fluctuation.bulk / scale, result.fluctuation.shear / scale};
+  result.normalised.fluctuation_over_average_strain = {result.fluctuation.bulk / result.average_strain.bulk,
+                                                       result.fluctuation.shear / result.average_strain.shear};
   return result;
 }
 

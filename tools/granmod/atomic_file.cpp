@@ -25,7 +25,8 @@ std::string folder_problem(const std::string& folder) {
   std::error_code error;
   if (!std::filesystem::exists(folder, error)) return "no folder " + folder;
   if (!std::filesystem::is_directory(folder, error)) return folder + " is not a folder";
-  const std::string probe = (std::filesystem::path(folder) / (".granmod-write-check." + std::to_string(::getpid()))).string();
+  const std::string probe =
+      (std::filesystem::path(folder) / (".granmod-write-check." + std::to_string(::getpid()))).string();
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
   if (fd < 0) return "cannot make files in " + folder + " (" + std::strerror(errno) + ")";
   ::close(fd);
@@ -37,7 +38,8 @@ std::string folder_problem(const std::string& folder) {
 
 void require_writable_file(const std::string& option, const std::string& path) {
   std::error_code error;
-  const std::string problem = std::filesystem::is_directory(path, error) ? "it is a folder; give a file name" : folder_problem(folder_of(path));
+  const std::string problem =
+      std::filesystem::is_directory(path, error) ? "it is a folder; give a file name" : folder_problem(folder_of(path));
   if (!problem.empty()) throw UsageError(option + ": cannot write " + path + ": " + problem);
 }
 

@@ -49,14 +49,12 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
   std::size_t start = 0;
   while (true) {
     const auto comma = text.find(',', start);
-    const std::string item =
-        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     std::vector<std::string> parts;
     std::size_t part_start = 0;
     while (true) {
       const auto colon = item.find(':', part_start);
-      parts.push_back(item.substr(part_start, colon == std::string::npos ? std::string::npos
-                                                                          : colon - part_start));
+      parts.push_back(item.substr(part_start, colon == std::string::npos ? std::string::npos : colon - part_start));
       if (colon == std::string::npos) break;
       part_start = colon + 1;
     }
@@ -67,8 +65,7 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
       const double last = parse_number(option, parts[1]);
       const double step = parse_number(option, parts[2]);
       if (!(step > 0.0) || last < first) {
-        throw UsageError(option + ": range " + quoted(item) +
-                         " must be A:B:STEP with STEP > 0 and B >= A");
+        throw UsageError(option + ": range " + quoted(item) + " must be A:B:STEP with STEP > 0 and B >= A");
       }
       const double steps = std::floor((last - first) / step + 1e-9);
       if (steps > 1e6) {
@@ -76,8 +73,7 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
       }
       for (double k = 0; k <= steps; k += 1.0) values.push_back(first + k * step);
     } else {
-      throw UsageError(option + ": expected a number, a list A,B,C or a range A:B:STEP, got " +
-                       quoted(item));
+      throw UsageError(option + ": expected a number, a list A,B,C or a range A:B:STEP, got " + quoted(item));
     }
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -88,7 +84,8 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
 std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high) {
   const double value = parse_number(option, text);
   if (value != std::floor(value) || value < low || value > high) {
-    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got " + quoted(text));
+    throw UsageError(option + ": must be a whole number in [" + exact(low) + ", " + exact(high) + "], got " +
+                     quoted(text));
   }
   return static_cast<std::size_t>(value);
 }
@@ -100,8 +97,7 @@ double parse_in_open_interval(const std::string& option, const std::string& text
   return value;
 }
 
-std::string parse_choice(const std::string& option, const std::string& text,
-                         const std::vector<std::string>& choices) {
+std::string parse_choice(const std::string& option, const std::string& text, const std::vector<std::string>& choices) {
   if (std::find(choices.begin(), choices.end(), text) != choices.end()) return text;
   std::string allowed;
   for (const auto& choice : choices) allowed += (allowed.empty() ? "" : ", ") + choice;

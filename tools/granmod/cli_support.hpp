@@ -32,8 +32,7 @@ double parse_in_open_interval(const std::string& option, const std::string& text
                               const std::string& range_text);
 
 /// One of `choices`, or UsageError listing them.
-std::string parse_choice(const std::string& option, const std::string& text,
-                         const std::vector<std::string>& choices);
+std::string parse_choice(const std::string& option, const std::string& text, const std::vector<std::string>& choices);
 
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
 void with_option(const std::string& option, const std::function<void()>& action);

@@ -144,7 +144,8 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
   data.values.reserve(rows.size());
   for (const auto& row : rows) {
     const std::string where = path + ":" + std::to_string(row.line) + ": column '" + data.column + "'";
-    if (index >= row.cells.size()) throw UsageError(where + ": the row has only " + std::to_string(row.cells.size()) + " cells");
+    if (index >= row.cells.size())
+      throw UsageError(where + ": the row has only " + std::to_string(row.cells.size()) + " cells");
     const auto value = as_number(row.cells[index]);
     if (!value) throw UsageError(where + ": '" + row.cells[index] + "' is not a finite number");
     if (*value < 0.0) throw UsageError(where + ": negative force " + row.cells[index] + " (forces must be >= 0)");

@@ -58,7 +58,8 @@ LammpsFrame lammps_frame(const Cell& cell) {
 int run_export(const ExportArguments& a) {
   const std::string style = parse_choice("--style", a.style, {"granular", "gran/hertz/history"});
   const double steps = parse_number("--steps", a.steps);
-  if (steps < 1 || steps != std::floor(steps)) throw UsageError("--steps: must be a whole number >= 1, got '" + a.steps + "'");
+  if (steps < 1 || steps != std::floor(steps))
+    throw UsageError("--steps: must be a whole number >= 1, got '" + a.steps + "'");
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   const Scene& scene = data.scene;
@@ -80,13 +81,15 @@ int run_export(const ExportArguments& a) {
     out << std::setprecision(17);
     out << "LAMMPS data file written by granmod " << GRANMOD_VERSION << " from " << a.file << "\n\n"
         << p.size() << " atoms\n1 atom types\n\n"
-        << 0.0 << " " << frame.lx << " xlo xhi\n" << 0.0 << " " << frame.ly << " ylo yhi\n"
+        << 0.0 << " " << frame.lx << " xlo xhi\n"
+        << 0.0 << " " << frame.ly << " ylo yhi\n"
         << 0.0 << " " << frame.lz << " zlo zhi\n";
     if (triclinic) out << frame.xy << " " << frame.xz << " " << frame.yz << " xy xz yz\n";
     out << "\nAtoms # sphere\n\n";
     for (std::size_t i = 0; i < p.size(); ++i) {
       const Vec3 x = frame.rotation * scene.cell.wrap(p.position[i]);
-      out << i + 1 << " 1 " << 2 * p.radius[i] << " " << scene.material.density << " " << x.x << " " << x.y << " " << x.z << "\n";
+      out << i + 1 << " 1 " << 2 * p.radius[i] << " " << scene.material.density << " " << x.x << " " << x.y << " "
+          << x.z << "\n";
     }
     out << "\nVelocities\n\n";
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -130,8 +133,9 @@ int run_export(const ExportArguments& a) {
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }
-  std::cout << "wrote " << a.out_dir << "/packing.data and " << a.out_dir << "/in.granmod (" << style << ", dt = " << exact(dt)
-            << " s, " << static_cast<long long>(steps) << " steps" << (triclinic ? ", triclinic cell" : "") << ")\n"
+  std::cout << "wrote " << a.out_dir << "/packing.data and " << a.out_dir << "/in.granmod (" << style
+            << ", dt = " << exact(dt) << " s, " << static_cast<long long>(steps) << " steps"
+            << (triclinic ? ", triclinic cell" : "") << ")\n"
             << "run: cd " << a.out_dir << " && lmp -in in.granmod\n";
   return 0;
 }
@@ -149,8 +153,7 @@ Command add_export_lammps_command(CLI::App& parent) {
   app->add_option("--out", a->out_dir, "Directory to write packing.data and in.granmod into")->required();
   app->add_option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
   app->add_option("--steps", a->steps, "Steps in the input script's run")->capture_default_str();
-  app->add_option("--style", a->style,
-                  "granular (hertz/material + mindlin/force) or gran/hertz/history")
+  app->add_option("--style", a->style, "granular (hertz/material + mindlin/force) or gran/hertz/history")
       ->capture_default_str();
   return {app, [a] { return run_export(*a); }};
 }

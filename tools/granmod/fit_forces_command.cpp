@@ -5,19 +5,19 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "column_file.hpp"
 #include "commands.hpp"
+#include "fit_reports.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/goodness.hpp"
 #include "granmod/stats/histogram.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
-#include "fit_reports.hpp"
-#include "granmod/io/atomic_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -58,8 +58,11 @@ void write_histogram(const std::string& path, const ForceSample& sample, std::si
   Table table(columns);
   for (Binning binning : {Binning::linear, Binning::logarithmic}) {
     for (const auto& bin : histogram(sample.sorted(), bins, binning)) {
-      std::vector<std::string> row{binning == Binning::linear ? "linear" : "log", exact(bin.left),
-                                   exact(bin.right), exact(bin.center), std::to_string(bin.count),
+      std::vector<std::string> row{binning == Binning::linear ? "linear" : "log",
+                                   exact(bin.left),
+                                   exact(bin.right),
+                                   exact(bin.center),
+                                   std::to_string(bin.count),
                                    exact(bin.density)};
       for (const auto& f : fits) row.push_back(exact(pdf(f.law, bin.center)));
       table.add_row(row);
@@ -111,11 +114,14 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   if (format == "json") {
     ordered_json out = {{"file", arguments.file}, {"file_format", data.file_format}, {"column", data.column}};
     out.update(force_fit_json(*sample, report));
-    out["parameters"] =
-        {{"models", arguments.models}, {"tail_min", tail_min}, {"bootstrap", bootstrap.replicas},
-         {"seed", bootstrap.seed}, {"ci_level", bootstrap.level},
-         {"histogram", arguments.histogram_path}, {"bins", bins},
-         {"granmod_version", GRANMOD_VERSION}};
+    out["parameters"] = {{"models", arguments.models},
+                         {"tail_min", tail_min},
+                         {"bootstrap", bootstrap.replicas},
+                         {"seed", bootstrap.seed},
+                         {"ci_level", bootstrap.level},
+                         {"histogram", arguments.histogram_path},
+                         {"bins", bins},
+                         {"granmod_version", GRANMOD_VERSION}};
     std::cout << out.dump(2) << '\n';
     return 0;
   }
@@ -141,8 +147,8 @@ int run_fit_forces(const FitForcesArguments& arguments) {
         params.append("[").append(rounded(interval.low, 4)).append(",").append(rounded(interval.high, 4)).append("]");
       }
     }
-    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8),
-                   rounded(f.aic, 8), rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
+    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
+                   rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
                    rounded(stiffness_factor(f.law), 6), i == best ? "*" : ""});
   }
   table.write_aligned(std::cout);
@@ -177,14 +183,11 @@ Command add_fit_forces_command(CLI::App& parent) {
                   "Comma-separated: exponential, gamma, weibull, lognormal, mueth "
                   "(a (1 - b e^-f^2) e^-beta f, Mueth et al. 1998)")
       ->capture_default_str();
-  app->add_option("--tail-min", arguments->tail_min,
-                  "Exponential tail fit over f > F (normalised force), F >= 0")
+  app->add_option("--tail-min", arguments->tail_min, "Exponential tail fit over f > F (normalised force), F >= 0")
       ->capture_default_str();
-  app->add_option("--bootstrap", arguments->bootstrap,
-                  "Bootstrap replicas for the 95 % parameter intervals (0: none)")
+  app->add_option("--bootstrap", arguments->bootstrap, "Bootstrap replicas for the 95 % parameter intervals (0: none)")
       ->capture_default_str();
-  app->add_option("--seed", arguments->seed, "Seed of the bootstrap resampling (mt19937_64)")
-      ->capture_default_str();
+  app->add_option("--seed", arguments->seed, "Seed of the bootstrap resampling (mt19937_64)")->capture_default_str();
   app->add_option("--histogram", arguments->histogram_path,
                   "Write a CSV of linear and logarithmic density histograms of f, with each fitted "
                   "density at the bin centres (columns binning,left,right,center,count,density,pdf_*)");

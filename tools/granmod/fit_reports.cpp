@@ -48,8 +48,10 @@ ordered_json force_fit_json(const ForceSample& sample, const ForceFitReport& rep
           {"mean", sample.mean_force()},
           {"models", models},
           {"best", family_name(family_of(report.fits[report.best].law))},
-          {"tail", tail ? ordered_json{{"beta", tail->beta}, {"stderr", tail->standard_error},
-                                       {"f_min", tail->f_min}, {"n", tail->count}}
+          {"tail", tail ? ordered_json{{"beta", tail->beta},
+                                       {"stderr", tail->standard_error},
+                                       {"f_min", tail->f_min},
+                                       {"n", tail->count}}
                         : ordered_json(nullptr)},
           {"stiffness_factor",
            {{"sample", report.sample_factor},

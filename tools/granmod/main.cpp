@@ -15,13 +15,11 @@ int main(int argc, char** argv) {
                "granmod"};
   app.set_version_flag("--version", std::string("granmod ") + GRANMOD_VERSION);
   app.require_subcommand(1);
-  std::vector<granmod::cli::Command> commands{granmod::cli::add_predict_command(app),
-                                              granmod::cli::add_fit_forces_command(app),
-                                              granmod::cli::add_pack_command(app),
-                                              granmod::cli::add_advance_command(app),
-                                              granmod::cli::add_export_lammps_command(app),
-                                              granmod::cli::add_probe_command(app),
-                                              granmod::cli::add_sweep_command(app)};
+  std::vector<granmod::cli::Command> commands{
+      granmod::cli::add_predict_command(app),       granmod::cli::add_fit_forces_command(app),
+      granmod::cli::add_pack_command(app),          granmod::cli::add_advance_command(app),
+      granmod::cli::add_export_lammps_command(app), granmod::cli::add_probe_command(app),
+      granmod::cli::add_sweep_command(app)};
 
   std::string command_name = "granmod";
   try {

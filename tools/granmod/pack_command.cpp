@@ -10,15 +10,15 @@
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
-#include "preparation_pressure.hpp"
-#include "pack_run.hpp"
-#include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/theory/errors.hpp"
+#include "pack_run.hpp"
+#include "preparation_pressure.hpp"
+#include "preparation_progress.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -47,9 +47,9 @@ int run_pack(const PackArguments& a) {
   options.particles = parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
   options.pressure = parse_number("--p0", a.pressure);
   if (!accepted_pressure(options.pressure)) {
-    throw UsageError("--p0: must be in " + pressure_range() +
-                     " Pa (above, the mean Hertz overlap of these glass spheres passes " + exact(largest_mean_overlap_share) +
-                     " of the blow-up limit, 5 % of R_i + R_j), got '" + a.pressure + "'");
+    throw UsageError(
+        "--p0: must be in " + pressure_range() + " Pa (above, the mean Hertz overlap of these glass spheres passes " +
+        exact(largest_mean_overlap_share) + " of the blow-up limit, 5 % of R_i + R_j), got '" + a.pressure + "'");
   }
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
@@ -57,9 +57,12 @@ int run_pack(const PackArguments& a) {
   options.initial_solid_fraction = parse_in_open_interval("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
   options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
   options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
-  options.tolerances.pressure = parse_in_open_interval("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.deviatoric = parse_in_open_interval("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.unbalanced = parse_in_open_interval("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.pressure =
+      parse_in_open_interval("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.deviatoric =
+      parse_in_open_interval("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
+  options.tolerances.unbalanced =
+      parse_in_open_interval("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
   options.max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
@@ -84,16 +87,17 @@ int run_pack(const PackArguments& a) {
     std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
               << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction) << ", seed "
               << options.seed << ", law " << summary["contact_law"].get<std::string>() << "\n"
-              << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure) << "), q/p = "
-              << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
-              << rounded(number("unbalanced_force_ratio"), 3) << " (torque " << rounded(number("unbalanced_torque_ratio"), 3)
-              << ")\n"
-              << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5) << ", Z* = "
-              << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4) << "\n  "
-              << summary["steps"].get<std::uint64_t>() << " steps, " << summary["force_evaluations"].get<std::uint64_t>()
-              << " force evaluations, " << rounded(number("wall_seconds"), 4) << " s, "
-              << summary["outer_iterations"].get<int>() << " servo iterations (stress-controlled: stretches of up to "
-              << stress_controlled_stretch << " steps)\n";
+              << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure)
+              << "), q/p = " << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
+              << rounded(number("unbalanced_force_ratio"), 3) << " (torque "
+              << rounded(number("unbalanced_torque_ratio"), 3) << ")\n"
+              << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5)
+              << ", Z* = " << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4)
+              << "\n  " << summary["steps"].get<std::uint64_t>() << " steps, "
+              << summary["force_evaluations"].get<std::uint64_t>() << " force evaluations, "
+              << rounded(number("wall_seconds"), 4) << " s, " << summary["outer_iterations"].get<int>()
+              << " servo iterations (stress-controlled: stretches of up to " << stress_controlled_stretch
+              << " steps)\n";
   }
   if (!converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations
@@ -119,7 +123,8 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   EngineOptions options;
   options.threads = threads;
   Engine<Model> engine(data.scene, options);
-  const double dt = a.dt.empty() ? 0.2 * engine.critical_time_step() : parse_in_open_interval("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
+  const double dt =
+      a.dt.empty() ? 0.2 * engine.critical_time_step() : parse_in_open_interval("--dt", a.dt, 0.0, 1.0, "(0, 1) s");
   if (!std::isfinite(dt)) throw UsageError("--dt: the packing has no contacts to set a time step from; give --dt");
   const auto start = std::chrono::steady_clock::now();
   // A blow-up stops the run; the state of the last thousandth step is saved beside the output.
@@ -143,18 +148,22 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
       if (show_progress && std::chrono::steady_clock::now() - last_print >= std::chrono::milliseconds(500)) {
         last_print = std::chrono::steady_clock::now();
         const double seconds = seconds_since(start);
-        std::fprintf(stderr, "\rstep %zu of %zu (%.1f %%)  %.4g particle-steps/s  largest overlap %.3g of R_i + R_j  %.0f s left ",
-                     done, steps, 100.0 * static_cast<double>(done) / static_cast<double>(steps),
-                     static_cast<double>(done) * static_cast<double>(engine.particles().size()) / seconds,
-                     engine.max_overlap_ratio(), seconds * static_cast<double>(steps - done) / static_cast<double>(done));
+        std::fprintf(
+            stderr,
+            "\rstep %zu of %zu (%.1f %%)  %.4g particle-steps/s  largest overlap %.3g of R_i + R_j  %.0f s left ", done,
+            steps, 100.0 * static_cast<double>(done) / static_cast<double>(steps),
+            static_cast<double>(done) * static_cast<double>(engine.particles().size()) / seconds,
+            engine.max_overlap_ratio(), seconds * static_cast<double>(steps - done) / static_cast<double>(done));
       }
     }
     end_progress_line();
   } catch (const BlowUp& error) {
     end_progress_line();
     const std::string saved = (a.out.empty() ? a.file : a.out) + ".last-good.json";
-    write_packing(saved, measure_scene(last_good),
-                ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}.dump());
+    write_packing(
+        saved, measure_scene(last_good),
+        ordered_json{{"command", "advance"}, {"source", a.file}, {"step", last_good_step}, {"blow_up", error.what()}}
+            .dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; the state at step " +
                              std::to_string(last_good_step) + " is saved to " + saved);
   }
@@ -170,7 +179,8 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   out["particle_steps_per_second"] = rate;
   out["neighbour_builds"] = engine.neighbour_builds();
   if (!a.out.empty()) {
-    write_packing(a.out, measured(engine), ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
+    write_packing(a.out, measured(engine),
+                  ordered_json{{"command", "advance"}, {"source", a.file}, {"result", out}}.dump());
   }
   if (a.format == "json") {
     std::cout << out.dump(2) << '\n';
@@ -213,8 +223,9 @@ Command add_pack_command(CLI::App& parent) {
       "short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
       "backbone over the mean contact force all within their tolerances (rattlers are reported\n"
       "apart). Writes the packing file (dem_verify/README.md); exit 1 if the tolerances were not met.");
-  app->add_option("--n", a->particles,
-                  "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
+  app->add_option(
+         "--n", a->particles,
+         "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
       ->capture_default_str();
   app->add_option("--p0", a->pressure,
                   "Target pressure in Pa, in " + pressure_range() +
@@ -222,9 +233,11 @@ Command add_pack_command(CLI::App& parent) {
                       "blow-up limit. Tested from 10 Pa up to it")
       ->capture_default_str();
   app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, >= 0 (required)");
-  app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")->capture_default_str();
+  app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")
+      ->capture_default_str();
   app->add_option("--seed", a->seed, "Seed of the random gas")->capture_default_str();
-  app->add_option("--threads", a->threads, "OpenMP threads (results are identical for any count)")->capture_default_str();
+  app->add_option("--threads", a->threads, "OpenMP threads (results are identical for any count)")
+      ->capture_default_str();
   app->add_option("--pressure-tolerance", a->pressure_tolerance, "|p - p0| / p0")->capture_default_str();
   app->add_option("--deviatoric-tolerance", a->deviatoric_tolerance, "q / p, q = sqrt(3/2 s:s)")->capture_default_str();
   app->add_option("--unbalanced-tolerance", a->unbalanced_tolerance,

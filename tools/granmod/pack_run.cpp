@@ -27,27 +27,35 @@ ordered_json measurement_json(const Measurement& m) {
 
 ordered_json make_packing(const PreparationOptions& options, const std::string& out,
                           const std::function<void(const PreparationProgress&)>& progress) {
-  ordered_json parameters = {{"n", options.particles}, {"p0", options.pressure}, {"mu_prep", options.preparation_friction},
-                             {"phi0", options.initial_solid_fraction}, {"seed", options.seed}, {"threads", options.threads},
-                             {"radius", options.radius}, {"shear_modulus", options.material.elastic.shear_modulus()},
-                             {"poisson", options.material.elastic.poisson_ratio()}, {"density", options.material.density},
-                             {"pressure_tolerance", options.tolerances.pressure},
-                             {"deviatoric_tolerance", options.tolerances.deviatoric},
-                             {"unbalanced_tolerance", options.tolerances.unbalanced}, {"max_steps", options.max_steps},
-                             {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
-                             {"mass_scaling", 1.0},
-                             {"time_scaling",
-                              "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
-                              "short) FIRE with the cell relaxed under p0, its inertia " + exact(cell_inertia_share) +
-                                  " x the particles' mass"},
-                             {"granmod_version", GRANMOD_VERSION}};
+  ordered_json parameters = {
+      {"n", options.particles},
+      {"p0", options.pressure},
+      {"mu_prep", options.preparation_friction},
+      {"phi0", options.initial_solid_fraction},
+      {"seed", options.seed},
+      {"threads", options.threads},
+      {"radius", options.radius},
+      {"shear_modulus", options.material.elastic.shear_modulus()},
+      {"poisson", options.material.elastic.poisson_ratio()},
+      {"density", options.material.density},
+      {"pressure_tolerance", options.tolerances.pressure},
+      {"deviatoric_tolerance", options.tolerances.deviatoric},
+      {"unbalanced_tolerance", options.tolerances.unbalanced},
+      {"max_steps", options.max_steps},
+      {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
+      {"mass_scaling", 1.0},
+      {"time_scaling",
+       "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
+       "short) FIRE with the cell relaxed under p0, its inertia " +
+           exact(cell_inertia_share) + " x the particles' mass"},
+      {"granmod_version", GRANMOD_VERSION}};
   PreparationResult result;
   try {
     result = prepare_packing(options, progress);
   } catch (const PreparationBlowUp& error) {
     const std::string saved = out + ".last-good.json";
     write_packing(saved, measure_scene(error.last_good_state),
-                ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
+                  ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
   ordered_json summary = measurement_json(result.measurement);

@@ -48,45 +48,38 @@ ForceAverage parse_forces(const std::string& text) {
     with_option("--forces", [&] { average = ForceAverage::from_factor(text, factor); });
     return average;
   }
-  throw UsageError("--forces: must be exponential, uniform, gamma:K (K > 0) or factor:S (0 < S <= 1); got '" + text + "'");
+  throw UsageError("--forces: must be exponential, uniform, gamma:K (K > 0) or factor:S (0 < S <= 1); got '" + text +
+                   "'");
 }
 
-ordered_json moduli_json(const Moduli<double>& moduli) {
-  return {{"bulk", moduli.bulk}, {"shear", moduli.shear}};
-}
+ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear", moduli.shear}}; }
 
 ordered_json point_json(const PredictPoint& point, const PredictionRequest& request,
                         const PredictArguments& arguments) {
   const Prediction& p = point.prediction;
   const PackingState& packing = request.packing;
-  ordered_json inputs = {
-      {"Z", point.coordination},
-      {"coordination_count",
-       packing.count() == CoordinationCount::every_particle ? "every_particle"
-                                                            : "without_rattlers"},
-      {"rattler_fraction", packing.rattler_fraction()},
-      {"phi", packing.solid_fraction()},
-      {"p0", point.pressure},
-      {"shear_modulus", request.material.shear_modulus()},
-      {"poisson", request.material.poisson_ratio()},
-      {"diameter", request.material.diameter()},
-      {"forces", request.forces.name},
-      {"stiffness_factor", request.forces.stiffness_factor},
-      {"bulk_bracket", arguments.bulk_bracket},
-      {"extrapolate", arguments.extrapolate},
-      {"granmod_version", GRANMOD_VERSION}};
+  ordered_json inputs = {{"Z", point.coordination},
+                         {"coordination_count",
+                          packing.count() == CoordinationCount::every_particle ? "every_particle" : "without_rattlers"},
+                         {"rattler_fraction", packing.rattler_fraction()},
+                         {"phi", packing.solid_fraction()},
+                         {"p0", point.pressure},
+                         {"shear_modulus", request.material.shear_modulus()},
+                         {"poisson", request.material.poisson_ratio()},
+                         {"diameter", request.material.diameter()},
+                         {"forces", request.forces.name},
+                         {"stiffness_factor", request.forces.stiffness_factor},
+                         {"bulk_bracket", arguments.bulk_bracket},
+                         {"extrapolate", arguments.extrapolate},
+                         {"granmod_version", GRANMOD_VERSION}};
   return {{"inputs", inputs},
-          {"contact",
-           {{"P_mean", p.mean_normal_force},
-            {"K_N", p.normal_stiffness},
-            {"K_T", p.tangential_stiffness}}},
+          {"contact", {{"P_mean", p.mean_normal_force}, {"K_N", p.normal_stiffness}, {"K_T", p.tangential_stiffness}}},
           {"average_strain", moduli_json(p.average_strain)},
           {"fluctuation", moduli_json(p.fluctuation)},
           {"normalised",
            {{"average_strain_over_phi_KN_over_pi_d", moduli_json(p.normalised.average_strain)},
             {"fluctuation_over_phi_KN_over_pi_d", moduli_json(p.normalised.fluctuation)},
-            {"fluctuation_over_average_strain",
-             moduli_json(p.normalised.fluctuation_over_average_strain)}}},
+            {"fluctuation_over_average_strain", moduli_json(p.normalised.fluctuation_over_average_strain)}}},
           {"warnings", p.warnings}};
 }
 
@@ -98,21 +91,18 @@ std::string joined(const std::vector<std::string>& lines) {
 
 // The columns of `--format csv`, the same names as the Python module's predict().
 void write_predict_csv(const std::vector<PredictPoint>& points, double phi) {
-  Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m",
-               "bulk_average_strain_Pa", "shear_average_strain_Pa", "bulk_fluctuation_Pa",
-               "shear_fluctuation_Pa", "bulk_average_strain_normalised",
-               "shear_average_strain_normalised", "bulk_fluctuation_normalised",
+  Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m", "bulk_average_strain_Pa",
+               "shear_average_strain_Pa", "bulk_fluctuation_Pa", "shear_fluctuation_Pa",
+               "bulk_average_strain_normalised", "shear_average_strain_normalised", "bulk_fluctuation_normalised",
                "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
                "shear_fluctuation_over_average_strain", "warnings"});
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
-    table.add_row({exact(point.coordination), exact(phi), exact(point.pressure),
-                   exact(p.mean_normal_force), exact(p.normal_stiffness),
-                   exact(p.tangential_stiffness), exact(p.average_strain.bulk),
-                   exact(p.average_strain.shear), exact(p.fluctuation.bulk),
-                   exact(p.fluctuation.shear), exact(p.normalised.average_strain.bulk),
-                   exact(p.normalised.average_strain.shear), exact(p.normalised.fluctuation.bulk),
-                   exact(p.normalised.fluctuation.shear),
+    table.add_row({exact(point.coordination), exact(phi), exact(point.pressure), exact(p.mean_normal_force),
+                   exact(p.normal_stiffness), exact(p.tangential_stiffness), exact(p.average_strain.bulk),
+                   exact(p.average_strain.shear), exact(p.fluctuation.bulk), exact(p.fluctuation.shear),
+                   exact(p.normalised.average_strain.bulk), exact(p.normalised.average_strain.shear),
+                   exact(p.normalised.fluctuation.bulk), exact(p.normalised.fluctuation.shear),
                    exact(p.normalised.fluctuation_over_average_strain.bulk),
                    exact(p.normalised.fluctuation_over_average_strain.shear), joined(p.warnings)});
   }
@@ -123,10 +113,8 @@ int run_predict(const PredictArguments& arguments) {
   // Parse and check everything before printing anything: bad input leaves stdout empty.
   const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
   const std::vector<double> pressures = parse_value_list("--p0", arguments.pressure);
-  const std::string format =
-      parse_choice("--format", arguments.format, {"table", "json", "csv"});
-  const std::string bracket_name =
-      parse_choice("--bulk-bracket", arguments.bulk_bracket, {"corrected", "printed"});
+  const std::string format = parse_choice("--format", arguments.format, {"table", "json", "csv"});
+  const std::string bracket_name = parse_choice("--bulk-bracket", arguments.bulk_bracket, {"corrected", "printed"});
 
   PredictionRequest request;
   const double mu = parse_number("--shear-modulus", arguments.shear_modulus);
@@ -141,14 +129,12 @@ int run_predict(const PredictArguments& arguments) {
   request.extrapolation = arguments.extrapolate ? Extrapolation::allow : Extrapolation::refuse;
   const double phi = parse_number("--phi", arguments.solid_fraction);
   const bool excludes_rattlers = !arguments.rattler_fraction.empty();
-  const double rattlers =
-      excludes_rattlers ? parse_number("--rattler-fraction", arguments.rattler_fraction) : 0.0;
+  const double rattlers = excludes_rattlers ? parse_number("--rattler-fraction", arguments.rattler_fraction) : 0.0;
   with_option("--phi", [&] { PackingState::counting_every_particle(6.0, phi); });
   with_option("--rattler-fraction", [&] { PackingState::excluding_rattlers(6.0, 0.5, rattlers); });
   for (double z : coordinations) {
     with_option("--z", [&] { PackingState::counting_every_particle(z, phi); });
-    if (!arguments.extrapolate &&
-        (z < fluctuation_z_min - 1e-9 || z > fluctuation_z_max + 1e-9)) {
+    if (!arguments.extrapolate && (z < fluctuation_z_min - 1e-9 || z > fluctuation_z_max + 1e-9)) {
       throw UsageError("--z: " + exact(z) +
                        " is outside [4, 22/3], the range the pair-fluctuation polynomials were "
                        "fitted on; pass --extrapolate to use them there");
@@ -184,21 +170,19 @@ int run_predict(const PredictArguments& arguments) {
     write_predict_csv(points, phi);
     return 0;
   }
-  std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu)
-            << ", d = " << exact(d) << " m, phi = " << exact(phi)
-            << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "")
-            << ", forces " << request.forces.name << " (<f^1/3> = "
-            << rounded(request.forces.stiffness_factor, 6) << "), bulk bracket " << bracket_name
+  std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu) << ", d = " << exact(d)
+            << " m, phi = " << exact(phi)
+            << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "") << ", forces "
+            << request.forces.name << " (<f^1/3> = " << rounded(request.forces.stiffness_factor, 6)
+            << "), bulk bracket " << bracket_name
             << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4); moduli in Pa\n";
-  Table table({"Z", "p0_Pa", "P_mean_N", "K_N_N/m", "K_T_N/m", "bulk_AS", "shear_AS", "bulk_PF",
-               "shear_PF", "bulk_PF/AS", "shear_PF/AS"});
+  Table table({"Z", "p0_Pa", "P_mean_N", "K_N_N/m", "K_T_N/m", "bulk_AS", "shear_AS", "bulk_PF", "shear_PF",
+               "bulk_PF/AS", "shear_PF/AS"});
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
-    table.add_row({rounded(point.coordination), rounded(point.pressure),
-                   rounded(p.mean_normal_force), rounded(p.normal_stiffness),
-                   rounded(p.tangential_stiffness), rounded(p.average_strain.bulk),
-                   rounded(p.average_strain.shear), rounded(p.fluctuation.bulk),
-                   rounded(p.fluctuation.shear),
+    table.add_row({rounded(point.coordination), rounded(point.pressure), rounded(p.mean_normal_force),
+                   rounded(p.normal_stiffness), rounded(p.tangential_stiffness), rounded(p.average_strain.bulk),
+                   rounded(p.average_strain.shear), rounded(p.fluctuation.bulk), rounded(p.fluctuation.shear),
                    rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
                    rounded(p.normalised.fluctuation_over_average_strain.shear, 4)});
   }
@@ -210,28 +194,24 @@ int run_predict(const PredictArguments& arguments) {
 
 Command add_predict_command(CLI::App& parent) {
   auto arguments = std::make_shared<PredictArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "predict",
-      "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
-      "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
-      "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
-      "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
-      "dsigma_12/dgamma_12 with the engineering shear strain.");
+  CLI::App* app =
+      parent.add_subcommand("predict",
+                            "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
+                            "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
+                            "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
+                            "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
+                            "dsigma_12/dgamma_12 with the engineering shear strain.");
   app->add_option("--z", arguments->coordination,
                   "Mean coordination number Z: a number, a list A,B,C, or a range A:B:STEP "
                   "(inclusive); fractions like 22/3 allowed. Fitted range [4, 22/3]")
       ->capture_default_str();
-  app->add_option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)")
-      ->capture_default_str();
-  app->add_option("--p0", arguments->pressure,
-                  "Confining pressure p0 in Pa, > 0: a number, list or range like --z")
+  app->add_option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)")->capture_default_str();
+  app->add_option("--p0", arguments->pressure, "Confining pressure p0 in Pa, > 0: a number, list or range like --z")
       ->capture_default_str();
   app->add_option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0")
       ->capture_default_str();
-  app->add_option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)")
-      ->capture_default_str();
-  app->add_option("--diameter", arguments->diameter, "Grain diameter d in m, > 0")
-      ->capture_default_str();
+  app->add_option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)")->capture_default_str();
+  app->add_option("--diameter", arguments->diameter, "Grain diameter d in m, > 0")->capture_default_str();
   app->add_option("--rattler-fraction", arguments->rattler_fraction,
                   "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
                   "particles; phi is then used as phi (1 - X0) (SPEC 3). Default: Z counts every "
@@ -245,8 +225,7 @@ Command add_predict_command(CLI::App& parent) {
                   "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "
                   "negative bulk modulus, for checking the paper only)")
       ->capture_default_str();
-  app->add_flag("--extrapolate", arguments->extrapolate,
-                "Allow Z outside [4, 22/3]; each such row carries a warning");
+  app->add_flag("--extrapolate", arguments->extrapolate, "Allow Z outside [4, 22/3]; each such row carries a warning");
   app->add_option("--format", arguments->format,
                   "table (for people), csv (header + rows, full precision) or json (one object "
                   "per point; an array for several)")

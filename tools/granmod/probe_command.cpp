@@ -1,11 +1,11 @@
 // granmod probe: forward-backward strain increments on a packing (SPEC 5): modulus, zeta, chi.
+#include <unistd.h>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include <optional>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -84,8 +84,8 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
     for (const auto& w : r.warnings) std::cerr << "granmod probe: warning: " << w << '\n';
     return 0;
   }
-  std::cout << "linear response of " << a.file << " (" << r.degrees_of_freedom << " degrees of freedom, " << r.contacts_used
-            << " contacts, " << r.rattlers << " rattlers removed; " << r.solver << ")\n  ";
+  std::cout << "linear response of " << a.file << " (" << r.degrees_of_freedom << " degrees of freedom, "
+            << r.contacts_used << " contacts, " << r.rattlers << " rattlers removed; " << r.solver << ")\n  ";
   if (r.floppy_modes) std::cout << *r.floppy_modes << " floppy modes, ";
   if (r.negative_modes) std::cout << *r.negative_modes << " negative modes, ";
   if (r.negative_modes_excited) std::cout << *r.negative_modes_excited << " negative modes excited by the loads, ";
@@ -125,8 +125,11 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
   if (format == "json") {
     ordered_json out = tensor_probe_json(t);
     out["mode"] = "tensor";
-    out["parameters"] = {{"file", a.file}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
-                         {"central_difference", options.central_difference}, {"granmod_version", GRANMOD_VERSION}};
+    out["parameters"] = {{"file", a.file},
+                         {"tolerance", options.unbalanced_tolerance},
+                         {"threads", options.threads},
+                         {"central_difference", options.central_difference},
+                         {"granmod_version", GRANMOD_VERSION}};
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "six-component probe of " << a.file << " (" << rounded(t.seconds, 3) << " s, strains";
@@ -155,14 +158,17 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   const auto& lr = ladder.linear;
   if (format == "json") {
     ordered_json out = ladder_json(ladder, data.scene.particles.size());
-    out["parameters"] = {{"file", a.file}, {"tolerance", options.probe.unbalanced_tolerance},
-                         {"threads", options.probe.threads}, {"granmod_version", GRANMOD_VERSION}};
+    out["parameters"] = {{"file", a.file},
+                         {"tolerance", options.probe.unbalanced_tolerance},
+                         {"threads", options.probe.threads},
+                         {"granmod_version", GRANMOD_VERSION}};
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
               << rounded(m.pressure, 4) << " Pa, phi " << rounded(m.solid_fraction, 4) << ", Z* "
               << rounded(m.coordination.z_star, 4) << ", rattlers " << rounded(m.coordination.rattler_fraction, 3)
-              << "; fitted forces: " << (ladder.theory.fitted_family.empty() ? "none" : ladder.theory.fitted_family) << "\n";
+              << "; fitted forces: " << (ladder.theory.fitted_family.empty() ? "none" : ladder.theory.fitted_family)
+              << "\n";
     Table table({"model", "bulk_MPa", "shear_MPa", "seconds", "bulk_error", "shear_error"});
     for (const auto& r : ladder.rungs) {
       table.add_row({r.model, rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),
@@ -193,21 +199,28 @@ int run_probe_command(const ProbeArguments& a) {
   ProbeResult result;
   with_option(a.file, [&] { result = run_probe(data.scene, options); });
   const auto& z = result.irreversibility;
-  const bool converged = result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
+  const bool converged =
+      result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
   ordered_json out = probe_json(result);
-  out["parameters"] = {{"file", a.file}, {"tolerance", options.unbalanced_tolerance}, {"threads", options.threads},
-                       {"friction", result.friction_model}, {"central_difference", options.central_difference},
+  out["parameters"] = {{"file", a.file},
+                       {"tolerance", options.unbalanced_tolerance},
+                       {"threads", options.threads},
+                       {"friction", result.friction_model},
+                       {"central_difference", options.central_difference},
                        {"granmod_version", GRANMOD_VERSION}};
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << mode << " probe of " << a.file << ": strain " << rounded(result.strain, 4) << ", "
-              << (result.mode == ProbeMode::volume ? "bulk" : "shear") << " modulus " << rounded(result.modulus, 6) << " Pa";
+              << (result.mode == ProbeMode::volume ? "bulk" : "shear") << " modulus " << rounded(result.modulus, 6)
+              << " Pa";
     if (result.central_modulus) std::cout << " (central difference " << rounded(*result.central_modulus, 6) << " Pa)";
     std::cout << "\n  zeta " << rounded(z.zeta.mean_ratio, 4) << " (ratio of sums " << rounded(z.zeta.ratio_of_sums, 4)
-              << "), chi " << rounded(z.chi.mean_ratio, 4) << " (ratio of sums " << rounded(z.chi.ratio_of_sums, 4) << ")\n"
-              << "  contacts: " << z.reference << " in R, " << z.zeta.left_out << " left out, " << z.gained << " gained, "
-              << z.lost << " lost; steps F " << result.forward.steps << ", B " << result.backward.steps << "\n";
+              << "), chi " << rounded(z.chi.mean_ratio, 4) << " (ratio of sums " << rounded(z.chi.ratio_of_sums, 4)
+              << ")\n"
+              << "  contacts: " << z.reference << " in R, " << z.zeta.left_out << " left out, " << z.gained
+              << " gained, " << z.lost << " lost; steps F " << result.forward.steps << ", B " << result.backward.steps
+              << "\n";
   }
   if (!converged) {
     return report_unconverged();

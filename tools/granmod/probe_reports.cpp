@@ -14,8 +14,11 @@ ordered_json matrix_json(const Mat3& m) {
 }
 
 ordered_json ratio_json(const stats::RatioMeasure& r) {
-  return {{"mean_ratio", r.mean_ratio}, {"ratio_of_sums", r.ratio_of_sums}, {"used", r.used},
-          {"left_out", r.left_out}, {"floor", r.floor}};
+  return {{"mean_ratio", r.mean_ratio},
+          {"ratio_of_sums", r.ratio_of_sums},
+          {"used", r.used},
+          {"left_out", r.left_out},
+          {"floor", r.floor}};
 }
 
 }  // namespace
@@ -48,13 +51,19 @@ ordered_json linear_diagnostics_json(const LinearResponse& r) {
           {"preconditioner_shift", optional_json(r.preconditioner_shift)},
           {"ordering", optional_json(r.ordering)},
           {"stage_seconds",
-           {{"assemble", r.stages.assemble}, {"order", r.stages.order}, {"factor", r.stages.factor}, {"solve", r.stages.solve}}},
+           {{"assemble", r.stages.assemble},
+            {"order", r.stages.order},
+            {"factor", r.stages.factor},
+            {"solve", r.stages.solve}}},
           {"warnings", r.warnings}};
 }
 
 ordered_json linear_response_json(const LinearResponse& r) {
-  ordered_json out = {{"bulk", r.elastic.bulk}, {"shear", r.elastic.shear}, {"shear_12", r.elastic.shear_12},
-                      {"stiffness_voigt", tensor_json(r.elastic)}, {"voigt_order", voigt_order}};
+  ordered_json out = {{"bulk", r.elastic.bulk},
+                      {"shear", r.elastic.shear},
+                      {"shear_12", r.elastic.shear_12},
+                      {"stiffness_voigt", tensor_json(r.elastic)},
+                      {"voigt_order", voigt_order}};
   out.update(linear_diagnostics_json(r));
   return out;
 }
@@ -71,53 +80,79 @@ ordered_json tensor_probe_json(const TensorProbeResult& t) {
     if (t.reverse[k]) stage["reverse"] = stage_json(*t.reverse[k]);
     stages.push_back(stage);
   }
-  return {{"bulk", t.elastic.bulk}, {"shear", t.elastic.shear}, {"shear_12", t.elastic.shear_12},
-          {"stiffness_voigt", tensor_json(t.elastic)}, {"voigt_order", voigt_order}, {"strain", strain},
-          {"stages", stages}, {"seconds", t.seconds}, {"converged", t.converged}, {"friction", t.friction_model}};
+  return {{"bulk", t.elastic.bulk},
+          {"shear", t.elastic.shear},
+          {"shear_12", t.elastic.shear_12},
+          {"stiffness_voigt", tensor_json(t.elastic)},
+          {"voigt_order", voigt_order},
+          {"strain", strain},
+          {"stages", stages},
+          {"seconds", t.seconds},
+          {"converged", t.converged},
+          {"friction", t.friction_model}};
 }
 
 ordered_json probe_json(const ProbeResult& result) {
   const auto& z = result.irreversibility;
-  const bool converged = result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
-  return {
-      {"modulus", result.modulus},
-      {"modulus_kind", result.mode == ProbeMode::volume ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma_12"},
-      {"central_modulus", result.central_modulus ? ordered_json(*result.central_modulus) : ordered_json(nullptr)},
-      {"mode", result.mode == ProbeMode::volume ? "volume" : "shear"},
-      {"strain", result.strain},
-      {"stress", {{"R", matrix_json(result.reference.stress)}, {"F", matrix_json(result.forward.stress)},
-                  {"B", matrix_json(result.backward.stress)}}},
-      {"zeta", ratio_json(z.zeta)},
-      {"chi", ratio_json(z.chi)},
-      {"contacts", {{"reference", z.reference}, {"matched", z.matched}, {"left_out", z.zeta.left_out},
-                    {"gained", z.gained}, {"lost", z.lost}}},
-      {"steps", {{"F", result.forward.steps}, {"B", result.backward.steps},
-                 {"reverse", result.reverse ? ordered_json(result.reverse->steps) : ordered_json(nullptr)}}},
-      {"seconds", {{"F", result.forward.seconds}, {"B", result.backward.seconds},
-                   {"reverse", result.reverse ? ordered_json(result.reverse->seconds) : ordered_json(nullptr)}}},
-      {"converged", converged},
-      {"reference", {{"pressure", result.reference_measurement.pressure},
-                     {"Z", result.reference_measurement.coordination.z},
-                     {"Z_star", result.reference_measurement.coordination.z_star},
-                     {"phi", result.reference_measurement.solid_fraction}}}};
+  const bool converged =
+      result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
+  return {{"modulus", result.modulus},
+          {"modulus_kind", result.mode == ProbeMode::volume ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma_12"},
+          {"central_modulus", result.central_modulus ? ordered_json(*result.central_modulus) : ordered_json(nullptr)},
+          {"mode", result.mode == ProbeMode::volume ? "volume" : "shear"},
+          {"strain", result.strain},
+          {"stress",
+           {{"R", matrix_json(result.reference.stress)},
+            {"F", matrix_json(result.forward.stress)},
+            {"B", matrix_json(result.backward.stress)}}},
+          {"zeta", ratio_json(z.zeta)},
+          {"chi", ratio_json(z.chi)},
+          {"contacts",
+           {{"reference", z.reference},
+            {"matched", z.matched},
+            {"left_out", z.zeta.left_out},
+            {"gained", z.gained},
+            {"lost", z.lost}}},
+          {"steps",
+           {{"F", result.forward.steps},
+            {"B", result.backward.steps},
+            {"reverse", result.reverse ? ordered_json(result.reverse->steps) : ordered_json(nullptr)}}},
+          {"seconds",
+           {{"F", result.forward.seconds},
+            {"B", result.backward.seconds},
+            {"reverse", result.reverse ? ordered_json(result.reverse->seconds) : ordered_json(nullptr)}}},
+          {"converged", converged},
+          {"reference",
+           {{"pressure", result.reference_measurement.pressure},
+            {"Z", result.reference_measurement.coordination.z},
+            {"Z_star", result.reference_measurement.coordination.z_star},
+            {"phi", result.reference_measurement.solid_fraction}}}};
 }
 
 ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
   const auto& m = ladder.theory.measurement;
   ordered_json rungs = ordered_json::array();
   for (const auto& r : ladder.rungs) {
-    rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
+    rungs.push_back({{"model", r.model},
+                     {"bulk", r.bulk},
+                     {"shear", r.shear},
+                     {"seconds", r.seconds},
                      {"relative_error", {{"bulk", r.bulk_error}, {"shear", r.shear_error}}}});
     if (!r.failure.empty()) rungs.back()["failure"] = r.failure;
   }
   return {{"ladder", rungs},
-          {"packing", {{"particles", particles}, {"pressure", m.pressure}, {"phi", m.solid_fraction},
-                       {"Z", m.coordination.z}, {"Z_star", m.coordination.z_star},
-                       {"rattler_fraction", m.coordination.rattler_fraction}}},
-          {"theory", {{"fitted_family", ladder.theory.fitted_family},
-                      {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
-                      {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
-                      {"warnings", ladder.theory.warnings}}},
+          {"packing",
+           {{"particles", particles},
+            {"pressure", m.pressure},
+            {"phi", m.solid_fraction},
+            {"Z", m.coordination.z},
+            {"Z_star", m.coordination.z_star},
+            {"rattler_fraction", m.coordination.rattler_fraction}}},
+          {"theory",
+           {{"fitted_family", ladder.theory.fitted_family},
+            {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
+            {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
+            {"warnings", ladder.theory.warnings}}},
           {"linear_response", linear_diagnostics_json(ladder.linear)},
           {"nonlinear", tensor_probe_json(ladder.nonlinear)}};
 }

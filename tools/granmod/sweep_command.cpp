@@ -10,22 +10,22 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <tuple>
 
 #include "atomic_file.hpp"
-#include "granmod/io/atomic_file.hpp"
 #include "cli_support.hpp"
-#include "preparation_pressure.hpp"
-#include "preparation_progress.hpp"
 #include "commands.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
+#include "preparation_pressure.hpp"
+#include "preparation_progress.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -90,7 +90,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   if (show_progress) std::cerr << '\n';
   if (!packing_path.empty()) {
     write_packing(packing_path, measure_scene(packing.scene),
-                        ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
+                  ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
   }
   const double preparation_seconds = seconds_since(start);
 
@@ -115,21 +115,35 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   const double scale = m.solid_fraction * (1 - m.coordination.rattler_fraction) * theory.exponential.normal_stiffness /
                        (std::numbers::pi * diameter);
   ordered_json row = {
-      {"mu_prep", key.friction}, {"p0", key.pressure}, {"seed", key.seed}, {"n", particles},
+      {"mu_prep", key.friction},
+      {"p0", key.pressure},
+      {"seed", key.seed},
+      {"n", particles},
       {"converged", packing.converged && volume.forward.converged && volume.backward.converged &&
                         shear.forward.converged && shear.backward.converged},
-      {"phi", m.solid_fraction}, {"Z", m.coordination.z}, {"Z_star", m.coordination.z_star},
-      {"rattler_fraction", m.coordination.rattler_fraction}, {"pressure", m.pressure},
-      {"theta", theta}, {"g", g},
-      {"theta_as", as.bulk}, {"g_as", as.shear},
-      {"theta_fl_exp", fl_exp.bulk}, {"g_fl_exp", fl_exp.shear},
-      {"theta_fl_measured", fl_measured.bulk}, {"g_fl_measured", fl_measured.shear},
-      {"theta_over_as", ratio(theta, as.bulk)}, {"g_over_as", ratio(g, as.shear)},
-      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)}, {"g_over_fl_exp", ratio(g, fl_exp.shear)},
-      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)}, {"g_over_fl_measured", ratio(g, fl_measured.shear)},
+      {"phi", m.solid_fraction},
+      {"Z", m.coordination.z},
+      {"Z_star", m.coordination.z_star},
+      {"rattler_fraction", m.coordination.rattler_fraction},
+      {"pressure", m.pressure},
+      {"theta", theta},
+      {"g", g},
+      {"theta_as", as.bulk},
+      {"g_as", as.shear},
+      {"theta_fl_exp", fl_exp.bulk},
+      {"g_fl_exp", fl_exp.shear},
+      {"theta_fl_measured", fl_measured.bulk},
+      {"g_fl_measured", fl_measured.shear},
+      {"theta_over_as", ratio(theta, as.bulk)},
+      {"g_over_as", ratio(g, as.shear)},
+      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)},
+      {"g_over_fl_exp", ratio(g, fl_exp.shear)},
+      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)},
+      {"g_over_fl_measured", ratio(g, fl_measured.shear)},
       {"modulus_scale", scale},
       {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
-      {"sample_stiffness_factor", theory.sample_stiffness_factor}, {"fitted_family", theory.fitted_family},
+      {"sample_stiffness_factor", theory.sample_stiffness_factor},
+      {"fitted_family", theory.fitted_family},
       {"zeta_volume", volume.irreversibility.zeta.mean_ratio},
       {"zeta_volume_sums", volume.irreversibility.zeta.ratio_of_sums},
       {"chi_volume", volume.irreversibility.chi.mean_ratio},
@@ -138,10 +152,14 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
       {"zeta_shear_sums", shear.irreversibility.zeta.ratio_of_sums},
       {"chi_shear", shear.irreversibility.chi.mean_ratio},
       {"chi_shear_sums", shear.irreversibility.chi.ratio_of_sums},
-      {"gained_volume", volume.irreversibility.gained}, {"lost_volume", volume.irreversibility.lost},
-      {"gained_shear", shear.irreversibility.gained}, {"lost_shear", shear.irreversibility.lost},
-      {"strain_volume", volume.strain}, {"strain_shear", shear.strain},
-      {"preparation_steps", packing.steps}, {"preparation_seconds", preparation_seconds},
+      {"gained_volume", volume.irreversibility.gained},
+      {"lost_volume", volume.irreversibility.lost},
+      {"gained_shear", shear.irreversibility.gained},
+      {"lost_shear", shear.irreversibility.lost},
+      {"strain_volume", volume.strain},
+      {"strain_shear", shear.strain},
+      {"preparation_steps", packing.steps},
+      {"preparation_seconds", preparation_seconds},
       {"probe_seconds", probe_seconds}};
   ordered_json rungs = ordered_json::array();
   double ladder_seconds = 0.0;
@@ -154,8 +172,12 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
     try {
       const Ladder ladder = run_ladder(packing.scene, options);
       for (const auto& r : ladder.rungs) {
-        rungs.push_back({{"model", r.model}, {"bulk", r.bulk}, {"shear", r.shear}, {"seconds", r.seconds},
-                         {"bulk_error", r.bulk_error}, {"shear_error", r.shear_error}});
+        rungs.push_back({{"model", r.model},
+                         {"bulk", r.bulk},
+                         {"shear", r.shear},
+                         {"seconds", r.seconds},
+                         {"bulk_error", r.bulk_error},
+                         {"shear_error", r.shear_error}});
         if (!r.failure.empty()) row["ladder_error"] = r.failure;
       }
     } catch (const granmod::InvalidArgument& error) {
@@ -201,7 +223,8 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
   csv << '\n';
   for (const auto* p : sorted) {
     const auto& row = (*p)["row"];
-    for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << (row.contains(columns[c]) ? csv_cell(row[columns[c]]) : "");
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      csv << (c ? "," : "") << (row.contains(columns[c]) ? csv_cell(row[columns[c]]) : "");
     csv << '\n';
   }
   io::write_file_atomically((out / "sweep.csv").string(), csv.str());
@@ -213,10 +236,11 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
   for (const auto* p : sorted) {
     const auto& r = (*p)["row"];
     auto v = [&](const char* key, int digits) { return rounded(r[key].get<double>(), digits); };
-    md << "| " << v("mu_prep", 3) << " | " << v("p0", 3) << " | " << r["seed"].get<std::uint64_t>() << " | " << v("phi", 4)
-       << " | " << v("Z_star", 4) << " | " << v("rattler_fraction", 3) << " | " << rounded(r["theta"].get<double>() / 1e6, 4)
-       << " | " << v("theta_over_as", 3) << " | " << v("theta_over_fl_exp", 3) << " | " << v("theta_over_fl_measured", 3)
-       << " | " << rounded(r["g"].get<double>() / 1e6, 4) << " | " << v("g_over_as", 3) << " | " << v("g_over_fl_exp", 3)
+    md << "| " << v("mu_prep", 3) << " | " << v("p0", 3) << " | " << r["seed"].get<std::uint64_t>() << " | "
+       << v("phi", 4) << " | " << v("Z_star", 4) << " | " << v("rattler_fraction", 3) << " | "
+       << rounded(r["theta"].get<double>() / 1e6, 4) << " | " << v("theta_over_as", 3) << " | "
+       << v("theta_over_fl_exp", 3) << " | " << v("theta_over_fl_measured", 3) << " | "
+       << rounded(r["g"].get<double>() / 1e6, 4) << " | " << v("g_over_as", 3) << " | " << v("g_over_fl_exp", 3)
        << " | " << v("g_over_fl_measured", 3) << " | " << v("zeta_volume", 3) << " | " << v("chi_volume", 3) << " | "
        << v("zeta_shear", 3) << " | " << v("chi_shear", 3) << " | " << v("point_seconds", 3) << " |\n";
   }
@@ -284,7 +308,9 @@ std::vector<double> values_or(const std::string& option, const std::string& text
 int run_sweep(const SweepArguments& a) {
   const std::string scale = parse_choice("--scale", a.scale, {"small", "paper"});
   const Grid grid = preset(scale);
-  const std::size_t particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
+  const std::size_t particles =
+      a.particles.empty() ? grid.particles
+                          : parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
   const auto frictions = values_or("--mu-prep", a.frictions, grid.frictions);
   const auto pressures = values_or("--p0", a.pressures, grid.pressures);
   const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
@@ -297,7 +323,8 @@ int run_sweep(const SweepArguments& a) {
     }
   }
   for (double s : seeds)
-    if (s < 0 || s != std::floor(s) || s > 9007199254740992.0) throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
+    if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
+      throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
   const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
@@ -314,8 +341,13 @@ int run_sweep(const SweepArguments& a) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
   }
   const ordered_json settings = settings_json(particles, tolerance, with_ladder);
-  ordered_json manifest = {{"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
-                           {"seeds", seeds}, {"threads", threads}, {"granmod_version", GRANMOD_VERSION}};
+  ordered_json manifest = {{"scale", scale},
+                           {"settings", settings},
+                           {"mu_prep", frictions},
+                           {"p0", pressures},
+                           {"seeds", seeds},
+                           {"threads", threads},
+                           {"granmod_version", GRANMOD_VERSION}};
   io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
@@ -334,8 +366,8 @@ int run_sweep(const SweepArguments& a) {
       continue;
     }
     if (show_progress) {
-      std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 " << exact(key.pressure)
-                << " Pa, seed " << key.seed << '\n';
+      std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
+                << exact(key.pressure) << " Pa, seed " << key.seed << '\n';
     }
     const std::string packing_path = a.keep_packings ? (out / "packings" / (key.name() + ".json")).string() : "";
     ordered_json point = compute_point(key, particles, tolerance, with_ladder, threads, packing_path, show_progress);

@@ -42,9 +42,9 @@ Vector3<Real> coulomb_capped(const Vector3<Real>& spring, Real cap) {
 /// What the laws need of a contact's two spheres ("first" and "second").
 template <class Real>
 struct ContactState {
-  Vector3<Real> branch;  // x_second - x_first (nearest image), m; shorter than the radii sum
-  Real radius_first, radius_second;  // m
-  Vector3<Real> velocity_first, velocity_second;                  // m/s
+  Vector3<Real> branch;                           // x_second - x_first (nearest image), m; shorter than the radii sum
+  Real radius_first, radius_second;               // m
+  Vector3<Real> velocity_first, velocity_second;  // m/s
   Vector3<Real> angular_velocity_first, angular_velocity_second;  // rad/s (tangential laws)
   Vector3<Real> spring;  // stored tangential force on `second`, N (tangential laws)
   Real effective_mass;   // m_i m_j / (m_i + m_j), kg (damped scenes only)
@@ -52,11 +52,11 @@ struct ContactState {
 
 template <class Real>
 struct ContactForce {
-  Vector3<Real> force;   // total force on `second` by `first`, N
-  Vector3<Real> spring;  // the tangential history after this step, N
+  Vector3<Real> force;                              // total force on `second` by `first`, N
+  Vector3<Real> spring;                             // the tangential history after this step, N
   Vector3<Real> torque_on_first, torque_on_second;  // N m
-  Real normal_force;     // elastic Hertz part, N
-  Real overlap;          // m
+  Real normal_force;                                // elastic Hertz part, N
+  Real overlap;                                     // m
 };
 
 /// The laws of `Model` for one contact over a step of `dt` (the time over which the velocities
@@ -116,8 +116,9 @@ ContactForce<Real> contact_force(const theory::HertzMindlinPair<double>& materia
     out.spring = spring;
     Vector3<Real> tangential = spring;
     if (contact.tangential_damping_ratio > 0.0) {
-      tangential -= (2 * contact.tangential_damping_ratio * sqrt(state.effective_mass * response.tangential_stiffness)) *
-                    slip_velocity;
+      tangential -=
+          (2 * contact.tangential_damping_ratio * sqrt(state.effective_mass * response.tangential_stiffness)) *
+          slip_velocity;
     }
     out.force += tangential;
     // Both spheres feel (R - delta/2) c with c = -n x T.

@@ -39,9 +39,12 @@ constexpr ContactLaw law_for_friction(double friction) {
 template <class F>
 decltype(auto) with_law(ContactLaw law, F&& f) {
   switch (law) {
-    case ContactLaw::frictionless_hertz: return f(FrictionlessHertz{});
-    case ContactLaw::hertz_mindlin_coulomb: return f(HertzMindlinCoulomb{});
-    case ContactLaw::hertz_mindlin_no_slip: break;
+    case ContactLaw::frictionless_hertz:
+      return f(FrictionlessHertz{});
+    case ContactLaw::hertz_mindlin_coulomb:
+      return f(HertzMindlinCoulomb{});
+    case ContactLaw::hertz_mindlin_no_slip:
+      break;
   }
   return f(HertzMindlinNoSlip{});
 }

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "granmod/dem/contact_force.hpp"
-#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/contact_model.hpp"
+#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/dem/spin_barrier.hpp"
@@ -30,7 +30,7 @@ class BlowUp : public std::runtime_error {
 };
 
 struct EngineOptions {
-  double skin_fraction = 0.05;         // Verlet skin / mean diameter
+  double skin_fraction = 0.05;           // Verlet skin / mean diameter
   double overlap_limit_fraction = 0.05;  // overlap / (R_i + R_j) that counts as a blow-up
   /// Runaway kinetic energy: a particle that moves more than this fraction of its radius in
   /// one time step has left the regime the integrator resolves (a Hertz contact lasts tens of
@@ -81,9 +81,9 @@ class Engine {
   Mat3 contact_stress() const;  // (1/V) sum f (x) l, compression positive, Pa
   Mat3 kinetic_stress() const;  // (1/V) sum m v (x) v, Pa
   BalanceMeasures balance() const;
-  double kinetic_energy() const;        // translational + rotational, J
-  double elastic_energy() const;        // Hertz + tangential springs, J
-  std::size_t contact_count() const;    // pairs in contact
+  double kinetic_energy() const;      // translational + rotational, J
+  double elastic_energy() const;      // Hertz + tangential springs, J
+  std::size_t contact_count() const;  // pairs in contact
   std::vector<ContactRecord> contacts() const;
   /// visit(first, second, normal_force) for each pair in contact, in pair order (the order of
   /// contacts()): what the balance and coordination measures read, without building records.
@@ -98,7 +98,7 @@ class Engine {
 
   // --- state -----------------------------------------------------------------------------
   const Scene& scene() const { return scene_; }
-  Scene snapshot() const;  // scene with the current contact history, for files and restarts
+  Scene snapshot() const;            // scene with the current contact history, for files and restarts
   void snapshot(Scene& into) const;  // the same into `into`, reusing its storage
   ContactParameters& contact_parameters() { return scene_.contact; }
   const Particles& particles() const { return scene_.particles; }
@@ -174,7 +174,7 @@ class Engine {
   /// into this core's cache.
   void pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const;
   std::unique_ptr<ProgressCounters> handoffs_ready_;  // contact loops past layout_.handoff_ready_pair
-  std::vector<std::uint64_t> team_loops_;              // contact loops thread t ran on the team
+  std::vector<std::uint64_t> team_loops_;             // contact loops thread t ran on the team
   // Each thread's share of the pairs, and the seconds each spent working since the last
   // rebalance: in its contact loops, and in `advance` also in its kicks, drifts and sums.
   std::vector<double> pair_share_, busy_seconds_;

@@ -17,18 +17,18 @@ namespace granmod::dem {
 /// whatever mu_prep made it: rattlers by the frictional rule, Z* and phi (1 - x0) counted
 /// without them (SPEC 3), the measured contact pressure as p0.
 struct PackingTheory {
-  Measurement measurement;   // the no-slip network's measures
-  double pressure;           // Pa
+  Measurement measurement;         // the no-slip network's measures
+  double pressure;                 // Pa
   theory::Prediction exponential;  // exponential forces, Gamma(4/3)
   theory::Prediction fitted;       // the best (lowest AIC) of the stats/ families
   theory::Prediction measured;     // the forces themselves: <f^(1/3)> of the sample
   std::string fitted_family;       // empty when no family fits (fit_failure says why)
   std::string fit_failure;         // fitted is NaN then (a crystal's equal forces, say)
   double fitted_stiffness_factor;
-  double sample_stiffness_factor;  // <f^(1/3)> of the forces themselves
-  double measure_seconds;     // building the network and measuring it
-  double fit_seconds;         // fitting the five families
-  double prediction_seconds;  // one closed-form prediction
+  double sample_stiffness_factor;     // <f^(1/3)> of the forces themselves
+  double measure_seconds;             // building the network and measuring it
+  double fit_seconds;                 // fitting the five families
+  double prediction_seconds;          // one closed-form prediction
   std::vector<std::string> warnings;  // Z* outside [4, 22/3] (extrapolated)
 };
 
@@ -49,8 +49,8 @@ struct LadderRung {
 };
 
 struct LadderOptions {
-  ProbeOptions probe;              // the nonlinear rung (six components); mode ignored
-  LinearResponseOptions linear;    // rotations is always on: the probe's contacts are rough
+  ProbeOptions probe;                                     // the nonlinear rung (six components); mode ignored
+  LinearResponseOptions linear;                           // rotations is always on: the probe's contacts are rough
   std::function<void(const std::string& model)> on_rung;  // called before each rung
 };
 

@@ -38,9 +38,18 @@ struct Lanes {
   double operator[](int k) const { return v[k]; }
   void set(int k, double value) { v[k] = value; }
 
-  Lanes& operator+=(Lanes o) { v += o.v; return *this; }
-  Lanes& operator-=(Lanes o) { v -= o.v; return *this; }
-  Lanes& operator*=(Lanes o) { v *= o.v; return *this; }
+  Lanes& operator+=(Lanes o) {
+    v += o.v;
+    return *this;
+  }
+  Lanes& operator-=(Lanes o) {
+    v -= o.v;
+    return *this;
+  }
+  Lanes& operator*=(Lanes o) {
+    v *= o.v;
+    return *this;
+  }
 };
 
 /// Per-lane truth value of a comparison (all bits set where true).
@@ -53,9 +62,8 @@ struct LaneMask {
 /// memory and reading the vector back stalls on every read).
 template <class Value>
 Lanes gather_lanes(Value&& value) {
-  return [&]<int... k>(std::integer_sequence<int, k...>) {
-    return Lanes(Lanes::Raw{value(k)...});
-  }(std::make_integer_sequence<int, lane_count>{});
+  return [&]<int... k>(std::integer_sequence<int, k...>) { return Lanes(Lanes::Raw{value(k)...}); }
+  (std::make_integer_sequence<int, lane_count>{});
 }
 
 inline Lanes operator+(Lanes a, Lanes b) { return Lanes(a.v + b.v); }

@@ -76,13 +76,13 @@ struct LinearResponse {
   std::optional<double> condition_estimate;
   /// Iterative solvers: the most iterations over the six strain modes (all refinement passes).
   std::optional<std::size_t> iterations;
-  std::optional<std::size_t> refinements;   // cholmod_minres: passes after the first
-  std::optional<double> factor_nonzeros;    // direct solvers: non-zeros of the factor L
-  std::optional<double> factor_flops;       // cholmod_minres: floating-point operations of the factorisation
-  std::optional<double> factor_peak_bytes;  // cholmod_minres: CHOLMOD's peak allocation
+  std::optional<std::size_t> refinements;      // cholmod_minres: passes after the first
+  std::optional<double> factor_nonzeros;       // direct solvers: non-zeros of the factor L
+  std::optional<double> factor_flops;          // cholmod_minres: floating-point operations of the factorisation
+  std::optional<double> factor_peak_bytes;     // cholmod_minres: CHOLMOD's peak allocation
   std::optional<double> preconditioner_shift;  // cholmod_minres: added to the unit diagonal
-  std::optional<std::string> ordering;          // cholmod_minres: the fill-reducing ordering chosen
-  double peak_memory_bytes = 0.0;  // the process's peak resident memory after the solve
+  std::optional<std::string> ordering;         // cholmod_minres: the fill-reducing ordering chosen
+  double peak_memory_bytes = 0.0;              // the process's peak resident memory after the solve
   LinearResponseStages stages;
   /// A load that excites negative modes: the network is unstable under that strain and the
   /// linear answer is a saddle point, not a relaxed state.

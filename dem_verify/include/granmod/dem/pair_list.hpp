@@ -25,8 +25,8 @@ class PairList {
   /// of the same pair (same two particles) in the previous list, or no_previous, so the
   /// caller can carry contact history across rebuilds. Throws granmod::InvalidArgument when the
   /// cell is too small for the cutoff (2 (2 R_max + skin) > smallest face distance).
-  std::vector<std::int64_t> build(const Cell& cell, std::span<Vec3> positions,
-                                  std::span<const double> radii, double skin);
+  std::vector<std::int64_t> build(const Cell& cell, std::span<Vec3> positions, std::span<const double> radii,
+                                  double skin);
 
   /// After the cell is deformed: recompute the Cartesian image shifts.
   void update_shifts(const Cell& cell);
@@ -50,7 +50,7 @@ class PairList {
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;
   std::vector<std::array<std::int8_t, 3>> image;  // periodic image of `second`
-  std::vector<Vec3> shift;                         // lattice * image, m
+  std::vector<Vec3> shift;                        // lattice * image, m
   /// Pairs are sorted by `first`: particle i is `first` of pairs [first_offset[i],
   /// first_offset[i+1]). As `second` it owns the slots [second_offset[i], second_offset[i+1])
   /// of a second array into which pair q writes at second_slot[q]. Each particle then sums two

@@ -22,8 +22,8 @@ inline constexpr std::size_t smallest_packing = 14;
 
 struct PreparationOptions {
   std::size_t particles = 1000;
-  double pressure = 1e5;               // p0, Pa
-  double preparation_friction = 0.0;   // mu_prep; 0 selects the frictionless law
+  double pressure = 1e5;                // p0, Pa
+  double preparation_friction = 0.0;    // mu_prep; 0 selects the frictionless law
   double initial_solid_fraction = 0.3;  // of the random gas
   std::uint64_t seed = 1;
   int threads = 1;

@@ -39,10 +39,10 @@ struct ProbeStage {
 struct ProbeResult {
   ProbeMode mode;
   double strain;
-  double modulus;  // bulk (dsigma_kk/3)/de or shear dsigma_12/dg, from R -> F (Pa)
+  double modulus;                         // bulk (dsigma_kk/3)/de or shear dsigma_12/dg, from R -> F (Pa)
   std::optional<double> central_modulus;  // (sigma(+e) - sigma(-e)) / (2 e)
   ProbeStage reference, forward, backward;
-  std::optional<ProbeStage> reverse;  // R relaxed at -strain, for the central difference
+  std::optional<ProbeStage> reverse;       // R relaxed at -strain, for the central difference
   stats::Irreversibility irreversibility;  // zeta (contact displacements), chi (contact forces)
   Measurement reference_measurement;
   std::string friction_model;  // what the probe used instead of the file's friction
@@ -55,8 +55,8 @@ ProbeResult run_probe(const Scene& reference, const ProbeOptions& options);
 /// The full stiffness tensor from six nonlinear probes, one per Voigt strain component, each
 /// applied to R and relaxed (forward only; with central_difference also -strain from R).
 struct TensorProbeResult {
-  ElasticTensor elastic;          // secant (or central-difference) columns dsigma / deps_k
-  std::array<double, 6> strain;   // per component: eps_kk for 11, 22, 33; gamma for 23, 13, 12
+  ElasticTensor elastic;         // secant (or central-difference) columns dsigma / deps_k
+  std::array<double, 6> strain;  // per component: eps_kk for 11, 22, 33; gamma for 23, 13, 12
   std::array<ProbeStage, 6> forward;
   std::array<std::optional<ProbeStage>, 6> reverse;
   Measurement reference_measurement;

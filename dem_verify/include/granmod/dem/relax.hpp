@@ -36,8 +36,8 @@ struct RelaxOptions {
   /// once its stress is also within the two tolerances below. unjammed_pressure is then not
   /// used. Empty: the cell stays fixed.
   std::optional<double> target_pressure;  // Pa, > 0
-  double pressure_tolerance = 1e-3;    // |p - p0| / p0
-  double deviatoric_tolerance = 1e-3;  // q / p
+  double pressure_tolerance = 1e-3;       // |p - p0| / p0
+  double deviatoric_tolerance = 1e-3;     // q / p
 };
 
 /// Relaxes, then zeroes the velocities. Returns the steps taken and whether it balanced.
@@ -56,29 +56,32 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
     for (std::size_t i = 0; i < engine.inverse_mass().size(); ++i) cell.mass += 1.0 / engine.inverse_mass()[i];
     cell.mass *= cell_inertia_share;
   }
-  const auto result = fire_relax<Model>(engine, fire, [&](const Engine<Model>& e) {
-    if (stress_controlled) {
-      const Mat3 stress = e.contact_stress();
-      const double pressure = stress.trace() / 3;
-      const double target = *options.target_pressure;
-      if (!(std::abs(pressure - target) <= options.pressure_tolerance * target)) return false;
-      if (!(deviatoric_ratio(stress) <= options.deviatoric_tolerance)) return false;
-    } else {
-      if (e.contact_count() == 0) return true;
-      if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
-    }
-    // Cheap test over every particle first; the backbone test (rattlers removed) only when
-    // the worst particle is within reach of the tolerance.
-    const double mean_force = e.balance().mean_normal_force;
-    double worst = 0.0;
-    for (std::size_t i = 0; i < e.forces().size(); ++i) {
-      worst = std::max(worst, norm(e.forces()[i]));
-      if constexpr (Model::tangential) worst = std::max(worst, norm(e.torques()[i]) / e.particles().radius[i]);
-    }
-    if (worst <= tolerance * mean_force) return true;
-    if (worst > 100 * tolerance * mean_force) return false;
-    return backbone_balanced(measure(e), tolerance);
-  }, stress_controlled ? &cell : nullptr);
+  const auto result = fire_relax<Model>(
+      engine, fire,
+      [&](const Engine<Model>& e) {
+        if (stress_controlled) {
+          const Mat3 stress = e.contact_stress();
+          const double pressure = stress.trace() / 3;
+          const double target = *options.target_pressure;
+          if (!(std::abs(pressure - target) <= options.pressure_tolerance * target)) return false;
+          if (!(deviatoric_ratio(stress) <= options.deviatoric_tolerance)) return false;
+        } else {
+          if (e.contact_count() == 0) return true;
+          if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+        }
+        // Cheap test over every particle first; the backbone test (rattlers removed) only when
+        // the worst particle is within reach of the tolerance.
+        const double mean_force = e.balance().mean_normal_force;
+        double worst = 0.0;
+        for (std::size_t i = 0; i < e.forces().size(); ++i) {
+          worst = std::max(worst, norm(e.forces()[i]));
+          if constexpr (Model::tangential) worst = std::max(worst, norm(e.torques()[i]) / e.particles().radius[i]);
+        }
+        if (worst <= tolerance * mean_force) return true;
+        if (worst > 100 * tolerance * mean_force) return false;
+        return backbone_balanced(measure(e), tolerance);
+      },
+      stress_controlled ? &cell : nullptr);
   engine.zero_velocities();
   return result;
 }

@@ -36,7 +36,8 @@ void spin_until(Done done, std::uint32_t limit) {
 
 class SpinBarrier {
  public:
-  SpinBarrier(unsigned threads, unsigned cores) : threads_(threads), spin_limit_(detail::spin_limit_for(threads, cores)) {}
+  SpinBarrier(unsigned threads, unsigned cores)
+      : threads_(threads), spin_limit_(detail::spin_limit_for(threads, cores)) {}
   SpinBarrier(const SpinBarrier&) = delete;
   SpinBarrier& operator=(const SpinBarrier&) = delete;
 
@@ -66,7 +67,9 @@ class ProgressCounters {
 
   /// Thread `thread` has been through the phase `count` times; its writes before are visible
   /// to whoever waits for that count.
-  void publish(unsigned thread, std::uint64_t count) { counters_[thread].value.store(count, std::memory_order_release); }
+  void publish(unsigned thread, std::uint64_t count) {
+    counters_[thread].value.store(count, std::memory_order_release);
+  }
   /// Returns once `thread` has published at least `count`.
   void wait_for(unsigned thread, std::uint64_t count) const {
     const auto& counter = counters_[thread].value;

@@ -13,24 +13,61 @@ template <class T>
 struct Vector3 {
   T x{}, y{}, z{};
 
-  Vector3& operator+=(const Vector3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  Vector3& operator-=(const Vector3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  Vector3& operator*=(std::type_identity_t<T> s) { x *= s; y *= s; z *= s; return *this; }
+  Vector3& operator+=(const Vector3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  Vector3& operator-=(const Vector3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  Vector3& operator*=(std::type_identity_t<T> s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   T operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
   T& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
 };
 using Vec3 = Vector3<double>;
 
-template <class T> Vector3<T> operator+(Vector3<T> a, const Vector3<T>& b) { return a += b; }
-template <class T> Vector3<T> operator-(Vector3<T> a, const Vector3<T>& b) { return a -= b; }
-template <class T> Vector3<T> operator-(const Vector3<T>& a) { return {-a.x, -a.y, -a.z}; }
-template <class T> Vector3<T> operator*(std::type_identity_t<T> s, Vector3<T> a) { return a *= s; }
-template <class T> Vector3<T> operator*(Vector3<T> a, std::type_identity_t<T> s) { return a *= s; }
-template <class T> T dot(const Vector3<T>& a, const Vector3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class T> Vector3<T> cross(const Vector3<T>& a, const Vector3<T>& b) {
+template <class T>
+Vector3<T> operator+(Vector3<T> a, const Vector3<T>& b) {
+  return a += b;
+}
+template <class T>
+Vector3<T> operator-(Vector3<T> a, const Vector3<T>& b) {
+  return a -= b;
+}
+template <class T>
+Vector3<T> operator-(const Vector3<T>& a) {
+  return {-a.x, -a.y, -a.z};
+}
+template <class T>
+Vector3<T> operator*(std::type_identity_t<T> s, Vector3<T> a) {
+  return a *= s;
+}
+template <class T>
+Vector3<T> operator*(Vector3<T> a, std::type_identity_t<T> s) {
+  return a *= s;
+}
+template <class T>
+T dot(const Vector3<T>& a, const Vector3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+Vector3<T> cross(const Vector3<T>& a, const Vector3<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <class T> T norm_squared(const Vector3<T>& a) { return dot(a, a); }
+template <class T>
+T norm_squared(const Vector3<T>& a) {
+  return dot(a, a);
+}
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 
 /// Row-major 3x3 matrix; m[r][c].
@@ -53,8 +90,7 @@ struct Mat3 {
 };
 
 inline Vec3 operator*(const Mat3& a, const Vec3& v) {
-  return {a.m[0][0] * v.x + a.m[0][1] * v.y + a.m[0][2] * v.z,
-          a.m[1][0] * v.x + a.m[1][1] * v.y + a.m[1][2] * v.z,
+  return {a.m[0][0] * v.x + a.m[0][1] * v.y + a.m[0][2] * v.z, a.m[1][0] * v.x + a.m[1][1] * v.y + a.m[1][2] * v.z,
           a.m[2][0] * v.x + a.m[2][1] * v.y + a.m[2][2] * v.z};
 }
 inline Mat3 operator*(const Mat3& a, const Mat3& b) {
@@ -82,8 +118,7 @@ inline Mat3 outer(const Vec3& a, const Vec3& b) {
 }
 inline double determinant(const Mat3& a) {
   const auto& m = a.m;
-  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 inline Mat3 inverse(const Mat3& a) {

@@ -23,7 +23,11 @@ inline Mat3 voigt_unit_strain(int component) {
 
 /// The six Voigt components of a (nearly) symmetric tensor, shear parts symmetrised.
 inline std::array<double, 6> voigt_components(const Mat3& s) {
-  return {s.m[0][0], s.m[1][1], s.m[2][2], 0.5 * (s.m[1][2] + s.m[2][1]), 0.5 * (s.m[0][2] + s.m[2][0]),
+  return {s.m[0][0],
+          s.m[1][1],
+          s.m[2][2],
+          0.5 * (s.m[1][2] + s.m[2][1]),
+          0.5 * (s.m[0][2] + s.m[2][0]),
           0.5 * (s.m[0][1] + s.m[1][0])};
 }
 

@@ -51,8 +51,8 @@ using ForceLaw = std::variant<ExponentialLaw, GammaLaw, WeibullLaw, LognormalLaw
 
 enum class Family { exponential, gamma, weibull, lognormal, mueth };
 
-inline constexpr Family all_families[] = {Family::exponential, Family::gamma, Family::weibull,
-                                          Family::lognormal, Family::mueth};
+inline constexpr Family all_families[] = {Family::exponential, Family::gamma, Family::weibull, Family::lognormal,
+                                          Family::mueth};
 
 std::string_view family_name(Family family);
 /// "exponential", "gamma", "weibull", "lognormal" or "mueth"; throws granmod::InvalidArgument.

@@ -17,12 +17,12 @@ class ForceSample {
 
   std::size_t size() const { return sorted_.size(); }  // positive forces used
   std::size_t zero_count() const { return zero_count_; }
-  double mean_force() const { return mean_force_; }     // Pbar of the positive forces, input unit
+  double mean_force() const { return mean_force_; }  // Pbar of the positive forces, input unit
   /// f = P / Pbar, ascending.
   std::span<const double> sorted() const { return sorted_; }
   std::span<const double> log_sorted() const { return log_sorted_; }  // ln f, same order
-  double sum() const { return sum_; }                  // sum of f (= n up to rounding)
-  double sum_log() const { return sum_log_; }          // sum of ln f
+  double sum() const { return sum_; }                                 // sum of f (= n up to rounding)
+  double sum_log() const { return sum_log_; }                         // sum of ln f
   double sum_log_squared() const { return sum_log_squared_; }
   double min() const { return sorted_.front(); }
   double max() const { return sorted_.back(); }

@@ -32,8 +32,8 @@ struct RatioMeasure {
 };
 
 struct Irreversibility {
-  RatioMeasure zeta;  // displacements
-  RatioMeasure chi;   // forces
+  RatioMeasure zeta;      // displacements
+  RatioMeasure chi;       // forces
   std::size_t reference;  // contacts in R
   std::size_t matched;    // contacts of R present in F and in B
   std::size_t lost;       // contacts of R missing from F or from B
@@ -42,9 +42,7 @@ struct Irreversibility {
 
 /// Contacts are matched by their unordered particle pair. Throws granmod::InvalidArgument for
 /// a pair listed twice in one state, a non-finite vector, no matched contact, or a floor < 0.
-Irreversibility irreversibility(std::span<const ContactState> reference,
-                                std::span<const ContactState> forward,
-                                std::span<const ContactState> backward,
-                                const IrreversibilityOptions& options = {});
+Irreversibility irreversibility(std::span<const ContactState> reference, std::span<const ContactState> forward,
+                                std::span<const ContactState> backward, const IrreversibilityOptions& options = {});
 
 }  // namespace granmod::stats

@@ -15,8 +15,8 @@ struct Moduli {
 /// Theta = Z phi K_N / (3 pi d),  G = Z phi (2 K_N + 3 K_T) / (10 pi d).
 /// `solid_fraction` is the one that goes with the count `coordination` (SPEC 3).
 template <class Real>
-Moduli<Real> average_strain_moduli(Real coordination, Real solid_fraction, Real diameter,
-                                   Real normal_stiffness, Real tangential_stiffness) {
+Moduli<Real> average_strain_moduli(Real coordination, Real solid_fraction, Real diameter, Real normal_stiffness,
+                                   Real tangential_stiffness) {
   const Real pi = Real(3.14159265358979323846264338327950288L);
   const Real contacts = coordination * solid_fraction / (pi * diameter);
   return {contacts * normal_stiffness / Real(3),
@@ -25,8 +25,8 @@ Moduli<Real> average_strain_moduli(Real coordination, Real solid_fraction, Real 
 
 /// Smooth (frictionless) contacts, K_T = 0: Theta = Z phi K_N / (3 pi d), G = Z phi K_N / (5 pi d).
 template <class Real>
-Moduli<Real> average_strain_moduli_frictionless(Real coordination, Real solid_fraction,
-                                                Real diameter, Real normal_stiffness) {
+Moduli<Real> average_strain_moduli_frictionless(Real coordination, Real solid_fraction, Real diameter,
+                                                Real normal_stiffness) {
   return average_strain_moduli(coordination, solid_fraction, diameter, normal_stiffness, Real(0));
 }
 

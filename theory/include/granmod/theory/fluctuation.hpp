@@ -46,9 +46,8 @@ Real shear_tangential_bracket(Real z) {
 
 /// Moduli without range checks (for tests and plots of the raw polynomials).
 template <class Real>
-Moduli<Real> pair_fluctuation_moduli_unchecked(Real coordination, Real solid_fraction,
-                                               Real diameter, Real normal_stiffness,
-                                               Real tangential_stiffness, BulkBracket form) {
+Moduli<Real> pair_fluctuation_moduli_unchecked(Real coordination, Real solid_fraction, Real diameter,
+                                               Real normal_stiffness, Real tangential_stiffness, BulkBracket form) {
   const Real pi = Real(3.14159265358979323846264338327950288L);
   const Real scale = solid_fraction / (Real(5) * pi * diameter);
   return {scale * normal_stiffness * bulk_bracket(coordination, form),
@@ -63,9 +62,8 @@ struct FluctuationModuli {
 
 /// Range-checked pair-fluctuation moduli. Z outside [4, 22/3] throws granmod::InvalidArgument
 /// unless `extrapolation` is allow, in which case the result carries a warning.
-FluctuationModuli pair_fluctuation_moduli(double coordination, double solid_fraction,
-                                          double diameter, double normal_stiffness,
-                                          double tangential_stiffness, BulkBracket form,
+FluctuationModuli pair_fluctuation_moduli(double coordination, double solid_fraction, double diameter,
+                                          double normal_stiffness, double tangential_stiffness, BulkBracket form,
                                           Extrapolation extrapolation);
 
 }  // namespace granmod::theory

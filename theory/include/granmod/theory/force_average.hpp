@@ -30,8 +30,7 @@ struct QuadratureOptions {
 /// s = [I(1/3) / I(0)] / [I(1) / I(0)]^(1/3), I(a) = integral of P^a w(P) dP, by GSL adaptive
 /// quadrature (QAGIU). Throws granmod::InvalidArgument if the integrals fail or are not
 /// positive and finite.
-double stiffness_factor_density(const std::function<double(double)>& density,
-                                const QuadratureOptions& options = {});
+double stiffness_factor_density(const std::function<double(double)>& density, const QuadratureOptions& options = {});
 
 /// Empirical s = mean(P^(1/3)) / mean(P)^(1/3) of a sample of normal forces (N or normalised):
 /// every value finite and >= 0, at least one > 0. Compensated sums keep 1e7 samples accurate.

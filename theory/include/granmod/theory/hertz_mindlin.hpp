@@ -24,13 +24,12 @@ struct HertzMindlinPair {
 /// E = 2 mu (1 + nu) gives E* = mu / (1 - nu), G* = mu / (2 (2 - nu)), R* = d / 4.
 template <class Real>
 HertzMindlinPair<Real> identical_spheres(Real shear_modulus, Real poisson_ratio, Real diameter) {
-  return {shear_modulus / (Real(1) - poisson_ratio),
-          shear_modulus / (Real(2) * (Real(2) - poisson_ratio)), diameter / Real(4)};
+  return {shear_modulus / (Real(1) - poisson_ratio), shear_modulus / (Real(2) * (Real(2) - poisson_ratio)),
+          diameter / Real(4)};
 }
 
 inline HertzMindlinPair<double> identical_spheres(const Material& material) {
-  return identical_spheres<double>(material.shear_modulus(), material.poisson_ratio(),
-                                   material.diameter());
+  return identical_spheres<double>(material.shear_modulus(), material.poisson_ratio(), material.diameter());
 }
 
 /// The same materials between spheres of radii r1 and r2: R* = r1 r2 / (r1 + r2).
@@ -87,8 +86,8 @@ struct ContactResponse {
 template <class Real>
 ContactResponse<Real> contact_response(const HertzMindlinPair<Real>& pair, Real overlap) {
   const Real a = contact_radius(pair, overlap);
-  return {Real(4) / Real(3) * pair.effective_modulus * a * overlap,
-          Real(2) * pair.effective_modulus * a, Real(8) * pair.effective_shear_modulus * a};
+  return {Real(4) / Real(3) * pair.effective_modulus * a * overlap, Real(2) * pair.effective_modulus * a,
+          Real(8) * pair.effective_shear_modulus * a};
 }
 
 /// Elastic energy stored in the normal spring, integral of P ddelta = (2/5) P delta.

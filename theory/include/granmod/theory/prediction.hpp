@@ -24,8 +24,7 @@ class PackingState {
   /// Z (> 0) counts every particle, rattlers included; phi in (0, 1).
   static PackingState counting_every_particle(double coordination, double solid_fraction);
   /// Z* (> 0) counts only the non-rattlers, a fraction 1 - x0 of the particles; x0 in [0, 1).
-  static PackingState excluding_rattlers(double coordination, double solid_fraction,
-                                         double rattler_fraction);
+  static PackingState excluding_rattlers(double coordination, double solid_fraction, double rattler_fraction);
 
   double coordination() const { return coordination_; }
   double solid_fraction() const { return solid_fraction_; }
@@ -35,8 +34,7 @@ class PackingState {
   double contact_solid_fraction() const { return solid_fraction_ * (1.0 - rattler_fraction_); }
 
  private:
-  PackingState(double coordination, double solid_fraction, double rattler_fraction,
-               CoordinationCount count);
+  PackingState(double coordination, double solid_fraction, double rattler_fraction, CoordinationCount count);
   double coordination_;
   double solid_fraction_;
   double rattler_fraction_;
@@ -57,8 +55,8 @@ struct PredictionRequest {
 
 /// Moduli over phi K_N / (pi d), as the paper plots them, and over the average-strain values.
 struct NormalisedModuli {
-  Moduli<double> average_strain;       // over phi K_N / (pi d): Z/3 and Z (2 + 3 K_T/K_N) / 10
-  Moduli<double> fluctuation;          // over phi K_N / (pi d)
+  Moduli<double> average_strain;  // over phi K_N / (pi d): Z/3 and Z (2 + 3 K_T/K_N) / 10
+  Moduli<double> fluctuation;     // over phi K_N / (pi d)
   Moduli<double> fluctuation_over_average_strain;
 };
 

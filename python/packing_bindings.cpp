@@ -243,11 +243,16 @@ void write_packing(const Packing& packing, const py::object& path) {
   dem::write_packing(file, scene, contacts, packing.data.provenance_json);
 }
 
+using PackingClass = py::class_<Packing, std::shared_ptr<Packing>>;
+
+// The Packing's cell, material, contact parameters, springs, contacts and what it can do.
+void bind_packing_state(PackingClass& packing);
+
 }  // namespace
 
-// The Packing class (numpy views of a packing in memory) and packing files.
+// The Packing class (numpy views of a packing in memory).
 void bind_packing(py::module_& m) {
-  py::class_<Packing, std::shared_ptr<Packing>>(
+  PackingClass packing(
       m, "Packing", R"(A packing: spheres in a periodic cell, with material, contact parameters and springs. SI units.
 
 Packing(position, radius, lattice, *, velocity=None, angular_velocity=None, id=None,
@@ -260,7 +265,8 @@ springs: None (no tangential springs) or a dict of 'first', 'second' (particle i
 position, velocity, angular_velocity, radius and id are numpy views of the packing's own storage:
 edits in place (p.position[:, 0] += 1e-9) reach write_packing and the analyses, which check the
 packing before use and raise ValueError naming what is wrong. Assigning an array of the same shape
-copies into that storage (views taken before stay valid); the particle count is fixed.)")
+copies into that storage (views taken before stay valid); the particle count is fixed.)");
+  packing
       .def(py::init(&packing_from_arrays), py::arg("position"), py::arg("radius"), py::arg("lattice"), py::kw_only(),
            py::arg("velocity") = py::none(), py::arg("angular_velocity") = py::none(), py::arg("id") = py::none(),
            py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("density") = 2500.0,
@@ -300,7 +306,14 @@ copies into that storage (views taken before stay valid); the particle count is 
       .def_property(
           "id", [](py::object self) { return column_view(self.cast<Packing&>().data.scene.particles.id, self); },
           [](Packing& p, const py::object& v) { assign_column<std::uint64_t>("id", p.data.scene.particles.id, v); },
-          "(N,) uint64 view: each particle's stable identity")
+          "(N,) uint64 view: each particle's stable identity");
+  bind_packing_state(packing);
+}
+
+namespace {
+
+void bind_packing_state(PackingClass& packing) {
+  packing
       .def_property(
           "lattice", [](const Packing& p) { return lattice_of(p.data.scene.cell); },
           [](Packing& p, const py::object& lattice) { p.data.scene.cell = cell_from(lattice); },
@@ -360,6 +373,8 @@ copies into that storage (views taken before stay valid); the particle count is 
           "copy", [](const Packing& p) { return std::make_shared<Packing>(p); }, "An independent copy.")
       .def("write", &write_packing, py::arg("path"), "write_packing(self, path).");
 }
+
+}  // namespace
 
 // read_packing and write_packing: packing files.
 void bind_packing_files(py::module_& m) {

@@ -31,9 +31,10 @@ std::string folder_of(const std::string& path) {
   return parent.empty() ? std::string(".") : parent.string();
 }
 
-}  // namespace
-
+// The temporary name write_file_atomically uses for `path` in this process.
 std::string temporary_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+}  // namespace
 
 void publish_file(const std::string& temporary, const std::string& path) {
   sync_path(temporary, O_RDONLY);

@@ -14,7 +14,4 @@ void write_file_atomically(const std::string& path, const std::string& contents)
 /// Moves a finished file into place the same way (fsync it, rename, fsync the folder).
 void publish_file(const std::string& temporary, const std::string& path);
 
-/// The temporary name write_file_atomically uses for `path` in this process.
-std::string temporary_name(const std::string& path);
-
 }  // namespace granmod::io

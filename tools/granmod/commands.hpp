@@ -15,6 +15,8 @@ Command add_fit_forces_command(CLI::App& parent);
 Command add_pack_command(CLI::App& parent);
 Command add_advance_command(CLI::App& parent);
 Command add_export_lammps_command(CLI::App& parent);
+Command add_import_command(CLI::App& parent);
+Command add_export_vtk_command(CLI::App& parent);
 Command add_probe_command(CLI::App& parent);
 Command add_sweep_command(CLI::App& parent);
 

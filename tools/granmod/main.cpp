@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
       granmod::cli::add_predict_command(app),       granmod::cli::add_fit_forces_command(app),
       granmod::cli::add_pack_command(app),          granmod::cli::add_advance_command(app),
       granmod::cli::add_export_lammps_command(app), granmod::cli::add_probe_command(app),
-      granmod::cli::add_sweep_command(app)};
+      granmod::cli::add_sweep_command(app),         granmod::cli::add_import_command(app),
+      granmod::cli::add_export_vtk_command(app)};
 
   std::string command_name = "granmod";
   try {

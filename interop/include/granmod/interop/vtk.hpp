@@ -1,0 +1,36 @@
+#pragma once
+// ParaView's files: VTK XML PolyData (.vtp, ASCII) for a packing's particles, its contacts as
+// line cells and its periodic cell as a box, and a .pvd collection for a sequence of states.
+#include <string>
+#include <vector>
+
+#include "granmod/dem/contact_record.hpp"
+
+namespace granmod::interop {
+
+/// One state to draw. `displacement` and `non_affine_displacement`, when not empty, are per
+/// particle (m), indexed like the scene.
+struct VtkState {
+  std::string name;  // file stem: NAME_particles.vtp, NAME_contacts.vtp, NAME_cell.vtp
+  const dem::MeasuredScene* state = nullptr;
+  std::vector<dem::Vec3> displacement;
+  std::vector<dem::Vec3> non_affine_displacement;
+};
+
+/// The file names written into `folder` (atomically), particles first.
+///   particles: points at the wrapped centres, one vertex cell each; point data id, radius,
+///     velocity, angular_velocity, force (net contact force), coordination (force-carrying
+///     contacts), rattler (1 for a rattler: fewer than 2 such contacts with friction, 4 without,
+///     removed iteratively), and the displacements when given;
+///   contacts: a line from each first particle's centre along the branch vector (so no line
+///     spans the cell), cell data normal_force, tangential_force, tangential_force_magnitude,
+///     force, overlap, first_id, second_id;
+///   cell: the 12 edges of the periodic cell.
+/// Throws std::runtime_error when a file cannot be written.
+std::vector<std::string> write_vtk_state(const std::string& folder, const VtkState& state);
+
+/// A ParaView collection: `steps[k]` are the files (relative to the .pvd's folder) of step k,
+/// each its own part.
+void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps);
+
+}  // namespace granmod::interop

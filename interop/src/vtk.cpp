@@ -1,0 +1,180 @@
+#include "granmod/interop/vtk.hpp"
+
+#include <cstdio>
+#include <functional>
+#include <sstream>
+
+#include "granmod/io/atomic_file.hpp"
+#include "granmod/stats/coordination.hpp"
+
+namespace granmod::interop {
+namespace {
+
+// Full precision, so a file read back gives the same doubles.
+std::string exact(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+class PolyData {
+ public:
+  explicit PolyData(std::size_t points, std::size_t vertices, std::size_t lines) {
+    out_ << "<?xml version=\"1.0\"?>\n"
+         << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+         << "<PolyData>\n<Piece NumberOfPoints=\"" << points << "\" NumberOfVerts=\"" << vertices
+         << "\" NumberOfLines=\"" << lines << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
+  }
+  void points(const std::vector<dem::Vec3>& x) {
+    out_ << "<Points>\n";
+    vectors("Points", x);
+    out_ << "</Points>\n";
+  }
+  // Cells of `size` consecutive points each (1: vertices, 2: lines), or the given connectivity.
+  void cells(const char* kind, const std::vector<std::size_t>& connectivity, std::size_t size) {
+    out_ << "<" << kind << ">\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (std::size_t k = 0; k < connectivity.size(); ++k) out_ << connectivity[k] << (k % 16 == 15 ? "\n" : " ");
+    out_ << "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t k = 1; k <= connectivity.size() / size; ++k) out_ << k * size << (k % 16 == 0 ? "\n" : " ");
+    out_ << "\n</DataArray>\n</" << kind << ">\n";
+  }
+  void begin(const char* data) { out_ << "<" << data << ">\n"; }
+  void end(const char* data) { out_ << "</" << data << ">\n"; }
+  void scalars(const std::string& name, std::size_t count, const std::function<double(std::size_t)>& value) {
+    out_ << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (std::size_t k = 0; k < count; ++k) out_ << exact(value(k)) << (k % 8 == 7 ? "\n" : " ");
+    out_ << "\n</DataArray>\n";
+  }
+  void integers(const std::string& name, std::size_t count, const std::function<long long(std::size_t)>& value) {
+    out_ << "<DataArray type=\"Int64\" Name=\"" << name << "\" format=\"ascii\">\n";
+    for (std::size_t k = 0; k < count; ++k) out_ << value(k) << (k % 16 == 15 ? "\n" : " ");
+    out_ << "\n</DataArray>\n";
+  }
+  void vectors(const std::string& name, const std::vector<dem::Vec3>& v) {
+    out_ << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const auto& x : v) out_ << exact(x.x) << ' ' << exact(x.y) << ' ' << exact(x.z) << '\n';
+    out_ << "</DataArray>\n";
+  }
+  std::string finish() {
+    out_ << "</Piece>\n</PolyData>\n</VTKFile>\n";
+    return out_.str();
+  }
+
+ private:
+  std::ostringstream out_;
+};
+
+std::vector<std::size_t> consecutive(std::size_t count) {
+  std::vector<std::size_t> c(count);
+  for (std::size_t k = 0; k < count; ++k) c[k] = k;
+  return c;
+}
+
+std::string particles_file(const VtkState& s) {
+  const dem::Scene& scene = s.state->scene;
+  const auto& p = scene.particles;
+  const auto& contacts = s.state->contacts;
+  const std::size_t n = p.size();
+  std::vector<dem::Vec3> centre(n), force(n);
+  for (std::size_t i = 0; i < n; ++i) centre[i] = scene.cell.wrap(p.position[i]);
+  std::vector<stats::ContactPair> pairs;
+  for (const auto& c : contacts) {
+    force[c.second] += c.force;
+    force[c.first] -= c.force;
+    pairs.push_back({c.first, c.second, c.normal_force});
+  }
+  stats::CoordinationOptions options;
+  options.friction =
+      scene.contact.friction > 0 ? stats::ContactFriction::frictional : stats::ContactFriction::frictionless;
+  const auto coordination = stats::coordination(n, pairs, options);
+  std::vector<long long> carrying(n, 0);
+  for (const auto& c : contacts) {
+    if (c.normal_force > 0) ++carrying[c.first], ++carrying[c.second];
+  }
+  PolyData vtp(n, n, 0);
+  vtp.points(centre);
+  vtp.cells("Verts", consecutive(n), 1);
+  vtp.begin("PointData Scalars=\"radius\" Vectors=\"force\"");
+  vtp.integers("id", n, [&](std::size_t i) { return static_cast<long long>(p.id[i]); });
+  vtp.scalars("radius", n, [&](std::size_t i) { return p.radius[i]; });
+  vtp.vectors("velocity", p.velocity);
+  vtp.vectors("angular_velocity", p.angular_velocity);
+  vtp.vectors("force", force);
+  vtp.integers("coordination", n, [&](std::size_t i) { return carrying[i]; });
+  vtp.integers("rattler", n, [&](std::size_t i) { return coordination.is_rattler[i] ? 1 : 0; });
+  if (!s.displacement.empty()) vtp.vectors("displacement", s.displacement);
+  if (!s.non_affine_displacement.empty()) vtp.vectors("non_affine_displacement", s.non_affine_displacement);
+  vtp.end("PointData");
+  return vtp.finish();
+}
+
+std::string contacts_file(const VtkState& s) {
+  const dem::Scene& scene = s.state->scene;
+  const auto& contacts = s.state->contacts;
+  const std::size_t m = contacts.size();
+  std::vector<dem::Vec3> ends;
+  ends.reserve(2 * m);
+  for (const auto& c : contacts) {
+    const dem::Vec3 start = scene.cell.wrap(scene.particles.position[c.first]);
+    ends.push_back(start);
+    ends.push_back(start + c.branch);
+  }
+  std::vector<dem::Vec3> tangential(m), force(m);
+  for (std::size_t k = 0; k < m; ++k) tangential[k] = contacts[k].tangential_force, force[k] = contacts[k].force;
+  PolyData vtp(2 * m, 0, m);
+  vtp.points(ends);
+  vtp.cells("Lines", consecutive(2 * m), 2);
+  vtp.begin("CellData Scalars=\"normal_force\"");
+  vtp.scalars("normal_force", m, [&](std::size_t k) { return contacts[k].normal_force; });
+  vtp.vectors("tangential_force", tangential);
+  vtp.scalars("tangential_force_magnitude", m, [&](std::size_t k) { return norm(tangential[k]); });
+  vtp.vectors("force", force);
+  vtp.scalars("overlap", m, [&](std::size_t k) { return contacts[k].overlap; });
+  const auto& id = scene.particles.id;
+  vtp.integers("first_id", m, [&](std::size_t k) { return static_cast<long long>(id[contacts[k].first]); });
+  vtp.integers("second_id", m, [&](std::size_t k) { return static_cast<long long>(id[contacts[k].second]); });
+  vtp.end("CellData");
+  return vtp.finish();
+}
+
+std::string cell_file(const dem::Cell& cell) {
+  std::vector<dem::Vec3> corners;
+  for (int k = 0; k < 8; ++k)
+    corners.push_back(cell.to_cartesian({double(k & 1), double((k >> 1) & 1), double(k >> 2)}));
+  // Corners k and k ^ bit differ along one lattice vector: the 12 edges.
+  std::vector<std::size_t> edges;
+  for (std::size_t k = 0; k < 8; ++k) {
+    for (std::size_t bit = 1; bit < 8; bit <<= 1) {
+      if (!(k & bit)) edges.insert(edges.end(), {k, k | bit});
+    }
+  }
+  PolyData vtp(8, 0, 12);
+  vtp.points(corners);
+  vtp.cells("Lines", edges, 2);
+  return vtp.finish();
+}
+
+}  // namespace
+
+std::vector<std::string> write_vtk_state(const std::string& folder, const VtkState& s) {
+  const std::vector<std::string> names{s.name + "_particles.vtp", s.name + "_contacts.vtp", s.name + "_cell.vtp"};
+  io::write_file_atomically(folder + "/" + names[0], particles_file(s));
+  io::write_file_atomically(folder + "/" + names[1], contacts_file(s));
+  io::write_file_atomically(folder + "/" + names[2], cell_file(s.state->scene.cell));
+  return names;
+}
+
+void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps) {
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+      << "<Collection>\n";
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    for (std::size_t part = 0; part < steps[k].size(); ++part) {
+      out << "<DataSet timestep=\"" << k << "\" part=\"" << part << "\" file=\"" << steps[k][part] << "\"/>\n";
+    }
+  }
+  out << "</Collection>\n</VTKFile>\n";
+  io::write_file_atomically(path, out.str());
+}
+
+}  // namespace granmod::interop

@@ -1,0 +1,6 @@
+add_executable(test_interop test_lammps.cpp test_readers.cpp)
+target_link_libraries(test_interop PRIVATE granmod::interop granmod::dem Catch2::Catch2WithMain)
+target_compile_definitions(test_interop PRIVATE GRANMOD_INTEROP_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+granmod_warnings(test_interop)
+catch_discover_tests(test_interop TEST_PREFIX "interop/")
+add_test(NAME interop/import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_import_cli.sh $<TARGET_FILE:granmod>)

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# granmod import and export-vtk as a LAMMPS user runs them: LAMMPS's own files (data/, written by
+# make_fixture.lmp) in, a balanced packing out, the ladder on it, ParaView files of it; and bad
+# input refused with status 2, nothing written.
+set -u
+granmod=$1
+data=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/data
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/common.sh"
+
+# The dump with its contacts: LAMMPS's virial pressure, as read (the springs carry LAMMPS's forces).
+"$granmod" import "$data/lammps_atoms.dump" --contacts "$data/lammps_contacts.dump" --friction 0.3 \
+  --out "$work/as_read.json" --format json >"$work/as_read.out" || fail "import of the dump: status $?"
+lammps_p=$(awk 'NR == 2 {print $3}' "$data/lammps_thermo.txt")
+/usr/bin/python3 - "$work/as_read.out" "$lammps_p" <<'PY' || fail "import: pressure or springs"
+import json, sys
+out = json.load(open(sys.argv[1])); p = float(sys.argv[2])
+assert abs(out["as_read"]["pressure"] - p) < 1e-10 * p, (out["as_read"]["pressure"], p)
+c = out["contacts"]
+assert c["springs"] == c["touching"] == c["entries"] > 0 and c["beyond_coulomb"] == 0, c
+assert c["largest_normal_force_difference"] < 1e-10, c
+assert out["as_read"]["balanced"] is False  # LAMMPS stopped before 1e-4
+PY
+
+# The data file (no tangential forces), relaxed at its cell: balanced, then the ladder and pictures.
+"$granmod" import "$data/lammps_packing.data" --friction 0.3 --relax --out "$work/relaxed.json" \
+  >"$work/relaxed.out" || fail "import --relax: status $?"
+grep -q "NOT in static balance" "$work/relaxed.out" || fail "import: the state as read is not said to be out of balance"
+grep -q "balanced; moved at most" "$work/relaxed.out" || fail "import --relax: not balanced ($(cat "$work/relaxed.out"))"
+"$granmod" probe "$work/relaxed.json" --ladder --quiet >"$work/ladder.out" || fail "probe --ladder on the import: status $?"
+grep -q "linear_response" "$work/ladder.out" || fail "ladder: no linear_response rung"
+"$granmod" export-vtk "$work/relaxed.json" --out "$work/vtk" >/dev/null || fail "export-vtk: status $?"
+/usr/bin/python3 "$here/check_vtk.py" "$work/relaxed.json" "$work/vtk" relaxed || fail "export-vtk: the files"
+
+# To a pressure: the stress-controlled relaxation.
+"$granmod" import "$data/lammps_scaled.dump" --friction 0.3 --p0 1e6 --out "$work/p0.json" --format json \
+  >"$work/p0.out" || fail "import --p0: status $?"
+/usr/bin/python3 -c "
+import json, sys; r = json.load(open('$work/p0.out'))['relaxed']
+assert abs(r['pressure'] - 1e6) <= 1e-3 * 1e6 and r['unbalanced_force_ratio'] <= 1e-4, r" || fail "import --p0: not at 1 MPa"
+
+# A YADE-style table.
+printf '#format x_y_z_r\n0.0001 0.0001 0.0001 0.0001\n0.0005 0.0005 0.0005 0.0001\n' >"$work/yade.txt"
+"$granmod" import "$work/yade.txt" --cell 0.001,0.001,0.001 --friction 0 --out "$work/yade.json" >/dev/null \
+  || fail "import of a table: status $?"
+
+# Bad input: status 2, one line naming the option or file, nothing written.
+expect_usage_error --friction import "$data/lammps_packing.data" --out "$work/bad.json"
+expect_usage_error --units import "$data/lammps_packing.data" --friction 0.3 --units lj --out "$work/bad.json"
+expect_usage_error --timestep import "$data/lammps_packing.data" --friction 0.3 --timestep 5 --out "$work/bad.json"
+expect_usage_error --cell import "$data/lammps_packing.data" --friction 0.3 --cell 1,1,1 --out "$work/bad.json"
+expect_usage_error --cell import "$work/yade.txt" --friction 0 --out "$work/bad.json"
+expect_usage_error --contact-columns import "$data/lammps_packing.data" --friction 0.3 --contact-columns a,b \
+  --out "$work/bad.json"
+expect_usage_error --friction import "$data/lammps_packing.data" --friction -1 --out "$work/bad.json"
+expect_usage_error "no snapshot at timestep 3" import "$data/lammps_atoms.dump" --friction 0.3 --timestep 3 \
+  --out "$work/bad.json"
+printf 'LAMMPS data file\n\n2 atoms\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # atomic\n\n1 1 0 0 0\n2 1 .5 .5 .5\n' \
+  >"$work/atomic.data"
+expect_usage_error "atomic.data:9: Atoms: atom style 'atomic'" import "$work/atomic.data" --friction 0 --out "$work/bad.json"
+expect_usage_error "not a dump local file" import "$data/lammps_atoms.dump" --contacts "$data/lammps_atoms.dump" --friction 0.3 \
+  --out "$work/bad.json" 2>/dev/null
+[ -e "$work/bad.json" ] && fail "a refused import wrote its --out"
+expect_usage_error nonexistent export-vtk "$work/nonexistent.json" --out "$work/vtk2"
+finish import

@@ -1,0 +1,60 @@
+// granmod export-vtk: a packing as ParaView files (particles, contacts, cell).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/interop/vtk.hpp"
+
+namespace granmod::cli {
+namespace {
+
+struct ExportVtkArguments {
+  std::string file;
+  std::string out_dir;
+  std::string name;
+};
+
+int run_export_vtk(const ExportVtkArguments& a) {
+  dem::PackingData data;
+  as_usage_error([&] { data = dem::read_packing(a.file); });  // its errors name the file
+  const std::string name = a.name.empty() ? std::filesystem::path(a.file).stem().string() : a.name;
+  if (name.find('/') != std::string::npos || name.empty()) throw UsageError("--name: a file stem, without '/'");
+  require_writable_folder("--out", a.out_dir);
+  const dem::MeasuredScene state = dem::measure_scene(data.scene);
+  std::vector<std::string> files;
+  try {
+    files = interop::write_vtk_state(a.out_dir, {name, &state, {}, {}});
+    interop::write_vtk_collection(a.out_dir + "/" + name + ".pvd", {files});
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--out: ") + error.what());
+  }
+  std::cout << "wrote " << a.out_dir << "/" << name << ".pvd (" << state.scene.particles.size() << " particles, "
+            << state.contacts.size() << " contacts): " << files[0] << ", " << files[1] << ", " << files[2] << "\n"
+            << "open in ParaView: paraview " << a.out_dir << "/" << name << ".pvd\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_export_vtk_command(CLI::App& parent) {
+  auto a = std::make_shared<ExportVtkArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "export-vtk",
+      "Write a packing as ParaView files (VTK XML PolyData, ASCII, full precision): NAME_particles.vtp\n"
+      "(centres with id, radius, velocity, angular_velocity, force = net contact force, coordination,\n"
+      "rattler), NAME_contacts.vtp (one line per contact along its branch vector, with normal_force,\n"
+      "tangential_force, force, overlap, the two ids), NAME_cell.vtp (the periodic cell's edges) and\n"
+      "NAME.pvd, which opens all three. In ParaView, Glyph the particles with Sphere scaled by radius,\n"
+      "and Tube the contacts scaled by normal_force for the force network. Units SI.");
+  app->add_option("FILE", a->file, "Packing file")->required();
+  app->add_option("--out", a->out_dir, "Directory to write into (created if need be)")->required();
+  app->add_option("--name", a->name, "File stem; default the packing file's");
+  return {app, [a] { return run_export_vtk(*a); }};
+}
+
+}  // namespace granmod::cli

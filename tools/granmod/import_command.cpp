@@ -1,0 +1,389 @@
+// granmod import: a packing from another code's files (LAMMPS data file or dump, LAMMPS dump
+// local of its contacts, a plain x y z r table) as a granmod packing file, measured under
+// granmod's law, and brought to static balance when asked.
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/relax.hpp"
+#include "granmod/interop/import.hpp"
+#include "granmod/interop/lammps.hpp"
+#include "granmod/interop/text_table.hpp"
+#include "granmod/theory/errors.hpp"
+#include "pack_run.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+using namespace granmod::interop;
+
+struct ImportArguments {
+  std::string file;
+  std::string out;
+  std::string from = "auto";
+  std::string contacts;
+  std::string contact_columns;
+  std::string units;
+  std::string timestep;
+  std::string cell;
+  std::string origin = "0,0,0";
+  std::string shear_modulus = "29e9";
+  std::string poisson = "0.2";
+  std::string density;
+  std::string friction;
+  bool relax = false;
+  std::string pressure;
+  std::string tolerance = "1e-4";
+  std::string max_steps = "1e6";
+  std::string threads = "1";
+  std::string format = "table";
+};
+
+// What the first lines say the file is.
+std::string detect_format(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError(path + ": cannot read");
+  std::string line;
+  for (int k = 0; k < 50 && std::getline(in, line); ++k) {
+    if (line.rfind("ITEM:", 0) == 0) return "lammps-dump";
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (k == 0 && (line.find("LAMMPS") != std::string::npos || line.find("LIGGGHTS") != std::string::npos))
+      return "lammps-data";
+    if (line.find(" atoms") != std::string::npos && k < 20) return "lammps-data";
+    if (line.find("xlo xhi") != std::string::npos) return "lammps-data";
+  }
+  return "table";
+}
+
+std::vector<double> numbers(const std::string& option, const std::string& text) {
+  std::vector<double> out;
+  std::string item;
+  for (std::size_t k = 0; k <= text.size(); ++k) {
+    if (k == text.size() || text[k] == ',') {
+      out.push_back(parse_number(option, item));
+      item.clear();
+    } else {
+      item.push_back(text[k]);
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> names(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (std::size_t k = 0; k <= text.size(); ++k) {
+    if (k == text.size() || text[k] == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (text[k] != ' ') {
+      item.push_back(text[k]);
+    }
+  }
+  return out;
+}
+
+ImportedParticles read_particles(const ImportArguments& a, const std::string& format, UnitsChoice units,
+                                 std::optional<long long> timestep) {
+  ImportedParticles imported;
+  if (format == "table") {
+    if (a.cell.empty())
+      throw UsageError("--cell: required for a text table (LX,LY,LZ or the 9 numbers ax,ay,az,bx,...)");
+    const auto c = numbers("--cell", a.cell);
+    if (c.size() != 3 && c.size() != 9)
+      throw UsageError("--cell: 3 edge lengths or 9 numbers (a, b, c), got " + std::to_string(c.size()));
+    Mat3 lattice{};
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row)
+        lattice.m[row][col] = c.size() == 3 ? (row == col ? c[col] : 0.0) : c[3 * col + row];
+    }
+    const auto o = numbers("--origin", a.origin);
+    if (o.size() != 3) throw UsageError("--origin: 3 numbers, got " + std::to_string(o.size()));
+    const double length = unit_scale(units.given.value_or(LammpsUnits::si)).length;
+    as_usage_error([&] { imported = read_text_table(a.file, lattice, {o[0], o[1], o[2]}, length); });
+    if (units.given) imported.units = to_string(*units.given);
+  } else if (format == "lammps-data") {
+    if (timestep) throw UsageError("--timestep: a data file has one state; the option is for dumps");
+    as_usage_error([&] { imported = read_lammps_data(a.file, units); });
+  } else {
+    as_usage_error([&] { imported = read_lammps_dump(a.file, units, timestep); });
+  }
+  if (format != "table" && !a.cell.empty())
+    throw UsageError("--cell: only for a text table (LAMMPS files carry their box)");
+  return imported;
+}
+
+struct Moved {
+  double largest = 0.0;  // m
+  double rms = 0.0;      // m
+};
+
+// Displacements between two states of the same particles, less the cell's affine change.
+Moved moved(const Scene& before, const Scene& after) {
+  std::unordered_map<std::uint64_t, std::size_t> at;
+  for (std::size_t k = 0; k < after.particles.size(); ++k) at[after.particles.id[k]] = k;
+  const Mat3 affine = after.cell.lattice() * before.cell.inverse_lattice();
+  Moved m;
+  for (std::size_t k = 0; k < before.particles.size(); ++k) {
+    const Vec3 x = after.particles.position[at.at(before.particles.id[k])];
+    const double u = norm(after.cell.minimum_image(x - affine * before.particles.position[k]));
+    m.largest = std::max(m.largest, u);
+    m.rms += u * u;
+  }
+  m.rms = std::sqrt(m.rms / static_cast<double>(before.particles.size()));
+  return m;
+}
+
+template <class Model>
+int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& source, double tolerance,
+                    const std::optional<double>& pressure, std::uint64_t max_steps, int threads,
+                    const std::string& format) {
+  EngineOptions engine_options;
+  engine_options.threads = threads;
+  std::optional<Engine<Model>> engine;
+  try {
+    engine.emplace(scene, engine_options);
+  } catch (const BlowUp& error) {
+    throw UsageError(a.file + ": " + error.what() + " (granmod's limit): are the units (--units) and radii right?");
+  }
+  const Measurement as_read = measure(*engine);
+  const bool balanced = backbone_balanced(as_read, tolerance);
+  ordered_json out = source;
+  out["contact_law"] = Model::name;
+  out["as_read"] = measurement_json(as_read);
+  out["as_read"]["balanced"] = balanced;
+  const bool relax = a.relax || pressure.has_value();
+  std::optional<Measurement> relaxed;
+  if (relax) {
+    RelaxOptions options;
+    options.tolerance = tolerance;
+    options.max_steps = max_steps;
+    options.target_pressure = pressure;
+    const auto start = std::chrono::steady_clock::now();
+    FireResult result;
+    try {
+      result = relax_to_balance(*engine, options);
+    } catch (const BlowUp& error) {
+      throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
+    }
+    relaxed = measure(*engine);
+    const Scene after = engine->snapshot();
+    const Moved m = moved(scene, after);
+    out["relaxation"] = {{"kind", pressure ? "stress-controlled, to p0" : "fixed cell"},
+                         {"p0", pressure ? ordered_json(*pressure) : ordered_json(nullptr)},
+                         {"tolerance", tolerance},
+                         {"steps", result.steps},
+                         {"converged", result.converged},
+                         {"wall_seconds", seconds_since(start)},
+                         {"largest_displacement", m.largest},
+                         {"rms_displacement", m.rms},
+                         {"volume_ratio", after.cell.volume() / scene.cell.volume()}};
+    out["relaxed"] = measurement_json(*relaxed);
+  }
+  try {
+    write_packing(a.out, measured(*engine), ordered_json{{"command", "import"}, {"result", out}}.dump());
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--out: ") + error.what());
+  }
+  if (format == "json") {
+    std::cout << out.dump(2) << '\n';
+  } else {
+    auto line = [](const char* label, const Measurement& m) {
+      std::cout << "  " << label << ": phi = " << rounded(m.solid_fraction, 6)
+                << ", Z = " << rounded(m.coordination.z, 5) << ", Z* = " << rounded(m.coordination.z_star, 5)
+                << ", rattlers " << rounded(m.coordination.rattler_fraction, 4) << ", p = " << rounded(m.pressure, 6)
+                << " Pa, q/p = " << rounded(m.deviatoric_over_p, 3) << ", largest unbalanced force "
+                << rounded(m.unbalanced_force_ratio, 3) << " of the mean contact force (torque "
+                << rounded(m.unbalanced_torque_ratio, 3) << ")\n";
+    };
+    std::cout << "imported " << scene.particles.size() << " spheres from " << a.file << " ("
+              << source["format"].get<std::string>() << ", units " << source["units"].get<std::string>() << "), law "
+              << Model::name << "\n";
+    if (source.contains("contacts")) {
+      const auto& c = source["contacts"];
+      std::cout << "  contacts from " << c["file"].get<std::string>() << ": " << c["entries"].get<std::size_t>()
+                << " rows, " << c["touching"].get<std::size_t>() << " touching here ("
+                << c["not_touching"].get<std::size_t>() << " not, " << c["duplicates"].get<std::size_t>()
+                << " listed twice); granmod finds " << as_read.contacts << "; " << c["springs"].get<std::size_t>()
+                << " tangential springs set";
+      if (c["springs"].get<std::size_t>() > 0) {
+        std::cout << " (" << c["beyond_coulomb"].get<std::size_t>() << " above mu_f P)";
+      }
+      if (c["has_forces"].get<bool>()) {
+        std::cout << "; normal forces differ from granmod's Hertz law by at most "
+                  << rounded(c["largest_normal_force_difference"].get<double>(), 3) << " of the mean";
+      }
+      std::cout << "\n";
+    }
+    line("as read", as_read);
+    if (!balanced) {
+      std::cout << "  NOT in static balance under granmod's law (tolerance " << exact(tolerance) << ")"
+                << (relax ? "" : ": --relax brings it to balance at this cell, --p0 P to a pressure P") << "\n";
+    } else {
+      std::cout << "  in static balance under granmod's law (tolerance " << exact(tolerance) << ")\n";
+    }
+    if (relaxed) {
+      const auto& r = out["relaxation"];
+      const double d = scene.material.elastic.diameter();  // the mean diameter
+      std::cout << "  relaxed (" << r["kind"].get<std::string>() << "): " << r["steps"].get<std::uint64_t>()
+                << " steps, " << rounded(r["wall_seconds"].get<double>(), 3) << " s, "
+                << (r["converged"].get<bool>() ? "balanced" : "NOT balanced within --max-steps") << "; moved at most "
+                << rounded(r["largest_displacement"].get<double>() / d, 3) << " d (rms "
+                << rounded(r["rms_displacement"].get<double>() / d, 3) << " d) besides the cell's change, volume x "
+                << rounded(r["volume_ratio"].get<double>(), 6) << "\n";
+      line("relaxed", *relaxed);
+    }
+    std::cout << "written to " << a.out << "\n";
+  }
+  if (relaxed && !out["relaxation"]["converged"].get<bool>()) {
+    std::cerr << "granmod import: the relaxation did not balance within --max-steps; the state reached is in " << a.out
+              << '\n';
+    return 1;
+  }
+  return 0;
+}
+
+int run_import(const ImportArguments& a) {
+  const std::string from = parse_choice("--from", a.from, {"auto", "lammps-data", "lammps-dump", "table"});
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
+  if (a.friction.empty()) {
+    throw UsageError(
+        "--friction: required (the Coulomb coefficient mu_f of the simulation that made the packing, "
+        ">= 0; 0 for frictionless)");
+  }
+  SceneChoices choices;
+  const double mu = parse_number("--shear-modulus", a.shear_modulus);
+  const double nu = parse_number("--poisson", a.poisson);
+  with_option("--shear-modulus", [&] { theory::Material(mu, 0.2, 1.0); });
+  with_option("--poisson", [&] { theory::Material(1.0, nu, 1.0); });
+  choices.friction = parse_number("--friction", a.friction);
+  with_option("--friction", [&] {
+    ContactParameters c;
+    c.friction = choices.friction;
+    validate_contact_parameters(c);
+  });
+  if (!a.density.empty()) {
+    choices.density = parse_number("--density", a.density);
+    if (!(*choices.density > 0)) throw UsageError("--density: must be > 0 kg/m^3, got '" + a.density + "'");
+  }
+  UnitsChoice units;
+  if (!a.units.empty()) with_option("--units", [&] { units.given = parse_lammps_units(a.units, "--units"); });
+  std::optional<long long> timestep;
+  if (!a.timestep.empty()) timestep = static_cast<long long>(parse_whole_number("--timestep", a.timestep, 0, 9e15));
+  const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
+  const std::uint64_t max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e12);
+  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  std::optional<double> pressure;
+  if (!a.pressure.empty()) {
+    pressure = parse_number("--p0", a.pressure);
+    if (!(*pressure > 0)) throw UsageError("--p0: must be > 0 Pa, got '" + a.pressure + "'");
+  }
+  const std::vector<std::string> columns = names(a.contact_columns);
+  if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
+  require_writable_file("--out", a.out);
+
+  const std::string file_format = from == "auto" ? detect_format(a.file) : from;
+  const ImportedParticles imported = read_particles(a, file_format, units, timestep);
+  double diameter_sum = 0.0;
+  for (double r : imported.particles.radius) diameter_sum += 2 * r;
+  choices.elastic = theory::Material(mu, nu, diameter_sum / static_cast<double>(imported.particles.size()));
+  Scene scene;
+  with_option(a.file, [&] { scene = scene_from(imported, choices); });
+  ordered_json source = {{"file", a.file},
+                         {"format", imported.format},
+                         {"units", imported.units},
+                         {"timestep", imported.timestep ? ordered_json(*imported.timestep) : ordered_json(nullptr)},
+                         {"atom_types", imported.atom_types},
+                         {"velocities", imported.has_velocities},
+                         {"angular_velocities", imported.has_angular_velocities},
+                         {"shear_modulus", mu},
+                         {"poisson", nu},
+                         {"density", scene.material.density},
+                         {"friction", choices.friction}};
+  if (!a.contacts.empty()) {
+    ImportedContacts contacts;
+    // A dump local of the same run: its snapshot at the particles' timestep where they have one.
+    const auto contact_timestep = timestep ? timestep : imported.timestep;
+    as_usage_error([&] {
+      contacts =
+          read_lammps_contacts(a.contacts, columns, {units.given ? units.given : std::nullopt}, contact_timestep);
+    });
+    SpringReport report;
+    as_usage_error([&] { report = set_springs(scene, contacts); });
+    ordered_json used = ordered_json::array();
+    for (const auto& c : contacts.columns) used.push_back(c);
+    source["contacts"] = {{"file", a.contacts},
+                          {"columns", used},
+                          {"has_forces", contacts.has_forces},
+                          {"entries", report.entries},
+                          {"touching", report.touching},
+                          {"not_touching", report.not_touching},
+                          {"duplicates", report.duplicates},
+                          {"springs", report.springs},
+                          {"beyond_coulomb", report.beyond_coulomb},
+                          {"largest_normal_force_difference", report.largest_normal_force_difference}};
+  }
+  return with_law(law_for_friction(choices.friction), [&](auto model) {
+    return import_with_law<decltype(model)>(a, scene, source, tolerance, pressure, max_steps, threads, format);
+  });
+}
+
+}  // namespace
+
+Command add_import_command(CLI::App& parent) {
+  auto a = std::make_shared<ImportArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "import",
+      "Read a packing another code wrote and write it as a granmod packing file: a LAMMPS (or\n"
+      "LIGGGHTS) data file of atom_style sphere, a LAMMPS dump custom snapshot (id, x y z or xs ys zs\n"
+      "or xu yu zu, radius or diameter; vx vy vz, omegax omegay omegaz and mass where present), or a\n"
+      "plain x y z r table (YADE's export.text) with --cell. With --contacts, a LAMMPS dump local of\n"
+      "the contacts (compute property/local patom1 patom2 and compute pair/local force p1 p2 p3):\n"
+      "each contact's tangential spring is set to carry the force it lists. Reports phi, Z, Z*,\n"
+      "rattlers, p, q/p and the largest unbalanced force under granmod's Hertz-Mindlin law, and with\n"
+      "--relax (fixed cell) or --p0 (stress-controlled) brings the state to static balance first.");
+  app->add_option("FILE", a->file, "The packing to read")->required();
+  app->add_option("--out", a->out, "Packing file to write (required)");
+  app->add_option("--from", a->from, "auto, lammps-data, lammps-dump or table")->capture_default_str();
+  app->add_option("--contacts", a->contacts,
+                  "A LAMMPS dump local of the contacts (its last snapshot, or the one at the particles' timestep)");
+  app->add_option("--contact-columns", a->contact_columns,
+                  "The dump local's columns for patom1,patom2[,force,p1,p2,p3]; default by position (after an\n"
+                  "index column): 2 columns are the ids, 6 the ids then force p1 p2 p3");
+  app->add_option("--units", a->units,
+                  "LAMMPS unit style of the numbers: si, cgs, micro or nano; default what the file says, else si");
+  app->add_option("--timestep", a->timestep, "The dump's snapshot at this timestep; default its last");
+  app->add_option("--cell", a->cell, "For a table: the periodic cell, LX,LY,LZ or ax,ay,az,bx,by,bz,cx,cy,cz (m)");
+  app->add_option("--origin", a->origin, "For a table: the cell's corner (m)")->capture_default_str();
+  app->add_option("--shear-modulus", a->shear_modulus, "Grains' shear modulus mu in Pa (the paper's glass)")
+      ->capture_default_str();
+  app->add_option("--poisson", a->poisson, "Grains' Poisson ratio nu, in (-1, 0.5)")->capture_default_str();
+  app->add_option("--density", a->density, "Grain density in kg/m^3; default the file's, else 2500");
+  app->add_option("--friction", a->friction, "Coulomb friction mu_f of the packing's contacts, in [0, 100] (required)");
+  app->add_flag("--relax", a->relax, "Relax to static balance at the file's cell (FIRE) before writing");
+  app->add_option("--p0", a->pressure,
+                  "Relax to static balance under this isotropic pressure in Pa (the cell moves too)");
+  app->add_option("--tolerance", a->tolerance,
+                  "Balance: largest net force (and torque / R) on a backbone particle over the mean contact force")
+      ->capture_default_str();
+  app->add_option("--max-steps", a->max_steps, "Relaxation steps allowed")->capture_default_str();
+  app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
+  app->add_option("--format", a->format, "table or json (one object on stdout)")->capture_default_str();
+  return {app, [a] { return run_import(*a); }};
+}
+
+}  // namespace granmod::cli

@@ -141,13 +141,16 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   const auto states_r = contact_states(engine, geometry, true);
   const Scene at_reference = engine.snapshot();
   const Mat3 forward = displacement_gradient(options.mode, strain);
+  if (options.keep_states) result.states = ProbeStates{{at_reference, engine.contacts()}, {}, {}, forward};
   result.forward = stage(forward);
   const auto states_f = contact_states(engine, geometry, false);
+  if (options.keep_states) result.states->forward = measured(engine);
   // The backward increment undoes the forward one exactly: (I + b)(I + f) = I needs b = -f (I+f)^-1.
   Mat3 undo = inverse(Mat3::identity() + forward);
   undo = undo + (-1.0) * Mat3::identity();
   result.backward = stage(undo);
   const auto states_b = contact_states(engine, geometry, false);
+  if (options.keep_states) result.states->backward = measured(engine);
   stats::IrreversibilityOptions irreversibility_options;
   irreversibility_options.relative_floor = options.relative_floor;
   result.irreversibility = stats::irreversibility(states_r, states_f, states_b, irreversibility_options);

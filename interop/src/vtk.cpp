@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
 
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/coordination.hpp"
@@ -162,6 +163,20 @@ std::vector<std::string> write_vtk_state(const std::string& folder, const VtkSta
   io::write_file_atomically(folder + "/" + names[1], contacts_file(s));
   io::write_file_atomically(folder + "/" + names[2], cell_file(s.state->scene.cell));
   return names;
+}
+
+Displacements displacements(const dem::Scene& from, const dem::Scene& to) {
+  const auto& a = from.particles;
+  const auto& b = to.particles;
+  if (a.size() != b.size()) throw std::invalid_argument("displacements: the states have different particle counts");
+  const dem::Mat3 affine = to.cell.lattice() * from.cell.inverse_lattice();
+  Displacements d;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.id[i] != b.id[i]) throw std::invalid_argument("displacements: the states list their particles differently");
+    d.total.push_back(to.cell.minimum_image(b.position[i] - a.position[i]));
+    d.non_affine.push_back(to.cell.minimum_image(b.position[i] - affine * a.position[i]));
+  }
+  return d;
 }
 
 void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps) {

@@ -32,6 +32,19 @@ grep -q "linear_response" "$work/ladder.out" || fail "ladder: no linear_response
 "$granmod" export-vtk "$work/relaxed.json" --out "$work/vtk" >/dev/null || fail "export-vtk: status $?"
 /usr/bin/python3 "$here/check_vtk.py" "$work/relaxed.json" "$work/vtk" relaxed || fail "export-vtk: the files"
 
+"$granmod" probe "$work/relaxed.json" --mode shear --vtk "$work/probe_vtk" >"$work/probe.out" \
+  || fail "probe --vtk: status $?"
+/usr/bin/python3 - "$work/probe_vtk" <<'PY' || fail "probe --vtk: the files"
+import sys, xml.etree.ElementTree as ET
+folder = sys.argv[1]
+steps = ET.parse(f"{folder}/relaxed_probe.pvd").getroot().findall("Collection/DataSet")
+assert sorted({d.get("timestep") for d in steps}) == ["0", "1", "2"] and len(steps) == 9, steps
+for state in "FB":
+    names = [a.get("Name") for a in ET.parse(f"{folder}/relaxed_{state}_particles.vtp").getroot().find("PolyData/Piece/PointData")]
+    assert "displacement" in names and "non_affine_displacement" in names, names
+PY
+expect_usage_error --vtk probe "$work/relaxed.json" --linear --vtk "$work/probe_vtk"
+
 # To a pressure: the stress-controlled relaxation.
 "$granmod" import "$data/lammps_scaled.dump" --friction 0.3 --p0 1e6 --out "$work/p0.json" --format json \
   >"$work/p0.out" || fail "import --p0: status $?"

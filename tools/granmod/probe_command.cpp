@@ -1,6 +1,7 @@
 // granmod probe: forward-backward strain increments on a packing (SPEC 5): modulus, zeta, chi.
 #include <unistd.h>
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -14,6 +15,8 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/errors.hpp"
+#include "atomic_file.hpp"
+#include "granmod/interop/vtk.hpp"
 #include "probe_reports.hpp"
 
 namespace granmod::cli {
@@ -35,6 +38,7 @@ struct ProbeArguments {
   bool quiet = false;
   std::string solver = "auto";
   std::string format = "table";
+  std::string vtk;
 };
 
 LinearResponseOptions linear_options(const ProbeArguments& a) {
@@ -186,14 +190,38 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   return 0;
 }
 
+// R, F and B as ParaView files, F and B with each particle's displacement from R and its
+// non-affine part; returns the collection's path.
+std::string write_probe_vtk(const std::string& folder, const std::string& file, const ProbeStates& states) {
+  const std::string stem = std::filesystem::path(file).stem().string();
+  const auto forward = interop::displacements(states.reference.scene, states.forward.scene);
+  const auto backward = interop::displacements(states.reference.scene, states.backward.scene);
+  std::vector<std::vector<std::string>> steps;
+  try {
+    steps.push_back(interop::write_vtk_state(folder, {stem + "_R", &states.reference, {}, {}}));
+    steps.push_back(interop::write_vtk_state(folder, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
+    steps.push_back(
+        interop::write_vtk_state(folder, {stem + "_B", &states.backward, backward.total, backward.non_affine}));
+    interop::write_vtk_collection(folder + "/" + stem + "_probe.pvd", steps);
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--vtk: ") + error.what());
+  }
+  return folder + "/" + stem + "_probe.pvd";
+}
+
 int run_probe_command(const ProbeArguments& a) {
   const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear", "tensor"});
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.linear && a.ladder) throw UsageError("--linear and --ladder: choose one");
+  if (!a.vtk.empty() && (a.linear || a.ladder || mode == "tensor")) {
+    throw UsageError("--vtk: the states R, F and B of a volume or shear probe (not with --linear, --ladder or tensor)");
+  }
+  if (!a.vtk.empty()) require_writable_folder("--vtk", a.vtk);
   if (a.linear) return run_linear_response(a, format);
   if (a.ladder) return run_ladder_command(a, format);
   if (mode == "tensor") return run_tensor_probe_command(a, format);
-  const ProbeOptions options = probe_options(a, mode);
+  ProbeOptions options = probe_options(a, mode);
+  options.keep_states = !a.vtk.empty();
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   ProbeResult result;
@@ -208,6 +236,7 @@ int run_probe_command(const ProbeArguments& a) {
                        {"friction", result.friction_model},
                        {"central_difference", options.central_difference},
                        {"granmod_version", GRANMOD_VERSION}};
+  if (result.states) out["vtk"] = write_probe_vtk(a.vtk, a.file, *result.states);
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
   } else {
@@ -221,6 +250,7 @@ int run_probe_command(const ProbeArguments& a) {
               << "  contacts: " << z.reference << " in R, " << z.zeta.left_out << " left out, " << z.gained
               << " gained, " << z.lost << " lost; steps F " << result.forward.steps << ", B " << result.backward.steps
               << "\n";
+    if (result.states) std::cout << "  ParaView: " << out["vtk"].get<std::string>() << " (R, F, B)\n";
   }
   if (!converged) {
     return report_unconverged();
@@ -270,6 +300,10 @@ Command add_probe_command(CLI::App& parent) {
                   "(cholmod-minres). --threads sets the BLAS threads of the factorisation")
       ->capture_default_str();
   app->add_option("--format", a->format, "table or json")->capture_default_str();
+  app->add_option("--vtk", a->vtk,
+                  "Write the states R, F and B as ParaView files into this folder (as export-vtk, plus each\n"
+                  "particle's displacement from R and its non-affine part, x - (I + grad u) x_R), with\n"
+                  "NAME_probe.pvd stepping through them");
   return {app, [a] { return run_probe_command(*a); }};
 }
 

@@ -27,6 +27,7 @@ struct ProbeOptions {
   int threads = 1;
   bool central_difference = false;  // also relax -strain from R: removes the Hertz curvature
   double relative_floor = 1e-3;     // for zeta and chi (stats::IrreversibilityOptions)
+  bool keep_states = false;         // return R, F and B themselves (ProbeResult::states)
 };
 
 struct ProbeStage {
@@ -34,6 +35,13 @@ struct ProbeStage {
   std::uint64_t steps;
   double seconds;
   bool converged;
+};
+
+/// The probe's three states with their contacts, particles in one order (the engine's), and
+/// the increment applied to R: F's cell is (I + forward_gradient) times R's, B's is R's.
+struct ProbeStates {
+  MeasuredScene reference, forward, backward;
+  Mat3 forward_gradient;
 };
 
 struct ProbeResult {
@@ -46,6 +54,7 @@ struct ProbeResult {
   stats::Irreversibility irreversibility;  // zeta (contact displacements), chi (contact forces)
   Measurement reference_measurement;
   std::string friction_model;  // what the probe used instead of the file's friction
+  std::optional<ProbeStates> states;  // with ProbeOptions::keep_states
 };
 
 /// Throws granmod::InvalidArgument for a bad strain or an empty packing, BlowUp if the physics

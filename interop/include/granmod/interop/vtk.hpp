@@ -29,6 +29,14 @@ struct VtkState {
 /// Throws std::runtime_error when a file cannot be written.
 std::vector<std::string> write_vtk_state(const std::string& folder, const VtkState& state);
 
+/// Each particle's displacement from `from` to `to` (the same particles in the same order, as a
+/// probe's states are), and its part beyond the cells' affine map: x_to - H_to H_from^-1 x_from,
+/// both by the minimum image in `to`'s cell.
+struct Displacements {
+  std::vector<dem::Vec3> total, non_affine;
+};
+Displacements displacements(const dem::Scene& from, const dem::Scene& to);
+
 /// A ParaView collection: `steps[k]` are the files (relative to the .pvd's folder) of step k,
 /// each its own part.
 void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps);

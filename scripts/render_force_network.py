@@ -1,0 +1,118 @@
+"""Renders a packing's force network from the files `granmod export-vtk` writes, off screen, to
+a PNG: contacts as tubes whose radius and colour follow the normal force, spheres faint, the
+periodic cell's edges. Needs Debian's python3-vtk9 (apt-get install python3-vtk9).
+
+usage: /usr/bin/python3 scripts/render_force_network.py FOLDER NAME OUT.png [--size 900]"""
+import argparse
+
+import vtk
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("folder")
+parser.add_argument("name", help="the file stem export-vtk used (NAME_particles.vtp, ...)")
+parser.add_argument("out", help="PNG to write")
+parser.add_argument("--size", type=int, default=900, help="image width and height in pixels")
+args = parser.parse_args()
+
+
+def read(part):
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(f"{args.folder}/{args.name}_{part}.vtp")
+    reader.Update()
+    return reader.GetOutput()
+
+
+particles, contacts, cell = read("particles"), read("contacts"), read("cell")
+forces = contacts.GetCellData().GetArray("normal_force")
+low, high = forces.GetRange()
+mean = sum(forces.GetValue(k) for k in range(forces.GetNumberOfTuples())) / max(1, forces.GetNumberOfTuples())
+radius = particles.GetPointData().GetArray("radius").GetValue(0)
+
+# Tubes: the force per contact moved to its end points, so the tube filter can vary the radius.
+to_points = vtk.vtkCellDataToPointData()
+to_points.SetInputData(contacts)
+to_points.PassCellDataOn()
+tubes = vtk.vtkTubeFilter()
+tubes.SetInputConnection(to_points.GetOutputPort())
+tubes.SetInputArrayToProcess(0, 0, 0, vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, "normal_force")
+tubes.SetVaryRadiusToVaryRadiusByAbsoluteScalar()
+tubes.SetRadius(0.02 * radius)
+tubes.SetNumberOfSides(12)
+scale = vtk.vtkArrayCalculator()  # tube radius: 0.15 R at the mean force, in proportion
+scale.SetInputConnection(to_points.GetOutputPort())
+scale.SetAttributeTypeToPointData()
+scale.AddScalarArrayName("normal_force")
+scale.SetFunction(f"normal_force*{0.15 * radius / mean}")
+scale.SetResultArrayName("tube_radius")
+tubes.SetInputConnection(scale.GetOutputPort())
+tubes.SetInputArrayToProcess(0, 0, 0, vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, "tube_radius")
+lookup = vtk.vtkLookupTable()
+lookup.SetHueRange(0.65, 0.0)
+lookup.SetTableRange(0, 2.5 * mean)
+lookup.Build()
+tube_mapper = vtk.vtkPolyDataMapper()
+tube_mapper.SetInputConnection(tubes.GetOutputPort())
+tube_mapper.SetScalarModeToUsePointFieldData()
+tube_mapper.SelectColorArray("normal_force")
+tube_mapper.SetLookupTable(lookup)
+tube_mapper.UseLookupTableScalarRangeOn()
+tube_actor = vtk.vtkActor()
+tube_actor.SetMapper(tube_mapper)
+
+sphere = vtk.vtkSphereSource()
+sphere.SetRadius(1.0)
+sphere.SetThetaResolution(16)
+sphere.SetPhiResolution(12)
+glyphs = vtk.vtkGlyph3D()
+glyphs.SetInputData(particles)
+glyphs.SetSourceConnection(sphere.GetOutputPort())
+glyphs.SetInputArrayToProcess(0, 0, 0, vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, "radius")
+glyphs.SetScaleModeToScaleByScalar()
+glyphs.SetScaleFactor(1.0)
+sphere_mapper = vtk.vtkPolyDataMapper()
+sphere_mapper.SetInputConnection(glyphs.GetOutputPort())
+sphere_mapper.ScalarVisibilityOff()
+sphere_actor = vtk.vtkActor()
+sphere_actor.SetMapper(sphere_mapper)
+sphere_actor.GetProperty().SetColor(0.85, 0.85, 0.85)
+sphere_actor.GetProperty().SetOpacity(0.12)
+
+cell_mapper = vtk.vtkPolyDataMapper()
+cell_mapper.SetInputData(cell)
+cell_actor = vtk.vtkActor()
+cell_actor.SetMapper(cell_mapper)
+cell_actor.GetProperty().SetColor(0.2, 0.2, 0.2)
+cell_actor.GetProperty().SetLineWidth(2)
+
+bar = vtk.vtkScalarBarActor()
+bar.SetLookupTable(lookup)
+bar.SetTitle("normal force (N)")
+bar.SetUnconstrainedFontSize(True)
+bar.GetTitleTextProperty().SetFontSize(20)
+bar.GetLabelTextProperty().SetFontSize(18)
+bar.SetNumberOfLabels(4)
+bar.GetTitleTextProperty().SetColor(0, 0, 0)
+bar.GetLabelTextProperty().SetColor(0, 0, 0)
+bar.SetWidth(0.08)
+bar.SetHeight(0.5)
+
+renderer = vtk.vtkRenderer()
+renderer.SetBackground(1, 1, 1)
+for actor in (sphere_actor, tube_actor, cell_actor, bar):
+    renderer.AddActor(actor)
+renderer.GetActiveCamera().Azimuth(30)
+renderer.GetActiveCamera().Elevation(20)
+renderer.ResetCamera()
+window = vtk.vtkRenderWindow()
+window.SetOffScreenRendering(1)
+window.SetSize(args.size, args.size)
+window.AddRenderer(renderer)
+window.Render()
+image = vtk.vtkWindowToImageFilter()
+image.SetInput(window)
+image.Update()
+writer = vtk.vtkPNGWriter()
+writer.SetFileName(args.out)
+writer.SetInputConnection(image.GetOutputPort())
+writer.Write()
+print(f"wrote {args.out}: {contacts.GetNumberOfCells()} contacts, forces {low:.3g} to {high:.3g} N")

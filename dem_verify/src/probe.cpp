@@ -115,6 +115,13 @@ constexpr const char* no_slip_model = "no sliding: Hertz-Mindlin without the Cou
 
 }  // namespace
 
+double default_probe_strain(const Scene& scene, ProbeMode mode) {
+  Engine<HertzMindlinNoSlip> engine(scene, {});
+  const Measurement r = measure(engine);
+  if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+  return default_strain(engine, r, mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
+}
+
 ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options) {
   EngineOptions engine_options;
   engine_options.threads = options.threads;

@@ -4,3 +4,5 @@ target_compile_definitions(test_interop PRIVATE GRANMOD_INTEROP_DATA="${CMAKE_CU
 granmod_warnings(test_interop)
 catch_discover_tests(test_interop TEST_PREFIX "interop/")
 add_test(NAME interop/import_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_import_cli.sh $<TARGET_FILE:granmod>)
+add_test(NAME interop/lammps_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lammps_probe.sh $<TARGET_FILE:granmod>)
+set_tests_properties(interop/lammps_probe PROPERTIES SKIP_RETURN_CODE 77)

@@ -74,5 +74,9 @@ expect_usage_error "atomic.data:9: Atoms: atom style 'atomic'" import "$work/ato
 expect_usage_error "not a dump local file" import "$data/lammps_atoms.dump" --contacts "$data/lammps_atoms.dump" --friction 0.3 \
   --out "$work/bad.json" 2>/dev/null
 [ -e "$work/bad.json" ] && fail "a refused import wrote its --out"
+expect_usage_error --strain export-lammps "$work/relaxed.json" --out "$work/deck" --strain 1e-5
+expect_usage_error --probe export-lammps "$work/relaxed.json" --out "$work/deck" --probe tensor
+expect_usage_error --strain export-lammps "$work/relaxed.json" --out "$work/deck" --probe shear --strain 0.5
+expect_usage_error probe.json import-probe "$work/nonexistent"
 expect_usage_error nonexistent export-vtk "$work/nonexistent.json" --out "$work/vtk2"
 finish import

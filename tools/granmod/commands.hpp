@@ -17,6 +17,7 @@ Command add_advance_command(CLI::App& parent);
 Command add_export_lammps_command(CLI::App& parent);
 Command add_import_command(CLI::App& parent);
 Command add_export_vtk_command(CLI::App& parent);
+Command add_import_probe_command(CLI::App& parent);
 Command add_probe_command(CLI::App& parent);
 Command add_sweep_command(CLI::App& parent);
 

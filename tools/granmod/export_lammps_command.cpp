@@ -3,6 +3,8 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "atomic_file.hpp"
@@ -10,6 +12,7 @@
 #include "commands.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
 
@@ -24,6 +27,10 @@ struct ExportArguments {
   std::string dt;
   std::string steps = "1000";
   std::string style = "granular";
+  std::string probe;
+  std::string strain;
+  std::string tolerance = "1e-4";
+  std::string max_steps = "2e6";
 };
 
 // LAMMPS wants a = (lx,0,0), b = (xy,ly,0), c = (xz,yz,lz): rotate the cell and every vector
@@ -55,8 +62,78 @@ LammpsFrame lammps_frame(const Cell& cell) {
   return f;
 }
 
+// The strain probe (SPEC 5) as LAMMPS runs it: the deck relaxes the file's state at its cell
+// (R), applies the increment to the box and every particle, relaxes (F), puts the box back,
+// relaxes (B), and dumps each state for `granmod import-probe`.
+struct ProbeDeck {
+  std::string mode;  // volume or shear
+  double strain;     // compression positive
+  double tolerance;
+  long long max_steps;
+};
+
+// The increment, applied to the box and every particle. Volume e: every edge and tilt scaled by
+// 1 - e/3 with the particles remapped (an isotropic strain moves contact points along their
+// normals only, so no tangential spring needs loading). Shear g: the simple shear x -> x - g y
+// (granmod's symmetric shear plus a rotation by g/2) done as motion, over `shear_steps` steps of
+// the affine velocity field with the box deformed alongside (fix deform remap v), because
+// pair granular loads its tangential springs from relative velocities only: a remap would move
+// the particles and leave the springs as they were. `undo` applies the opposite increment.
+constexpr int shear_steps = 10;
+
+std::string strain_increment(const LammpsFrame& f, const ProbeDeck& probe, double dt, bool undo) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  if (probe.mode == "volume") {
+    const double s = undo ? 1.0 : 1 - probe.strain / 3;
+    out << "change_box all x final 0 " << s * f.lx << " y final 0 " << s * f.ly << " z final 0 " << s * f.lz
+        << " xy final " << s * f.xy << " xz final " << s * f.xz << " yz final " << s * f.yz << " remap units box\n";
+  } else {
+    const double g = undo ? -probe.strain : probe.strain;
+    out << "velocity all ramp vx 0 " << -g * f.ly / (shear_steps * dt) << " y 0 " << f.ly << " sum no units box\n"
+        << "fix increment all deform 1 xy delta " << -g * f.ly << " xz delta " << -g * f.yz << " remap v\n"
+        << "run " << shear_steps << "\nunfix increment\nvelocity all set 0 0 0\nset group all omega 0 0 0\n";
+  }
+  return out.str();
+}
+
+// One relaxation to balance and the state's dumps (written during a run of no steps: a local
+// compute is current only within a run).
+std::string relaxed_stage(const std::string& stage, const ProbeDeck& probe) {
+  std::ostringstream out;
+  out << std::setprecision(17) << "# state " << stage << "\n"
+      << "fix halt all halt 50 v_unbalanced < " << 0.5 * probe.tolerance
+      << " error continue  # half: the state once its velocities are zeroed\n"
+      << "run " << probe.max_steps << "\n"
+      << "unfix halt\n"
+      << "velocity all set 0 0 0\nset group all omega 0 0 0\n"
+      << "dump atoms_" << stage << " all custom 1 " << stage
+      << "_atoms.dump id type x y z radius vx vy vz omegax omegay omegaz\n"
+      << "dump_modify atoms_" << stage << " format float %.17g\n"
+      << "dump contacts_" << stage << " all local 1 " << stage
+      << "_contacts.dump c_ids[1] c_ids[2] c_forces[1] c_forces[2] c_forces[3] c_forces[4]\n"
+      << "dump_modify contacts_" << stage << " format float %.17g\n"
+      << "run 0\nundump atoms_" << stage << "\nundump contacts_" << stage << "\n"
+      << "print \"" << stage << " $(step) $(v_unbalanced:%.6g)\" append probe_stages.txt screen yes\n";
+  return out.str();
+}
+
 int run_export(const ExportArguments& a) {
   const std::string style = parse_choice("--style", a.style, {"granular", "gran/hertz/history"});
+  std::optional<ProbeDeck> probe;
+  if (!a.probe.empty()) {
+    probe = ProbeDeck{parse_choice("--probe", a.probe, {"volume", "shear"}), 0.0,
+                      parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)"),
+                      static_cast<long long>(parse_whole_number("--max-steps", a.max_steps, 1, 1e12))};
+    if (!a.strain.empty()) {
+      probe->strain = parse_number("--strain", a.strain);
+      if (probe->strain == 0 || std::abs(probe->strain) >= 0.1) {
+        throw UsageError("--strain: must be non-zero with |strain| < 0.1, got '" + a.strain + "'");
+      }
+    }
+  } else if (!a.strain.empty()) {
+    throw UsageError("--strain: only with --probe");
+  }
   const double steps = parse_number("--steps", a.steps);
   if (steps < 1 || steps != std::floor(steps))
     throw UsageError("--steps: must be a whole number >= 1, got '" + a.steps + "'");
@@ -72,6 +149,11 @@ int run_export(const ExportArguments& a) {
     if (!(dt > 0)) throw UsageError("--dt: must be > 0 s, got '" + a.dt + "'");
   }
   require_writable_folder("--out", a.out_dir);
+  if (probe && probe->strain == 0) {
+    with_option(a.file, [&] {
+      probe->strain = default_probe_strain(scene, probe->mode == "volume" ? ProbeMode::volume : ProbeMode::shear);
+    });
+  }
   const LammpsFrame frame = lammps_frame(scene.cell);
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;
   const auto& p = scene.particles;
@@ -127,9 +209,55 @@ int run_export(const ExportArguments& a) {
         << "thermo_style custom step atoms ke press\nthermo " << static_cast<long long>(steps) << "\n"
         << "run " << static_cast<long long>(steps) << "\n";
   }
+  std::ostringstream probe_deck, probe_json;
+  if (probe) {
+    std::ostringstream& out = probe_deck;
+    out << std::setprecision(17);
+    out << "# LAMMPS probe deck written by granmod " << GRANMOD_VERSION << " for " << a.file << "\n"
+        << "# The strain probe of granmod probe --mode " << probe->mode << " --strain " << probe->strain
+        << " (SPEC 5): the file's state relaxed at its\n"
+        << "# cell (R), the increment applied to the box and every particle, relaxed (F), the opposite\n"
+        << "# increment, relaxed (B) (volume: change_box ... remap; shear: the simple shear x -> x - g y as\n"
+        << "# motion, so that the tangential springs load). Nothing slides (mu_f 10, far above |T|/P). Each relaxation "
+           "is damped dynamics\n"
+        << "# (tsuji contact damping, restitution 0.2) until the largest net force, and torque / R, over the mean\n"
+        << "# contact force is below " << probe->tolerance << ". LAMMPS starts with zero tangential springs, so R is "
+        << "LAMMPS's own\n# balanced state next to the file's. Run: mpirun -np 4 lmp -in in.probe; then granmod "
+        << "import-probe .\n"
+        << "units si\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+        << "read_data packing.data\n"
+        << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
+        << "pair_style granular\n"
+        << "pair_coeff * * hertz/material " << young << " 0.2 " << nu
+        << " tangential mindlin/force NULL 1.0 10 damping tsuji\n"
+        << "fix integrate all nve/sphere\n"
+        << "timestep " << dt << "\n"
+        << "compute ids all property/local patom1 patom2\n"
+        << "compute forces all pair/local force p1 p2 p3 cutoff radius\n"
+        << "compute mean_force all reduce ave c_forces[1]\n"
+        << "variable force atom sqrt(fx*fx+fy*fy+fz*fz)\n"
+        << "compute spin all property/atom tqx tqy tqz radius\n"
+        << "variable torque atom sqrt(c_spin[1]^2+c_spin[2]^2+c_spin[3]^2)/c_spin[4]\n"
+        << "compute largest_force all reduce max v_force\n"
+        << "compute largest_torque all reduce max v_torque\n"
+        << "variable unbalanced equal "
+           "(c_largest_force+c_largest_torque+abs(c_largest_force-c_largest_torque))/2/c_mean_force\n"
+        << "thermo_style custom step ke press c_mean_force v_unbalanced\nthermo 10000\n"
+        << "shell rm -f probe_stages.txt\n"
+        << relaxed_stage("R", *probe) << strain_increment(frame, *probe, dt, false) << relaxed_stage("F", *probe)
+        << strain_increment(frame, *probe, dt, true) << relaxed_stage("B", *probe);
+    probe_json << std::setprecision(17) << "{\"mode\": \"" << probe->mode << "\", \"strain\": " << probe->strain
+               << ", \"tolerance\": " << probe->tolerance << ", \"shear_modulus\": " << mu << ", \"poisson\": " << nu
+               << ", \"density\": " << scene.material.density << ", \"source\": " << nlohmann::json(a.file).dump()
+               << ", \"granmod_version\": \"" << GRANMOD_VERSION << "\"}\n";
+  }
   try {
     io::write_file_atomically(a.out_dir + "/packing.data", data_file.str());
     io::write_file_atomically(a.out_dir + "/in.granmod", deck.str());
+    if (probe) {
+      io::write_file_atomically(a.out_dir + "/in.probe", probe_deck.str());
+      io::write_file_atomically(a.out_dir + "/probe.json", probe_json.str());
+    }
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }
@@ -137,6 +265,11 @@ int run_export(const ExportArguments& a) {
             << ", dt = " << exact(dt) << " s, " << static_cast<long long>(steps) << " steps"
             << (triclinic ? ", triclinic cell" : "") << ")\n"
             << "run: cd " << a.out_dir << " && lmp -in in.granmod\n";
+  if (probe) {
+    std::cout << "probe deck: " << a.out_dir << "/in.probe (" << probe->mode << ", strain " << exact(probe->strain)
+              << ", balance " << exact(probe->tolerance) << "); run: cd " << a.out_dir
+              << " && mpirun -np 2 lmp -in in.probe, then granmod import-probe " << a.out_dir << "\n";
+  }
   return 0;
 }
 
@@ -155,6 +288,16 @@ Command add_export_lammps_command(CLI::App& parent) {
   app->add_option("--steps", a->steps, "Steps in the input script's run")->capture_default_str();
   app->add_option("--style", a->style, "granular (hertz/material + mindlin/force) or gran/hertz/history")
       ->capture_default_str();
+  app->add_option("--probe", a->probe,
+                  "Also write in.probe and probe.json: the strain probe (volume or shear) run by LAMMPS, its\n"
+                  "states R, F, B dumped for granmod import-probe");
+  app->add_option(
+      "--strain", a->strain,
+      "The probe's compression-positive strain; default the size that changes the stress by about 1 % of p");
+  app->add_option("--tolerance", a->tolerance,
+                  "The probe's balance: largest net force (and torque / R) / mean contact force")
+      ->capture_default_str();
+  app->add_option("--max-steps", a->max_steps, "Steps allowed per relaxation in the probe deck")->capture_default_str();
   return {app, [a] { return run_export(*a); }};
 }
 

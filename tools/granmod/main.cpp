@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
       granmod::cli::add_pack_command(app),          granmod::cli::add_advance_command(app),
       granmod::cli::add_export_lammps_command(app), granmod::cli::add_probe_command(app),
       granmod::cli::add_sweep_command(app),         granmod::cli::add_import_command(app),
-      granmod::cli::add_export_vtk_command(app)};
+      granmod::cli::add_export_vtk_command(app),    granmod::cli::add_import_probe_command(app)};
 
   std::string command_name = "granmod";
   try {

@@ -8,15 +8,15 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
-#include "granmod/theory/errors.hpp"
-#include "atomic_file.hpp"
 #include "granmod/interop/vtk.hpp"
+#include "granmod/theory/errors.hpp"
 #include "probe_reports.hpp"
 
 namespace granmod::cli {
@@ -199,7 +199,8 @@ std::string write_probe_vtk(const std::string& folder, const std::string& file, 
   std::vector<std::vector<std::string>> steps;
   try {
     steps.push_back(interop::write_vtk_state(folder, {stem + "_R", &states.reference, {}, {}}));
-    steps.push_back(interop::write_vtk_state(folder, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
+    steps.push_back(
+        interop::write_vtk_state(folder, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
     steps.push_back(
         interop::write_vtk_state(folder, {stem + "_B", &states.backward, backward.total, backward.non_affine}));
     interop::write_vtk_collection(folder + "/" + stem + "_probe.pvd", steps);

@@ -53,9 +53,13 @@ struct ProbeResult {
   std::optional<ProbeStage> reverse;       // R relaxed at -strain, for the central difference
   stats::Irreversibility irreversibility;  // zeta (contact displacements), chi (contact forces)
   Measurement reference_measurement;
-  std::string friction_model;  // what the probe used instead of the file's friction
+  std::string friction_model;         // what the probe used instead of the file's friction
   std::optional<ProbeStates> states;  // with ProbeOptions::keep_states
 };
+
+/// The strain run_probe takes when none is given: the size that changes the stress of `scene`
+/// by about 1 % of p (from the affine moduli of its contact network).
+double default_probe_strain(const Scene& scene, ProbeMode mode);
 
 /// Throws granmod::InvalidArgument for a bad strain or an empty packing, BlowUp if the physics
 /// breaks down.

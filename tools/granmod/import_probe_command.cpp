@@ -1,0 +1,205 @@
+// granmod import-probe: the strain probe that LAMMPS ran from an export-lammps --probe deck, read
+// back: the states R, F and B from their dumps (the springs carrying LAMMPS's tangential
+// forces), the modulus from their stresses and chi from their contact forces, as granmod's own
+// probe computes them.
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/probe.hpp"
+#include "granmod/interop/import.hpp"
+#include "granmod/interop/lammps.hpp"
+#include "granmod/stats/irreversibility.hpp"
+#include "granmod/theory/errors.hpp"
+#include "pack_run.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+
+struct ImportProbeArguments {
+  std::string folder;
+  std::string threads = "1";
+  bool compare = false;
+  std::string format = "table";
+};
+
+struct LammpsState {
+  Scene scene;
+  Mat3 stress;
+  Measurement measurement;
+  std::vector<stats::ContactState> contacts;  // centres only: LAMMPS's dumps have no rotations
+  long long step = 0;
+  double lammps_unbalanced = 0;
+};
+
+LammpsState read_state(const std::string& folder, const std::string& stage, const nlohmann::json& probe) {
+  LammpsState s;
+  interop::ImportedParticles particles;
+  interop::ImportedContacts contacts;
+  as_usage_error([&] {
+    particles = interop::read_lammps_dump(folder + "/" + stage + "_atoms.dump");
+    contacts = interop::read_lammps_contacts(folder + "/" + stage + "_contacts.dump");
+  });
+  interop::SceneChoices choices;
+  double diameter = 0;
+  for (double r : particles.particles.radius) diameter += 2 * r / static_cast<double>(particles.particles.size());
+  with_option(folder + "/probe.json", [&] {
+    choices.elastic =
+        theory::Material(probe.at("shear_modulus").get<double>(), probe.at("poisson").get<double>(), diameter);
+    choices.density = probe.at("density").get<double>();
+  });
+  choices.friction = 100;  // springs kept; the engine below runs the probe's no-slip law
+  as_usage_error([&] {
+    s.scene = interop::scene_from(particles, choices);
+    interop::set_springs(s.scene, contacts);
+  });
+  const Engine<HertzMindlinNoSlip> engine(s.scene, {});
+  s.stress = engine.contact_stress();
+  s.measurement = measure(engine);
+  const auto& id = engine.particles().id;
+  for (const auto& c : engine.contacts()) {
+    // One orientation per pair (by id), so that the three states compare like with like.
+    const bool flip = id[c.first] > id[c.second];
+    const Vec3 l = flip ? -1.0 * c.branch : c.branch, f = flip ? -1.0 * c.force : c.force;
+    s.contacts.push_back({static_cast<std::size_t>(std::min(id[c.first], id[c.second])),
+                          static_cast<std::size_t>(std::max(id[c.first], id[c.second])),
+                          {l.x, l.y, l.z},
+                          {f.x, f.y, f.z}});
+  }
+  return s;
+}
+
+// The strain LAMMPS applied, from the cells (compression positive): volume -tr(grad u),
+// shear -(du_x/dy + du_y/dx), grad u = H_F H_R^-1 - I.
+double applied_strain(const std::string& mode, const Cell& from, const Cell& to) {
+  const Mat3 gradient = to.lattice() * from.inverse_lattice() + (-1.0) * Mat3::identity();
+  return mode == "volume" ? -gradient.trace() : -(gradient.m[0][1] + gradient.m[1][0]);
+}
+
+double modulus(const std::string& mode, const Mat3& from, const Mat3& to, double strain) {
+  if (mode == "volume") return (to.trace() - from.trace()) / 3 / strain;
+  // LAMMPS's xy is sum l_x f_y (granmod's m[1][0]); balanced states are symmetric to the tolerance.
+  return 0.5 * ((to.m[0][1] + to.m[1][0]) - (from.m[0][1] + from.m[1][0])) / strain;
+}
+
+int run_import_probe(const ImportProbeArguments& a) {
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  nlohmann::json probe;
+  {
+    std::ifstream in(a.folder + "/probe.json");
+    if (!in) throw UsageError(a.folder + "/probe.json: cannot read (written by granmod export-lammps --probe)");
+    try {
+      in >> probe;
+    } catch (const nlohmann::json::exception& error) {
+      throw UsageError(a.folder + "/probe.json: not JSON: " + error.what());
+    }
+  }
+  const std::string mode = probe.value("mode", "");
+  if (mode != "volume" && mode != "shear") throw UsageError(a.folder + "/probe.json: mode must be volume or shear");
+  const double strain = probe.value("strain", 0.0);
+  LammpsState r = read_state(a.folder, "R", probe), f = read_state(a.folder, "F", probe),
+              b = read_state(a.folder, "B", probe);
+  {
+    std::ifstream in(a.folder + "/probe_stages.txt");
+    std::string stage;
+    long long step;
+    double unbalanced;
+    while (in >> stage >> step >> unbalanced) {
+      LammpsState* s = stage == "R" ? &r : stage == "F" ? &f : stage == "B" ? &b : nullptr;
+      if (s) s->step = step, s->lammps_unbalanced = unbalanced;
+    }
+  }
+  stats::Irreversibility z;
+  with_option(a.folder, [&] { z = stats::irreversibility(r.contacts, f.contacts, b.contacts); });
+  const double applied = applied_strain(mode, r.scene.cell, f.scene.cell);
+  if (!(std::abs(applied - strain) <= 1e-6 * std::abs(strain))) {
+    throw UsageError(a.folder + ": the boxes of R and F differ by a strain of " + exact(applied) +
+                     ", probe.json says " + exact(strain) + ": are the dumps from this deck?");
+  }
+  const double lammps_modulus = modulus(mode, r.stress, f.stress, applied);
+  ordered_json out = {
+      {"folder", a.folder},
+      {"mode", mode},
+      {"strain", strain},
+      {"modulus", lammps_modulus},
+      {"modulus_kind", mode == "volume" ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma (simple shear)"},
+      {"chi", {{"mean_ratio", z.chi.mean_ratio}, {"ratio_of_sums", z.chi.ratio_of_sums}}},
+      {"zeta_centres",
+       {{"mean_ratio", z.zeta.mean_ratio},
+        {"ratio_of_sums", z.zeta.ratio_of_sums},
+        {"note",
+         "contact displacements from the centres only: LAMMPS's sphere dumps carry no "
+         "accumulated rotations, so granmod's zeta (centres and rotations) is not available"}}},
+      {"contacts", {{"reference", z.reference}, {"matched", z.matched}, {"lost", z.lost}, {"gained", z.gained}}},
+      {"steps", {{"R", r.step}, {"F", f.step - r.step}, {"B", b.step - f.step}}},
+      {"unbalanced_force_ratio",
+       {{"R", r.measurement.unbalanced_force_ratio},
+        {"F", f.measurement.unbalanced_force_ratio},
+        {"B", b.measurement.unbalanced_force_ratio}}},
+      {"R", measurement_json(r.measurement)}};
+  std::optional<ProbeResult> own;
+  if (a.compare) {
+    // granmod's own probe of the same R (LAMMPS's relaxed state, springs included), same strain.
+    ProbeOptions options;
+    options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
+    options.strain = strain;
+    options.threads = threads;
+    options.unbalanced_tolerance = probe.value("tolerance", 1e-4);
+    with_option(a.folder, [&] { own = run_probe(r.scene, options); });
+    out["granmod_probe"] = {{"modulus", own->modulus},
+                            {"relative_difference", lammps_modulus / own->modulus - 1},
+                            {"chi", own->irreversibility.chi.mean_ratio},
+                            {"zeta", own->irreversibility.zeta.mean_ratio}};
+  }
+  if (format == "json") {
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::cout << mode << " probe run by LAMMPS in " << a.folder << ": strain " << rounded(strain, 4) << ", "
+              << (mode == "volume" ? "bulk" : "shear") << " modulus " << rounded(lammps_modulus, 6) << " Pa\n"
+              << "  chi " << rounded(z.chi.mean_ratio, 4) << " (ratio of sums " << rounded(z.chi.ratio_of_sums, 4)
+              << "), zeta from the centres only " << rounded(z.zeta.mean_ratio, 4)
+              << " (LAMMPS's dumps have no rotations)\n"
+              << "  R: p = " << rounded(r.measurement.pressure, 6)
+              << " Pa, Z* = " << rounded(r.measurement.coordination.z_star, 5) << "; contacts " << z.reference
+              << " in R, " << z.lost << " lost, " << z.gained << " gained; LAMMPS steps R " << r.step << ", F "
+              << f.step - r.step << ", B " << b.step - f.step << "; largest unbalanced force R "
+              << rounded(r.measurement.unbalanced_force_ratio, 3) << ", F "
+              << rounded(f.measurement.unbalanced_force_ratio, 3) << ", B "
+              << rounded(b.measurement.unbalanced_force_ratio, 3) << "\n";
+    if (own) {
+      std::cout << "  granmod's probe of the same R: modulus " << rounded(own->modulus, 6)
+                << " Pa (LAMMPS / granmod - 1 = " << rounded(lammps_modulus / own->modulus - 1, 3) << "), chi "
+                << rounded(own->irreversibility.chi.mean_ratio, 4) << ", zeta "
+                << rounded(own->irreversibility.zeta.mean_ratio, 4) << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_import_probe_command(CLI::App& parent) {
+  auto a = std::make_shared<ImportProbeArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "import-probe",
+      "Read back the strain probe LAMMPS ran from `granmod export-lammps FILE --probe volume|shear`\n"
+      "(its folder: probe.json and the dumps R_, F_, B_atoms.dump and _contacts.dump): the modulus\n"
+      "from the three states' stresses and chi from their contact forces, computed as granmod's\n"
+      "probe computes them, with the springs carrying LAMMPS's tangential forces. zeta needs each\n"
+      "sphere's rotation, which LAMMPS's dumps do not carry: it is given from the centres only.");
+  app->add_option("FOLDER", a->folder, "The folder export-lammps --probe wrote and LAMMPS ran in")->required();
+  app->add_flag("--compare", a->compare, "Also run granmod's own probe on LAMMPS's state R, same strain, and compare");
+  app->add_option("--threads", a->threads, "OpenMP threads for --compare")->capture_default_str();
+  app->add_option("--format", a->format, "table or json")->capture_default_str();
+  return {app, [a] { return run_import_probe(*a); }};
+}
+
+}  // namespace granmod::cli

@@ -1,6 +1,9 @@
 #include "granmod/dem/probe.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <unordered_map>
 
 #include "granmod/dem/relax.hpp"
@@ -99,10 +102,107 @@ RelaxOptions relax_options(const ProbeOptions& options) {
   return relax;
 }
 
+// Each particle's net force and torque / R.
 template <class Model>
-ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const RelaxOptions& relax) {
+std::vector<Vec3> net_loads(const Engine<Model>& engine) {
+  std::vector<Vec3> loads;
+  for (std::size_t i = 0; i < engine.forces().size(); ++i) {
+    loads.push_back(engine.forces()[i]);
+    loads.push_back((1.0 / engine.particles().radius[i]) * engine.torques()[i]);
+  }
+  return loads;
+}
+
+// The largest change of a net force (or torque / R) since `before`, over the mean contact force.
+template <class Model>
+double imbalance_made(const Engine<Model>& engine, const std::vector<Vec3>& before) {
+  const auto after = net_loads(engine);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < after.size(); ++k) worst = std::max(worst, norm(after[k] - before[k]));
+  return worst / engine.balance().mean_normal_force;
+}
+
+// The relaxation after an increment stops once the imbalance is below the tolerance, and it
+// also relaxes whatever imbalance the state R had left, so the stress it reaches is off by about
+// max(tolerance, R's imbalance) / (the imbalance the increment made) of the change (SPEC 5): an
+// increment must unbalance the packing by this many times that, or the modulus measures the
+// tolerance or R's residue. 200 glass spheres at 100 kPa, R balanced to 1e-4: at 20 x the bulk
+// modulus is within 0.2 % of the linear response; strains of 3e-7, 1e-7, 1e-8 relaxed to 1e-5,
+// 1e-6, 1e-7 gave -2 %, -6 %, -66 % (R's residue); at 1e-15 the relaxation does not start and
+// the affine modulus comes out, 30 % high.
+constexpr double smallest_imbalance_over_tolerance = 20.0;
+
+std::string three_digits(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", value);
+  return text;
+}
+
+// What an increment of `strain` must satisfy before its relaxation is worth running.
+struct StrainCheck {
+  double strain;
+  double suggestion;  // the default strain, offered when this one is lost in round-off
+  /// With central differences R's residue shifts the stresses at +e and -e alike and cancels;
+  /// only the tolerance then bounds the strain from below.
+  bool residue_cancels = false;
+};
+
+// The imbalance round-off alone makes: positions carry eps x (cell edge) of absolute error,
+// overlaps the same, Hertz forces 1.5 P / delta times it (SPEC 1), over the mean force.
+template <class Model>
+double round_off_imbalance(const Engine<Model>& engine) {
+  double overlap = 0.0;
+  const auto contacts = engine.contacts();
+  for (const auto& c : contacts) overlap += c.overlap / static_cast<double>(contacts.size());
+  const double edge = std::cbrt(engine.scene().cell.volume());
+  return 1.5 * std::numeric_limits<double>::epsilon() * edge / overlap;
+}
+
+template <class Model>
+ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const RelaxOptions& relax,
+                         std::optional<StrainCheck> check = std::nullopt) {
   const auto start = Clock::now();
+  const std::vector<Vec3> before = check ? net_loads(engine) : std::vector<Vec3>{};
+  const double round_off = check ? round_off_imbalance(engine) : 0.0;
+  double residue = 0.0;  // R's own imbalance, on its backbone
+  Mat3 stress_before{};
+  if (check) {
+    const Measurement m = measure(engine);
+    residue = std::max(m.unbalanced_force_ratio, m.unbalanced_torque_ratio);
+    stress_before = m.contact_stress;
+  }
   engine.deform(gradient);
+  if (check) {
+    const auto refuse = [&](const std::string& why, const std::string& use) {
+      throw InvalidArgument("probe strain " + format_number(check->strain) + " " + why + ": use |strain| >= " + use);
+    };
+    // The affine stress change must stand clear of the stress's own round-off.
+    const Mat3 change = engine.contact_stress() + (-1.0) * stress_before;
+    double size = 0.0;
+    for (const auto& row : change.m)
+      for (double v : row) size = std::max(size, std::abs(v));
+    const double pressure = stress_before.trace() / 3;
+    if (!(size >= 1000 * round_off * pressure)) {
+      refuse("changes the stress by " + three_digits(size / pressure) +
+                 " of p, within a thousand times its round-off (" + three_digits(round_off) + ")",
+             three_digits(std::abs(check->suggestion)) + " (the default)");
+    }
+    // An imbalance above round-off that the relaxation would barely act on. (A crystal's affine
+    // increment leaves it balanced: nothing to relax, nothing lost.)
+    const double made = imbalance_made(engine, before);
+    if (check->residue_cancels) residue = 0.0;
+    const double floor = std::max(relax.tolerance, residue);
+    const double needed = smallest_imbalance_over_tolerance * floor;
+    if (made > 100 * round_off && made < needed) {
+      const bool by_residue = residue > relax.tolerance;
+      refuse("unbalances the packing by " + three_digits(made) + " of the mean contact force, below " +
+                 three_digits(smallest_imbalance_over_tolerance) + " x " +
+                 (by_residue ? "the imbalance the packing already has, " + three_digits(residue)
+                             : "the relaxation tolerance " + three_digits(relax.tolerance)) +
+                 ", so the modulus would be the " + (by_residue ? "residue's" : "tolerance's"),
+             three_digits(std::abs(check->strain) * needed / made) + (by_residue ? "" : ", or a smaller tolerance"));
+    }
+  }
   const FireResult fire = relax_to_balance(engine, relax);
   return ProbeStage{engine.contact_stress(), fire.steps, std::chrono::duration<double>(Clock::now() - start).count(),
                     fire.converged};
@@ -149,7 +249,9 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   const Scene at_reference = engine.snapshot();
   const Mat3 forward = displacement_gradient(options.mode, strain);
   if (options.keep_states) result.states = ProbeStates{{at_reference, engine.contacts()}, {}, {}, forward};
-  result.forward = stage(forward);
+  const double suggestion =
+      default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
+  result.forward = relaxed_stage(engine, forward, relax, StrainCheck{strain, suggestion, options.central_difference});
   const auto states_f = contact_states(engine, geometry, false);
   if (options.keep_states) result.states->forward = measured(engine);
   // The backward increment undoes the forward one exactly: (I + b)(I + f) = I needs b = -f (I+f)^-1.
@@ -166,7 +268,8 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   if (options.central_difference) {
     // -strain from R, on a fresh engine at the reference state (its springs included).
     Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
-    result.reverse = relaxed_stage(reverse_engine, displacement_gradient(options.mode, -strain), relax);
+    result.reverse = relaxed_stage(reverse_engine, displacement_gradient(options.mode, -strain), relax,
+                                   StrainCheck{-strain, suggestion, true});
     result.central_modulus =
         modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
   }
@@ -193,15 +296,17 @@ TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOpti
     if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
     if (k == 0) result.reference_measurement = r;
     const auto uk = static_cast<std::size_t>(k);
-    const double strain = options.strain ? checked_strain(*options.strain)
-                                         : default_strain(engine, r, k < 3 ? StrainKind::normal : StrainKind::shear);
+    const double suggestion = default_strain(engine, r, k < 3 ? StrainKind::normal : StrainKind::shear);
+    const double strain = options.strain ? checked_strain(*options.strain) : suggestion;
     result.strain[uk] = strain;
-    result.forward[uk] = relaxed_stage(engine, voigt_gradient(k, strain), relax);
+    result.forward[uk] = relaxed_stage(engine, voigt_gradient(k, strain), relax,
+                                       StrainCheck{strain, suggestion, options.central_difference});
     auto column = voigt_components(difference(result.forward[uk].stress, r.contact_stress));
     double span = strain;
     if (options.central_difference) {
       Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
-      result.reverse[uk] = relaxed_stage(reverse_engine, voigt_gradient(k, -strain), relax);
+      result.reverse[uk] =
+          relaxed_stage(reverse_engine, voigt_gradient(k, -strain), relax, StrainCheck{-strain, suggestion, true});
       column = voigt_components(difference(result.forward[uk].stress, result.reverse[uk]->stress));
       span = 2 * strain;
       result.converged = result.converged && result.reverse[uk]->converged;

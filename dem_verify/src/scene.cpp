@@ -1,10 +1,12 @@
 #include "granmod/dem/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <unordered_set>
 
 #include "granmod/theory/errors.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
 
 namespace granmod::dem {
 namespace {
@@ -73,6 +75,24 @@ void validate_scene(const Scene& scene) {
     }
     if (!finite(h.tangential_force))
       throw InvalidArgument("tangential force of contact " + std::to_string(c) + " is not finite");
+    // A spring belongs to a touching pair, and a static one holds at most mu_f P (SPEC 1); the
+    // bound is max(mu_f, 1) P so that a state advanced without the Coulomb cap still reads.
+    const Vec3 branch = scene.cell.minimum_image(p.position[h.second] - p.position[h.first]);
+    const double overlap = p.radius[h.first] + p.radius[h.second] - norm(branch);
+    if (!(overlap > 0)) {
+      throw InvalidArgument("contact " + std::to_string(c) + ": particles " + std::to_string(h.first) + " and " +
+                            std::to_string(h.second) + " do not touch (gap " + format_number(-overlap) +
+                            " m), so they carry no spring");
+    }
+    const double normal = theory::normal_force(
+        theory::with_radii(theory::identical_spheres(scene.material.elastic), p.radius[h.first], p.radius[h.second]),
+        overlap);
+    const double bound = std::max(scene.contact.friction, 1.0) * normal * (1 + 1e-6);
+    if (!(norm(h.tangential_force) <= bound)) {
+      throw InvalidArgument("contact " + std::to_string(c) + ": tangential spring " +
+                            format_number(norm(h.tangential_force)) +
+                            " N is more than max(mu_f, 1) x its Hertz normal force (" + format_number(bound) + " N)");
+    }
   }
 }
 

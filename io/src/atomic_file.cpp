@@ -1,6 +1,7 @@
 #include "granmod/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -34,6 +35,22 @@ std::string folder_of(const std::string& path) {
 // The temporary name write_file_atomically uses for `path` in this process.
 std::string temporary_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
 
+// Temporaries of `path` that a killed writer left behind (`path.tmp.<pid>` of a process that no
+// longer runs): never a result, so the next writer of `path` removes them.
+void remove_orphaned_temporaries(const std::string& path) {
+  const std::string prefix = std::filesystem::path(path).filename().string() + ".tmp.";
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator(folder_of(path), error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::filesystem::remove(entry.path(), error);
+  }
+}
+
 }  // namespace
 
 void publish_file(const std::string& temporary, const std::string& path) {
@@ -44,6 +61,7 @@ void publish_file(const std::string& temporary, const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
+  remove_orphaned_temporaries(path);
   const std::string temporary = temporary_name(path);
   int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) fail("cannot create", temporary);

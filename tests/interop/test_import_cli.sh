@@ -57,6 +57,14 @@ printf '#format x_y_z_r\n0.0001 0.0001 0.0001 0.0001\n0.0005 0.0005 0.0005 0.000
 "$granmod" import "$work/yade.txt" --cell 0.001,0.001,0.001 --friction 0 --out "$work/yade.json" >/dev/null \
   || fail "import of a table: status $?"
 
+# A writer killed mid-write leaves OUT.tmp.<pid>; the next writer of OUT removes it (only if that
+# process is gone: this shell's own pid stays).
+touch "$work/yade.json.tmp.999999999" "$work/yade.json.tmp.$$"
+"$granmod" import "$work/yade.txt" --cell 0.001,0.001,0.001 --friction 0 --out "$work/yade.json" >/dev/null 2>&1
+[ -e "$work/yade.json.tmp.999999999" ] && fail "an orphaned temporary survived the next write"
+[ -e "$work/yade.json.tmp.$$" ] || fail "a running process's temporary was removed"
+
+
 # Bad input: status 2, one line naming the option or file, nothing written.
 expect_usage_error --friction import "$data/lammps_packing.data" --out "$work/bad.json"
 expect_usage_error --units import "$data/lammps_packing.data" --friction 0.3 --units lj --out "$work/bad.json"

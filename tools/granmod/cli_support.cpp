@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
+#include <thread>
 
 #include "granmod/theory/errors.hpp"
 
@@ -79,6 +81,15 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
     start = comma + 1;
   }
   return values;
+}
+
+int parse_thread_count(const std::string& option, const std::string& text) {
+  const auto threads = static_cast<unsigned>(parse_whole_number(option, text, 1, 1024));
+  const unsigned processors = std::max(1u, std::thread::hardware_concurrency());
+  if (threads <= processors) return static_cast<int>(threads);
+  std::cerr << "granmod: " << option << " " << threads << " is more than this machine's " << processors
+            << " processors: using " << processors << " (results do not depend on the count)\n";
+  return static_cast<int>(processors);
 }
 
 std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high) {

@@ -27,6 +27,10 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
 /// A whole number in [low, high], or UsageError naming `option` and the range.
 std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high);
 
+/// A thread count in [1, 1024], capped at the machine's processors with a warning on stderr
+/// (more threads than processors only wait for each other; results do not depend on the count).
+int parse_thread_count(const std::string& option, const std::string& text);
+
 /// A number in the open interval (low, high); `range_text` is how the error states it.
 double parse_in_open_interval(const std::string& option, const std::string& text, double low, double high,
                               const std::string& range_text);

@@ -286,7 +286,7 @@ int run_import(const ImportArguments& a) {
   if (!a.timestep.empty()) timestep = static_cast<long long>(parse_whole_number("--timestep", a.timestep, 0, 9e15));
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   const std::uint64_t max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e12);
-  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  const int threads = parse_thread_count("--threads", a.threads);
   std::optional<double> pressure;
   if (!a.pressure.empty()) {
     pressure = parse_number("--p0", a.pressure);

@@ -91,7 +91,7 @@ double modulus(const std::string& mode, const Mat3& from, const Mat3& to, double
 
 int run_import_probe(const ImportProbeArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
-  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  const int threads = parse_thread_count("--threads", a.threads);
   nlohmann::json probe;
   {
     std::ifstream in(a.folder + "/probe.json");

@@ -56,7 +56,7 @@ int run_pack(const PackArguments& a) {
   if (options.preparation_friction < 0) throw UsageError("--mu-prep: must be >= 0, got '" + a.friction + "'");
   options.initial_solid_fraction = parse_in_open_interval("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
   options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
-  options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  options.threads = parse_thread_count("--threads", a.threads);
   options.tolerances.pressure =
       parse_in_open_interval("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
   options.tolerances.deviatoric =
@@ -195,7 +195,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
 int run_advance(const AdvanceArguments& a) {
   if (a.steps.empty()) throw UsageError("--steps: required");
   const std::size_t steps = parse_whole_number("--steps", a.steps, 1, 1e12);
-  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  const int threads = parse_thread_count("--threads", a.threads);
   parse_choice("--format", a.format, {"table", "json"});
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
   if (!a.out.empty()) require_writable_file("--out", a.out);

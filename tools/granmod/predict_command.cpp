@@ -109,6 +109,10 @@ void write_predict_csv(const std::vector<PredictPoint>& points, double phi) {
   table.write_csv(std::cout);
 }
 
+// The most points one predict prints (a million rows of CSV, about 300 MB).
+constexpr double largest_grid = 1e6;
+constexpr double smallest_pressure = 1e-6;  // Pa
+
 int run_predict(const PredictArguments& arguments) {
   // Parse and check everything before printing anything: bad input leaves stdout empty.
   const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
@@ -142,6 +146,16 @@ int run_predict(const PredictArguments& arguments) {
   }
   for (double p0 : pressures) {
     with_option("--p0", [&] { mean_normal_force(request.packing, 1.0, p0); });
+    // Hertz contacts need overlaps far below the radius: p0 well under the grains' modulus; and
+    // a micropascal, far below any granular experiment, keeps the arithmetic clear of underflow.
+    if (!(p0 >= smallest_pressure && p0 < mu)) {
+      throw UsageError("--p0: must be in [" + exact(smallest_pressure) + ", " + exact(mu) +
+                       ") Pa (up to the grains' shear modulus, --shear-modulus), got " + exact(p0));
+    }
+  }
+  if (static_cast<double>(coordinations.size()) * static_cast<double>(pressures.size()) > largest_grid) {
+    throw UsageError("--z x --p0: " + std::to_string(coordinations.size()) + " x " + std::to_string(pressures.size()) +
+                     " points, more than the " + exact(largest_grid) + " one run prints");
   }
 
   std::vector<PredictPoint> points;
@@ -206,7 +220,9 @@ Command add_predict_command(CLI::App& parent) {
                   "(inclusive); fractions like 22/3 allowed. Fitted range [4, 22/3]")
       ->capture_default_str();
   app->add_option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)")->capture_default_str();
-  app->add_option("--p0", arguments->pressure, "Confining pressure p0 in Pa, > 0: a number, list or range like --z")
+  app->add_option("--p0", arguments->pressure,
+                  "Confining pressure p0 in Pa, in [1e-6, mu): a number, list or range like --z (at most 1e6 points\n"
+                  "of Z x p0 in all)")
       ->capture_default_str();
   app->add_option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0")
       ->capture_default_str();

@@ -48,7 +48,7 @@ LinearResponseOptions linear_options(const ProbeArguments& a) {
                    : solver == "cg"             ? LinearSolver::conjugate_gradient
                    : solver == "cholmod-minres" ? LinearSolver::cholmod_minres
                                                 : LinearSolver::automatic;
-  options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  options.threads = parse_thread_count("--threads", a.threads);
   return options;
 }
 
@@ -114,7 +114,7 @@ ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
     }
   }
   options.unbalanced_tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
-  options.threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  options.threads = parse_thread_count("--threads", a.threads);
   options.max_steps_per_stage = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
   options.central_difference = a.central;
   return options;

@@ -325,7 +325,7 @@ int run_sweep(const SweepArguments& a) {
   for (double s : seeds)
     if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
       throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
-  const int threads = static_cast<int>(parse_whole_number("--threads", a.threads, 1, 1024));
+  const int threads = parse_thread_count("--threads", a.threads);
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   const bool with_ladder = !a.no_ladder;

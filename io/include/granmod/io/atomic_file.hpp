@@ -8,7 +8,8 @@ namespace granmod::io {
 /// Writes `contents` to `path` through a temporary file in the same folder
 /// (`path.tmp.<pid>`): write, fsync, rename over `path`, fsync the folder. Throws
 /// std::runtime_error naming the path and the system's reason on failure, and removes the
-/// temporary file then.
+/// temporary file then. Temporaries of `path` left by writers that were killed (`path.tmp.<pid>`
+/// of a process that no longer runs) are removed first.
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 /// Moves a finished file into place the same way (fsync it, rename, fsync the folder).

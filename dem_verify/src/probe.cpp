@@ -75,7 +75,7 @@ enum class StrainKind { volume, normal, shear };
 double checked_strain(double strain) {
   require_finite("probe strain", strain);
   if (strain == 0.0 || std::abs(strain) >= 0.1) {
-    throw InvalidArgument("probe strain must be non-zero and |strain| < 0.1, got " + format_number(strain));
+    throw StrainOutOfRange("probe strain must be non-zero and |strain| < 0.1, got " + format_number(strain));
   }
   return strain;
 }
@@ -174,7 +174,7 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
   engine.deform(gradient);
   if (check) {
     const auto refuse = [&](const std::string& why, const std::string& use) {
-      throw InvalidArgument("probe strain " + format_number(check->strain) + " " + why + ": use |strain| >= " + use);
+      throw StrainOutOfRange("probe strain " + format_number(check->strain) + " " + why + ": use |strain| >= " + use);
     };
     // The affine stress change must stand clear of the stress's own round-off.
     const Mat3 change = engine.contact_stress() + (-1.0) * stress_before;

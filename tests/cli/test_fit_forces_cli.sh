@@ -76,5 +76,13 @@ assert {r["binning"] for r in rows} == {"linear", "log"}
 area = sum(float(r["density"]) * (float(r["right"]) - float(r["left"])) for r in rows if r["binning"] == "linear")
 assert abs(area - 1) < 1e-12, area
 PY
+# What pandas reads, granmod reads: a quoted field with a comma, "" inside quotes, a UTF-8
+# byte-order mark before the header; and standard input as "-".
+printf '\xEF\xBB\xBFname,force\n"a,b",0.5\nc,0.7\n"d""e",0.2\nf,0.4\ng,0.6\n' >"$work/quoted.csv"
+out=$("$granmod" fit-forces "$work/quoted.csv" --column force --models exponential 2>&1) \
+  || fail "quoted CSV: status $? ($out)"
+case "$out" in *"n = 5 positive forces, mean 0.48"*) ;; *) fail "quoted CSV: not 5 forces of mean 0.48: $out" ;; esac
+out=$("$granmod" fit-forces - --models exponential <"$work/quoted.csv" 2>&1) || fail "standard input: status $?"
+case "$out" in *"n = 5 positive forces"*) ;; *) fail "standard input: $out" ;; esac
 echo "fit-forces CLI checks: $failures failed"
 [ "$failures" -eq 0 ]

@@ -2,8 +2,11 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "cli_support.hpp"
 
@@ -22,25 +25,44 @@ std::string trim(const std::string& text) {
   return text.substr(first, last - first + 1);
 }
 
-std::vector<std::string> split(const std::string& line, bool comma) {
+// RFC 4180 for CSV: a field in double quotes may hold commas, and "" inside it is a quote.
+std::vector<std::string> split_csv(const std::string& line) {
   std::vector<std::string> cells;
-  if (comma) {
-    std::size_t start = 0;
-    while (true) {
-      const auto next = line.find(',', start);
-      std::string cell = trim(line.substr(start, next == std::string::npos ? std::string::npos : next - start));
-      if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') cell = cell.substr(1, cell.size() - 2);
-      cells.push_back(cell);
-      if (next == std::string::npos) break;
-      start = next + 1;
+  std::string cell;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (quoted) {
+      if (c == '"' && k + 1 < line.size() && line[k + 1] == '"') {
+        cell.push_back('"');
+        ++k;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell.push_back(c);
+      }
+    } else if (c == '"') {
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      cells.push_back(was_quoted ? cell : trim(cell));
+      cell.clear();
+      was_quoted = false;
+    } else {
+      cell.push_back(c);
     }
-  } else {
-    std::size_t start = line.find_first_not_of(" \t\r");
-    while (start != std::string::npos) {
-      const auto end = line.find_first_of(" \t\r", start);
-      cells.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
-      start = end == std::string::npos ? end : line.find_first_not_of(" \t\r", end);
-    }
+  }
+  cells.push_back(was_quoted ? cell : trim(cell));
+  return cells;
+}
+
+std::vector<std::string> split(const std::string& line, bool comma) {
+  if (comma) return split_csv(line);
+  std::vector<std::string> cells;
+  std::size_t start = line.find_first_not_of(" \t\r");
+  while (start != std::string::npos) {
+    const auto end = line.find_first_of(" \t\r", start);
+    cells.push_back(line.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    start = end == std::string::npos ? end : line.find_first_not_of(" \t\r", end);
   }
   return cells;
 }
@@ -55,16 +77,27 @@ std::optional<double> as_number(const std::string& text) {
   return value;
 }
 
-// The last snapshot of a dump local file: its ENTRIES names and its rows.
-void read_lammps_dump(std::ifstream& in, const std::string& path, std::vector<std::string>& names,
-                      std::vector<Row>& rows) {
+// The last snapshot of a dump local file: its ENTRIES names and its rows, as many as its
+// NUMBER OF ENTRIES says.
+void read_lammps_dump(std::istream& in, const std::string& path, std::size_t first_line,
+                      std::vector<std::string>& names, std::vector<Row>& rows) {
   std::string line;
-  std::size_t number = 0;
-  bool in_entries = false;
+  std::size_t number = first_line;
+  bool in_entries = false, count_next = false;
+  long long announced = -1;
+  std::size_t announced_at = 0;
+  auto check_count = [&] {
+    if (in_entries && announced >= 0 && rows.size() != static_cast<std::size_t>(announced)) {
+      throw UsageError(path + ":" + std::to_string(announced_at) + ": NUMBER OF ENTRIES says " +
+                       std::to_string(announced) + ", the snapshot has " + std::to_string(rows.size()) + " rows");
+    }
+  };
   while (std::getline(in, line)) {
     ++number;
     if (line.rfind("ITEM:", 0) == 0) {
+      if (line.rfind("ITEM: TIMESTEP", 0) == 0) check_count();
       in_entries = false;
+      count_next = line.rfind("ITEM: NUMBER OF ENTRIES", 0) == 0;
       if (line.rfind("ITEM: ENTRIES", 0) == 0) {
         names = split(line.substr(13), false);
         rows.clear();
@@ -72,16 +105,33 @@ void read_lammps_dump(std::ifstream& in, const std::string& path, std::vector<st
       }
       continue;
     }
+    if (count_next) {
+      const auto value = as_number(trim(line));
+      if (!value || *value < 0 || *value != std::floor(*value)) {
+        throw UsageError(path + ":" + std::to_string(number) + ": NUMBER OF ENTRIES is not a whole number: '" +
+                         trim(line) + "'");
+      }
+      announced = static_cast<long long>(*value);
+      announced_at = number;
+      count_next = false;
+      continue;
+    }
     if (in_entries && !trim(line).empty()) rows.push_back({number, split(line, false)});
   }
+  check_count();
   if (names.empty()) throw UsageError(path + ": LAMMPS dump without an 'ITEM: ENTRIES' line");
 }
 
 }  // namespace
 
 ColumnData read_force_column(const std::string& path, const std::string& column) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(path + ": cannot open the file");
+  std::ifstream file;
+  if (path != "-") {
+    if (std::filesystem::is_directory(path)) throw UsageError(path + ": a folder, not a file");
+    file.open(path);
+    if (!file) throw UsageError(path + ": cannot open the file");
+  }
+  std::istream& in = path == "-" ? std::cin : file;
   ColumnData data;
   std::vector<std::string> names;
   std::vector<Row> rows;
@@ -91,12 +141,16 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
   // First meaningful line decides the format.
   while (std::getline(in, line)) {
     ++number;
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     const std::string text = trim(line);
     if (text.empty() || text.front() == '#') continue;
-    if (text.rfind("ITEM: TIMESTEP", 0) == 0) {
+    if (text.rfind("ITEM:", 0) == 0) {
       data.file_format = "lammps-dump-local";
-      read_lammps_dump(in, path, names, rows);
-      for (auto& row : rows) row.line += number;
+      // The line read is part of the dump: hand it back with the rest.
+      std::stringstream rest;
+      rest << line << '\n' << in.rdbuf();
+      rest.clear();  // no more lines after it sets failbit
+      read_lammps_dump(rest, path, number - 1, names, rows);
       break;
     }
     comma = text.find(',') != std::string::npos;

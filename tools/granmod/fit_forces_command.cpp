@@ -45,6 +45,9 @@ std::vector<Family> parse_models(const std::string& text) {
     const auto comma = text.find(',', start);
     const std::string name = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     with_option("--models", [&] { families.push_back(parse_family(name)); });
+    for (std::size_t k = 0; k + 1 < families.size(); ++k) {
+      if (families[k] == families.back()) throw UsageError("--models: '" + name + "' given twice");
+    }
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

@@ -52,6 +52,16 @@ LinearResponseOptions linear_options(const ProbeArguments& a) {
   return options;
 }
 
+// A strain the state cannot measure with is the --strain option's fault (or the default's).
+template <class Run>
+auto strain_named(const Run& run, const std::string& file) {
+  try {
+    return run();
+  } catch (const StrainOutOfRange& error) {
+    throw UsageError("--strain: " + std::string(error.what()) + " (" + file + ")");
+  }
+}
+
 void print_tensor(const ElasticTensor& t) {
   std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear " << rounded(t.shear, 6)
             << " Pa (isotropic averages), dsigma_12/dgamma_12 " << rounded(t.shear_12, 6)
@@ -125,7 +135,7 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   TensorProbeResult t;
-  with_option(a.file, [&] { t = run_tensor_probe(data.scene, options); });
+  with_option(a.file, [&] { t = strain_named([&] { return run_tensor_probe(data.scene, options); }, a.file); });
   if (format == "json") {
     ordered_json out = tensor_probe_json(t);
     out["mode"] = "tensor";
@@ -226,7 +236,7 @@ int run_probe_command(const ProbeArguments& a) {
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   ProbeResult result;
-  with_option(a.file, [&] { result = run_probe(data.scene, options); });
+  with_option(a.file, [&] { result = strain_named([&] { return run_probe(data.scene, options); }, a.file); });
   const auto& z = result.irreversibility;
   const bool converged =
       result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);

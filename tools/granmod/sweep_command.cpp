@@ -301,8 +301,15 @@ std::vector<ordered_json> folder_points(const fs::path& points_dir, const ordere
   return points;
 }
 
+// The option's values (or the preset's); a value given twice would name one point twice.
 std::vector<double> values_or(const std::string& option, const std::string& text, const std::vector<double>& fallback) {
-  return text.empty() ? fallback : parse_value_list(option, text);
+  const std::vector<double> values = text.empty() ? fallback : parse_value_list(option, text);
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    for (std::size_t j = 0; j < k; ++j) {
+      if (values[j] == values[k]) throw UsageError(option + ": " + exact(values[k]) + " given twice");
+    }
+  }
+  return values;
 }
 
 int run_sweep(const SweepArguments& a) {

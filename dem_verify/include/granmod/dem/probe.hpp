@@ -11,6 +11,7 @@
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/stats/irreversibility.hpp"
+#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 
@@ -57,12 +58,19 @@ struct ProbeResult {
   std::optional<ProbeStates> states;  // with ProbeOptions::keep_states
 };
 
+/// A probe strain the state cannot measure with: zero or |strain| >= 0.1, within the stress's
+/// round-off, or too small for the relaxation to act on (the message says the smallest to use).
+class StrainOutOfRange : public InvalidArgument {
+ public:
+  using InvalidArgument::InvalidArgument;
+};
+
 /// The strain run_probe takes when none is given: the size that changes the stress of `scene`
 /// by about 1 % of p (from the affine moduli of its contact network).
 double default_probe_strain(const Scene& scene, ProbeMode mode);
 
-/// Throws granmod::InvalidArgument for a bad strain or an empty packing, BlowUp if the physics
-/// breaks down.
+/// Throws StrainOutOfRange for a strain the state cannot measure with, granmod::InvalidArgument
+/// for an empty packing, BlowUp if the physics breaks down.
 ProbeResult run_probe(const Scene& reference, const ProbeOptions& options);
 
 /// The full stiffness tensor from six nonlinear probes, one per Voigt strain component, each

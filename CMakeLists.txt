@@ -13,6 +13,7 @@ option(GRANMOD_SANITIZE "Build everything with AddressSanitizer and UndefinedBeh
 option(GRANMOD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GRANMOD_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
 option(GRANMOD_BUILD_PYTHON "Build the Python module when pybind11 and Python 3 are found (not with GRANMOD_SANITIZE)" ON)
+option(GRANMOD_FUZZ "Instrument everything for libFuzzer and build the readers' harness (clang; bench/fuzz.sh)" OFF)
 option(GRANMOD_NATIVE "Optimise for this machine's processor (-march=native); binaries then run only on such processors" OFF)
 
 include(GNUInstallDirs)
@@ -23,6 +24,11 @@ include(cmake/GranmodLibrary.cmake)
 
 if(GRANMOD_NATIVE)
   add_compile_options(-march=native)
+endif()
+
+if(GRANMOD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(GRANMOD_SANITIZE)

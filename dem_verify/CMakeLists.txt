@@ -33,6 +33,6 @@ target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR})
 # -Wno-psabi: Lanes (32-byte vectors) passed by value between inline functions prompts a
 # note about a GCC 4.6 ABI change that concerns no boundary of ours.
 target_compile_options(granmod_dem PUBLIC -fno-math-errno -ffp-contract=off -Wno-psabi)
-if(GRANMOD_SANITIZE)
+if(GRANMOD_SANITIZE OR GRANMOD_FUZZ)
   target_compile_definitions(granmod_dem PUBLIC GRANMOD_NO_KERNEL_CLONES)
 endif()

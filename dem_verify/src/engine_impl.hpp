@@ -67,7 +67,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
     throw InvalidArgument("rebalance interval must be >= 0, got " + std::to_string(options_.rebalance_interval));
   }
   pair_share_.assign(options_.threads, 1.0 / options_.threads);
-#if defined(__x86_64__)
+#if defined(__x86_64__) && !defined(__clang__)  // clang's builtin does not know "prfchw"
   __builtin_cpu_init();
   claim_lines_ahead_ = options_.threads > 1 && __builtin_cpu_supports("prfchw");
 #endif

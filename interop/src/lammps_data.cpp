@@ -1,9 +1,9 @@
 // LAMMPS data files (read_data / write_data format), atom_style sphere.
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <map>
 #include <numbers>
-#include <regex>
 #include <set>
 
 #include "granmod/interop/lammps.hpp"
@@ -53,6 +53,19 @@ std::string joined(const std::vector<std::string>& words) {
   std::string out;
   for (const auto& w : words) out += (out.empty() ? "" : " ") + w;
   return out;
+}
+
+// Newer LAMMPS writes "..., units = si" in a data file's title line.
+std::string units_in_title(const std::string& title) {
+  const auto at = title.find("units");
+  if (at == std::string::npos) return {};
+  auto k = title.find_first_not_of(" \t", at + 5);
+  if (k == std::string::npos || title[k] != '=') return {};
+  k = title.find_first_not_of(" \t", k + 1);
+  if (k == std::string::npos) return {};
+  std::string style;
+  while (k < title.size() && std::isalpha(static_cast<unsigned char>(title[k]))) style.push_back(title[k++]);
+  return style;
 }
 
 struct Header {
@@ -131,9 +144,7 @@ void check_atom_style(const TextFile& f, std::size_t line) {
 ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
   const TextFile f = TextFile::read(path);
   if (f.lines.empty()) f.fail("empty file (a LAMMPS data file starts with a title line)");
-  std::smatch says;
-  std::string file_units;
-  if (std::regex_search(f.lines[0], says, std::regex(R"(units\s*=\s*([A-Za-z]+))"))) file_units = says[1];
+  const std::string file_units = units_in_title(f.lines[0]);
   const LammpsUnits style = detail::resolve_units(f, 0, units, file_units);
   const UnitScale scale = unit_scale(style);
 

@@ -2,6 +2,7 @@
 // says it must, independently of the others.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/prepare.hpp"
@@ -70,6 +71,37 @@ TEST_CASE("FCC lattice: every network rung and the tensor probe equal the affine
   CHECK_THAT(tensor.elastic.bulk, WithinRel(exact, 1e-5));
   CHECK_THAT(tensor.elastic.shear_12, WithinRel(affine.shear_12, 1e-5));
   CHECK_THAT(tensor.elastic.shear, WithinRel(affine.shear, 1e-5));
+}
+
+TEST_CASE("FCC lattice: the strain scan, exact from 1e-9 to 1e-5, refused below the round-off floor", "[dem][probe]") {
+  const double spacing = 2 * radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, radius, spacing);
+  const double exact = fcc_bulk(spacing, 3);
+  const double shear_12 = network_approximation(lattice, NetworkApproximation::affine).shear_12;
+  ProbeOptions probe;
+  probe.central_difference = true;
+  for (double strain : {1e-9, 1e-8, 1e-7, 1e-6, 1e-5}) {
+    INFO("strain " << strain);
+    probe.strain = strain;
+    probe.mode = ProbeMode::volume;
+    CHECK_THAT(*run_probe(lattice, probe).central_modulus, WithinRel(exact, 1e-6));
+    probe.mode = ProbeMode::shear;
+    CHECK_THAT(*run_probe(lattice, probe).central_modulus, WithinRel(shear_12, 1e-6));
+  }
+  // The floor (SPEC 1 and the probe's rule): positions carry eps x the cell edge of round-off,
+  // overlaps the same, Hertz forces 1.5 P / delta times it; a strain is refused when its affine
+  // stress change is within a thousand times that of p. Here the change is K e in each normal
+  // component, so the floor is e = 1000 x 1.5 eps L / delta x p / K.
+  const double overlap = 2 * radius - spacing;
+  const double edge = 3 * spacing * std::sqrt(2.0);
+  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double pressure = 2 * std::sqrt(2.0) * force / (spacing * spacing);
+  const double floor = 1000 * 1.5 * std::numeric_limits<double>::epsilon() * edge / overlap * pressure / exact;
+  probe.mode = ProbeMode::volume;
+  probe.strain = 2 * floor;
+  CHECK_THAT(*run_probe(lattice, probe).central_modulus, WithinRel(exact, 1e-3));
+  probe.strain = 0.5 * floor;
+  CHECK_THROWS_AS(run_probe(lattice, probe), StrainOutOfRange);
 }
 
 TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the fitted rung without moduli",

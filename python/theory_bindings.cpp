@@ -198,8 +198,8 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
     throw py::value_error("p0: must be in " + cli::pressure_range() + " Pa, got " + format_number(p0));
   }
   options.pressure = p0;
-  if (!(mu_prep >= 0) || !std::isfinite(mu_prep))
-    throw py::value_error("mu_prep: must be >= 0, got " + format_number(mu_prep));
+  if (!(mu_prep >= 0 && mu_prep <= 100))
+    throw py::value_error("mu_prep: must be in [0, 100], got " + format_number(mu_prep));
   options.preparation_friction = mu_prep;
   options.seed = seed;
   options.threads = thread_count(threads);

@@ -59,9 +59,7 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
     }
   }
   require_positive("grain density (kg/m^3)", scene_.material.density);
-  if (!(scene_.contact.local_damping >= 0.0 && scene_.contact.local_damping < 1.0)) {
-    throw InvalidArgument("local damping must be in [0, 1), got " + format_number(scene_.contact.local_damping));
-  }
+  validate_contact_parameters(scene_.contact);  // the rules every reader applies (scene.hpp)
   if (options_.threads < 1) throw InvalidArgument("threads must be >= 1, got " + std::to_string(options_.threads));
   if (options_.rebalance_interval < 0) {
     throw InvalidArgument("rebalance interval must be >= 0, got " + std::to_string(options_.rebalance_interval));

@@ -349,9 +349,14 @@ PreparationResult prepare_packing(const PreparationOptions& options,
   if (options.max_servo_iterations < 1) {
     throw InvalidArgument("max servo iterations must be >= 1, got " + std::to_string(options.max_servo_iterations));
   }
-  require_finite("preparation friction", options.preparation_friction);
-  if (options.preparation_friction < 0) {
-    throw InvalidArgument("preparation friction must be >= 0, got " + format_number(options.preparation_friction));
+  {
+    ContactParameters contact;  // the friction is checked as every scene's is (scene.hpp)
+    contact.friction = options.preparation_friction;
+    try {
+      validate_contact_parameters(contact);
+    } catch (const InvalidArgument& error) {
+      throw InvalidArgument(std::string("preparation ") + error.what());
+    }
   }
   return with_law(law_for_friction(options.preparation_friction),
                   [&](auto model) { return Preparation<decltype(model)>(options, progress).run(); });

@@ -82,6 +82,8 @@ NUMBER OF ENTRIES	fit-forces $w/short.dump
 --p0	pack --n 40 --p0 0 --mu-prep 0 --out $w/out.json
 --mu-prep	pack --n 40 --p0 1e5 --mu-prep -1 --out $w/out.json
 --mu-prep	pack --n 40 --p0 1e5 --out $w/out.json
+--mu-prep	pack --n 40 --p0 1e5 --mu-prep 1e3 --out $w/out.json
+--mu-prep	sweep --mu-prep 200 --out $w/sweep
 --phi0	pack --n 40 --p0 1e5 --mu-prep 0 --phi0 0.6 --out $w/out.json
 --threads	pack --n 40 --p0 1e5 --mu-prep 0 --threads 0 --out $w/out.json
 --out	pack --n 40 --p0 1e5 --mu-prep 0 --out $w/missing_folder/out.json

@@ -53,7 +53,9 @@ int run_pack(const PackArguments& a) {
   }
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
-  if (options.preparation_friction < 0) throw UsageError("--mu-prep: must be >= 0, got '" + a.friction + "'");
+  if (!(options.preparation_friction >= 0 && options.preparation_friction <= 100)) {
+    throw UsageError("--mu-prep: must be in [0, 100], got '" + a.friction + "'");
+  }
   options.initial_solid_fraction = parse_in_open_interval("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
   options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
   options.threads = parse_thread_count("--threads", a.threads);
@@ -232,7 +234,7 @@ Command add_pack_command(CLI::App& parent) {
                       ": above, Hertz overlaps near the\n"
                       "blow-up limit. Tested from 10 Pa up to it")
       ->capture_default_str();
-  app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, >= 0 (required)");
+  app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, in [0, 100] (required)");
   app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")
       ->capture_default_str();
   app->add_option("--seed", a->seed, "Seed of the random gas")->capture_default_str();

@@ -322,7 +322,7 @@ int run_sweep(const SweepArguments& a) {
   const auto pressures = values_or("--p0", a.pressures, grid.pressures);
   const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
   for (double mu : frictions)
-    if (mu < 0) throw UsageError("--mu-prep: every value must be >= 0, got " + exact(mu));
+    if (!(mu >= 0 && mu <= 100)) throw UsageError("--mu-prep: every value must be in [0, 100], got " + exact(mu));
   for (double p : pressures) {
     if (!accepted_pressure(p)) {
       throw UsageError("--p0: every value must lie in " + pressure_range() +

@@ -2,6 +2,7 @@
 # ParaView's VTK files. Above the DEM (it builds scenes), below the tools.
 granmod_library(granmod_interop interop
   src/text_lines.cpp
+  src/detect.cpp
   src/lammps_box.cpp
   src/lammps_data.cpp
   src/lammps_dump.cpp

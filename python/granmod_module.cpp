@@ -11,5 +11,6 @@ PYBIND11_MODULE(granmod, m) {
   granmod::python::bind_theory_and_pack(m);
   granmod::python::bind_packing(m);  // before the functions that take or return a Packing, for their signatures
   granmod::python::bind_packing_files(m);
+  granmod::python::bind_import(m);
   granmod::python::bind_analyses(m);
 }

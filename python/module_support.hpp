@@ -76,5 +76,6 @@ void bind_theory_and_pack(py::module_& m);
 void bind_packing(py::module_& m);
 void bind_packing_files(py::module_& m);
 void bind_analyses(py::module_& m);
+void bind_import(py::module_& m);
 
 }  // namespace granmod::python

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -16,6 +15,7 @@
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/relax.hpp"
+#include "granmod/interop/detect.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
@@ -50,23 +50,6 @@ struct ImportArguments {
   std::string threads = "1";
   std::string format = "table";
 };
-
-// What the first lines say the file is.
-std::string detect_format(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(path + ": cannot read");
-  std::string line;
-  for (int k = 0; k < 50 && std::getline(in, line); ++k) {
-    if (line.rfind("ITEM:", 0) == 0) return "lammps-dump";
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    if (k == 0 && (line.find("LAMMPS") != std::string::npos || line.find("LIGGGHTS") != std::string::npos))
-      return "lammps-data";
-    if (line.find(" atoms") != std::string::npos && k < 20) return "lammps-data";
-    if (line.find("xlo xhi") != std::string::npos) return "lammps-data";
-  }
-  return "table";
-}
 
 std::vector<double> numbers(const std::string& option, const std::string& text) {
   std::vector<double> out;
@@ -296,7 +279,8 @@ int run_import(const ImportArguments& a) {
   if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
   require_writable_file("--out", a.out);
 
-  const std::string file_format = from == "auto" ? detect_format(a.file) : from;
+  std::string file_format = from;
+  if (from == "auto") as_usage_error([&] { file_format = detect_format(a.file); });
   const ImportedParticles imported = read_particles(a, file_format, units, timestep);
   double diameter_sum = 0.0;
   for (double r : imported.particles.radius) diameter_sum += 2 * r;

@@ -1,0 +1,119 @@
+// granmod.import_packing: a packing another code wrote (LAMMPS data file or dump, a dump local
+// of its contacts, an x y z r table), as a Packing, the same reading `granmod import` does.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granmod/interop/detect.hpp"
+#include "granmod/interop/import.hpp"
+#include "granmod/interop/lammps.hpp"
+#include "granmod/interop/text_table.hpp"
+#include "module_support.hpp"
+
+namespace granmod::python {
+namespace {
+
+std::string path_text(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
+
+interop::ImportedParticles read_particles(const std::string& path, const std::string& format,
+                                          interop::UnitsChoice units, std::optional<long long> timestep,
+                                          const std::optional<std::vector<double>>& cell,
+                                          const std::vector<double>& origin) {
+  if (format == "table") {
+    if (!cell || (cell->size() != 3 && cell->size() != 9)) {
+      throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
+    }
+    if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
+    dem::Mat3 lattice{};
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row) {
+        lattice.m[row][col] = cell->size() == 3 ? (row == col ? (*cell)[col] : 0.0) : (*cell)[3 * col + row];
+      }
+    }
+    const double length = interop::unit_scale(units.given.value_or(interop::LammpsUnits::si)).length;
+    return interop::read_text_table(path, lattice, {origin[0], origin[1], origin[2]}, length);
+  }
+  if (cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
+  if (format == "lammps-data") {
+    if (timestep) throw InvalidArgument("timestep: a data file has one state");
+    return interop::read_lammps_data(path, units);
+  }
+  if (format == "lammps-dump") return interop::read_lammps_dump(path, units, timestep);
+  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + format + "'");
+}
+
+std::shared_ptr<Packing> import_packing(const py::object& path_object, double friction, const std::string& format,
+                                        const std::optional<py::object>& contacts_object,
+                                        const std::vector<std::string>& contact_columns,
+                                        const std::optional<std::string>& units_name,
+                                        const std::optional<long long>& timestep,
+                                        const std::optional<std::vector<double>>& cell,
+                                        const std::vector<double>& origin, double shear_modulus, double poisson,
+                                        const std::optional<double>& density) {
+  const std::string path = path_text(path_object);
+  try {
+    interop::UnitsChoice units;
+    if (units_name) units.given = interop::parse_lammps_units(*units_name, "units");
+    const std::string chosen = format == "auto" ? interop::detect_format(path) : format;
+    const interop::ImportedParticles imported = read_particles(path, chosen, units, timestep, cell, origin);
+    double diameter = 0.0;
+    for (double r : imported.particles.radius) diameter += 2 * r / static_cast<double>(imported.particles.size());
+    interop::SceneChoices choices;
+    choices.elastic = theory::Material(shear_modulus, poisson, diameter);
+    choices.density = density;
+    choices.friction = friction;
+    auto packing = std::make_shared<Packing>();
+    packing->source = path;
+    packing->data.scene = interop::scene_from(imported, choices);
+    nlohmann::ordered_json provenance = {{"command", "import_packing"},
+                                         {"file", path},
+                                         {"format", imported.format},
+                                         {"units", imported.units},
+                                         {"friction", friction}};
+    if (contacts_object) {
+      const std::string contacts_path = path_text(*contacts_object);
+      const auto contacts =
+          interop::read_lammps_contacts(contacts_path, contact_columns, units, timestep ? timestep : imported.timestep);
+      const auto report = interop::set_springs(packing->data.scene, contacts);
+      provenance["contacts"] = {{"file", contacts_path},
+                                {"has_forces", contacts.has_forces},
+                                {"entries", report.entries},
+                                {"touching", report.touching},
+                                {"not_touching", report.not_touching},
+                                {"duplicates", report.duplicates},
+                                {"springs", report.springs},
+                                {"beyond_coulomb", report.beyond_coulomb},
+                                {"largest_normal_force_difference", report.largest_normal_force_difference}};
+    }
+    packing->data.provenance_json = provenance.dump();
+    return packing;
+  } catch (const InvalidArgument& error) {
+    throw py::value_error(error.what());
+  }
+}
+
+}  // namespace
+
+void bind_import(py::module_& m) {
+  m.def("import_packing", &import_packing, py::arg("path"), py::kw_only(), py::arg("friction"),
+        py::arg("format") = "auto", py::arg("contacts") = py::none(),
+        py::arg("contact_columns") = std::vector<std::string>{}, py::arg("units") = py::none(),
+        py::arg("timestep") = py::none(), py::arg("cell") = py::none(),
+        py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2,
+        py::arg("density") = py::none(),
+        "A packing another code wrote, as a Packing (what `granmod import` reads, without its relaxation):\n"
+        "a LAMMPS data file (atom_style sphere) or dump custom snapshot (format 'lammps-data',\n"
+        "'lammps-dump', or 'auto' from the first lines), or an x y z r table ('table', with cell = 3 edge\n"
+        "lengths or the 9 numbers a, b, c in m, and origin). contacts: a LAMMPS dump local of the contacts\n"
+        "(patom1 patom2 [force p1 p2 p3], or name them with contact_columns); with forces each spring\n"
+        "carries the tangential force it lists. units: the LAMMPS unit style (si, cgs, micro, nano; default\n"
+        "what the file says, else si). friction (required) is the Coulomb mu_f of the run that made it;\n"
+        "the material is the paper's glass unless given. The packing's provenance says what was read\n"
+        "(json.loads(p.provenance)['contacts']). Raises ValueError naming the file, line and field.");
+}
+
+}  // namespace granmod::python

@@ -33,6 +33,22 @@ done
 # Other settings: refused, nothing lost.
 expect_usage_error "other settings" sweep --n 80 --mu-prep 0.3 --p0 1e5 --seeds 1 --no-ladder --quiet --out "$work/s"
 [ "$(stat -c '%i %Y' "$first"; md5sum <"$first")" = "$before" ] || fail "a refused sweep touched a point"
+# Points in parallel: --jobs 2 writes the same point files as one job (timings aside).
+grid2=(--n 64 --mu-prep 0.3,1 --p0 1e5,1e6 --seeds 1 --no-ladder --quiet)
+"$granmod" sweep "${grid2[@]}" --out "$work/one" >/dev/null || fail "sweep --jobs 1 failed"
+"$granmod" sweep "${grid2[@]}" --jobs 2 --out "$work/two" >/dev/null 2>&1 || fail "sweep --jobs 2 failed"
+/usr/bin/python3 - "$work/one" "$work/two" <<'PY' || fail "--jobs 2 gave other points than --jobs 1"
+import glob, json, os, sys
+def strip(d):  # what depends on the machine: wall times
+    if isinstance(d, dict): return {k: strip(v) for k, v in d.items() if "second" not in k}
+    if isinstance(d, list): return [strip(v) for v in d]
+    return d
+one = sorted(glob.glob(os.path.join(sys.argv[1], "points", "*.json")))
+assert len(one) == 4, one
+for f in one:
+    assert strip(json.load(open(f))) == strip(json.load(open(f.replace(sys.argv[1], sys.argv[2])))), f
+PY
+expect_usage_error --jobs sweep "${grid2[@]}" --jobs 0 --out "$work/t"
 expect_usage_error --mu-prep sweep --mu-prep -1 --out "$work/t"
 expect_usage_error --scale sweep --scale huge --out "$work/t"
 expect_usage_error --out sweep --scale small

@@ -4,15 +4,19 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "atomic_file.hpp"
@@ -41,6 +45,7 @@ struct SweepArguments {
   std::string pressures;
   std::string seeds;
   std::string threads = "1";
+  std::string jobs = "1";
   std::string tolerance = "1e-4";
   std::string out;
   bool no_ladder = false;
@@ -332,7 +337,14 @@ int run_sweep(const SweepArguments& a) {
   for (double s : seeds)
     if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
       throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
-  const int threads = parse_thread_count("--threads", a.threads);
+  const int jobs = parse_thread_count("--jobs", a.jobs);
+  int threads = parse_thread_count("--threads", a.threads);
+  if (const int processors = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      jobs * threads > processors) {
+    threads = std::max(1, processors / jobs);
+    std::cerr << "granmod sweep: --jobs " << jobs << " x --threads would oversubscribe this machine's " << processors
+              << " processors: " << threads << " thread" << (threads > 1 ? "s" : "") << " per point\n";
+  }
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   const bool with_ladder = !a.no_ladder;
@@ -348,13 +360,9 @@ int run_sweep(const SweepArguments& a) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
   }
   const ordered_json settings = settings_json(particles, tolerance, with_ladder);
-  ordered_json manifest = {{"scale", scale},
-                           {"settings", settings},
-                           {"mu_prep", frictions},
-                           {"p0", pressures},
-                           {"seeds", seeds},
-                           {"threads", threads},
-                           {"granmod_version", GRANMOD_VERSION}};
+  ordered_json manifest = {
+      {"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
+      {"seeds", seeds}, {"threads", threads},   {"jobs", jobs},         {"granmod_version", GRANMOD_VERSION}};
   io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
@@ -364,26 +372,69 @@ int run_sweep(const SweepArguments& a) {
       for (double s : seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   std::size_t reused = 0;
+  std::vector<std::size_t> pending;
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    const PointKey& key = keys[k];
-    const fs::path file = points_dir / (key.name() + ".json");
-    if (fs::exists(file)) {
-      read_point(file, settings);
+    if (fs::exists(points_dir / (keys[k].name() + ".json"))) {
+      read_point(points_dir / (keys[k].name() + ".json"), settings);
       ++reused;
-      continue;
+    } else {
+      pending.push_back(k);
     }
-    if (show_progress) {
-      std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
-                << exact(key.pressure) << " Pa, seed " << key.seed << '\n';
-    }
-    const std::string packing_path = a.keep_packings ? (out / "packings" / (key.name() + ".json")).string() : "";
-    ordered_json point = compute_point(key, particles, tolerance, with_ladder, threads, packing_path, show_progress);
-    point["settings"] = settings;
-    point["granmod_version"] = GRANMOD_VERSION;
-    io::write_file_atomically(file.string(), point.dump(1) + "\n");
-    write_tables(out, folder_points(points_dir, settings));
-    if (show_progress) std::cerr << "  done in " << rounded(point["row"]["point_seconds"].get<double>(), 4) << " s\n";
   }
+  // Points are independent and each is deterministic, so J workers give the same point files
+  // as one; they share the tables (rebuilt after each point) and the progress lines.
+  std::mutex shared;
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::exception_ptr failure;
+  const auto sweep_start = std::chrono::steady_clock::now();
+  const bool point_progress = show_progress && jobs == 1;  // one preparation's progress line at a time
+  auto work = [&] {
+    while (true) {
+      {
+        const std::lock_guard<std::mutex> lock(shared);
+        if (failure) return;
+      }
+      const std::size_t i = next++;
+      if (i >= pending.size()) return;
+      const std::size_t k = pending[i];
+      const PointKey& key = keys[k];
+      try {
+        if (point_progress) {
+          std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
+                    << exact(key.pressure) << " Pa, seed " << key.seed << '\n';
+        }
+        const std::string packing_path = a.keep_packings ? (out / "packings" / (key.name() + ".json")).string() : "";
+        ordered_json point =
+            compute_point(key, particles, tolerance, with_ladder, threads, packing_path, point_progress);
+        point["settings"] = settings;
+        point["granmod_version"] = GRANMOD_VERSION;
+        io::write_file_atomically((points_dir / (key.name() + ".json")).string(), point.dump(1) + "\n");
+        const std::lock_guard<std::mutex> lock(shared);
+        write_tables(out, folder_points(points_dir, settings));
+        ++done;
+        if (show_progress) {
+          const double elapsed = seconds_since(sweep_start);
+          std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4)
+                    << " s; " << done << " of " << pending.size() << " points, " << rounded(elapsed, 4) << " s, about "
+                    << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending.size() - done), 3)
+                    << " s left\n";
+        }
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(shared);
+        if (!failure) failure = std::current_exception();
+        return;
+      }
+    }
+  };
+  if (jobs == 1) {
+    work();
+  } else {
+    std::vector<std::thread> workers;
+    for (int j = 0; j < jobs; ++j) workers.emplace_back(work);
+    for (auto& w : workers) w.join();
+  }
+  if (failure) std::rethrow_exception(failure);
   // The tables hold every point of the folder, this call's grid and any other (several calls on
   // parts of a grid, side by side, make one table).
   const std::vector<ordered_json> points = folder_points(points_dir, settings);
@@ -427,6 +478,10 @@ Command add_sweep_command(CLI::App& parent) {
   app->add_option("--p0", a->pressures, "Pressures in Pa, a list or ranges (default: the scale's)");
   app->add_option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: 1)");
   app->add_option("--threads", a->threads, "OpenMP threads for every simulation")->capture_default_str();
+  app->add_option("--jobs", a->jobs,
+                  "Points computed at once (each with --threads threads, reduced so that jobs x threads fits the\n"
+                  "machine); the point files are the same for any count")
+      ->capture_default_str();
   app->add_option("--tolerance", a->tolerance, "Probe relaxation: largest backbone force / mean contact force")
       ->capture_default_str();
   app->add_option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");

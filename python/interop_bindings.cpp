@@ -24,16 +24,9 @@ interop::ImportedParticles read_particles(const std::string& path, const std::st
                                           const std::optional<std::vector<double>>& cell,
                                           const std::vector<double>& origin) {
   if (format == "table") {
-    if (!cell || (cell->size() != 3 && cell->size() != 9)) {
-      throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
-    }
+    if (!cell) throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
     if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
-    dem::Mat3 lattice{};
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row) {
-        lattice.m[row][col] = cell->size() == 3 ? (row == col ? (*cell)[col] : 0.0) : (*cell)[3 * col + row];
-      }
-    }
+    const dem::Mat3 lattice = interop::lattice_from_numbers(*cell);
     const double length = interop::unit_scale(units.given.value_or(interop::LammpsUnits::si)).length;
     return interop::read_text_table(path, lattice, {origin[0], origin[1], origin[2]}, length);
   }

@@ -1,9 +1,24 @@
 #include "granmod/interop/text_table.hpp"
 
+#include "granmod/theory/errors.hpp"
 #include "lammps_box.hpp"
 #include "text_lines.hpp"
 
 namespace granmod::interop {
+
+dem::Mat3 lattice_from_numbers(const std::vector<double>& numbers) {
+  if (numbers.size() != 3 && numbers.size() != 9) {
+    throw InvalidArgument("the cell needs 3 edge lengths or 9 numbers (a, b, c), got " +
+                          std::to_string(numbers.size()));
+  }
+  dem::Mat3 lattice{};
+  for (int col = 0; col < 3; ++col) {
+    for (int row = 0; row < 3; ++row) {
+      lattice.m[row][col] = numbers.size() == 3 ? (row == col ? numbers[col] : 0.0) : numbers[3 * col + row];
+    }
+  }
+  return lattice;
+}
 
 ImportedParticles read_text_table(const std::string& path, const dem::Mat3& lattice, const dem::Vec3& origin,
                                   double length_scale) {

@@ -85,14 +85,8 @@ ImportedParticles read_particles(const ImportArguments& a, const std::string& fo
   if (format == "table") {
     if (a.cell.empty())
       throw UsageError("--cell: required for a text table (LX,LY,LZ or the 9 numbers ax,ay,az,bx,...)");
-    const auto c = numbers("--cell", a.cell);
-    if (c.size() != 3 && c.size() != 9)
-      throw UsageError("--cell: 3 edge lengths or 9 numbers (a, b, c), got " + std::to_string(c.size()));
-    Mat3 lattice{};
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row)
-        lattice.m[row][col] = c.size() == 3 ? (row == col ? c[col] : 0.0) : c[3 * col + row];
-    }
+    dem::Mat3 lattice{};
+    with_option("--cell", [&] { lattice = lattice_from_numbers(numbers("--cell", a.cell)); });
     const auto o = numbers("--origin", a.origin);
     if (o.size() != 3) throw UsageError("--origin: 3 numbers, got " + std::to_string(o.size()));
     const double length = unit_scale(units.given.value_or(LammpsUnits::si)).length;

@@ -2,11 +2,16 @@
 // A plain table of spheres, one per line: x y z r (YADE's export.text, a numpy savetxt, a
 // spreadsheet's CSV), with the periodic cell given apart.
 #include <string>
+#include <vector>
 
 #include "granmod/dem/cell.hpp"
 #include "granmod/interop/imported.hpp"
 
 namespace granmod::interop {
+
+/// A cell from 3 edge lengths (an orthogonal box) or 9 numbers (a, b, c, each x y z), as the
+/// lattice's columns. Throws granmod::InvalidArgument for another count.
+dem::Mat3 lattice_from_numbers(const std::vector<double>& numbers);
 
 /// Rows of at least 4 numbers (x y z r; later columns are ignored), separated by spaces, tabs or
 /// commas; lines starting with `#` are comments, one header line of words is allowed. Lengths

@@ -13,6 +13,7 @@
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
 #include "module_support.hpp"
+#include "pack_run.hpp"
 
 namespace granmod::python {
 namespace {
@@ -72,15 +73,8 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
       const auto contacts =
           interop::read_lammps_contacts(contacts_path, contact_columns, units, timestep ? timestep : imported.timestep);
       const auto report = interop::set_springs(packing->data.scene, contacts);
-      provenance["contacts"] = {{"file", contacts_path},
-                                {"has_forces", contacts.has_forces},
-                                {"entries", report.entries},
-                                {"touching", report.touching},
-                                {"not_touching", report.not_touching},
-                                {"duplicates", report.duplicates},
-                                {"springs", report.springs},
-                                {"beyond_coulomb", report.beyond_coulomb},
-                                {"largest_normal_force_difference", report.largest_normal_force_difference}};
+      provenance["contacts"] = {{"file", contacts_path}, {"has_forces", contacts.has_forces}};
+      provenance["contacts"].update(cli::spring_report_json(report));
     }
     packing->data.provenance_json = provenance.dump();
     return packing;

@@ -1,7 +1,7 @@
 # What the command line shares with the Python module (python/): the argument helpers, the
 # JSON documents of probe and fit-forces, and pack's preparation-to-file.
 add_library(granmod_cli_common STATIC cli_support.cpp atomic_file.cpp probe_reports.cpp fit_reports.cpp pack_run.cpp)
-target_link_libraries(granmod_cli_common PUBLIC granmod::dem granmod::io nlohmann_json::nlohmann_json)
+target_link_libraries(granmod_cli_common PUBLIC granmod::dem granmod::interop granmod::io nlohmann_json::nlohmann_json)
 target_include_directories(granmod_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(granmod_cli_common PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_warnings(granmod_cli_common)

@@ -304,16 +304,8 @@ int run_import(const ImportArguments& a) {
     as_usage_error([&] { report = set_springs(scene, contacts); });
     ordered_json used = ordered_json::array();
     for (const auto& c : contacts.columns) used.push_back(c);
-    source["contacts"] = {{"file", a.contacts},
-                          {"columns", used},
-                          {"has_forces", contacts.has_forces},
-                          {"entries", report.entries},
-                          {"touching", report.touching},
-                          {"not_touching", report.not_touching},
-                          {"duplicates", report.duplicates},
-                          {"springs", report.springs},
-                          {"beyond_coulomb", report.beyond_coulomb},
-                          {"largest_normal_force_difference", report.largest_normal_force_difference}};
+    source["contacts"] = {{"file", a.contacts}, {"columns", used}, {"has_forces", contacts.has_forces}};
+    source["contacts"].update(spring_report_json(report));
   }
   return with_law(law_for_friction(choices.friction), [&](auto model) {
     return import_with_law<decltype(model)>(a, scene, source, tolerance, pressure, max_steps, threads, format);

@@ -25,6 +25,16 @@ ordered_json measurement_json(const Measurement& m) {
           {"contacts", m.contacts}};
 }
 
+ordered_json spring_report_json(const interop::SpringReport& report) {
+  return {{"entries", report.entries},
+          {"touching", report.touching},
+          {"not_touching", report.not_touching},
+          {"duplicates", report.duplicates},
+          {"springs", report.springs},
+          {"beyond_coulomb", report.beyond_coulomb},
+          {"largest_normal_force_difference", report.largest_normal_force_difference}};
+}
+
 ordered_json make_packing(const PreparationOptions& options, const std::string& out,
                           const std::function<void(const PreparationProgress&)>& progress) {
   ordered_json parameters = {

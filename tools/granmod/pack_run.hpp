@@ -8,11 +8,15 @@
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/prepare.hpp"
+#include "granmod/interop/import.hpp"
 
 namespace granmod::cli {
 
 /// The state's measures as `pack` and `advance` report them.
 nlohmann::ordered_json measurement_json(const dem::Measurement& m);
+
+/// What setting springs from a contact dump found, as `import` and the Python module report it.
+nlohmann::ordered_json spring_report_json(const interop::SpringReport& report);
 
 /// Prepares the packing and writes it to `out` (atomically); returns the summary (measures,
 /// steps, seconds, parameters), which the file's provenance holds too. On a blow-up the last

@@ -11,7 +11,6 @@
 #include "granmod/interop/detect.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
-#include "granmod/interop/text_table.hpp"
 #include "module_support.hpp"
 #include "pack_run.hpp"
 
@@ -19,26 +18,6 @@ namespace granmod::python {
 namespace {
 
 std::string path_text(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
-
-interop::ImportedParticles read_particles(const std::string& path, const std::string& format,
-                                          interop::UnitsChoice units, std::optional<long long> timestep,
-                                          const std::optional<std::vector<double>>& cell,
-                                          const std::vector<double>& origin) {
-  if (format == "table") {
-    if (!cell) throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
-    if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
-    const dem::Mat3 lattice = interop::lattice_from_numbers(*cell);
-    const double length = interop::unit_scale(units.given.value_or(interop::LammpsUnits::si)).length;
-    return interop::read_text_table(path, lattice, {origin[0], origin[1], origin[2]}, length);
-  }
-  if (cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
-  if (format == "lammps-data") {
-    if (timestep) throw InvalidArgument("timestep: a data file has one state");
-    return interop::read_lammps_data(path, units);
-  }
-  if (format == "lammps-dump") return interop::read_lammps_dump(path, units, timestep);
-  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + format + "'");
-}
 
 std::shared_ptr<Packing> import_packing(const py::object& path_object, double friction, const std::string& format,
                                         const std::optional<py::object>& contacts_object,
@@ -52,8 +31,9 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
   try {
     interop::UnitsChoice units;
     if (units_name) units.given = interop::parse_lammps_units(*units_name, "units");
-    const std::string chosen = format == "auto" ? interop::detect_format(path) : format;
-    const interop::ImportedParticles imported = read_particles(path, chosen, units, timestep, cell, origin);
+    if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
+    const interop::ImportedParticles imported =
+        interop::read_particles(path, {format, units, timestep, cell, {origin[0], origin[1], origin[2]}});
     double diameter = 0.0;
     for (double r : imported.particles.radius) diameter += 2 * r / static_cast<double>(imported.particles.size());
     interop::SceneChoices choices;

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "granmod/interop/lammps.hpp"
+#include "granmod/interop/text_table.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
@@ -22,6 +24,26 @@ std::string detect_format(const std::string& path) {
     if (line.find(" atoms") != std::string::npos || line.find("xlo xhi") != std::string::npos) return "lammps-data";
   }
   return "table";
+}
+
+ImportedParticles read_particles(const std::string& path, const ReadRequest& request) {
+  const std::string format = request.format == "auto" ? detect_format(path) : request.format;
+  if (format == "table") {
+    if (!request.cell) {
+      throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
+    }
+    const double length = unit_scale(request.units.given.value_or(LammpsUnits::si)).length;
+    ImportedParticles imported = read_text_table(path, lattice_from_numbers(*request.cell), request.origin, length);
+    if (request.units.given) imported.units = to_string(*request.units.given);
+    return imported;
+  }
+  if (request.cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
+  if (format == "lammps-data") {
+    if (request.timestep) throw InvalidArgument("timestep: a data file has one state");
+    return read_lammps_data(path, request.units);
+  }
+  if (format == "lammps-dump") return read_lammps_dump(path, request.units, request.timestep);
+  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + format + "'");
 }
 
 }  // namespace granmod::interop

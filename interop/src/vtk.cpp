@@ -1,22 +1,18 @@
 #include "granmod/interop/vtk.hpp"
 
-#include <cstdio>
 #include <functional>
 #include <sstream>
 #include <stdexcept>
 
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/coordination.hpp"
+#include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
 namespace {
 
-// Full precision, so a file read back gives the same doubles.
-std::string exact(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", value);
-  return text;
-}
+// Shortest text that reads back to the same double, so a file read back gives the same numbers.
+std::string exact(double value) { return format_number(value); }
 
 class PolyData {
  public:

@@ -51,20 +51,6 @@ struct ImportArguments {
   std::string format = "table";
 };
 
-std::vector<double> numbers(const std::string& option, const std::string& text) {
-  std::vector<double> out;
-  std::string item;
-  for (std::size_t k = 0; k <= text.size(); ++k) {
-    if (k == text.size() || text[k] == ',') {
-      out.push_back(parse_number(option, item));
-      item.clear();
-    } else {
-      item.push_back(text[k]);
-    }
-  }
-  return out;
-}
-
 std::vector<std::string> names(const std::string& text) {
   std::vector<std::string> out;
   std::string item;
@@ -79,27 +65,25 @@ std::vector<std::string> names(const std::string& text) {
   return out;
 }
 
+// The command's options checked against the format, then the library's reading.
 ImportedParticles read_particles(const ImportArguments& a, const std::string& format, UnitsChoice units,
                                  std::optional<long long> timestep) {
-  ImportedParticles imported;
+  ReadRequest request{format, units, timestep, std::nullopt, {}};
   if (format == "table") {
     if (a.cell.empty())
       throw UsageError("--cell: required for a text table (LX,LY,LZ or the 9 numbers ax,ay,az,bx,...)");
-    dem::Mat3 lattice{};
-    with_option("--cell", [&] { lattice = lattice_from_numbers(numbers("--cell", a.cell)); });
-    const auto o = numbers("--origin", a.origin);
+    request.cell = parse_value_list("--cell", a.cell);
+    const auto o = parse_value_list("--origin", a.origin);
     if (o.size() != 3) throw UsageError("--origin: 3 numbers, got " + std::to_string(o.size()));
-    const double length = unit_scale(units.given.value_or(LammpsUnits::si)).length;
-    as_usage_error([&] { imported = read_text_table(a.file, lattice, {o[0], o[1], o[2]}, length); });
-    if (units.given) imported.units = to_string(*units.given);
-  } else if (format == "lammps-data") {
-    if (timestep) throw UsageError("--timestep: a data file has one state; the option is for dumps");
-    as_usage_error([&] { imported = read_lammps_data(a.file, units); });
-  } else {
-    as_usage_error([&] { imported = read_lammps_dump(a.file, units, timestep); });
-  }
-  if (format != "table" && !a.cell.empty())
+    request.origin = {o[0], o[1], o[2]};
+    with_option("--cell", [&] { lattice_from_numbers(*request.cell); });
+  } else if (!a.cell.empty()) {
     throw UsageError("--cell: only for a text table (LAMMPS files carry their box)");
+  } else if (format == "lammps-data" && timestep) {
+    throw UsageError("--timestep: a data file has one state; the option is for dumps");
+  }
+  ImportedParticles imported;
+  as_usage_error([&] { imported = interop::read_particles(a.file, request); });
   return imported;
 }
 

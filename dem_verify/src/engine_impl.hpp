@@ -58,6 +58,27 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
       }
     }
   }
+  set_up();
+  rebuild();
+  if constexpr (Model::tangential) {
+    std::unordered_map<std::uint64_t, Vec3> stored;
+    for (const auto& h : scene_.history) {
+      const auto a = std::min(h.first, h.second), b = std::max(h.first, h.second);
+      stored[(std::uint64_t(a) << 32) | b] = h.first < h.second ? h.tangential_force : -h.tangential_force;
+    }
+    for (std::size_t q = 0; q < pairs_.size(); ++q) {
+      const auto it = stored.find((std::uint64_t(pairs_.first[q]) << 32) | pairs_.second[q]);
+      if (it != stored.end()) tangential_[q] = it->second;
+    }
+  }
+  scene_.history.clear();
+  compute_forces(0.0);
+}
+
+template <class Model>
+void Engine<Model>::set_up() {
+  Particles& p = scene_.particles;
+  const std::size_t n = p.size();
   require_positive("grain density (kg/m^3)", scene_.material.density);
   validate_contact_parameters(scene_.contact);  // the rules every reader applies (scene.hpp)
   if (options_.threads < 1) throw InvalidArgument("threads must be >= 1, got " + std::to_string(options_.threads));
@@ -91,20 +112,79 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   force_.assign(n, {});
   torque_.assign(n, {});
   rotation_.assign(n, {});
-  rebuild();
-  if constexpr (Model::tangential) {
-    std::unordered_map<std::uint64_t, Vec3> stored;
-    for (const auto& h : scene_.history) {
-      const auto a = std::min(h.first, h.second), b = std::max(h.first, h.second);
-      stored[(std::uint64_t(a) << 32) | b] = h.first < h.second ? h.tangential_force : -h.tangential_force;
-    }
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      const auto it = stored.find((std::uint64_t(pairs_.first[q]) << 32) | pairs_.second[q]);
-      if (it != stored.end()) tangential_[q] = it->second;
-    }
+}
+
+template <class Model>
+Engine<Model>::Engine(StateReader& state, const EngineOptions& options) : options_(options) {
+  if (state.text() != Model::name) throw InvalidArgument(state.source() + ": holds another contact law's engine");
+  static_assert(std::is_trivially_copyable_v<Cell> && std::is_trivially_copyable_v<GrainMaterial> &&
+                std::is_trivially_copyable_v<ContactParameters>);
+  scene_.cell = state.value<Cell>();
+  scene_.material = state.value<GrainMaterial>();
+  scene_.contact = state.value<ContactParameters>();
+  material_pair_ = theory::identical_spheres(scene_.material.elastic);
+  Particles& p = scene_.particles;
+  p.position = state.values<Vec3>();
+  p.velocity = state.values<Vec3>();
+  p.angular_velocity = state.values<Vec3>();
+  p.radius = state.values<double>();
+  p.id = state.values<std::uint64_t>();
+  const std::size_t n = p.size();
+  if (n == 0 || p.velocity.size() != n || p.angular_velocity.size() != n || p.radius.size() != n || p.id.size() != n) {
+    throw InvalidArgument(state.source() + ": the particle arrays do not match");
   }
-  scene_.history.clear();
-  compute_forces(0.0);
+  validate_scene(scene_);
+  set_up();
+  pairs_.restore_state(state);
+  const std::size_t m = pairs_.size();
+  pair_force_ = state.values<Vec3>();
+  tangential_ = state.values<Vec3>();
+  pair_normal_ = state.values<double>();
+  pair_overlap_ = state.values<double>();
+  if (pairs_.first_offset.size() != n + 1 || pair_force_.size() != m ||
+      tangential_.size() != (Model::tangential ? m : 0) || pair_normal_.size() != m || pair_overlap_.size() != m) {
+    throw InvalidArgument(state.source() + ": the neighbour list does not match the particles");
+  }
+  for (std::size_t q = 0; q < m; ++q) {
+    if (pairs_.first[q] >= n || pairs_.second[q] >= n || pairs_.second_slot[q] >= m)
+      throw InvalidArgument(state.source() + ": the neighbour list names a particle beyond " + std::to_string(n));
+  }
+  partition_among_threads();
+  const auto forces = state.values<Vec3>(), torques = state.values<Vec3>();
+  rotation_ = state.values<Vec3>();
+  if (forces.size() != n || torques.size() != n || rotation_.size() != n) {
+    throw InvalidArgument(state.source() + ": the force arrays do not match the particles");
+  }
+  std::copy(forces.begin(), forces.end(), force_.begin());
+  std::copy(torques.begin(), torques.end(), torque_.begin());
+  max_overlap_ratio_ = state.value<double>();
+  force_evaluations_ = state.value<std::uint64_t>();
+  pairs_dirty_ = false;
+}
+
+template <class Model>
+void Engine<Model>::save_state(StateWriter& state) const {
+  state.text(Model::name);
+  state.value(scene_.cell);
+  state.value(scene_.material);
+  state.value(scene_.contact);
+  const Particles& p = scene_.particles;
+  state.values(p.position);
+  state.values(p.velocity);
+  state.values(p.angular_velocity);
+  state.values(p.radius);
+  state.values(p.id);
+  pairs_.save_state(state);
+  state.values(pair_force_);
+  state.values(tangential_);
+  state.values(pair_normal_);
+  state.values(pair_overlap_);
+  const std::size_t n = p.size();
+  state.values(std::span<const Vec3>(force_.data(), n));
+  state.values(std::span<const Vec3>(torque_.data(), n));
+  state.values(rotation_);
+  state.value(max_overlap_ratio_);
+  state.value(force_evaluations_);
 }
 
 template <class Model>

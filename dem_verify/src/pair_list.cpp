@@ -5,6 +5,7 @@
 #include <numeric>
 #include <string>
 
+#include "granmod/dem/state_stream.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -200,6 +201,43 @@ bool PairList::stale(std::span<const Vec3> positions) const {
     if (moved_beyond_allowance(i, positions[i])) return true;
   }
   return false;
+}
+
+void PairList::save_state(StateWriter& state) const {
+  state.values(first);
+  state.values(second);
+  state.values(image);
+  state.values(shift);
+  state.values(first_offset);
+  state.values(second_offset);
+  state.values(second_slot);
+  state.value<std::uint64_t>(builds);
+  state.values(reference_);
+  state.value(skin_);
+  state.value(reach_);
+  state.value(map_since_build_);
+  state.value(allowed_displacement_squared_);
+}
+
+void PairList::restore_state(StateReader& state) {
+  first = state.values<std::uint32_t>();
+  second = state.values<std::uint32_t>();
+  image = state.values<std::array<std::int8_t, 3>>();
+  shift = state.values<Vec3>();
+  first_offset = state.values<std::uint32_t>();
+  second_offset = state.values<std::uint32_t>();
+  second_slot = state.values<std::uint32_t>();
+  builds = state.value<std::uint64_t>();
+  reference_ = state.values<Vec3>();
+  skin_ = state.value<double>();
+  reach_ = state.value<double>();
+  map_since_build_ = state.value<Mat3>();
+  allowed_displacement_squared_ = state.value<double>();
+  const std::size_t pairs = first.size();
+  if (second.size() != pairs || image.size() != pairs || shift.size() != pairs || second_slot.size() != pairs ||
+      first_offset.size() != reference_.size() + 1 || second_offset.size() != reference_.size() + 1) {
+    throw InvalidArgument(state.source() + ": the neighbour list's arrays do not match");
+  }
 }
 
 }  // namespace granmod::dem

@@ -1,13 +1,17 @@
 #include "granmod/dem/prepare.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <optional>
 #include <random>
+#include <string_view>
 
 #include "granmod/dem/relax.hpp"
+#include "granmod/dem/state_stream.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
@@ -64,6 +68,80 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A checkpoint: this header, the options it was made with, where the preparation stands, the
+// engine's state, and a checksum of all that (FNV-1a), so that a file cut short or changed is
+// refused rather than resumed.
+constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
+constexpr std::uint32_t checkpoint_version = 1;
+
+std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (const char c : bytes) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return hash;
+}
+
+// What the run's bits depend on, by name; threads are not among them (engine.hpp).
+struct OptionValue {
+  const char* name;
+  double value;
+};
+std::vector<OptionValue> recorded_options(const PreparationOptions& o) {
+  return {{"particles", static_cast<double>(o.particles)},
+          {"p0 (Pa)", o.pressure},
+          {"mu_prep", o.preparation_friction},
+          {"initial solid fraction", o.initial_solid_fraction},
+          {"seed", static_cast<double>(o.seed)},
+          {"grain shear modulus (Pa)", o.material.elastic.shear_modulus()},
+          {"grain Poisson ratio", o.material.elastic.poisson_ratio()},
+          {"grain density (kg/m^3)", o.material.density},
+          {"radius (m)", o.radius},
+          {"pressure tolerance", o.tolerances.pressure},
+          {"deviatoric tolerance", o.tolerances.deviatoric},
+          {"unbalanced tolerance", o.tolerances.unbalanced},
+          {"max steps", static_cast<double>(o.max_steps)},
+          {"FIRE max step fraction", o.fire_max_step_fraction},
+          {"max servo iterations", static_cast<double>(o.max_servo_iterations)}};
+}
+
+void write_checkpoint_header(StateWriter& state, const PreparationOptions& options) {
+  state.text(checkpoint_magic);
+  state.value(checkpoint_version);
+  state.text(__VERSION__);  // the compiler: the bits are this build's
+  for (const auto& option : recorded_options(options)) state.value(option.value);
+}
+
+std::string sealed(const StateWriter& state) {
+  std::string bytes = state.bytes();
+  const std::uint64_t hash = fnv1a(bytes);
+  bytes.append(reinterpret_cast<const char*>(&hash), sizeof hash);
+  return bytes;
+}
+
+// The reader of a checkpoint after its header, once its checksum, build and options are checked.
+StateReader open_checkpoint(const std::string& bytes, const std::string& source, const PreparationOptions& options) {
+  const std::string_view all(bytes);
+  std::uint64_t hash = 0;
+  if (all.size() < sizeof hash) throw InvalidArgument(source + ": is empty or not a granmod preparation checkpoint");
+  std::memcpy(&hash, all.data() + all.size() - sizeof hash, sizeof hash);
+  const std::string_view body = all.substr(0, all.size() - sizeof hash);
+  if (fnv1a(body) != hash) throw InvalidArgument(source + ": is damaged or not a granmod preparation checkpoint");
+  StateReader state(body, source);
+  if (state.text() != checkpoint_magic || state.value<std::uint32_t>() != checkpoint_version) {
+    throw InvalidArgument(source + ": is not a checkpoint of this version of granmod");
+  }
+  if (state.text() != __VERSION__) throw InvalidArgument(source + ": was written by another build of granmod");
+  for (const auto& option : recorded_options(options)) {
+    const double stored = state.value<double>();
+    if (std::bit_cast<std::uint64_t>(stored) != std::bit_cast<std::uint64_t>(option.value)) {
+      throw InvalidArgument(source + ": was made with " + option.name + " " + format_number(stored) + ", not " +
+                            format_number(option.value));
+    }
+  }
+  return state;
+}
+
+enum class Stage : std::uint8_t { compress, above_p0, stress, servo };
+
 // The contact time scale sqrt(m* / K_N) (m* = m/2 for identical spheres) of a Z = 6,
 // phi = 0.64 packing at p0 with uniform forces (SPEC 3): FIRE's time step before there are
 // contacts to take it from.
@@ -85,31 +163,43 @@ double preparation_time_scale(const PreparationOptions& options) {
 template <class Model>
 class Preparation {
  public:
-  Preparation(const PreparationOptions& options, const std::function<void(const PreparationProgress&)>& progress)
+  Preparation(const PreparationOptions& options, const std::function<void(const PreparationProgress&)>& progress,
+              const PreparationCheckpoints& checkpoints)
       : options_(options),
         progress_(progress),
+        checkpoints_(checkpoints),
         start_(Clock::now()),
+        checkpoint_time_(start_),
         time_scale_(preparation_time_scale(options)),
-        engine_(gas(options), engine_options(options)),
-        last_good_(engine_.snapshot()) {}
+        engine_(checkpoints.resume_from.empty() ? Engine<Model>(gas(options), engine_options(options))
+                                                : resumed_engine()),
+        last_good_(engine_.snapshot()) {
+    if (!checkpoints.resume_from.empty()) m_ = measure(engine_);
+  }
 
   PreparationResult run() {
     bool converged = false;
     try {
-      compress();
+      // A resumed preparation skips the stages its checkpoint had finished.
       if constexpr (!Model::tangential) {
-        make_sure_above_p0();
+        if (stage_ == Stage::compress) compress(), enter(Stage::above_p0);
+        if (stage_ == Stage::above_p0) make_sure_above_p0(), enter(Stage::stress);
         converged = relax_under_p0();
       } else {
-        converged = servo();
-        // What the servo could not reach, stress-controlled relaxation can; a fallback only, so
-        // that packings the servo makes stay as they were (data/paper).
+        if (stage_ == Stage::compress) compress(), enter(Stage::servo);
+        if (stage_ == Stage::servo) {
+          converged = servo();
+          // What the servo could not reach, stress-controlled relaxation can; a fallback only,
+          // so that packings the servo makes stay as they were (data/paper).
+          if (!converged) enter(Stage::stress);
+        }
         if (!converged) converged = relax_under_p0();
       }
     } catch (const BlowUp& error) {
       throw PreparationBlowUp(error.what(), std::move(last_good_));
     }
-    return {engine_.snapshot(), m_, converged, outer_, steps_, engine_.force_evaluations(), seconds(), Model::name};
+    return {engine_.snapshot(),          m_,        converged,   outer_,          steps_,
+            engine_.force_evaluations(), seconds(), Model::name, resumed_at_step_};
   }
 
  private:
@@ -124,7 +214,66 @@ class Preparation {
     engine.threads = options.threads;
     return engine;
   }
-  double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  // Wall time of the whole preparation, before a resume included.
+  double seconds() const { return seconds_before_ + std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  void enter(Stage stage) {
+    stage_ = stage;
+    opened_ = false;
+    stretch_ = 0;
+  }
+
+  // Where the preparation stands beside the engine: what a checkpoint holds and a resume reads.
+  void write_course(StateWriter& state) const {
+    state.value(stage_);
+    state.value(opened_);
+    state.value(stretch_);
+    state.value(steps_);
+    state.value(outer_);
+    state.value(compress_until_);
+    state.value(servo_);
+    state.value(seconds());
+  }
+  void read_course(StateReader& state) {
+    stage_ = state.value<Stage>();
+    opened_ = state.value<bool>();
+    stretch_ = state.value<int>();
+    steps_ = state.value<std::uint64_t>();
+    outer_ = state.value<int>();
+    compress_until_ = state.value<double>();
+    servo_ = state.value<ServoMemory>();
+    seconds_before_ = state.value<double>();
+    const bool known = stage_ == Stage::compress || stage_ == Stage::stress ||
+                       stage_ == (Model::tangential ? Stage::servo : Stage::above_p0);
+    if (!known) {
+      throw InvalidArgument(state.source() + ": names a stage this preparation does not have");
+    }
+  }
+
+  // Called in the constructor, before engine_ is made; the members it sets come before it.
+  Engine<Model> resumed_engine() {
+    StateReader state = open_checkpoint(checkpoints_.resume_from, checkpoints_.resume_source, options_);
+    read_course(state);
+    resumed_at_step_ = steps_at_checkpoint_ = steps_;
+    return Engine<Model>(state, engine_options(options_));
+  }
+
+  // Between relaxations: a checkpoint once the steps or the seconds since the last one call for it.
+  void checkpoint_if_due() {
+    if (!checkpoints_.save) return;
+    const bool by_steps = checkpoints_.every_steps > 0 && steps_ - steps_at_checkpoint_ >= checkpoints_.every_steps;
+    const bool by_time =
+        checkpoints_.every_seconds > 0 &&
+        std::chrono::duration<double>(Clock::now() - checkpoint_time_).count() >= checkpoints_.every_seconds;
+    if (!by_steps && !by_time) return;
+    StateWriter state;
+    write_checkpoint_header(state, options_);
+    write_course(state);
+    engine_.save_state(state);
+    checkpoints_.save(sealed(state));
+    steps_at_checkpoint_ = steps_;
+    checkpoint_time_ = Clock::now();
+  }
   double p0() const { return options_.pressure; }
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
   double unjammed_pressure() const { return 1e-3 * p0(); }
@@ -171,10 +320,13 @@ class Preparation {
   // allow) and approached from above (SPEC 8): servoed from below it sits under its static
   // jamming density and unjams when relaxed.
   void compress() {
-    compress_until_ =
-        Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
+    if (!opened_) {
+      compress_until_ =
+          Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
+      relax(1e-2);
+      opened_ = true;
+    }
     constexpr std::uint64_t compress_relaxation_cap = 5000;
-    relax(1e-2);
     while (m_.pressure < compress_until_ || m_.coordination.rattler_fraction >= 0.5) {
       const double phi = m_.solid_fraction;
       compress_by(phi < 0.5 ? 0.02 : (phi < 0.6 ? 0.005 : 0.001));
@@ -183,17 +335,19 @@ class Preparation {
       relax(1e-2, compress_relaxation_cap);
       report("compress");
       if (steps_ >= options_.max_steps) break;
+      checkpoint_if_due();
     }
   }
 
   // Frictionless, after stage 1: loosely relaxed over-compressed states still lose pressure
   // when relaxed well; make sure the starting point is really above p0 before coming down.
   void make_sure_above_p0() {
-    relax(1e-3);
+    if (!opened_) relax(1e-3), opened_ = true;
     while (m_.pressure < compress_until_ / 3 && steps_ < options_.max_steps) {
       compress_by(1e-3);
       relax(1e-3);
       report("compress");
+      checkpoint_if_due();
     }
   }
 
@@ -203,11 +357,13 @@ class Preparation {
   // (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1 below 1 kPa): their shear steps
   // rearrange the network about as much as they unload it, and q/p stays at 0.1.
   bool relax_under_p0() {
-    for (int stretch = 0; stretch < options_.max_servo_iterations && steps_ < options_.max_steps; ++stretch) {
+    while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
       ++outer_;
       relax(options_.tolerances.unbalanced, stress_controlled_stretch, p0());
       report("stress");
       if (meets_tolerances()) return true;
+      ++stretch_;
+      checkpoint_if_due();
     }
     return false;
   }
@@ -219,6 +375,7 @@ class Preparation {
       ++outer_;
       if (meets_tolerances()) return true;
       servo_step();
+      checkpoint_if_due();
     }
     return false;
   }
@@ -301,11 +458,14 @@ class Preparation {
 
   const PreparationOptions& options_;
   const std::function<void(const PreparationProgress&)>& progress_;
-  Clock::time_point start_;
+  const PreparationCheckpoints& checkpoints_;
+  Clock::time_point start_, checkpoint_time_;
   double time_scale_;
-  Engine<Model> engine_;
-  Scene last_good_;
-  Measurement m_{};
+  // Where the preparation stands (a checkpoint's course); before engine_, which a resume makes
+  // after reading them.
+  Stage stage_ = Stage::compress;
+  bool opened_ = false;  // the stage's opening relaxation is done
+  int stretch_ = 0;      // stretches of the stress-controlled relaxation so far
   std::uint64_t steps_ = 0;
   int outer_ = 0;
   double compress_until_ = 0.0;  // Pa, stage 1's target
@@ -319,6 +479,11 @@ class Preparation {
     double strain = 0.0;
     double unjammed_strain = -INFINITY;
   } servo_;
+  double seconds_before_ = 0.0;  // wall time before the resume
+  std::uint64_t steps_at_checkpoint_ = 0, resumed_at_step_ = 0;
+  Engine<Model> engine_;
+  Scene last_good_;
+  Measurement m_{};
 };
 
 }  // namespace
@@ -334,8 +499,17 @@ double largest_preparation_pressure(const PreparationOptions& options) {
   return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
 }
 
+std::uint64_t check_checkpoint(const std::string& state, const std::string& source, const PreparationOptions& options) {
+  StateReader reader = open_checkpoint(state, source, options);
+  reader.value<Stage>();
+  reader.value<bool>();
+  reader.value<int>();
+  return reader.value<std::uint64_t>();
+}
+
 PreparationResult prepare_packing(const PreparationOptions& options,
-                                  const std::function<void(const PreparationProgress&)>& progress) {
+                                  const std::function<void(const PreparationProgress&)>& progress,
+                                  const PreparationCheckpoints& checkpoints) {
   if (options.particles < smallest_packing) {
     throw InvalidArgument("a packing needs at least " + std::to_string(smallest_packing) + " particles, got " +
                           std::to_string(options.particles));
@@ -359,7 +533,7 @@ PreparationResult prepare_packing(const PreparationOptions& options,
     }
   }
   return with_law(law_for_friction(options.preparation_friction),
-                  [&](auto model) { return Preparation<decltype(model)>(options, progress).run(); });
+                  [&](auto model) { return Preparation<decltype(model)>(options, progress, checkpoints).run(); });
 }
 
 }  // namespace granmod::dem

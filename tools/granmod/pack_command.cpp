@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
@@ -15,6 +17,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/relax.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
 #include "preparation_pressure.hpp"
@@ -39,8 +42,21 @@ struct PackArguments {
   std::string max_steps = "2e7";
   std::string out;
   std::string format = "table";
+  std::string checkpoint_steps = "0";
+  std::string checkpoint_seconds = "300";
+  bool resume = false;
   bool quiet = false;
 };
+
+// The checkpoint beside OUT, or "" when there is none.
+std::string read_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (!in.good() && !in.eof()) throw UsageError("--resume: cannot read " + path);
+  return bytes.str();
+}
 
 int run_pack(const PackArguments& a) {
   PreparationOptions options;
@@ -69,18 +85,44 @@ int run_pack(const PackArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   require_writable_file("--out", a.out);
+  PreparationCheckpoints checkpoints;
+  checkpoints.every_steps = parse_whole_number("--checkpoint-steps", a.checkpoint_steps, 0, 1e15);
+  checkpoints.every_seconds = parse_number("--checkpoint-seconds", a.checkpoint_seconds);
+  if (!(checkpoints.every_seconds >= 0 && checkpoints.every_seconds <= 1e9)) {
+    throw UsageError("--checkpoint-seconds: must be in [0, 1e9] s (0: not by time), got '" + a.checkpoint_seconds +
+                     "'");
+  }
+  const std::string checkpoint_path = a.out + ".checkpoint";
+  if (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0) {
+    checkpoints.save = [&](const std::string& state) { io::write_file_atomically(checkpoint_path, state); };
+  }
+  if (a.resume) {
+    checkpoints.resume_from = read_checkpoint(checkpoint_path);
+    checkpoints.resume_source = checkpoint_path;
+    if (checkpoints.resume_from.empty()) {
+      std::cerr << "granmod pack: no checkpoint " << checkpoint_path << " to resume from; starting from the gas\n";
+    } else {
+      try {
+        const auto step = check_checkpoint(checkpoints.resume_from, checkpoint_path, options);
+        std::cerr << "granmod pack: resuming from " << checkpoint_path << " at step " << step << '\n';
+      } catch (const InvalidArgument& error) {
+        throw UsageError(std::string("--resume: ") + error.what());
+      }
+    }
+  }
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
 
   ordered_json summary;
   try {
-    summary = make_packing(options, a.out, progress);
+    summary = make_packing(options, a.out, progress, checkpoints);
   } catch (...) {
     if (show_progress) std::cerr << '\n';
     throw;
   }
   if (show_progress) std::cerr << '\n';
+  std::remove(checkpoint_path.c_str());  // the run ended: there is nothing left to resume
   const bool converged = summary["converged"].get<bool>();
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
@@ -248,6 +290,17 @@ Command add_pack_command(CLI::App& parent) {
   app->add_option("--max-steps", a->max_steps, "Time steps allowed in all")->capture_default_str();
   app->add_option("--out", a->out, "Packing file to write (required)");
   app->add_option("--format", a->format, "table or json (one object on stdout)")->capture_default_str();
+  app->add_option("--checkpoint-steps", a->checkpoint_steps,
+                  "Write the whole state to OUT.checkpoint at the first point between relaxations after this "
+                  "many steps since the last one (0: not by steps)")
+      ->capture_default_str();
+  app->add_option(
+         "--checkpoint-seconds", a->checkpoint_seconds,
+         "The same after this many seconds (0: not by time); the checkpoint is removed once the packing is written")
+      ->capture_default_str();
+  app->add_flag("--resume", a->resume,
+                "Continue from OUT.checkpoint (same options; threads may differ): the packing is bit for bit "
+                "the one an uninterrupted run writes");
   app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   return {app, [a] { return run_pack(*a); }};
 }

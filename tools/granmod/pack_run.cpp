@@ -36,7 +36,8 @@ ordered_json spring_report_json(const interop::SpringReport& report) {
 }
 
 ordered_json make_packing(const PreparationOptions& options, const std::string& out,
-                          const std::function<void(const PreparationProgress&)>& progress) {
+                          const std::function<void(const PreparationProgress&)>& progress,
+                          const PreparationCheckpoints& checkpoints) {
   ordered_json parameters = {
       {"n", options.particles},
       {"p0", options.pressure},
@@ -61,7 +62,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
       {"granmod_version", GRANMOD_VERSION}};
   PreparationResult result;
   try {
-    result = prepare_packing(options, progress);
+    result = prepare_packing(options, progress, checkpoints);
   } catch (const PreparationBlowUp& error) {
     const std::string saved = out + ".last-good.json";
     write_packing(saved, measure_scene(error.last_good_state),
@@ -74,6 +75,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
   summary["steps"] = result.steps;
   summary["force_evaluations"] = result.force_evaluations;
   summary["wall_seconds"] = result.wall_seconds;
+  summary["resumed_at_step"] = result.resumed_at_step;
   summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;

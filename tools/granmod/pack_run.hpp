@@ -20,8 +20,10 @@ nlohmann::ordered_json spring_report_json(const interop::SpringReport& report);
 
 /// Prepares the packing and writes it to `out` (atomically); returns the summary (measures,
 /// steps, seconds, parameters), which the file's provenance holds too. On a blow-up the last
-/// good state is saved to OUT.last-good.json and std::runtime_error says so.
+/// good state is saved to OUT.last-good.json and std::runtime_error says so. `checkpoints`
+/// (prepare.hpp): where its checkpoints go, and the one it resumes from.
 nlohmann::ordered_json make_packing(const dem::PreparationOptions& options, const std::string& out,
-                                    const std::function<void(const dem::PreparationProgress&)>& progress = {});
+                                    const std::function<void(const dem::PreparationProgress&)>& progress = {},
+                                    const dem::PreparationCheckpoints& checkpoints = {});
 
 }  // namespace granmod::cli

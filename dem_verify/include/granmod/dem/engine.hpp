@@ -19,6 +19,7 @@
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/dem/spin_barrier.hpp"
+#include "granmod/dem/state_stream.hpp"
 #include "granmod/dem/thread_layout.hpp"
 
 namespace granmod::dem {
@@ -54,6 +55,11 @@ template <class Model>
 class Engine {
  public:
   Engine(Scene scene, const EngineOptions& options);
+  /// The engine whose save_state wrote `state`: the same particles in the same order, the same
+  /// neighbour list, springs, forces and counts, so that it runs on bit for bit as that one
+  /// would have (with any thread count). Throws granmod::InvalidArgument naming the state's
+  /// source when it does not hold an engine of this contact law.
+  Engine(StateReader& state, const EngineOptions& options);
 
   // --- dynamics -------------------------------------------------------------------------
   /// Forces and torques at the current positions; `dt` is the time over which the velocities
@@ -98,7 +104,10 @@ class Engine {
 
   // --- state -----------------------------------------------------------------------------
   const Scene& scene() const { return scene_; }
-  Scene snapshot() const;            // scene with the current contact history, for files and restarts
+  Scene snapshot() const;  // scene with the current contact history, for files and restarts
+  /// Everything the dynamics reads, for a checkpoint (state_stream.hpp); a scene from
+  /// snapshot() would be re-ordered and its neighbour list rebuilt, which changes the last bits.
+  void save_state(StateWriter& state) const;
   void snapshot(Scene& into) const;  // the same into `into`, reusing its storage
   ContactParameters& contact_parameters() { return scene_.contact; }
   const Particles& particles() const { return scene_.particles; }
@@ -121,6 +130,8 @@ class Engine {
   double critical_time_step() const;
 
  private:
+  /// What both constructors do once scene_ holds the particles: checks, masses, skin, arrays.
+  void set_up();
   void rebuild();
   // Per-particle parts of a velocity-Verlet step, with the step's constants.
   struct StepConstants {

@@ -12,6 +12,9 @@
 
 namespace granmod::dem {
 
+class StateWriter;
+class StateReader;
+
 /// Particle order by cell-list bin (bins at least `cutoff` wide), so that neighbours sit close
 /// in memory and each thread works on its own slab. Empty when the cell holds fewer than three
 /// bins along some direction (small systems keep their order).
@@ -46,6 +49,11 @@ class PairList {
   }
 
   std::size_t size() const { return first.size(); }
+
+  /// The whole list, its build's reference positions and allowance included, for a checkpoint
+  /// (state_stream.hpp): restored, it rebuilds when the list it was saved from would have.
+  void save_state(StateWriter& state) const;
+  void restore_state(StateReader& state);
 
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;

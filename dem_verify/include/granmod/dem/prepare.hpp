@@ -73,6 +73,27 @@ struct PreparationProgress {
   double steps_per_second;
 };
 
+/// Checkpoints of a preparation: its whole state (the engine's, state_stream.hpp, and the
+/// stage's) handed to `save` every so often, to resume from after a kill. They are taken
+/// between relaxations (a relaxation runs up to 200,000 steps, a stretch of the stress-
+/// controlled one stress_controlled_stretch), at the first such point after `every_steps`
+/// steps or `every_seconds` seconds since the last one. A preparation resumed from one ends
+/// bit for bit where the uninterrupted one does, with any thread count.
+struct PreparationCheckpoints {
+  std::uint64_t every_steps = 0;                       // 0: not by steps
+  double every_seconds = 0.0;                          // 0: not by time
+  std::function<void(const std::string& state)> save;  // none: no checkpoints
+  /// A checkpoint of a preparation with the same options (threads aside) to continue from;
+  /// empty: from the start. `resume_source` names it in errors.
+  std::string resume_from;
+  std::string resume_source = "checkpoint";
+};
+
+/// Throws granmod::InvalidArgument naming `source` and the first option that differs when the
+/// checkpoint `state` was not made by a preparation with `options` (threads aside), or is not a
+/// checkpoint of this build at all. Returns the step it was taken at.
+std::uint64_t check_checkpoint(const std::string& state, const std::string& source, const PreparationOptions& options);
+
 struct PreparationResult {
   Scene scene;  // the final state, contact springs included
   Measurement measurement;
@@ -81,7 +102,8 @@ struct PreparationResult {
   std::uint64_t steps;
   std::uint64_t force_evaluations;
   double wall_seconds;
-  std::string contact_law;  // the compile-time law used: "hertz" or "hertz-mindlin-coulomb"
+  std::string contact_law;            // the compile-time law used: "hertz" or "hertz-mindlin-coulomb"
+  std::uint64_t resumed_at_step = 0;  // the checkpoint's step when resumed from one, else 0
 };
 
 /// A random non-overlapping gas of identical spheres in a cube (random sequential addition,
@@ -91,6 +113,7 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 /// Throws granmod::InvalidArgument for bad options (p0 above largest_preparation_pressure
 /// among them); throws BlowUp if the physics breaks down.
 PreparationResult prepare_packing(const PreparationOptions& options,
-                                  const std::function<void(const PreparationProgress&)>& progress = {});
+                                  const std::function<void(const PreparationProgress&)>& progress = {},
+                                  const PreparationCheckpoints& checkpoints = {});
 
 }  // namespace granmod::dem

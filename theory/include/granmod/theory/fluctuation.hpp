@@ -1,6 +1,7 @@
 #pragma once
 // Pair-fluctuation moduli: the paper's fitted polynomials in Z (paper eqs. 5 and 6; SPEC 4),
 // fitted for 4 <= Z <= 22/3. Each modulus is phi K / (5 pi d) times a bracket in Z.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -20,28 +21,36 @@ enum class Extrapolation { refuse, allow };
 inline constexpr double fluctuation_z_min = 4.0;         // frictional isostatic limit
 inline constexpr double fluctuation_z_max = 22.0 / 3.0;  // where the theory meets average strain
 
+/// A bracket's coefficients in the paper's form a Z + b/Z^3 + c/Z^2 + d/Z + e, in that order
+/// (the order of refit.hpp's basis).
+using BracketCoefficients = std::array<long double, 5>;
+inline constexpr BracketCoefficients corrected_bulk_coefficients{2.8L, 14.5L, -38, 33.6L, -12.7L};
+inline constexpr BracketCoefficients printed_bulk_coefficients{-2.8L, -14.5L, 38, -33.6L, -12.7L};
+inline constexpr BracketCoefficients shear_normal_coefficients{1.7L, 8.7L, -22.8L, 20.2L, -7.6L};
+inline constexpr BracketCoefficients shear_tangential_coefficients{6.6L, 66.9L, -154.7L, 128.6L, -46};
+
+template <class Real>
+Real bracket(const BracketCoefficients& c, Real z) {
+  const Real x = Real(1) / z;
+  // Horner in 1/Z: d x + c x^2 + b x^3.
+  return Real(c[0]) * z + Real(c[4]) + x * (Real(c[3]) + x * (Real(c[2]) + x * Real(c[1])));
+}
+
 template <class Real>
 Real bulk_bracket(Real z, BulkBracket form) {
-  const Real x = Real(1) / z;
-  // Horner in 1/Z: c1 x + c2 x^2 + c3 x^3.
-  if (form == BulkBracket::printed) {
-    return Real(-2.8L) * z - Real(12.7L) + x * (Real(-33.6L) + x * (Real(38) + x * Real(-14.5L)));
-  }
-  return Real(2.8L) * z - Real(12.7L) + x * (Real(33.6L) + x * (Real(-38) + x * Real(14.5L)));
+  return bracket(form == BulkBracket::printed ? printed_bulk_coefficients : corrected_bulk_coefficients, z);
 }
 
 /// Multiplies phi (K_N - K_T) / (5 pi d) in G (eq. 6, first bracket).
 template <class Real>
 Real shear_normal_bracket(Real z) {
-  const Real x = Real(1) / z;
-  return Real(1.7L) * z - Real(7.6L) + x * (Real(20.2L) + x * (Real(-22.8L) + x * Real(8.7L)));
+  return bracket(shear_normal_coefficients, z);
 }
 
 /// Multiplies phi K_T / (5 pi d) in G (eq. 6, second bracket).
 template <class Real>
 Real shear_tangential_bracket(Real z) {
-  const Real x = Real(1) / z;
-  return Real(6.6L) * z - Real(46) + x * (Real(128.6L) + x * (Real(-154.7L) + x * Real(66.9L)));
+  return bracket(shear_tangential_coefficients, z);
 }
 
 /// Moduli without range checks (for tests and plots of the raw polynomials).

@@ -4,6 +4,7 @@ granmod_library(granmod_stats stats
   src/goodness.cpp
   src/histogram.cpp
   src/coordination.cpp
-  src/irreversibility.cpp)
+  src/irreversibility.cpp
+  src/theory_fit.cpp)
 # stats uses theory (the stiffness factor, errors); theory knows nothing of stats.
 target_link_libraries(granmod_stats PUBLIC granmod::theory PRIVATE GSL::gsl Boost::headers)

@@ -65,7 +65,7 @@ PackingTheory packing_theory(const Scene& scene) {
     result.fitted = theory::predict(request);
   } else {
     const theory::Moduli<double> none{NAN, NAN};
-    result.fitted = {NAN, NAN, NAN, none, none, {none, none, none}, {}};
+    result.fitted = {NAN, NAN, NAN, NAN, none, none, {none, none, none}, {}};
   }
   request.forces = theory::ForceAverage::from_factor("measured", result.sample_stiffness_factor);
   result.measured = theory::predict(request);
@@ -91,6 +91,19 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   add("theory_fitted", theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
       theory.measure_seconds + theory.fit_seconds + theory.prediction_seconds);
   ladder.rungs.back().failure = theory.fit_failure;
+  if (options.refit) {
+    announce("theory_refit");
+    const auto start = Clock::now();
+    const double z = theory.measurement.coordination.z_star;
+    const auto normalised = theory::refit_normalised(*options.refit, z);
+    const double scale = theory.exponential.modulus_scale;
+    const auto& e = theory.exponential;
+    for (const auto& w :
+         theory::refit_range_warnings(*options.refit, z, theory.pressure, e.tangential_stiffness / e.normal_stiffness))
+      ladder.theory.warnings.push_back("theory_refit: " + w);
+    add("theory_refit", normalised.bulk * scale, normalised.shear * scale,
+        theory.measure_seconds + seconds_since(start));
+  }
 
   // Each rung linearises the packing itself, so its time is what a user choosing it would pay.
   const std::pair<const char*, NetworkApproximation> approximations[] = {

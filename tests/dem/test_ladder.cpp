@@ -204,3 +204,23 @@ TEST_CASE("random packing: a linear response that refuses leaves the other rungs
     CHECK(std::isfinite(ladder.rungs[k].bulk));
   }
 }
+
+TEST_CASE("random packing: a refit holding the paper's coefficients is the theory_exponential rung again",
+          "[dem][ladder]") {
+  const PreparationResult& packing = small_packing();
+  REQUIRE(packing.converged);
+  LadderOptions options;
+  const double ratio = 2 * (1 - 0.2) / (2 - 0.2);  // K_T/K_N, Hertz-Mindlin at nu = 0.2
+  options.refit = granmod::theory::paper_coefficients(ratio, {4.0, 22.0 / 3.0, 1e3, 1e7, 0.0, 1.0});
+  const Ladder ladder = run_ladder(packing.scene, options);
+  REQUIRE(ladder.rungs.size() == 8);
+  REQUIRE(ladder.rungs[2].model == "theory_refit");
+  CHECK_THAT(ladder.rungs[2].bulk, WithinRel(ladder.rungs[0].bulk, 1e-12));
+  CHECK_THAT(ladder.rungs[2].shear, WithinRel(ladder.rungs[0].shear, 1e-12));
+  CHECK(ladder.theory.warnings.empty());
+  // Outside its data it still gives moduli, with a warning that says why.
+  options.refit->range.pressure_max = 1e4;
+  const Ladder outside = run_ladder(packing.scene, options);
+  REQUIRE(outside.theory.warnings.size() == 1);
+  CHECK_THAT(outside.theory.warnings[0], Catch::Contains("theory_refit: p0"));
+}

@@ -57,6 +57,7 @@ Prediction predict(const PredictionRequest& request) {
   result.warnings = std::move(fluctuation.warnings);
 
   const double scale = phi * result.normal_stiffness / (std::numbers::pi * diameter);
+  result.modulus_scale = scale;
   result.normalised.average_strain = {result.average_strain.bulk / scale, result.average_strain.shear / scale};
   result.normalised.fluctuation = {result.fluctuation.bulk / scale, result.fluctuation.shear / scale};
   result.normalised.fluctuation_over_average_strain = {result.fluctuation.bulk / result.average_strain.bulk,

@@ -12,6 +12,7 @@ struct Command {
 
 Command add_predict_command(CLI::App& parent);
 Command add_fit_forces_command(CLI::App& parent);
+Command add_fit_theory_command(CLI::App& parent);
 Command add_pack_command(CLI::App& parent);
 Command add_advance_command(CLI::App& parent);
 Command add_export_lammps_command(CLI::App& parent);

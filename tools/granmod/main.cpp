@@ -16,11 +16,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("granmod ") + GRANMOD_VERSION);
   app.require_subcommand(1);
   std::vector<granmod::cli::Command> commands{
-      granmod::cli::add_predict_command(app),       granmod::cli::add_fit_forces_command(app),
-      granmod::cli::add_pack_command(app),          granmod::cli::add_advance_command(app),
-      granmod::cli::add_export_lammps_command(app), granmod::cli::add_probe_command(app),
-      granmod::cli::add_sweep_command(app),         granmod::cli::add_import_command(app),
-      granmod::cli::add_export_vtk_command(app),    granmod::cli::add_import_probe_command(app)};
+      granmod::cli::add_predict_command(app),     granmod::cli::add_fit_forces_command(app),
+      granmod::cli::add_fit_theory_command(app),  granmod::cli::add_pack_command(app),
+      granmod::cli::add_advance_command(app),     granmod::cli::add_export_lammps_command(app),
+      granmod::cli::add_probe_command(app),       granmod::cli::add_sweep_command(app),
+      granmod::cli::add_import_command(app),      granmod::cli::add_export_vtk_command(app),
+      granmod::cli::add_import_probe_command(app)};
 
   std::string command_name = "granmod";
   try {

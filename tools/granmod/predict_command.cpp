@@ -2,10 +2,13 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/theory/prediction.hpp"
+#include "granmod/theory/refit.hpp"
+#include "refit_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -24,6 +27,7 @@ struct PredictArguments {
   std::string forces = "exponential";
   std::string bulk_bracket = "corrected";
   bool extrapolate = false;
+  std::string brackets;  // a refit file (fit-theory --out)
   std::string format = "table";
 };
 
@@ -31,6 +35,10 @@ struct PredictPoint {
   double coordination;
   double pressure;
   Prediction prediction;
+  std::optional<Moduli<double>> refit_normalised;  // with --brackets
+  Moduli<double> refit() const {
+    return {refit_normalised->bulk * prediction.modulus_scale, refit_normalised->shear * prediction.modulus_scale};
+  }
 };
 
 ForceAverage parse_forces(const std::string& text) {
@@ -72,15 +80,22 @@ ordered_json point_json(const PredictPoint& point, const PredictionRequest& requ
                          {"bulk_bracket", arguments.bulk_bracket},
                          {"extrapolate", arguments.extrapolate},
                          {"granmod_version", GRANMOD_VERSION}};
-  return {{"inputs", inputs},
-          {"contact", {{"P_mean", p.mean_normal_force}, {"K_N", p.normal_stiffness}, {"K_T", p.tangential_stiffness}}},
-          {"average_strain", moduli_json(p.average_strain)},
-          {"fluctuation", moduli_json(p.fluctuation)},
-          {"normalised",
-           {{"average_strain_over_phi_KN_over_pi_d", moduli_json(p.normalised.average_strain)},
-            {"fluctuation_over_phi_KN_over_pi_d", moduli_json(p.normalised.fluctuation)},
-            {"fluctuation_over_average_strain", moduli_json(p.normalised.fluctuation_over_average_strain)}}},
-          {"warnings", p.warnings}};
+  ordered_json out = {
+      {"inputs", inputs},
+      {"contact", {{"P_mean", p.mean_normal_force}, {"K_N", p.normal_stiffness}, {"K_T", p.tangential_stiffness}}},
+      {"average_strain", moduli_json(p.average_strain)},
+      {"fluctuation", moduli_json(p.fluctuation)},
+      {"normalised",
+       {{"average_strain_over_phi_KN_over_pi_d", moduli_json(p.normalised.average_strain)},
+        {"fluctuation_over_phi_KN_over_pi_d", moduli_json(p.normalised.fluctuation)},
+        {"fluctuation_over_average_strain", moduli_json(p.normalised.fluctuation_over_average_strain)}}},
+      {"warnings", p.warnings}};
+  if (point.refit_normalised) {
+    out["refit"] = moduli_json(point.refit());
+    out["refit"]["normalised"] = moduli_json(*point.refit_normalised);
+    out["refit"]["file"] = arguments.brackets;
+  }
+  return out;
 }
 
 std::string joined(const std::vector<std::string>& lines) {
@@ -90,23 +105,73 @@ std::string joined(const std::vector<std::string>& lines) {
 }
 
 // The columns of `--format csv`, the same names as the Python module's predict().
-void write_predict_csv(const std::vector<PredictPoint>& points, double phi) {
-  Table table({"Z", "phi", "p0_Pa", "P_mean_N", "K_N_N_per_m", "K_T_N_per_m", "bulk_average_strain_Pa",
-               "shear_average_strain_Pa", "bulk_fluctuation_Pa", "shear_fluctuation_Pa",
-               "bulk_average_strain_normalised", "shear_average_strain_normalised", "bulk_fluctuation_normalised",
-               "shear_fluctuation_normalised", "bulk_fluctuation_over_average_strain",
-               "shear_fluctuation_over_average_strain", "warnings"});
+void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool refit) {
+  std::vector<std::string> columns{"Z",
+                                   "phi",
+                                   "p0_Pa",
+                                   "P_mean_N",
+                                   "K_N_N_per_m",
+                                   "K_T_N_per_m",
+                                   "bulk_average_strain_Pa",
+                                   "shear_average_strain_Pa",
+                                   "bulk_fluctuation_Pa",
+                                   "shear_fluctuation_Pa",
+                                   "bulk_average_strain_normalised",
+                                   "shear_average_strain_normalised",
+                                   "bulk_fluctuation_normalised",
+                                   "shear_fluctuation_normalised",
+                                   "bulk_fluctuation_over_average_strain",
+                                   "shear_fluctuation_over_average_strain"};
+  if (refit) {
+    for (const char* c : {"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised", "shear_refit_normalised"})
+      columns.push_back(c);
+  }
+  columns.push_back("warnings");
+  Table table(columns);
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
-    table.add_row({exact(point.coordination), exact(phi), exact(point.pressure), exact(p.mean_normal_force),
-                   exact(p.normal_stiffness), exact(p.tangential_stiffness), exact(p.average_strain.bulk),
-                   exact(p.average_strain.shear), exact(p.fluctuation.bulk), exact(p.fluctuation.shear),
-                   exact(p.normalised.average_strain.bulk), exact(p.normalised.average_strain.shear),
-                   exact(p.normalised.fluctuation.bulk), exact(p.normalised.fluctuation.shear),
-                   exact(p.normalised.fluctuation_over_average_strain.bulk),
-                   exact(p.normalised.fluctuation_over_average_strain.shear), joined(p.warnings)});
+    std::vector<std::string> row{exact(point.coordination),
+                                 exact(phi),
+                                 exact(point.pressure),
+                                 exact(p.mean_normal_force),
+                                 exact(p.normal_stiffness),
+                                 exact(p.tangential_stiffness),
+                                 exact(p.average_strain.bulk),
+                                 exact(p.average_strain.shear),
+                                 exact(p.fluctuation.bulk),
+                                 exact(p.fluctuation.shear),
+                                 exact(p.normalised.average_strain.bulk),
+                                 exact(p.normalised.average_strain.shear),
+                                 exact(p.normalised.fluctuation.bulk),
+                                 exact(p.normalised.fluctuation.shear),
+                                 exact(p.normalised.fluctuation_over_average_strain.bulk),
+                                 exact(p.normalised.fluctuation_over_average_strain.shear)};
+    if (refit) {
+      const auto moduli = point.refit();
+      for (double v : {moduli.bulk, moduli.shear, point.refit_normalised->bulk, point.refit_normalised->shear})
+        row.push_back(exact(v));
+    }
+    row.push_back(joined(p.warnings));
+    table.add_row(row);
   }
   table.write_csv(std::cout);
+}
+
+// With --brackets: the refit moduli of every point, refused outside the refit's data (Z*, p0,
+// K_T/K_N) unless --extrapolate, which turns each reason into a warning of its row.
+void add_refit(std::vector<PredictPoint>& points, const PredictArguments& arguments) {
+  const RefitTheory refit = read_refit_file("--brackets", arguments.brackets);
+  for (auto& point : points) {
+    Prediction& p = point.prediction;
+    for (const auto& reason :
+         refit_range_warnings(refit, point.coordination, point.pressure, p.tangential_stiffness / p.normal_stiffness)) {
+      if (!arguments.extrapolate) {
+        throw UsageError("--brackets: " + arguments.brackets + ": " + reason + "; pass --extrapolate to use it there");
+      }
+      p.warnings.push_back("refit: " + reason);
+    }
+    point.refit_normalised = refit_normalised(refit, point.coordination);
+  }
 }
 
 // The most points one predict prints (a million rows of CSV, about 300 MB).
@@ -164,9 +229,10 @@ int run_predict(const PredictArguments& arguments) {
       request.packing = excludes_rattlers ? PackingState::excluding_rattlers(z, phi, rattlers)
                                           : PackingState::counting_every_particle(z, phi);
       request.pressure = p0;
-      points.push_back({z, p0, predict(request)});
+      points.push_back({z, p0, predict(request), {}});
     }
   }
+  if (!arguments.brackets.empty()) add_refit(points, arguments);
 
   if (format == "json") {
     ordered_json out = ordered_json::array();
@@ -181,24 +247,38 @@ int run_predict(const PredictArguments& arguments) {
     }
   }
   if (format == "csv") {
-    write_predict_csv(points, phi);
+    write_predict_csv(points, phi, !arguments.brackets.empty());
     return 0;
   }
   std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu) << ", d = " << exact(d)
             << " m, phi = " << exact(phi)
             << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "") << ", forces "
             << request.forces.name << " (<f^1/3> = " << rounded(request.forces.stiffness_factor, 6)
-            << "), bulk bracket " << bracket_name
-            << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4); moduli in Pa\n";
-  Table table({"Z", "p0_Pa", "P_mean_N", "K_N_N/m", "K_T_N/m", "bulk_AS", "shear_AS", "bulk_PF", "shear_PF",
-               "bulk_PF/AS", "shear_PF/AS"});
+            << "), bulk bracket " << bracket_name << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4)"
+            << (arguments.brackets.empty() ? "" : ", refit = fit-theory's closed form from " + arguments.brackets)
+            << "; moduli in Pa\n";
+  std::vector<std::string> columns{"Z",        "p0_Pa",   "P_mean_N", "K_N_N/m",    "K_T_N/m",    "bulk_AS",
+                                   "shear_AS", "bulk_PF", "shear_PF", "bulk_PF/AS", "shear_PF/AS"};
+  if (!arguments.brackets.empty()) columns.insert(columns.end(), {"bulk_refit", "shear_refit"});
+  Table table(columns);
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
-    table.add_row({rounded(point.coordination), rounded(point.pressure), rounded(p.mean_normal_force),
-                   rounded(p.normal_stiffness), rounded(p.tangential_stiffness), rounded(p.average_strain.bulk),
-                   rounded(p.average_strain.shear), rounded(p.fluctuation.bulk), rounded(p.fluctuation.shear),
-                   rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
-                   rounded(p.normalised.fluctuation_over_average_strain.shear, 4)});
+    std::vector<std::string> row{rounded(point.coordination),
+                                 rounded(point.pressure),
+                                 rounded(p.mean_normal_force),
+                                 rounded(p.normal_stiffness),
+                                 rounded(p.tangential_stiffness),
+                                 rounded(p.average_strain.bulk),
+                                 rounded(p.average_strain.shear),
+                                 rounded(p.fluctuation.bulk),
+                                 rounded(p.fluctuation.shear),
+                                 rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
+                                 rounded(p.normalised.fluctuation_over_average_strain.shear, 4)};
+    if (point.refit_normalised) {
+      row.push_back(rounded(point.refit().bulk));
+      row.push_back(rounded(point.refit().shear));
+    }
+    table.add_row(row);
   }
   table.write_aligned(std::cout);
   return 0;
@@ -241,7 +321,12 @@ Command add_predict_command(CLI::App& parent) {
                   "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "
                   "negative bulk modulus, for checking the paper only)")
       ->capture_default_str();
-  app->add_flag("--extrapolate", arguments->extrapolate, "Allow Z outside [4, 22/3]; each such row carries a warning");
+  app->add_flag("--extrapolate", arguments->extrapolate,
+                "Allow Z outside [4, 22/3] (and, with --brackets, outside the refit's data); each such row carries a "
+                "warning");
+  app->add_option("--brackets", arguments->brackets,
+                  "Refit file of granmod fit-theory: adds its moduli (bulk_refit, shear_refit), refused outside the "
+                  "Z*, p0 and K_T/K_N of its data");
   app->add_option("--format", arguments->format,
                   "table (for people), csv (header + rows, full precision) or json (one object "
                   "per point; an array for several)")

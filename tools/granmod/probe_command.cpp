@@ -18,6 +18,7 @@
 #include "granmod/interop/vtk.hpp"
 #include "granmod/theory/errors.hpp"
 #include "probe_reports.hpp"
+#include "refit_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -35,6 +36,7 @@ struct ProbeArguments {
   bool central = false;
   bool linear = false;
   bool ladder = false;
+  std::string brackets;  // a refit file, for the ladder's theory_refit rung
   bool quiet = false;
   std::string solver = "auto";
   std::string format = "table";
@@ -161,6 +163,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   LadderOptions options;
   options.probe = probe_options(a, "tensor");
   options.linear = linear_options(a);
+  if (!a.brackets.empty()) options.refit = read_refit_file("--brackets", a.brackets);
   if (!a.quiet && isatty(STDERR_FILENO)) {
     options.on_rung = [](const std::string& model) { std::cerr << "ladder: " << model << "...\n"; };
   }
@@ -224,6 +227,8 @@ int run_probe_command(const ProbeArguments& a) {
   const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear", "tensor"});
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.linear && a.ladder) throw UsageError("--linear and --ladder: choose one");
+  if (!a.brackets.empty() && !a.ladder)
+    throw UsageError("--brackets: adds the ladder's theory_refit rung; give --ladder");
   if (!a.vtk.empty() && (a.linear || a.ladder || mode == "tensor")) {
     throw UsageError("--vtk: the states R, F and B of a volume or shear probe (not with --linear, --ladder or tensor)");
   }
@@ -302,6 +307,9 @@ Command add_probe_command(CLI::App& parent) {
                 "The ladder of models on this packing, each with its wall time and its error against the "
                 "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
                 "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
+  app->add_option("--brackets", a->brackets,
+                  "With --ladder: a refit file of granmod fit-theory, for a theory_refit rung after theory_fitted "
+                  "(warned outside the refit's data)");
   app->add_flag("--quiet", a->quiet, "No progress on stderr");
   app->add_option("--solver", a->solver,
                   "Linear response solver: cholmod-minres (MINRES on the exact matrix, preconditioned by a "

@@ -3,6 +3,7 @@
 // fed with the packing's own Z*, phi, x0 and p, then the network approximations, the linear
 // response and the nonlinear probe, each with its wall time: the speed-accuracy trade.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/prediction.hpp"
+#include "granmod/theory/refit.hpp"
 
 namespace granmod::dem {
 
@@ -36,8 +38,8 @@ struct PackingTheory {
 PackingTheory packing_theory(const Scene& scene);
 
 struct LadderRung {
-  std::string model;  // theory_exponential, theory_fitted, affine, local_particle, local_pair,
-                      // linear_response, nonlinear
+  std::string model;  // theory_exponential, theory_fitted, theory_refit (with a refit), affine,
+                      // local_particle, local_pair, linear_response, nonlinear
   double bulk;        // Pa
   double shear;       // Pa, isotropic (Voigt) average for the tensors; theory's G
   double seconds;     // wall time of this rung alone
@@ -52,6 +54,9 @@ struct LadderOptions {
   ProbeOptions probe;                                     // the nonlinear rung (six components); mode ignored
   LinearResponseOptions linear;                           // rotations is always on: the probe's contacts are rough
   std::function<void(const std::string& model)> on_rung;  // called before each rung
+  /// The closed form refitted by fit-theory (theory/refit.hpp): its rung, theory_refit, takes
+  /// the packing's Z* and the exponential forces' scale; outside the refit's data it warns.
+  std::optional<theory::RefitTheory> refit;
 };
 
 struct Ladder {

@@ -64,6 +64,7 @@ struct Prediction {
   double mean_normal_force;     // Pbar, N
   double normal_stiffness;      // <K_N>, N/m, averaged over the force law
   double tangential_stiffness;  // <K_T>, N/m
+  double modulus_scale;         // phi (1 - x0) <K_N> / (pi d), Pa: what `normalised` divides by
   Moduli<double> average_strain;
   Moduli<double> fluctuation;
   NormalisedModuli normalised;

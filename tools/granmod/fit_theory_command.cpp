@@ -1,0 +1,293 @@
+// granmod fit-theory: the closed form recalibrated on a sweep's packings (issue 25; stats/theory_fit.hpp).
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.hpp"
+#include "cli_support.hpp"
+#include "commands.hpp"
+#include "granmod/io/atomic_file.hpp"
+#include "granmod/stats/theory_fit.hpp"
+#include "granmod/theory/errors.hpp"
+#include "refit_file.hpp"
+
+namespace granmod::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using stats::CalibrationPoint;
+using theory::RefitForm;
+
+struct FitTheoryArguments {
+  std::string folder;
+  std::string form = "paper";
+  bool constrained = false;
+  std::string bootstrap = "1000";
+  std::string seed = "1";
+  std::string out;
+  std::string format = "table";
+};
+
+struct SweepPoint {
+  std::string name;  // the point file's stem
+  CalibrationPoint calibration;
+};
+
+struct SweepData {
+  std::vector<SweepPoint> points;     // converged ones
+  std::vector<std::string> excluded;  // not converged
+  ordered_json settings;              // sweep.json's, when there
+};
+
+double row_number(const ordered_json& row, const char* key, const std::string& file) {
+  if (!row.contains(key) || !row[key].is_number()) {
+    throw UsageError("SWEEP_DIR: " + file + ": the row has no number '" + key + "'");
+  }
+  return row[key].get<double>();
+}
+
+// The packings of a sweep: its point files (DIR/points/*.json, as `granmod sweep` writes them).
+SweepData read_sweep(const std::string& folder) {
+  namespace fs = std::filesystem;
+  const fs::path points_folder = fs::path(folder) / "points";
+  std::error_code error;
+  if (!fs::is_directory(folder, error)) throw UsageError("SWEEP_DIR: " + folder + " is not a folder");
+  if (!fs::is_directory(points_folder, error)) {
+    throw UsageError("SWEEP_DIR: " + folder + " has no points/ folder (the point files granmod sweep writes)");
+  }
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(points_folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  SweepData data;
+  for (const auto& path : files) {
+    std::ifstream in(path);
+    ordered_json document;
+    try {
+      document = ordered_json::parse(in);
+    } catch (const nlohmann::json::exception&) {
+      throw UsageError("SWEEP_DIR: " + path.string() + " is not JSON");
+    }
+    if (!document.is_object() || !document.contains("row") || !document["row"].is_object()) {
+      throw UsageError("SWEEP_DIR: " + path.string() + " is not a sweep point file (no 'row')");
+    }
+    const ordered_json& row = document["row"];
+    const std::string file = path.string();
+    if (row.contains("converged") && row["converged"] == false) {
+      data.excluded.push_back(path.stem().string());
+      continue;
+    }
+    const double scale = row_number(row, "modulus_scale", file);
+    if (!(scale > 0)) throw UsageError("SWEEP_DIR: " + file + ": modulus_scale must be > 0");
+    CalibrationPoint point;
+    point.z_star = row_number(row, "Z_star", file);
+    point.bulk = row_number(row, "theta", file) / scale;
+    point.shear = row_number(row, "g", file) / scale;
+    point.stiffness_ratio = row_number(row, "stiffness_ratio", file);
+    point.pressure = row_number(row, "p0", file);
+    point.friction = row_number(row, "mu_prep", file);
+    point.seed = static_cast<std::uint64_t>(row_number(row, "seed", file));
+    data.points.push_back({path.stem().string(), point});
+  }
+  if (data.points.empty()) throw UsageError("SWEEP_DIR: " + points_folder.string() + " holds no converged point");
+  std::ifstream settings((fs::path(folder) / "sweep.json").string());
+  if (settings) {
+    try {
+      const auto sweep = ordered_json::parse(settings);
+      if (sweep.contains("settings")) data.settings = sweep["settings"];
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  return data;
+}
+
+ordered_json summary_json(const stats::ErrorSummary& s) {
+  return {{"median", s.median}, {"worst", s.worst}, {"points", s.points}};
+}
+ordered_json errors_json(const stats::ModuliErrors& e) {
+  return {{"bulk", summary_json(e.bulk)}, {"shear", summary_json(e.shear)}};
+}
+
+// One model's errors: in sample, and held out by seed and by p0.
+struct ModelReport {
+  std::string name;
+  std::size_t coefficients;
+  stats::ModuliErrors in_sample;
+  std::optional<stats::CrossValidation> by_seed, by_pressure;  // none for the published coefficients
+};
+
+ModelReport refit_report(const std::vector<CalibrationPoint>& points, RefitForm form, bool constrained,
+                         const stats::ModuliErrors& in_sample) {
+  ModelReport report{std::string(theory::refit_form_name(form)) + "_refit",
+                     theory::refit_coefficient_count(form) - (constrained ? 1 : 0),
+                     in_sample,
+                     {},
+                     {}};
+  report.by_seed = stats::cross_validate(points, form, constrained, stats::GroupBy::seed);
+  report.by_pressure = stats::cross_validate(points, form, constrained, stats::GroupBy::pressure);
+  return report;
+}
+
+ordered_json report_json(const ModelReport& r) {
+  ordered_json out = {
+      {"model", r.name}, {"free_coefficients", r.coefficients}, {"in_sample", errors_json(r.in_sample)}};
+  for (const auto& [key, cv] : {std::pair{"held_out_by_seed", r.by_seed}, std::pair{"held_out_by_p0", r.by_pressure}}) {
+    if (!cv) continue;
+    out[key] = errors_json(cv->held_out);
+    out[key]["folds"] = cv->folds;
+    out[key]["skipped_folds"] = cv->skipped_folds;
+  }
+  return out;
+}
+
+std::string percent(const stats::ErrorSummary& s) {
+  if (s.points == 0) return "-";
+  return rounded(100 * s.median, 3) + " / " + rounded(100 * s.worst, 3);
+}
+
+int run_fit_theory(const FitTheoryArguments& a) {
+  const RefitForm form = theory::refit_form_from_name(parse_choice("--form", a.form, {"paper", "scaling"}));
+  stats::TheoryFitOptions options;
+  options.form = form;
+  options.constrained = a.constrained;
+  options.bootstrap_replicas = static_cast<int>(parse_whole_number("--bootstrap", a.bootstrap, 0, 1e6));
+  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (!a.out.empty()) require_writable_file("--out", a.out);
+  const SweepData data = read_sweep(a.folder);
+  std::vector<CalibrationPoint> points;
+  for (const auto& p : data.points) points.push_back(p.calibration);
+
+  stats::TheoryFit fit;
+  std::vector<ModelReport> reports;
+  as_usage_error(
+      [&] {
+        fit = stats::fit_theory(points, options);
+        const auto published = theory::paper_coefficients(points.front().stiffness_ratio, fit.theory.range);
+        reports.push_back(
+            {"paper_published", 0, stats::summarise(stats::relative_residuals(published, points)), {}, {}});
+        for (const RefitForm other : {RefitForm::paper, RefitForm::scaling}) {
+          const auto in_sample = other == form ? fit.in_sample
+                                               : stats::summarise(stats::relative_residuals(
+                                                     stats::fit_coefficients(points, other, a.constrained), points));
+          reports.push_back(refit_report(points, other, a.constrained, in_sample));
+        }
+      },
+      "SWEEP_DIR " + a.folder + ": ");
+
+  const auto& range = fit.theory.range;
+  ordered_json document = refit_json(fit.theory);
+  document["constrained"] = a.constrained;
+  document["normalisation"] =
+      "phi (1 - x0) <K_N> / (pi d), <K_N> with exponential forces (the sweep's modulus_scale); Z = Z*";
+  auto modulus_json = [&](const std::vector<double>& c, const stats::CoefficientIntervals& intervals) {
+    return ordered_json{{"coefficients", c}, {"low", intervals.low}, {"high", intervals.high}};
+  };
+  document["bulk"] = modulus_json(fit.theory.bulk, fit.bulk_intervals);
+  document["shear"] = modulus_json(fit.theory.shear, fit.shear_intervals);
+  document["bootstrap"] = {{"replicas", options.bootstrap_replicas},
+                           {"fitted", fit.bulk_intervals.replicas},
+                           {"seed", options.seed},
+                           {"interval", "95 %, percentiles 2.5 and 97.5 over packings drawn with replacement"}};
+  ordered_json models = ordered_json::array();
+  for (const auto& r : reports) models.push_back(report_json(r));
+  document["errors"] = models;
+  ordered_json rows = ordered_json::array();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    const auto fitted = theory::refit_normalised(fit.theory, p.z_star);
+    rows.push_back({{"point", data.points[i].name},
+                    {"mu_prep", p.friction},
+                    {"p0", p.pressure},
+                    {"seed", p.seed},
+                    {"Z_star", p.z_star},
+                    {"bulk_measured", p.bulk},
+                    {"bulk_fit", fitted.bulk},
+                    {"bulk_error", fit.residuals[i].bulk},
+                    {"shear_measured", p.shear},
+                    {"shear_fit", fitted.shear},
+                    {"shear_error", fit.residuals[i].shear}});
+  }
+  document["data"] = {{"sweep", a.folder},
+                      {"points", points.size()},
+                      {"excluded_not_converged", data.excluded},
+                      {"settings", data.settings}};
+  document["points"] = rows;
+  document["granmod_version"] = GRANMOD_VERSION;
+  if (!a.out.empty()) io::write_file_atomically(a.out, document.dump(2) + "\n");
+
+  if (format == "json") {
+    std::cout << document.dump(2) << '\n';
+    return 0;
+  }
+  std::cout << "# granmod fit-theory " << a.folder << ": " << points.size() << " packings"
+            << (data.excluded.empty() ? "" : " (" + std::to_string(data.excluded.size()) + " not converged, left out)")
+            << ", Z* " << rounded(range.z_min, 4) << " to " << rounded(range.z_max, 4) << ", p0 "
+            << rounded(range.pressure_min, 3) << " to " << rounded(range.pressure_max, 3) << " Pa, mu_prep "
+            << rounded(range.friction_min, 3) << " to " << rounded(range.friction_max, 3) << ", K_T/K_N "
+            << rounded(fit.theory.stiffness_ratio, 4) << (a.constrained ? ", held to average strain at Z = 22/3" : "")
+            << "\n# |fit - measured| / measured in %, median / worst; held out: leave-one-group-out "
+               "(each seed, each p0, predicted by a fit to the rest)\n";
+  Table errors({"model", "coefficients", "bulk_in_sample", "bulk_held_out_seed", "bulk_held_out_p0", "shear_in_sample",
+                "shear_held_out_seed", "shear_held_out_p0"});
+  for (const auto& r : reports) {
+    auto held = [](const std::optional<stats::CrossValidation>& cv, bool bulk) {
+      if (!cv) return std::string("-");
+      if (cv->folds == 0) return std::string("(no fold)");
+      return percent(bulk ? cv->held_out.bulk : cv->held_out.shear);
+    };
+    errors.add_row({r.name, r.name == "paper_published" ? "published" : std::to_string(r.coefficients),
+                    percent(r.in_sample.bulk), held(r.by_seed, true), held(r.by_pressure, true),
+                    percent(r.in_sample.shear), held(r.by_seed, false), held(r.by_pressure, false)});
+  }
+  errors.write_aligned(std::cout);
+  std::cout << "\n# " << theory::refit_form_name(form) << "_refit coefficients over phi (1 - x0) <K_N> / (pi d), "
+            << "95 % bootstrap intervals (" << fit.bulk_intervals.replicas << " of " << options.bootstrap_replicas
+            << " replicas fitted, seed " << options.seed << ")\n";
+  Table coefficients({"modulus", "term", "value", "low", "high"});
+  const auto terms = refit_term_names(form);
+  for (const auto& [name, c, intervals] : {std::tuple{"bulk", &fit.theory.bulk, &fit.bulk_intervals},
+                                           std::tuple{"shear", &fit.theory.shear, &fit.shear_intervals}}) {
+    for (std::size_t k = 0; k < c->size(); ++k) {
+      const bool has = k < intervals->low.size();
+      coefficients.add_row({name, terms[k], rounded((*c)[k], 6), has ? rounded(intervals->low[k], 4) : "-",
+                            has ? rounded(intervals->high[k], 4) : "-"});
+    }
+  }
+  coefficients.write_aligned(std::cout);
+  if (!a.out.empty()) std::cout << "# written to " << a.out << '\n';
+  return 0;
+}
+
+}  // namespace
+
+Command add_fit_theory_command(CLI::App& parent) {
+  auto a = std::make_shared<FitTheoryArguments>();
+  CLI::App* app = parent.add_subcommand(
+      "fit-theory",
+      "Fit the closed form to a sweep's packings (SWEEP_DIR/points/*.json from granmod sweep): the\n"
+      "measured Theta and G over phi (1 - x0) <K_N> / (pi d) against each packing's Z*, by least\n"
+      "squares on relative errors. Forms: paper (the pair-fluctuation brackets' a Z + b/Z^3 + c/Z^2\n"
+      "+ d/Z + e, bulk and shear), scaling (average strain times k0 + k1 (Z* - 4)). Reports both\n"
+      "forms and the paper's published coefficients side by side: in-sample error and the error on\n"
+      "held-out packings (leave one seed out, leave one p0 out); the chosen form's coefficients with\n"
+      "95 % bootstrap intervals over packings. --out writes the refit file for predict --brackets\n"
+      "and probe --ladder --brackets.");
+  app->add_option("SWEEP_DIR", a->folder, "Folder of a granmod sweep (its points/ are read)")->required();
+  app->add_option("--form", a->form, "paper or scaling: the form written to --out and given coefficients")
+      ->capture_default_str();
+  app->add_flag("--constrained", a->constrained,
+                "Hold both moduli to their average-strain values at Z = 22/3 (one coefficient fewer each)");
+  app->add_option("--bootstrap", a->bootstrap, "Bootstrap replicas for the intervals, in [0, 1e6]")
+      ->capture_default_str();
+  app->add_option("--seed", a->seed, "Seed of the bootstrap")->capture_default_str();
+  app->add_option("--out", a->out, "Refit file to write (JSON)");
+  app->add_option("--format", a->format, "table or json (the refit file's document on stdout)")->capture_default_str();
+  return {app, [a] { return run_fit_theory(*a); }};
+}
+
+}  // namespace granmod::cli

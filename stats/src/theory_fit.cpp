@@ -225,6 +225,27 @@ TheoryFit fit_theory(const std::vector<CalibrationPoint>& points, const TheoryFi
     bulk.push_back(replica.bulk);
     shear.push_back(replica.shear);
   }
+  if (!bulk.empty()) {
+    const auto& r = fit.theory.range;
+    for (int j = 0; j < refit_band_points; ++j) {
+      const double z = r.z_min + (r.z_max - r.z_min) * j / (refit_band_points - 1);
+      std::vector<double> b, g;
+      RefitTheory replica = fit.theory;
+      for (std::size_t k = 0; k < bulk.size(); ++k) {
+        replica.bulk = bulk[k];
+        replica.shear = shear[k];
+        const auto m = theory::refit_normalised(replica, z);
+        b.push_back(m.bulk);
+        g.push_back(m.shear);
+      }
+      std::sort(b.begin(), b.end());
+      std::sort(g.begin(), g.end());
+      fit.band.push_back({z,
+                          theory::refit_normalised(fit.theory, z),
+                          {quantile(b, 0.025), quantile(g, 0.025)},
+                          {quantile(b, 0.975), quantile(g, 0.975)}});
+    }
+  }
   fit.bulk_intervals = intervals_of(std::move(bulk));
   fit.shear_intervals = intervals_of(std::move(shear));
   return fit;

@@ -160,3 +160,28 @@ TEST_CASE("calibration sets that cannot be fitted are refused", "[stats][refit]"
   CHECK_NOTHROW(fit_coefficients(few, RefitForm::paper, true));
   CHECK_THROWS_AS(fit_coefficients({}, RefitForm::scaling, false), granmod::InvalidArgument);
 }
+
+TEST_CASE("the band holds the fitted curve and narrows with less noise", "[stats][refit]") {
+  TheoryFitOptions options;
+  options.form = RefitForm::scaling;
+  options.bootstrap_replicas = 200;
+  const RefitTheory t = truth(RefitForm::scaling);
+  const TheoryFit noisy = fit_theory(synthetic(t, 0.04, 2), options);
+  const TheoryFit quiet = fit_theory(synthetic(t, 0.01, 2), options);
+  REQUIRE(noisy.band.size() == static_cast<std::size_t>(refit_band_points));
+  CHECK(noisy.band.front().z == noisy.theory.range.z_min);
+  CHECK_THAT(noisy.band.back().z, WithinRel(noisy.theory.range.z_max, 1e-12));
+  double noisy_width = 0.0, quiet_width = 0.0;
+  for (std::size_t j = 0; j < noisy.band.size(); ++j) {
+    const auto& b = noisy.band[j];
+    CHECK(b.low.bulk <= b.fit.bulk);
+    CHECK(b.fit.bulk <= b.high.bulk);
+    CHECK(b.low.shear <= b.fit.shear);
+    CHECK(b.fit.shear <= b.high.shear);
+    noisy_width += (b.high.bulk - b.low.bulk) / b.fit.bulk;
+    quiet_width += (quiet.band[j].high.bulk - quiet.band[j].low.bulk) / quiet.band[j].fit.bulk;
+  }
+  // The band's width goes as the noise: a quarter of the noise, about a quarter of the width.
+  CHECK(quiet_width / noisy_width > 0.15);
+  CHECK(quiet_width / noisy_width < 0.4);
+}

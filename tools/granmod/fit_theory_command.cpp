@@ -217,6 +217,17 @@ int run_fit_theory(const FitTheoryArguments& a) {
                       {"excluded_not_converged", data.excluded},
                       {"settings", data.settings}};
   document["points"] = rows;
+  ordered_json band = ordered_json::array();
+  for (const auto& b : fit.band) {
+    band.push_back({{"Z_star", b.z},
+                    {"bulk_fit", b.fit.bulk},
+                    {"bulk_low", b.low.bulk},
+                    {"bulk_high", b.high.bulk},
+                    {"shear_fit", b.fit.shear},
+                    {"shear_low", b.low.shear},
+                    {"shear_high", b.high.shear}});
+  }
+  document["band"] = band;
   document["granmod_version"] = GRANMOD_VERSION;
   if (!a.out.empty()) io::write_file_atomically(a.out, document.dump(2) + "\n");
 

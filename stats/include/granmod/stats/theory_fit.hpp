@@ -58,9 +58,20 @@ struct CoefficientIntervals {
   int replicas = 0;               // replicas that could be fitted (enough distinct Z*)
 };
 
+/// The fitted curve's 95 % band at one Z* (percentiles of the replicas' curves there, so the
+/// coefficients' correlations are kept, which their separate intervals lose).
+struct BandPoint {
+  double z;
+  theory::Moduli<double> fit, low, high;
+};
+
+/// Points of the band: from the lowest to the highest Z* of the data.
+inline constexpr int refit_band_points = 41;
+
 struct TheoryFit {
   theory::RefitTheory theory;
   CoefficientIntervals bulk_intervals, shear_intervals;
+  std::vector<BandPoint> band;                    // empty without replicas
   std::vector<theory::Moduli<double>> residuals;  // relative, per point
   ModuliErrors in_sample;
 };

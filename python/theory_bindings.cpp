@@ -19,6 +19,7 @@
 #include "granmod/theory/fluctuation.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "pack_run.hpp"
+#include "prediction_columns.hpp"
 #include "preparation_pressure.hpp"
 
 #include "module_support.hpp"
@@ -87,23 +88,8 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
 
-  static const char* const columns[] = {"Z",
-                                        "phi",
-                                        "p0_Pa",
-                                        "P_mean_N",
-                                        "K_N_N_per_m",
-                                        "K_T_N_per_m",
-                                        "bulk_average_strain_Pa",
-                                        "shear_average_strain_Pa",
-                                        "bulk_fluctuation_Pa",
-                                        "shear_fluctuation_Pa",
-                                        "bulk_average_strain_normalised",
-                                        "shear_average_strain_normalised",
-                                        "bulk_fluctuation_normalised",
-                                        "shear_fluctuation_normalised",
-                                        "bulk_fluctuation_over_average_strain",
-                                        "shear_fluctuation_over_average_strain"};
-  constexpr std::size_t column_count = std::size(columns);
+  const auto& columns = cli::prediction_columns;
+  constexpr std::size_t column_count = cli::prediction_columns.size();
   std::vector<py::array_t<double>> out;
   for (std::size_t c = 0; c < column_count; ++c) out.emplace_back(shape);
   std::vector<double*> data;
@@ -126,22 +112,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     });
     request.pressure = pressures[i];
     const theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
-    const double values[column_count] = {zi,
-                                         phis[i],
-                                         pressures[i],
-                                         p.mean_normal_force,
-                                         p.normal_stiffness,
-                                         p.tangential_stiffness,
-                                         p.average_strain.bulk,
-                                         p.average_strain.shear,
-                                         p.fluctuation.bulk,
-                                         p.fluctuation.shear,
-                                         p.normalised.average_strain.bulk,
-                                         p.normalised.average_strain.shear,
-                                         p.normalised.fluctuation.bulk,
-                                         p.normalised.fluctuation.shear,
-                                         p.normalised.fluctuation_over_average_strain.bulk,
-                                         p.normalised.fluctuation_over_average_strain.shear};
+    const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
     for (std::size_t c = 0; c < column_count; ++c) data[c][i] = values[c];
     warnings.append(py::cast(p.warnings));
   }

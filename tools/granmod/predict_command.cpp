@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
+#include "prediction_columns.hpp"
 #include "refit_file.hpp"
 
 namespace granmod::cli {
@@ -106,22 +107,7 @@ std::string joined(const std::vector<std::string>& lines) {
 
 // The columns of `--format csv`, the same names as the Python module's predict().
 void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool refit) {
-  std::vector<std::string> columns{"Z",
-                                   "phi",
-                                   "p0_Pa",
-                                   "P_mean_N",
-                                   "K_N_N_per_m",
-                                   "K_T_N_per_m",
-                                   "bulk_average_strain_Pa",
-                                   "shear_average_strain_Pa",
-                                   "bulk_fluctuation_Pa",
-                                   "shear_fluctuation_Pa",
-                                   "bulk_average_strain_normalised",
-                                   "shear_average_strain_normalised",
-                                   "bulk_fluctuation_normalised",
-                                   "shear_fluctuation_normalised",
-                                   "bulk_fluctuation_over_average_strain",
-                                   "shear_fluctuation_over_average_strain"};
+  std::vector<std::string> columns(prediction_columns.begin(), prediction_columns.end());
   if (refit) {
     for (const char* c : {"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised", "shear_refit_normalised"})
       columns.push_back(c);
@@ -130,22 +116,8 @@ void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool
   Table table(columns);
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
-    std::vector<std::string> row{exact(point.coordination),
-                                 exact(phi),
-                                 exact(point.pressure),
-                                 exact(p.mean_normal_force),
-                                 exact(p.normal_stiffness),
-                                 exact(p.tangential_stiffness),
-                                 exact(p.average_strain.bulk),
-                                 exact(p.average_strain.shear),
-                                 exact(p.fluctuation.bulk),
-                                 exact(p.fluctuation.shear),
-                                 exact(p.normalised.average_strain.bulk),
-                                 exact(p.normalised.average_strain.shear),
-                                 exact(p.normalised.fluctuation.bulk),
-                                 exact(p.normalised.fluctuation.shear),
-                                 exact(p.normalised.fluctuation_over_average_strain.bulk),
-                                 exact(p.normalised.fluctuation_over_average_strain.shear)};
+    std::vector<std::string> row;
+    for (double v : prediction_values(point.coordination, phi, point.pressure, p)) row.push_back(exact(v));
     if (refit) {
       const auto moduli = point.refit();
       for (double v : {moduli.bulk, moduli.shear, point.refit_normalised->bulk, point.refit_normalised->shear})

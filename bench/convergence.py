@@ -1,0 +1,255 @@
+#!/usr/bin/python3
+"""The simulation's own speed-accuracy trade (issue 26): how the probe's moduli, zeta, chi and
+Z* depend on the probe strain, the relaxation tolerance and the number of spheres, each with its
+cost. Runs granmod (pack, probe, probe --linear) and writes one CSV per scan into OUT:
+
+    /usr/bin/python3 bench/convergence.py strain    GRANMOD OUT [--n 1000] [--mu 0,0.3] [--seed 1]
+    /usr/bin/python3 bench/convergence.py tolerance GRANMOD OUT [--n 1000] [--mu 0,0.3] [--seed 1]
+    /usr/bin/python3 bench/convergence.py size      GRANMOD OUT [--sizes 500,1000,2000,5000] [--mu 0,0.3]
+                                                    [--seeds 1,2,3,4,5] [--threads 1]
+    /usr/bin/python3 bench/convergence.py plot      OUT          (figures from the CSVs there)
+
+All packings at p0 = 100 kPa (the paper's glass, d = 0.2 mm). A scan's rows are appended as they
+finish, and a row already in its CSV is not run again, so a scan can be stopped and resumed.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+P0 = "1e5"
+
+
+def run(cmd):
+    start = time.time()
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    return done.returncode, done.stdout, done.stderr.strip().splitlines()[-1:] or [""], time.time() - start
+
+
+def pack(granmod, out, n, mu, seed, tolerance="1e-4", threads="1"):
+    path = f"{out}/packings/n{n}_mu{mu}_seed{seed}_tol{tolerance}.json"
+    summary = path + ".summary.json"
+    if not os.path.exists(summary):
+        os.makedirs(f"{out}/packings", exist_ok=True)
+        status, stdout, err, _ = run([granmod, "pack", "--n", str(n), "--p0", P0, "--mu-prep", str(mu), "--seed",
+                                      str(seed), "--unbalanced-tolerance", tolerance, "--threads", threads,
+                                      "--out", path, "--format", "json", "--quiet"])
+        if status != 0:
+            sys.exit(f"pack n {n} mu {mu} seed {seed} tolerance {tolerance}: status {status}: {err[0]}")
+        open(summary, "w").write(stdout)
+    return path, json.load(open(summary))
+
+
+def probe(granmod, path, *options):
+    status, stdout, err, seconds = run([granmod, "probe", path, "--format", "json", "--quiet", *options])
+    return status, (json.loads(stdout) if status == 0 else None), err[0], seconds
+
+
+class Rows:
+    """A CSV that grows row by row; `done(key)` says whether a row with these key columns is in."""
+
+    def __init__(self, path, columns, key):
+        self.path, self.columns, self.key = path, columns, key
+        self.seen = set()
+        if os.path.exists(path):
+            for row in csv.DictReader(open(path)):
+                self.seen.add(tuple(row[k] for k in key))
+        else:
+            with open(path, "w", newline="") as f:
+                csv.writer(f).writerow(columns)
+
+    def done(self, **key):
+        return tuple(str(key[k]) for k in self.key) in self.seen
+
+    def add(self, row):
+        with open(self.path, "a", newline="") as f:
+            csv.writer(f).writerow([row.get(c, "") for c in self.columns])
+        self.seen.add(tuple(str(row[k]) for k in self.key))
+        print(", ".join(f"{c}={row.get(c, '')}" for c in self.columns[:8]), file=sys.stderr)
+
+
+def strain_scan(a):
+    rows = Rows(f"{a.out}/strain.csv",
+                ["n", "mu_prep", "seed", "mode", "strain", "status", "modulus", "central_modulus", "linear_modulus",
+                 "steps", "seconds", "message"], ["n", "mu_prep", "seed", "mode", "strain"])
+    strains = [10 ** (e / 2) for e in range(-16, -3)]  # 1e-8 to 1e-2, half decades
+    for mu in a.mu.split(","):
+        path, _ = pack(a.granmod, a.out, a.n, mu, a.seed)
+        _, linear, _, _ = probe(a.granmod, path, "--linear")
+        for mode in ("volume", "shear"):
+            reference = linear["bulk"] if mode == "volume" else linear["shear_12"]
+            for strain in strains:
+                if rows.done(n=a.n, mu_prep=mu, seed=a.seed, mode=mode, strain=f"{strain:.3g}"):
+                    continue
+                status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--strain",
+                                                         f"{strain:.3g}", "--central")
+                row = {"n": a.n, "mu_prep": mu, "seed": a.seed, "mode": mode, "strain": f"{strain:.3g}",
+                       "status": status, "linear_modulus": reference, "seconds": round(seconds, 3)}
+                if result:
+                    row.update(modulus=result["modulus"], central_modulus=result["central_modulus"],
+                               steps=steps_of(result))
+                else:
+                    row["message"] = message
+                rows.add(row)
+
+
+def tolerance_scan(a):
+    rows = Rows(f"{a.out}/tolerance.csv",
+                ["n", "mu_prep", "seed", "which", "tolerance", "mode", "modulus", "zeta", "chi", "Z_star",
+                 "preparation_steps", "preparation_seconds", "probe_steps", "probe_seconds", "status"],
+                ["n", "mu_prep", "seed", "which", "tolerance", "mode"])
+    tolerances = ["1e-2", "1e-3", "1e-4", "1e-5", "1e-6"]
+    for mu in a.mu.split(","):
+        # The preparation's tolerance, probed at the same tolerance; then the probe's, on the
+        # packing prepared at the tightest.
+        for which in ("preparation", "probe"):
+            for tolerance in tolerances:
+                prepared = tolerance if which == "preparation" else tolerances[-1]
+                path, summary = pack(a.granmod, a.out, a.n, mu, a.seed, prepared)
+                for mode in ("volume", "shear"):
+                    if rows.done(n=a.n, mu_prep=mu, seed=a.seed, which=which, tolerance=tolerance, mode=mode):
+                        continue
+                    status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--tolerance", tolerance)
+                    row = {"n": a.n, "mu_prep": mu, "seed": a.seed, "which": which, "tolerance": tolerance,
+                           "mode": mode, "Z_star": summary["Z_star"], "preparation_steps": summary["steps"],
+                           "preparation_seconds": summary["wall_seconds"], "probe_seconds": round(seconds, 3),
+                           "status": status}
+                    if result:
+                        row.update(modulus=result["modulus"], zeta=result["zeta"]["mean_ratio"],
+                                   chi=result["chi"]["mean_ratio"], probe_steps=steps_of(result))
+                    rows.add(row)
+
+
+def steps_of(result):
+    steps = result["steps"]
+    return sum(v for v in steps.values() if v) if isinstance(steps, dict) else steps
+
+
+def size_scan(a):
+    rows = Rows(f"{a.out}/size.csv",
+                ["n", "mu_prep", "seed", "Z_star", "phi", "rattler_fraction", "bulk", "shear", "bulk_linear",
+                 "shear_linear", "zeta_volume", "chi_volume", "zeta_shear", "chi_shear", "preparation_steps",
+                 "preparation_seconds", "probe_seconds", "linear_seconds"], ["n", "mu_prep", "seed"])
+    for n in a.sizes.split(","):
+        for mu in a.mu.split(","):
+            for seed in a.seeds.split(","):
+                if rows.done(n=n, mu_prep=mu, seed=seed):
+                    continue
+                path, summary = pack(a.granmod, a.out, n, mu, seed, threads=a.threads)
+                row = {"n": n, "mu_prep": mu, "seed": seed, "Z_star": summary["Z_star"], "phi": summary["phi"],
+                       "rattler_fraction": summary["rattler_fraction"], "preparation_steps": summary["steps"],
+                       "preparation_seconds": summary["wall_seconds"]}
+                probe_seconds = 0.0
+                for mode, key in (("volume", "bulk"), ("shear", "shear")):
+                    status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--threads", a.threads)
+                    if status != 0:
+                        sys.exit(f"probe {path} {mode}: {message}")
+                    probe_seconds += seconds
+                    row[key] = result["modulus"]
+                    row[f"zeta_{mode}"] = result["zeta"]["mean_ratio"]
+                    row[f"chi_{mode}"] = result["chi"]["mean_ratio"]
+                status, linear, message, seconds = probe(a.granmod, path, "--linear", "--threads", a.threads)
+                if status == 0:
+                    row.update(bulk_linear=linear["bulk"], shear_linear=linear["shear_12"], linear_seconds=round(seconds, 3))
+                row["probe_seconds"] = round(probe_seconds, 3)
+                rows.add(row)
+
+
+def plot(a):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = a.out
+    if os.path.exists(f"{out}/strain.csv"):
+        rows = list(csv.DictReader(open(f"{out}/strain.csv")))
+        figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for axis, mode in zip(axes, ("volume", "shear")):
+            for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
+                sel = [r for r in rows if r["mode"] == mode and r["mu_prep"] == mu and r["status"] == "0"]
+                x = [float(r["strain"]) for r in sel]
+                for column, style in (("modulus", "o-"), ("central_modulus", "s--")):
+                    y = [abs(float(r[column]) / float(r["linear_modulus"]) - 1) for r in sel]
+                    axis.loglog(x, y, style, color=colour, label=f"mu_prep {mu}, {column.replace('_', ' ')}")
+                refused = [float(r["strain"]) for r in rows if r["mode"] == mode and r["mu_prep"] == mu and r["status"] != "0"]
+                if refused:
+                    axis.axvline(max(refused), color=colour, linestyle=":", label=f"mu_prep {mu}: refused at and below")
+            axis.set_xlabel("probe strain")
+            axis.set_ylabel("|modulus / linear response - 1|")
+            axis.set_title(f"{mode} probe")
+        axes[0].legend(fontsize=7)
+        figure.tight_layout()
+        figure.savefig(f"{out}/strain.png", dpi=110)
+    if os.path.exists(f"{out}/tolerance.csv"):
+        rows = list(csv.DictReader(open(f"{out}/tolerance.csv")))
+        figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for axis, which in zip(axes, ("preparation", "probe")):
+            for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
+                for mode, style in (("volume", "o-"), ("shear", "s--")):
+                    sel = [r for r in rows if r["which"] == which and r["mu_prep"] == mu and r["mode"] == mode and r["modulus"]]
+                    if not sel:
+                        continue
+                    tightest = float(min(sel, key=lambda r: float(r["tolerance"]))["modulus"])
+                    axis.semilogx([float(r["tolerance"]) for r in sel],
+                                  [float(r["modulus"]) / tightest for r in sel], style, color=colour,
+                                  label=f"mu_prep {mu}, {mode}")
+            axis.set_xlabel(f"{which} balance tolerance")
+            axis.set_ylabel("modulus / modulus at 1e-6")
+            axis.set_title(f"{which} tolerance")
+        axes[0].legend(fontsize=7)
+        figure.tight_layout()
+        figure.savefig(f"{out}/tolerance.png", dpi=110)
+    if os.path.exists(f"{out}/size.csv"):
+        rows = list(csv.DictReader(open(f"{out}/size.csv")))
+        figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for axis, key in zip(axes, ("bulk", "shear")):
+            for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
+                stats = size_statistics(rows, mu, key)
+                axis.errorbar([s[0] for s in stats], [s[1] / 1e6 for s in stats], [s[3] / 1e6 for s in stats],
+                              fmt="o-", color=colour, capsize=3, label=f"mu_prep {mu} (mean, standard error)")
+            axis.set_xscale("log")
+            axis.set_xlabel("N")
+            axis.set_ylabel(f"{key} modulus (MPa)")
+        axes[0].legend(fontsize=7)
+        figure.tight_layout()
+        figure.savefig(f"{out}/size.png", dpi=110)
+
+
+def size_statistics(rows, mu, key):
+    """(N, mean, standard deviation, standard error, count) of `key` over seeds, by N."""
+    out = []
+    for n in sorted({int(r["n"]) for r in rows if r["mu_prep"] == mu}):
+        v = [float(r[key]) for r in rows if r["mu_prep"] == mu and int(r["n"]) == n and r[key]]
+        mean = sum(v) / len(v)
+        sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
+        out.append((n, mean, sd, sd / math.sqrt(len(v)) if len(v) > 1 else float("nan"), len(v)))
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("scan", choices=["strain", "tolerance", "size", "plot"])
+    parser.add_argument("granmod_or_out")
+    parser.add_argument("out", nargs="?")
+    parser.add_argument("--n", type=int, default=1000)
+    parser.add_argument("--mu", default="0,0.3")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--sizes", default="500,1000,2000,5000")
+    parser.add_argument("--seeds", default="1,2,3,4,5")
+    parser.add_argument("--threads", default="1")
+    a = parser.parse_args()
+    if a.scan == "plot":
+        a.out = a.granmod_or_out
+        return plot(a)
+    a.granmod, a.out = a.granmod_or_out, a.out
+    os.makedirs(a.out, exist_ok=True)
+    {"strain": strain_scan, "tolerance": tolerance_scan, "size": size_scan}[a.scan](a)
+
+
+if __name__ == "__main__":
+    main()

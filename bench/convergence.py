@@ -176,7 +176,10 @@ def plot(a):
                 for column, style in (("modulus", "o-"), ("central_modulus", "s--")):
                     y = [abs(float(r[column]) / float(r["linear_modulus"]) - 1) for r in sel]
                     axis.loglog(x, y, style, color=colour, label=f"mu_prep {mu}, {column.replace('_', ' ')}")
-                refused = [float(r["strain"]) for r in rows if r["mode"] == mode and r["mu_prep"] == mu and r["status"] != "0"]
+                # The floor: refused strains below the smallest measured one (large strains can fail too).
+                smallest = min(x) if x else math.inf
+                refused = [float(r["strain"]) for r in rows if r["mode"] == mode and r["mu_prep"] == mu
+                           and r["status"] == "2" and float(r["strain"]) < smallest]
                 if refused:
                     axis.axvline(max(refused), color=colour, linestyle=":", label=f"mu_prep {mu}: refused at and below")
             axis.set_xlabel("probe strain")
@@ -187,21 +190,23 @@ def plot(a):
         figure.savefig(f"{out}/strain.png", dpi=110)
     if os.path.exists(f"{out}/tolerance.csv"):
         rows = list(csv.DictReader(open(f"{out}/tolerance.csv")))
-        figure, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for axis, which in zip(axes, ("preparation", "probe")):
+        figure, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+        for column, which in enumerate(("preparation", "probe")):
             for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
                 for mode, style in (("volume", "o-"), ("shear", "s--")):
                     sel = [r for r in rows if r["which"] == which and r["mu_prep"] == mu and r["mode"] == mode and r["modulus"]]
                     if not sel:
                         continue
+                    x = [float(r["tolerance"]) for r in sel]
                     tightest = float(min(sel, key=lambda r: float(r["tolerance"]))["modulus"])
-                    axis.semilogx([float(r["tolerance"]) for r in sel],
-                                  [float(r["modulus"]) / tightest for r in sel], style, color=colour,
-                                  label=f"mu_prep {mu}, {mode}")
-            axis.set_xlabel(f"{which} balance tolerance")
-            axis.set_ylabel("modulus / modulus at 1e-6")
-            axis.set_title(f"{which} tolerance")
-        axes[0].legend(fontsize=7)
+                    label = f"mu_prep {mu}, {mode}"
+                    axes[0][column].semilogx(x, [float(r["modulus"]) / tightest for r in sel], style, color=colour, label=label)
+                    axes[1][column].loglog(x, [float(r["zeta"]) for r in sel], style, color=colour, label=label)
+            axes[0][column].set_ylabel("modulus / modulus at the tightest")
+            axes[0][column].set_title(f"{which} balance tolerance")
+            axes[1][column].set_ylabel("zeta (mean of ratios)")
+            axes[1][column].set_xlabel(f"{which} balance tolerance" + (" (probed at the same)" if which == "preparation" else " (prepared at 1e-6)"))
+        axes[0][0].legend(fontsize=7)
         figure.tight_layout()
         figure.savefig(f"{out}/tolerance.png", dpi=110)
     if os.path.exists(f"{out}/size.csv"):
@@ -210,14 +215,60 @@ def plot(a):
         for axis, key in zip(axes, ("bulk", "shear")):
             for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
                 stats = size_statistics(rows, mu, key)
-                axis.errorbar([s[0] for s in stats], [s[1] / 1e6 for s in stats], [s[3] / 1e6 for s in stats],
-                              fmt="o-", color=colour, capsize=3, label=f"mu_prep {mu} (mean, standard error)")
+                m_inf, _, slope = approach(stats)
+                axis.errorbar([s[0] for s in stats], [s[1] / m_inf for s in stats], [s[3] / m_inf for s in stats],
+                              fmt="o-", color=colour, capsize=3,
+                              label=f"mu_prep {mu}: mean, standard error (M_inf {m_inf / 1e6:.4g} MPa)")
+                n_line = [stats[0][0] * (stats[-1][0] / stats[0][0]) ** (k / 50) for k in range(51)]
+                axis.plot(n_line, [(m_inf + slope / n) / m_inf for n in n_line], ":", color=colour)
             axis.set_xscale("log")
             axis.set_xlabel("N")
-            axis.set_ylabel(f"{key} modulus (MPa)")
+            axis.set_ylabel(f"{key} modulus / fitted large-N value")
+            axis.set_title(f"{key}: mean over seeds, approach M_inf + a / N (dotted)")
         axes[0].legend(fontsize=7)
         figure.tight_layout()
         figure.savefig(f"{out}/size.png", dpi=110)
+        size_table(rows)
+
+
+def approach(stats):
+    """Weighted least squares of the means on M_inf + a / N (weights 1 / standard error^2; a size
+    with one seed gets the largest standard error seen). Returns (M_inf, its standard error, a)."""
+    errors = [s[3] for s in stats if s[3] == s[3]]
+    fallback = max(errors) if errors else 1.0
+    w = [1 / (s[3] if s[3] == s[3] else fallback) ** 2 for s in stats]
+    x = [1 / s[0] for s in stats]
+    y = [s[1] for s in stats]
+    sw, sx, sy = sum(w), sum(wi * xi for wi, xi in zip(w, x)), sum(wi * yi for wi, yi in zip(w, y))
+    sxx = sum(wi * xi * xi for wi, xi in zip(w, x))
+    sxy = sum(wi * xi * yi for wi, xi, yi in zip(w, x, y))
+    determinant = sw * sxx - sx * sx
+    slope = (sw * sxy - sx * sy) / determinant
+    intercept = (sy - slope * sx) / sw
+    return intercept, math.sqrt(sxx / determinant), slope
+
+
+def size_table(rows):
+    """The finite-size table: per mu_prep, N and quantity, the mean over seeds, the standard
+    deviation and standard error, and the mean's distance from the fitted large-N value."""
+    print("| mu_prep | quantity | large-N value (M_inf + a/N) | " +
+          " | ".join(f"N = {n:,}" for n in sorted({int(r['n']) for r in rows})) + " |")
+    sizes = sorted({int(r["n"]) for r in rows})
+    print("|---|---|---|" + "---|" * len(sizes))
+    for mu in sorted({r["mu_prep"] for r in rows}):
+        for key in ("bulk", "shear", "bulk_linear", "shear_linear", "Z_star", "zeta_volume", "zeta_shear",
+                    "chi_volume", "chi_shear"):
+            stats = size_statistics(rows, mu, key)
+            if len(stats) < 2:
+                continue
+            m_inf, se, _ = approach(stats)
+            cells = {s[0]: f"{s[1]:.4g} ({(s[1] / m_inf - 1) * 100:+.1f} %; sd {s[2] / s[1] * 100:.2g} %, {s[4]})"
+                     for s in stats}
+            print(f"| {mu} | {key} | {m_inf:.4g} ± {se:.2g} | " + " | ".join(cells.get(n, "") for n in sizes) + " |")
+        # Cost: the mean over seeds (no large-N value).
+        for key in ("preparation_steps", "preparation_seconds", "probe_seconds", "linear_seconds"):
+            stats = {s[0]: s for s in size_statistics(rows, mu, key)}
+            print(f"| {mu} | {key} (mean) | | " + " | ".join(f"{stats[n][1]:.4g}" if n in stats else "" for n in sizes) + " |")
 
 
 def size_statistics(rows, mu, key):

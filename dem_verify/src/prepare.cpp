@@ -182,11 +182,20 @@ class Preparation {
     try {
       // A resumed preparation skips the stages its checkpoint had finished.
       if constexpr (!Model::tangential) {
-        if (stage_ == Stage::compress) compress(), enter(Stage::above_p0);
-        if (stage_ == Stage::above_p0) make_sure_above_p0(), enter(Stage::stress);
+        if (stage_ == Stage::compress) {
+          compress();
+          enter(Stage::above_p0);
+        }
+        if (stage_ == Stage::above_p0) {
+          make_sure_above_p0();
+          enter(Stage::stress);
+        }
         converged = relax_under_p0();
       } else {
-        if (stage_ == Stage::compress) compress(), enter(Stage::servo);
+        if (stage_ == Stage::compress) {
+          compress();
+          enter(Stage::servo);
+        }
         if (stage_ == Stage::servo) {
           converged = servo();
           // What the servo could not reach, stress-controlled relaxation can; a fallback only,
@@ -342,7 +351,10 @@ class Preparation {
   // Frictionless, after stage 1: loosely relaxed over-compressed states still lose pressure
   // when relaxed well; make sure the starting point is really above p0 before coming down.
   void make_sure_above_p0() {
-    if (!opened_) relax(1e-3), opened_ = true;
+    if (!opened_) {
+      relax(1e-3);
+      opened_ = true;
+    }
     while (m_.pressure < compress_until_ / 3 && steps_ < options_.max_steps) {
       compress_by(1e-3);
       relax(1e-3);

@@ -262,7 +262,12 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   if (options.keep_states) result.states->backward = measured(engine);
   stats::IrreversibilityOptions irreversibility_options;
   irreversibility_options.relative_floor = options.relative_floor;
-  result.irreversibility = stats::irreversibility(states_r, states_f, states_b, irreversibility_options);
+  try {
+    result.irreversibility = stats::irreversibility(states_r, states_f, states_b, irreversibility_options);
+  } catch (const stats::NoPersistentContact& error) {
+    throw StrainOutOfRange("probe strain " + format_number(strain) + " is too large: " + error.what() +
+                           " (the increment and its reversal changed every contact); use a smaller |strain|");
+  }
   result.modulus = modulus_of(options.mode, difference(result.forward.stress, result.reference.stress), strain);
 
   if (options.central_difference) {

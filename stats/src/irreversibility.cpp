@@ -111,7 +111,7 @@ Irreversibility irreversibility(std::span<const ContactState> reference, std::sp
   }
   result.gained = gained.size();
   if (result.matched == 0) {
-    throw InvalidArgument("irreversibility: no contact of R is present in both F and B");
+    throw NoPersistentContact("irreversibility: no contact of R is present in both F and B");
   }
   result.zeta = ratio_measure(forward_u, backward_u, options.relative_floor);
   result.chi = ratio_measure(forward_f, backward_f, options.relative_floor);

@@ -59,7 +59,8 @@ struct ProbeResult {
 };
 
 /// A probe strain the state cannot measure with: zero or |strain| >= 0.1, within the stress's
-/// round-off, or too small for the relaxation to act on (the message says the smallest to use).
+/// round-off, too small for the relaxation to act on (the message says the smallest to use), or
+/// so large that no contact of R survives in both F and B.
 class StrainOutOfRange : public InvalidArgument {
  public:
   using InvalidArgument::InvalidArgument;

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <span>
 
+#include "granmod/theory/errors.hpp"
+
 namespace granmod::stats {
 
 /// One contact in one state. `displacement` is the relative displacement of the two surfaces
@@ -40,8 +42,15 @@ struct Irreversibility {
   std::size_t gained;     // distinct contacts of F or B that R does not have
 };
 
+/// No contact of R is in both F and B: the increment changed the whole network (too large a strain).
+class NoPersistentContact : public InvalidArgument {
+ public:
+  using InvalidArgument::InvalidArgument;
+};
+
 /// Contacts are matched by their unordered particle pair. Throws granmod::InvalidArgument for
-/// a pair listed twice in one state, a non-finite vector, no matched contact, or a floor < 0.
+/// a pair listed twice in one state, a non-finite vector or a floor < 0, and NoPersistentContact
+/// when no contact is matched.
 Irreversibility irreversibility(std::span<const ContactState> reference, std::span<const ContactState> forward,
                                 std::span<const ContactState> backward, const IrreversibilityOptions& options = {});
 

@@ -60,7 +60,7 @@ TEST_CASE("bad states are refused", "[stats][irreversibility]") {
   const std::vector<ContactState> ok{contact(0, 1, 1.0, 1.0)};
   CHECK_THROWS_WITH(irreversibility(r, ok, ok), Catch::Contains("twice"));
   const std::vector<ContactState> other{contact(5, 6, 1.0, 1.0)};
-  CHECK_THROWS_AS(irreversibility(ok, other, other), granmod::InvalidArgument);
+  CHECK_THROWS_AS(irreversibility(ok, other, other), NoPersistentContact);
   const std::vector<ContactState> nan_state{contact(0, 1, std::nan(""), 1.0)};
   CHECK_THROWS_AS(irreversibility(ok, nan_state, ok), granmod::InvalidArgument);
 }

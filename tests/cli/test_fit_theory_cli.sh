@@ -87,6 +87,13 @@ expect_usage_error "K_T/K_N" predict --z 5 --p0 1e6 --poisson 0.3 --brackets "$w
   || fail "predict --extrapolate with a refit failed"
 grep -q "refit: Z\* = 4 is outside" "$work/err" || fail "no refit warning: $(cat "$work/err")"
 
+# Three packings: enough for the scaling form, which is then fitted alone; the paper form is refused.
+mkdir -p "$work/three/points" && cp "$work"/sweep/points/point_0[012].json "$work/three/points/"
+"$granmod" fit-theory "$work/three" --form scaling --bootstrap 0 >"$work/three.txt" || fail "fit-theory on 3 packings failed"
+grep -q "paper_refit not fitted: refit: 3 distinct Z\* for 5 coefficients" "$work/three.txt" \
+  || fail "no 'not fitted' line: $(cat "$work/three.txt")"
+expect_usage_error "3 distinct Z* for 5" fit-theory "$work/three" --bootstrap 0
+
 # Bad refit files and sweeps.
 echo '{"format": "granmod-theory-refit", "version": 1, "form": "paper"}' >"$work/short.json"
 expect_usage_error "has no field 'stiffness_ratio'" predict --z 5 --brackets "$work/short.json"

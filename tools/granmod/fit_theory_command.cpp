@@ -118,6 +118,7 @@ struct ModelReport {
   std::size_t coefficients;
   stats::ModuliErrors in_sample;
   std::optional<stats::CrossValidation> by_seed, by_pressure;  // none for the published coefficients
+  std::string failure;  // why a form other than the chosen one could not be fitted
 };
 
 ModelReport refit_report(const std::vector<CalibrationPoint>& points, RefitForm form, bool constrained,
@@ -126,6 +127,7 @@ ModelReport refit_report(const std::vector<CalibrationPoint>& points, RefitForm 
                      theory::refit_coefficient_count(form) - (constrained ? 1 : 0),
                      in_sample,
                      {},
+                     {},
                      {}};
   report.by_seed = stats::cross_validate(points, form, constrained, stats::GroupBy::seed);
   report.by_pressure = stats::cross_validate(points, form, constrained, stats::GroupBy::pressure);
@@ -133,6 +135,7 @@ ModelReport refit_report(const std::vector<CalibrationPoint>& points, RefitForm 
 }
 
 ordered_json report_json(const ModelReport& r) {
+  if (!r.failure.empty()) return {{"model", r.name}, {"failure", r.failure}};
   ordered_json out = {
       {"model", r.name}, {"free_coefficients", r.coefficients}, {"in_sample", errors_json(r.in_sample)}};
   for (const auto& [key, cv] : {std::pair{"held_out_by_seed", r.by_seed}, std::pair{"held_out_by_p0", r.by_pressure}}) {
@@ -169,12 +172,19 @@ int run_fit_theory(const FitTheoryArguments& a) {
         fit = stats::fit_theory(points, options);
         const auto published = theory::paper_coefficients(points.front().stiffness_ratio, fit.theory.range);
         reports.push_back(
-            {"paper_published", 0, stats::summarise(stats::relative_residuals(published, points)), {}, {}});
+            {"paper_published", 0, stats::summarise(stats::relative_residuals(published, points)), {}, {}, {}});
         for (const RefitForm other : {RefitForm::paper, RefitForm::scaling}) {
-          const auto in_sample = other == form ? fit.in_sample
-                                               : stats::summarise(stats::relative_residuals(
-                                                     stats::fit_coefficients(points, other, a.constrained), points));
-          reports.push_back(refit_report(points, other, a.constrained, in_sample));
+          if (other == form) {
+            reports.push_back(refit_report(points, other, a.constrained, fit.in_sample));
+            continue;
+          }
+          try {  // the other form is for comparison: too few packings for it is no error
+            const auto in_sample = stats::summarise(
+                stats::relative_residuals(stats::fit_coefficients(points, other, a.constrained), points));
+            reports.push_back(refit_report(points, other, a.constrained, in_sample));
+          } catch (const InvalidArgument& error) {
+            reports.push_back({std::string(theory::refit_form_name(other)) + "_refit", 0, {}, {}, {}, error.what()});
+          }
         }
       },
       "SWEEP_DIR " + a.folder + ": ");
@@ -246,6 +256,10 @@ int run_fit_theory(const FitTheoryArguments& a) {
   Table errors({"model", "coefficients", "bulk_in_sample", "bulk_held_out_seed", "bulk_held_out_p0", "shear_in_sample",
                 "shear_held_out_seed", "shear_held_out_p0"});
   for (const auto& r : reports) {
+    if (!r.failure.empty()) {
+      errors.add_row({r.name, "not fitted", "-", "-", "-", "-", "-", "-"});
+      continue;
+    }
     auto held = [](const std::optional<stats::CrossValidation>& cv, bool bulk) {
       if (!cv) return std::string("-");
       if (cv->folds == 0) return std::string("(no fold)");
@@ -256,6 +270,8 @@ int run_fit_theory(const FitTheoryArguments& a) {
                     percent(r.in_sample.shear), held(r.by_seed, false), held(r.by_pressure, false)});
   }
   errors.write_aligned(std::cout);
+  for (const auto& r : reports)
+    if (!r.failure.empty()) std::cout << "# " << r.name << " not fitted: " << r.failure << '\n';
   std::cout << "\n# " << theory::refit_form_name(form) << "_refit coefficients over phi (1 - x0) <K_N> / (pi d), "
             << "95 % bootstrap intervals (" << fit.bulk_intervals.replicas << " of " << options.bootstrap_replicas
             << " replicas fitted, seed " << options.seed << ")\n";

@@ -18,9 +18,11 @@
 #include "granmod/stats/force_sample.hpp"
 #include "granmod/theory/fluctuation.hpp"
 #include "granmod/theory/prediction.hpp"
+#include "granmod/theory/refit.hpp"
 #include "pack_run.hpp"
 #include "prediction_columns.hpp"
 #include "preparation_pressure.hpp"
+#include "refit_file.hpp"
 
 #include "module_support.hpp"
 
@@ -66,7 +68,7 @@ theory::ForceAverage force_average(const py::object& forces) {
 // --format csv`, each an array of the broadcast shape, and the warnings per point.
 py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, double shear_modulus, double poisson,
                  double diameter, const py::object& rattler_fraction, const py::object& forces,
-                 const std::string& bulk_bracket, bool extrapolate) {
+                 const std::string& bulk_bracket, bool extrapolate, const py::object& brackets) {
   const py::module_ numpy = py::module_::import("numpy");
   const bool excludes_rattlers = !rattler_fraction.is_none();
   const py::tuple broadcast = numpy.attr("broadcast_arrays")(
@@ -88,8 +90,21 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
 
-  const auto& columns = cli::prediction_columns;
-  constexpr std::size_t column_count = cli::prediction_columns.size();
+  // A refit of fit-theory: four more columns, as predict --brackets gives.
+  std::optional<theory::RefitTheory> refit;
+  if (!brackets.is_none()) {
+    try {
+      refit = cli::read_refit_file("brackets", py::str(brackets));
+    } catch (const cli::UsageError& error) {
+      throw py::value_error(error.what());
+    }
+  }
+  std::vector<std::string> columns(cli::prediction_columns.begin(), cli::prediction_columns.end());
+  if (refit) {
+    for (const char* c : {"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised", "shear_refit_normalised"})
+      columns.push_back(c);
+  }
+  const std::size_t column_count = columns.size();
   std::vector<py::array_t<double>> out;
   for (std::size_t c = 0; c < column_count; ++c) out.emplace_back(shape);
   std::vector<double*> data;
@@ -111,13 +126,24 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
                                : theory::PackingState::counting_every_particle(zi, phis[i]);
     });
     request.pressure = pressures[i];
-    const theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
+    theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
     const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
-    for (std::size_t c = 0; c < column_count; ++c) data[c][i] = values[c];
+    for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];
+    if (refit) {
+      for (const auto& reason :
+           theory::refit_range_warnings(*refit, zi, pressures[i], p.tangential_stiffness / p.normal_stiffness)) {
+        if (!extrapolate) throw py::value_error("brackets: " + reason + "; pass extrapolate=True to use it there");
+        p.warnings.push_back("refit: " + reason);
+      }
+      const auto normalised = theory::refit_normalised(*refit, zi);
+      const double refit_values[] = {normalised.bulk * p.modulus_scale, normalised.shear * p.modulus_scale,
+                                     normalised.bulk, normalised.shear};
+      for (std::size_t c = 0; c < 4; ++c) data[values.size() + c][i] = refit_values[c];
+    }
     warnings.append(py::cast(p.warnings));
   }
   py::dict result;
-  for (std::size_t c = 0; c < column_count; ++c) result[columns[c]] = out[c];
+  for (std::size_t c = 0; c < column_count; ++c) result[py::str(columns[c])] = out[c];
   result["warnings"] = warnings;
   return result;
 }
@@ -212,12 +238,14 @@ void bind_theory_and_pack(py::module_& m) {
   m.def("predict", &predict, py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(),
         py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("diameter") = 2e-4,
         py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
-        py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false,
+        py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false, py::arg("brackets") = py::none(),
         "Predicted moduli (SPEC 2-4) for Z, phi, p0 (Pa): scalars or arrays, broadcast like numpy.\n"
         "Returns a dict of arrays named like the columns of `granmod predict --format csv`, plus\n"
         "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
         "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
-        "such as fit_forces(...)['stiffness_factor']['sample']). Raises ValueError on bad input.");
+        "such as fit_forces(...)['stiffness_factor']['sample']). brackets: a refit file of\n"
+        "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_refit_Pa and their normalised\n"
+        "values, refused outside its data unless extrapolate. Raises ValueError on bad input.");
   m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = 1000, py::arg("p0") = 1e5, py::arg("mu_prep"),
         py::arg("seed") = 1, py::arg("threads") = 1, py::arg("phi0") = 0.3, py::arg("pressure_tolerance") = 1e-3,
         py::arg("deviatoric_tolerance") = 1e-3, py::arg("unbalanced_tolerance") = 1e-4, py::arg("max_steps") = 2e7,

@@ -57,6 +57,32 @@ def test_predict_broadcasts_like_numpy_and_keeps_the_csv_names():
     assert b["bulk_fluctuation_Pa"] / a["bulk_fluctuation_Pa"] == pytest.approx(2.0, rel=1e-12)
 
 
+def test_predict_with_a_refit_file_gives_its_curve_and_refuses_outside_it(tmp_path):
+    # A refit file written here (scaling form): bulk = Z/3 (k0 + k1 (Z - 4)), shear = Z (2 + 3 r)/10 (g0 + g1 (Z - 4)).
+    r = 2 * 0.8 / 1.8
+    refit = {"format": "granmod-theory-refit", "version": 1, "form": "scaling", "stiffness_ratio": r,
+             "bulk": {"coefficients": [0.9, 0.05]}, "shear": {"coefficients": [0.15, 0.3]},
+             "range": {"Z_star": [4.5, 6.5], "p0": [5e4, 1e7], "mu_prep": [0.0, 1.0]}}
+    path = tmp_path / "refit.json"
+    path.write_text(json.dumps(refit))
+    z = np.array([4.5, 5.5, 6.5])
+    out = granmod.predict(z, 0.64, 1e6, brackets=str(path))
+    assert np.allclose(out["bulk_refit_normalised"], z / 3 * (0.9 + 0.05 * (z - 4)), rtol=1e-14)
+    assert np.allclose(out["shear_refit_normalised"], z * (2 + 3 * r) / 10 * (0.15 + 0.3 * (z - 4)), rtol=1e-14)
+    scale = out["bulk_average_strain_Pa"] / out["bulk_average_strain_normalised"]
+    assert np.allclose(out["bulk_refit_Pa"], out["bulk_refit_normalised"] * scale, rtol=1e-14)
+    # The same numbers as predict --brackets.
+    row = subprocess.run([GRANMOD, "predict", "--z", "5.5", "--p0", "1e6", "--brackets", str(path), "--format", "csv"],
+                         check=True, capture_output=True, text=True).stdout.splitlines()
+    cells = dict(zip(row[0].split(","), row[1].split(",")))
+    assert float(cells["shear_refit_Pa"]) == float(out["shear_refit_Pa"][1])
+    with pytest.raises(ValueError, match="outside the refit's data"):
+        granmod.predict(4.2, brackets=str(path))
+    assert "refit: Z* = 4.2" in granmod.predict(4.2, brackets=str(path), extrapolate=True)["warnings"][0][0]
+    with pytest.raises(ValueError, match="cannot open"):
+        granmod.predict(5.0, brackets=str(tmp_path / "missing.json"))
+
+
 def test_fit_forces_on_a_seeded_exponential_sample():
     forces = np.random.default_rng(7).exponential(scale=3.0, size=4000)
     fit = granmod.fit_forces(forces, bootstrap=20, seed=3)

@@ -100,10 +100,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     }
   }
   std::vector<std::string> columns(cli::prediction_columns.begin(), cli::prediction_columns.end());
-  if (refit) {
-    for (const char* c : {"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised", "shear_refit_normalised"})
-      columns.push_back(c);
-  }
+  if (refit) columns.insert(columns.end(), cli::refit_columns.begin(), cli::refit_columns.end());
   const std::size_t column_count = columns.size();
   std::vector<py::array_t<double>> out;
   for (std::size_t c = 0; c < column_count; ++c) out.emplace_back(shape);
@@ -130,15 +127,9 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
     for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];
     if (refit) {
-      for (const auto& reason :
-           theory::refit_range_warnings(*refit, zi, pressures[i], p.tangential_stiffness / p.normal_stiffness)) {
-        if (!extrapolate) throw py::value_error("brackets: " + reason + "; pass extrapolate=True to use it there");
-        p.warnings.push_back("refit: " + reason);
-      }
-      const auto normalised = theory::refit_normalised(*refit, zi);
-      const double refit_values[] = {normalised.bulk * p.modulus_scale, normalised.shear * p.modulus_scale,
-                                     normalised.bulk, normalised.shear};
-      for (std::size_t c = 0; c < 4; ++c) data[values.size() + c][i] = refit_values[c];
+      const cli::RefitRow row = cli::refit_row(*refit, zi, pressures[i], p, extrapolate);
+      if (row.refused) throw py::value_error("brackets: " + *row.refused + "; pass extrapolate=True to use it there");
+      for (std::size_t c = 0; c < row.values.size(); ++c) data[values.size() + c][i] = row.values[c];
     }
     warnings.append(py::cast(p.warnings));
   }

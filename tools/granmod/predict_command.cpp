@@ -36,10 +36,7 @@ struct PredictPoint {
   double coordination;
   double pressure;
   Prediction prediction;
-  std::optional<Moduli<double>> refit_normalised;  // with --brackets
-  Moduli<double> refit() const {
-    return {refit_normalised->bulk * prediction.modulus_scale, refit_normalised->shear * prediction.modulus_scale};
-  }
+  std::optional<std::array<double, refit_columns.size()>> refit;  // with --brackets, in refit_columns' order
 };
 
 ForceAverage parse_forces(const std::string& text) {
@@ -91,9 +88,10 @@ ordered_json point_json(const PredictPoint& point, const PredictionRequest& requ
         {"fluctuation_over_phi_KN_over_pi_d", moduli_json(p.normalised.fluctuation)},
         {"fluctuation_over_average_strain", moduli_json(p.normalised.fluctuation_over_average_strain)}}},
       {"warnings", p.warnings}};
-  if (point.refit_normalised) {
-    out["refit"] = moduli_json(point.refit());
-    out["refit"]["normalised"] = moduli_json(*point.refit_normalised);
+  if (point.refit) {
+    const auto& r = *point.refit;
+    out["refit"] = moduli_json(Moduli<double>{r[0], r[1]});
+    out["refit"]["normalised"] = moduli_json(Moduli<double>{r[2], r[3]});
     out["refit"]["file"] = arguments.brackets;
   }
   return out;
@@ -108,10 +106,7 @@ std::string joined(const std::vector<std::string>& lines) {
 // The columns of `--format csv`, the same names as the Python module's predict().
 void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool refit) {
   std::vector<std::string> columns(prediction_columns.begin(), prediction_columns.end());
-  if (refit) {
-    for (const char* c : {"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised", "shear_refit_normalised"})
-      columns.push_back(c);
-  }
+  if (refit) columns.insert(columns.end(), refit_columns.begin(), refit_columns.end());
   columns.push_back("warnings");
   Table table(columns);
   for (const auto& point : points) {
@@ -119,9 +114,7 @@ void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool
     std::vector<std::string> row;
     for (double v : prediction_values(point.coordination, phi, point.pressure, p)) row.push_back(exact(v));
     if (refit) {
-      const auto moduli = point.refit();
-      for (double v : {moduli.bulk, moduli.shear, point.refit_normalised->bulk, point.refit_normalised->shear})
-        row.push_back(exact(v));
+      for (double v : *point.refit) row.push_back(exact(v));
     }
     row.push_back(joined(p.warnings));
     table.add_row(row);
@@ -134,15 +127,12 @@ void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool
 void add_refit(std::vector<PredictPoint>& points, const PredictArguments& arguments) {
   const RefitTheory refit = read_refit_file("--brackets", arguments.brackets);
   for (auto& point : points) {
-    Prediction& p = point.prediction;
-    for (const auto& reason :
-         refit_range_warnings(refit, point.coordination, point.pressure, p.tangential_stiffness / p.normal_stiffness)) {
-      if (!arguments.extrapolate) {
-        throw UsageError("--brackets: " + arguments.brackets + ": " + reason + "; pass --extrapolate to use it there");
-      }
-      p.warnings.push_back("refit: " + reason);
+    const RefitRow row = refit_row(refit, point.coordination, point.pressure, point.prediction, arguments.extrapolate);
+    if (row.refused) {
+      throw UsageError("--brackets: " + arguments.brackets + ": " + *row.refused +
+                       "; pass --extrapolate to use it there");
     }
-    point.refit_normalised = refit_normalised(refit, point.coordination);
+    point.refit = row.values;
   }
 }
 
@@ -246,9 +236,9 @@ int run_predict(const PredictArguments& arguments) {
                                  rounded(p.fluctuation.shear),
                                  rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
                                  rounded(p.normalised.fluctuation_over_average_strain.shear, 4)};
-    if (point.refit_normalised) {
-      row.push_back(rounded(point.refit().bulk));
-      row.push_back(rounded(point.refit().shear));
+    if (point.refit) {
+      row.push_back(rounded((*point.refit)[0]));
+      row.push_back(rounded((*point.refit)[1]));
     }
     table.add_row(row);
   }

@@ -1,9 +1,12 @@
 #pragma once
 // The columns of one closed-form prediction, named once: `predict --format csv` and the Python
-// module's predict() give the same names in the same order.
+// module's predict() give the same names in the same order, and the same rule for a refit.
 #include <array>
+#include <optional>
+#include <string>
 
 #include "granmod/theory/prediction.hpp"
+#include "granmod/theory/refit.hpp"
 
 namespace granmod::cli {
 
@@ -42,6 +45,35 @@ inline std::array<double, prediction_columns.size()> prediction_values(double z,
           p.normalised.fluctuation.shear,
           p.normalised.fluctuation_over_average_strain.bulk,
           p.normalised.fluctuation_over_average_strain.shear};
+}
+
+// The columns a refit of fit-theory adds (predict --brackets, predict(brackets=...)).
+inline constexpr std::array<const char*, 4> refit_columns{"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised",
+                                                          "shear_refit_normalised"};
+
+// A refit's moduli of one prediction, in refit_columns' order; or, outside the refit's data
+// (Z*, p0, K_T/K_N) and not extrapolating, the first reason, for the caller to refuse with.
+// Extrapolating, each reason becomes a warning of the prediction.
+struct RefitRow {
+  std::optional<std::string> refused;
+  std::array<double, refit_columns.size()> values{};
+};
+
+inline RefitRow refit_row(const theory::RefitTheory& refit, double z, double pressure, theory::Prediction& p,
+                          bool extrapolate) {
+  RefitRow row;
+  for (const auto& reason :
+       theory::refit_range_warnings(refit, z, pressure, p.tangential_stiffness / p.normal_stiffness)) {
+    if (!extrapolate) {
+      row.refused = reason;
+      return row;
+    }
+    p.warnings.push_back("refit: " + reason);
+  }
+  const auto normalised = theory::refit_normalised(refit, z);
+  row.values = {normalised.bulk * p.modulus_scale, normalised.shear * p.modulus_scale, normalised.bulk,
+                normalised.shear};
+  return row;
 }
 
 }  // namespace granmod::cli

@@ -72,7 +72,7 @@ using Clock = std::chrono::steady_clock;
 // engine's state, and a checksum of all that (FNV-1a), so that a file cut short or changed is
 // refused rather than resumed.
 constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
-constexpr std::uint32_t checkpoint_version = 1;
+constexpr std::uint32_t checkpoint_version = 2;
 
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 14695981039346656037ull;
@@ -100,7 +100,8 @@ std::vector<OptionValue> recorded_options(const PreparationOptions& o) {
           {"unbalanced tolerance", o.tolerances.unbalanced},
           {"max steps", static_cast<double>(o.max_steps)},
           {"FIRE max step fraction", o.fire_max_step_fraction},
-          {"max servo iterations", static_cast<double>(o.max_servo_iterations)}};
+          {"max servo iterations", static_cast<double>(o.max_servo_iterations)},
+          {"stress-controlled stretch", static_cast<double>(o.stress_controlled_stretch)}};
 }
 
 void write_checkpoint_header(StateWriter& state, const PreparationOptions& options) {
@@ -171,10 +172,13 @@ class Preparation {
         start_(Clock::now()),
         checkpoint_time_(start_),
         time_scale_(preparation_time_scale(options)),
-        engine_(checkpoints.resume_from.empty() ? Engine<Model>(gas(options), engine_options(options))
-                                                : resumed_engine()),
+        engine_(options.start                     ? Engine<Model>(started(options), engine_options(options))
+                : checkpoints.resume_from.empty() ? Engine<Model>(gas(options), engine_options(options))
+                                                  : resumed_engine()),
         last_good_(engine_.snapshot()) {
-    if (!checkpoints.resume_from.empty()) m_ = measure(engine_);
+    if (!checkpoints.resume_from.empty() || options.start) m_ = measure(engine_);
+    // A packing is already compressed: only stage 2 is left.
+    if (options.start) stage_ = Model::tangential ? Stage::servo : Stage::stress;
   }
 
   PreparationResult run() {
@@ -183,11 +187,12 @@ class Preparation {
       // A resumed preparation skips the stages its checkpoint had finished.
       if constexpr (!Model::tangential) {
         if (stage_ == Stage::compress) {
-          compress();
+          compress_until_ = gas_compression_pressure();
+          balance_under(compress_until_);
           enter(Stage::above_p0);
         }
         if (stage_ == Stage::above_p0) {
-          make_sure_above_p0();
+          if (over_compression_pressure() > compress_until_) balance_under(over_compression_pressure());
           enter(Stage::stress);
         }
         converged = relax_under_p0();
@@ -216,6 +221,13 @@ class Preparation {
     Scene scene = random_gas(options.particles, options.radius, options.initial_solid_fraction, options.seed);
     scene.material = options.material;
     scene.contact.friction = options.preparation_friction;
+    return scene;
+  }
+  static Scene started(const PreparationOptions& options) {
+    Scene scene = *options.start;
+    scene.contact.friction = options.preparation_friction;
+    for (auto& v : scene.particles.velocity) v = Vec3{};
+    for (auto& w : scene.particles.angular_velocity) w = Vec3{};
     return scene;
   }
   static EngineOptions engine_options(const PreparationOptions& options) {
@@ -324,14 +336,11 @@ class Preparation {
     engine_.deform(Mat3::diagonal(-volumetric_strain / 3, -volumetric_strain / 3, -volumetric_strain / 3));
   }
 
-  // Stage 1: compress the gas in affine steps, each relaxed, until it carries stress. A
-  // frictionless packing is taken well past p0 first (to 10 p0, or as far as the overlaps
-  // allow) and approached from above (SPEC 8): servoed from below it sits under its static
-  // jamming density and unjams when relaxed.
+  // Stage 1 with friction: compress the gas in affine steps, each relaxed, until it carries
+  // stress.
   void compress() {
     if (!opened_) {
-      compress_until_ =
-          Model::tangential ? unjammed_pressure() : std::min(10 * p0(), largest_preparation_pressure(options_));
+      compress_until_ = unjammed_pressure();
       relax(1e-2);
       opened_ = true;
     }
@@ -348,17 +357,34 @@ class Preparation {
     }
   }
 
-  // Frictionless, after stage 1: loosely relaxed over-compressed states still lose pressure
-  // when relaxed well; make sure the starting point is really above p0 before coming down.
-  void make_sure_above_p0() {
-    if (!opened_) {
-      relax(1e-3);
-      opened_ = true;
-    }
-    while (m_.pressure < compress_until_ / 3 && steps_ < options_.max_steps) {
-      compress_by(1e-3);
-      relax(1e-3);
+  // Frictionless, stages 1 and 2: the packing is approached from above (SPEC 8): relaxed with
+  // the cell under 10 p0 until it carries that stress balanced, then under p0 (relax_under_p0).
+  // Servoed from below, or compressed in affine steps, it sits under its static jamming density
+  // and creeps towards it, or unjams, when relaxed; under stress control the cell follows that
+  // creep, which is fastest well above p0: two to six times fewer steps than affine steps to
+  // 10 p0 (bench/README.md, "Preparation cost"), and fewer than the gas relaxed under p0.
+  //
+  // From the gas, the cell is relaxed under at most gas_compression_share of the largest p0:
+  // it gathers momentum as it falls and, at jamming under 10 MPa, overshot into a blow-up
+  // (500 spheres). From the jammed state it goes on to 10 p0 without that momentum.
+  static constexpr double gas_compression_share = 1.0 / 40.0;  // 1.03 MPa for glass, d = 0.2 mm
+  double gas_compression_pressure() const {
+    return std::min(10 * p0(), gas_compression_share * largest_preparation_pressure(options_));
+  }
+  // 10 p0, or as far as the overlaps allow; never below p0.
+  double over_compression_pressure() const {
+    return std::max(p0(), std::min(10 * p0(), largest_mean_overlap_share * largest_preparation_pressure(options_)));
+  }
+  // Balanced well enough to come down from: the final tolerance is met under p0.
+  static constexpr double over_compressed_balance = 1e-3;
+
+  void balance_under(double pressure) {
+    const double tolerance = options_.tolerances.pressure * pressure;
+    while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
+      relax(over_compressed_balance, options_.stress_controlled_stretch, pressure);
       report("compress");
+      ++stretch_;
+      if (std::abs(m_.pressure - pressure) <= tolerance && backbone_balanced(m_, over_compressed_balance)) return;
       checkpoint_if_due();
     }
   }
@@ -371,7 +397,7 @@ class Preparation {
   bool relax_under_p0() {
     while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
       ++outer_;
-      relax(options_.tolerances.unbalanced, stress_controlled_stretch, p0());
+      relax(options_.tolerances.unbalanced, options_.stress_controlled_stretch, p0());
       report("stress");
       if (meets_tolerances()) return true;
       ++stretch_;
@@ -532,6 +558,17 @@ PreparationResult prepare_packing(const PreparationOptions& options,
                           " Pa, where the mean Hertz overlap reaches " + format_number(largest_mean_overlap_share) +
                           " of the blow-up limit");
   }
+  if (options.start) {
+    validate_scene(*options.start);
+    if (options.start->particles.size() != options.particles) {
+      throw InvalidArgument("the packing to start from has " + std::to_string(options.start->particles.size()) +
+                            " particles, not " + std::to_string(options.particles));
+    }
+    if (checkpoints.save || !checkpoints.resume_from.empty()) {
+      throw InvalidArgument("a preparation from a packing takes no checkpoints");
+    }
+  }
+  if (options.stress_controlled_stretch < 1) throw InvalidArgument("a stress-controlled stretch must be >= 1 step");
   if (options.max_servo_iterations < 1) {
     throw InvalidArgument("max servo iterations must be >= 1, got " + std::to_string(options.max_servo_iterations));
   }

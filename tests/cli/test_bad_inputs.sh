@@ -88,6 +88,8 @@ NUMBER OF ENTRIES	fit-forces $w/short.dump
 --threads	pack --n 40 --p0 1e5 --mu-prep 0 --threads 0 --out $w/out.json
 --out	pack --n 40 --p0 1e5 --mu-prep 0 --out $w/missing_folder/out.json
 --out	pack --n 40 --p0 1e5 --mu-prep 0
+nonexistent	pack --from $w/nonexistent.json --p0 1e5 --mu-prep 0 --out $w/out.json
+--resume	pack --from $w/p.json --p0 1e6 --mu-prep 0.3 --resume --out $w/out.json
 --steps	advance $w/p.json --out $w/out.json
 --steps	advance $w/p.json --steps 0 --out $w/out.json
 --dt	advance $w/p.json --steps 10 --dt -1 --out $w/out.json

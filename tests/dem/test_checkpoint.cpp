@@ -20,6 +20,8 @@ PreparationOptions small_preparation(double friction) {
   options.pressure = 1e5;
   options.preparation_friction = friction;
   options.seed = 5;
+  // Short stretches, so that the frictionless run too has several points to checkpoint at.
+  options.stress_controlled_stretch = 2000;
   return options;
 }
 

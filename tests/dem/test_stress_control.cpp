@@ -2,6 +2,7 @@
 // (PairList::strain_affinely): a strain that closes a gap wider than the skin still brings the
 // contact in; a sheared FCC lattice relaxed under p0 returns to a cube at the analytic overlap;
 // a frictionless packing near jamming (100 Pa) reaches every tolerance.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -31,10 +32,10 @@ PreparationResult near_jamming(double friction, std::uint64_t seed, int servo_it
   return prepare_packing(options);
 }
 
-void check_every_tolerance(const PreparationResult& result) {
+void check_every_tolerance(const PreparationResult& result, double p0 = 100) {
   const Measurement& m = result.measurement;
   CHECK(result.converged);
-  CHECK(std::abs(m.pressure - 100) / 100 <= 1e-3);
+  CHECK(std::abs(m.pressure - p0) / p0 <= 1e-3);
   CHECK(m.deviatoric_over_p <= 1e-3);
   CHECK(m.unbalanced_force_ratio <= 1e-4);
   CHECK(m.unbalanced_torque_ratio <= 1e-4);
@@ -124,4 +125,40 @@ TEST_CASE("with friction, what the servo leaves unconverged the stress-controlle
   const PreparationResult result = near_jamming(1.0, 3, 20);
   CHECK(result.outer_iterations > 20);  // the fallback ran
   check_every_tolerance(result);
+}
+
+TEST_CASE("a packing compressed further from a lower pressure reaches every tolerance at the new p0",
+          "[dem][stress][pack]") {
+  const double friction = GENERATE(0.0, 0.3);
+  PreparationOptions options;
+  options.particles = 100;
+  options.pressure = 100;
+  options.preparation_friction = friction;
+  options.seed = 4;
+  const PreparationResult low = prepare_packing(options);
+  REQUIRE(low.converged);
+  options.pressure = 1e4;
+  options.start = low.scene;
+  const PreparationResult high = prepare_packing(options);
+  INFO("mu_prep " << friction);
+  check_every_tolerance(high, 1e4);
+  const Measurement& m = high.measurement;
+  // The same grains (the engine keeps them in its own spatial order), loaded: compressed, not
+  // remade.
+  auto ids = [](std::vector<std::uint64_t> id) {
+    std::sort(id.begin(), id.end());
+    return id;
+  };
+  CHECK(ids(high.scene.particles.id) == ids(low.scene.particles.id));
+  CHECK(m.solid_fraction > low.measurement.solid_fraction);
+  CHECK(high.scene.contact.friction == friction);
+
+  // Refused: another particle count, and checkpoints (they would not know the start).
+  options.particles = 99;
+  CHECK_THROWS_WITH(prepare_packing(options), Catch::Contains("has 100 particles, not 99"));
+  options.particles = 100;
+  PreparationCheckpoints every;
+  every.every_steps = 1;
+  every.save = [](const std::string&) {};
+  CHECK_THROWS_WITH(prepare_packing(options, {}, every), Catch::Contains("takes no checkpoints"));
 }

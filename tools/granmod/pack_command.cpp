@@ -46,6 +46,7 @@ struct PackArguments {
   std::string checkpoint_seconds = "300";
   bool resume = false;
   bool quiet = false;
+  std::string from;  // a packing to start from instead of the gas
 };
 
 // The checkpoint beside OUT, or "" when there is none.
@@ -85,6 +86,12 @@ int run_pack(const PackArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   require_writable_file("--out", a.out);
+  if (!a.from.empty()) {
+    if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
+    as_usage_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
+    options.particles = options.start->particles.size();
+    options.start_source = a.from;
+  }
   PreparationCheckpoints checkpoints;
   checkpoints.every_steps = parse_whole_number("--checkpoint-steps", a.checkpoint_steps, 0, 1e15);
   checkpoints.every_seconds = parse_number("--checkpoint-seconds", a.checkpoint_seconds);
@@ -93,7 +100,7 @@ int run_pack(const PackArguments& a) {
                      "'");
   }
   const std::string checkpoint_path = a.out + ".checkpoint";
-  if (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0) {
+  if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
     checkpoints.save = [&](const std::string& state) { io::write_file_atomically(checkpoint_path, state); };
   }
   if (a.resume) {
@@ -129,8 +136,9 @@ int run_pack(const PackArguments& a) {
   } else {
     auto number = [&](const char* key) { return summary[key].get<double>(); };
     std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
-              << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction) << ", seed "
-              << options.seed << ", law " << summary["contact_law"].get<std::string>() << "\n"
+              << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
+              << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
+              << summary["contact_law"].get<std::string>() << "\n"
               << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure)
               << "), q/p = " << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
               << rounded(number("unbalanced_force_ratio"), 3) << " (torque "
@@ -140,7 +148,7 @@ int run_pack(const PackArguments& a) {
               << "\n  " << summary["steps"].get<std::uint64_t>() << " steps, "
               << summary["force_evaluations"].get<std::uint64_t>() << " force evaluations, "
               << rounded(number("wall_seconds"), 4) << " s, " << summary["outer_iterations"].get<int>()
-              << " servo iterations (stress-controlled: stretches of up to " << stress_controlled_stretch
+              << " servo iterations (stress-controlled: stretches of up to " << options.stress_controlled_stretch
               << " steps)\n";
   }
   if (!converged) {
@@ -260,13 +268,14 @@ Command add_pack_command(CLI::App& parent) {
   CLI::App* app = parent.add_subcommand(
       "pack",
       "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
-      "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0, compressed in affine steps\n"
-      "relaxed by FIRE, then brought to p0 (SPEC 5, 8) with Coulomb friction mu_prep (0: frictionless\n"
-      "Hertz): frictionless by FIRE with the cell relaxed under p0 too, with friction by a servo of\n"
-      "fixed-cell relaxations and affine steps (and the stress-controlled FIRE where that falls\n"
-      "short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced force on the force-carrying\n"
-      "backbone over the mean contact force all within their tolerances (rattlers are reported\n"
-      "apart). Writes the packing file (dem_verify/README.md); exit 1 if the tolerances were not met.");
+      "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
+      "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by FIRE with the cell relaxed\n"
+      "too, under 10 p0 and then under p0; with friction compressed in affine steps relaxed by\n"
+      "FIRE, then a servo of fixed-cell relaxations and affine steps (and the stress-controlled\n"
+      "FIRE where that falls short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
+      "force on the force-carrying backbone over the mean contact force all within their\n"
+      "tolerances (rattlers are reported apart). Writes the packing file (dem_verify/README.md);\n"
+      "exit 1 if the tolerances were not met.");
   app->add_option(
          "--n", a->particles,
          "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
@@ -301,6 +310,10 @@ Command add_pack_command(CLI::App& parent) {
   app->add_flag("--resume", a->resume,
                 "Continue from OUT.checkpoint (same options; threads may differ): the packing is bit for bit "
                 "the one an uninterrupted run writes");
+  app->add_option("--from", a->from,
+                  "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
+                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the cell relaxed "
+                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
   app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   return {app, [a] { return run_pack(*a); }};
 }

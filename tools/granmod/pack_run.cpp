@@ -56,10 +56,17 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
       {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
       {"mass_scaling", 1.0},
       {"time_scaling",
-       "none: quasi-static affine steps, each relaxed by FIRE; frictionless (or where the servo falls "
-       "short) FIRE with the cell relaxed under p0, its inertia " +
+       "none: frictionless, FIRE with the cell relaxed under 10 p0, then under p0; with friction "
+       "quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE with the cell "
+       "relaxed under p0); the cell's inertia " +
            exact(cell_inertia_share) + " x the particles' mass"},
       {"granmod_version", GRANMOD_VERSION}};
+  if (options.start) {
+    // n, phi0 and seed are then the start's, not the gas's.
+    parameters.erase("phi0");
+    parameters.erase("seed");
+    parameters["from"] = options.start_source;
+  }
   PreparationResult result;
   try {
     result = prepare_packing(options, progress, checkpoints);
@@ -76,7 +83,7 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
   summary["force_evaluations"] = result.force_evaluations;
   summary["wall_seconds"] = result.wall_seconds;
   summary["resumed_at_step"] = result.resumed_at_step;
-  summary["seed"] = options.seed;
+  if (!options.start) summary["seed"] = options.seed;
   summary["contact_law"] = result.contact_law;
   summary["parameters"] = parameters;
   write_packing(out, measure_scene(result.scene), ordered_json{{"command", "pack"}, {"result", summary}}.dump());

@@ -3,6 +3,7 @@
 // stress control, to p0 with the preparation friction mu_prep, to static equilibrium.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "granmod/dem/measure.hpp"
@@ -35,15 +36,21 @@ struct PreparationOptions {
   /// afresh for every relaxation (0.35 is a quarter to a half of the stability limit).
   double fire_max_step_fraction = 0.35;
   /// Stage 2's budget: affine steps of the servo to p0 (with friction), and as many stretches
-  /// of up to stress_controlled_stretch steps of the stress-controlled relaxation
-  /// (frictionless; with friction after a servo that fell short). PreparationResult::
-  /// outer_iterations counts both.
+  /// of up to stress_controlled_stretch steps of each stress-controlled relaxation
+  /// (frictionless, under 10 p0 and under p0; with friction after a servo that fell short).
+  /// PreparationResult::outer_iterations counts the servo's steps and the stretches under p0.
   int max_servo_iterations = 200;
+  /// Time steps in one stretch of a stress-controlled relaxation: each ends with a progress
+  /// report and a possible checkpoint, and restarts FIRE.
+  std::uint64_t stress_controlled_stretch = 20000;
+  /// A packing to start from instead of the gas: brought from its pressure to p0 as a
+  /// laboratory compresses a sample further (its particles, cell and springs kept, its friction
+  /// replaced by mu_prep, its velocities zeroed): frictionless by the cell relaxed under p0,
+  /// with friction by the servo. particles must equal its count; initial_solid_fraction and seed
+  /// are then not used. Not with checkpoints.
+  std::optional<Scene> start;
+  std::string start_source;  // where `start` came from (a file name), for the provenance
 };
-
-/// Time steps in one stretch of the stress-controlled relaxation: each ends with a progress
-/// report and restarts FIRE.
-inline constexpr std::uint64_t stress_controlled_stretch = 20000;
 
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
 /// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit

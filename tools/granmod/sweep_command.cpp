@@ -51,6 +51,7 @@ struct SweepArguments {
   bool no_ladder = false;
   bool keep_packings = false;
   bool quiet = false;
+  std::string protocol;  // gas or load (default: the scale's)
 };
 
 // The two presets of the issue: small (a few minutes, what CI runs) and paper (N = 10,000).
@@ -59,11 +60,12 @@ struct Grid {
   std::vector<double> frictions;
   std::vector<double> pressures;
   std::vector<double> seeds;
+  std::string protocol;
 };
 
 Grid preset(const std::string& scale) {
-  if (scale == "paper") return {10'000, {0.02, 0.1, 0.3, 1.0}, {5e4, 1e6, 1e7}, {1}};
-  return {1000, {0.0, 0.1, 0.3, 1.0}, {1e5, 1e6}, {1, 2}};
+  if (scale == "paper") return {10'000, {0.0, 0.1, 0.3, 1.0}, {5e4, 1e6, 1e7}, {1, 2, 3}, "load"};
+  return {1000, {0.0, 0.1, 0.3, 1.0}, {1e5, 1e6}, {1, 2}, "gas"};
 }
 
 struct PointKey {
@@ -76,14 +78,25 @@ struct PointKey {
 };
 
 // What makes two points comparable: a finished point made with other settings is not reused.
-ordered_json settings_json(std::size_t particles, double tolerance, bool ladder) {
-  return {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
+// (Points from the gas carry no protocol, as before there was a choice.)
+ordered_json settings_json(std::size_t particles, double tolerance, bool ladder, bool load) {
+  ordered_json settings = {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
+  if (load) settings["protocol"] = "load";
+  return settings;
 }
 
 double ratio(double measured, double predicted) { return measured / predicted; }
 
+// Where a point's packing starts: the gas, or (--protocol load) the packing of the point below
+// it in p0 of the same mu_prep and seed.
+struct PointStart {
+  const Scene* packing = nullptr;
+  double pressure = 0.0;  // Pa, that packing's p0
+  std::string name() const { return packing ? "from p0 " + exact(pressure) + " Pa" : "gas"; }
+};
+
 ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
-                           const std::string& packing_path, bool show_progress) {
+                           const std::string& packing_path, bool show_progress, const PointStart& from) {
   const auto start = std::chrono::steady_clock::now();
   PreparationOptions preparation;
   preparation.particles = particles;
@@ -91,11 +104,15 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   preparation.preparation_friction = key.friction;
   preparation.seed = key.seed;
   preparation.threads = threads;
+  if (from.packing) preparation.start = *from.packing;
   const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
   if (show_progress) std::cerr << '\n';
   if (!packing_path.empty()) {
-    write_packing(packing_path, measure_scene(packing.scene),
-                  ordered_json{{"command", "sweep"}, {"point", key.name()}, {"converged", packing.converged}}.dump());
+    write_packing(
+        packing_path, measure_scene(packing.scene),
+        ordered_json{
+            {"command", "sweep"}, {"point", key.name()}, {"protocol", from.name()}, {"converged", packing.converged}}
+            .dump());
   }
   const double preparation_seconds = seconds_since(start);
 
@@ -163,6 +180,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
       {"lost_shear", shear.irreversibility.lost},
       {"strain_volume", volume.strain},
       {"strain_shear", shear.strain},
+      {"protocol", from.name()},
       {"preparation_steps", packing.steps},
       {"preparation_seconds", preparation_seconds},
       {"probe_seconds", probe_seconds}};
@@ -348,21 +366,25 @@ int run_sweep(const SweepArguments& a) {
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   const bool with_ladder = !a.no_ladder;
+  const bool load =
+      parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";
 
   const fs::path out(a.out);
   const fs::path points_dir = out / "points";
   std::error_code error;
   fs::create_directories(points_dir, error);
   if (error) throw UsageError("--out: cannot create " + points_dir.string() + ": " + error.message());
-  if (a.keep_packings) fs::create_directories(out / "packings");
+  // Loading further needs the packing below each point, after a kill too.
+  const bool keep_packings = a.keep_packings || load;
+  if (keep_packings) fs::create_directories(out / "packings");
   // A killed sweep may leave a temporary point file behind; it was never a point.
   for (const auto& entry : fs::directory_iterator(points_dir)) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
   }
-  const ordered_json settings = settings_json(particles, tolerance, with_ladder);
-  ordered_json manifest = {
-      {"scale", scale}, {"settings", settings}, {"mu_prep", frictions}, {"p0", pressures},
-      {"seeds", seeds}, {"threads", threads},   {"jobs", jobs},         {"granmod_version", GRANMOD_VERSION}};
+  const ordered_json settings = settings_json(particles, tolerance, with_ladder, load);
+  ordered_json manifest = {{"scale", scale},       {"settings", settings}, {"protocol", load ? "load" : "gas"},
+                           {"mu_prep", frictions}, {"p0", pressures},      {"seeds", seeds},
+                           {"threads", threads},   {"jobs", jobs},         {"granmod_version", GRANMOD_VERSION}};
   io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
@@ -370,18 +392,37 @@ int run_sweep(const SweepArguments& a) {
   for (double mu : frictions)
     for (double p : pressures)
       for (double s : seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
+  // The units of work: one point each, or with --protocol load one chain per mu_prep and seed,
+  // in rising p0, each point loaded from the packing of the one before it.
+  std::vector<std::vector<std::size_t>> units;
+  if (load) {
+    for (double mu : frictions)
+      for (double s : seeds) {
+        std::vector<std::size_t> chain;
+        for (std::size_t k = 0; k < keys.size(); ++k)
+          if (keys[k].friction == mu && keys[k].seed == static_cast<std::uint64_t>(s)) chain.push_back(k);
+        std::sort(chain.begin(), chain.end(),
+                  [&](std::size_t x, std::size_t y) { return keys[x].pressure < keys[y].pressure; });
+        units.push_back(chain);
+      }
+  } else {
+    for (std::size_t k = 0; k < keys.size(); ++k) units.push_back({k});
+  }
+  auto point_file = [&](std::size_t k) { return points_dir / (keys[k].name() + ".json"); };
+  auto packing_file = [&](std::size_t k) { return out / "packings" / (keys[k].name() + ".json"); };
+  // A finished point is reused; loading further also needs its packing (else it is made again).
+  auto finished = [&](std::size_t k) { return fs::exists(point_file(k)) && (!load || fs::exists(packing_file(k))); };
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
-  std::size_t reused = 0;
-  std::vector<std::size_t> pending;
+  std::size_t reused = 0, pending = 0;
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    if (fs::exists(points_dir / (keys[k].name() + ".json"))) {
-      read_point(points_dir / (keys[k].name() + ".json"), settings);
+    if (finished(k)) {
+      read_point(point_file(k), settings);
       ++reused;
     } else {
-      pending.push_back(k);
+      ++pending;
     }
   }
-  // Points are independent and each is deterministic, so J workers give the same point files
+  // Units are independent and each is deterministic, so J workers give the same point files
   // as one; they share the tables (rebuilt after each point) and the progress lines.
   std::mutex shared;
   std::atomic<std::size_t> next{0};
@@ -389,36 +430,47 @@ int run_sweep(const SweepArguments& a) {
   std::exception_ptr failure;
   const auto sweep_start = std::chrono::steady_clock::now();
   const bool point_progress = show_progress && jobs == 1;  // one preparation's progress line at a time
+  auto compute = [&](std::size_t k, const PointStart& from) {
+    const PointKey& key = keys[k];
+    if (point_progress) {
+      std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
+                << exact(key.pressure) << " Pa, seed " << key.seed << (from.packing ? ", " + from.name() : "") << '\n';
+    }
+    const std::string packing_path = keep_packings ? packing_file(k).string() : "";
+    ordered_json point =
+        compute_point(key, particles, tolerance, with_ladder, threads, packing_path, point_progress, from);
+    point["settings"] = settings;
+    point["granmod_version"] = GRANMOD_VERSION;
+    io::write_file_atomically(point_file(k).string(), point.dump(1) + "\n");
+    const std::lock_guard<std::mutex> lock(shared);
+    write_tables(out, folder_points(points_dir, settings));
+    ++done;
+    if (show_progress) {
+      const double elapsed = seconds_since(sweep_start);
+      std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4)
+                << " s; " << done << " of " << pending << " points, " << rounded(elapsed, 4) << " s, about "
+                << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending - done), 3) << " s left\n";
+    }
+  };
   auto work = [&] {
     while (true) {
       {
         const std::lock_guard<std::mutex> lock(shared);
         if (failure) return;
       }
-      const std::size_t i = next++;
-      if (i >= pending.size()) return;
-      const std::size_t k = pending[i];
-      const PointKey& key = keys[k];
+      const std::size_t u = next++;
+      if (u >= units.size()) return;
       try {
-        if (point_progress) {
-          std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
-                    << exact(key.pressure) << " Pa, seed " << key.seed << '\n';
-        }
-        const std::string packing_path = a.keep_packings ? (out / "packings" / (key.name() + ".json")).string() : "";
-        ordered_json point =
-            compute_point(key, particles, tolerance, with_ladder, threads, packing_path, point_progress);
-        point["settings"] = settings;
-        point["granmod_version"] = GRANMOD_VERSION;
-        io::write_file_atomically((points_dir / (key.name() + ".json")).string(), point.dump(1) + "\n");
-        const std::lock_guard<std::mutex> lock(shared);
-        write_tables(out, folder_points(points_dir, settings));
-        ++done;
-        if (show_progress) {
-          const double elapsed = seconds_since(sweep_start);
-          std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4)
-                    << " s; " << done << " of " << pending.size() << " points, " << rounded(elapsed, 4) << " s, about "
-                    << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending.size() - done), 3)
-                    << " s left\n";
+        // The packing of the chain's previous point, always as read from its file, so that a
+        // resumed chain loads what an uninterrupted one does (as `pack --from` would).
+        Scene below;
+        PointStart from;
+        for (const std::size_t k : units[u]) {
+          if (!finished(k)) compute(k, from);
+          if (load) {
+            below = read_packing(packing_file(k).string()).scene;
+            from = {&below, keys[k].pressure};
+          }
         }
       } catch (...) {
         const std::lock_guard<std::mutex> lock(shared);
@@ -470,13 +522,14 @@ Command add_sweep_command(CLI::App& parent) {
       "the ladder of models unless --no-ladder. Each point is written atomically to OUT/points/, so\n"
       "a killed sweep resumes where it stopped; OUT/sweep.csv, sweep.md, ladder.csv and\n"
       "theory_curve.csv are rebuilt after every point. Presets: --scale small (N 1000, mu_prep\n"
-      "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2: a few minutes) and --scale paper (N 10000, mu_prep 0.02,0.1,0.3,1,\n"
-      "p0 5e4,1e6,1e7 Pa, seed 1); --n, --mu-prep, --p0 and --seeds override them.");
+      "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2, each packing from the gas: a few minutes) and --scale\n"
+      "paper (N 10000, mu_prep 0,0.1,0.3,1, p0 5e4,1e6,1e7 Pa, seeds 1,2,3, --protocol load);\n"
+      "--n, --mu-prep, --p0, --seeds and --protocol override them.");
   app->add_option("--scale", a->scale, "small or paper")->capture_default_str();
   app->add_option("--n", a->particles, "Particles per packing (default: the scale's)");
   app->add_option("--mu-prep", a->frictions, "Preparation frictions, a list or A:B:STEP ranges (default: the scale's)");
   app->add_option("--p0", a->pressures, "Pressures in Pa, a list or ranges (default: the scale's)");
-  app->add_option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: 1)");
+  app->add_option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: the scale's)");
   app->add_option("--threads", a->threads, "OpenMP threads for every simulation")->capture_default_str();
   app->add_option("--jobs", a->jobs,
                   "Points computed at once (each with --threads threads, reduced so that jobs x threads fits the\n"
@@ -487,6 +540,10 @@ Command add_sweep_command(CLI::App& parent) {
   app->add_option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");
   app->add_flag("--no-ladder", a->no_ladder, "Leave out the ladder of models (it costs a linear response per point)");
   app->add_flag("--keep-packings", a->keep_packings, "Also write each packing to OUT/packings/");
+  app->add_option("--protocol", a->protocol,
+                  "gas: every packing from a random gas; load: for each mu_prep and seed the lowest p0 from the\n"
+                  "gas and each higher one from the packing below it (granmod pack --from; kept in\n"
+                  "OUT/packings/), as a laboratory loads a sample (default: the scale's)");
   app->add_flag("--quiet", a->quiet, "No progress on stderr");
   return {app, [a] { return run_sweep(*a); }};
 }

@@ -15,6 +15,8 @@ granmod_library(granmod_dem dem
   src/pair_list.cpp
   src/measure.cpp
   src/prepare.cpp
+  src/preparation_checkpoint.cpp
+  src/preparation_options.cpp
   src/packing_file.cpp
   src/probe.cpp
   src/linear_network.cpp

@@ -21,7 +21,6 @@
 #include "granmod/theory/refit.hpp"
 #include "pack_run.hpp"
 #include "prediction_columns.hpp"
-#include "preparation_pressure.hpp"
 #include "refit_file.hpp"
 
 #include "module_support.hpp"
@@ -177,27 +176,23 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
                 double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
                 double max_steps, const py::object& progress) {
   dem::PreparationOptions options;
-  if (n < dem::smallest_packing || n > 100'000'000) {
-    throw py::value_error("n: must be in [" + std::to_string(dem::smallest_packing) + ", 1e8], got " +
-                          std::to_string(n));
-  }
   options.particles = n;
-  if (!cli::accepted_pressure(p0)) {
-    throw py::value_error("p0: must be in " + cli::pressure_range() + " Pa, got " + format_number(p0));
-  }
   options.pressure = p0;
-  if (!(mu_prep >= 0 && mu_prep <= 100))
-    throw py::value_error("mu_prep: must be in [0, 100], got " + format_number(mu_prep));
   options.preparation_friction = mu_prep;
   options.seed = seed;
   options.threads = thread_count(threads);
-  options.initial_solid_fraction = in_open_interval("phi0", phi0, 0.0, 0.45);
-  options.tolerances.pressure = in_open_interval("pressure_tolerance", pressure_tolerance, 0.0, 1.0);
-  options.tolerances.deviatoric = in_open_interval("deviatoric_tolerance", deviatoric_tolerance, 0.0, 1.0);
-  options.tolerances.unbalanced = in_open_interval("unbalanced_tolerance", unbalanced_tolerance, 0.0, 1.0);
-  if (!(max_steps >= 1 && max_steps <= 1e15))
-    throw py::value_error("max_steps: must be in [1, 1e15], got " + format_number(max_steps));
+  options.initial_solid_fraction = phi0;
+  options.tolerances.pressure = pressure_tolerance;
+  options.tolerances.deviatoric = deviatoric_tolerance;
+  options.tolerances.unbalanced = unbalanced_tolerance;
+  if (!(max_steps >= 1 && max_steps <= 1e15 && max_steps == std::floor(max_steps)))
+    throw py::value_error("max_steps: must be a whole number in [1, 1e15], got " + format_number(max_steps));
   options.max_steps = static_cast<std::uint64_t>(max_steps);
+  try {
+    dem::validate_preparation_options(options);  // its messages name the keyword
+  } catch (const dem::PreparationOptionError& error) {
+    throw py::value_error(error.what());
+  }
   try {
     cli::require_writable_file("out", out);
   } catch (const cli::UsageError& error) {
@@ -237,10 +232,14 @@ void bind_theory_and_pack(py::module_& m) {
         "such as fit_forces(...)['stiffness_factor']['sample']). brackets: a refit file of\n"
         "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_refit_Pa and their normalised\n"
         "values, refused outside its data unless extrapolate. Raises ValueError on bad input.");
-  m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = 1000, py::arg("p0") = 1e5, py::arg("mu_prep"),
-        py::arg("seed") = 1, py::arg("threads") = 1, py::arg("phi0") = 0.3, py::arg("pressure_tolerance") = 1e-3,
-        py::arg("deviatoric_tolerance") = 1e-3, py::arg("unbalanced_tolerance") = 1e-4, py::arg("max_steps") = 2e7,
-        py::arg("progress") = py::none(),
+  const dem::PreparationOptions defaults;
+  m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = defaults.particles,
+        py::arg("p0") = defaults.pressure, py::arg("mu_prep"), py::arg("seed") = defaults.seed,
+        py::arg("threads") = defaults.threads, py::arg("phi0") = defaults.initial_solid_fraction,
+        py::arg("pressure_tolerance") = defaults.tolerances.pressure,
+        py::arg("deviatoric_tolerance") = defaults.tolerances.deviatoric,
+        py::arg("unbalanced_tolerance") = defaults.tolerances.unbalanced,
+        py::arg("max_steps") = static_cast<double>(defaults.max_steps), py::arg("progress") = py::none(),
         "Makes a packing (`granmod pack`): n spheres of the paper's glass compressed to p0 (Pa) with\n"
         "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
         "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"

@@ -1,14 +1,11 @@
 #include "granmod/dem/prepare.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <numbers>
 #include <optional>
 #include <random>
-#include <string_view>
 
 #include "granmod/dem/relax.hpp"
 #include "granmod/dem/state_stream.hpp"
@@ -16,6 +13,7 @@
 #include "granmod/theory/force_average.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
+#include "preparation_checkpoint.hpp"
 
 namespace granmod::dem {
 
@@ -67,79 +65,6 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// A checkpoint: this header, the options it was made with, where the preparation stands, the
-// engine's state, and a checksum of all that (FNV-1a), so that a file cut short or changed is
-// refused rather than resumed.
-constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
-constexpr std::uint32_t checkpoint_version = 2;
-
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t hash = 14695981039346656037ull;
-  for (const char c : bytes) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return hash;
-}
-
-// What the run's bits depend on, by name; threads are not among them (engine.hpp).
-struct OptionValue {
-  const char* name;
-  double value;
-};
-std::vector<OptionValue> recorded_options(const PreparationOptions& o) {
-  return {{"particles", static_cast<double>(o.particles)},
-          {"p0 (Pa)", o.pressure},
-          {"mu_prep", o.preparation_friction},
-          {"initial solid fraction", o.initial_solid_fraction},
-          {"seed", static_cast<double>(o.seed)},
-          {"grain shear modulus (Pa)", o.material.elastic.shear_modulus()},
-          {"grain Poisson ratio", o.material.elastic.poisson_ratio()},
-          {"grain density (kg/m^3)", o.material.density},
-          {"radius (m)", o.radius},
-          {"pressure tolerance", o.tolerances.pressure},
-          {"deviatoric tolerance", o.tolerances.deviatoric},
-          {"unbalanced tolerance", o.tolerances.unbalanced},
-          {"max steps", static_cast<double>(o.max_steps)},
-          {"FIRE max step fraction", o.fire_max_step_fraction},
-          {"max servo iterations", static_cast<double>(o.max_servo_iterations)},
-          {"stress-controlled stretch", static_cast<double>(o.stress_controlled_stretch)}};
-}
-
-void write_checkpoint_header(StateWriter& state, const PreparationOptions& options) {
-  state.text(checkpoint_magic);
-  state.value(checkpoint_version);
-  state.text(__VERSION__);  // the compiler: the bits are this build's
-  for (const auto& option : recorded_options(options)) state.value(option.value);
-}
-
-std::string sealed(const StateWriter& state) {
-  std::string bytes = state.bytes();
-  const std::uint64_t hash = fnv1a(bytes);
-  bytes.append(reinterpret_cast<const char*>(&hash), sizeof hash);
-  return bytes;
-}
-
-// The reader of a checkpoint after its header, once its checksum, build and options are checked.
-StateReader open_checkpoint(const std::string& bytes, const std::string& source, const PreparationOptions& options) {
-  const std::string_view all(bytes);
-  std::uint64_t hash = 0;
-  if (all.size() < sizeof hash) throw InvalidArgument(source + ": is empty or not a granmod preparation checkpoint");
-  std::memcpy(&hash, all.data() + all.size() - sizeof hash, sizeof hash);
-  const std::string_view body = all.substr(0, all.size() - sizeof hash);
-  if (fnv1a(body) != hash) throw InvalidArgument(source + ": is damaged or not a granmod preparation checkpoint");
-  StateReader state(body, source);
-  if (state.text() != checkpoint_magic || state.value<std::uint32_t>() != checkpoint_version) {
-    throw InvalidArgument(source + ": is not a checkpoint of this version of granmod");
-  }
-  if (state.text() != __VERSION__) throw InvalidArgument(source + ": was written by another build of granmod");
-  for (const auto& option : recorded_options(options)) {
-    const double stored = state.value<double>();
-    if (std::bit_cast<std::uint64_t>(stored) != std::bit_cast<std::uint64_t>(option.value)) {
-      throw InvalidArgument(source + ": was made with " + option.name + " " + format_number(stored) + ", not " +
-                            format_number(option.value));
-    }
-  }
-  return state;
-}
 
 enum class Stage : std::uint8_t { compress, above_p0, stress, servo };
 
@@ -526,17 +451,6 @@ class Preparation {
 
 }  // namespace
 
-double largest_preparation_pressure(const PreparationOptions& options) {
-  require_positive("radius (m)", options.radius);
-  const EngineOptions engine;
-  const auto pair =
-      theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
-  const double force =
-      theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
-  const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
-  return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
-}
-
 std::uint64_t check_checkpoint(const std::string& state, const std::string& source, const PreparationOptions& options) {
   StateReader reader = open_checkpoint(state, source, options);
   reader.value<Stage>();
@@ -548,38 +462,9 @@ std::uint64_t check_checkpoint(const std::string& state, const std::string& sour
 PreparationResult prepare_packing(const PreparationOptions& options,
                                   const std::function<void(const PreparationProgress&)>& progress,
                                   const PreparationCheckpoints& checkpoints) {
-  if (options.particles < smallest_packing) {
-    throw InvalidArgument("a packing needs at least " + std::to_string(smallest_packing) + " particles, got " +
-                          std::to_string(options.particles));
-  }
-  require_positive("pressure p0 (Pa)", options.pressure);
-  if (const double largest = largest_preparation_pressure(options); options.pressure > largest) {
-    throw InvalidArgument("pressure p0 " + format_number(options.pressure) + " Pa is above " + format_number(largest) +
-                          " Pa, where the mean Hertz overlap reaches " + format_number(largest_mean_overlap_share) +
-                          " of the blow-up limit");
-  }
-  if (options.start) {
-    validate_scene(*options.start);
-    if (options.start->particles.size() != options.particles) {
-      throw InvalidArgument("the packing to start from has " + std::to_string(options.start->particles.size()) +
-                            " particles, not " + std::to_string(options.particles));
-    }
-    if (checkpoints.save || !checkpoints.resume_from.empty()) {
-      throw InvalidArgument("a preparation from a packing takes no checkpoints");
-    }
-  }
-  if (options.stress_controlled_stretch < 1) throw InvalidArgument("a stress-controlled stretch must be >= 1 step");
-  if (options.max_servo_iterations < 1) {
-    throw InvalidArgument("max servo iterations must be >= 1, got " + std::to_string(options.max_servo_iterations));
-  }
-  {
-    ContactParameters contact;  // the friction is checked as every scene's is (scene.hpp)
-    contact.friction = options.preparation_friction;
-    try {
-      validate_contact_parameters(contact);
-    } catch (const InvalidArgument& error) {
-      throw InvalidArgument(std::string("preparation ") + error.what());
-    }
+  validate_preparation_options(options);
+  if (options.start && (checkpoints.save || !checkpoints.resume_from.empty())) {
+    throw InvalidArgument("a preparation from a packing takes no checkpoints");
   }
   return with_law(law_for_friction(options.preparation_friction),
                   [&](auto model) { return Preparation<decltype(model)>(options, progress, checkpoints).run(); });

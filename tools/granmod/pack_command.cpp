@@ -20,7 +20,7 @@
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
-#include "preparation_pressure.hpp"
+#include "preparation_cli.hpp"
 #include "preparation_progress.hpp"
 
 namespace granmod::cli {
@@ -29,17 +29,19 @@ namespace {
 using nlohmann::ordered_json;
 using namespace granmod::dem;
 
+// Defaults as text, from the library's (preparation_options.hpp).
 struct PackArguments {
-  std::string particles = "1000";
-  std::string pressure = "1e5";
+  const PreparationOptions defaults;
+  std::string particles = std::to_string(defaults.particles);
+  std::string pressure = exact(defaults.pressure);
   std::string friction;
-  std::string solid_fraction = "0.3";
-  std::string seed = "1";
-  std::string threads = "1";
-  std::string pressure_tolerance = "1e-3";
-  std::string deviatoric_tolerance = "1e-3";
-  std::string unbalanced_tolerance = "1e-4";
-  std::string max_steps = "2e7";
+  std::string solid_fraction = exact(defaults.initial_solid_fraction);
+  std::string seed = std::to_string(defaults.seed);
+  std::string threads = std::to_string(defaults.threads);
+  std::string pressure_tolerance = exact(defaults.tolerances.pressure);
+  std::string deviatoric_tolerance = exact(defaults.tolerances.deviatoric);
+  std::string unbalanced_tolerance = exact(defaults.tolerances.unbalanced);
+  std::string max_steps = std::to_string(defaults.max_steps);
   std::string out;
   std::string format = "table";
   std::string checkpoint_steps = "0";
@@ -60,29 +62,20 @@ std::string read_checkpoint(const std::string& path) {
 }
 
 int run_pack(const PackArguments& a) {
+  // Read here, checked once where the library checks every preparation (validate_preparation).
+  constexpr double largest_whole = 9007199254740992.0;  // 2^53: every whole double below is exact
   PreparationOptions options;
-  options.particles = parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
+  options.particles = parse_whole_number("--n", a.particles, 0, largest_whole);
   options.pressure = parse_number("--p0", a.pressure);
-  if (!accepted_pressure(options.pressure)) {
-    throw UsageError(
-        "--p0: must be in " + pressure_range() + " Pa (above, the mean Hertz overlap of these glass spheres passes " +
-        exact(largest_mean_overlap_share) + " of the blow-up limit, 5 % of R_i + R_j), got '" + a.pressure + "'");
-  }
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
-  if (!(options.preparation_friction >= 0 && options.preparation_friction <= 100)) {
-    throw UsageError("--mu-prep: must be in [0, 100], got '" + a.friction + "'");
-  }
-  options.initial_solid_fraction = parse_in_open_interval("--phi0", a.solid_fraction, 0.0, 0.45, "(0, 0.45)");
-  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
+  options.initial_solid_fraction = parse_number("--phi0", a.solid_fraction);
+  options.seed = parse_whole_number("--seed", a.seed, 0, largest_whole);
   options.threads = parse_thread_count("--threads", a.threads);
-  options.tolerances.pressure =
-      parse_in_open_interval("--pressure-tolerance", a.pressure_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.deviatoric =
-      parse_in_open_interval("--deviatoric-tolerance", a.deviatoric_tolerance, 0.0, 1.0, "(0, 1)");
-  options.tolerances.unbalanced =
-      parse_in_open_interval("--unbalanced-tolerance", a.unbalanced_tolerance, 0.0, 1.0, "(0, 1)");
-  options.max_steps = parse_whole_number("--max-steps", a.max_steps, 1, 1e15);
+  options.tolerances.pressure = parse_number("--pressure-tolerance", a.pressure_tolerance);
+  options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);
+  options.tolerances.unbalanced = parse_number("--unbalanced-tolerance", a.unbalanced_tolerance);
+  options.max_steps = parse_whole_number("--max-steps", a.max_steps, 0, 1e15);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   require_writable_file("--out", a.out);
@@ -92,6 +85,7 @@ int run_pack(const PackArguments& a) {
     options.particles = options.start->particles.size();
     options.start_source = a.from;
   }
+  validate_preparation(options);
   PreparationCheckpoints checkpoints;
   checkpoints.every_steps = parse_whole_number("--checkpoint-steps", a.checkpoint_steps, 0, 1e15);
   checkpoints.every_seconds = parse_number("--checkpoint-seconds", a.checkpoint_seconds);

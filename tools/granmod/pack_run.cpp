@@ -35,9 +35,7 @@ ordered_json spring_report_json(const interop::SpringReport& report) {
           {"largest_normal_force_difference", report.largest_normal_force_difference}};
 }
 
-ordered_json make_packing(const PreparationOptions& options, const std::string& out,
-                          const std::function<void(const PreparationProgress&)>& progress,
-                          const PreparationCheckpoints& checkpoints) {
+ordered_json preparation_parameters_json(const PreparationOptions& options) {
   ordered_json parameters = {
       {"n", options.particles},
       {"p0", options.pressure},
@@ -53,6 +51,8 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
       {"deviatoric_tolerance", options.tolerances.deviatoric},
       {"unbalanced_tolerance", options.tolerances.unbalanced},
       {"max_steps", options.max_steps},
+      {"max_servo_iterations", options.max_servo_iterations},
+      {"stress_controlled_stretch", options.stress_controlled_stretch},
       {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
       {"mass_scaling", 1.0},
       {"time_scaling",
@@ -67,6 +67,13 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
     parameters.erase("seed");
     parameters["from"] = options.start_source;
   }
+  return parameters;
+}
+
+ordered_json make_packing(const PreparationOptions& options, const std::string& out,
+                          const std::function<void(const PreparationProgress&)>& progress,
+                          const PreparationCheckpoints& checkpoints) {
+  const ordered_json parameters = preparation_parameters_json(options);
   PreparationResult result;
   try {
     result = prepare_packing(options, progress, checkpoints);

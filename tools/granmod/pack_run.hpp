@@ -18,6 +18,10 @@ nlohmann::ordered_json measurement_json(const dem::Measurement& m);
 /// What setting springs from a contact dump found, as `import` and the Python module report it.
 nlohmann::ordered_json spring_report_json(const interop::SpringReport& report);
 
+/// The options of a preparation as the provenance of its packing file records them (`pack`'s
+/// "parameters"; `sweep` writes the same).
+nlohmann::ordered_json preparation_parameters_json(const dem::PreparationOptions& options);
+
 /// Prepares the packing and writes it to `out` (atomically); returns the summary (measures,
 /// steps, seconds, parameters), which the file's provenance holds too. On a blow-up the last
 /// good state is saved to OUT.last-good.json and std::runtime_error says so. `checkpoints`

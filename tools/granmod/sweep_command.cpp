@@ -28,8 +28,10 @@
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
-#include "preparation_pressure.hpp"
+#include "pack_run.hpp"
+#include "preparation_cli.hpp"
 #include "preparation_progress.hpp"
+#include "sweep_tables.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -92,27 +94,39 @@ double ratio(double measured, double predicted) { return measured / predicted; }
 struct PointStart {
   const Scene* packing = nullptr;
   double pressure = 0.0;  // Pa, that packing's p0
+  std::string file;       // and its file
   std::string name() const { return packing ? "from p0 " + exact(pressure) + " Pa" : "gas"; }
 };
 
-ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
-                           const std::string& packing_path, bool show_progress, const PointStart& from) {
-  const auto start = std::chrono::steady_clock::now();
+// A point's preparation: the library's defaults but for what the grid sets.
+PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads) {
   PreparationOptions preparation;
   preparation.particles = particles;
   preparation.pressure = key.pressure;
   preparation.preparation_friction = key.friction;
   preparation.seed = key.seed;
   preparation.threads = threads;
-  if (from.packing) preparation.start = *from.packing;
+  return preparation;
+}
+
+ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
+                           const std::string& packing_path, bool show_progress, const PointStart& from) {
+  const auto start = std::chrono::steady_clock::now();
+  PreparationOptions preparation = point_preparation(key, particles, threads);
+  if (from.packing) {
+    preparation.start = *from.packing;
+    preparation.start_source = from.file;
+  }
   const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
   if (show_progress) std::cerr << '\n';
   if (!packing_path.empty()) {
-    write_packing(
-        packing_path, measure_scene(packing.scene),
-        ordered_json{
-            {"command", "sweep"}, {"point", key.name()}, {"protocol", from.name()}, {"converged", packing.converged}}
-            .dump());
+    write_packing(packing_path, measure_scene(packing.scene),
+                  ordered_json{{"command", "sweep"},
+                               {"point", key.name()},
+                               {"protocol", from.name()},
+                               {"converged", packing.converged},
+                               {"parameters", preparation_parameters_json(preparation)}}
+                      .dump());
   }
   const double preparation_seconds = seconds_since(start);
 
@@ -214,94 +228,6 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
   return {{"row", row}, {"ladder", rungs}};
 }
 
-std::string csv_cell(const ordered_json& value) {
-  if (value.is_number_float()) return exact(value.get<double>());
-  if (value.is_string()) {
-    const std::string s = value.get<std::string>();
-    return s.find_first_of(",\"\n") == std::string::npos ? s : "\"" + s + "\"";  // no quotes in our strings
-  }
-  return value.dump();
-}
-
-// A failed rung's moduli are NaN, which JSON stores as null: an empty CSV cell.
-std::string number_or_empty(const ordered_json& value) { return value.is_number() ? exact(value.get<double>()) : ""; }
-
-// The tables, rebuilt from every point file present (sorted by mu_prep, p0, seed).
-void write_tables(const fs::path& out, const std::vector<ordered_json>& points) {
-  if (points.empty()) return;
-  std::vector<const ordered_json*> sorted;
-  for (const auto& p : points) sorted.push_back(&p);
-  std::sort(sorted.begin(), sorted.end(), [](const ordered_json* a, const ordered_json* b) {
-    const auto& x = (*a)["row"];
-    const auto& y = (*b)["row"];
-    return std::make_tuple(x["mu_prep"].get<double>(), x["p0"].get<double>(), x["seed"].get<std::uint64_t>()) <
-           std::make_tuple(y["mu_prep"].get<double>(), y["p0"].get<double>(), y["seed"].get<std::uint64_t>());
-  });
-  std::vector<std::string> columns;
-  for (const auto& [name, value] : (*sorted.front())["row"].items()) {
-    if (name != "ladder_error") columns.push_back(name);
-  }
-  std::ostringstream csv;
-  for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << columns[c];
-  csv << '\n';
-  for (const auto* p : sorted) {
-    const auto& row = (*p)["row"];
-    for (std::size_t c = 0; c < columns.size(); ++c)
-      csv << (c ? "," : "") << (row.contains(columns[c]) ? csv_cell(row[columns[c]]) : "");
-    csv << '\n';
-  }
-  io::write_file_atomically((out / "sweep.csv").string(), csv.str());
-
-  std::ostringstream md;
-  md << "| mu_prep | p0 (Pa) | seed | phi | Z* | x0 | Theta (MPa) | Theta / AS | Theta / FL exp | Theta / FL meas "
-        "| G (MPa) | G / AS | G / FL exp | G / FL meas | zeta vol | chi vol | zeta shear | chi shear | s |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto* p : sorted) {
-    const auto& r = (*p)["row"];
-    auto v = [&](const char* key, int digits) { return rounded(r[key].get<double>(), digits); };
-    md << "| " << v("mu_prep", 3) << " | " << v("p0", 3) << " | " << r["seed"].get<std::uint64_t>() << " | "
-       << v("phi", 4) << " | " << v("Z_star", 4) << " | " << v("rattler_fraction", 3) << " | "
-       << rounded(r["theta"].get<double>() / 1e6, 4) << " | " << v("theta_over_as", 3) << " | "
-       << v("theta_over_fl_exp", 3) << " | " << v("theta_over_fl_measured", 3) << " | "
-       << rounded(r["g"].get<double>() / 1e6, 4) << " | " << v("g_over_as", 3) << " | " << v("g_over_fl_exp", 3)
-       << " | " << v("g_over_fl_measured", 3) << " | " << v("zeta_volume", 3) << " | " << v("chi_volume", 3) << " | "
-       << v("zeta_shear", 3) << " | " << v("chi_shear", 3) << " | " << v("point_seconds", 3) << " |\n";
-  }
-  md << "\nAS: average strain, exponential forces (SPEC 2, 3). FL exp, FL meas: pair fluctuation (SPEC 4) with "
-        "exponential forces and with the packing's own forces. Measured Theta and G from the volume and shear "
-        "probes (SPEC 5); zeta and chi as mean of ratios; s: wall seconds for the point.\n";
-  io::write_file_atomically((out / "sweep.md").string(), md.str());
-
-  std::ostringstream ladder;
-  ladder << "mu_prep,p0,seed,Z_star,model,bulk,shear,seconds,bulk_error,shear_error\n";
-  for (const auto* p : sorted) {
-    const auto& r = (*p)["row"];
-    for (const auto& rung : (*p)["ladder"]) {
-      ladder << exact(r["mu_prep"].get<double>()) << ',' << exact(r["p0"].get<double>()) << ','
-             << r["seed"].get<std::uint64_t>() << ',' << exact(r["Z_star"].get<double>()) << ','
-             << rung["model"].get<std::string>() << ',' << number_or_empty(rung["bulk"]) << ','
-             << number_or_empty(rung["shear"]) << ',' << number_or_empty(rung["seconds"]) << ','
-             << number_or_empty(rung["bulk_error"]) << ',' << number_or_empty(rung["shear_error"]) << '\n';
-    }
-  }
-  io::write_file_atomically((out / "ladder.csv").string(), ladder.str());
-}
-
-// The theory's normalised moduli over Z in [4, 22/3] (SPEC 2, 4), for the figures' curves.
-void write_theory_curve(const fs::path& out) {
-  std::ostringstream csv;
-  csv << "Z,theta_as,g_as,theta_fl,g_fl\n";
-  for (int k = 0; k <= 100; ++k) {
-    theory::PredictionRequest request;
-    const double z = theory::fluctuation_z_min + (theory::fluctuation_z_max - theory::fluctuation_z_min) * k / 100.0;
-    request.packing = theory::PackingState::counting_every_particle(z, 0.6);
-    const auto n = theory::predict(request).normalised;
-    csv << exact(z) << ',' << exact(n.average_strain.bulk) << ',' << exact(n.average_strain.shear) << ','
-        << exact(n.fluctuation.bulk) << ',' << exact(n.fluctuation.shear) << '\n';
-  }
-  io::write_file_atomically((out / "theory_curve.csv").string(), csv.str());
-}
-
 // A finished point file, checked against this sweep's settings (never mixed with others).
 ordered_json read_point(const fs::path& file, const ordered_json& settings) {
   std::ifstream in(file);
@@ -339,19 +265,10 @@ int run_sweep(const SweepArguments& a) {
   const std::string scale = parse_choice("--scale", a.scale, {"small", "paper"});
   const Grid grid = preset(scale);
   const std::size_t particles =
-      a.particles.empty() ? grid.particles
-                          : parse_whole_number("--n", a.particles, static_cast<double>(smallest_packing), 1e8);
+      a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 0, 9007199254740992.0);
   const auto frictions = values_or("--mu-prep", a.frictions, grid.frictions);
   const auto pressures = values_or("--p0", a.pressures, grid.pressures);
   const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
-  for (double mu : frictions)
-    if (!(mu >= 0 && mu <= 100)) throw UsageError("--mu-prep: every value must be in [0, 100], got " + exact(mu));
-  for (double p : pressures) {
-    if (!accepted_pressure(p)) {
-      throw UsageError("--p0: every value must lie in " + pressure_range() +
-                       " Pa (granmod pack's bound for these spheres), got " + exact(p));
-    }
-  }
   for (double s : seeds)
     if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
       throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
@@ -363,6 +280,13 @@ int run_sweep(const SweepArguments& a) {
     std::cerr << "granmod sweep: --jobs " << jobs << " x --threads would oversubscribe this machine's " << processors
               << " processors: " << threads << " thread" << (threads > 1 ? "s" : "") << " per point\n";
   }
+  // Every point's preparation checked before any work, as `pack` checks its own.
+  for (double mu : frictions)
+    for (double p : pressures) {
+      validate_preparation(point_preparation({mu, p, 0}, particles, threads), [](const std::string& option) {
+        return option == "seed" ? std::string("--seeds") : preparation_flag(option);
+      });
+    }
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   const bool with_ladder = !a.no_ladder;
@@ -469,7 +393,7 @@ int run_sweep(const SweepArguments& a) {
           if (!finished(k)) compute(k, from);
           if (load) {
             below = read_packing(packing_file(k).string()).scene;
-            from = {&below, keys[k].pressure};
+            from = {&below, keys[k].pressure, packing_file(k).string()};
           }
         }
       } catch (...) {

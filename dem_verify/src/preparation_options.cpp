@@ -1,0 +1,100 @@
+#include "granmod/dem/preparation_options.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "granmod/dem/engine.hpp"
+#include "granmod/theory/force_average.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
+#include "granmod/theory/prediction.hpp"
+
+namespace granmod::dem {
+
+PreparationOptionError::PreparationOptionError(std::string option_name, std::string requirement_text,
+                                               std::string value_text)
+    : InvalidArgument(option_name + ": " + requirement_text + ", got " + value_text),
+      option(std::move(option_name)),
+      requirement(std::move(requirement_text)),
+      value(std::move(value_text)) {}
+
+double largest_preparation_pressure(const PreparationOptions& options) {
+  require_positive("radius (m)", options.radius);
+  const EngineOptions engine;
+  const auto pair =
+      theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
+  const double force =
+      theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
+  const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
+  return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
+}
+
+std::string preparation_pressure_range(const PreparationOptions& options) {
+  // Four significant digits, rounded towards zero: the bound shown is one the user can pass.
+  const double largest = largest_preparation_pressure(options);
+  const double unit = std::pow(10.0, std::floor(std::log10(largest)) - 3);
+  char shown[32];
+  std::snprintf(shown, sizeof shown, "%.4g", std::floor(largest / unit) * unit);
+  return std::string("(0, ") + shown + "]";
+}
+
+namespace {
+
+void require_whole(const char* option, double value, double low, double high) {
+  if (!(value >= low && value <= high)) {
+    throw PreparationOptionError(option, "must be in [" + format_number(low) + ", " + format_number(high) + "]",
+                                 format_number(value));
+  }
+}
+
+void require_open(const char* option, double value, double low, double high) {
+  if (!(value > low && value < high)) {
+    throw PreparationOptionError(option, "must be in (" + format_number(low) + ", " + format_number(high) + ")",
+                                 format_number(value));
+  }
+}
+
+}  // namespace
+
+void validate_preparation_options(const PreparationOptions& o) {
+  require_whole("n", static_cast<double>(o.particles), static_cast<double>(smallest_packing),
+                static_cast<double>(largest_packing));
+  require_positive("radius (m)", o.radius);
+  require_positive("grain density (kg/m^3)", o.material.density);
+  if (const double largest = largest_preparation_pressure(o); !(o.pressure > 0 && o.pressure <= largest)) {
+    throw PreparationOptionError("p0",
+                                 "must be in " + preparation_pressure_range(o) +
+                                     " Pa (above, the mean Hertz overlap of these spheres passes " +
+                                     format_number(largest_mean_overlap_share) + " of the blow-up limit, " +
+                                     format_number(100 * EngineOptions{}.overlap_limit_fraction) + " % of R_i + R_j)",
+                                 format_number(o.pressure));
+  }
+  {
+    ContactParameters contact;  // the friction is checked as every scene's is (scene.hpp)
+    contact.friction = o.preparation_friction;
+    try {
+      validate_contact_parameters(contact);
+    } catch (const InvalidArgument&) {
+      throw PreparationOptionError("mu_prep", "must be in [0, 100]", format_number(o.preparation_friction));
+    }
+  }
+  if (!o.start) require_open("phi0", o.initial_solid_fraction, 0.0, 0.45);
+  require_whole("threads", o.threads, 1, 1024);
+  require_open("pressure_tolerance", o.tolerances.pressure, 0.0, 1.0);
+  require_open("deviatoric_tolerance", o.tolerances.deviatoric, 0.0, 1.0);
+  require_open("unbalanced_tolerance", o.tolerances.unbalanced, 0.0, 1.0);
+  require_whole("max_steps", static_cast<double>(o.max_steps), 1, 1e15);
+  if (!(o.fire_max_step_fraction > 0 && o.fire_max_step_fraction <= 1)) {
+    throw PreparationOptionError("fire_max_step_fraction", "must be in (0, 1]", format_number(o.fire_max_step_fraction));
+  }
+  require_whole("max_servo_iterations", o.max_servo_iterations, 1, 1e9);
+  require_whole("stress_controlled_stretch", static_cast<double>(o.stress_controlled_stretch), 1, 1e15);
+  if (o.start) {
+    validate_scene(*o.start);
+    if (o.start->particles.size() != o.particles) {
+      throw InvalidArgument("the packing to start from has " + std::to_string(o.start->particles.size()) +
+                            " particles, not " + std::to_string(o.particles));
+    }
+  }
+}
+
+}  // namespace granmod::dem

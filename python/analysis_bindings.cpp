@@ -137,10 +137,12 @@ void bind_analyses(py::module_& m) {
         py::arg("threads") = 1,
         "The exact linear response of a Packing or packing file: `granmod probe FILE --linear --format json`.");
   m.def("probe", &probe, py::arg("packing"), py::kw_only(), py::arg("mode") = "volume", py::arg("strain") = py::none(),
-        py::arg("tolerance") = 1e-4, py::arg("threads") = 1, py::arg("central") = false, py::arg("max_steps") = 2e6,
+        py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
+        py::arg("central") = false, py::arg("max_steps") = 2e6,
         "A strain probe of a Packing or packing file: `granmod probe FILE --mode MODE --format json`.");
-  m.def("ladder", &ladder, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto", py::arg("tolerance") = 1e-4,
-        py::arg("threads") = 1, py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),
+  m.def("ladder", &ladder, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto",
+        py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
+        py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),
         "The ladder of models on a Packing or packing file: `granmod probe FILE --ladder --format json`.\n"
         "progress: a callable taking a dict (rung, index, count, elapsed_seconds) before each rung.");
 }

@@ -24,6 +24,79 @@ bool key_less(const Candidate& a, const Candidate& b) {
   return a.second < b.second;
 }
 
+// Adds the pair (i, j) at image `img` to `pairs` if its centres are within R_i + R_j + skin
+// (pairs with different radii get their own cutoff).
+void consider(const Cell& cell, std::span<const Vec3> positions, std::span<const double> radii, double skin,
+              std::uint32_t i, std::uint32_t j, std::array<std::int8_t, 3> img, std::vector<Candidate>& pairs) {
+  const Vec3 shift_vector = cell.to_cartesian({double(img[0]), double(img[1]), double(img[2])});
+  const Vec3 r = positions[j] - positions[i] + shift_vector;
+  const double reach = radii[i] + radii[j] + skin;
+  if (norm_squared(r) < reach * reach) pairs.push_back({i, j, img});
+}
+
+// The candidates from a grid of bins at least a cutoff wide: each particle against the 27 bins
+// around its own.
+std::vector<Candidate> binned_candidates(const Cell& cell, std::span<const Vec3> positions,
+                                         std::span<const double> radii, const std::vector<Vec3>& fractional,
+                                         const std::array<int, 3>& bins, double skin) {
+  const std::size_t n = positions.size();
+  std::vector<Candidate> pairs;
+  const std::size_t bin_count = static_cast<std::size_t>(bins[0]) * bins[1] * bins[2];
+  std::vector<std::uint32_t> head(bin_count + 1, 0), members(n);
+  std::vector<std::size_t> bin_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<int, 3> b{};
+    for (int k = 0; k < 3; ++k) b[k] = std::min(bins[k] - 1, static_cast<int>(fractional[i][k] * bins[k]));
+    bin_of[i] = (static_cast<std::size_t>(b[0]) * bins[1] + b[1]) * bins[2] + b[2];
+    ++head[bin_of[i] + 1];
+  }
+  std::partial_sum(head.begin(), head.end(), head.begin());
+  std::vector<std::uint32_t> fill(head.begin(), head.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t own = bin_of[i];
+    const int b0 = static_cast<int>(own / (static_cast<std::size_t>(bins[1]) * bins[2]));
+    const int b1 = static_cast<int>((own / bins[2]) % bins[1]);
+    const int b2 = static_cast<int>(own % bins[2]);
+    for (int d0 = -1; d0 <= 1; ++d0) {
+      for (int d1 = -1; d1 <= 1; ++d1) {
+        for (int d2 = -1; d2 <= 1; ++d2) {
+          const int c[3] = {b0 + d0, b1 + d1, b2 + d2};
+          std::array<std::int8_t, 3> img{};
+          int wrapped[3];
+          for (int k = 0; k < 3; ++k) {
+            img[k] = static_cast<std::int8_t>(c[k] < 0 ? -1 : (c[k] >= bins[k] ? 1 : 0));
+            wrapped[k] = c[k] - img[k] * bins[k];
+          }
+          const std::size_t bin = (static_cast<std::size_t>(wrapped[0]) * bins[1] + wrapped[1]) * bins[2] + wrapped[2];
+          for (std::uint32_t m = head[bin]; m < head[bin + 1]; ++m) {
+            const std::uint32_t j = members[m];
+            if (j > i) consider(cell, positions, radii, skin, static_cast<std::uint32_t>(i), j, img, pairs);
+          }
+        }
+      }
+    }
+  }
+  return pairs;
+}
+
+// Small cells: every pair, at its nearest image (the cutoff check makes it unique).
+std::vector<Candidate> every_candidate(const Cell& cell, std::span<const Vec3> positions, std::span<const double> radii,
+                                       const std::vector<Vec3>& fractional, double skin) {
+  const std::size_t n = positions.size();
+  std::vector<Candidate> pairs;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t j = i + 1; j < n; ++j) {
+      const Vec3 ds = fractional[j] - fractional[i];
+      consider(cell, positions, radii, skin, i, j,
+               {static_cast<std::int8_t>(-std::nearbyint(ds.x)), static_cast<std::int8_t>(-std::nearbyint(ds.y)),
+                static_cast<std::int8_t>(-std::nearbyint(ds.z))},
+               pairs);
+    }
+  }
+  return pairs;
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> spatial_order(const Cell& cell, std::span<const Vec3> positions, double cutoff) {
@@ -68,64 +141,8 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
   for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::floor(faces[k] / cutoff)));
   const bool use_bins = bins[0] >= 3 && bins[1] >= 3 && bins[2] >= 3;
 
-  std::vector<Candidate> pairs;
-  const double cutoff_slack = skin;  // pairs with different radii get their own cutoff below
-  auto consider = [&](std::uint32_t i, std::uint32_t j, std::array<std::int8_t, 3> img) {
-    const Vec3 shift_vector = cell.to_cartesian({double(img[0]), double(img[1]), double(img[2])});
-    const Vec3 r = positions[j] - positions[i] + shift_vector;
-    const double reach = radii[i] + radii[j] + cutoff_slack;
-    if (norm_squared(r) < reach * reach) pairs.push_back({i, j, img});
-  };
-
-  if (use_bins) {
-    const std::size_t bin_count = static_cast<std::size_t>(bins[0]) * bins[1] * bins[2];
-    std::vector<std::uint32_t> head(bin_count + 1, 0), members(n);
-    std::vector<std::size_t> bin_of(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      std::array<int, 3> b{};
-      for (int k = 0; k < 3; ++k) b[k] = std::min(bins[k] - 1, static_cast<int>(fractional[i][k] * bins[k]));
-      bin_of[i] = (static_cast<std::size_t>(b[0]) * bins[1] + b[1]) * bins[2] + b[2];
-      ++head[bin_of[i] + 1];
-    }
-    std::partial_sum(head.begin(), head.end(), head.begin());
-    std::vector<std::uint32_t> fill(head.begin(), head.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<std::uint32_t>(i);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t own = bin_of[i];
-      const int b0 = static_cast<int>(own / (static_cast<std::size_t>(bins[1]) * bins[2]));
-      const int b1 = static_cast<int>((own / bins[2]) % bins[1]);
-      const int b2 = static_cast<int>(own % bins[2]);
-      for (int d0 = -1; d0 <= 1; ++d0) {
-        for (int d1 = -1; d1 <= 1; ++d1) {
-          for (int d2 = -1; d2 <= 1; ++d2) {
-            const int c[3] = {b0 + d0, b1 + d1, b2 + d2};
-            std::array<std::int8_t, 3> img{};
-            int wrapped[3];
-            for (int k = 0; k < 3; ++k) {
-              img[k] = static_cast<std::int8_t>(c[k] < 0 ? -1 : (c[k] >= bins[k] ? 1 : 0));
-              wrapped[k] = c[k] - img[k] * bins[k];
-            }
-            const std::size_t bin =
-                (static_cast<std::size_t>(wrapped[0]) * bins[1] + wrapped[1]) * bins[2] + wrapped[2];
-            for (std::uint32_t m = head[bin]; m < head[bin + 1]; ++m) {
-              const std::uint32_t j = members[m];
-              if (j > i) consider(static_cast<std::uint32_t>(i), j, img);
-            }
-          }
-        }
-      }
-    }
-  } else {
-    // Small cells: every pair, at its nearest image (the cutoff check above makes it unique).
-    for (std::uint32_t i = 0; i < n; ++i) {
-      for (std::uint32_t j = i + 1; j < n; ++j) {
-        const Vec3 ds = fractional[j] - fractional[i];
-        consider(i, j,
-                 {static_cast<std::int8_t>(-std::nearbyint(ds.x)), static_cast<std::int8_t>(-std::nearbyint(ds.y)),
-                  static_cast<std::int8_t>(-std::nearbyint(ds.z))});
-      }
-    }
-  }
+  std::vector<Candidate> pairs = use_bins ? binned_candidates(cell, positions, radii, fractional, bins, skin)
+                                          : every_candidate(cell, positions, radii, fractional, skin);
   std::sort(pairs.begin(), pairs.end(), key_less);
 
   // Carry history: both lists are sorted by (first, second), so one merge pass finds

@@ -84,7 +84,8 @@ void validate_preparation_options(const PreparationOptions& o) {
   require_open("unbalanced_tolerance", o.tolerances.unbalanced, 0.0, 1.0);
   require_whole("max_steps", static_cast<double>(o.max_steps), 1, 1e15);
   if (!(o.fire_max_step_fraction > 0 && o.fire_max_step_fraction <= 1)) {
-    throw PreparationOptionError("fire_max_step_fraction", "must be in (0, 1]", format_number(o.fire_max_step_fraction));
+    throw PreparationOptionError("fire_max_step_fraction", "must be in (0, 1]",
+                                 format_number(o.fire_max_step_fraction));
   }
   require_whole("max_servo_iterations", o.max_servo_iterations, 1, 1e9);
   require_whole("stress_controlled_stretch", static_cast<double>(o.stress_controlled_stretch), 1, 1e15);

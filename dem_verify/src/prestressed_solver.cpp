@@ -232,14 +232,13 @@ double peak_resident_bytes() {
   return 1024.0 * static_cast<double>(usage.ru_maxrss);  // Linux reports kilobytes
 }
 
-PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen::MatrixXd& loads,
-                                   const Eigen::VectorXd& reference_work, const PrestressedSolveOptions& options) {
-  PrestressedSolve result;
-  const Eigen::SparseMatrix<double>& k = system.stiffness;
-  const Eigen::SparseMatrix<double>& m = system.resisting;
-  const Eigen::VectorXd& scale = system.scale;
+namespace {
+
+// Orders and factorises the scaled K0 + G (the preconditioner) into `factor`, with its shift,
+// pivots, floppy modes, sizes and times in `result`.
+void factorise(SupernodalFactor& factor, const Eigen::SparseMatrix<double>& m, const PrestressedSolveOptions& options,
+               PrestressedSolve& result) {
   auto start = Clock::now();
-  SupernodalFactor factor;
   // CHOLMOD's nested dissection (METIS bisection, CAMD on the parts): on a 10,000-sphere
   // packing it gave the least fill of AMD, METIS and itself (37.2, 61.3 and 38.1 million
   // non-zeros) in the least time of the two METIS orderings, where trying AMD and METIS in turn
@@ -290,8 +289,19 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
     }
   }
   result.condition_estimate = largest / smallest;
+}
 
-  start = Clock::now();
+}  // namespace
+
+PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen::MatrixXd& loads,
+                                   const Eigen::VectorXd& reference_work, const PrestressedSolveOptions& options) {
+  PrestressedSolve result;
+  const Eigen::SparseMatrix<double>& k = system.stiffness;
+  const Eigen::SparseMatrix<double>& m = system.resisting;
+  const Eigen::VectorXd& scale = system.scale;
+  SupernodalFactor factor;
+  factorise(factor, m, options, result);
+  auto start = Clock::now();
   const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
   const auto apply = [&](const Eigen::MatrixXd& v) -> Eigen::MatrixXd { return k * v; };
   const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };

@@ -139,6 +139,68 @@ void check_atom_style(const TextFile& f, std::size_t line) {
   }
 }
 
+// One row of Atoms (atom_style sphere: id type diameter density x y z [ix iy iz]), in SI.
+AtomRow read_atom_row(const TextFile& f, std::size_t line, const UnitScale& scale) {
+  const auto r = f.words(line);
+  if (r.size() != 7 && r.size() != 10) {
+    f.fail(line, "Atoms: " + std::to_string(r.size()) +
+                     " columns; atom_style sphere has 7 or 10 (id type diameter density x y z [ix iy iz])");
+  }
+  AtomRow a{};
+  const long long id = f.whole(line, r[0], "atom id");
+  if (id < 1) f.fail(line, "atom id: must be >= 1, got " + r[0]);
+  a.id = static_cast<std::uint64_t>(id);
+  a.type = f.whole(line, r[1], "atom type");
+  a.diameter = f.real(line, r[2], "diameter") * scale.length;
+  if (!(a.diameter > 0)) f.fail(line, "diameter: must be > 0 (granmod's particles are spheres), got " + r[2]);
+  a.density = f.real(line, r[3], "density") * scale.density;
+  if (!(a.density > 0)) f.fail(line, "density: must be > 0, got " + r[3]);
+  a.x = {f.real(line, r[4], "x") * scale.length, f.real(line, r[5], "y") * scale.length,
+         f.real(line, r[6], "z") * scale.length};
+  if (r.size() == 10) {
+    for (int k = 7; k < 10; ++k) f.whole(line, r[k], "image flag");
+  }
+  return a;
+}
+
+struct VelocityRow {
+  std::size_t line;
+  long long id;
+  std::array<double, 6> v;
+};
+
+// One row of Velocities (id vx vy vz wx wy wz), in the file's units.
+VelocityRow read_velocity_row(const TextFile& f, std::size_t line) {
+  const auto r = f.words(line);
+  if (r.size() != 7) {
+    f.fail(line,
+           "Velocities: " + std::to_string(r.size()) + " columns; atom_style sphere has 7 (id vx vy vz wx wy wz)");
+  }
+  VelocityRow row{line, f.whole(line, r[0], "atom id"), {}};
+  for (int k = 0; k < 6; ++k) row.v[k] = f.real(line, r[k + 1], k < 3 ? "velocity" : "angular velocity");
+  return row;
+}
+
+// The Velocities rows onto the particles of Atoms (matched by id, each once, every atom given).
+void set_velocities(const TextFile& f, std::size_t section, const std::vector<VelocityRow>& velocity,
+                    const std::map<std::uint64_t, std::size_t>& index_of, const UnitScale& scale, dem::Particles& p) {
+  if (velocity.size() != p.size()) {
+    f.fail(section,
+           "Velocities: " + std::to_string(velocity.size()) + " rows for " + std::to_string(p.size()) + " atoms");
+  }
+  std::vector<bool> seen(p.size(), false);
+  for (const auto& row : velocity) {
+    const auto it = row.id < 1 ? index_of.end() : index_of.find(static_cast<std::uint64_t>(row.id));
+    if (it == index_of.end()) f.fail(row.line, "Velocities: atom id " + std::to_string(row.id) + " is not in Atoms");
+    if (seen[it->second]) f.fail(row.line, "Velocities: atom id " + std::to_string(row.id) + " given twice");
+    seen[it->second] = true;
+    const auto& v = row.v;
+    p.velocity[it->second] = {v[0] * scale.velocity, v[1] * scale.velocity, v[2] * scale.velocity};
+    p.angular_velocity[it->second] = {v[3] * scale.angular_velocity, v[4] * scale.angular_velocity,
+                                      v[5] * scale.angular_velocity};
+  }
+}
+
 }  // namespace
 
 ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
@@ -153,11 +215,6 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
   std::vector<AtomRow> atoms;
   std::map<std::uint64_t, std::size_t> index_of;  // id -> row
   std::map<std::uint64_t, std::size_t> line_of;
-  struct VelocityRow {
-    std::size_t line;
-    long long id;
-    std::array<double, 6> v;
-  };
   std::vector<VelocityRow> velocity;
   bool atoms_seen = false, velocities_seen = false;
   std::size_t velocity_section = 0;
@@ -186,27 +243,10 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
                             " atoms");
       }
       for (const std::size_t line : rows) {
-        const auto r = f.words(line);
-        if (r.size() != 7 && r.size() != 10) {
-          f.fail(line, "Atoms: " + std::to_string(r.size()) +
-                           " columns; atom_style sphere has 7 or 10 (id type diameter density x y z [ix iy iz])");
-        }
-        AtomRow a{};
-        const long long id = f.whole(line, r[0], "atom id");
-        if (id < 1) f.fail(line, "atom id: must be >= 1, got " + r[0]);
-        a.id = static_cast<std::uint64_t>(id);
-        a.type = f.whole(line, r[1], "atom type");
-        a.diameter = f.real(line, r[2], "diameter") * scale.length;
-        if (!(a.diameter > 0)) f.fail(line, "diameter: must be > 0 (granmod's particles are spheres), got " + r[2]);
-        a.density = f.real(line, r[3], "density") * scale.density;
-        if (!(a.density > 0)) f.fail(line, "density: must be > 0, got " + r[3]);
-        a.x = {f.real(line, r[4], "x") * scale.length, f.real(line, r[5], "y") * scale.length,
-               f.real(line, r[6], "z") * scale.length};
-        if (r.size() == 10) {
-          for (int k = 7; k < 10; ++k) f.whole(line, r[k], "image flag");
-        }
+        const AtomRow a = read_atom_row(f, line, scale);
         if (!index_of.emplace(a.id, atoms.size()).second) {
-          f.fail(line, "atom id " + r[0] + " given twice (first on line " + std::to_string(line_of[a.id] + 1) + ")");
+          f.fail(line, "atom id " + std::to_string(a.id) + " given twice (first on line " +
+                           std::to_string(line_of[a.id] + 1) + ")");
         }
         line_of[a.id] = line;
         atoms.push_back(a);
@@ -216,14 +256,7 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
       velocities_seen = true;
       velocity_section = section;
       for (const std::size_t line : rows) {
-        const auto r = f.words(line);
-        if (r.size() != 7) {
-          f.fail(line, "Velocities: " + std::to_string(r.size()) +
-                           " columns; atom_style sphere has 7 (id vx vy vz wx wy wz)");
-        }
-        VelocityRow row{line, f.whole(line, r[0], "atom id"), {}};
-        for (int k = 0; k < 6; ++k) row.v[k] = f.real(line, r[k + 1], k < 3 ? "velocity" : "angular velocity");
-        velocity.push_back(row);
+        velocity.push_back(read_velocity_row(f, line));
       }
     }
   }
@@ -244,21 +277,7 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
   }
   out.atom_types = types.size();
   if (velocities_seen) {
-    if (velocity.size() != atoms.size()) {
-      f.fail(velocity_section,
-             "Velocities: " + std::to_string(velocity.size()) + " rows for " + std::to_string(atoms.size()) + " atoms");
-    }
-    std::vector<bool> seen(atoms.size(), false);
-    for (const auto& row : velocity) {
-      const auto it = row.id < 1 ? index_of.end() : index_of.find(static_cast<std::uint64_t>(row.id));
-      if (it == index_of.end()) f.fail(row.line, "Velocities: atom id " + std::to_string(row.id) + " is not in Atoms");
-      if (seen[it->second]) f.fail(row.line, "Velocities: atom id " + std::to_string(row.id) + " given twice");
-      seen[it->second] = true;
-      const auto& v = row.v;
-      p.velocity[it->second] = {v[0] * scale.velocity, v[1] * scale.velocity, v[2] * scale.velocity};
-      p.angular_velocity[it->second] = {v[3] * scale.angular_velocity, v[4] * scale.angular_velocity,
-                                        v[5] * scale.angular_velocity};
-    }
+    set_velocities(f, velocity_section, velocity, index_of, scale, p);
     out.has_velocities = out.has_angular_velocities = true;
   }
   const detail::Box box =

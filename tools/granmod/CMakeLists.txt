@@ -7,7 +7,7 @@ target_compile_definitions(granmod_cli_common PRIVATE GRANMOD_VERSION="${PROJECT
 granmod_warnings(granmod_cli_common)
 
 add_executable(granmod main.cpp column_file.cpp predict_command.cpp fit_forces_command.cpp
-  pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp sweep_tables.cpp import_command.cpp
+  pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp sweep_point.cpp sweep_tables.cpp import_command.cpp
   export_vtk_command.cpp import_probe_command.cpp fit_theory_command.cpp)
 target_link_libraries(granmod PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod_cli_common CLI11::CLI11
   nlohmann_json::nlohmann_json)

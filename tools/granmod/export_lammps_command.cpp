@@ -118,6 +118,126 @@ std::string relaxed_stage(const std::string& stage, const ProbeDeck& probe) {
   return out.str();
 }
 
+// The packing as a LAMMPS data file (atom_style sphere), in the frame LAMMPS's box needs.
+std::string data_file_text(const Scene& scene, const LammpsFrame& frame, bool triclinic, const std::string& source) {
+  const auto& p = scene.particles;
+  std::ostringstream out;
+  out << std::setprecision(17);
+  out << "LAMMPS data file written by granmod " << GRANMOD_VERSION << " from " << source << "\n\n"
+      << p.size() << " atoms\n1 atom types\n\n"
+      << 0.0 << " " << frame.lx << " xlo xhi\n"
+      << 0.0 << " " << frame.ly << " ylo yhi\n"
+      << 0.0 << " " << frame.lz << " zlo zhi\n";
+  if (triclinic) out << frame.xy << " " << frame.xz << " " << frame.yz << " xy xz yz\n";
+  out << "\nAtoms # sphere\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = frame.rotation * scene.cell.wrap(p.position[i]);
+    out << i + 1 << " 1 " << 2 * p.radius[i] << " " << scene.material.density << " " << x.x << " " << x.y << " " << x.z
+        << "\n";
+  }
+  out << "\nVelocities\n\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 v = frame.rotation * p.velocity[i], w = frame.rotation * p.angular_velocity[i];
+    out << i + 1 << " " << v.x << " " << v.y << " " << v.z << " " << w.x << " " << w.y << " " << w.z << "\n";
+  }
+  return out.str();
+}
+
+// The contact law's constants as LAMMPS takes them, and the engine's neighbour skin.
+struct DeckConstants {
+  double mu, nu, young, kn, kt, skin;
+};
+DeckConstants deck_constants(const Scene& scene) {
+  const double mu = scene.material.elastic.shear_modulus(), nu = scene.material.elastic.poisson_ratio();
+  // Identical spheres: E* = mu/(1-nu), G* = mu/(2(2-nu)) (SPEC 1), the same constants LAMMPS
+  // derives from (E, nu) in hertz/material + mindlin; gran/hertz/history takes Kn = (4/3) E*
+  // and Kt = 8 G* directly.
+  return {mu,
+          nu,
+          2 * mu * (1 + nu),
+          4.0 / 3.0 * mu / (1 - nu),
+          8 * mu / (2 * (2 - nu)),
+          EngineOptions{}.skin_fraction * 2 * scene.particles.radius[0]};
+}
+
+// in.granmod: plain dynamics of the same scene for `steps` steps of dt.
+std::string run_deck_text(const Scene& scene, const std::string& style, double dt, double steps,
+                          const std::string& source, const DeckConstants& c) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  out << "# LAMMPS input written by granmod " << GRANMOD_VERSION << " for " << source << "\n"
+      << "# Same scene: Hertz normal force, incremental Mindlin tangential force capped by Coulomb\n"
+      << "# friction mu_f, no damping, no gravity, periodic cell. LAMMPS starts with zero tangential\n"
+      << "# springs: the packing file's spring history does not carry over.\n"
+      << "units si\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+      << "read_data packing.data\n"
+      << "neighbor " << c.skin << " bin\nneigh_modify delay 0 every 1 check yes\n";
+  if (style == "granular") {
+    out << "pair_style granular\n"
+        << "pair_coeff * * hertz/material " << c.young << " 0.0 " << c.nu << " tangential mindlin/force NULL 0.0 "
+        << scene.contact.friction << " damping viscoelastic\n";
+  } else {
+    out << "pair_style gran/hertz/history " << c.kn << " " << c.kt << " 0.0 0.0 " << scene.contact.friction << " 0\n"
+        << "pair_coeff * *\n";
+  }
+  out << "fix integrate all nve/sphere\n"
+      << "timestep " << dt << "\n"
+      << "thermo_style custom step atoms ke press\nthermo " << static_cast<long long>(steps) << "\n"
+      << "run " << static_cast<long long>(steps) << "\n";
+  return out.str();
+}
+
+// in.probe: the strain probe as LAMMPS runs it (ProbeDeck).
+std::string probe_deck_text(const LammpsFrame& frame, const ProbeDeck& probe, double dt, const std::string& source,
+                            const DeckConstants& c) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  out << "# LAMMPS probe deck written by granmod " << GRANMOD_VERSION << " for " << source << "\n"
+      << "# The strain probe of granmod probe --mode " << probe.mode << " --strain " << probe.strain
+      << " (SPEC 5): the file's state relaxed at its\n"
+      << "# cell (R), the increment applied to the box and every particle, relaxed (F), the opposite\n"
+      << "# increment, relaxed (B) (volume: change_box ... remap; shear: the simple shear x -> x - g y as\n"
+      << "# motion, so that the tangential springs load). Nothing slides (mu_f 10, far above |T|/P). Each relaxation "
+         "is damped dynamics\n"
+      << "# (tsuji contact damping, restitution 0.2) until the largest net force, and torque / R, over the mean\n"
+      << "# contact force is below " << probe.tolerance << ". LAMMPS starts with zero tangential springs, so R is "
+      << "LAMMPS's own\n# balanced state next to the file's. Run: mpirun -np 4 lmp -in in.probe; then granmod "
+      << "import-probe .\n"
+      << "units si\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+      << "read_data packing.data\n"
+      << "neighbor " << c.skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
+      << "pair_style granular\n"
+      << "pair_coeff * * hertz/material " << c.young << " 0.2 " << c.nu
+      << " tangential mindlin/force NULL 1.0 10 damping tsuji\n"
+      << "fix integrate all nve/sphere\n"
+      << "timestep " << dt << "\n"
+      << "compute ids all property/local patom1 patom2\n"
+      << "compute forces all pair/local force p1 p2 p3 cutoff radius\n"
+      << "compute mean_force all reduce ave c_forces[1]\n"
+      << "variable force atom sqrt(fx*fx+fy*fy+fz*fz)\n"
+      << "compute spin all property/atom tqx tqy tqz radius\n"
+      << "variable torque atom sqrt(c_spin[1]^2+c_spin[2]^2+c_spin[3]^2)/c_spin[4]\n"
+      << "compute largest_force all reduce max v_force\n"
+      << "compute largest_torque all reduce max v_torque\n"
+      << "variable unbalanced equal "
+         "(c_largest_force+c_largest_torque+abs(c_largest_force-c_largest_torque))/2/c_mean_force\n"
+      << "thermo_style custom step ke press c_mean_force v_unbalanced\nthermo 10000\n"
+      << "shell rm -f probe_stages.txt\n"
+      << relaxed_stage("R", probe) << strain_increment(frame, probe, dt, false) << relaxed_stage("F", probe)
+      << strain_increment(frame, probe, dt, true) << relaxed_stage("B", probe);
+  return out.str();
+}
+
+// probe.json: what `granmod import-probe` needs to read the probe's dumps back.
+std::string probe_json_text(const Scene& scene, const ProbeDeck& probe, const std::string& source) {
+  std::ostringstream out;
+  out << std::setprecision(17) << "{\"mode\": \"" << probe.mode << "\", \"strain\": " << probe.strain
+      << ", \"tolerance\": " << probe.tolerance << ", \"shear_modulus\": " << scene.material.elastic.shear_modulus()
+      << ", \"poisson\": " << scene.material.elastic.poisson_ratio() << ", \"density\": " << scene.material.density
+      << ", \"source\": " << nlohmann::json(source).dump() << ", \"granmod_version\": \"" << GRANMOD_VERSION << "\"}\n";
+  return out.str();
+}
+
 int run_export(const ExportArguments& a) {
   const std::string style = parse_choice("--style", a.style, {"granular", "gran/hertz/history"});
   std::optional<ProbeDeck> probe;
@@ -156,107 +276,13 @@ int run_export(const ExportArguments& a) {
   }
   const LammpsFrame frame = lammps_frame(scene.cell);
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;
-  const auto& p = scene.particles;
-  std::ostringstream data_file, deck;
-  {
-    std::ostringstream& out = data_file;
-    out << std::setprecision(17);
-    out << "LAMMPS data file written by granmod " << GRANMOD_VERSION << " from " << a.file << "\n\n"
-        << p.size() << " atoms\n1 atom types\n\n"
-        << 0.0 << " " << frame.lx << " xlo xhi\n"
-        << 0.0 << " " << frame.ly << " ylo yhi\n"
-        << 0.0 << " " << frame.lz << " zlo zhi\n";
-    if (triclinic) out << frame.xy << " " << frame.xz << " " << frame.yz << " xy xz yz\n";
-    out << "\nAtoms # sphere\n\n";
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Vec3 x = frame.rotation * scene.cell.wrap(p.position[i]);
-      out << i + 1 << " 1 " << 2 * p.radius[i] << " " << scene.material.density << " " << x.x << " " << x.y << " "
-          << x.z << "\n";
-    }
-    out << "\nVelocities\n\n";
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Vec3 v = frame.rotation * p.velocity[i], w = frame.rotation * p.angular_velocity[i];
-      out << i + 1 << " " << v.x << " " << v.y << " " << v.z << " " << w.x << " " << w.y << " " << w.z << "\n";
-    }
-  }
-  const double mu = scene.material.elastic.shear_modulus(), nu = scene.material.elastic.poisson_ratio();
-  const double young = 2 * mu * (1 + nu);
-  // Identical spheres: E* = mu/(1-nu), G* = mu/(2(2-nu)) (SPEC 1), the same constants LAMMPS
-  // derives from (E, nu) in hertz/material + mindlin; gran/hertz/history takes Kn = (4/3) E*
-  // and Kt = 8 G* directly.
-  const double kn = 4.0 / 3.0 * mu / (1 - nu), kt = 8 * mu / (2 * (2 - nu));
-  const double skin = EngineOptions{}.skin_fraction * 2 * p.radius[0];  // the engine's own skin
-  {
-    std::ostringstream& out = deck;
-    out << std::setprecision(17);
-    out << "# LAMMPS input written by granmod " << GRANMOD_VERSION << " for " << a.file << "\n"
-        << "# Same scene: Hertz normal force, incremental Mindlin tangential force capped by Coulomb\n"
-        << "# friction mu_f, no damping, no gravity, periodic cell. LAMMPS starts with zero tangential\n"
-        << "# springs: the packing file's spring history does not carry over.\n"
-        << "units si\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
-        << "read_data packing.data\n"
-        << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes\n";
-    if (style == "granular") {
-      out << "pair_style granular\n"
-          << "pair_coeff * * hertz/material " << young << " 0.0 " << nu << " tangential mindlin/force NULL 0.0 "
-          << scene.contact.friction << " damping viscoelastic\n";
-    } else {
-      out << "pair_style gran/hertz/history " << kn << " " << kt << " 0.0 0.0 " << scene.contact.friction << " 0\n"
-          << "pair_coeff * *\n";
-    }
-    out << "fix integrate all nve/sphere\n"
-        << "timestep " << dt << "\n"
-        << "thermo_style custom step atoms ke press\nthermo " << static_cast<long long>(steps) << "\n"
-        << "run " << static_cast<long long>(steps) << "\n";
-  }
-  std::ostringstream probe_deck, probe_json;
-  if (probe) {
-    std::ostringstream& out = probe_deck;
-    out << std::setprecision(17);
-    out << "# LAMMPS probe deck written by granmod " << GRANMOD_VERSION << " for " << a.file << "\n"
-        << "# The strain probe of granmod probe --mode " << probe->mode << " --strain " << probe->strain
-        << " (SPEC 5): the file's state relaxed at its\n"
-        << "# cell (R), the increment applied to the box and every particle, relaxed (F), the opposite\n"
-        << "# increment, relaxed (B) (volume: change_box ... remap; shear: the simple shear x -> x - g y as\n"
-        << "# motion, so that the tangential springs load). Nothing slides (mu_f 10, far above |T|/P). Each relaxation "
-           "is damped dynamics\n"
-        << "# (tsuji contact damping, restitution 0.2) until the largest net force, and torque / R, over the mean\n"
-        << "# contact force is below " << probe->tolerance << ". LAMMPS starts with zero tangential springs, so R is "
-        << "LAMMPS's own\n# balanced state next to the file's. Run: mpirun -np 4 lmp -in in.probe; then granmod "
-        << "import-probe .\n"
-        << "units si\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
-        << "read_data packing.data\n"
-        << "neighbor " << skin << " bin\nneigh_modify delay 0 every 1 check yes\n"
-        << "pair_style granular\n"
-        << "pair_coeff * * hertz/material " << young << " 0.2 " << nu
-        << " tangential mindlin/force NULL 1.0 10 damping tsuji\n"
-        << "fix integrate all nve/sphere\n"
-        << "timestep " << dt << "\n"
-        << "compute ids all property/local patom1 patom2\n"
-        << "compute forces all pair/local force p1 p2 p3 cutoff radius\n"
-        << "compute mean_force all reduce ave c_forces[1]\n"
-        << "variable force atom sqrt(fx*fx+fy*fy+fz*fz)\n"
-        << "compute spin all property/atom tqx tqy tqz radius\n"
-        << "variable torque atom sqrt(c_spin[1]^2+c_spin[2]^2+c_spin[3]^2)/c_spin[4]\n"
-        << "compute largest_force all reduce max v_force\n"
-        << "compute largest_torque all reduce max v_torque\n"
-        << "variable unbalanced equal "
-           "(c_largest_force+c_largest_torque+abs(c_largest_force-c_largest_torque))/2/c_mean_force\n"
-        << "thermo_style custom step ke press c_mean_force v_unbalanced\nthermo 10000\n"
-        << "shell rm -f probe_stages.txt\n"
-        << relaxed_stage("R", *probe) << strain_increment(frame, *probe, dt, false) << relaxed_stage("F", *probe)
-        << strain_increment(frame, *probe, dt, true) << relaxed_stage("B", *probe);
-    probe_json << std::setprecision(17) << "{\"mode\": \"" << probe->mode << "\", \"strain\": " << probe->strain
-               << ", \"tolerance\": " << probe->tolerance << ", \"shear_modulus\": " << mu << ", \"poisson\": " << nu
-               << ", \"density\": " << scene.material.density << ", \"source\": " << nlohmann::json(a.file).dump()
-               << ", \"granmod_version\": \"" << GRANMOD_VERSION << "\"}\n";
-  }
+  const DeckConstants constants = deck_constants(scene);
   try {
-    io::write_file_atomically(a.out_dir + "/packing.data", data_file.str());
-    io::write_file_atomically(a.out_dir + "/in.granmod", deck.str());
+    io::write_file_atomically(a.out_dir + "/packing.data", data_file_text(scene, frame, triclinic, a.file));
+    io::write_file_atomically(a.out_dir + "/in.granmod", run_deck_text(scene, style, dt, steps, a.file, constants));
     if (probe) {
-      io::write_file_atomically(a.out_dir + "/in.probe", probe_deck.str());
-      io::write_file_atomically(a.out_dir + "/probe.json", probe_json.str());
+      io::write_file_atomically(a.out_dir + "/in.probe", probe_deck_text(frame, *probe, dt, a.file, constants));
+      io::write_file_atomically(a.out_dir + "/probe.json", probe_json_text(scene, *probe, a.file));
     }
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());

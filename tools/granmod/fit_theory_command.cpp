@@ -152,21 +152,18 @@ std::string percent(const stats::ErrorSummary& s) {
   return rounded(100 * s.median, 3) + " / " + rounded(100 * s.worst, 3);
 }
 
-int run_fit_theory(const FitTheoryArguments& a) {
-  const RefitForm form = theory::refit_form_from_name(parse_choice("--form", a.form, {"paper", "scaling"}));
-  stats::TheoryFitOptions options;
-  options.form = form;
-  options.constrained = a.constrained;
-  options.bootstrap_replicas = static_cast<int>(parse_whole_number("--bootstrap", a.bootstrap, 0, 1e6));
-  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
-  const std::string format = parse_choice("--format", a.format, {"table", "json"});
-  if (!a.out.empty()) require_writable_file("--out", a.out);
-  const SweepData data = read_sweep(a.folder);
-  std::vector<CalibrationPoint> points;
-  for (const auto& p : data.points) points.push_back(p.calibration);
-
+// The refit of the chosen form (with its bootstrap), and the error reports of every model: the
+// published coefficients, then the paper and scaling refits (the one not chosen for comparison).
+struct FitOutcome {
   stats::TheoryFit fit;
   std::vector<ModelReport> reports;
+};
+
+FitOutcome fit_with_reports(const std::vector<CalibrationPoint>& points, RefitForm form, bool constrained,
+                            const stats::TheoryFitOptions& options, const std::string& folder) {
+  FitOutcome outcome;
+  stats::TheoryFit& fit = outcome.fit;
+  std::vector<ModelReport>& reports = outcome.reports;
   as_usage_error(
       [&] {
         fit = stats::fit_theory(points, options);
@@ -175,23 +172,30 @@ int run_fit_theory(const FitTheoryArguments& a) {
             {"paper_published", 0, stats::summarise(stats::relative_residuals(published, points)), {}, {}, {}});
         for (const RefitForm other : {RefitForm::paper, RefitForm::scaling}) {
           if (other == form) {
-            reports.push_back(refit_report(points, other, a.constrained, fit.in_sample));
+            reports.push_back(refit_report(points, other, constrained, fit.in_sample));
             continue;
           }
           try {  // the other form is for comparison: too few packings for it is no error
             const auto in_sample = stats::summarise(
-                stats::relative_residuals(stats::fit_coefficients(points, other, a.constrained), points));
-            reports.push_back(refit_report(points, other, a.constrained, in_sample));
+                stats::relative_residuals(stats::fit_coefficients(points, other, constrained), points));
+            reports.push_back(refit_report(points, other, constrained, in_sample));
           } catch (const InvalidArgument& error) {
             reports.push_back({std::string(theory::refit_form_name(other)) + "_refit", 0, {}, {}, {}, error.what()});
           }
         }
       },
-      "SWEEP_DIR " + a.folder + ": ");
+      "SWEEP_DIR " + folder + ": ");
+  return outcome;
+}
 
-  const auto& range = fit.theory.range;
+// The document of `--format json` and `--out`: the refit file that `predict --brackets` reads,
+// with its intervals, errors, points and band.
+ordered_json fit_theory_json(const SweepData& data, const std::vector<CalibrationPoint>& points,
+                             const FitOutcome& outcome, bool constrained, const stats::TheoryFitOptions& options,
+                             const std::string& folder) {
+  const stats::TheoryFit& fit = outcome.fit;
   ordered_json document = refit_json(fit.theory);
-  document["constrained"] = a.constrained;
+  document["constrained"] = constrained;
   document["normalisation"] =
       "phi (1 - x0) <K_N> / (pi d), <K_N> with exponential forces (the sweep's modulus_scale); Z = Z*";
   auto modulus_json = [&](const std::vector<double>& c, const stats::CoefficientIntervals& intervals) {
@@ -204,7 +208,7 @@ int run_fit_theory(const FitTheoryArguments& a) {
                            {"seed", options.seed},
                            {"interval", "95 %, percentiles 2.5 and 97.5 over packings drawn with replacement"}};
   ordered_json models = ordered_json::array();
-  for (const auto& r : reports) models.push_back(report_json(r));
+  for (const auto& r : outcome.reports) models.push_back(report_json(r));
   document["errors"] = models;
   ordered_json rows = ordered_json::array();
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -222,7 +226,7 @@ int run_fit_theory(const FitTheoryArguments& a) {
                     {"shear_fit", fitted.shear},
                     {"shear_error", fit.residuals[i].shear}});
   }
-  document["data"] = {{"sweep", a.folder},
+  document["data"] = {{"sweep", folder},
                       {"points", points.size()},
                       {"excluded_not_converged", data.excluded},
                       {"settings", data.settings}};
@@ -239,23 +243,26 @@ int run_fit_theory(const FitTheoryArguments& a) {
   }
   document["band"] = band;
   document["granmod_version"] = GRANMOD_VERSION;
-  if (!a.out.empty()) io::write_file_atomically(a.out, document.dump(2) + "\n");
+  return document;
+}
 
-  if (format == "json") {
-    std::cout << document.dump(2) << '\n';
-    return 0;
-  }
-  std::cout << "# granmod fit-theory " << a.folder << ": " << points.size() << " packings"
+// The table of `--format table`.
+void print_fit_theory(const SweepData& data, const std::vector<CalibrationPoint>& points, const FitOutcome& outcome,
+                      RefitForm form, bool constrained, const stats::TheoryFitOptions& options,
+                      const std::string& folder) {
+  const stats::TheoryFit& fit = outcome.fit;
+  const auto& range = fit.theory.range;
+  std::cout << "# granmod fit-theory " << folder << ": " << points.size() << " packings"
             << (data.excluded.empty() ? "" : " (" + std::to_string(data.excluded.size()) + " not converged, left out)")
             << ", Z* " << rounded(range.z_min, 4) << " to " << rounded(range.z_max, 4) << ", p0 "
             << rounded(range.pressure_min, 3) << " to " << rounded(range.pressure_max, 3) << " Pa, mu_prep "
             << rounded(range.friction_min, 3) << " to " << rounded(range.friction_max, 3) << ", K_T/K_N "
-            << rounded(fit.theory.stiffness_ratio, 4) << (a.constrained ? ", held to average strain at Z = 22/3" : "")
+            << rounded(fit.theory.stiffness_ratio, 4) << (constrained ? ", held to average strain at Z = 22/3" : "")
             << "\n# |fit - measured| / measured in %, median / worst; held out: leave-one-group-out "
                "(each seed, each p0, predicted by a fit to the rest)\n";
   Table errors({"model", "coefficients", "bulk_in_sample", "bulk_held_out_seed", "bulk_held_out_p0", "shear_in_sample",
                 "shear_held_out_seed", "shear_held_out_p0"});
-  for (const auto& r : reports) {
+  for (const auto& r : outcome.reports) {
     if (!r.failure.empty()) {
       errors.add_row({r.name, "not fitted", "-", "-", "-", "-", "-", "-"});
       continue;
@@ -270,7 +277,7 @@ int run_fit_theory(const FitTheoryArguments& a) {
                     percent(r.in_sample.shear), held(r.by_seed, false), held(r.by_pressure, false)});
   }
   errors.write_aligned(std::cout);
-  for (const auto& r : reports)
+  for (const auto& r : outcome.reports)
     if (!r.failure.empty()) std::cout << "# " << r.name << " not fitted: " << r.failure << '\n';
   std::cout << "\n# " << theory::refit_form_name(form) << "_refit coefficients over phi (1 - x0) <K_N> / (pi d), "
             << "95 % bootstrap intervals (" << fit.bulk_intervals.replicas << " of " << options.bootstrap_replicas
@@ -286,6 +293,28 @@ int run_fit_theory(const FitTheoryArguments& a) {
     }
   }
   coefficients.write_aligned(std::cout);
+}
+
+int run_fit_theory(const FitTheoryArguments& a) {
+  const RefitForm form = theory::refit_form_from_name(parse_choice("--form", a.form, {"paper", "scaling"}));
+  stats::TheoryFitOptions options;
+  options.form = form;
+  options.constrained = a.constrained;
+  options.bootstrap_replicas = static_cast<int>(parse_whole_number("--bootstrap", a.bootstrap, 0, 1e6));
+  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (!a.out.empty()) require_writable_file("--out", a.out);
+  const SweepData data = read_sweep(a.folder);
+  std::vector<CalibrationPoint> points;
+  for (const auto& p : data.points) points.push_back(p.calibration);
+  const FitOutcome outcome = fit_with_reports(points, form, a.constrained, options, a.folder);
+  const ordered_json document = fit_theory_json(data, points, outcome, a.constrained, options, a.folder);
+  if (!a.out.empty()) io::write_file_atomically(a.out, document.dump(2) + "\n");
+  if (format == "json") {
+    std::cout << document.dump(2) << '\n';
+    return 0;
+  }
+  print_fit_theory(data, points, outcome, form, a.constrained, options, a.folder);
   if (!a.out.empty()) std::cout << "# written to " << a.out << '\n';
   return 0;
 }

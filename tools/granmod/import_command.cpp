@@ -108,6 +108,23 @@ Moved moved(const Scene& before, const Scene& after) {
   return m;
 }
 
+// What setting springs from a contact dump found (spring_report_json), for people.
+void print_contacts(const ordered_json& c, std::size_t found) {
+  std::cout << "  contacts from " << c["file"].get<std::string>() << ": " << c["entries"].get<std::size_t>()
+            << " rows, " << c["touching"].get<std::size_t>() << " touching here ("
+            << c["not_touching"].get<std::size_t>() << " not, " << c["duplicates"].get<std::size_t>()
+            << " listed twice); granmod finds " << found << "; " << c["springs"].get<std::size_t>()
+            << " tangential springs set";
+  if (c["springs"].get<std::size_t>() > 0) {
+    std::cout << " (" << c["beyond_coulomb"].get<std::size_t>() << " above mu_f P)";
+  }
+  if (c["has_forces"].get<bool>()) {
+    std::cout << "; normal forces differ from granmod's Hertz law by at most "
+              << rounded(c["largest_normal_force_difference"].get<double>(), 3) << " of the mean";
+  }
+  std::cout << "\n";
+}
+
 template <class Model>
 int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& source, double tolerance,
                     const std::optional<double>& pressure, std::uint64_t max_steps, int threads,
@@ -173,22 +190,7 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
     std::cout << "imported " << scene.particles.size() << " spheres from " << a.file << " ("
               << source["format"].get<std::string>() << ", units " << source["units"].get<std::string>() << "), law "
               << Model::name << "\n";
-    if (source.contains("contacts")) {
-      const auto& c = source["contacts"];
-      std::cout << "  contacts from " << c["file"].get<std::string>() << ": " << c["entries"].get<std::size_t>()
-                << " rows, " << c["touching"].get<std::size_t>() << " touching here ("
-                << c["not_touching"].get<std::size_t>() << " not, " << c["duplicates"].get<std::size_t>()
-                << " listed twice); granmod finds " << as_read.contacts << "; " << c["springs"].get<std::size_t>()
-                << " tangential springs set";
-      if (c["springs"].get<std::size_t>() > 0) {
-        std::cout << " (" << c["beyond_coulomb"].get<std::size_t>() << " above mu_f P)";
-      }
-      if (c["has_forces"].get<bool>()) {
-        std::cout << "; normal forces differ from granmod's Hertz law by at most "
-                  << rounded(c["largest_normal_force_difference"].get<double>(), 3) << " of the mean";
-      }
-      std::cout << "\n";
-    }
+    if (source.contains("contacts")) print_contacts(source["contacts"], as_read.contacts);
     line("as read", as_read);
     if (!balanced) {
       std::cout << "  NOT in static balance under granmod's law (tolerance " << exact(tolerance) << ")"

@@ -140,6 +140,32 @@ void add_refit(std::vector<PredictPoint>& points, const PredictArguments& argume
 constexpr double largest_grid = 1e6;
 constexpr double smallest_pressure = 1e-6;  // Pa
 
+// Every Z and p0 of the grid checked before any is computed, and the grid's size.
+void check_grid(const std::vector<double>& coordinations, const std::vector<double>& pressures, double phi, double mu,
+                bool extrapolate) {
+  for (double z : coordinations) {
+    with_option("--z", [&] { PackingState::counting_every_particle(z, phi); });
+    if (!extrapolate && (z < fluctuation_z_min - 1e-9 || z > fluctuation_z_max + 1e-9)) {
+      throw UsageError("--z: " + exact(z) +
+                       " is outside [4, 22/3], the range the pair-fluctuation polynomials were "
+                       "fitted on; pass --extrapolate to use them there");
+    }
+  }
+  for (double p0 : pressures) {
+    with_option("--p0", [&] { mean_normal_force(PackingState::counting_every_particle(6.0, phi), 1.0, p0); });
+    // Hertz contacts need overlaps far below the radius: p0 well under the grains' modulus; and
+    // a micropascal, far below any granular experiment, keeps the arithmetic clear of underflow.
+    if (!(p0 >= smallest_pressure && p0 < mu)) {
+      throw UsageError("--p0: must be in [" + exact(smallest_pressure) + ", " + exact(mu) +
+                       ") Pa (up to the grains' shear modulus, --shear-modulus), got " + exact(p0));
+    }
+  }
+  if (static_cast<double>(coordinations.size()) * static_cast<double>(pressures.size()) > largest_grid) {
+    throw UsageError("--z x --p0: " + std::to_string(coordinations.size()) + " x " + std::to_string(pressures.size()) +
+                     " points, more than the " + exact(largest_grid) + " one run prints");
+  }
+}
+
 int run_predict(const PredictArguments& arguments) {
   // Parse and check everything before printing anything: bad input leaves stdout empty.
   const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
@@ -163,27 +189,7 @@ int run_predict(const PredictArguments& arguments) {
   const double rattlers = excludes_rattlers ? parse_number("--rattler-fraction", arguments.rattler_fraction) : 0.0;
   with_option("--phi", [&] { PackingState::counting_every_particle(6.0, phi); });
   with_option("--rattler-fraction", [&] { PackingState::excluding_rattlers(6.0, 0.5, rattlers); });
-  for (double z : coordinations) {
-    with_option("--z", [&] { PackingState::counting_every_particle(z, phi); });
-    if (!arguments.extrapolate && (z < fluctuation_z_min - 1e-9 || z > fluctuation_z_max + 1e-9)) {
-      throw UsageError("--z: " + exact(z) +
-                       " is outside [4, 22/3], the range the pair-fluctuation polynomials were "
-                       "fitted on; pass --extrapolate to use them there");
-    }
-  }
-  for (double p0 : pressures) {
-    with_option("--p0", [&] { mean_normal_force(request.packing, 1.0, p0); });
-    // Hertz contacts need overlaps far below the radius: p0 well under the grains' modulus; and
-    // a micropascal, far below any granular experiment, keeps the arithmetic clear of underflow.
-    if (!(p0 >= smallest_pressure && p0 < mu)) {
-      throw UsageError("--p0: must be in [" + exact(smallest_pressure) + ", " + exact(mu) +
-                       ") Pa (up to the grains' shear modulus, --shear-modulus), got " + exact(p0));
-    }
-  }
-  if (static_cast<double>(coordinations.size()) * static_cast<double>(pressures.size()) > largest_grid) {
-    throw UsageError("--z x --p0: " + std::to_string(coordinations.size()) + " x " + std::to_string(pressures.size()) +
-                     " points, more than the " + exact(largest_grid) + " one run prints");
-  }
+  check_grid(coordinations, pressures, phi, mu, arguments.extrapolate);
 
   std::vector<PredictPoint> points;
   for (double z : coordinations) {

@@ -30,7 +30,7 @@ struct ProbeArguments {
   std::string file;
   std::string mode = "volume";
   std::string strain;
-  std::string tolerance = "1e-4";
+  std::string tolerance = exact(ProbeOptions{}.unbalanced_tolerance);
   std::string threads = "1";
   std::string max_steps = "2e6";
   bool central = false;

@@ -14,23 +14,17 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <numbers>
-#include <sstream>
 #include <thread>
-#include <tuple>
 
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "granmod/dem/ladder.hpp"
 #include "granmod/dem/packing_file.hpp"
-#include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/theory/errors.hpp"
-#include "pack_run.hpp"
 #include "preparation_cli.hpp"
-#include "preparation_progress.hpp"
+#include "sweep_point.hpp"
 #include "sweep_tables.hpp"
 
 namespace granmod::cli {
@@ -48,7 +42,7 @@ struct SweepArguments {
   std::string seeds;
   std::string threads = "1";
   std::string jobs = "1";
-  std::string tolerance = "1e-4";
+  std::string tolerance = exact(ProbeOptions{}.unbalanced_tolerance);
   std::string out;
   bool no_ladder = false;
   bool keep_packings = false;
@@ -70,162 +64,12 @@ Grid preset(const std::string& scale) {
   return {1000, {0.0, 0.1, 0.3, 1.0}, {1e5, 1e6}, {1, 2}, "gas"};
 }
 
-struct PointKey {
-  double friction;
-  double pressure;
-  std::uint64_t seed;
-  std::string name() const {
-    return "mu_" + exact(friction) + "_p0_" + exact(pressure) + "_seed_" + std::to_string(seed);
-  }
-};
-
 // What makes two points comparable: a finished point made with other settings is not reused.
 // (Points from the gas carry no protocol, as before there was a choice.)
 ordered_json settings_json(std::size_t particles, double tolerance, bool ladder, bool load) {
   ordered_json settings = {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
   if (load) settings["protocol"] = "load";
   return settings;
-}
-
-double ratio(double measured, double predicted) { return measured / predicted; }
-
-// Where a point's packing starts: the gas, or (--protocol load) the packing of the point below
-// it in p0 of the same mu_prep and seed.
-struct PointStart {
-  const Scene* packing = nullptr;
-  double pressure = 0.0;  // Pa, that packing's p0
-  std::string file;       // and its file
-  std::string name() const { return packing ? "from p0 " + exact(pressure) + " Pa" : "gas"; }
-};
-
-// A point's preparation: the library's defaults but for what the grid sets.
-PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads) {
-  PreparationOptions preparation;
-  preparation.particles = particles;
-  preparation.pressure = key.pressure;
-  preparation.preparation_friction = key.friction;
-  preparation.seed = key.seed;
-  preparation.threads = threads;
-  return preparation;
-}
-
-ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
-                           const std::string& packing_path, bool show_progress, const PointStart& from) {
-  const auto start = std::chrono::steady_clock::now();
-  PreparationOptions preparation = point_preparation(key, particles, threads);
-  if (from.packing) {
-    preparation.start = *from.packing;
-    preparation.start_source = from.file;
-  }
-  const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
-  if (show_progress) std::cerr << '\n';
-  if (!packing_path.empty()) {
-    write_packing(packing_path, measure_scene(packing.scene),
-                  ordered_json{{"command", "sweep"},
-                               {"point", key.name()},
-                               {"protocol", from.name()},
-                               {"converged", packing.converged},
-                               {"parameters", preparation_parameters_json(preparation)}}
-                      .dump());
-  }
-  const double preparation_seconds = seconds_since(start);
-
-  const PackingTheory theory = packing_theory(packing.scene);
-  ProbeOptions probe;
-  probe.unbalanced_tolerance = tolerance;
-  probe.threads = threads;
-  const auto probe_start = std::chrono::steady_clock::now();
-  const ProbeResult volume = run_probe(packing.scene, probe);
-  probe.mode = ProbeMode::shear;
-  const ProbeResult shear = run_probe(packing.scene, probe);
-  const double probe_seconds = seconds_since(probe_start);
-
-  const Measurement& m = theory.measurement;
-  const double theta = volume.modulus, g = shear.modulus;
-  const auto& as = theory.exponential.average_strain;
-  const auto& fl_exp = theory.exponential.fluctuation;
-  const auto& fl_measured = theory.measured.fluctuation;
-  // The paper's normalisation, phi K_N / (pi d), with the exponential <K_N> and the phi that
-  // goes with Z* (SPEC 3): the theory curves are then functions of Z alone.
-  const double diameter = packing.scene.material.elastic.diameter();
-  const double scale = m.solid_fraction * (1 - m.coordination.rattler_fraction) * theory.exponential.normal_stiffness /
-                       (std::numbers::pi * diameter);
-  ordered_json row = {
-      {"mu_prep", key.friction},
-      {"p0", key.pressure},
-      {"seed", key.seed},
-      {"n", particles},
-      {"converged", packing.converged && volume.forward.converged && volume.backward.converged &&
-                        shear.forward.converged && shear.backward.converged},
-      {"phi", m.solid_fraction},
-      {"Z", m.coordination.z},
-      {"Z_star", m.coordination.z_star},
-      {"rattler_fraction", m.coordination.rattler_fraction},
-      {"pressure", m.pressure},
-      {"theta", theta},
-      {"g", g},
-      {"theta_as", as.bulk},
-      {"g_as", as.shear},
-      {"theta_fl_exp", fl_exp.bulk},
-      {"g_fl_exp", fl_exp.shear},
-      {"theta_fl_measured", fl_measured.bulk},
-      {"g_fl_measured", fl_measured.shear},
-      {"theta_over_as", ratio(theta, as.bulk)},
-      {"g_over_as", ratio(g, as.shear)},
-      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)},
-      {"g_over_fl_exp", ratio(g, fl_exp.shear)},
-      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)},
-      {"g_over_fl_measured", ratio(g, fl_measured.shear)},
-      {"modulus_scale", scale},
-      {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
-      {"sample_stiffness_factor", theory.sample_stiffness_factor},
-      {"fitted_family", theory.fitted_family},
-      {"zeta_volume", volume.irreversibility.zeta.mean_ratio},
-      {"zeta_volume_sums", volume.irreversibility.zeta.ratio_of_sums},
-      {"chi_volume", volume.irreversibility.chi.mean_ratio},
-      {"chi_volume_sums", volume.irreversibility.chi.ratio_of_sums},
-      {"zeta_shear", shear.irreversibility.zeta.mean_ratio},
-      {"zeta_shear_sums", shear.irreversibility.zeta.ratio_of_sums},
-      {"chi_shear", shear.irreversibility.chi.mean_ratio},
-      {"chi_shear_sums", shear.irreversibility.chi.ratio_of_sums},
-      {"gained_volume", volume.irreversibility.gained},
-      {"lost_volume", volume.irreversibility.lost},
-      {"gained_shear", shear.irreversibility.gained},
-      {"lost_shear", shear.irreversibility.lost},
-      {"strain_volume", volume.strain},
-      {"strain_shear", shear.strain},
-      {"protocol", from.name()},
-      {"preparation_steps", packing.steps},
-      {"preparation_seconds", preparation_seconds},
-      {"probe_seconds", probe_seconds}};
-  ordered_json rungs = ordered_json::array();
-  double ladder_seconds = 0.0;
-  if (with_ladder) {
-    const auto ladder_start = std::chrono::steady_clock::now();
-    LadderOptions options;
-    options.probe.unbalanced_tolerance = tolerance;
-    options.probe.threads = threads;
-    options.linear.threads = threads;
-    try {
-      const Ladder ladder = run_ladder(packing.scene, options);
-      for (const auto& r : ladder.rungs) {
-        rungs.push_back({{"model", r.model},
-                         {"bulk", r.bulk},
-                         {"shear", r.shear},
-                         {"seconds", r.seconds},
-                         {"bulk_error", r.bulk_error},
-                         {"shear_error", r.shear_error}});
-        if (!r.failure.empty()) row["ladder_error"] = r.failure;
-      }
-    } catch (const granmod::InvalidArgument& error) {
-      // A ladder that cannot run at all (no contacts between non-rattlers, say) leaves the point standing.
-      row["ladder_error"] = error.what();
-    }
-    ladder_seconds = seconds_since(ladder_start);
-  }
-  row["ladder_seconds"] = ladder_seconds;
-  row["point_seconds"] = seconds_since(start);
-  return {{"row", row}, {"ladder", rungs}};
 }
 
 // A finished point file, checked against this sweep's settings (never mixed with others).
@@ -261,82 +105,141 @@ std::vector<double> values_or(const std::string& option, const std::string& text
   return values;
 }
 
-int run_sweep(const SweepArguments& a) {
-  const std::string scale = parse_choice("--scale", a.scale, {"small", "paper"});
-  const Grid grid = preset(scale);
-  const std::size_t particles =
-      a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 0, 9007199254740992.0);
-  const auto frictions = values_or("--mu-prep", a.frictions, grid.frictions);
-  const auto pressures = values_or("--p0", a.pressures, grid.pressures);
-  const auto seeds = values_or("--seeds", a.seeds, grid.seeds);
-  for (double s : seeds)
+// What a sweep is asked for, read and checked before any work.
+struct SweepPlan {
+  std::string scale;
+  std::size_t particles;
+  std::vector<double> frictions, pressures, seeds;
+  int jobs, threads;
+  double tolerance;
+  bool with_ladder, load, keep_packings, show_progress;
+  std::filesystem::path out;
+};
+
+SweepPlan plan_sweep(const SweepArguments& a) {
+  SweepPlan plan;
+  plan.scale = parse_choice("--scale", a.scale, {"small", "paper"});
+  const Grid grid = preset(plan.scale);
+  plan.particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 0, 9007199254740992.0);
+  plan.frictions = values_or("--mu-prep", a.frictions, grid.frictions);
+  plan.pressures = values_or("--p0", a.pressures, grid.pressures);
+  plan.seeds = values_or("--seeds", a.seeds, grid.seeds);
+  for (double s : plan.seeds)
     if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
       throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
-  const int jobs = parse_thread_count("--jobs", a.jobs);
-  int threads = parse_thread_count("--threads", a.threads);
+  plan.jobs = parse_thread_count("--jobs", a.jobs);
+  plan.threads = parse_thread_count("--threads", a.threads);
   if (const int processors = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      jobs * threads > processors) {
-    threads = std::max(1, processors / jobs);
-    std::cerr << "granmod sweep: --jobs " << jobs << " x --threads would oversubscribe this machine's " << processors
-              << " processors: " << threads << " thread" << (threads > 1 ? "s" : "") << " per point\n";
+      plan.jobs * plan.threads > processors) {
+    plan.threads = std::max(1, processors / plan.jobs);
+    std::cerr << "granmod sweep: --jobs " << plan.jobs << " x --threads would oversubscribe this machine's "
+              << processors << " processors: " << plan.threads << " thread" << (plan.threads > 1 ? "s" : "")
+              << " per point\n";
   }
   // Every point's preparation checked before any work, as `pack` checks its own.
-  for (double mu : frictions)
-    for (double p : pressures) {
-      validate_preparation(point_preparation({mu, p, 0}, particles, threads), [](const std::string& option) {
+  for (double mu : plan.frictions)
+    for (double p : plan.pressures) {
+      validate_preparation(point_preparation({mu, p, 0}, plan.particles, plan.threads), [](const std::string& option) {
         return option == "seed" ? std::string("--seeds") : preparation_flag(option);
       });
     }
-  const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
+  plan.tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
-  const bool with_ladder = !a.no_ladder;
-  const bool load =
-      parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";
+  plan.out = a.out;
+  plan.with_ladder = !a.no_ladder;
+  plan.load = parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";
+  // Loading further needs the packing below each point, after a kill too.
+  plan.keep_packings = a.keep_packings || plan.load;
+  plan.show_progress = !a.quiet && isatty(STDERR_FILENO);
+  return plan;
+}
 
-  const fs::path out(a.out);
-  const fs::path points_dir = out / "points";
+// The units of work over `keys`: one point each, or with --protocol load one chain per mu_prep
+// and seed, in rising p0, each point loaded from the packing of the one before it.
+std::vector<std::vector<std::size_t>> work_units(const std::vector<PointKey>& keys, const SweepPlan& plan) {
+  std::vector<std::vector<std::size_t>> units;
+  if (!plan.load) {
+    for (std::size_t k = 0; k < keys.size(); ++k) units.push_back({k});
+    return units;
+  }
+  for (double mu : plan.frictions)
+    for (double s : plan.seeds) {
+      std::vector<std::size_t> chain;
+      for (std::size_t k = 0; k < keys.size(); ++k)
+        if (keys[k].friction == mu && keys[k].seed == static_cast<std::uint64_t>(s)) chain.push_back(k);
+      std::sort(chain.begin(), chain.end(),
+                [&](std::size_t x, std::size_t y) { return keys[x].pressure < keys[y].pressure; });
+      units.push_back(chain);
+    }
+  return units;
+}
+
+// The folder's points: the tables rebuilt from all of them, the manifest told which, and the
+// summary line; status 1 if any point missed its tolerances.
+int finish_sweep(const SweepPlan& plan, const fs::path& points_dir, const ordered_json& settings,
+                 ordered_json& manifest, std::size_t grid_points, std::size_t reused) {
+  // The tables hold every point of the folder, this call's grid and any other (several calls on
+  // parts of a grid, side by side, make one table).
+  const std::vector<ordered_json> points = folder_points(points_dir, settings);
+  write_tables(plan.out, points);
+  ordered_json names = ordered_json::array();
+  for (const auto& p : points) {
+    const auto& r = p["row"];
+    names.push_back(PointKey{r["mu_prep"].get<double>(), r["p0"].get<double>(), r["seed"].get<std::uint64_t>()}.name());
+  }
+  std::sort(names.begin(), names.end());
+  manifest["points_in_tables"] = names;
+  io::write_file_atomically((plan.out / "sweep.json").string(), manifest.dump(2) + "\n");
+  std::cout << "sweep: " << grid_points << " points (" << reused << " already done); the tables in "
+            << plan.out.string() << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold " << points.size()
+            << " points\n";
+  bool converged = true;
+  for (const auto& p : points) converged = converged && p["row"]["converged"].get<bool>();
+  if (!converged) {
+    std::cerr << "granmod sweep: some points did not reach the tolerances (column 'converged')\n";
+    return 1;
+  }
+  return 0;
+}
+
+// OUT/points (and OUT/packings where they are kept), without what a killed sweep left half
+// written.
+fs::path make_folders(const SweepPlan& plan) {
+  const fs::path points_dir = plan.out / "points";
   std::error_code error;
   fs::create_directories(points_dir, error);
   if (error) throw UsageError("--out: cannot create " + points_dir.string() + ": " + error.message());
-  // Loading further needs the packing below each point, after a kill too.
-  const bool keep_packings = a.keep_packings || load;
-  if (keep_packings) fs::create_directories(out / "packings");
+  if (plan.keep_packings) fs::create_directories(plan.out / "packings");
   // A killed sweep may leave a temporary point file behind; it was never a point.
   for (const auto& entry : fs::directory_iterator(points_dir)) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
   }
-  const ordered_json settings = settings_json(particles, tolerance, with_ladder, load);
-  ordered_json manifest = {{"scale", scale},       {"settings", settings}, {"protocol", load ? "load" : "gas"},
-                           {"mu_prep", frictions}, {"p0", pressures},      {"seeds", seeds},
-                           {"threads", threads},   {"jobs", jobs},         {"granmod_version", GRANMOD_VERSION}};
+  return points_dir;
+}
+
+int run_sweep(const SweepArguments& a) {
+  const SweepPlan plan = plan_sweep(a);
+  const fs::path& out = plan.out;
+  const fs::path points_dir = make_folders(plan);
+  const ordered_json settings = settings_json(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
+  ordered_json manifest = {
+      {"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
+      {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
+      {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
   io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
   write_theory_curve(out);
 
   std::vector<PointKey> keys;
-  for (double mu : frictions)
-    for (double p : pressures)
-      for (double s : seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
-  // The units of work: one point each, or with --protocol load one chain per mu_prep and seed,
-  // in rising p0, each point loaded from the packing of the one before it.
-  std::vector<std::vector<std::size_t>> units;
-  if (load) {
-    for (double mu : frictions)
-      for (double s : seeds) {
-        std::vector<std::size_t> chain;
-        for (std::size_t k = 0; k < keys.size(); ++k)
-          if (keys[k].friction == mu && keys[k].seed == static_cast<std::uint64_t>(s)) chain.push_back(k);
-        std::sort(chain.begin(), chain.end(),
-                  [&](std::size_t x, std::size_t y) { return keys[x].pressure < keys[y].pressure; });
-        units.push_back(chain);
-      }
-  } else {
-    for (std::size_t k = 0; k < keys.size(); ++k) units.push_back({k});
-  }
+  for (double mu : plan.frictions)
+    for (double p : plan.pressures)
+      for (double s : plan.seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
+  const auto units = work_units(keys, plan);
   auto point_file = [&](std::size_t k) { return points_dir / (keys[k].name() + ".json"); };
   auto packing_file = [&](std::size_t k) { return out / "packings" / (keys[k].name() + ".json"); };
   // A finished point is reused; loading further also needs its packing (else it is made again).
-  auto finished = [&](std::size_t k) { return fs::exists(point_file(k)) && (!load || fs::exists(packing_file(k))); };
-  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  auto finished = [&](std::size_t k) {
+    return fs::exists(point_file(k)) && (!plan.load || fs::exists(packing_file(k)));
+  };
   std::size_t reused = 0, pending = 0;
   for (std::size_t k = 0; k < keys.size(); ++k) {
     if (finished(k)) {
@@ -353,23 +256,23 @@ int run_sweep(const SweepArguments& a) {
   std::size_t done = 0;
   std::exception_ptr failure;
   const auto sweep_start = std::chrono::steady_clock::now();
-  const bool point_progress = show_progress && jobs == 1;  // one preparation's progress line at a time
+  const bool point_progress = plan.show_progress && plan.jobs == 1;  // one preparation's progress line at a time
   auto compute = [&](std::size_t k, const PointStart& from) {
     const PointKey& key = keys[k];
     if (point_progress) {
       std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
                 << exact(key.pressure) << " Pa, seed " << key.seed << (from.packing ? ", " + from.name() : "") << '\n';
     }
-    const std::string packing_path = keep_packings ? packing_file(k).string() : "";
-    ordered_json point =
-        compute_point(key, particles, tolerance, with_ladder, threads, packing_path, point_progress, from);
+    const std::string packing_path = plan.keep_packings ? packing_file(k).string() : "";
+    ordered_json point = compute_point(key, plan.particles, plan.tolerance, plan.with_ladder, plan.threads,
+                                       packing_path, point_progress, from);
     point["settings"] = settings;
     point["granmod_version"] = GRANMOD_VERSION;
     io::write_file_atomically(point_file(k).string(), point.dump(1) + "\n");
     const std::lock_guard<std::mutex> lock(shared);
     write_tables(out, folder_points(points_dir, settings));
     ++done;
-    if (show_progress) {
+    if (plan.show_progress) {
       const double elapsed = seconds_since(sweep_start);
       std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4)
                 << " s; " << done << " of " << pending << " points, " << rounded(elapsed, 4) << " s, about "
@@ -391,7 +294,7 @@ int run_sweep(const SweepArguments& a) {
         PointStart from;
         for (const std::size_t k : units[u]) {
           if (!finished(k)) compute(k, from);
-          if (load) {
+          if (plan.load) {
             below = read_packing(packing_file(k).string()).scene;
             from = {&below, keys[k].pressure, packing_file(k).string()};
           }
@@ -403,35 +306,12 @@ int run_sweep(const SweepArguments& a) {
       }
     }
   };
-  if (jobs == 1) {
-    work();
-  } else {
-    std::vector<std::thread> workers;
-    for (int j = 0; j < jobs; ++j) workers.emplace_back(work);
-    for (auto& w : workers) w.join();
-  }
+  std::vector<std::thread> workers;
+  for (int j = 1; j < plan.jobs; ++j) workers.emplace_back(work);
+  work();
+  for (auto& w : workers) w.join();
   if (failure) std::rethrow_exception(failure);
-  // The tables hold every point of the folder, this call's grid and any other (several calls on
-  // parts of a grid, side by side, make one table).
-  const std::vector<ordered_json> points = folder_points(points_dir, settings);
-  write_tables(out, points);
-  ordered_json names = ordered_json::array();
-  for (const auto& p : points) {
-    const auto& r = p["row"];
-    names.push_back(PointKey{r["mu_prep"].get<double>(), r["p0"].get<double>(), r["seed"].get<std::uint64_t>()}.name());
-  }
-  std::sort(names.begin(), names.end());
-  manifest["points_in_tables"] = names;
-  io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
-  std::cout << "sweep: " << keys.size() << " points (" << reused << " already done); the tables in " << out.string()
-            << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold " << points.size() << " points\n";
-  bool converged = true;
-  for (const auto& p : points) converged = converged && p["row"]["converged"].get<bool>();
-  if (!converged) {
-    std::cerr << "granmod sweep: some points did not reach the tolerances (column 'converged')\n";
-    return 1;
-  }
-  return 0;
+  return finish_sweep(plan, points_dir, settings, manifest, keys.size(), reused);
 }
 
 }  // namespace

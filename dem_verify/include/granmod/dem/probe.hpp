@@ -23,7 +23,10 @@ struct ProbeOptions {
   /// (eps_12 = eps_21 = g/2). Unset: the size that changes the stress by about 1 % of p,
   /// estimated from the affine moduli of the contact network.
   std::optional<double> strain;
-  double unbalanced_tolerance = 1e-4;  // relaxation: backbone force and torque / mean force
+  /// Relaxation: backbone force and torque / mean force. 1e-5 because zeta and chi are
+  /// relaxation residue at 1e-4 (3-5 times their value at 1e-6, within a few % at 1e-5) while
+  /// the moduli are settled to 0.1 % at either (bench/README.md, "The probe's own convergence").
+  double unbalanced_tolerance = 1e-5;
   std::uint64_t max_steps_per_stage = 2'000'000;
   int threads = 1;
   bool central_difference = false;  // also relax -strain from R: removes the Hertz curvature

@@ -1,0 +1,166 @@
+#include "sweep_point.hpp"
+
+#include <chrono>
+#include <iostream>
+#include <numbers>
+
+#include "granmod/dem/ladder.hpp"
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/prepare.hpp"
+#include "granmod/dem/probe.hpp"
+#include "granmod/theory/errors.hpp"
+#include "pack_run.hpp"
+#include "preparation_progress.hpp"
+
+namespace granmod::cli {
+
+using nlohmann::ordered_json;
+using namespace granmod::dem;
+
+PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads) {
+  PreparationOptions preparation;
+  preparation.particles = particles;
+  preparation.pressure = key.pressure;
+  preparation.preparation_friction = key.friction;
+  preparation.seed = key.seed;
+  preparation.threads = threads;
+  return preparation;
+}
+
+namespace {
+
+double ratio(double measured, double predicted) { return measured / predicted; }
+
+// The point's row of sweep.csv: its packing, its probes and the theory for its own Z*, phi and p.
+ordered_json point_row(const PointKey& key, std::size_t particles, double diameter, const PackingTheory& theory,
+                       const ProbeResult& volume, const ProbeResult& shear) {
+  const Measurement& m = theory.measurement;
+  const double theta = volume.modulus, g = shear.modulus;
+  const auto& as = theory.exponential.average_strain;
+  const auto& fl_exp = theory.exponential.fluctuation;
+  const auto& fl_measured = theory.measured.fluctuation;
+  // The paper's normalisation, phi K_N / (pi d), with the exponential <K_N> and the phi that
+  // goes with Z* (SPEC 3): the theory curves are then functions of Z alone.
+  const double scale = m.solid_fraction * (1 - m.coordination.rattler_fraction) * theory.exponential.normal_stiffness /
+                       (std::numbers::pi * diameter);
+  ordered_json row = {
+      {"mu_prep", key.friction},
+      {"p0", key.pressure},
+      {"seed", key.seed},
+      {"n", particles},
+      {"converged",
+       volume.forward.converged && volume.backward.converged && shear.forward.converged && shear.backward.converged},
+      {"phi", m.solid_fraction},
+      {"Z", m.coordination.z},
+      {"Z_star", m.coordination.z_star},
+      {"rattler_fraction", m.coordination.rattler_fraction},
+      {"pressure", m.pressure},
+      {"theta", theta},
+      {"g", g},
+      {"theta_as", as.bulk},
+      {"g_as", as.shear},
+      {"theta_fl_exp", fl_exp.bulk},
+      {"g_fl_exp", fl_exp.shear},
+      {"theta_fl_measured", fl_measured.bulk},
+      {"g_fl_measured", fl_measured.shear},
+      {"theta_over_as", ratio(theta, as.bulk)},
+      {"g_over_as", ratio(g, as.shear)},
+      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)},
+      {"g_over_fl_exp", ratio(g, fl_exp.shear)},
+      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)},
+      {"g_over_fl_measured", ratio(g, fl_measured.shear)},
+      {"modulus_scale", scale},
+      {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
+      {"sample_stiffness_factor", theory.sample_stiffness_factor},
+      {"fitted_family", theory.fitted_family},
+      {"zeta_volume", volume.irreversibility.zeta.mean_ratio},
+      {"zeta_volume_sums", volume.irreversibility.zeta.ratio_of_sums},
+      {"chi_volume", volume.irreversibility.chi.mean_ratio},
+      {"chi_volume_sums", volume.irreversibility.chi.ratio_of_sums},
+      {"zeta_shear", shear.irreversibility.zeta.mean_ratio},
+      {"zeta_shear_sums", shear.irreversibility.zeta.ratio_of_sums},
+      {"chi_shear", shear.irreversibility.chi.mean_ratio},
+      {"chi_shear_sums", shear.irreversibility.chi.ratio_of_sums},
+      {"gained_volume", volume.irreversibility.gained},
+      {"lost_volume", volume.irreversibility.lost},
+      {"gained_shear", shear.irreversibility.gained},
+      {"lost_shear", shear.irreversibility.lost},
+      {"strain_volume", volume.strain},
+      {"strain_shear", shear.strain}};
+  return row;
+}
+
+// The ladder's rungs as the point file keeps them; a ladder that cannot run at all (no contacts
+// between non-rattlers, say) leaves the point standing, with its error in the row.
+ordered_json ladder_rungs(const Scene& scene, double tolerance, int threads, ordered_json& row) {
+  ordered_json rungs = ordered_json::array();
+  LadderOptions options;
+  options.probe.unbalanced_tolerance = tolerance;
+  options.probe.threads = threads;
+  options.linear.threads = threads;
+  try {
+    const Ladder ladder = run_ladder(scene, options);
+    for (const auto& r : ladder.rungs) {
+      rungs.push_back({{"model", r.model},
+                       {"bulk", r.bulk},
+                       {"shear", r.shear},
+                       {"seconds", r.seconds},
+                       {"bulk_error", r.bulk_error},
+                       {"shear_error", r.shear_error}});
+      if (!r.failure.empty()) row["ladder_error"] = r.failure;
+    }
+  } catch (const granmod::InvalidArgument& error) {
+    row["ladder_error"] = error.what();
+  }
+  return rungs;
+}
+
+}  // namespace
+
+ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
+                           const std::string& packing_path, bool show_progress, const PointStart& from) {
+  const auto start = std::chrono::steady_clock::now();
+  PreparationOptions preparation = point_preparation(key, particles, threads);
+  if (from.packing) {
+    preparation.start = *from.packing;
+    preparation.start_source = from.file;
+  }
+  const PreparationResult packing = prepare_packing(preparation, preparation_progress(show_progress, "  "));
+  if (show_progress) std::cerr << '\n';
+  if (!packing_path.empty()) {
+    write_packing(packing_path, measure_scene(packing.scene),
+                  ordered_json{{"command", "sweep"},
+                               {"point", key.name()},
+                               {"protocol", from.name()},
+                               {"converged", packing.converged},
+                               {"parameters", preparation_parameters_json(preparation)}}
+                      .dump());
+  }
+  const double preparation_seconds = seconds_since(start);
+
+  ProbeOptions probe;
+  probe.unbalanced_tolerance = tolerance;
+  probe.threads = threads;
+  const auto probe_start = std::chrono::steady_clock::now();
+  const ProbeResult volume = run_probe(packing.scene, probe);
+  probe.mode = ProbeMode::shear;
+  const ProbeResult shear = run_probe(packing.scene, probe);
+  const double probe_seconds = seconds_since(probe_start);
+
+  ordered_json row = point_row(key, particles, packing.scene.material.elastic.diameter(), packing_theory(packing.scene),
+                               volume, shear);
+  row["converged"] = packing.converged && row["converged"].get<bool>();
+  row["protocol"] = from.name();
+  row["preparation_steps"] = packing.steps;
+  row["preparation_seconds"] = preparation_seconds;
+  row["probe_seconds"] = probe_seconds;
+  ordered_json rungs = ordered_json::array();
+  const auto ladder_start = std::chrono::steady_clock::now();
+  if (with_ladder) rungs = ladder_rungs(packing.scene, tolerance, threads, row);
+  row["ladder_seconds"] = with_ladder ? seconds_since(ladder_start) : 0.0;
+  row["point_seconds"] = seconds_since(start);
+  return {{"row", row}, {"ladder", rungs}};
+}
+
+}  // namespace granmod::cli

@@ -1,0 +1,41 @@
+#pragma once
+// One point of `granmod sweep`: its packing (from the gas, or loaded from the packing below it),
+// its volume and shear probes, the theory for its own Z*, phi and p, and the ladder.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_support.hpp"
+#include "granmod/dem/preparation_options.hpp"
+#include "granmod/dem/scene.hpp"
+
+namespace granmod::cli {
+
+struct PointKey {
+  double friction;
+  double pressure;
+  std::uint64_t seed;
+  std::string name() const {
+    return "mu_" + exact(friction) + "_p0_" + exact(pressure) + "_seed_" + std::to_string(seed);
+  }
+};
+
+// Where a point's packing starts: the gas, or (--protocol load) the packing of the point below
+// it in p0 of the same mu_prep and seed.
+struct PointStart {
+  const dem::Scene* packing = nullptr;
+  double pressure = 0.0;  // Pa, that packing's p0
+  std::string file;       // and its file
+  std::string name() const { return packing ? "from p0 " + exact(pressure) + " Pa" : "gas"; }
+};
+
+/// A point's preparation: the library's defaults but for what the grid sets.
+dem::PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads);
+
+/// The point as its file keeps it: {"row": the row of sweep.csv, "ladder": the rungs}. Writes
+/// the packing to `packing_path` unless it is empty.
+nlohmann::ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder,
+                                     int threads, const std::string& packing_path, bool show_progress,
+                                     const PointStart& from);
+
+}  // namespace granmod::cli

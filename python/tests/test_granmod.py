@@ -343,6 +343,8 @@ def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
     (dict(mu_prep=0.3, n=5), "n: must be in [14"),
     (dict(mu_prep=0.3, phi0=0.6), "phi0"),
     (dict(mu_prep=0.3, threads=0), "threads"),
+    (dict(mu_prep=0.3, unbalanced_tolerance=1.0), "unbalanced_tolerance: must be in (0, 1)"),
+    (dict(mu_prep=0.3, max_steps=0.5), "max_steps"),
 ])
 def test_pack_refuses_bad_keywords(tmp_path, keywords, message):
     with pytest.raises(ValueError) as error:

@@ -127,6 +127,9 @@ overlap	probe $w/overlapping.json
 --mu-prep	sweep --mu-prep -1 --out $w/sweep
 --p0	sweep --p0 1e5,1e5 --out $w/sweep
 --seeds	sweep --seeds 1.5 --out $w/sweep
+--p0	sweep --p0 1e9 --out $w/sweep
+--n	sweep --n 5 --out $w/sweep
+--unbalanced-tolerance	pack --n 40 --p0 1e5 --mu-prep 0 --unbalanced-tolerance 1 --out $w/out.json
 --scale	sweep --scale huge --out $w/sweep
 --friction	import $w/table.txt --cell 1,1,1 --out $w/out.json
 --cell	import $w/table.txt --friction 0 --out $w/out.json

@@ -4,8 +4,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <numbers>
+#include <string>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -103,6 +105,52 @@ TEST_CASE("bad packing files and options are refused", "[dem][file]") {
   options.preparation_friction = 0.3;
   options.pressure = 1.01 * largest_preparation_pressure(options);
   CHECK_THROWS_WITH(prepare_packing(options), Catch::Contains("blow-up limit"));
+}
+
+TEST_CASE("a preparation's options are checked in one place, each refusal naming the option and its range", "[dem]") {
+  // Each option just outside its documented range, and just inside.
+  auto refused_option = [](const std::function<void(PreparationOptions&)>& edit) {
+    PreparationOptions options;
+    edit(options);
+    try {
+      validate_preparation_options(options);
+    } catch (const PreparationOptionError& error) {
+      CHECK(std::string(error.what()) == error.option + ": " + error.requirement + ", got " + error.value);
+      return error.option;
+    }
+    return std::string("accepted");
+  };
+  CHECK(refused_option([](PreparationOptions&) {}) == "accepted");
+  CHECK(refused_option([](PreparationOptions& o) { o.particles = smallest_packing - 1; }) == "n");
+  CHECK(refused_option([](PreparationOptions& o) { o.particles = smallest_packing; }) == "accepted");
+  CHECK(refused_option([](PreparationOptions& o) { o.particles = 100'000'001; }) == "n");
+  CHECK(refused_option([](PreparationOptions& o) { o.pressure = 0; }) == "p0");
+  CHECK(refused_option([](PreparationOptions& o) { o.pressure = std::nan(""); }) == "p0");
+  CHECK(refused_option([](PreparationOptions& o) { o.pressure = largest_preparation_pressure(o); }) == "accepted");
+  CHECK(refused_option([](PreparationOptions& o) { o.pressure = 1.0001 * largest_preparation_pressure(o); }) == "p0");
+  CHECK(refused_option([](PreparationOptions& o) { o.preparation_friction = -1e-9; }) == "mu_prep");
+  CHECK(refused_option([](PreparationOptions& o) { o.preparation_friction = 100; }) == "accepted");
+  CHECK(refused_option([](PreparationOptions& o) { o.preparation_friction = 101; }) == "mu_prep");
+  CHECK(refused_option([](PreparationOptions& o) { o.initial_solid_fraction = 0.45; }) == "phi0");
+  CHECK(refused_option([](PreparationOptions& o) { o.threads = 0; }) == "threads");
+  CHECK(refused_option([](PreparationOptions& o) { o.tolerances.pressure = 1; }) == "pressure_tolerance");
+  CHECK(refused_option([](PreparationOptions& o) { o.tolerances.deviatoric = 0; }) == "deviatoric_tolerance");
+  CHECK(refused_option([](PreparationOptions& o) { o.tolerances.unbalanced = -1e-4; }) == "unbalanced_tolerance");
+  CHECK(refused_option([](PreparationOptions& o) { o.max_steps = 0; }) == "max_steps");
+  CHECK(refused_option([](PreparationOptions& o) { o.stress_controlled_stretch = 0; }) == "stress_controlled_stretch");
+  CHECK(refused_option([](PreparationOptions& o) { o.max_servo_iterations = 0; }) == "max_servo_iterations");
+  CHECK(refused_option([](PreparationOptions& o) { o.fire_max_step_fraction = 0; }) == "fire_max_step_fraction");
+  // A packing to start from takes the place of the gas: phi0 is not its business.
+  PreparationOptions loaded;
+  loaded.start = random_gas(20, loaded.radius, 0.2, 1);
+  loaded.particles = 20;
+  loaded.initial_solid_fraction = 0.9;
+  CHECK_NOTHROW(validate_preparation_options(loaded));
+  loaded.particles = 21;
+  CHECK_THROWS_WITH(validate_preparation_options(loaded), Catch::Contains("has 20 particles, not 21"));
+  // The range shown is the one accepted, rounded down.
+  const PreparationOptions defaults;
+  CHECK(preparation_pressure_range(defaults) == "(0, 4.128e+07]");
 }
 
 TEST_CASE("the largest preparation pressure is where the mean Hertz overlap is a quarter of the blow-up limit",

@@ -101,6 +101,14 @@ std::size_t parse_whole_number(const std::string& option, const std::string& tex
   return static_cast<std::size_t>(value);
 }
 
+std::size_t parse_count(const std::string& option, const std::string& text) {
+  const double value = parse_number(option, text);
+  if (value != std::floor(value) || value < 0 || value > 9007199254740992.0) {
+    throw UsageError(option + ": must be a whole number, got " + quoted(text));
+  }
+  return static_cast<std::size_t>(value);
+}
+
 double parse_in_open_interval(const std::string& option, const std::string& text, double low, double high,
                               const std::string& range_text) {
   const double value = parse_number(option, text);

@@ -26,6 +26,9 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
 
 /// A whole number in [low, high], or UsageError naming `option` and the range.
 std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high);
+/// A whole number >= 0 whose range someone else checks (the library's option validation), or
+/// UsageError naming `option`.
+std::size_t parse_count(const std::string& option, const std::string& text);
 
 /// A thread count in [1, 1024], capped at the machine's processors with a warning on stderr
 /// (more threads than processors only wait for each other; results do not depend on the count).

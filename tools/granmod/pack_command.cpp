@@ -65,7 +65,7 @@ int run_pack(const PackArguments& a) {
   // Read here, checked once where the library checks every preparation (validate_preparation).
   constexpr double largest_whole = 9007199254740992.0;  // 2^53: every whole double below is exact
   PreparationOptions options;
-  options.particles = parse_whole_number("--n", a.particles, 0, largest_whole);
+  options.particles = parse_count("--n", a.particles);
   options.pressure = parse_number("--p0", a.pressure);
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
@@ -75,7 +75,7 @@ int run_pack(const PackArguments& a) {
   options.tolerances.pressure = parse_number("--pressure-tolerance", a.pressure_tolerance);
   options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);
   options.tolerances.unbalanced = parse_number("--unbalanced-tolerance", a.unbalanced_tolerance);
-  options.max_steps = parse_whole_number("--max-steps", a.max_steps, 0, 1e15);
+  options.max_steps = parse_count("--max-steps", a.max_steps);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   require_writable_file("--out", a.out);

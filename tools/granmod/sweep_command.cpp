@@ -120,7 +120,7 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   SweepPlan plan;
   plan.scale = parse_choice("--scale", a.scale, {"small", "paper"});
   const Grid grid = preset(plan.scale);
-  plan.particles = a.particles.empty() ? grid.particles : parse_whole_number("--n", a.particles, 0, 9007199254740992.0);
+  plan.particles = a.particles.empty() ? grid.particles : parse_count("--n", a.particles);
   plan.frictions = values_or("--mu-prep", a.frictions, grid.frictions);
   plan.pressures = values_or("--p0", a.pressures, grid.pressures);
   plan.seeds = values_or("--seeds", a.seeds, grid.seeds);

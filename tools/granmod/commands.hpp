@@ -1,25 +1,61 @@
 #pragma once
-// Each subcommand registers its options on the top-level app and returns how to run it.
-#include <CLI/CLI.hpp>
+// Each subcommand describes itself as data: its name, its help, its options bound to the text
+// and flags of its arguments, and how to run it. main.cpp alone turns these into the parser
+// (CLI11 is header-only and costs about 12 s of compilation in every file that includes it, so
+// one file does), and the commands know nothing of the parser.
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace granmod::cli {
 
+struct CommandOption {
+  std::string name;             // "--p0", or "FILE" for a positional argument
+  std::string* text = nullptr;  // an option's value, read as text (the command parses it)
+  bool* flag = nullptr;         // or a flag's
+  std::string help;
+  bool is_required = false;
+  bool shows_default = false;  // the help shows the value the text holds before parsing
+
+  CommandOption& required() {
+    is_required = true;
+    return *this;
+  }
+  CommandOption& show_default() {
+    shows_default = true;
+    return *this;
+  }
+};
+
 struct Command {
-  CLI::App* app;
+  Command(std::string command_name, std::string help) : name(std::move(command_name)), description(std::move(help)) {}
+
+  // The returned reference is for chaining only (.required(), .show_default()); the next
+  // option may move it.
+  CommandOption& option(std::string option_name, std::string& target, std::string help) {
+    return options.emplace_back(CommandOption{std::move(option_name), &target, nullptr, std::move(help)});
+  }
+  CommandOption& flag(std::string flag_name, bool& target, std::string help) {
+    return options.emplace_back(CommandOption{std::move(flag_name), nullptr, &target, std::move(help)});
+  }
+
+  std::string name;
+  std::string description;
+  std::vector<CommandOption> options;
   std::function<int()> run;  // exit status; throws UsageError for bad input
 };
 
-Command add_predict_command(CLI::App& parent);
-Command add_fit_forces_command(CLI::App& parent);
-Command add_fit_theory_command(CLI::App& parent);
-Command add_pack_command(CLI::App& parent);
-Command add_advance_command(CLI::App& parent);
-Command add_export_lammps_command(CLI::App& parent);
-Command add_import_command(CLI::App& parent);
-Command add_export_vtk_command(CLI::App& parent);
-Command add_import_probe_command(CLI::App& parent);
-Command add_probe_command(CLI::App& parent);
-Command add_sweep_command(CLI::App& parent);
+Command predict_command();
+Command fit_forces_command();
+Command fit_theory_command();
+Command pack_command();
+Command advance_command();
+Command export_lammps_command();
+Command import_command();
+Command export_vtk_command();
+Command import_probe_command();
+Command probe_command();
+Command sweep_command();
 
 }  // namespace granmod::cli

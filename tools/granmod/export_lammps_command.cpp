@@ -301,30 +301,29 @@ int run_export(const ExportArguments& a) {
 
 }  // namespace
 
-Command add_export_lammps_command(CLI::App& parent) {
+Command export_lammps_command() {
   auto a = std::make_shared<ExportArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "export-lammps",
-      "Write a packing as a LAMMPS data file (atom_style sphere, full precision; a triclinic box\n"
-      "when the cell is sheared) and an input script for the same scene, contact law, material\n"
-      "and time step. The tangential spring history is not carried over.");
-  app->add_option("FILE", a->file, "Packing file")->required();
-  app->add_option("--out", a->out_dir, "Directory to write packing.data and in.granmod into")->required();
-  app->add_option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
-  app->add_option("--steps", a->steps, "Steps in the input script's run")->capture_default_str();
-  app->add_option("--style", a->style, "granular (hertz/material + mindlin/force) or gran/hertz/history")
-      ->capture_default_str();
-  app->add_option("--probe", a->probe,
-                  "Also write in.probe and probe.json: the strain probe (volume or shear) run by LAMMPS, its\n"
-                  "states R, F, B dumped for granmod import-probe");
-  app->add_option(
-      "--strain", a->strain,
-      "The probe's compression-positive strain; default the size that changes the stress by about 1 % of p");
-  app->add_option("--tolerance", a->tolerance,
-                  "The probe's balance: largest net force (and torque / R) / mean contact force")
-      ->capture_default_str();
-  app->add_option("--max-steps", a->max_steps, "Steps allowed per relaxation in the probe deck")->capture_default_str();
-  return {app, [a] { return run_export(*a); }};
+  Command command("export-lammps",
+                  "Write a packing as a LAMMPS data file (atom_style sphere, full precision; a triclinic box\n"
+                  "when the cell is sheared) and an input script for the same scene, contact law, material\n"
+                  "and time step. The tangential spring history is not carried over.");
+  command.option("FILE", a->file, "Packing file").required();
+  command.option("--out", a->out_dir, "Directory to write packing.data and in.granmod into").required();
+  command.option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
+  command.option("--steps", a->steps, "Steps in the input script's run").show_default();
+  command.option("--style", a->style, "granular (hertz/material + mindlin/force) or gran/hertz/history").show_default();
+  command.option("--probe", a->probe,
+                 "Also write in.probe and probe.json: the strain probe (volume or shear) run by LAMMPS, its\n"
+                 "states R, F, B dumped for granmod import-probe");
+  command.option("--strain", a->strain,
+                 "The probe's compression-positive strain; default the size that changes the stress by about 1 % of p");
+  command
+      .option("--tolerance", a->tolerance,
+              "The probe's balance: largest net force (and torque / R) / mean contact force")
+      .show_default();
+  command.option("--max-steps", a->max_steps, "Steps allowed per relaxation in the probe deck").show_default();
+  command.run = [a] { return run_export(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -41,20 +41,20 @@ int run_export_vtk(const ExportVtkArguments& a) {
 
 }  // namespace
 
-Command add_export_vtk_command(CLI::App& parent) {
+Command export_vtk_command() {
   auto a = std::make_shared<ExportVtkArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "export-vtk",
-      "Write a packing as ParaView files (VTK XML PolyData, ASCII, full precision): NAME_particles.vtp\n"
-      "(centres with id, radius, velocity, angular_velocity, force = net contact force, coordination,\n"
-      "rattler), NAME_contacts.vtp (one line per contact along its branch vector, with normal_force,\n"
-      "tangential_force, force, overlap, the two ids), NAME_cell.vtp (the periodic cell's edges) and\n"
-      "NAME.pvd, which opens all three. In ParaView, Glyph the particles with Sphere scaled by radius,\n"
-      "and Tube the contacts scaled by normal_force for the force network. Units SI.");
-  app->add_option("FILE", a->file, "Packing file")->required();
-  app->add_option("--out", a->out_dir, "Directory to write into (created if need be)")->required();
-  app->add_option("--name", a->name, "File stem; default the packing file's");
-  return {app, [a] { return run_export_vtk(*a); }};
+  Command command("export-vtk",
+                  "Write a packing as ParaView files (VTK XML PolyData, ASCII, full precision): NAME_particles.vtp\n"
+                  "(centres with id, radius, velocity, angular_velocity, force = net contact force, coordination,\n"
+                  "rattler), NAME_contacts.vtp (one line per contact along its branch vector, with normal_force,\n"
+                  "tangential_force, force, overlap, the two ids), NAME_cell.vtp (the periodic cell's edges) and\n"
+                  "NAME.pvd, which opens all three. In ParaView, Glyph the particles with Sphere scaled by radius,\n"
+                  "and Tube the contacts scaled by normal_force for the force network. Units SI.");
+  command.option("FILE", a->file, "Packing file").required();
+  command.option("--out", a->out_dir, "Directory to write into (created if need be)").required();
+  command.option("--name", a->name, "File stem; default the packing file's");
+  command.run = [a] { return run_export_vtk(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -167,37 +167,39 @@ int run_fit_forces(const FitForcesArguments& arguments) {
 
 }  // namespace
 
-Command add_fit_forces_command(CLI::App& parent) {
+Command fit_forces_command() {
   auto arguments = std::make_shared<FitForcesArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "fit-forces",
-      "Fit the distribution of normal contact forces in FILE. Forces are normalised by their\n"
-      "mean, f = P / Pbar; exact zeros are counted and left out. Each model is fitted by maximum\n"
-      "likelihood and scored by log-likelihood, AIC, BIC and Kolmogorov-Smirnov; the lowest AIC\n"
-      "is 'best'. Its stiffness factor <f^1/3> is what `granmod predict` averages K_N with\n"
-      "(SPEC 3; exponential forces give Gamma(4/3) = 0.89298).");
-  app->add_option("FILE", arguments->file,
-                  "CSV or whitespace-separated text with a header line ('#' lines skipped), or a "
-                  "LAMMPS 'dump local' file (its last snapshot)")
-      ->required();
-  app->add_option("--column", arguments->column,
-                  "Column by header name or 1-based index; default: the first numeric column");
-  app->add_option("--models", arguments->models,
-                  "Comma-separated: exponential, gamma, weibull, lognormal, mueth "
-                  "(a (1 - b e^-f^2) e^-beta f, Mueth et al. 1998)")
-      ->capture_default_str();
-  app->add_option("--tail-min", arguments->tail_min, "Exponential tail fit over f > F (normalised force), F >= 0")
-      ->capture_default_str();
-  app->add_option("--bootstrap", arguments->bootstrap, "Bootstrap replicas for the 95 % parameter intervals (0: none)")
-      ->capture_default_str();
-  app->add_option("--seed", arguments->seed, "Seed of the bootstrap resampling (mt19937_64)")->capture_default_str();
-  app->add_option("--histogram", arguments->histogram_path,
-                  "Write a CSV of linear and logarithmic density histograms of f, with each fitted "
-                  "density at the bin centres (columns binning,left,right,center,count,density,pdf_*)");
-  app->add_option("--bins", arguments->bins, "Bins per histogram")->capture_default_str();
-  app->add_option("--format", arguments->format, "table or json")->capture_default_str();
-  app->add_flag("--quiet", arguments->quiet, "No progress on stderr");
-  return {app, [arguments] { return run_fit_forces(*arguments); }};
+  Command command("fit-forces",
+                  "Fit the distribution of normal contact forces in FILE. Forces are normalised by their\n"
+                  "mean, f = P / Pbar; exact zeros are counted and left out. Each model is fitted by maximum\n"
+                  "likelihood and scored by log-likelihood, AIC, BIC and Kolmogorov-Smirnov; the lowest AIC\n"
+                  "is 'best'. Its stiffness factor <f^1/3> is what `granmod predict` averages K_N with\n"
+                  "(SPEC 3; exponential forces give Gamma(4/3) = 0.89298).");
+  command
+      .option("FILE", arguments->file,
+              "CSV or whitespace-separated text with a header line ('#' lines skipped), or a "
+              "LAMMPS 'dump local' file (its last snapshot)")
+      .required();
+  command.option("--column", arguments->column,
+                 "Column by header name or 1-based index; default: the first numeric column");
+  command
+      .option("--models", arguments->models,
+              "Comma-separated: exponential, gamma, weibull, lognormal, mueth "
+              "(a (1 - b e^-f^2) e^-beta f, Mueth et al. 1998)")
+      .show_default();
+  command.option("--tail-min", arguments->tail_min, "Exponential tail fit over f > F (normalised force), F >= 0")
+      .show_default();
+  command.option("--bootstrap", arguments->bootstrap, "Bootstrap replicas for the 95 % parameter intervals (0: none)")
+      .show_default();
+  command.option("--seed", arguments->seed, "Seed of the bootstrap resampling (mt19937_64)").show_default();
+  command.option("--histogram", arguments->histogram_path,
+                 "Write a CSV of linear and logarithmic density histograms of f, with each fitted "
+                 "density at the bin centres (columns binning,left,right,center,count,density,pdf_*)");
+  command.option("--bins", arguments->bins, "Bins per histogram").show_default();
+  command.option("--format", arguments->format, "table or json").show_default();
+  command.flag("--quiet", arguments->quiet, "No progress on stderr");
+  command.run = [arguments] { return run_fit_forces(*arguments); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -321,29 +321,28 @@ int run_fit_theory(const FitTheoryArguments& a) {
 
 }  // namespace
 
-Command add_fit_theory_command(CLI::App& parent) {
+Command fit_theory_command() {
   auto a = std::make_shared<FitTheoryArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "fit-theory",
-      "Fit the closed form to a sweep's packings (SWEEP_DIR/points/*.json from granmod sweep): the\n"
-      "measured Theta and G over phi (1 - x0) <K_N> / (pi d) against each packing's Z*, by least\n"
-      "squares on relative errors. Forms: paper (the pair-fluctuation brackets' a Z + b/Z^3 + c/Z^2\n"
-      "+ d/Z + e, bulk and shear), scaling (average strain times k0 + k1 (Z* - 4)). Reports both\n"
-      "forms and the paper's published coefficients side by side: in-sample error and the error on\n"
-      "held-out packings (leave one seed out, leave one p0 out); the chosen form's coefficients with\n"
-      "95 % bootstrap intervals over packings. --out writes the refit file for predict --brackets\n"
-      "and probe --ladder --brackets.");
-  app->add_option("SWEEP_DIR", a->folder, "Folder of a granmod sweep (its points/ are read)")->required();
-  app->add_option("--form", a->form, "paper or scaling: the form written to --out and given coefficients")
-      ->capture_default_str();
-  app->add_flag("--constrained", a->constrained,
-                "Hold both moduli to their average-strain values at Z = 22/3 (one coefficient fewer each)");
-  app->add_option("--bootstrap", a->bootstrap, "Bootstrap replicas for the intervals, in [0, 1e6]")
-      ->capture_default_str();
-  app->add_option("--seed", a->seed, "Seed of the bootstrap")->capture_default_str();
-  app->add_option("--out", a->out, "Refit file to write (JSON)");
-  app->add_option("--format", a->format, "table or json (the refit file's document on stdout)")->capture_default_str();
-  return {app, [a] { return run_fit_theory(*a); }};
+  Command command("fit-theory",
+                  "Fit the closed form to a sweep's packings (SWEEP_DIR/points/*.json from granmod sweep): the\n"
+                  "measured Theta and G over phi (1 - x0) <K_N> / (pi d) against each packing's Z*, by least\n"
+                  "squares on relative errors. Forms: paper (the pair-fluctuation brackets' a Z + b/Z^3 + c/Z^2\n"
+                  "+ d/Z + e, bulk and shear), scaling (average strain times k0 + k1 (Z* - 4)). Reports both\n"
+                  "forms and the paper's published coefficients side by side: in-sample error and the error on\n"
+                  "held-out packings (leave one seed out, leave one p0 out); the chosen form's coefficients with\n"
+                  "95 % bootstrap intervals over packings. --out writes the refit file for predict --brackets\n"
+                  "and probe --ladder --brackets.");
+  command.option("SWEEP_DIR", a->folder, "Folder of a granmod sweep (its points/ are read)").required();
+  command.option("--form", a->form, "paper or scaling: the form written to --out and given coefficients")
+      .show_default();
+  command.flag("--constrained", a->constrained,
+               "Hold both moduli to their average-strain values at Z = 22/3 (one coefficient fewer each)");
+  command.option("--bootstrap", a->bootstrap, "Bootstrap replicas for the intervals, in [0, 1e6]").show_default();
+  command.option("--seed", a->seed, "Seed of the bootstrap").show_default();
+  command.option("--out", a->out, "Refit file to write (JSON)");
+  command.option("--format", a->format, "table or json (the refit file's document on stdout)").show_default();
+  command.run = [a] { return run_fit_theory(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

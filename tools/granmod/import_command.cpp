@@ -300,46 +300,47 @@ int run_import(const ImportArguments& a) {
 
 }  // namespace
 
-Command add_import_command(CLI::App& parent) {
+Command import_command() {
   auto a = std::make_shared<ImportArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "import",
-      "Read a packing another code wrote and write it as a granmod packing file: a LAMMPS (or\n"
-      "LIGGGHTS) data file of atom_style sphere, a LAMMPS dump custom snapshot (id, x y z or xs ys zs\n"
-      "or xu yu zu, radius or diameter; vx vy vz, omegax omegay omegaz and mass where present), or a\n"
-      "plain x y z r table (YADE's export.text) with --cell. With --contacts, a LAMMPS dump local of\n"
-      "the contacts (compute property/local patom1 patom2 and compute pair/local force p1 p2 p3):\n"
-      "each contact's tangential spring is set to carry the force it lists. Reports phi, Z, Z*,\n"
-      "rattlers, p, q/p and the largest unbalanced force under granmod's Hertz-Mindlin law, and with\n"
-      "--relax (fixed cell) or --p0 (stress-controlled) brings the state to static balance first.");
-  app->add_option("FILE", a->file, "The packing to read")->required();
-  app->add_option("--out", a->out, "Packing file to write (required)");
-  app->add_option("--from", a->from, "auto, lammps-data, lammps-dump or table")->capture_default_str();
-  app->add_option("--contacts", a->contacts,
-                  "A LAMMPS dump local of the contacts (its last snapshot, or the one at the particles' timestep)");
-  app->add_option("--contact-columns", a->contact_columns,
-                  "The dump local's columns for patom1,patom2[,force,p1,p2,p3]; default by position (after an\n"
-                  "index column): 2 columns are the ids, 6 the ids then force p1 p2 p3");
-  app->add_option("--units", a->units,
-                  "LAMMPS unit style of the numbers: si, cgs, micro or nano; default what the file says, else si");
-  app->add_option("--timestep", a->timestep, "The dump's snapshot at this timestep; default its last");
-  app->add_option("--cell", a->cell, "For a table: the periodic cell, LX,LY,LZ or ax,ay,az,bx,by,bz,cx,cy,cz (m)");
-  app->add_option("--origin", a->origin, "For a table: the cell's corner (m)")->capture_default_str();
-  app->add_option("--shear-modulus", a->shear_modulus, "Grains' shear modulus mu in Pa (the paper's glass)")
-      ->capture_default_str();
-  app->add_option("--poisson", a->poisson, "Grains' Poisson ratio nu, in (-1, 0.5)")->capture_default_str();
-  app->add_option("--density", a->density, "Grain density in kg/m^3; default the file's, else 2500");
-  app->add_option("--friction", a->friction, "Coulomb friction mu_f of the packing's contacts, in [0, 100] (required)");
-  app->add_flag("--relax", a->relax, "Relax to static balance at the file's cell (FIRE) before writing");
-  app->add_option("--p0", a->pressure,
-                  "Relax to static balance under this isotropic pressure in Pa (the cell moves too)");
-  app->add_option("--tolerance", a->tolerance,
-                  "Balance: largest net force (and torque / R) on a backbone particle over the mean contact force")
-      ->capture_default_str();
-  app->add_option("--max-steps", a->max_steps, "Relaxation steps allowed")->capture_default_str();
-  app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
-  app->add_option("--format", a->format, "table or json (one object on stdout)")->capture_default_str();
-  return {app, [a] { return run_import(*a); }};
+  Command command("import",
+                  "Read a packing another code wrote and write it as a granmod packing file: a LAMMPS (or\n"
+                  "LIGGGHTS) data file of atom_style sphere, a LAMMPS dump custom snapshot (id, x y z or xs ys zs\n"
+                  "or xu yu zu, radius or diameter; vx vy vz, omegax omegay omegaz and mass where present), or a\n"
+                  "plain x y z r table (YADE's export.text) with --cell. With --contacts, a LAMMPS dump local of\n"
+                  "the contacts (compute property/local patom1 patom2 and compute pair/local force p1 p2 p3):\n"
+                  "each contact's tangential spring is set to carry the force it lists. Reports phi, Z, Z*,\n"
+                  "rattlers, p, q/p and the largest unbalanced force under granmod's Hertz-Mindlin law, and with\n"
+                  "--relax (fixed cell) or --p0 (stress-controlled) brings the state to static balance first.");
+  command.option("FILE", a->file, "The packing to read").required();
+  command.option("--out", a->out, "Packing file to write (required)");
+  command.option("--from", a->from, "auto, lammps-data, lammps-dump or table").show_default();
+  command.option("--contacts", a->contacts,
+                 "A LAMMPS dump local of the contacts (its last snapshot, or the one at the particles' timestep)");
+  command.option("--contact-columns", a->contact_columns,
+                 "The dump local's columns for patom1,patom2[,force,p1,p2,p3]; default by position (after an\n"
+                 "index column): 2 columns are the ids, 6 the ids then force p1 p2 p3");
+  command.option("--units", a->units,
+                 "LAMMPS unit style of the numbers: si, cgs, micro or nano; default what the file says, else si");
+  command.option("--timestep", a->timestep, "The dump's snapshot at this timestep; default its last");
+  command.option("--cell", a->cell, "For a table: the periodic cell, LX,LY,LZ or ax,ay,az,bx,by,bz,cx,cy,cz (m)");
+  command.option("--origin", a->origin, "For a table: the cell's corner (m)").show_default();
+  command.option("--shear-modulus", a->shear_modulus, "Grains' shear modulus mu in Pa (the paper's glass)")
+      .show_default();
+  command.option("--poisson", a->poisson, "Grains' Poisson ratio nu, in (-1, 0.5)").show_default();
+  command.option("--density", a->density, "Grain density in kg/m^3; default the file's, else 2500");
+  command.option("--friction", a->friction, "Coulomb friction mu_f of the packing's contacts, in [0, 100] (required)");
+  command.flag("--relax", a->relax, "Relax to static balance at the file's cell (FIRE) before writing");
+  command.option("--p0", a->pressure,
+                 "Relax to static balance under this isotropic pressure in Pa (the cell moves too)");
+  command
+      .option("--tolerance", a->tolerance,
+              "Balance: largest net force (and torque / R) on a backbone particle over the mean contact force")
+      .show_default();
+  command.option("--max-steps", a->max_steps, "Relaxation steps allowed").show_default();
+  command.option("--threads", a->threads, "OpenMP threads").show_default();
+  command.option("--format", a->format, "table or json (one object on stdout)").show_default();
+  command.run = [a] { return run_import(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -186,20 +186,20 @@ int run_import_probe(const ImportProbeArguments& a) {
 
 }  // namespace
 
-Command add_import_probe_command(CLI::App& parent) {
+Command import_probe_command() {
   auto a = std::make_shared<ImportProbeArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "import-probe",
-      "Read back the strain probe LAMMPS ran from `granmod export-lammps FILE --probe volume|shear`\n"
-      "(its folder: probe.json and the dumps R_, F_, B_atoms.dump and _contacts.dump): the modulus\n"
-      "from the three states' stresses and chi from their contact forces, computed as granmod's\n"
-      "probe computes them, with the springs carrying LAMMPS's tangential forces. zeta needs each\n"
-      "sphere's rotation, which LAMMPS's dumps do not carry: it is given from the centres only.");
-  app->add_option("FOLDER", a->folder, "The folder export-lammps --probe wrote and LAMMPS ran in")->required();
-  app->add_flag("--compare", a->compare, "Also run granmod's own probe on LAMMPS's state R, same strain, and compare");
-  app->add_option("--threads", a->threads, "OpenMP threads for --compare")->capture_default_str();
-  app->add_option("--format", a->format, "table or json")->capture_default_str();
-  return {app, [a] { return run_import_probe(*a); }};
+  Command command("import-probe",
+                  "Read back the strain probe LAMMPS ran from `granmod export-lammps FILE --probe volume|shear`\n"
+                  "(its folder: probe.json and the dumps R_, F_, B_atoms.dump and _contacts.dump): the modulus\n"
+                  "from the three states' stresses and chi from their contact forces, computed as granmod's\n"
+                  "probe computes them, with the springs carrying LAMMPS's tangential forces. zeta needs each\n"
+                  "sphere's rotation, which LAMMPS's dumps do not carry: it is given from the centres only.");
+  command.option("FOLDER", a->folder, "The folder export-lammps --probe wrote and LAMMPS ran in").required();
+  command.flag("--compare", a->compare, "Also run granmod's own probe on LAMMPS's state R, same strain, and compare");
+  command.option("--threads", a->threads, "OpenMP threads for --compare").show_default();
+  command.option("--format", a->format, "table or json").show_default();
+  command.run = [a] { return run_import_probe(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -8,35 +8,61 @@
 #include "commands.hpp"
 #include "granmod/theory/errors.hpp"
 
+namespace {
+
+using granmod::cli::Command;
+
+// The one place the command line meets CLI11 (commands.hpp says why).
+CLI::App* add_parser(CLI::App& app, const Command& command) {
+  CLI::App* parser = app.add_subcommand(command.name, command.description);
+  for (const auto& option : command.options) {
+    CLI::Option* added = option.text ? parser->add_option(option.name, *option.text, option.help)
+                                     : parser->add_flag(option.name, *option.flag, option.help);
+    if (option.shows_default) added->capture_default_str();
+    if (option.is_required) added->required();
+  }
+  return parser;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  using namespace granmod::cli;
   CLI::App app{"granmod " GRANMOD_VERSION
                ": elasticity of granular sphere packings (theory, statistics, verification DEM).\n"
                "Units are SI throughout: Pa, m, N, N/m.",
                "granmod"};
   app.set_version_flag("--version", std::string("granmod ") + GRANMOD_VERSION);
   app.require_subcommand(1);
-  std::vector<granmod::cli::Command> commands{
-      granmod::cli::add_predict_command(app),     granmod::cli::add_fit_forces_command(app),
-      granmod::cli::add_fit_theory_command(app),  granmod::cli::add_pack_command(app),
-      granmod::cli::add_advance_command(app),     granmod::cli::add_export_lammps_command(app),
-      granmod::cli::add_probe_command(app),       granmod::cli::add_sweep_command(app),
-      granmod::cli::add_import_command(app),      granmod::cli::add_export_vtk_command(app),
-      granmod::cli::add_import_probe_command(app)};
+  std::vector<Command> commands;
+  commands.push_back(predict_command());
+  commands.push_back(fit_forces_command());
+  commands.push_back(fit_theory_command());
+  commands.push_back(pack_command());
+  commands.push_back(advance_command());
+  commands.push_back(export_lammps_command());
+  commands.push_back(probe_command());
+  commands.push_back(sweep_command());
+  commands.push_back(import_command());
+  commands.push_back(export_vtk_command());
+  commands.push_back(import_probe_command());
+  std::vector<CLI::App*> parsers;
+  for (const Command& command : commands) parsers.push_back(add_parser(app, command));
 
   std::string command_name = "granmod";
   try {
     app.parse(argc, argv);
-    for (const auto& command : commands) {
-      if (command.app->parsed()) {
-        command_name = "granmod " + command.app->get_name();
-        return command.run();
+    for (std::size_t c = 0; c < commands.size(); ++c) {
+      if (parsers[c]->parsed()) {
+        command_name = "granmod " + commands[c].name;
+        return commands[c].run();
       }
     }
     return 0;
   } catch (const CLI::ParseError& error) {
     if (error.get_exit_code() == 0) return app.exit(error);  // --help, --version
-    for (const auto& command : commands) {
-      if (command.app->parsed()) command_name = "granmod " + command.app->get_name();
+    for (std::size_t c = 0; c < commands.size(); ++c) {
+      if (parsers[c]->parsed()) command_name = "granmod " + commands[c].name;
     }
     std::cerr << command_name << ": " << error.what() << " (see --help)\n";
     return 2;

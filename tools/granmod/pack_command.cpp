@@ -257,79 +257,83 @@ int run_advance(const AdvanceArguments& a) {
 
 }  // namespace
 
-Command add_pack_command(CLI::App& parent) {
+Command pack_command() {
   auto a = std::make_shared<PackArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "pack",
-      "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
-      "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
-      "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by FIRE with the cell relaxed\n"
-      "too, under 10 p0 and then under p0; with friction compressed in affine steps relaxed by\n"
-      "FIRE, then a servo of fixed-cell relaxations and affine steps (and the stress-controlled\n"
-      "FIRE where that falls short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
-      "force on the force-carrying backbone over the mean contact force all within their\n"
-      "tolerances (rattlers are reported apart). Writes the packing file (dem_verify/README.md);\n"
-      "exit 1 if the tolerances were not met.");
-  app->add_option(
-         "--n", a->particles,
-         "Number of particles, in [" + std::to_string(smallest_packing) + ", 1e8] (fewer do not fit the periodic cell)")
-      ->capture_default_str();
-  app->add_option("--p0", a->pressure,
-                  "Target pressure in Pa, in " + pressure_range() +
-                      ": above, Hertz overlaps near the\n"
-                      "blow-up limit. Tested from 10 Pa up to it")
-      ->capture_default_str();
-  app->add_option("--mu-prep", a->friction, "Preparation friction coefficient, in [0, 100] (required)");
-  app->add_option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)")
-      ->capture_default_str();
-  app->add_option("--seed", a->seed, "Seed of the random gas")->capture_default_str();
-  app->add_option("--threads", a->threads, "OpenMP threads (results are identical for any count)")
-      ->capture_default_str();
-  app->add_option("--pressure-tolerance", a->pressure_tolerance, "|p - p0| / p0")->capture_default_str();
-  app->add_option("--deviatoric-tolerance", a->deviatoric_tolerance, "q / p, q = sqrt(3/2 s:s)")->capture_default_str();
-  app->add_option("--unbalanced-tolerance", a->unbalanced_tolerance,
-                  "Largest net force (and torque / R) on a backbone particle over the mean contact force")
-      ->capture_default_str();
-  app->add_option("--max-steps", a->max_steps, "Time steps allowed in all")->capture_default_str();
-  app->add_option("--out", a->out, "Packing file to write (required)");
-  app->add_option("--format", a->format, "table or json (one object on stdout)")->capture_default_str();
-  app->add_option("--checkpoint-steps", a->checkpoint_steps,
-                  "Write the whole state to OUT.checkpoint at the first point between relaxations after this "
-                  "many steps since the last one (0: not by steps)")
-      ->capture_default_str();
-  app->add_option(
-         "--checkpoint-seconds", a->checkpoint_seconds,
-         "The same after this many seconds (0: not by time); the checkpoint is removed once the packing is written")
-      ->capture_default_str();
-  app->add_flag("--resume", a->resume,
-                "Continue from OUT.checkpoint (same options; threads may differ): the packing is bit for bit "
-                "the one an uninterrupted run writes");
-  app->add_option("--from", a->from,
-                  "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
-                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the cell relaxed "
-                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
-  app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
-  return {app, [a] { return run_pack(*a); }};
+  Command command("pack",
+                  "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
+                  "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
+                  "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by FIRE with the cell relaxed\n"
+                  "too, under 10 p0 and then under p0; with friction compressed in affine steps relaxed by\n"
+                  "FIRE, then a servo of fixed-cell relaxations and affine steps (and the stress-controlled\n"
+                  "FIRE where that falls short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
+                  "force on the force-carrying backbone over the mean contact force all within their\n"
+                  "tolerances (rattlers are reported apart). Writes the packing file (dem_verify/README.md);\n"
+                  "exit 1 if the tolerances were not met.");
+  command
+      .option("--n", a->particles,
+              "Number of particles, in [" + std::to_string(smallest_packing) +
+                  ", 1e8] (fewer do not fit the periodic cell)")
+      .show_default();
+  command
+      .option("--p0", a->pressure,
+              "Target pressure in Pa, in " + pressure_range() +
+                  ": above, Hertz overlaps near the\n"
+                  "blow-up limit. Tested from 10 Pa up to it")
+      .show_default();
+  command.option("--mu-prep", a->friction, "Preparation friction coefficient, in [0, 100] (required)");
+  command.option("--phi0", a->solid_fraction, "Solid fraction of the initial gas, in (0, 0.45)").show_default();
+  command.option("--seed", a->seed, "Seed of the random gas").show_default();
+  command.option("--threads", a->threads, "OpenMP threads (results are identical for any count)").show_default();
+  command.option("--pressure-tolerance", a->pressure_tolerance, "|p - p0| / p0").show_default();
+  command.option("--deviatoric-tolerance", a->deviatoric_tolerance, "q / p, q = sqrt(3/2 s:s)").show_default();
+  command
+      .option("--unbalanced-tolerance", a->unbalanced_tolerance,
+              "Largest net force (and torque / R) on a backbone particle over the mean contact force")
+      .show_default();
+  command.option("--max-steps", a->max_steps, "Time steps allowed in all").show_default();
+  command.option("--out", a->out, "Packing file to write (required)");
+  command.option("--format", a->format, "table or json (one object on stdout)").show_default();
+  command
+      .option("--checkpoint-steps", a->checkpoint_steps,
+              "Write the whole state to OUT.checkpoint at the first point between relaxations after this "
+              "many steps since the last one (0: not by steps)")
+      .show_default();
+  command
+      .option(
+          "--checkpoint-seconds", a->checkpoint_seconds,
+          "The same after this many seconds (0: not by time); the checkpoint is removed once the packing is written")
+      .show_default();
+  command.flag("--resume", a->resume,
+               "Continue from OUT.checkpoint (same options; threads may differ): the packing is bit for bit "
+               "the one an uninterrupted run writes");
+  command.option("--from", a->from,
+                 "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
+                 "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the cell relaxed "
+                 "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
+  command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
+  command.run = [a] { return run_pack(*a); };
+  return command;
 }
 
-Command add_advance_command(CLI::App& parent) {
+Command advance_command() {
   auto a = std::make_shared<AdvanceArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "advance",
-      "Plain velocity-Verlet dynamics for K steps from a packing file (no relaxation, no damping\n"
-      "beyond the file's), with the file's friction: what a throughput comparison runs.");
-  app->add_option("FILE", a->file, "Packing file")->required();
-  app->add_option("--steps", a->steps, "Number of time steps (required)");
-  app->add_option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
-  app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
-  app->add_option("--out", a->out, "Write the final state as a packing file");
-  app->add_option("--format", a->format, "table or json")->capture_default_str();
-  app->add_flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
-  app->add_option("--law", a->law,
-                  "Contact law compiled in: file (sliding friction if the file has friction, else "
-                  "frictionless), frictionless, frictional, or no-slip (Mindlin without the Coulomb check)")
-      ->capture_default_str();
-  return {app, [a] { return run_advance(*a); }};
+  Command command("advance",
+                  "Plain velocity-Verlet dynamics for K steps from a packing file (no relaxation, no damping\n"
+                  "beyond the file's), with the file's friction: what a throughput comparison runs.");
+  command.option("FILE", a->file, "Packing file").required();
+  command.option("--steps", a->steps, "Number of time steps (required)");
+  command.option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
+  command.option("--threads", a->threads, "OpenMP threads").show_default();
+  command.option("--out", a->out, "Write the final state as a packing file");
+  command.option("--format", a->format, "table or json").show_default();
+  command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
+  command
+      .option("--law", a->law,
+              "Contact law compiled in: file (sliding friction if the file has friction, else "
+              "frictionless), frictionless, frictional, or no-slip (Mindlin without the Coulomb check)")
+      .show_default();
+  command.run = [a] { return run_advance(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -254,52 +254,56 @@ int run_predict(const PredictArguments& arguments) {
 
 }  // namespace
 
-Command add_predict_command(CLI::App& parent) {
+Command predict_command() {
   auto arguments = std::make_shared<PredictArguments>();
-  CLI::App* app =
-      parent.add_subcommand("predict",
-                            "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
-                            "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
-                            "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
-                            "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
-                            "dsigma_12/dgamma_12 with the engineering shear strain.");
-  app->add_option("--z", arguments->coordination,
-                  "Mean coordination number Z: a number, a list A,B,C, or a range A:B:STEP "
-                  "(inclusive); fractions like 22/3 allowed. Fitted range [4, 22/3]")
-      ->capture_default_str();
-  app->add_option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)")->capture_default_str();
-  app->add_option("--p0", arguments->pressure,
-                  "Confining pressure p0 in Pa, in [1e-6, mu): a number, list or range like --z (at most 1e6 points\n"
-                  "of Z x p0 in all)")
-      ->capture_default_str();
-  app->add_option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0")
-      ->capture_default_str();
-  app->add_option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)")->capture_default_str();
-  app->add_option("--diameter", arguments->diameter, "Grain diameter d in m, > 0")->capture_default_str();
-  app->add_option("--rattler-fraction", arguments->rattler_fraction,
-                  "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
-                  "particles; phi is then used as phi (1 - X0) (SPEC 3). Default: Z counts every "
-                  "particle");
-  app->add_option("--forces", arguments->forces,
-                  "Contact-force law for the stiffness average: exponential (<f^1/3> = "
-                  "Gamma(4/3)), uniform (1), gamma:K (shape K > 0), or factor:S, a stiffness factor "
-                  "<f^1/3> in (0, 1] measured elsewhere (granmod fit-forces prints it)")
-      ->capture_default_str();
-  app->add_option("--bulk-bracket", arguments->bulk_bracket,
-                  "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "
-                  "negative bulk modulus, for checking the paper only)")
-      ->capture_default_str();
-  app->add_flag("--extrapolate", arguments->extrapolate,
-                "Allow Z outside [4, 22/3] (and, with --brackets, outside the refit's data); each such row carries a "
-                "warning");
-  app->add_option("--brackets", arguments->brackets,
-                  "Refit file of granmod fit-theory: adds its moduli (bulk_refit, shear_refit), refused outside the "
-                  "Z*, p0 and K_T/K_N of its data");
-  app->add_option("--format", arguments->format,
-                  "table (for people), csv (header + rows, full precision) or json (one object "
-                  "per point; an array for several)")
-      ->capture_default_str();
-  return {app, [arguments] { return run_predict(*arguments); }};
+  Command command("predict",
+                  "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
+                  "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
+                  "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
+                  "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
+                  "dsigma_12/dgamma_12 with the engineering shear strain.");
+  command
+      .option("--z", arguments->coordination,
+              "Mean coordination number Z: a number, a list A,B,C, or a range A:B:STEP "
+              "(inclusive); fractions like 22/3 allowed. Fitted range [4, 22/3]")
+      .show_default();
+  command.option("--phi", arguments->solid_fraction, "Solid fraction phi, in (0, 1)").show_default();
+  command
+      .option("--p0", arguments->pressure,
+              "Confining pressure p0 in Pa, in [1e-6, mu): a number, list or range like --z (at most 1e6 points\n"
+              "of Z x p0 in all)")
+      .show_default();
+  command.option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0").show_default();
+  command.option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)").show_default();
+  command.option("--diameter", arguments->diameter, "Grain diameter d in m, > 0").show_default();
+  command.option("--rattler-fraction", arguments->rattler_fraction,
+                 "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
+                 "particles; phi is then used as phi (1 - X0) (SPEC 3). Default: Z counts every "
+                 "particle");
+  command
+      .option("--forces", arguments->forces,
+              "Contact-force law for the stiffness average: exponential (<f^1/3> = "
+              "Gamma(4/3)), uniform (1), gamma:K (shape K > 0), or factor:S, a stiffness factor "
+              "<f^1/3> in (0, 1] measured elsewhere (granmod fit-forces prints it)")
+      .show_default();
+  command
+      .option("--bulk-bracket", arguments->bulk_bracket,
+              "corrected (SPEC 4) or printed (the paper's eq. 5 with its sign error; "
+              "negative bulk modulus, for checking the paper only)")
+      .show_default();
+  command.flag("--extrapolate", arguments->extrapolate,
+               "Allow Z outside [4, 22/3] (and, with --brackets, outside the refit's data); each such row carries a "
+               "warning");
+  command.option("--brackets", arguments->brackets,
+                 "Refit file of granmod fit-theory: adds its moduli (bulk_refit, shear_refit), refused outside the "
+                 "Z*, p0 and K_T/K_N of its data");
+  command
+      .option("--format", arguments->format,
+              "table (for people), csv (header + rows, full precision) or json (one object "
+              "per point; an array for several)")
+      .show_default();
+  command.run = [arguments] { return run_predict(*arguments); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -276,54 +276,56 @@ int run_probe_command(const ProbeArguments& a) {
 
 }  // namespace
 
-Command add_probe_command(CLI::App& parent) {
+Command probe_command() {
   auto a = std::make_shared<ProbeArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "probe",
-      "Strain probe of a packing (SPEC 5): from the file's state R, a homogeneous strain\n"
-      "increment to the cell and every particle, relaxation at fixed cell (F), the opposite\n"
-      "increment, relaxation again (B). Nothing slides: the probe uses Hertz-Mindlin without the\n"
-      "Coulomb cap (infinite friction). Reports the modulus from R -> F (bulk (dsigma_kk/3)/de\n"
-      "or shear dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
-      "and chi (contact forces), as mean of ratios and ratio of sums.");
-  app->add_option("FILE", a->file, "Packing file (granmod pack)")->required();
-  app->add_option("--mode", a->mode,
-                  "volume (eps = (e/3) I), shear (eps_12 = eps_21 = g/2) or tensor (six probes, one per Voigt "
-                  "component, each from R: the full stiffness tensor and its isotropic moduli)")
-      ->capture_default_str();
-  app->add_option("--strain", a->strain,
-                  "Compression-positive strain e or g; default: the size that changes the stress by "
-                  "about 1 % of p, from the affine moduli");
-  app->add_option("--tolerance", a->tolerance, "Relaxation: largest net force on the backbone / mean contact force")
-      ->capture_default_str();
-  app->add_option("--threads", a->threads, "OpenMP threads")->capture_default_str();
-  app->add_option("--max-steps", a->max_steps, "Time steps allowed per relaxation")->capture_default_str();
-  app->add_flag("--central", a->central, "Also relax -strain from R and report the central-difference modulus");
-  app->add_flag("--linear", a->linear,
-                "Instead of the nonlinear probe: the linear response of the contact network as it stands "
-                "(6x6 elastic tensor, isotropic bulk and shear moduli; floppy and negative modes, residual, "
-                "iterations, factor size, peak memory, seconds per stage)");
-  app->add_flag("--ladder", a->ladder,
-                "The ladder of models on this packing, each with its wall time and its error against the "
-                "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
-                "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
-  app->add_option("--brackets", a->brackets,
-                  "With --ladder: a refit file of granmod fit-theory, for a theory_refit rung after theory_fitted "
-                  "(warned outside the refit's data)");
-  app->add_flag("--quiet", a->quiet, "No progress on stderr");
-  app->add_option("--solver", a->solver,
-                  "Linear response solver: cholmod-minres (MINRES on the exact matrix, preconditioned by a "
-                  "CHOLMOD supernodal Cholesky of springs + |prestress|; relative residual 1e-10), ldlt "
-                  "(Eigen sparse LDL^T: exact, counts negative modes, slow above ~20,000 degrees of freedom), "
-                  "cg (Jacobi conjugate gradients, residual 1e-6; stalls near isostaticity) or auto "
-                  "(cholmod-minres). --threads sets the BLAS threads of the factorisation")
-      ->capture_default_str();
-  app->add_option("--format", a->format, "table or json")->capture_default_str();
-  app->add_option("--vtk", a->vtk,
-                  "Write the states R, F and B as ParaView files into this folder (as export-vtk, plus each\n"
-                  "particle's displacement from R and its non-affine part, x - (I + grad u) x_R), with\n"
-                  "NAME_probe.pvd stepping through them");
-  return {app, [a] { return run_probe_command(*a); }};
+  Command command("probe",
+                  "Strain probe of a packing (SPEC 5): from the file's state R, a homogeneous strain\n"
+                  "increment to the cell and every particle, relaxation at fixed cell (F), the opposite\n"
+                  "increment, relaxation again (B). Nothing slides: the probe uses Hertz-Mindlin without the\n"
+                  "Coulomb cap (infinite friction). Reports the modulus from R -> F (bulk (dsigma_kk/3)/de\n"
+                  "or shear dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
+                  "and chi (contact forces), as mean of ratios and ratio of sums.");
+  command.option("FILE", a->file, "Packing file (granmod pack)").required();
+  command
+      .option("--mode", a->mode,
+              "volume (eps = (e/3) I), shear (eps_12 = eps_21 = g/2) or tensor (six probes, one per Voigt "
+              "component, each from R: the full stiffness tensor and its isotropic moduli)")
+      .show_default();
+  command.option("--strain", a->strain,
+                 "Compression-positive strain e or g; default: the size that changes the stress by "
+                 "about 1 % of p, from the affine moduli");
+  command.option("--tolerance", a->tolerance, "Relaxation: largest net force on the backbone / mean contact force")
+      .show_default();
+  command.option("--threads", a->threads, "OpenMP threads").show_default();
+  command.option("--max-steps", a->max_steps, "Time steps allowed per relaxation").show_default();
+  command.flag("--central", a->central, "Also relax -strain from R and report the central-difference modulus");
+  command.flag("--linear", a->linear,
+               "Instead of the nonlinear probe: the linear response of the contact network as it stands "
+               "(6x6 elastic tensor, isotropic bulk and shear moduli; floppy and negative modes, residual, "
+               "iterations, factor size, peak memory, seconds per stage)");
+  command.flag("--ladder", a->ladder,
+               "The ladder of models on this packing, each with its wall time and its error against the "
+               "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
+               "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
+  command.option("--brackets", a->brackets,
+                 "With --ladder: a refit file of granmod fit-theory, for a theory_refit rung after theory_fitted "
+                 "(warned outside the refit's data)");
+  command.flag("--quiet", a->quiet, "No progress on stderr");
+  command
+      .option("--solver", a->solver,
+              "Linear response solver: cholmod-minres (MINRES on the exact matrix, preconditioned by a "
+              "CHOLMOD supernodal Cholesky of springs + |prestress|; relative residual 1e-10), ldlt "
+              "(Eigen sparse LDL^T: exact, counts negative modes, slow above ~20,000 degrees of freedom), "
+              "cg (Jacobi conjugate gradients, residual 1e-6; stalls near isostaticity) or auto "
+              "(cholmod-minres). --threads sets the BLAS threads of the factorisation")
+      .show_default();
+  command.option("--format", a->format, "table or json").show_default();
+  command.option("--vtk", a->vtk,
+                 "Write the states R, F and B as ParaView files into this folder (as export-vtk, plus each\n"
+                 "particle's displacement from R and its non-affine part, x - (I + grad u) x_R), with\n"
+                 "NAME_probe.pvd stepping through them");
+  command.run = [a] { return run_probe_command(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

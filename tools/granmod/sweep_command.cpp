@@ -316,40 +316,41 @@ int run_sweep(const SweepArguments& a) {
 
 }  // namespace
 
-Command add_sweep_command(CLI::App& parent) {
+Command sweep_command() {
   auto a = std::make_shared<SweepArguments>();
-  CLI::App* app = parent.add_subcommand(
-      "sweep",
-      "Theory against simulation over mu_prep x p0 x seed (issue 6): for each point a packing\n"
-      "(granmod pack), volume and shear probes (granmod probe) and the theory for its own Z*, phi\n"
-      "and p (average strain, pair fluctuation with exponential and with the measured forces), plus\n"
-      "the ladder of models unless --no-ladder. Each point is written atomically to OUT/points/, so\n"
-      "a killed sweep resumes where it stopped; OUT/sweep.csv, sweep.md, ladder.csv and\n"
-      "theory_curve.csv are rebuilt after every point. Presets: --scale small (N 1000, mu_prep\n"
-      "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2, each packing from the gas: a few minutes) and --scale\n"
-      "paper (N 10000, mu_prep 0,0.1,0.3,1, p0 5e4,1e6,1e7 Pa, seeds 1,2,3, --protocol load);\n"
-      "--n, --mu-prep, --p0, --seeds and --protocol override them.");
-  app->add_option("--scale", a->scale, "small or paper")->capture_default_str();
-  app->add_option("--n", a->particles, "Particles per packing (default: the scale's)");
-  app->add_option("--mu-prep", a->frictions, "Preparation frictions, a list or A:B:STEP ranges (default: the scale's)");
-  app->add_option("--p0", a->pressures, "Pressures in Pa, a list or ranges (default: the scale's)");
-  app->add_option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: the scale's)");
-  app->add_option("--threads", a->threads, "OpenMP threads for every simulation")->capture_default_str();
-  app->add_option("--jobs", a->jobs,
-                  "Points computed at once (each with --threads threads, reduced so that jobs x threads fits the\n"
-                  "machine); the point files are the same for any count")
-      ->capture_default_str();
-  app->add_option("--tolerance", a->tolerance, "Probe relaxation: largest backbone force / mean contact force")
-      ->capture_default_str();
-  app->add_option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");
-  app->add_flag("--no-ladder", a->no_ladder, "Leave out the ladder of models (it costs a linear response per point)");
-  app->add_flag("--keep-packings", a->keep_packings, "Also write each packing to OUT/packings/");
-  app->add_option("--protocol", a->protocol,
-                  "gas: every packing from a random gas; load: for each mu_prep and seed the lowest p0 from the\n"
-                  "gas and each higher one from the packing below it (granmod pack --from; kept in\n"
-                  "OUT/packings/), as a laboratory loads a sample (default: the scale's)");
-  app->add_flag("--quiet", a->quiet, "No progress on stderr");
-  return {app, [a] { return run_sweep(*a); }};
+  Command command("sweep",
+                  "Theory against simulation over mu_prep x p0 x seed (issue 6): for each point a packing\n"
+                  "(granmod pack), volume and shear probes (granmod probe) and the theory for its own Z*, phi\n"
+                  "and p (average strain, pair fluctuation with exponential and with the measured forces), plus\n"
+                  "the ladder of models unless --no-ladder. Each point is written atomically to OUT/points/, so\n"
+                  "a killed sweep resumes where it stopped; OUT/sweep.csv, sweep.md, ladder.csv and\n"
+                  "theory_curve.csv are rebuilt after every point. Presets: --scale small (N 1000, mu_prep\n"
+                  "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2, each packing from the gas: a few minutes) and --scale\n"
+                  "paper (N 10000, mu_prep 0,0.1,0.3,1, p0 5e4,1e6,1e7 Pa, seeds 1,2,3, --protocol load);\n"
+                  "--n, --mu-prep, --p0, --seeds and --protocol override them.");
+  command.option("--scale", a->scale, "small or paper").show_default();
+  command.option("--n", a->particles, "Particles per packing (default: the scale's)");
+  command.option("--mu-prep", a->frictions, "Preparation frictions, a list or A:B:STEP ranges (default: the scale's)");
+  command.option("--p0", a->pressures, "Pressures in Pa, a list or ranges (default: the scale's)");
+  command.option("--seeds", a->seeds, "Seeds, one packing each: replicas give the error bars (default: the scale's)");
+  command.option("--threads", a->threads, "OpenMP threads for every simulation").show_default();
+  command
+      .option("--jobs", a->jobs,
+              "Points computed at once (each with --threads threads, reduced so that jobs x threads fits the\n"
+              "machine); the point files are the same for any count")
+      .show_default();
+  command.option("--tolerance", a->tolerance, "Probe relaxation: largest backbone force / mean contact force")
+      .show_default();
+  command.option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");
+  command.flag("--no-ladder", a->no_ladder, "Leave out the ladder of models (it costs a linear response per point)");
+  command.flag("--keep-packings", a->keep_packings, "Also write each packing to OUT/packings/");
+  command.option("--protocol", a->protocol,
+                 "gas: every packing from a random gas; load: for each mu_prep and seed the lowest p0 from the\n"
+                 "gas and each higher one from the packing below it (granmod pack --from; kept in\n"
+                 "OUT/packings/), as a laboratory loads a sample (default: the scale's)");
+  command.flag("--quiet", a->quiet, "No progress on stderr");
+  command.run = [a] { return run_sweep(*a); };
+  return command;
 }
 
 }  // namespace granmod::cli

@@ -6,11 +6,12 @@ cost. Runs granmod (pack, probe, probe --linear) and writes one CSV per scan int
     /usr/bin/python3 bench/convergence.py strain    GRANMOD OUT [--n 1000] [--mu 0,0.3] [--seed 1]
     /usr/bin/python3 bench/convergence.py tolerance GRANMOD OUT [--n 1000] [--mu 0,0.3] [--seed 1]
     /usr/bin/python3 bench/convergence.py size      GRANMOD OUT [--sizes 500,1000,2000,5000] [--mu 0,0.3]
-                                                    [--seeds 1,2,3,4,5] [--threads 1]
+                                                    [--seeds 1,2,3,4,5] [--threads 1] [--probe-tolerance 1e-5]
     /usr/bin/python3 bench/convergence.py plot      OUT          (figures from the CSVs there)
 
 All packings at p0 = 100 kPa (the paper's glass, d = 0.2 mm). A scan's rows are appended as they
-finish, and a row already in its CSV is not run again, so a scan can be stopped and resumed.
+finish, and a row already in its CSV is not run again, so a scan can be stopped and resumed; a
+stopped preparation resumes from the checkpoint `granmod pack` writes every 300 s.
 """
 import argparse
 import csv
@@ -37,7 +38,7 @@ def pack(granmod, out, n, mu, seed, tolerance="1e-4", threads="1"):
         os.makedirs(f"{out}/packings", exist_ok=True)
         status, stdout, err, _ = run([granmod, "pack", "--n", str(n), "--p0", P0, "--mu-prep", str(mu), "--seed",
                                       str(seed), "--unbalanced-tolerance", tolerance, "--threads", threads,
-                                      "--out", path, "--format", "json", "--quiet"])
+                                      "--out", path, "--format", "json", "--quiet", "--resume"])
         if status != 0:
             sys.exit(f"pack n {n} mu {mu} seed {seed} tolerance {tolerance}: status {status}: {err[0]}")
         open(summary, "w").write(stdout)
@@ -133,7 +134,7 @@ def size_scan(a):
     rows = Rows(f"{a.out}/size.csv",
                 ["n", "mu_prep", "seed", "Z_star", "phi", "rattler_fraction", "bulk", "shear", "bulk_linear",
                  "shear_linear", "zeta_volume", "chi_volume", "zeta_shear", "chi_shear", "preparation_steps",
-                 "preparation_seconds", "probe_seconds", "linear_seconds"], ["n", "mu_prep", "seed"])
+                 "preparation_seconds", "probe_seconds", "linear_seconds", "probe_tolerance"], ["n", "mu_prep", "seed"])
     for n in a.sizes.split(","):
         for mu in a.mu.split(","):
             for seed in a.seeds.split(","):
@@ -142,10 +143,11 @@ def size_scan(a):
                 path, summary = pack(a.granmod, a.out, n, mu, seed, threads=a.threads)
                 row = {"n": n, "mu_prep": mu, "seed": seed, "Z_star": summary["Z_star"], "phi": summary["phi"],
                        "rattler_fraction": summary["rattler_fraction"], "preparation_steps": summary["steps"],
-                       "preparation_seconds": summary["wall_seconds"]}
+                       "preparation_seconds": summary["wall_seconds"], "probe_tolerance": a.probe_tolerance}
                 probe_seconds = 0.0
                 for mode, key in (("volume", "bulk"), ("shear", "shear")):
-                    status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--threads", a.threads)
+                    status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--threads", a.threads,
+                                                             "--tolerance", a.probe_tolerance)
                     if status != 0:
                         sys.exit(f"probe {path} {mode}: {message}")
                     probe_seconds += seconds
@@ -293,6 +295,7 @@ def main():
     parser.add_argument("--sizes", default="500,1000,2000,5000")
     parser.add_argument("--seeds", default="1,2,3,4,5")
     parser.add_argument("--threads", default="1")
+    parser.add_argument("--probe-tolerance", default="1e-5", help="the size scan's probe balance (probe --tolerance)")
     a = parser.parse_args()
     if a.scan == "plot":
         a.out = a.granmod_or_out

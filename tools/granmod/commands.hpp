@@ -1,8 +1,8 @@
 #pragma once
 // Each subcommand describes itself as data: its name, its help, its options bound to the text
 // and flags of its arguments, and how to run it. main.cpp alone turns these into the parser
-// (CLI11 is header-only and costs about 12 s of compilation in every file that includes it, so
-// one file does), and the commands know nothing of the parser.
+// (CLI11 is header-only: it cost each command file about 7 s of its 14-16 s of compilation,
+// bench/README.md), and the commands know nothing of the parser.
 #include <functional>
 #include <string>
 #include <utility>

@@ -103,10 +103,14 @@ std::size_t parse_whole_number(const std::string& option, const std::string& tex
 
 std::size_t parse_count(const std::string& option, const std::string& text) {
   const double value = parse_number(option, text);
-  if (value != std::floor(value) || value < 0 || value > 9007199254740992.0) {
+  if (value != std::floor(value) || value < 0 || value > largest_exact_whole) {
     throw UsageError(option + ": must be a whole number, got " + quoted(text));
   }
   return static_cast<std::size_t>(value);
+}
+
+std::size_t parse_seed(const std::string& option, const std::string& text) {
+  return parse_whole_number(option, text, 0, largest_exact_whole);
 }
 
 double parse_in_open_interval(const std::string& option, const std::string& text, double low, double high,

@@ -24,11 +24,16 @@ double parse_number(const std::string& option, const std::string& text);
 /// B is included when a whole number of steps lands on it within 1e-9 of a step).
 std::vector<double> parse_value_list(const std::string& option, const std::string& text);
 
+/// 2^53: every whole number up to it is an exact double, so it bounds counts and seeds read as numbers.
+inline constexpr double largest_exact_whole = 9007199254740992.0;
+
 /// A whole number in [low, high], or UsageError naming `option` and the range.
 std::size_t parse_whole_number(const std::string& option, const std::string& text, double low, double high);
 /// A whole number >= 0 whose range someone else checks (the library's option validation), or
 /// UsageError naming `option`.
 std::size_t parse_count(const std::string& option, const std::string& text);
+/// A random seed: a whole number in [0, 2^53], or UsageError naming `option`.
+std::size_t parse_seed(const std::string& option, const std::string& text);
 
 /// A thread count in [1, 1024], capped at the machine's processors with a warning on stderr
 /// (more threads than processors only wait for each other; results do not depend on the count).

@@ -87,7 +87,7 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   if (tail_min < 0) throw UsageError("--tail-min: must be >= 0, got '" + arguments.tail_min + "'");
   BootstrapOptions bootstrap;
   bootstrap.replicas = parse_whole_number("--bootstrap", arguments.bootstrap, 0, 1e6);
-  bootstrap.seed = parse_whole_number("--seed", arguments.seed, 0, 9007199254740992.0);
+  bootstrap.seed = parse_seed("--seed", arguments.seed);
   const std::size_t bins = parse_whole_number("--bins", arguments.bins, 1, 1e6);
   if (!arguments.histogram_path.empty()) require_writable_file("--histogram", arguments.histogram_path);
 

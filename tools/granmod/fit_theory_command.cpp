@@ -301,7 +301,7 @@ int run_fit_theory(const FitTheoryArguments& a) {
   options.form = form;
   options.constrained = a.constrained;
   options.bootstrap_replicas = static_cast<int>(parse_whole_number("--bootstrap", a.bootstrap, 0, 1e6));
-  options.seed = parse_whole_number("--seed", a.seed, 0, 9007199254740992.0);
+  options.seed = parse_seed("--seed", a.seed);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (!a.out.empty()) require_writable_file("--out", a.out);
   const SweepData data = read_sweep(a.folder);

@@ -63,14 +63,13 @@ std::string read_checkpoint(const std::string& path) {
 
 int run_pack(const PackArguments& a) {
   // Read here, checked once where the library checks every preparation (validate_preparation).
-  constexpr double largest_whole = 9007199254740992.0;  // 2^53: every whole double below is exact
   PreparationOptions options;
   options.particles = parse_count("--n", a.particles);
   options.pressure = parse_number("--p0", a.pressure);
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
   options.initial_solid_fraction = parse_number("--phi0", a.solid_fraction);
-  options.seed = parse_whole_number("--seed", a.seed, 0, largest_whole);
+  options.seed = parse_seed("--seed", a.seed);
   options.threads = parse_thread_count("--threads", a.threads);
   options.tolerances.pressure = parse_number("--pressure-tolerance", a.pressure_tolerance);
   options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);

@@ -125,7 +125,7 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   plan.pressures = values_or("--p0", a.pressures, grid.pressures);
   plan.seeds = values_or("--seeds", a.seeds, grid.seeds);
   for (double s : plan.seeds)
-    if (s < 0 || s != std::floor(s) || s > 9007199254740992.0)
+    if (s < 0 || s != std::floor(s) || s > largest_exact_whole)
       throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
   plan.jobs = parse_thread_count("--jobs", a.jobs);
   plan.threads = parse_thread_count("--threads", a.threads);

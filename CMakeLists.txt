@@ -28,6 +28,7 @@ include(GNUInstallDirs)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(cmake/GranmodWarnings.cmake)
 include(cmake/GranmodLibrary.cmake)
+include(cmake/GranmodFrontEnd.cmake)
 
 if(GRANMOD_NATIVE)
   add_compile_options(-march=native)

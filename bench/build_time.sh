@@ -4,11 +4,13 @@
 # alternating (A B A B ...: a machine that slows down mid-run slows every commit alike). Per
 # build: the wall time and the compiler's CPU time (user + system of every process, which is
 # steadier on a shared machine); at the end the median of each per commit.
-#   bash bench/build_time.sh COMMIT [COMMIT ...]    (JOBS=2, ROUNDS=3 by default)
+#   bash bench/build_time.sh COMMIT [COMMIT ...]    (JOBS=2, ROUNDS=3, GENERATOR=Ninja by default;
+#                                                   GENERATOR="Unix Makefiles" for Make)
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 jobs=${JOBS:-2}
 rounds=${ROUNDS:-3}
+generator=${GENERATOR:-Ninja}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 results="$work/results"
@@ -20,14 +22,14 @@ for round in $(seq "$rounds"); do
   for commit in "$@"; do
     dir="$work/$commit"
     rm -rf "$dir/build"
-    cmake -S "$dir" -B "$dir/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake -G "$generator" -S "$dir" -B "$dir/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
     # bash's time: wall, then user and system CPU of the build and every child it waited for.
     { TIMEFORMAT='%R %U %S'; time cmake --build "$dir/build" -j "$jobs" >"$dir/build.log" 2>&1; } 2>"$work/time"
     read -r wall user system <"$work/time"
     units=$(grep -c "Building CXX object" "$dir/build.log" || true)
     cpu=$(echo "$user + $system" | bc)
-    printf '%s round %s: %.1f s wall, %.1f s CPU, %s translation units, %s cores\n' \
-      "$commit" "$round" "$wall" "$cpu" "$units" "$jobs"
+    printf '%s round %s: %.1f s wall, %.1f s CPU, %s translation units, %s cores, %s\n' \
+      "$commit" "$round" "$wall" "$cpu" "$units" "$jobs" "$generator"
     echo "$commit $wall $cpu" >>"$results"
   done
 done

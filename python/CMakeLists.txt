@@ -7,6 +7,7 @@ set_target_properties(granmod_python PROPERTIES OUTPUT_NAME granmod
 target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod_cli_common)
 target_compile_definitions(granmod_python PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_warnings(granmod_python)
+granmod_front_end(granmod_python)
 
 set(GRANMOD_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
   "Where cmake --install puts the Python module (relative to the prefix)")

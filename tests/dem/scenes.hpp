@@ -6,6 +6,8 @@
 
 namespace granmod::test {
 
+inline constexpr double paper_radius = 1e-4;  // the paper's d = 0.2 mm
+
 inline dem::Scene two_spheres(double radius, double gap, double edge) {
   dem::Scene scene;
   scene.cell = dem::Cell::cube(edge);

@@ -17,24 +17,19 @@ using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 using granmod::test::fcc;
 using granmod::test::jittered_fcc;
+using granmod::test::paper_radius;
 using granmod::test::two_spheres;
-
-namespace {
-
-constexpr double radius = 1e-4;  // the paper's d = 0.2 mm
-
-}  // namespace
 
 TEST_CASE("head-on Hertz collision: maximum overlap, duration, restitution", "[dem][hertz]") {
   const double v0 = 0.5;  // approach speed, m/s
-  Scene scene = two_spheres(radius, 1e-7, 20 * radius);
+  Scene scene = two_spheres(paper_radius, 1e-7, 20 * paper_radius);
   scene.particles.velocity[0] = {v0 / 2, 0, 0};
   scene.particles.velocity[1] = {-v0 / 2, 0, 0};
   Engine<FrictionlessHertz> engine(scene, {});
   // k in P = k delta^(3/2) for identical spheres: (4/3) E* sqrt(R*) = (2/3) mu d^(1/2) / (1 - nu).
-  const double mu = 29e9, nu = 0.2, d = 2 * radius;
+  const double mu = 29e9, nu = 0.2, d = 2 * paper_radius;
   const double k = 2.0 / 3.0 * mu * std::sqrt(d) / (1 - nu);
-  const double mass = 2500.0 * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  const double mass = 2500.0 * 4.0 / 3.0 * std::numbers::pi * paper_radius * paper_radius * paper_radius;
   const double delta_max = std::pow(5 * (mass / 2) * v0 * v0 / (4 * k), 0.4);
   const double duration = 2.9432 * delta_max / v0;
   const double dt = duration / 4000;
@@ -74,15 +69,15 @@ Vec3 orbit(Engine<HertzMindlinCoulomb>& engine, double& angle, double step, doub
 
 TEST_CASE("one Mindlin contact: bilinear loading, Coulomb cap, bilinear unloading", "[dem][mindlin]") {
   const double overlap = 2e-7;
-  Scene scene = two_spheres(radius, -overlap, 20 * radius);
+  Scene scene = two_spheres(paper_radius, -overlap, 20 * paper_radius);
   scene.contact.friction = 0.3;
   Engine<HertzMindlinCoulomb> engine(scene, {});
-  const double mu = 29e9, nu = 0.2, d = 2 * radius;
+  const double mu = 29e9, nu = 0.2, d = 2 * paper_radius;
   // SPEC 1 by hand: K_T = 2 mu d^1/2 delta^1/2 / (2 - nu), P = (2/3) mu d^1/2 delta^3/2 / (1 - nu).
   const double kt = 2 * mu * std::sqrt(d * overlap) / (2 - nu);
   const double p = 2.0 / 3.0 * mu * std::sqrt(d) * std::pow(overlap, 1.5) / (1 - nu);
   const double cap = 0.3 * p;
-  const double distance = 2 * radius - overlap;
+  const double distance = 2 * paper_radius - overlap;
   const double du = cap / kt / 50;  // 50 steps to reach the cap
   double angle = 0.0, travelled = 0.0;
   for (int s = 1; s <= 30; ++s) {
@@ -106,11 +101,11 @@ TEST_CASE("one Mindlin contact: bilinear loading, Coulomb cap, bilinear unloadin
 
 TEST_CASE("a rigid rotation of the pair keeps |T| and turns T with the pair", "[dem][mindlin]") {
   const double overlap = 2e-7;
-  Scene scene = two_spheres(radius, -overlap, 20 * radius);
+  Scene scene = two_spheres(paper_radius, -overlap, 20 * paper_radius);
   scene.contact.friction = 0.5;
   Engine<HertzMindlinCoulomb> engine(scene, {});
   double angle = 0.0;
-  const double distance = 2 * radius - overlap;
+  const double distance = 2 * paper_radius - overlap;
   orbit(engine, angle, 1e-8, distance, 1e-6);  // load the spring a little
   engine.zero_velocities();
   const Vec3 loaded = engine.contacts().at(0).tangential_force;
@@ -145,7 +140,7 @@ namespace {
 // dt_fraction sqrt(m*/K_N), from a jittered FCC block with random velocities (and spins).
 template <class Model>
 double energy_drift(double jitter, double spin_rate, std::uint64_t seed, double dt_fraction) {
-  Scene scene = jittered_fcc(2, radius, 1.98 * radius, jitter, 5);
+  Scene scene = jittered_fcc(2, paper_radius, 1.98 * paper_radius, jitter, 5);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> speed(0.0, 0.01), spin(0.0, spin_rate);
   for (auto& v : scene.particles.velocity) v = {speed(rng), speed(rng), speed(rng)};
@@ -166,8 +161,8 @@ double energy_drift(double jitter, double spin_rate, std::uint64_t seed, double 
 }  // namespace
 
 TEST_CASE("energy is conserved to second order without damping or sliding", "[dem][energy]") {
-  const double coarse = energy_drift<FrictionlessHertz>(0.02 * radius, 0.0, 6, 0.1);
-  const double fine = energy_drift<FrictionlessHertz>(0.02 * radius, 0.0, 6, 0.05);
+  const double coarse = energy_drift<FrictionlessHertz>(0.02 * paper_radius, 0.0, 6, 0.1);
+  const double fine = energy_drift<FrictionlessHertz>(0.02 * paper_radius, 0.0, 6, 0.05);
   INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
   CHECK(coarse < 5e-3);
   CHECK(coarse / fine > 3.0);  // second order: 4 in the limit
@@ -179,18 +174,18 @@ TEST_CASE("with tangential springs and no sliding, energy stays within the law's
   // over 2000 steps whatever the time step, so this is the law, not the integrator. The test
   // bounds it, about a state whose contacts all stay closed (jitter 0.002 R, overlaps 0.02 R);
   // a wrong sign in the torques or the spring update gives errors of order one.
-  const double coarse = energy_drift<HertzMindlinNoSlip>(0.002 * radius, 50.0, 8, 0.1);
-  const double fine = energy_drift<HertzMindlinNoSlip>(0.002 * radius, 50.0, 8, 0.05);
+  const double coarse = energy_drift<HertzMindlinNoSlip>(0.002 * paper_radius, 50.0, 8, 0.1);
+  const double fine = energy_drift<HertzMindlinNoSlip>(0.002 * paper_radius, 50.0, 8, 0.05);
   INFO("relative energy error " << coarse << " at dt = 0.1 t*, " << fine << " at 0.05 t*");
   CHECK(coarse < 2e-3);
   CHECK(fine < 2e-3);
 }
 
 TEST_CASE("forces do not change under rigid translation or a change of periodic image", "[dem][invariance]") {
-  const Scene base = jittered_fcc(2, radius, 1.97 * radius, 0.03 * radius, 9);
+  const Scene base = jittered_fcc(2, paper_radius, 1.97 * paper_radius, 0.03 * paper_radius, 9);
   Engine<FrictionlessHertz> reference(base, {});
   Scene moved = base;
-  const Vec3 offset{0.37 * radius, -1.3 * radius, 2.1 * radius};
+  const Vec3 offset{0.37 * paper_radius, -1.3 * paper_radius, 2.1 * paper_radius};
   for (auto& x : moved.particles.position) x += offset;
   const Vec3 lattice_a{moved.cell.lattice().m[0][0], 0, 0};
   moved.particles.position[3] += lattice_a;  // another image of particle 3
@@ -204,10 +199,10 @@ TEST_CASE("forces do not change under rigid translation or a change of periodic 
 }
 
 TEST_CASE("FCC lattice: stress equals 2 sqrt(2) P / l^2 and forces balance", "[dem][fcc]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
-  Engine<FrictionlessHertz> engine(fcc(3, radius, spacing), {});
-  const double overlap = 2 * radius - spacing;
-  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  Engine<FrictionlessHertz> engine(fcc(3, paper_radius, spacing), {});
+  const double overlap = 2 * paper_radius - spacing;
+  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   // 12 contacts per sphere with sum n n = 4 I, V = N l^3 / sqrt(2): p = 2 sqrt(2) P / l^2.
   const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
   const Mat3 stress = engine.contact_stress();
@@ -224,7 +219,7 @@ TEST_CASE("FCC lattice: stress equals 2 sqrt(2) P / l^2 and forces balance", "[d
 TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][virial]") {
   // A jittered 2x2x2 FCC block in a cell twice its size: no contact crosses the boundary, so
   // sum_c f l = sum_i F_i x_i with the particle forces summed separately.
-  Scene block = jittered_fcc(2, radius, 1.98 * radius, 0.01 * radius, 3);
+  Scene block = jittered_fcc(2, paper_radius, 1.98 * paper_radius, 0.01 * paper_radius, 3);
   const double edge = block.cell.lattice().m[0][0];
   block.cell = Cell::cube(2.5 * edge);
   Engine<HertzMindlinCoulomb> engine(block, {});
@@ -242,7 +237,7 @@ TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][viri
 
 TEST_CASE("viscous and local damping take energy out of a collision", "[dem][damping]") {
   auto rebound = [](double normal_ratio, double local) {
-    Scene scene = two_spheres(radius, 1e-7, 20 * radius);
+    Scene scene = two_spheres(paper_radius, 1e-7, 20 * paper_radius);
     scene.particles.velocity[0] = {0.25, 0, 0};
     scene.particles.velocity[1] = {-0.25, 0, 0};
     scene.contact.normal_damping_ratio = normal_ratio;
@@ -261,17 +256,17 @@ TEST_CASE("viscous and local damping take energy out of a collision", "[dem][dam
 }
 
 TEST_CASE("a blow-up stops with one line naming the contact", "[dem][blowup]") {
-  Scene scene = two_spheres(radius, -0.2 * radius, 20 * radius);  // 10 % of R_i + R_j
+  Scene scene = two_spheres(paper_radius, -0.2 * paper_radius, 20 * paper_radius);  // 10 % of R_i + R_j
   CHECK_THROWS_AS(Engine<FrictionlessHertz>(scene, {}), BlowUp);
   CHECK_THROWS_WITH(Engine<FrictionlessHertz>(scene, {}), Catch::Contains("contact (0, 1)"));
 }
 
 TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blowup]") {
-  Scene scene = two_spheres(radius, 0.5 * radius, 20 * radius);
+  Scene scene = two_spheres(paper_radius, 0.5 * paper_radius, 20 * paper_radius);
   // Particle 1 at 0.2 R per step of 1e-8 s: far past the limit of 0.1 R.
   scene.particles.velocity.assign(2, {});
   scene.particles.angular_velocity.assign(2, {});
-  scene.particles.velocity[1] = {0.0, 0.2 * radius / 1e-8, 0.0};
+  scene.particles.velocity[1] = {0.0, 0.2 * paper_radius / 1e-8, 0.0};
   Engine<FrictionlessHertz> engine(scene, {});
   CHECK_THROWS_WITH(engine.step(1e-8), Catch::Contains("runaway kinetic energy: particle 1"));
   // A NaN velocity is a runaway too.
@@ -279,7 +274,7 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
   Engine<FrictionlessHertz> broken(scene, {});
   CHECK_THROWS_AS(broken.step(1e-8), BlowUp);
   // Just below the limit nothing happens.
-  scene.particles.velocity[1] = {0.0, 0.09 * radius / 1e-8, 0.0};
+  scene.particles.velocity[1] = {0.0, 0.09 * paper_radius / 1e-8, 0.0};
   Engine<FrictionlessHertz> fast(scene, {});
   CHECK_NOTHROW(fast.step(1e-8));
 }
@@ -287,7 +282,7 @@ TEST_CASE("runaway kinetic energy stops the run naming the particle", "[dem][blo
 TEST_CASE("a blow-up inside a multi-step advance throws where step-by-step stepping does", "[dem][blowup]") {
   // A head-on collision at 200 m/s: the overlap passes 5 % of R_i + R_j (the Hertz maximum of
   // the first test's formula is 0.14 R) some 60 steps of 1 ns in, each moving a sphere 1e-3 R.
-  Scene scene = two_spheres(radius, 0.0, 20 * radius);
+  Scene scene = two_spheres(paper_radius, 0.0, 20 * paper_radius);
   scene.particles.velocity = {{100.0, 0.0, 0.0}, {-100.0, 0.0, 0.0}};
   scene.particles.angular_velocity.assign(2, {});
   for (int threads : {1, 2}) {
@@ -312,7 +307,7 @@ TEST_CASE("a blow-up inside a multi-step advance throws where step-by-step stepp
     CHECK(stepped.force_evaluations() < 1000);
   }
   // A runaway in the first drift, with one thread and with two.
-  scene.particles.velocity[1] = {0.0, 0.2 * radius / 1e-8, 0.0};
+  scene.particles.velocity[1] = {0.0, 0.2 * paper_radius / 1e-8, 0.0};
   for (int threads : {1, 2}) {
     EngineOptions options;
     options.threads = threads;
@@ -327,7 +322,7 @@ TEST_CASE("results are bitwise identical for one, two, three and eight threads, 
   // particles only they touch and through slots for the others, with a partition
   // that follows each thread's measured speed. All must agree bit for bit (same order of
   // additions), whatever the partition.
-  Scene scene = jittered_fcc(6, radius, 1.98 * radius, 0.02 * radius, 4);
+  Scene scene = jittered_fcc(6, paper_radius, 1.98 * paper_radius, 0.02 * paper_radius, 4);
   scene.contact.friction = 0.5;
   auto same_bits = [](std::span<const Vec3> a, std::span<const Vec3> b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;

@@ -17,9 +17,9 @@ using dem::lane;
 using dem::Lanes;
 using dem::Vec3;
 
-namespace {
+using granmod::test::paper_radius;
 
-constexpr double radius = 1e-4;
+namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
 bool same_bits(const Vec3& a, const Vec3& b) {
@@ -38,8 +38,8 @@ std::array<ContactState<double>, dem::lane_count> four_contacts() {
   std::array<ContactState<double>, dem::lane_count> states{};
   for (int k = 0; k < dem::lane_count; ++k) {
     ContactState<double>& s = states[static_cast<std::size_t>(k)];
-    s.radius_first = radius * (1.0 + 0.1 * k);
-    s.radius_second = radius;
+    s.radius_first = paper_radius * (1.0 + 0.1 * k);
+    s.radius_second = paper_radius;
     const Vec3 direction = random_vector(1.0);
     s.branch = ((s.radius_first + s.radius_second) * (1.0 - 1e-4 * (k + 1)) / dem::norm(direction)) * direction;
     s.velocity_first = random_vector(1e-3);
@@ -121,7 +121,7 @@ TEST_CASE("four contacts side by side get the scalar laws' bits in every lane", 
 TEST_CASE("the engine's contact loop gives every contact the scalar laws' force", "[dem][lanes]") {
   // 32 spheres (too few for spatial reordering: engine index = input index), random velocities
   // and springs; the engine's first force evaluation (dt = 0) against the scalar laws.
-  dem::Scene scene = test::jittered_fcc(2, radius, 1.97 * radius, 0.02 * radius, 11);
+  dem::Scene scene = test::jittered_fcc(2, paper_radius, 1.97 * paper_radius, 0.02 * paper_radius, 11);
   scene.contact.friction = 0.4;
   std::mt19937_64 engine(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);

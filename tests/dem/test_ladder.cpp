@@ -13,9 +13,9 @@ using namespace granmod::dem;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
-namespace {
+using granmod::test::paper_radius;
 
-constexpr double radius = 1e-4;
+namespace {
 
 // One small frictional packing for the test cases of this file (preparing it is the slow part).
 const PreparationResult& small_packing() {
@@ -31,9 +31,9 @@ const PreparationResult& small_packing() {
 
 // SPEC 7: the FCC lattice's exact bulk modulus, sum K_N l^2 / (9 V) + (2/3) p.
 double fcc_bulk(double spacing, int cells) {
-  const double overlap = 2 * radius - spacing;
-  const double kn = 29e9 * std::sqrt(2 * radius * overlap) / 0.8;
-  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double overlap = 2 * paper_radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * paper_radius * overlap) / 0.8;
+  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   const double n = 4.0 * cells * cells * cells, volume = n * std::pow(spacing, 3) / std::sqrt(2.0);
   const double pressure = 2 * std::sqrt(2.0) * force / (spacing * spacing);
   return 6 * n * kn * spacing * spacing / (9 * volume) + 2.0 / 3.0 * pressure;
@@ -42,8 +42,8 @@ double fcc_bulk(double spacing, int cells) {
 }  // namespace
 
 TEST_CASE("FCC lattice: every network rung and the tensor probe equal the affine answer", "[dem][ladder]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
-  const Scene lattice = granmod::test::fcc(3, radius, spacing);
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, paper_radius, spacing);
   const double exact = fcc_bulk(spacing, 3);
   // Every sphere is a centre of symmetry: the affine field is in equilibrium, so no relaxation
   // (local or global) changes anything.
@@ -74,8 +74,8 @@ TEST_CASE("FCC lattice: every network rung and the tensor probe equal the affine
 }
 
 TEST_CASE("FCC lattice: the strain scan, exact from 1e-9 to 1e-5, refused below the round-off floor", "[dem][probe]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
-  const Scene lattice = granmod::test::fcc(3, radius, spacing);
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, paper_radius, spacing);
   const double exact = fcc_bulk(spacing, 3);
   const double shear_12 = network_approximation(lattice, NetworkApproximation::affine).shear_12;
   ProbeOptions probe;
@@ -92,9 +92,9 @@ TEST_CASE("FCC lattice: the strain scan, exact from 1e-9 to 1e-5, refused below 
   // overlaps the same, Hertz forces 1.5 P / delta times it; a strain is refused when its affine
   // stress change is within a thousand times that of p. Here the change is K e in each normal
   // component, so the floor is e = 1000 x 1.5 eps L / delta x p / K.
-  const double overlap = 2 * radius - spacing;
+  const double overlap = 2 * paper_radius - spacing;
   const double edge = 3 * spacing * std::sqrt(2.0);
-  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   const double pressure = 2 * std::sqrt(2.0) * force / (spacing * spacing);
   const double floor = 1000 * 1.5 * std::numeric_limits<double>::epsilon() * edge / overlap * pressure / exact;
   probe.mode = ProbeMode::volume;
@@ -106,11 +106,11 @@ TEST_CASE("FCC lattice: the strain scan, exact from 1e-9 to 1e-5, refused below 
 
 TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the fitted rung without moduli",
           "[dem][ladder]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
   LadderOptions options;
   options.probe.strain = 1e-6;
   options.probe.central_difference = true;
-  const Ladder ladder = run_ladder(granmod::test::fcc(3, radius, spacing), options);
+  const Ladder ladder = run_ladder(granmod::test::fcc(3, paper_radius, spacing), options);
   REQUIRE(ladder.rungs.size() == 7);
   for (const auto& rung : ladder.rungs) {
     INFO(rung.model);
@@ -181,7 +181,7 @@ TEST_CASE("random packing: the ladder's order, its reference and its closed-form
   // bulk bracket.
   const auto& m = ladder.theory.measurement;
   const double z = m.coordination.z_star, phi = m.solid_fraction * (1 - m.coordination.rattler_fraction);
-  const double mu = 29e9, nu = 0.2, d = 2 * radius, pi = std::acos(-1.0);
+  const double mu = 29e9, nu = 0.2, d = 2 * paper_radius, pi = std::acos(-1.0);
   const double kn =
       d * std::tgamma(4.0 / 3.0) * std::cbrt(3 * pi * mu * mu * m.pressure / (2 * (1 - nu) * (1 - nu) * z * phi));
   const double bracket = 2.8 * z + 14.5 / std::pow(z, 3) - 38 / (z * z) + 33.6 / z - 12.7;

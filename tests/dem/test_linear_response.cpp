@@ -12,9 +12,9 @@ using namespace granmod::dem;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
-namespace {
+using granmod::test::paper_radius;
 
-constexpr double radius = 1e-4;
+namespace {
 
 LinearResponseOptions with_solver(LinearSolver solver, bool rotations = true) {
   LinearResponseOptions options;
@@ -55,11 +55,11 @@ TEST_CASE("cholmod-minres equals LDL^T on a random frictional packing to 1e-9", 
 }
 
 TEST_CASE("cholmod-minres reproduces the FCC lattice's exact bulk modulus (SPEC 7)", "[dem][linear]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
-  const Scene lattice = granmod::test::fcc(3, radius, spacing);
-  const double overlap = 2 * radius - spacing;
-  const double kn = 29e9 * std::sqrt(2 * radius * overlap) / 0.8;
-  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, paper_radius, spacing);
+  const double overlap = 2 * paper_radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * paper_radius * overlap) / 0.8;
+  const double force = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   const double n = 108, volume = n * std::pow(spacing, 3) / std::sqrt(2.0);
   const double pressure = 2 * std::sqrt(2.0) * force / (spacing * spacing);
   const double exact = 6 * n * kn * spacing * spacing / (9 * volume) + 2.0 / 3.0 * pressure;
@@ -80,7 +80,7 @@ TEST_CASE("a straight frictional chain: its spins and gears are floppy, its bend
   // direction moves no centre (neighbours rolling on each other like gears) and stays floppy.
   for (const int n : {5, 6}) {
     const std::size_t gears = n % 2 == 0 ? 2 : 0;
-    const Scene chain = granmod::test::chain(n, radius, 2 * radius * (1 - 1e-3), 10 * radius);
+    const Scene chain = granmod::test::chain(n, paper_radius, 2 * paper_radius * (1 - 1e-3), 10 * paper_radius);
     const LinearResponse ldlt = linear_response(chain, with_solver(LinearSolver::ldlt));
     CHECK(ldlt.rattlers == 0);
     CHECK(ldlt.contacts_used == std::size_t(n));
@@ -101,13 +101,13 @@ TEST_CASE("a frictionless simple cubic lattice: its line slides are negative mod
   // energy (3 L^2 lines, less the three through the held sphere), and the prestress of the
   // contacts to the neighbouring lines makes each slide negative.
   const int lattice = 4;
-  const double spacing = 2 * radius * (1 - 1e-3);
-  const LinearResponse uniform_ldlt =
-      linear_response(granmod::test::simple_cubic(lattice, radius, spacing), with_solver(LinearSolver::ldlt, false));
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  const LinearResponse uniform_ldlt = linear_response(granmod::test::simple_cubic(lattice, paper_radius, spacing),
+                                                      with_solver(LinearSolver::ldlt, false));
   CHECK(uniform_ldlt.floppy_modes.value() == 0);
   CHECK(uniform_ldlt.negative_modes.value() == std::size_t(3 * lattice * lattice - 3));
   // Equal spheres: by symmetry no strain loads a slide, and the state is the affine one.
-  const LinearResponse uniform = linear_response(granmod::test::simple_cubic(lattice, radius, spacing),
+  const LinearResponse uniform = linear_response(granmod::test::simple_cubic(lattice, paper_radius, spacing),
                                                  with_solver(LinearSolver::cholmod_minres, false));
   CHECK(uniform.negative_modes_excited.value() == 0);
   CHECK_FALSE(uniform.unstable);
@@ -116,7 +116,7 @@ TEST_CASE("a frictionless simple cubic lattice: its line slides are negative mod
   // Radii varied by up to 3e-4 (overlaps by up to 30 %): the contacts' prestress differs, a
   // shear strain pushes whole lines along themselves, and only the (negative) prestress resists.
   // Flagged, with a warning.
-  const Scene varied = granmod::test::simple_cubic(lattice, radius, spacing, 3e-4, 3);
+  const Scene varied = granmod::test::simple_cubic(lattice, paper_radius, spacing, 3e-4, 3);
   const LinearResponse unstable = linear_response(varied, with_solver(LinearSolver::cholmod_minres, false));
   CHECK(unstable.residual <= 1e-10);
   CHECK(unstable.negative_modes_excited.value() > 0);

@@ -13,23 +13,19 @@ using namespace granmod::dem;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
-namespace {
-
-constexpr double radius = 1e-4;
-
-}  // namespace
+using granmod::test::paper_radius;
 
 TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) p", "[dem][probe]") {
-  const double spacing = 2 * radius * (1 - 1e-3);
-  Scene lattice = granmod::test::fcc(3, radius, spacing);
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  Scene lattice = granmod::test::fcc(3, paper_radius, spacing);
   ProbeOptions options;
   options.strain = 1e-6;
   options.central_difference = true;
   const ProbeResult result = run_probe(lattice, options);
   // SPEC 7 by hand: 6 contacts per sphere, K_N = mu d^1/2 delta^1/2 / (1 - nu), V = N l^3 / sqrt 2.
-  const double overlap = 2 * radius - spacing;
-  const double kn = 29e9 * std::sqrt(2 * radius * overlap) / 0.8;
-  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * radius) * std::pow(overlap, 1.5) / 0.8;
+  const double overlap = 2 * paper_radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * paper_radius * overlap) / 0.8;
+  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   const double n = 108, volume = n * std::pow(spacing, 3) / std::sqrt(2.0);
   const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
   const double exact = 6 * n * kn * spacing * spacing / (9 * volume) + 2.0 / 3.0 * pressure;
@@ -110,12 +106,12 @@ TEST_CASE("random packing: volume and shear probes, reversible volume increments
 }
 
 TEST_CASE("bad probe strains are refused", "[dem][probe]") {
-  Scene lattice = granmod::test::fcc(3, radius, 2 * radius * (1 - 1e-3));
+  Scene lattice = granmod::test::fcc(3, paper_radius, 2 * paper_radius * (1 - 1e-3));
   ProbeOptions options;
   options.strain = 0.0;
   CHECK_THROWS_AS(run_probe(lattice, options), granmod::InvalidArgument);
   options.strain = 0.5;
   CHECK_THROWS_AS(run_probe(lattice, options), granmod::InvalidArgument);
-  Scene apart = granmod::test::fcc(3, radius, 2.1 * radius);
+  Scene apart = granmod::test::fcc(3, paper_radius, 2.1 * paper_radius);
   CHECK_THROWS_AS(run_probe(apart, {}), granmod::InvalidArgument);
 }

@@ -15,11 +15,14 @@ using namespace granmod::dem;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
 
+using granmod::test::paper_radius;
+
 namespace {
-constexpr double radius = 1e-4;
 // Glass (SPEC 1): E* of two identical spheres E / (2 (1 - nu^2)), E = 2 mu (1 + nu).
 constexpr double effective_modulus = 2 * 29e9 * 1.2 / (2 * (1 - 0.04));
-double hertz_force(double overlap) { return 4.0 / 3.0 * effective_modulus * std::sqrt(radius / 2 * overlap) * overlap; }
+double hertz_force(double overlap) {
+  return 4.0 / 3.0 * effective_modulus * std::sqrt(paper_radius / 2 * overlap) * overlap;
+}
 
 // 100 spheres near jamming, at 100 Pa, with the default tolerances.
 PreparationResult near_jamming(double friction, std::uint64_t seed, int servo_iterations = 200) {
@@ -47,13 +50,13 @@ TEST_CASE("an affine strain kept from the neighbour list still brings in the con
   // along x in steps of 1e-3 until they overlap by 0.01 R. No particle moves against the affine
   // field, so only the strain since the build can tell the list to grow. Once inside the cell,
   // once across its boundary (the pair's periodic image shift moves with the cell).
-  const double edge = 20 * radius, gap = 0.15 * radius;
-  const double start = 2 * radius + gap, end = 1.99 * radius;
+  const double edge = 20 * paper_radius, gap = 0.15 * paper_radius;
+  const double start = 2 * paper_radius + gap, end = 1.99 * paper_radius;
   for (const bool across : {false, true}) {
-    Scene scene = granmod::test::two_spheres(radius, gap, edge);
+    Scene scene = granmod::test::two_spheres(paper_radius, gap, edge);
     if (across) {
-      scene.particles.position[0].x = 0.5 * radius;
-      scene.particles.position[1].x = edge + 0.5 * radius - start;
+      scene.particles.position[0].x = 0.5 * paper_radius;
+      scene.particles.position[1].x = edge + 0.5 * paper_radius - start;
     }
     Engine<FrictionlessHertz> engine(scene, {});
     REQUIRE(engine.contact_count() == 0);
@@ -66,8 +69,8 @@ TEST_CASE("an affine strain kept from the neighbour list still brings in the con
     INFO((across ? "across the boundary" : "inside the cell"));
     REQUIRE(engine.contact_count() == 1);
     const auto contact = engine.contacts().front();
-    CHECK_THAT(contact.overlap, WithinRel(2 * radius - end, 1e-9));
-    CHECK_THAT(contact.normal_force, WithinRel(hertz_force(2 * radius - end), 1e-8));
+    CHECK_THAT(contact.overlap, WithinRel(2 * paper_radius - end, 1e-9));
+    CHECK_THAT(contact.normal_force, WithinRel(hertz_force(2 * paper_radius - end), 1e-8));
     CHECK(engine.neighbour_builds() > 1);
   }
 }
@@ -76,9 +79,9 @@ TEST_CASE("a sheared FCC lattice relaxed under p0 returns to a cube at the analy
   // Target: the FCC pressure 2 sqrt(2) P(delta) / l^2 (l = 2R - delta) at delta = 1e-3 R. The
   // lattice starts at another overlap with a shear: every sphere is a centre of symmetry, so
   // only the cell moves, and the enthalpy minimum is the cube of nearest-neighbour distance l.
-  const double overlap = 1e-3 * radius, spacing = 2 * radius - overlap;
+  const double overlap = 1e-3 * paper_radius, spacing = 2 * paper_radius - overlap;
   const double target = 2 * std::sqrt(2.0) * hertz_force(overlap) / (spacing * spacing);
-  Engine<FrictionlessHertz> engine(granmod::test::fcc(3, radius, 2 * radius - 2e-3 * radius), {});
+  Engine<FrictionlessHertz> engine(granmod::test::fcc(3, paper_radius, 2 * paper_radius - 2e-3 * paper_radius), {});
   Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
   shear.m[0][1] = shear.m[1][0] = 3e-4;
   shear.m[1][2] = shear.m[2][1] = -2e-4;

@@ -6,4 +6,5 @@ add_executable(test_theory
   test_prediction.cpp)
 target_link_libraries(test_theory PRIVATE granmod::theory Boost::headers Catch2::Catch2WithMain)
 granmod_warnings(test_theory)
+granmod_front_end(test_theory)
 catch_discover_tests(test_theory TEST_PREFIX "theory/")

@@ -15,12 +15,16 @@ option(GRANMOD_BUILD_BENCHMARKS "Build the benchmark programs under bench/" ON)
 option(GRANMOD_BUILD_PYTHON "Build the Python module when pybind11 and Python 3 are found (not with GRANMOD_SANITIZE)" ON)
 option(GRANMOD_FUZZ "Instrument everything for libFuzzer and build the readers' harness (clang; bench/fuzz.sh)" OFF)
 option(GRANMOD_NATIVE "Optimise for this machine's processor (-march=native); binaries then run only on such processors" OFF)
-# Unity build by default: each target's sources compiled in batches of eight, so the headers
-# (Eigen, nlohmann/json, pybind11, the DEM's) are parsed and their templates instantiated once a
-# batch instead of once a file, which halves the clean build (bench/README.md, "The DEM's
-# rooms"). -DCMAKE_UNITY_BUILD=OFF compiles file by file (quicker to rebuild after editing one).
+# Unity build by default: a target's sources compiled as one file (granmod_dem as three), so
+# the headers (Eigen, nlohmann/json, pybind11, CLI11, Catch2, the DEM's) are parsed and their
+# templates instantiated once a target instead of once a file, which halves the clean build
+# (bench/README.md, "The DEM's rooms"). -DCMAKE_UNITY_BUILD=OFF compiles file by file (quicker
+# to rebuild after editing one file).
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
+endif()
+if(NOT DEFINED CMAKE_UNITY_BUILD_BATCH_SIZE)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 0)
 endif()
 
 include(GNUInstallDirs)

@@ -29,6 +29,15 @@ granmod_library(granmod_dem dem
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
   PRIVATE granmod::io nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
 target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR})
+# In a unity build its sources compile in three batches, one per room: the engine, the
+# preparation with the packing file and the probes, the linear response (Eigen and CHOLMOD).
+set_target_properties(granmod_dem PROPERTIES UNITY_BUILD_MODE GROUP)
+set_source_files_properties(src/cell.cpp src/scene.cpp src/thread_layout.cpp src/engine_frictionless.cpp
+  src/engine_coulomb.cpp src/engine_no_slip.cpp src/pair_list.cpp src/measure.cpp PROPERTIES UNITY_GROUP engine)
+set_source_files_properties(src/prepare.cpp src/preparation_checkpoint.cpp src/preparation_options.cpp
+  src/packing_file.cpp src/probe.cpp src/ladder.cpp PROPERTIES UNITY_GROUP preparation)
+set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/prestressed_solver.cpp
+  PROPERTIES UNITY_GROUP linear_response)
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
 # No contraction into fused multiply-adds: the force kernel gives the same bits on every x86-64,
 # whichever of its versions (lanes.hpp, GRANMOD_KERNEL_CLONES) the processor runs.

@@ -6,15 +6,9 @@
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/goodness.hpp"
 #include "granmod/theory/errors.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-}  // namespace
 
 PackingTheory packing_theory(const Scene& scene) {
   auto start = Clock::now();

@@ -14,6 +14,7 @@
 #include "prestressed_solver.hpp"
 
 #include "linear_network.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem {
 
@@ -106,9 +107,6 @@ Matrix3 stress_sum(const Network& network, const DofMap& map, const Matrix3& gra
   for (const auto& c : network.contacts) sum += c.stress_change(grad, particle(c.i), particle(c.j));
   return sum;
 }
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // The degrees of freedom of one particle: 6 (3 without rotations), 3 fewer for the held one.
 int particle_dofs(const DofMap& map, std::uint32_t particle) {

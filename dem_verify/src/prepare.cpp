@@ -14,6 +14,7 @@
 #include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "preparation_checkpoint.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem {
 
@@ -63,8 +64,6 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 enum class Stage : std::uint8_t { compress, above_p0, stress, servo };
 

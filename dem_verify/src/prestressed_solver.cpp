@@ -15,13 +15,11 @@
 #include <vector>
 
 #include "granmod/theory/errors.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem::detail {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // The factor of a 10,000-sphere packing takes ~300 MB, and the page faults of first touching
 // it in 4 KiB pages were a fifth of a one-thread profile. Blocks of 8 MiB and more are

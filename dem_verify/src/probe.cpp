@@ -9,11 +9,10 @@
 #include "granmod/dem/relax.hpp"
 #include "granmod/dem/voigt.hpp"
 #include "granmod/theory/errors.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // Compression-positive strain -> displacement gradient (x -> (I + grad) x).
 Mat3 displacement_gradient(ProbeMode mode, double strain) {

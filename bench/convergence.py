@@ -264,7 +264,8 @@ def size_table(rows):
             if len(stats) < 2:
                 continue
             m_inf, se, _ = approach(stats)
-            cells = {s[0]: f"{s[1]:.4g} ({(s[1] / m_inf - 1) * 100:+.1f} %; sd {s[2] / s[1] * 100:.2g} %, {s[4]})"
+            cells = {s[0]: f"{s[1]:.4g} ({(s[1] / m_inf - 1) * 100:+.1f} %; " +
+                           (f"sd {s[2] / s[1] * 100:.2g} %, {s[4]})" if s[4] > 1 else "one seed)")
                      for s in stats}
             print(f"| {mu} | {key} | {m_inf:.4g} ± {se:.2g} | " + " | ".join(cells.get(n, "") for n in sizes) + " |")
         # Cost: the mean over seeds (no large-N value).

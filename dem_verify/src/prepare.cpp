@@ -7,6 +7,7 @@
 #include <optional>
 #include <random>
 
+#include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/dem/state_stream.hpp"
 #include "granmod/theory/errors.hpp"
@@ -220,6 +221,13 @@ class Preparation {
     checkpoint_time_ = Clock::now();
   }
   double p0() const { return options_.pressure; }
+  // The mean Hertz overlap of a Z = 6, phi = 0.64 packing under `pressure` (SPEC 3), m.
+  double mean_overlap(double pressure) const {
+    const theory::Material& material = options_.material.elastic;
+    const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
+    const auto pair = theory::identical_spheres(material);
+    return theory::overlap_for_normal_force(pair, theory::mean_normal_force(packing, material.diameter(), pressure));
+  }
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
   double unjammed_pressure() const { return 1e-3 * p0(); }
 
@@ -245,11 +253,33 @@ class Preparation {
     relax_options.max_step_fraction = options_.fire_max_step_fraction;
     relax_options.time_scale_cap = time_scale_;
     relax_options.unjammed_pressure = unjammed_pressure();
+    if constexpr (!Model::tangential) {
+      if (target_pressure) {
+        steps_ += minimise_under(*target_pressure, relax_options);
+        engine_.snapshot(last_good_);
+        m_ = measure(engine_);
+        return;
+      }
+    }
     steps_ += relax_to_balance(engine_, relax_options).steps;
     engine_.snapshot(last_good_);
     m_ = measure(engine_);
   }
 
+  // Frictionless, under a stress: the enthalpy minimiser (enthalpy_minimiser.hpp) to the same
+  // tests as FIRE's, its steps capped at minimiser_step_in_overlaps mean overlaps at the
+  // stage's pressure. Returns its force evaluations.
+  std::uint64_t minimise_under(double pressure, const RelaxOptions& relax_options) requires(!Model::tangential) {
+    EnthalpyMinimiserOptions minimiser;
+    minimiser.pressure = pressure;
+    minimiser.tolerance = relax_options.tolerance;
+    minimiser.pressure_tolerance = relax_options.pressure_tolerance;
+    minimiser.deviatoric_tolerance = relax_options.deviatoric_tolerance;
+    minimiser.max_evaluations = relax_options.max_steps;
+    minimiser.max_displacement = minimiser_step_in_overlaps * mean_overlap(pressure);
+    minimiser.time_scale_cap = time_scale_;
+    return minimise_enthalpy(engine_, minimiser).evaluations;
+  }
   bool meets_tolerances() const {
     const auto& tol = options_.tolerances;
     return std::abs(m_.pressure - p0()) <= tol.pressure * p0() && m_.deviatoric_over_p <= tol.deviatoric &&

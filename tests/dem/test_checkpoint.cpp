@@ -21,7 +21,7 @@ PreparationOptions small_preparation(double friction) {
   options.preparation_friction = friction;
   options.seed = 5;
   // Short stretches, so that the frictionless run too has several points to checkpoint at.
-  options.stress_controlled_stretch = 2000;
+  options.stress_controlled_stretch = 300;
   return options;
 }
 

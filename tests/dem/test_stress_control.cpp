@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/relax.hpp"
@@ -164,4 +165,41 @@ TEST_CASE("a packing compressed further from a lower pressure reaches every tole
   every.every_steps = 1;
   every.save = [](const std::string&) {};
   CHECK_THROWS_WITH(prepare_packing(options, {}, every), Catch::Contains("takes no checkpoints"));
+}
+
+TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the cube of the analytic overlap",
+          "[dem][stress][minimiser]") {
+  // The same target as FIRE's above, from a lattice sheared and with every sphere moved off its
+  // site: the enthalpy minimum is the FCC cube of nearest-neighbour distance l, up to a
+  // translation and a rotation.
+  const double overlap = 1e-3 * paper_radius, spacing = 2 * paper_radius - overlap;
+  const double target = 2 * std::sqrt(2.0) * hertz_force(overlap) / (spacing * spacing);
+  Engine<FrictionlessHertz> engine(
+      granmod::test::jittered_fcc(3, paper_radius, 2 * paper_radius - 2e-3 * paper_radius, 3e-4 * paper_radius, 7), {});
+  Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
+  shear.m[0][1] = shear.m[1][0] = 3e-4;
+  shear.m[1][2] = shear.m[2][1] = -2e-4;
+  engine.deform(shear);
+  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+  EnthalpyMinimiserOptions options;
+  options.pressure = target;
+  options.tolerance = 1e-6;
+  options.pressure_tolerance = 1e-7;
+  options.deviatoric_tolerance = 1e-7;
+  options.max_displacement = overlap;
+  const EnthalpyMinimiserResult result = minimise_enthalpy(engine, options);
+  REQUIRE(result.converged);
+  const Mat3 stress = engine.contact_stress();
+  CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
+  CHECK(deviatoric_ratio(stress) <= 2e-7);
+  const Mat3& h = engine.scene().cell.lattice();
+  const double side_squared = 18 * spacing * spacing;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double metric = 0.0;
+      for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
+      CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
+    }
+  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+  CHECK(engine.contact_count() == 6 * engine.particles().size());
 }

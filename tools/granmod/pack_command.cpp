@@ -261,8 +261,9 @@ Command pack_command() {
   Command command("pack",
                   "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
                   "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
-                  "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by FIRE with the cell relaxed\n"
-                  "too, under 10 p0 and then under p0; with friction compressed in affine steps relaxed by\n"
+                  "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by minimising the enthalpy\n"
+                  "U + p0 V over the particles and the cell (L-BFGS), under 10 p0 and then under p0; with\n"
+                  "friction compressed in affine steps relaxed by\n"
                   "FIRE, then a servo of fixed-cell relaxations and affine steps (and the stress-controlled\n"
                   "FIRE where that falls short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
                   "force on the force-carrying backbone over the mean contact force all within their\n"

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "cli_support.hpp"
+#include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/relax.hpp"
 
@@ -36,6 +37,13 @@ ordered_json spring_report_json(const interop::SpringReport& report) {
 }
 
 ordered_json preparation_parameters_json(const PreparationOptions& options) {
+  const bool frictionless = options.preparation_friction == 0.0;
+  const std::string fire_relaxation =
+      "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)";
+  const std::string frictionless_relaxation =
+      "L-BFGS on the enthalpy U + p0 V over particles and cell (enthalpy_minimiser.hpp), memory " +
+      std::to_string(EnthalpyMinimiserOptions{}.memory) + ", steps capped at " + exact(minimiser_step_in_overlaps) +
+      " mean overlaps at the stage's pressure";
   ordered_json parameters = {
       {"n", options.particles},
       {"p0", options.pressure},
@@ -53,13 +61,13 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
       {"max_steps", options.max_steps},
       {"max_servo_iterations", options.max_servo_iterations},
       {"stress_controlled_stretch", options.stress_controlled_stretch},
-      {"relaxation", "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)"},
+      {"relaxation", frictionless ? frictionless_relaxation : fire_relaxation},
       {"mass_scaling", 1.0},
-      {"time_scaling",
-       "none: frictionless, FIRE with the cell relaxed under 10 p0, then under p0; with friction "
-       "quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE with the cell "
-       "relaxed under p0); the cell's inertia " +
-           exact(cell_inertia_share) + " x the particles' mass"},
+      {"time_scaling", frictionless
+                           ? "none: frictionless, the enthalpy minimised with the cell under 10 p0, then under p0"
+                           : "none: quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE "
+                             "with the cell relaxed under p0, the cell's inertia " +
+                                 exact(cell_inertia_share) + " x the particles' mass)"},
       {"granmod_version", GRANMOD_VERSION}};
   if (options.start) {
     // n, phi0 and seed are then the start's, not the gas's.

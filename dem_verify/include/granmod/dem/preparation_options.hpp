@@ -53,6 +53,12 @@ struct PreparationOptions {
   std::string start_source;  // where `start` came from (a file name), for the provenance
 };
 
+/// A frictionless preparation's enthalpy minimiser (enthalpy_minimiser.hpp) moves no particle
+/// further in one step than this many mean Hertz overlaps of a Z = 6, phi = 0.64 packing at the
+/// stage's pressure (SPEC 3). 10 took the fewest steps of 0.3, 1, 3, 10 and 30 (2,000 spheres at
+/// 100 kPa; 3 and 10 on 10,000: bench/README.md, "Preparation cost").
+inline constexpr double minimiser_step_in_overlaps = 10;
+
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
 /// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit
 /// (EngineOptions' overlap_limit_fraction of R_i + R_j). A packing's largest contact forces are

@@ -1,6 +1,7 @@
 #pragma once
 // Relaxation at fixed cell to static equilibrium (SPEC 5, 8), shared by the preparation and the
 // strain probes: FIRE until the force-carrying backbone balances to a tolerance.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -21,6 +22,32 @@ bool backbone_balanced(const Measurement& m, double tolerance);
 /// spheres, 100 Pa: 0.8-1.0, 0.54-0.87, 1.36-1.43 and 1.16-1.25 million steps, seeds 1 and 2;
 /// at 100 kPa 0.1 and 0.01 alike). Cell and packing slow down alike with N.
 inline constexpr double cell_inertia_share = 0.1;
+
+/// The stress within the tolerances of an isotropic target: |p - p0| <= pressure_tolerance p0
+/// and q/p <= deviatoric_tolerance.
+inline bool stress_within(const Mat3& stress, double target_pressure, double pressure_tolerance,
+                          double deviatoric_tolerance) {
+  return std::abs(stress.trace() / 3 - target_pressure) <= pressure_tolerance * target_pressure &&
+         deviatoric_ratio(stress) <= deviatoric_tolerance;
+}
+
+/// backbone_balanced for the engine's state, with a cheap test over every particle first: the
+/// backbone test (rattlers removed) runs only when the worst particle is within reach of the
+/// tolerance.
+template <class Model>
+bool forces_balanced(const Engine<Model>& engine, double tolerance) {
+  const double mean_force = engine.balance().mean_normal_force;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < engine.forces().size(); ++i) {
+    worst = std::max(worst, norm(engine.forces()[i]));
+    if constexpr (Model::tangential) {
+      worst = std::max(worst, norm(engine.torques()[i]) / engine.particles().radius[i]);
+    }
+  }
+  if (worst <= tolerance * mean_force) return true;
+  if (worst > 100 * tolerance * mean_force) return false;
+  return backbone_balanced(measure(engine), tolerance);
+}
 
 struct RelaxOptions {
   double tolerance = 1e-4;
@@ -60,26 +87,13 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
       engine, fire,
       [&](const Engine<Model>& e) {
         if (stress_controlled) {
-          const Mat3 stress = e.contact_stress();
-          const double pressure = stress.trace() / 3;
-          const double target = *options.target_pressure;
-          if (!(std::abs(pressure - target) <= options.pressure_tolerance * target)) return false;
-          if (!(deviatoric_ratio(stress) <= options.deviatoric_tolerance)) return false;
-        } else {
-          if (e.contact_count() == 0) return true;
-          if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+          return stress_within(e.contact_stress(), *options.target_pressure, options.pressure_tolerance,
+                               options.deviatoric_tolerance) &&
+                 forces_balanced(e, tolerance);
         }
-        // Cheap test over every particle first; the backbone test (rattlers removed) only when
-        // the worst particle is within reach of the tolerance.
-        const double mean_force = e.balance().mean_normal_force;
-        double worst = 0.0;
-        for (std::size_t i = 0; i < e.forces().size(); ++i) {
-          worst = std::max(worst, norm(e.forces()[i]));
-          if constexpr (Model::tangential) worst = std::max(worst, norm(e.torques()[i]) / e.particles().radius[i]);
-        }
-        if (worst <= tolerance * mean_force) return true;
-        if (worst > 100 * tolerance * mean_force) return false;
-        return backbone_balanced(measure(e), tolerance);
+        if (e.contact_count() == 0) return true;
+        if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+        return forces_balanced(e, tolerance);
       },
       stress_controlled ? &cell : nullptr);
   engine.zero_velocities();

@@ -1,0 +1,47 @@
+#pragma once
+// Frictionless packings under a pressure p0 are local minima of the enthalpy H = U + p0 V over
+// the particles' positions and the cell's size and shape (U the Hertz energy; Dagois-Bohy et
+// al., PRL 109, 095703, 2012). Where FIRE (fire.hpp, CellControl) follows damped dynamics to
+// one, and near jamming creeps there over hundreds of thousands of steps limited by the
+// stiffest contact's time step (bench/README.md, "Preparation cost"), a quasi-Newton
+// minimiser takes steps sized by the curvature it has seen: L-BFGS (Nocedal, Math. Comp. 35,
+// 773, 1980) without a line search (one force evaluation a step, as atomistic codes run it),
+// each step capped in size so that no contact can jump into a blow-up, and taken back if it
+// raises H.
+#include <cmath>
+#include <cstdint>
+
+#include "granmod/dem/contact_model.hpp"
+#include "granmod/dem/engine.hpp"
+
+namespace granmod::dem {
+
+struct EnthalpyMinimiserOptions {
+  double pressure;  // p0, Pa, > 0
+  /// Balanced: the backbone's largest net force within `tolerance` of the mean contact force
+  /// (rattlers to 100 times it, backbone_balanced), the pressure within pressure_tolerance of
+  /// p0 and q/p within deviatoric_tolerance.
+  double tolerance = 1e-4;
+  double pressure_tolerance = 1e-3;
+  double deviatoric_tolerance = 1e-3;
+  std::uint64_t max_evaluations = 200000;
+  /// The largest move of any particle in one step, and of one diameter's span of the cell
+  /// (|strain| d), m. A step the curvature calls larger is scaled down to it.
+  double max_displacement;
+  /// The contact time scale sqrt(m*/K_N) when there are no contacts yet, s: the first step,
+  /// before any curvature is seen, is the stiffest contact's compliance (dt^2 / m) times the force.
+  double time_scale_cap = INFINITY;
+  int memory = 8;  // (step, gradient change) pairs kept
+  int check_every = 10;
+};
+
+struct EnthalpyMinimiserResult {
+  std::uint64_t evaluations;  // force evaluations: the minimiser's steps
+  bool converged;
+};
+
+/// Minimises from the engine's state, then zeroes its velocities. Bit for bit the same with
+/// any thread count (the engine's forces are, and its own sums run on one thread).
+EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options);
+
+}  // namespace granmod::dem

@@ -70,6 +70,15 @@ double Engine<Model>::elastic_energy() const {
 }
 
 template <class Model>
+double Engine<Model>::normal_spring_energy() const {
+  // A listed pair out of contact carries P = 0 and a negative overlap: max, not a branch that
+  // the listed pairs, about half of them touching, would mispredict.
+  double energy = 0.0;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) energy += pair_normal_[q] * std::max(pair_overlap_[q], 0.0);
+  return 0.4 * energy;  // U = (2/5) k delta^(5/2) = (2/5) P delta (SPEC 1)
+}
+
+template <class Model>
 std::size_t Engine<Model>::contact_count() const {
   return static_cast<std::size_t>(
       std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));

@@ -63,8 +63,8 @@ class Landscape {
       }
   }
 
-  // H = U + p0 V, J.
-  double enthalpy() const { return engine_.elastic_energy() + pressure_ * engine_.scene().cell.volume(); }
+  // H = U + p0 V at the last evaluation, J.
+  double enthalpy() const { return engine_.normal_spring_energy() + pressure_ * engine_.scene().cell.volume(); }
 
   // The largest move a step makes: of a particle, or of a diameter's span under the strain.
   double largest_move(const Vector& step) const {
@@ -201,6 +201,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
       back(landscape.size());
   engine.compute_forces(0.0);
   landscape.gradient(gradient);
+  double enthalpy = landscape.enthalpy();
   std::uint64_t evaluation = 0;
   for (; evaluation < options.max_evaluations; ++evaluation) {
     if (evaluation % static_cast<std::uint64_t>(options.check_every) == 0 && balanced()) break;
@@ -212,15 +213,16 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
       const double shrink = largest > 0 ? options.max_displacement / largest : 0.0;
       for (double& s : step) s *= shrink;
     }
-    const double enthalpy_before = landscape.enthalpy();
+    const double enthalpy_before = enthalpy;
     landscape.take(step);
     previous.swap(gradient);
     landscape.gradient(gradient);
+    enthalpy = landscape.enthalpy();
     // Without a line search a step can go uphill, and a packing near jamming then hops into
     // another basin and wanders: such a step is taken back (one more evaluation), its curvature
     // kept. 2,000 spheres at 100 kPa, seeds 1-11: median 28,230 steps, at most 47,910, against
     // 32,250 and 53,750 with every step kept (bench/README.md, "Preparation cost").
-    const bool uphill = landscape.enthalpy() > enthalpy_before;
+    const bool uphill = enthalpy > enthalpy_before;
     if (uphill) {
       for (std::size_t k = 0; k < back.size(); ++k) back[k] = -step[k];
     }
@@ -229,6 +231,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
     if (uphill) {
       landscape.take(back);
       landscape.gradient(gradient);
+      enthalpy = landscape.enthalpy();
       ++evaluation;
     }
   }

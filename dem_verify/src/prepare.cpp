@@ -83,8 +83,8 @@ double preparation_time_scale(const PreparationOptions& options) {
 }
 
 // One preparation (SPEC 5, 8) as named stages over one engine: compress the gas until it
-// carries stress, then bring it to p0, frictionless by relaxing the cell under p0 from above,
-// with friction by the servo of fixed-cell relaxations and affine steps (and the
+// carries stress, then bring it to p0, frictionless by minimising the enthalpy under p0 from
+// above, with friction by the servo of fixed-cell relaxations and affine steps (and the
 // stress-controlled relaxation where the servo falls short).
 template <class Model>
 class Preparation {
@@ -238,8 +238,8 @@ class Preparation {
                elapsed > 0 ? static_cast<double>(steps_) / elapsed : 0.0});
   }
 
-  // FIRE to `tolerance` at fixed cell, or with the cell under `target_pressure`; keeps the
-  // state as the last good one and measures it.
+  // FIRE to `tolerance` at fixed cell, or with the cell under `target_pressure` (frictionless:
+  // the enthalpy minimiser); keeps the state as the last good one and measures it.
   void relax(double tolerance, std::uint64_t step_cap = 200000, std::optional<double> target_pressure = {}) {
     const auto& tol = options_.tolerances;
     RelaxOptions relax_options;
@@ -311,16 +311,17 @@ class Preparation {
     }
   }
 
-  // Frictionless, stages 1 and 2: the packing is approached from above (SPEC 8): relaxed with
-  // the cell under 10 p0 until it carries that stress balanced, then under p0 (relax_under_p0).
-  // Servoed from below, or compressed in affine steps, it sits under its static jamming density
-  // and creeps towards it, or unjams, when relaxed; under stress control the cell follows that
-  // creep, which is fastest well above p0: two to six times fewer steps than affine steps to
-  // 10 p0 (bench/README.md, "Preparation cost"), and fewer than the gas relaxed under p0.
+  // Frictionless, stages 1 and 2: the packing is approached from above (SPEC 8): the enthalpy
+  // minimised with the cell under 10 p0 until it carries that stress balanced, then under p0
+  // (relax_under_p0). Servoed from below, or compressed in affine steps, it sits under its
+  // static jamming density and creeps towards it, or unjams, when relaxed; with the cell free
+  // under a stress it follows that creep, which is fastest well above p0: two to six times
+  // fewer steps than affine steps to 10 p0, and fewer than the gas minimised straight under p0
+  // (bench/README.md, "Preparation cost").
   //
-  // From the gas, the cell is relaxed under at most gas_compression_share of the largest p0:
-  // it gathers momentum as it falls and, at jamming under 10 MPa, overshot into a blow-up
-  // (500 spheres). From the jammed state it goes on to 10 p0 without that momentum.
+  // From the gas, the cell goes under at most gas_compression_share of the largest p0: a cell
+  // falling onto jamming under 10 MPa overshot into a blow-up (500 spheres, FIRE); from the
+  // jammed state it goes on to 10 p0 with no contact closing faster than the others.
   static constexpr double gas_compression_share = 1.0 / 40.0;  // 1.03 MPa for glass, d = 0.2 mm
   double gas_compression_pressure() const {
     return std::min(10 * p0(), gas_compression_share * largest_preparation_pressure(options_));
@@ -344,10 +345,10 @@ class Preparation {
   }
 
   // Stage 2, frictionless (and the frictional fallback): relaxation with the cell relaxed too,
-  // under p0 (CellControl), in stretches that each report progress, at most
-  // max_servo_iterations of them. Near jamming the affine steps of the servo fail
-  // (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1 below 1 kPa): their shear steps
-  // rearrange the network about as much as they unload it, and q/p stays at 0.1.
+  // under p0 (frictionless the enthalpy minimiser, with friction FIRE's CellControl), in
+  // stretches that each report progress, at most max_servo_iterations of them. Near jamming the affine steps of the
+  // servo fail (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1 below 1 kPa): their shear steps rearrange the
+  // network about as much as they unload it, and q/p stays at 0.1.
   bool relax_under_p0() {
     while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
       ++outer_;

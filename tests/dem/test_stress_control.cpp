@@ -201,5 +201,10 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
       CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
     }
   for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
-  CHECK(engine.contact_count() == 6 * engine.particles().size());
+  REQUIRE(engine.contact_count() == 6 * engine.particles().size());
+  // The energy the minimiser reads: 12/2 contacts a sphere, each (2/5) P(delta) delta (SPEC 1).
+  const double lattice_energy =
+      6.0 * static_cast<double>(engine.particles().size()) * 0.4 * hertz_force(overlap) * overlap;
+  CHECK_THAT(engine.normal_spring_energy(), WithinRel(lattice_energy, 3e-4));
+  CHECK_THAT(engine.normal_spring_energy(), WithinRel(engine.elastic_energy(), 1e-12));
 }

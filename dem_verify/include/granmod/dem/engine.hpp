@@ -87,8 +87,11 @@ class Engine {
   Mat3 contact_stress() const;  // (1/V) sum f (x) l, compression positive, Pa
   Mat3 kinetic_stress() const;  // (1/V) sum m v (x) v, Pa
   BalanceMeasures balance() const;
-  double kinetic_energy() const;      // translational + rotational, J
-  double elastic_energy() const;      // Hertz + tangential springs, J
+  double kinetic_energy() const;  // translational + rotational, J
+  double elastic_energy() const;  // Hertz + tangential springs, J
+  /// The normal springs' Hertz energy from the last force evaluation's elastic forces and
+  /// overlaps, 2/5 P delta summed (J): elastic_energy's normal part without a square root.
+  double normal_spring_energy() const;
   std::size_t contact_count() const;  // pairs in contact
   std::vector<ContactRecord> contacts() const;
   /// visit(first, second, normal_force) for each pair in contact, in pair order (the order of

@@ -41,12 +41,13 @@ struct PreparationOptions {
   /// (frictionless, under 10 p0 and under p0; with friction after a servo that fell short).
   /// PreparationResult::outer_iterations counts the servo's steps and the stretches under p0.
   int max_servo_iterations = 200;
-  /// Time steps in one stretch of a stress-controlled relaxation: each ends with a progress
-  /// report and a possible checkpoint, and restarts FIRE.
+  /// Steps in one stretch of a stress-controlled relaxation (FIRE's time steps, or the
+  /// frictionless enthalpy minimiser's force evaluations): each ends with a progress report
+  /// and a possible checkpoint, and restarts FIRE or empties the minimiser's memory.
   std::uint64_t stress_controlled_stretch = 20000;
   /// A packing to start from instead of the gas: brought from its pressure to p0 as a
   /// laboratory compresses a sample further (its particles, cell and springs kept, its friction
-  /// replaced by mu_prep, its velocities zeroed): frictionless by the cell relaxed under p0,
+  /// replaced by mu_prep, its velocities zeroed): frictionless by the enthalpy minimised under p0,
   /// with friction by the servo. particles must equal its count; initial_solid_fraction and seed
   /// are then not used. Not with checkpoints.
   std::optional<Scene> start;

@@ -41,7 +41,10 @@ void add_scaled(Vector& into, double scale, const Vector& a) {
 class Landscape {
  public:
   Landscape(Engine<FrictionlessHertz>& engine, double pressure) : engine_(engine), pressure_(pressure) {
-    for (double r : engine.particles().radius) largest_diameter_ = std::max(largest_diameter_, 2 * r);
+    for (double r : engine.particles().radius) {
+      largest_diameter_ = std::max(largest_diameter_, 2 * r);
+      smallest_diameter_ = std::min(smallest_diameter_, 2 * r);
+    }
   }
   std::size_t size() const { return 3 * particles() + 9; }
 
@@ -78,6 +81,15 @@ class Landscape {
     return std::max(std::sqrt(largest_squared), std::sqrt(strain_squared) / cell_length_ * largest_diameter_);
   }
 
+  // The largest move that cannot take any contact past 0.9 of the blow-up limit: a contact
+  // closes by at most 3 moves in a step (each sphere's, and its span under the strain), from
+  // the largest overlap of the last evaluation (a tenth of the limit's room when past 0.9).
+  double blow_up_room() const {
+    const double limit = 0.9 * engine_.options().overlap_limit_fraction;
+    const double room = std::max(limit - engine_.max_overlap_ratio(), 0.1 * limit);
+    return room * smallest_diameter_ / 3;
+  }
+
   // Takes the step (the cell's strain first, moving every particle with it, then the
   // particles' own moves) and evaluates the forces there. The step is rescaled to the new c,
   // so that it stays the step between the two states in the coordinates of the new gradient.
@@ -101,7 +113,7 @@ class Landscape {
 
   Engine<FrictionlessHertz>& engine_;
   double pressure_;
-  double largest_diameter_ = 0.0;
+  double largest_diameter_ = 0.0, smallest_diameter_ = INFINITY;
   double cell_length_ = 0.0;  // c, m
 };
 
@@ -208,9 +220,10 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
     inverse_hessian.descend(gradient, step);
     // No contact may close by more than the cap in one step: the curvature seen so far does
     // not know the contacts the step would make. With no scale yet, the step is the cap.
+    const double cap = std::min(options.max_displacement, landscape.blow_up_room());
     const double largest = landscape.largest_move(step);
-    if (inverse_hessian.scale() == 0.0 || largest > options.max_displacement) {
-      const double shrink = largest > 0 ? options.max_displacement / largest : 0.0;
+    if (inverse_hessian.scale() == 0.0 || largest > cap) {
+      const double shrink = largest > 0 ? cap / largest : 0.0;
       for (double& s : step) s *= shrink;
     }
     const double enthalpy_before = enthalpy;

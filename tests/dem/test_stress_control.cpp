@@ -208,3 +208,15 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
   CHECK_THAT(engine.normal_spring_energy(), WithinRel(lattice_energy, 3e-4));
   CHECK_THAT(engine.normal_spring_energy(), WithinRel(engine.elastic_energy(), 1e-12));
 }
+
+TEST_CASE("a frictionless packing at the largest p0 reaches every tolerance without a blow-up", "[dem][stress][pack]") {
+  // At the bound the mean overlap is a quarter of the blow-up limit: a minimiser step of ten
+  // mean overlaps would close a contact past it. 200 spheres blew up so before the step was
+  // also held to the room the largest overlap leaves.
+  PreparationOptions options;
+  options.particles = 200;
+  options.preparation_friction = 0.0;
+  options.pressure = largest_preparation_pressure(options);
+  const PreparationResult result = prepare_packing(options);
+  check_every_tolerance(result, options.pressure);
+}

@@ -107,6 +107,7 @@ class Engine {
 
   // --- state -----------------------------------------------------------------------------
   const Scene& scene() const { return scene_; }
+  const EngineOptions& options() const { return options_; }
   Scene snapshot() const;  // scene with the current contact history, for files and restarts
   /// Everything the dynamics reads, for a checkpoint (state_stream.hpp); a scene from
   /// snapshot() would be re-ordered and its neighbour list rebuilt, which changes the last bits.

@@ -44,6 +44,33 @@ void check_every_tolerance(const PreparationResult& result, double p0 = 100) {
   CHECK(m.unbalanced_force_ratio <= 1e-4);
   CHECK(m.unbalanced_torque_ratio <= 1e-4);
 }
+// The FCC lattice's cell sheared, far from q/p = 0.
+void shear_fcc(Engine<FrictionlessHertz>& engine) {
+  Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
+  shear.m[0][1] = shear.m[1][0] = 3e-4;
+  shear.m[1][2] = shear.m[2][1] = -2e-4;
+  engine.deform(shear);
+  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+}
+
+// Relaxed under `target`: its stress, and the 3 x 3 x 3 FCC cube of nearest-neighbour distance
+// l = 2R - overlap up to a rotation (the metric H^T H of the lattice is (3 a)^2 I, a = sqrt(2) l),
+// every contact at `overlap`.
+void check_fcc_cube(const Engine<FrictionlessHertz>& engine, double target, double overlap) {
+  const Mat3 stress = engine.contact_stress();
+  CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
+  CHECK(deviatoric_ratio(stress) <= 2e-7);
+  const double spacing = 2 * paper_radius - overlap;
+  const Mat3& h = engine.scene().cell.lattice();
+  const double side_squared = 18 * spacing * spacing;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      double metric = 0.0;
+      for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
+      CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
+    }
+  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+}
 }  // namespace
 
 TEST_CASE("an affine strain kept from the neighbour list still brings in the contacts it closes", "[dem][stress]") {
@@ -83,11 +110,7 @@ TEST_CASE("a sheared FCC lattice relaxed under p0 returns to a cube at the analy
   const double overlap = 1e-3 * paper_radius, spacing = 2 * paper_radius - overlap;
   const double target = 2 * std::sqrt(2.0) * hertz_force(overlap) / (spacing * spacing);
   Engine<FrictionlessHertz> engine(granmod::test::fcc(3, paper_radius, 2 * paper_radius - 2e-3 * paper_radius), {});
-  Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
-  shear.m[0][1] = shear.m[1][0] = 3e-4;
-  shear.m[1][2] = shear.m[2][1] = -2e-4;
-  engine.deform(shear);
-  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+  shear_fcc(engine);
   RelaxOptions options;
   options.tolerance = 1e-6;
   options.target_pressure = target;
@@ -96,19 +119,7 @@ TEST_CASE("a sheared FCC lattice relaxed under p0 returns to a cube at the analy
   options.max_steps = 200000;
   const FireResult result = relax_to_balance(engine, options);
   REQUIRE(result.converged);
-  const Mat3 stress = engine.contact_stress();
-  CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
-  CHECK(deviatoric_ratio(stress) <= 2e-7);
-  // A cube up to a rotation: the metric H^T H of the lattice is (3 a)^2 I, a = sqrt(2) l.
-  const Mat3& h = engine.scene().cell.lattice();
-  const double side_squared = 18 * spacing * spacing;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      double metric = 0.0;
-      for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
-      CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
-    }
-  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+  check_fcc_cube(engine, target, overlap);
 }
 
 TEST_CASE("a frictionless packing near jamming (100 Pa) reaches every tolerance", "[dem][stress][pack]") {
@@ -176,11 +187,7 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
   const double target = 2 * std::sqrt(2.0) * hertz_force(overlap) / (spacing * spacing);
   Engine<FrictionlessHertz> engine(
       granmod::test::jittered_fcc(3, paper_radius, 2 * paper_radius - 2e-3 * paper_radius, 3e-4 * paper_radius, 7), {});
-  Mat3 shear = Mat3::diagonal(2e-4, -1e-4, 0.0);
-  shear.m[0][1] = shear.m[1][0] = 3e-4;
-  shear.m[1][2] = shear.m[2][1] = -2e-4;
-  engine.deform(shear);
-  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+  shear_fcc(engine);
   EnthalpyMinimiserOptions options;
   options.pressure = target;
   options.tolerance = 1e-6;
@@ -189,18 +196,7 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
   options.max_displacement = overlap;
   const EnthalpyMinimiserResult result = minimise_enthalpy(engine, options);
   REQUIRE(result.converged);
-  const Mat3 stress = engine.contact_stress();
-  CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
-  CHECK(deviatoric_ratio(stress) <= 2e-7);
-  const Mat3& h = engine.scene().cell.lattice();
-  const double side_squared = 18 * spacing * spacing;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      double metric = 0.0;
-      for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
-      CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
-    }
-  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+  check_fcc_cube(engine, target, overlap);
   REQUIRE(engine.contact_count() == 6 * engine.particles().size());
   // The energy the minimiser reads: 12/2 contacts a sphere, each (2/5) P(delta) delta (SPEC 1).
   const double lattice_energy =

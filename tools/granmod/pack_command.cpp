@@ -263,9 +263,9 @@ Command pack_command() {
                   "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
                   "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by minimising the enthalpy\n"
                   "U + p0 V over the particles and the cell (L-BFGS), under 10 p0 and then under p0; with\n"
-                  "friction compressed in affine steps relaxed by\n"
-                  "FIRE, then a servo of fixed-cell relaxations and affine steps (and the stress-controlled\n"
-                  "FIRE where that falls short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
+                  "friction compressed in affine steps relaxed by FIRE, then a servo of fixed-cell\n"
+                  "relaxations and affine steps (and FIRE with the cell relaxed under p0 where that falls\n"
+                  "short). Equilibrium: |p - p0|/p0, q/p and the largest unbalanced\n"
                   "force on the force-carrying backbone over the mean contact force all within their\n"
                   "tolerances (rattlers are reported apart). Writes the packing file (dem_verify/README.md);\n"
                   "exit 1 if the tolerances were not met.");
@@ -308,7 +308,7 @@ Command pack_command() {
                "the one an uninterrupted run writes");
   command.option("--from", a->from,
                  "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
-                 "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the cell relaxed "
+                 "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the enthalpy minimised "
                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
   command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   command.run = [a] { return run_pack(*a); };

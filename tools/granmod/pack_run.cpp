@@ -43,7 +43,7 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
   const std::string frictionless_relaxation =
       "L-BFGS on the enthalpy U + p0 V over particles and cell (enthalpy_minimiser.hpp), memory " +
       std::to_string(EnthalpyMinimiserOptions{}.memory) + ", steps capped at " + exact(minimiser_step_in_overlaps) +
-      " mean overlaps at the stage's pressure";
+      " mean overlaps at the stage's pressure and to a third of the room left below 0.9 of the blow-up limit";
   ordered_json parameters = {
       {"n", options.particles},
       {"p0", options.pressure},

@@ -51,7 +51,7 @@ class Landscape {
   // The gradient of H at the engine's state, with its forces evaluated.
   void gradient(Vector& into) {
     const double volume = engine_.scene().cell.volume();
-    cell_length_ = std::sqrt(static_cast<double>(particles())) * std::cbrt(volume / static_cast<double>(particles()));
+    cell_length_ = cell_length();
     const auto f = engine_.forces();
     for (std::size_t i = 0; i < particles(); ++i) {
       into[3 * i] = -f[i].x;
@@ -102,14 +102,18 @@ class Landscape {
     for (std::size_t i = 0; i < particles(); ++i) x[i] += Vec3{step[3 * i], step[3 * i + 1], step[3 * i + 2]};
     const double length_before = cell_length_;
     engine_.compute_forces(0.0);
-    cell_length_ = std::sqrt(static_cast<double>(particles())) *
-                   std::cbrt(engine_.scene().cell.volume() / static_cast<double>(particles()));
+    cell_length_ = cell_length();
     for (int k = 0; k < 9; ++k) step[cell_at() + k] *= cell_length_ / length_before;
   }
 
  private:
   std::size_t particles() const { return engine_.particles().size(); }
   std::size_t cell_at() const { return 3 * particles(); }
+  // c = sqrt(N) (V/N)^(1/3), m.
+  double cell_length() const {
+    const double n = static_cast<double>(particles());
+    return std::sqrt(n) * std::cbrt(engine_.scene().cell.volume() / n);
+  }
 
   Engine<FrictionlessHertz>& engine_;
   double pressure_;

@@ -48,6 +48,36 @@ MuethIntegrals mueth_integrals(double b, double beta) {
   return {1 / beta - b * h, 1 / (beta * beta) - b * (0.5 - beta * h / 2)};
 }
 
+// Above this shape Boost's incomplete gamma gives up (its series exceeds its iteration limit
+// near x = k from k = 1e11, double policy): a sample of nearly equal forces, such as a small
+// crystal's, fits shapes of 1e12 and more. There the Wilson-Hilferty transform stands in
+// (Johnson, Kotz and Balakrishnan, Continuous Univariate Distributions 1, ch. 17): (x/k)^(1/3)
+// is normal with mean 1 - 1/(9k) and variance 1/(9k), its error far below 1e-10 at such k.
+constexpr double largest_series_shape = 1e10;
+
+struct WilsonHilferty {
+  double w;      // the standard normal variable
+  double dw_dx;  // its derivative in x = f / scale
+};
+WilsonHilferty wilson_hilferty(double shape, double x) {
+  const double sd = 1 / (3 * std::sqrt(shape));
+  const double root = std::cbrt(x / shape);
+  return {(root - (1 - sd * sd)) / sd, root / (3 * x * sd)};
+}
+
+double gamma_pdf(const GammaLaw& l, double f) {
+  const double x = f / l.scale;
+  if (l.shape <= largest_series_shape) return boost::math::gamma_p_derivative(l.shape, x, DoublePolicy()) / l.scale;
+  const auto t = wilson_hilferty(l.shape, x);
+  return std::exp(-t.w * t.w / 2) / std::sqrt(2 * std::numbers::pi) * t.dw_dx / l.scale;
+}
+
+double gamma_cdf(const GammaLaw& l, double f) {
+  const double x = f / l.scale;
+  if (l.shape <= largest_series_shape) return boost::math::gamma_p(l.shape, x, DoublePolicy());
+  return 0.5 * std::erfc(-wilson_hilferty(l.shape, x).w / std::numbers::sqrt2);
+}
+
 double mueth_mean(double b, double beta) {
   const auto integrals = mueth_integrals(b, beta);
   return integrals.first_moment / integrals.normalisation;
@@ -215,9 +245,7 @@ double pdf(const ForceLaw& law, double f) {
   if (f <= 0.0) return 0.0;
   return std::visit(
       Overloaded{[f](const ExponentialLaw& l) { return l.rate * std::exp(-l.rate * f); },
-                 [f](const GammaLaw& l) {
-                   return boost::math::gamma_p_derivative(l.shape, f / l.scale, DoublePolicy()) / l.scale;
-                 },
+                 [f](const GammaLaw& l) { return gamma_pdf(l, f); },
                  [f](const WeibullLaw& l) {
                    const double x = f / l.scale;
                    return l.shape / l.scale * std::pow(x, l.shape - 1) * std::exp(-std::pow(x, l.shape));
@@ -232,21 +260,22 @@ double pdf(const ForceLaw& law, double f) {
 
 double cdf(const ForceLaw& law, double f) {
   if (f <= 0.0) return 0.0;
-  return std::visit(
-      Overloaded{[f](const ExponentialLaw& l) { return -std::expm1(-l.rate * f); },
-                 [f](const GammaLaw& l) { return boost::math::gamma_p(l.shape, f / l.scale, DoublePolicy()); },
-                 [f](const WeibullLaw& l) { return -std::expm1(-std::pow(f / l.scale, l.shape)); },
-                 [f](const LognormalLaw& l) {
-                   return 0.5 * std::erfc(-(std::log(f) - l.log_mean) / (l.log_sd * std::numbers::sqrt2));
-                 },
-                 [f](const MuethLaw& l) {
-                   // int_0^f e^(-t^2 - beta t) dt = (sqrt(pi)/2) [erfcx(beta/2) - erfcx(f + beta/2) e^(-f^2 - beta f)]
-                   const double gaussian_part =
-                       sqrt_pi / 2 * (l.scaled_erfc_half_beta - erfcx(f + l.beta / 2) * std::exp(-f * f - l.beta * f));
-                   const double value = l.a * (-std::expm1(-l.beta * f) / l.beta - l.b * gaussian_part);
-                   return std::min(1.0, std::max(0.0, value));
-                 }},
-      law);
+  return std::visit(Overloaded{[f](const ExponentialLaw& l) { return -std::expm1(-l.rate * f); },
+                               [f](const GammaLaw& l) { return gamma_cdf(l, f); },
+                               [f](const WeibullLaw& l) { return -std::expm1(-std::pow(f / l.scale, l.shape)); },
+                               [f](const LognormalLaw& l) {
+                                 return 0.5 * std::erfc(-(std::log(f) - l.log_mean) / (l.log_sd * std::numbers::sqrt2));
+                               },
+                               [f](const MuethLaw& l) {
+                                 // int_0^f e^(-t^2 - beta t) dt = (sqrt(pi)/2) [erfcx(beta/2) - erfcx(f + beta/2)
+                                 // e^(-f^2 - beta f)]
+                                 const double gaussian_part =
+                                     sqrt_pi / 2 *
+                                     (l.scaled_erfc_half_beta - erfcx(f + l.beta / 2) * std::exp(-f * f - l.beta * f));
+                                 const double value = l.a * (-std::expm1(-l.beta * f) / l.beta - l.b * gaussian_part);
+                                 return std::min(1.0, std::max(0.0, value));
+                               }},
+                    law);
 }
 
 double mean(const ForceLaw& law) {

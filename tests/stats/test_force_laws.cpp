@@ -2,6 +2,8 @@
 // density, stiffness factors against theory/'s quadrature, and parameter validation.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <numbers>
+#include <variant>
 
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/theory/errors.hpp"
@@ -78,4 +80,30 @@ TEST_CASE("family names round-trip and bad parameters are refused", "[stats][law
   CHECK_THROWS_AS(MuethLaw(1.5, 1.0), granmod::InvalidArgument);
   CHECK(free_parameter_count(MuethLaw(0.5, 1.0)) == 2);
   CHECK(parameters(MuethLaw(0.5, 1.0)).size() == 3);
+}
+
+TEST_CASE("a gamma law of nearly equal forces has the normal limit's density and CDF", "[stats][laws]") {
+  // A small crystal's forces differ by 1e-7 of their mean and fit shapes k of 1e13: by the
+  // central limit theorem Gamma(k, theta) tends to the normal law of mean k theta and standard
+  // deviation sqrt(k) theta, to within its skewness 2 / sqrt(k).
+  for (double shape : {1e11, 1e13, 1e15}) {
+    const double scale = 2.0 / shape;  // mean force 2
+    const GammaLaw law(shape, scale);
+    for (double z : {-3.0, -0.5, 0.0, 2.0}) {
+      INFO("shape " << shape << ", z " << z);
+      const double f = (shape + z * std::sqrt(shape)) * scale;
+      CHECK_THAT(cdf(law, f), WithinAbs(0.5 * std::erfc(-z / std::sqrt(2.0)), 1e-6));
+      const double normal_density = std::exp(-z * z / 2) / std::sqrt(2 * std::numbers::pi) / (std::sqrt(shape) * scale);
+      CHECK_THAT(pdf(law, f), WithinRel(normal_density, 1e-4));  // skewness: |z|^3 / (3 sqrt(k))
+    }
+  }
+  // The fit of such a sample is that law, and its CDF can be read everywhere.
+  std::vector<double> forces;
+  for (int k = 0; k < 400; ++k) forces.push_back(1.0 + 1e-6 * std::sin(k));
+  const ForceSample sample(forces);
+  const ForceLaw law = fit(Family::gamma, sample);
+  CHECK_THAT(mean(law), WithinRel(1.0, 1e-9));
+  CHECK_THAT(cdf(law, 1.0), WithinAbs(0.5, 0.05));
+  CHECK(std::get<GammaLaw>(law).shape > 1e11);
+  CHECK(cdf(law, 1.0 + 1e-5) > 0.999);
 }

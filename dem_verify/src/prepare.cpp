@@ -115,9 +115,15 @@ class Preparation {
           compress_until_ = gas_compression_pressure();
           balance_under(compress_until_);
           enter(Stage::above_p0);
+          compress_until_ = pressure_after(compress_until_);
         }
+        // compress_until_: the pressure being balanced under (0 when the stages above p0 are done).
         if (stage_ == Stage::above_p0) {
-          if (over_compression_pressure() > compress_until_) balance_under(over_compression_pressure());
+          while (compress_until_ > 0) {
+            balance_under(compress_until_);
+            stretch_ = 0;
+            compress_until_ = pressure_after(compress_until_);
+          }
           enter(Stage::stress);
         }
         converged = relax_under_p0();
@@ -312,23 +318,35 @@ class Preparation {
   }
 
   // Frictionless, stages 1 and 2: the packing is approached from above (SPEC 8): the enthalpy
-  // minimised with the cell under 10 p0 until it carries that stress balanced, then under p0
-  // (relax_under_p0). Servoed from below, or compressed in affine steps, it sits under its
-  // static jamming density and creeps towards it, or unjams, when relaxed; with the cell free
-  // under a stress it follows that creep, which is fastest well above p0: two to six times
-  // fewer steps than affine steps to 10 p0, and fewer than the gas minimised straight under p0
-  // (bench/README.md, "Preparation cost").
+  // minimised with the cell under a stress well above p0 until it carries that stress
+  // balanced, then under 10 p0 and under p0 (relax_under_p0). Servoed from below, or
+  // compressed in affine steps, it sits under its static jamming density and creeps towards
+  // it, or unjams, when relaxed; with the cell free under a stress it follows that creep, a
+  // compaction of the collapsed gas by rearrangements (phi 0.63 to 0.64) that takes fewer
+  // steps the higher the stress: 2,000 spheres for 50 kPa, seeds 1-12, median 41,000 steps
+  // under 0.5 MPa, 26,600 under 1 MPa, 11,400 under 8 MPa (bench/README.md, "Preparation cost").
   //
-  // From the gas, the cell goes under at most gas_compression_share of the largest p0: a cell
-  // falling onto jamming under 10 MPa overshot into a blow-up (500 spheres, FIRE); from the
-  // jammed state it goes on to 10 p0 with no contact closing faster than the others.
-  static constexpr double gas_compression_share = 1.0 / 40.0;  // 1.03 MPa for glass, d = 0.2 mm
-  double gas_compression_pressure() const {
-    return std::min(10 * p0(), gas_compression_share * largest_preparation_pressure(options_));
-  }
+  // The gas collapses under gas_compression_share of the largest p0, whatever p0 (no step
+  // closes a contact past the blow-up limit: enthalpy_minimiser.cpp); from there the cell goes
+  // up in one stage to the over-compression pressure, or down to it in stages of at most
+  // decompression_ratio (the landscape is softer the lower the stress, and a balanced packing
+  // let down by a small factor only relaxes).
+  static constexpr double gas_compression_share = 1.0 / 5.0;  // 8.26 MPa for glass, d = 0.2 mm
+  static constexpr double decompression_ratio = 20.0;
+  double gas_compression_pressure() const { return gas_compression_share * largest_preparation_pressure(options_); }
   // 10 p0, or as far as the overlaps allow; never below p0.
   double over_compression_pressure() const {
     return std::max(p0(), std::min(10 * p0(), largest_mean_overlap_share * largest_preparation_pressure(options_)));
+  }
+  // The stage after the one balanced under `pressure`: the over-compression pressure, or on the
+  // way down to it an equal ratio of at most decompression_ratio a stage; 0 once there.
+  double pressure_after(double pressure) const {
+    const double over = over_compression_pressure();
+    if (pressure == over) return 0.0;
+    if (pressure < over) return over;
+    // ceil with a margin: the stages left from each stage's own pressure stay the same count.
+    const double stages = std::ceil(std::log(pressure / over) / std::log(decompression_ratio) - 1e-9);
+    return stages <= 1 ? over : pressure * std::pow(over / pressure, 1.0 / stages);
   }
   // Balanced well enough to come down from: the final tolerance is met under p0.
   static constexpr double over_compressed_balance = 1e-3;
@@ -461,7 +479,7 @@ class Preparation {
   int stretch_ = 0;      // stretches of the stress-controlled relaxation so far
   std::uint64_t steps_ = 0;
   int outer_ = 0;
-  double compress_until_ = 0.0;  // Pa, stage 1's target
+  double compress_until_ = 0.0;  // Pa, the target of stage 1 or of the stage above p0 in progress
   // What the servo learnt from its previous steps.
   struct ServoMemory {
     double volumetric_slope = 0.0;  // d(p^(2/3)) / d(eps_v), from the last step

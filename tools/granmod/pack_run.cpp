@@ -63,11 +63,12 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
       {"stress_controlled_stretch", options.stress_controlled_stretch},
       {"relaxation", frictionless ? frictionless_relaxation : fire_relaxation},
       {"mass_scaling", 1.0},
-      {"time_scaling", frictionless
-                           ? "none: frictionless, the enthalpy minimised with the cell under 10 p0, then under p0"
-                           : "none: quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE "
-                             "with the cell relaxed under p0, the cell's inertia " +
-                                 exact(cell_inertia_share) + " x the particles' mass)"},
+      {"time_scaling",
+       frictionless ? "none: frictionless, the enthalpy minimised with the cell under 8.26 MPa, then in steps of at "
+                      "most a factor 20 to 10 p0, then under p0"
+                    : "none: quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE "
+                      "with the cell relaxed under p0, the cell's inertia " +
+                          exact(cell_inertia_share) + " x the particles' mass)"},
       {"granmod_version", GRANMOD_VERSION}};
   if (options.start) {
     // n, phi0 and seed are then the start's, not the gas's.

@@ -38,7 +38,8 @@ struct PreparationOptions {
   double fire_max_step_fraction = 0.35;
   /// Stage 2's budget: affine steps of the servo to p0 (with friction), and as many stretches
   /// of up to stress_controlled_stretch steps of each stress-controlled relaxation
-  /// (frictionless, under 10 p0 and under p0; with friction after a servo that fell short).
+  /// (frictionless, each stage above p0 and under p0; with friction after a servo that fell
+  /// short).
   /// PreparationResult::outer_iterations counts the servo's steps and the stretches under p0.
   int max_servo_iterations = 200;
   /// Steps in one stretch of a stress-controlled relaxation (FIRE's time steps, or the

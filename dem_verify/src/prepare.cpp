@@ -227,13 +227,6 @@ class Preparation {
     checkpoint_time_ = Clock::now();
   }
   double p0() const { return options_.pressure; }
-  // The mean Hertz overlap of a Z = 6, phi = 0.64 packing under `pressure` (SPEC 3), m.
-  double mean_overlap(double pressure) const {
-    const theory::Material& material = options_.material.elastic;
-    const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
-    const auto pair = theory::identical_spheres(material);
-    return theory::overlap_for_normal_force(pair, theory::mean_normal_force(packing, material.diameter(), pressure));
-  }
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
   double unjammed_pressure() const { return 1e-3 * p0(); }
 
@@ -282,7 +275,7 @@ class Preparation {
     minimiser.pressure_tolerance = relax_options.pressure_tolerance;
     minimiser.deviatoric_tolerance = relax_options.deviatoric_tolerance;
     minimiser.max_evaluations = relax_options.max_steps;
-    minimiser.max_displacement = minimiser_step_in_overlaps * mean_overlap(pressure);
+    minimiser.max_displacement = minimiser_step_in_overlaps * mean_hertz_overlap(options_.material.elastic, pressure);
     minimiser.time_scale_cap = time_scale_;
     return minimise_enthalpy(engine_, minimiser).evaluations;
   }

@@ -51,6 +51,14 @@ expect_usage_error --vtk probe "$work/relaxed.json" --linear --vtk "$work/probe_
 /usr/bin/python3 -c "
 import json, sys; r = json.load(open('$work/p0.out'))['relaxed']
 assert abs(r['pressure'] - 1e6) <= 1e-3 * 1e6 and r['unbalanced_force_ratio'] <= 1e-4, r" || fail "import --p0: not at 1 MPa"
+# Frictionless, by the enthalpy minimiser: the same tolerances, and it says which relaxation ran.
+"$granmod" import "$data/lammps_scaled.dump" --friction 0 --p0 1e6 --out "$work/p0_frictionless.json" --format json \
+  >"$work/p0f.out" || fail "import --friction 0 --p0: status $?"
+/usr/bin/python3 -c "
+import json, sys; o = json.load(open('$work/p0f.out')); r = o['relaxed']
+assert o['relaxation']['kind'] == 'enthalpy minimised under p0' and o['relaxation']['converged'], o['relaxation']
+assert abs(r['pressure'] - 1e6) <= 1e-3 * 1e6 and r['deviatoric_over_p'] <= 1e-3 and r['unbalanced_force_ratio'] <= 1e-4, r" \
+  || fail "import --friction 0 --p0: not balanced at 1 MPa"
 
 # A YADE-style table.
 printf '#format x_y_z_r\n0.0001 0.0001 0.0001 0.0001\n0.0005 0.0005 0.0005 0.0001\n' >"$work/yade.txt"

@@ -12,8 +12,10 @@
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/preparation_options.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/interop/detect.hpp"
 #include "granmod/interop/import.hpp"
@@ -125,6 +127,25 @@ void print_contacts(const ordered_json& c, std::size_t found) {
   std::cout << "\n";
 }
 
+// The enthalpy minimiser under options.target_pressure, to the relaxation's tolerances, its step
+// limit scaled by the mean Hertz overlap of spheres of the packing's mean diameter.
+FireResult minimise_imported(Engine<FrictionlessHertz>& engine, const RelaxOptions& options) {
+  double mean_radius = 0.0;
+  for (double r : engine.particles().radius) mean_radius += r;
+  mean_radius /= static_cast<double>(engine.particles().size());
+  const theory::Material& grains = engine.scene().material.elastic;
+  const theory::Material mean_sphere(grains.shear_modulus(), grains.poisson_ratio(), 2 * mean_radius);
+  EnthalpyMinimiserOptions minimiser;
+  minimiser.pressure = *options.target_pressure;
+  minimiser.tolerance = options.tolerance;
+  minimiser.pressure_tolerance = options.pressure_tolerance;
+  minimiser.deviatoric_tolerance = options.deviatoric_tolerance;
+  minimiser.max_evaluations = options.max_steps;
+  minimiser.max_displacement = minimiser_step_in_overlaps * mean_hertz_overlap(mean_sphere, minimiser.pressure);
+  const auto result = minimise_enthalpy(engine, minimiser);
+  return {result.evaluations, result.converged};
+}
+
 template <class Model>
 int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& source, double tolerance,
                     const std::optional<double>& pressure, std::uint64_t max_steps, int threads,
@@ -153,14 +174,22 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
     const auto start = std::chrono::steady_clock::now();
     FireResult result;
     try {
-      result = relax_to_balance(*engine, options);
+      if constexpr (!Model::tangential) {
+        // Frictionless under a pressure: the enthalpy minimised, as `pack` does (fewer steps than
+        // FIRE with the cell under the stress; bench/README.md, "Preparation cost").
+        if (pressure) result = minimise_imported(*engine, options);
+      }
+      if (!pressure || Model::tangential) result = relax_to_balance(*engine, options);
     } catch (const BlowUp& error) {
       throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
     }
     relaxed = measure(*engine);
     const Scene after = engine->snapshot();
     const Moved m = moved(scene, after);
-    out["relaxation"] = {{"kind", pressure ? "stress-controlled, to p0" : "fixed cell"},
+    const char* kind = !pressure           ? "fixed cell"
+                       : Model::tangential ? "stress-controlled, to p0"
+                                           : "enthalpy minimised under p0";
+    out["relaxation"] = {{"kind", kind},
                          {"p0", pressure ? ordered_json(*pressure) : ordered_json(nullptr)},
                          {"tolerance", tolerance},
                          {"steps", result.steps},
@@ -331,7 +360,8 @@ Command import_command() {
   command.option("--friction", a->friction, "Coulomb friction mu_f of the packing's contacts, in [0, 100] (required)");
   command.flag("--relax", a->relax, "Relax to static balance at the file's cell (FIRE) before writing");
   command.option("--p0", a->pressure,
-                 "Relax to static balance under this isotropic pressure in Pa (the cell moves too)");
+                 "Relax to static balance under this isotropic pressure in Pa, the cell moving too "
+                 "(frictionless: the enthalpy minimised, as pack does; with friction FIRE)");
   command
       .option("--tolerance", a->tolerance,
               "Balance: largest net force (and torque / R) on a backbone particle over the mean contact force")

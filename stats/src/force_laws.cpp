@@ -52,7 +52,8 @@ MuethIntegrals mueth_integrals(double b, double beta) {
 // near x = k from k = 1e11, double policy): a sample of nearly equal forces, such as a small
 // crystal's, fits shapes of 1e12 and more. There the Wilson-Hilferty transform stands in
 // (Johnson, Kotz and Balakrishnan, Continuous Univariate Distributions 1, ch. 17): (x/k)^(1/3)
-// is normal with mean 1 - 1/(9k) and variance 1/(9k), its error far below 1e-10 at such k.
+// is normal with mean 1 - 1/(9k) and variance 1/(9k); its CDF is within about 0.005 / k of
+// Boost's (5e-9 at k = 1e6, 5e-11 at 1e8).
 constexpr double largest_series_shape = 1e10;
 
 struct WilsonHilferty {

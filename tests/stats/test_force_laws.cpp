@@ -97,6 +97,13 @@ TEST_CASE("a gamma law of nearly equal forces has the normal limit's density and
       CHECK_THAT(pdf(law, f), WithinRel(normal_density, 1e-4));  // skewness: |z|^3 / (3 sqrt(k))
     }
   }
+  // Across the switch to the transform at shape 1e10 the CDF is continuous (Boost's series
+  // below, the transform above).
+  for (double z : {-3.0, 0.0, 2.0}) {
+    const double below = 1e10, above = 1.0000001e10;
+    CHECK_THAT(cdf(GammaLaw(above, 1.0), above + z * std::sqrt(above)),
+               WithinAbs(cdf(GammaLaw(below, 1.0), below + z * std::sqrt(below)), 1e-9));
+  }
   // The fit of such a sample is that law, and its CDF can be read everywhere.
   std::vector<double> forces;
   for (int k = 0; k < 400; ++k) forces.push_back(1.0 + 1e-6 * std::sin(k));

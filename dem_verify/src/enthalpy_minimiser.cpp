@@ -256,4 +256,18 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   return {evaluation, evaluation < options.max_evaluations || balanced()};
 }
 
+EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const RelaxOptions& options,
+                                          double max_displacement) {
+  if (!options.target_pressure) throw InvalidArgument("enthalpy minimiser: a target pressure is needed");
+  EnthalpyMinimiserOptions minimiser;
+  minimiser.pressure = *options.target_pressure;
+  minimiser.tolerance = options.tolerance;
+  minimiser.pressure_tolerance = options.pressure_tolerance;
+  minimiser.deviatoric_tolerance = options.deviatoric_tolerance;
+  minimiser.max_evaluations = options.max_steps;
+  minimiser.max_displacement = max_displacement;
+  minimiser.time_scale_cap = options.time_scale_cap;
+  return minimise_enthalpy(engine, minimiser);
+}
+
 }  // namespace granmod::dem

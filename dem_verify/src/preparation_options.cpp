@@ -17,10 +17,11 @@ PreparationOptionError::PreparationOptionError(std::string option_name, std::str
       requirement(std::move(requirement_text)),
       value(std::move(value_text)) {}
 
-double mean_hertz_overlap(const theory::Material& material, double pressure) {
+double minimiser_step_limit(const theory::Material& material, double pressure) {
   const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
   const auto pair = theory::identical_spheres(material);
-  return theory::overlap_for_normal_force(pair, theory::mean_normal_force(packing, material.diameter(), pressure));
+  return minimiser_step_in_overlaps *
+         theory::overlap_for_normal_force(pair, theory::mean_normal_force(packing, material.diameter(), pressure));
 }
 
 double largest_preparation_pressure(const PreparationOptions& options) {

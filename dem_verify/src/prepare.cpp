@@ -254,7 +254,9 @@ class Preparation {
     relax_options.unjammed_pressure = unjammed_pressure();
     if constexpr (!Model::tangential) {
       if (target_pressure) {
-        steps_ += minimise_under(*target_pressure, relax_options);
+        steps_ +=
+            minimise_enthalpy(engine_, relax_options, minimiser_step_limit(options_.material.elastic, *target_pressure))
+                .evaluations;
         engine_.snapshot(last_good_);
         m_ = measure(engine_);
         return;
@@ -265,20 +267,6 @@ class Preparation {
     m_ = measure(engine_);
   }
 
-  // Frictionless, under a stress: the enthalpy minimiser (enthalpy_minimiser.hpp) to the same
-  // tests as FIRE's, its steps capped at minimiser_step_in_overlaps mean overlaps at the
-  // stage's pressure. Returns its force evaluations.
-  std::uint64_t minimise_under(double pressure, const RelaxOptions& relax_options) requires(!Model::tangential) {
-    EnthalpyMinimiserOptions minimiser;
-    minimiser.pressure = pressure;
-    minimiser.tolerance = relax_options.tolerance;
-    minimiser.pressure_tolerance = relax_options.pressure_tolerance;
-    minimiser.deviatoric_tolerance = relax_options.deviatoric_tolerance;
-    minimiser.max_evaluations = relax_options.max_steps;
-    minimiser.max_displacement = minimiser_step_in_overlaps * mean_hertz_overlap(options_.material.elastic, pressure);
-    minimiser.time_scale_cap = time_scale_;
-    return minimise_enthalpy(engine_, minimiser).evaluations;
-  }
   bool meets_tolerances() const {
     const auto& tol = options_.tolerances;
     return std::abs(m_.pressure - p0()) <= tol.pressure * p0() && m_.deviatoric_over_p <= tol.deviatoric &&

@@ -127,22 +127,15 @@ void print_contacts(const ordered_json& c, std::size_t found) {
   std::cout << "\n";
 }
 
-// The enthalpy minimiser under options.target_pressure, to the relaxation's tolerances, its step
-// limit scaled by the mean Hertz overlap of spheres of the packing's mean diameter.
+// The enthalpy minimiser under options.target_pressure, its step limit that of spheres of the
+// packing's mean diameter.
 FireResult minimise_imported(Engine<FrictionlessHertz>& engine, const RelaxOptions& options) {
   double mean_radius = 0.0;
   for (double r : engine.particles().radius) mean_radius += r;
   mean_radius /= static_cast<double>(engine.particles().size());
   const theory::Material& grains = engine.scene().material.elastic;
   const theory::Material mean_sphere(grains.shear_modulus(), grains.poisson_ratio(), 2 * mean_radius);
-  EnthalpyMinimiserOptions minimiser;
-  minimiser.pressure = *options.target_pressure;
-  minimiser.tolerance = options.tolerance;
-  minimiser.pressure_tolerance = options.pressure_tolerance;
-  minimiser.deviatoric_tolerance = options.deviatoric_tolerance;
-  minimiser.max_evaluations = options.max_steps;
-  minimiser.max_displacement = minimiser_step_in_overlaps * mean_hertz_overlap(mean_sphere, minimiser.pressure);
-  const auto result = minimise_enthalpy(engine, minimiser);
+  const auto result = minimise_enthalpy(engine, options, minimiser_step_limit(mean_sphere, *options.target_pressure));
   return {result.evaluations, result.converged};
 }
 

@@ -13,6 +13,7 @@
 
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/relax.hpp"
 
 namespace granmod::dem {
 
@@ -43,5 +44,11 @@ struct EnthalpyMinimiserResult {
 /// Minimises from the engine's state, then zeroes its velocities. Bit for bit the same with
 /// any thread count (the engine's forces are, and its own sums run on one thread).
 EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options);
+
+/// The minimiser as the frictionless stress-controlled relaxation: under the options' target
+/// pressure, to their tolerances, within their steps and with their time scale; no step larger
+/// than `max_displacement` (m).
+EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const RelaxOptions& options,
+                                          double max_displacement);
 
 }  // namespace granmod::dem

@@ -61,9 +61,9 @@ struct PreparationOptions {
 /// 100 kPa; 3 and 10 on 10,000: bench/README.md, "Preparation cost").
 inline constexpr double minimiser_step_in_overlaps = 10;
 
-/// The mean Hertz overlap of a Z = 6, phi = 0.64 packing of spheres of this material (its
-/// diameter) under `pressure` (SPEC 3), m: the scale of the minimiser's step limit.
-double mean_hertz_overlap(const theory::Material& material, double pressure);
+/// minimiser_step_in_overlaps mean Hertz overlaps of a Z = 6, phi = 0.64 packing of spheres of
+/// this material (its diameter) under `pressure` (SPEC 3), m: the minimiser's step limit.
+double minimiser_step_limit(const theory::Material& material, double pressure);
 
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
 /// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit

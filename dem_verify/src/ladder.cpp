@@ -33,7 +33,9 @@ PackingTheory packing_theory(const Scene& scene) {
   try {
     if (sample.degenerate()) throw InvalidArgument("every contact force is the same");
     const auto fits = stats::fit_models(sample, stats::all_families);
-    const auto& best = fits[stats::best_by_aic(fits)];
+    const auto best_index = stats::best_by_aic(fits);
+    if (!best_index) throw InvalidArgument("every family's fit is outside its range: " + fits.front().outside_range);
+    const auto& best = fits[*best_index];
     result.fitted_family = std::string(stats::family_name(stats::family_of(best.law)));
     result.fitted_stiffness_factor = stats::stiffness_factor(best.law);
   } catch (const InvalidArgument& error) {

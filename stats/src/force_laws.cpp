@@ -5,6 +5,7 @@
 #include <boost/math/policies/policy.hpp>
 #include <boost/math/special_functions/digamma.hpp>
 #include <boost/math/special_functions/gamma.hpp>
+#include <boost/math/special_functions/log1p.hpp>
 #include <boost/math/special_functions/trigamma.hpp>
 #include <boost/math/tools/minima.hpp>
 #include <boost/math/tools/roots.hpp>
@@ -94,22 +95,85 @@ void require_fittable(const ForceSample& sample) {
 
 constexpr int root_digits = 50;  // bits of precision asked of the Boost root finders
 
+// ln k - psi(k) and its derivative 1/k - psi'(k). At large k each is a difference of nearly
+// equal numbers (ln k - psi(k) = 5e-17 at k = 1e16, beside 36.8), so from k = 20 on they are
+// their asymptotic series (DLMF 5.15.8, 5.11.2): ln k - psi(k) = 1/(2k) + sum B_2n / (2n k^2n),
+// the first neglected term below 1e-19 relative there.
+constexpr double smallest_series_digamma_shape = 20.0;
+
+std::pair<double, double> log_minus_digamma(double k) {
+  if (k < smallest_series_digamma_shape) {
+    return {std::log(k) - boost::math::digamma(k, DoublePolicy()), 1 / k - boost::math::trigamma(k, DoublePolicy())};
+  }
+  // B_2n for n = 1..7.
+  static constexpr double bernoulli[] = {1.0 / 6, -1.0 / 30, 1.0 / 42, -1.0 / 30, 5.0 / 66, -691.0 / 2730, 7.0 / 6};
+  const double x2 = 1 / (k * k);
+  double value = 0.0;
+  double slope = 0.0;
+  for (int n = 7; n >= 1; --n) {
+    value = (value + bernoulli[n - 1] / (2 * n)) * x2;
+    slope = (slope - bernoulli[n - 1]) * x2;
+  }
+  return {1 / (2 * k) + value, -1 / (2 * k * k) + slope / k};
+}
+
+// Binet's function mu(k) = ln Gamma(k) - [(k - 1/2) ln k - k + ln(2 pi)/2], by its series from
+// k = 20 on (DLMF 5.11.1; next term below 1e-17 relative), where the difference cancels.
+double stirling_remainder(double k) {
+  if (k < smallest_series_digamma_shape) {
+    return std::lgamma(k) - ((k - 0.5) * std::log(k) - k + 0.5 * std::log(2 * std::numbers::pi));
+  }
+  const double x2 = 1 / (k * k);
+  return (1.0 / 12 + x2 * (-1.0 / 360 + x2 * (1.0 / 1260 + x2 * (-1.0 / 1680 + x2 / 1188)))) / k;
+}
+
+// x - 1 - ln x >= 0 for x > 0, without cancellation near x = 1: the terms of the gamma
+// likelihood and of its sufficient statistic s, written so that nearly equal forces keep their
+// precision (forces of 1 +- 1e-8 give s = 5e-17, which ln(mean) - mean(ln) loses entirely).
+double excess_over_log(double x, double log_x) {
+  const double d = x - 1;
+  return std::abs(d) < 0.5 ? -boost::math::log1pmx(d, DoublePolicy()) : d - log_x;
+}
+
 ForceLaw fit_gamma(const ForceSample& sample) {
   const double n = static_cast<double>(sample.size());
-  // MLE: ln k - psi(k) = s = ln(mean f) - mean(ln f) > 0 (Jensen), theta = mean / k.
+  // MLE: ln k - psi(k) = s = ln(mean f) - mean(ln f) > 0 (Jensen), theta = mean / k. With
+  // m = mean f, s = mean(f/m - 1 - ln(f/m)): a mean of non-negative terms.
   const double mean_f = sample.sum() / n;
-  const double s = std::log(mean_f) - sample.sum_log() / n;
+  const double log_mean = std::log(mean_f);
+  CompensatedSum excess;
+  const auto forces = sample.sorted();
+  const auto logs = sample.log_sorted();
+  for (std::size_t i = 0; i < forces.size(); ++i) excess.add(excess_over_log(forces[i] / mean_f, logs[i] - log_mean));
+  const double s = excess.value() / n;
   if (!(s > 0.0)) throw InvalidArgument("gamma fit: sample has no spread (ln mean - mean ln <= 0)");
   // Minka's (2002) starting value is within 1.5 % of the root for every s.
   const double start = (3 - s + std::sqrt((s - 3) * (s - 3) + 24 * s)) / (12 * s);
   auto equation = [s](double k) {
-    return std::make_pair(std::log(k) - boost::math::digamma(k, DoublePolicy()) - s,
-                          1 / k - boost::math::trigamma(k, DoublePolicy()));
+    const auto [value, slope] = log_minus_digamma(k);
+    return std::make_pair(value - s, slope);
   };
   std::uintmax_t iterations = 100;
   const double shape =
       boost::math::tools::newton_raphson_iterate(equation, start, start / 100, start * 100, root_digits, iterations);
   return GammaLaw(shape, mean_f / shape);
+}
+
+// ln L = n [ln(k / 2 pi)/2 - mu(k)] - sum ln f - k sum (f/m - 1 - ln(f/m)), m = k theta: the
+// same as n [k ln k - ln Gamma(k) - k ln m] + (k - 1) sum ln f - k sum f / m, but without the
+// cancellation of terms of size n k ln k at large k.
+double gamma_log_likelihood(const GammaLaw& l, const ForceSample& sample) {
+  const double n = static_cast<double>(sample.size());
+  const double law_mean = l.shape * l.scale;
+  const double log_law_mean = std::log(law_mean);
+  CompensatedSum excess;
+  const auto forces = sample.sorted();
+  const auto logs = sample.log_sorted();
+  for (std::size_t i = 0; i < forces.size(); ++i) {
+    excess.add(excess_over_log(forces[i] / law_mean, logs[i] - log_law_mean));
+  }
+  return n * (0.5 * std::log(l.shape / (2 * std::numbers::pi)) - stirling_remainder(l.shape)) - sample.sum_log() -
+         l.shape * excess.value();
 }
 
 ForceLaw fit_weibull(const ForceSample& sample) {
@@ -312,10 +376,7 @@ int free_parameter_count(const ForceLaw& law) { return std::holds_alternative<Ex
 double log_likelihood(const ForceLaw& law, const ForceSample& sample) {
   const double n = static_cast<double>(sample.size());
   return std::visit(Overloaded{[&](const ExponentialLaw& l) { return n * std::log(l.rate) - l.rate * sample.sum(); },
-                               [&](const GammaLaw& l) {
-                                 return -n * (std::lgamma(l.shape) + l.shape * std::log(l.scale)) +
-                                        (l.shape - 1) * sample.sum_log() - sample.sum() / l.scale;
-                               },
+                               [&](const GammaLaw& l) { return gamma_log_likelihood(l, sample); },
                                [&](const WeibullLaw& l) {
                                  const double log_scale = std::log(l.scale);
                                  CompensatedSum power_sum;

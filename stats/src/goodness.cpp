@@ -45,13 +45,29 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
     throw InvalidArgument("bootstrap level must be in (0, 1), got " + format_number(bootstrap.level));
   }
   const double n = static_cast<double>(sample.size());
+  // Forces equal to six digits resolve no family's shape: each fits a narrow peak, and the
+  // one-parameter exponential, far off, would be "best" for lack of a competitor.
+  CompensatedSum squares;
+  for (double f : sample.sorted()) squares.add((f - sample.sum() / n) * (f - sample.sum() / n));
+  const double relative_spread = std::sqrt(squares.value() / n) / (sample.sum() / n);
+  const std::string unresolved = relative_spread < smallest_resolved_spread
+                                     ? "the forces' relative spread " + format_number(relative_spread) + " is below " +
+                                           format_number(smallest_resolved_spread) + ": no family's shape is resolved"
+                                     : std::string();
   std::vector<ModelFit> fits;
   for (Family family : families) {
     ForceLaw law = fit(family, sample);
     const double log_l = log_likelihood(law, sample);
     const double k = free_parameter_count(law);
     const KsResult ks = ks_test(sample.sorted(), [&law](double f) { return cdf(law, f); });
-    fits.push_back({law, log_l, 2 * k - 2 * log_l, k * std::log(n) - 2 * log_l, ks, {}});
+    fits.push_back({law,
+                    log_l,
+                    2 * k - 2 * log_l,
+                    k * std::log(n) - 2 * log_l,
+                    ks,
+                    {},
+                    0,
+                    unresolved.empty() ? fit_range_problem(law, log_l) : unresolved});
   }
   if (bootstrap.replicas == 0) return fits;
 
@@ -94,11 +110,43 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
   return fits;
 }
 
-std::size_t best_by_aic(std::span<const ModelFit> fits) {
+std::string fit_range_problem(const ForceLaw& law, double log_likelihood) {
+  if (!std::isfinite(log_likelihood)) return "log-likelihood " + format_number(log_likelihood) + " is not finite";
+  const double factor = stiffness_factor(law);
+  if (!(factor > 0.0 && factor <= 1.0)) {
+    return "stiffness factor " + format_number(factor) + " is outside (0, 1]";
+  }
+  auto outside = [](const char* name, double value, double low, double high) -> std::string {
+    if (value >= low && value <= high) return {};
+    return std::string(name) + " " + format_number(value) + " is outside [" + format_number(low) + ", " +
+           format_number(high) + "]";
+  };
+  switch (family_of(law)) {
+    case Family::exponential:
+      return {};
+    case Family::gamma:
+      return outside("shape", std::get<GammaLaw>(law).shape, 1e-3, 1e12);
+    case Family::weibull:
+      return outside("shape", std::get<WeibullLaw>(law).shape, 0.05, 1e6);
+    case Family::lognormal:
+      return outside("log_sd", std::get<LognormalLaw>(law).log_sd, 1e-6, 10.0);
+    case Family::mueth: {
+      const auto& mueth = std::get<MuethLaw>(law);
+      // The fit's brackets: b in [-10, 1), beta in [1e-6, 1e4] (force_laws.cpp); a root at an
+      // end is the solver's edge, not the sample's optimum.
+      if (auto problem = outside("b", mueth.b, -10.0 + 1e-6, 1.0); !problem.empty()) return problem;
+      return outside("beta", mueth.beta, 1e-6 * (1 + 1e-6), 1e4 * (1 - 1e-6));
+    }
+  }
+  return {};
+}
+
+std::optional<std::size_t> best_by_aic(std::span<const ModelFit> fits) {
   if (fits.empty()) throw InvalidArgument("no fits to choose from");
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < fits.size(); ++i) {
-    if (fits[i].aic < fits[best].aic) best = i;
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    if (!fits[i].outside_range.empty()) continue;
+    if (!best || fits[i].aic < fits[*best].aic) best = i;
   }
   return best;
 }

@@ -84,5 +84,54 @@ out=$("$granmod" fit-forces "$work/quoted.csv" --column force --models exponenti
 case "$out" in *"n = 5 positive forces, mean 0.48"*) ;; *) fail "quoted CSV: not 5 forces of mean 0.48: $out" ;; esac
 out=$("$granmod" fit-forces - --models exponential <"$work/quoted.csv" 2>&1) || fail "standard input: status $?"
 case "$out" in *"n = 5 positive forces"*) ;; *) fail "standard input: $out" ;; esac
+# The column a dump local's forces are in: LAMMPS names them after its computes. With the ids
+# first (property/local patom1 patom2, then pair/local force p1 p2 p3) the default is the
+# force, by its name or by import --contacts' layout; a column of whole numbers is refused.
+/usr/bin/python3 - "$work" <<'PY'
+import random, sys
+work = sys.argv[1]
+rng = random.Random(4)
+forces = [rng.expovariate(1.0) for _ in range(400)]
+for name, header in (("named", "c_ids[1] c_ids[2] c_forces[1] c_forces[2] c_forces[3] c_forces[4]"),
+                     ("layout", "c_1[1] c_1[2] c_2[1] c_2[2] c_2[3] c_2[4]"),
+                     ("ids_only", "c_1[1] c_1[2] c_2")):
+    with open(f"{work}/{name}.local", "w") as out:
+        out.write(f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n{len(forces)}\n")
+        out.write(f"ITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\nITEM: ENTRIES {header}\n")
+        for k, f in enumerate(forces):
+            extra = f" {f!r} 0.1 0.2 0.3" if name != "ids_only" else f" {k % 7}"
+            out.write(f"{k + 1} {k + 2}{extra}\n")
+with open(f"{work}/expected_mean", "w") as out:
+    out.write(repr(sum(forces) / len(forces)))
+PY
+for name in named layout; do
+  "$granmod" fit-forces "$work/$name.local" --bootstrap 0 --format json >"$work/$name.json" \
+    || fail "fit-forces on a dump local with ids first ($name) failed"
+  /usr/bin/python3 -c "
+import json
+d = json.load(open('$work/$name.json')); mean = float(open('$work/expected_mean').read())
+assert d['column'] in ('c_forces[1]', 'c_2[1]'), d['column']
+assert abs(d['mean'] / mean - 1) < 1e-12, (d['mean'], mean)
+assert 0 < d['stiffness_factor']['best_model'] <= 1
+" || fail "fit-forces $name.local: not the force column"
+done
+expect_usage_error "whole numbers" fit-forces "$work/ids_only.local"
+expect_usage_error "whole numbers" fit-forces "$work/named.local" --column 'c_ids[1]'
+
+# Forces equal to 1e-8: every family's fit is reported out of range, none is best, and no
+# factor printed is outside (0, 1].
+/usr/bin/python3 -c "
+import random; r = random.Random(5)
+print('force'); [print(1 + 1e-8 * r.gauss(0, 1)) for _ in range(500)]" >"$work/equal8.csv"
+"$granmod" fit-forces "$work/equal8.csv" --bootstrap 0 --format json >"$work/equal8.json" 2>/dev/null \
+  || fail "fit-forces on forces of 1 +- 1e-8 failed"
+/usr/bin/python3 -c "
+import json
+d = json.load(open('$work/equal8.json'))
+assert d['best'] is None and d['stiffness_factor']['best_model'] is None, d['best']
+assert all(m['outside_range'] for m in d['models'])
+assert all(0 < m['stiffness_factor'] <= 1 for m in d['models'])
+assert abs(d['stiffness_factor']['sample'] - 1) < 1e-15
+" || fail "fit-forces of nearly equal forces chose a best model"
 echo "fit-forces CLI checks: $failures failed"
 [ "$failures" -eq 0 ]

@@ -1,7 +1,9 @@
 // Maximum-likelihood fits, goodness of fit and model choice on seeded synthetic samples.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <numbers>
 #include <random>
+#include <vector>
 
 #include "granmod/stats/goodness.hpp"
 #include "granmod/theory/errors.hpp"
@@ -148,7 +150,7 @@ TEST_CASE("the lowest AIC picks the true family when families are well separated
       const ForceSample sample(truth.sampler(20000, seed));
       const auto fits = fit_models(sample, all_families);
       INFO(family_name(truth.family) << " seed " << seed);
-      CHECK(family_of(fits[best_by_aic(fits)].law) == truth.family);
+      CHECK(family_of(fits[best_by_aic(fits).value()].law) == truth.family);
       for (const auto& f : fits) {
         CHECK_THAT(f.aic, WithinRel(2 * free_parameter_count(f.law) - 2 * f.log_likelihood, 1e-15));
         CHECK_THAT(f.bic, WithinRel(free_parameter_count(f.law) * std::log(20000.0) - 2 * f.log_likelihood, 1e-15));
@@ -230,4 +232,60 @@ TEST_CASE("awkward samples: zeros, bad values, one value, all equal, ten million
   const ForceSample large(draw(std::gamma_distribution<double>(3.0, 1.0), 10'000'000, 8));
   CHECK_THAT(large.sum(), WithinRel(1e7, 1e-13));
   CHECK_THAT(parameter(fit(Family::gamma, large), "shape"), WithinRel(3.0, 5e-3));
+}
+
+TEST_CASE("nearly equal forces: the gamma fit keeps its precision, and no family is best", "[stats][fit][edge]") {
+  // Forces 1 + c z with z standard normal: a gamma of shape k has relative spread 1/sqrt(k), so
+  // the fitted shape is 1 / c^2 up to the sample's own spread (sqrt(2/n) relative, 4.5 % at
+  // n = 1000). ln(mean) - mean(ln f) = c^2 / 2 is lost in round-off below c = 1e-8.
+  std::mt19937_64 engine(17);
+  std::normal_distribution<double> normal;
+  std::vector<double> z(1000);
+  for (double& value : z) value = normal(engine);
+  for (double c : {1e-3, 1e-5, 1e-8}) {
+    std::vector<double> forces;
+    double squares = 0.0;
+    double mean_z = 0.0;
+    for (double value : z) mean_z += value / static_cast<double>(z.size());
+    for (double value : z) {
+      forces.push_back(1.0 + c * value);
+      squares += (value - mean_z) * (value - mean_z);
+    }
+    const double variance = c * c * squares / static_cast<double>(z.size());
+    const ForceSample sample(forces);
+    const auto law = fit(Family::gamma, sample);
+    INFO("c = " << c);
+    CHECK_THAT(parameter(law, "shape"), WithinRel(1.0 / variance, 2e-3));
+    const double factor = stiffness_factor(law);
+    CHECK(factor > 0.0);
+    CHECK(factor <= 1.0);
+    if (variance > 1e-9) CHECK_THAT(1.0 - factor, WithinRel(variance / 9, 1e-2));  // 1 - s -> 1/(9k)
+    // Its likelihood is the normal's with the same mean and variance (the gamma's limit), to
+    // 1/sqrt(k): the sample's log-density sum, computed here directly.
+    const double normal_log_likelihood =
+        -static_cast<double>(z.size()) * (0.5 * std::log(2 * std::numbers::pi * variance) + 0.5);
+    CHECK_THAT(log_likelihood(law, sample), WithinRel(normal_log_likelihood, 10 * c + 1e-9));
+    const auto fits = fit_models(sample, all_families);
+    if (c < smallest_resolved_spread) {
+      CHECK_FALSE(best_by_aic(fits).has_value());
+      for (const auto& f : fits) CHECK_FALSE(f.outside_range.empty());
+    } else {
+      REQUIRE(best_by_aic(fits).has_value());
+      CHECK(fits[*best_by_aic(fits)].outside_range.empty());
+    }
+  }
+}
+
+TEST_CASE("a fit past its family's range is named, never best", "[stats][fit][edge]") {
+  CHECK(fit_range_problem(GammaLaw(2.0, 0.5), -10.0).empty());
+  CHECK_THAT(fit_range_problem(GammaLaw(1e13, 1e-13), -10.0), Catch::Matchers::Contains("shape"));
+  CHECK_THAT(fit_range_problem(GammaLaw(1e-4, 1e4), -10.0), Catch::Matchers::Contains("shape"));
+  CHECK_THAT(fit_range_problem(WeibullLaw(1e7, 1.0), -10.0), Catch::Matchers::Contains("shape"));
+  CHECK_THAT(fit_range_problem(LognormalLaw(0.0, 1e-7), -10.0), Catch::Matchers::Contains("log_sd"));
+  CHECK_THAT(fit_range_problem(MuethLaw(-10.0, 1.0), -10.0), Catch::Matchers::Contains("b"));
+  CHECK_THAT(fit_range_problem(ExponentialLaw(1.0), NAN), Catch::Matchers::Contains("not finite"));
+  std::vector<ModelFit> fits{{ExponentialLaw(1.0), -5.0, 12.0, 13.0, {}, {}, 0, ""},
+                             {GammaLaw(1e13, 1e-13), 50.0, -96.0, -95.0, {}, {}, 0, "shape"}};
+  REQUIRE(best_by_aic(fits).has_value());
+  CHECK(*best_by_aic(fits) == 0);  // the lower AIC is outside its range
 }

@@ -44,6 +44,51 @@ TEST_CASE("gamma shape k: closed form, quadrature and limits", "[theory][forces]
   CHECK_THROWS_AS(stiffness_factor_gamma(std::numeric_limits<double>::quiet_NaN()), granmod::InvalidArgument);
 }
 
+TEST_CASE("gamma shape k: right to 1e-14 relative from k = 1e-3 to the largest double", "[theory][forces]") {
+  // Gamma(k + 1/3) / (Gamma(k) k^(1/3)) at 400 digits, by mpmath 1.2.1:
+  //   mp.dps = 400; exp(loggamma(k + mpf(1)/3) - loggamma(k) - log(k)/3)
+  // The shape as a decimal string there; each double below is within 1e-16 of it, which moves
+  // s by less than 1e-20 relative.
+  struct Reference {
+    double shape;
+    double factor;
+  };
+  const Reference references[] = {{1e-3, 0.026721143365338545331},
+                                  {0.01, 0.12125893650425744289},
+                                  {0.1, 0.46299839101241262849},
+                                  {0.5, 0.80238057487533070945},
+                                  {3, 0.96313375217214085744},
+                                  {10, 0.98889350391624457488},
+                                  {29.999, 0.996296342839081498},
+                                  {30, 0.99629646628296780893},
+                                  {31, 0.99641592465357352014},
+                                  {100, 0.9988888934668203946},
+                                  {1000, 0.99988888889346192015},
+                                  {1e4, 0.99998888888889346142},
+                                  {1e6, 0.99999988888888888889},
+                                  {1e9, 0.99999999988888888889},
+                                  {1e12, 0.99999999999988888889},
+                                  {1e14, 0.99999999999999888889},
+                                  {1e16, 0.99999999999999998889},
+                                  {1e20, 1.0},
+                                  {1e50, 1.0},
+                                  {1e100, 1.0},
+                                  {1e300, 1.0},
+                                  {1.7e308, 1.0}};
+  for (const auto& reference : references) {
+    INFO("k = " << reference.shape);
+    CHECK_THAT(stiffness_factor_gamma(reference.shape), WithinRel(reference.factor, 1e-14));
+    CHECK(stiffness_factor_gamma(reference.shape) <= 1.0);
+  }
+  // The two forms meet at the switch: one ulp below it the exact form (its k + 1/3 rounds by
+  // up to ulp(30)/2, 6e-15 in s), at it the series.
+  const double below = std::nextafter(smallest_asymptotic_gamma_shape, 0.0);
+  CHECK_THAT(stiffness_factor_gamma(below), WithinRel(stiffness_factor_gamma(smallest_asymptotic_gamma_shape), 1e-14));
+  // The series' leading term: 1 - s -> 1/(9k).
+  CHECK_THAT(1.0 - stiffness_factor_gamma(1e8), WithinRel(1.0 / 9e8, 1e-7));
+  CHECK_THROWS_AS(stiffness_factor_gamma(std::numeric_limits<double>::infinity()), granmod::InvalidArgument);
+}
+
 TEST_CASE("half-normal forces: quadrature against moments of the normal law", "[theory][forces]") {
   // w ~ exp(-P^2/2): <P^a> = 2^(a/2) Gamma((a+1)/2) / Gamma(1/2).
   auto moment = [](double a) { return std::pow(2.0, a / 2) * std::tgamma((a + 1) / 2) / std::sqrt(std::numbers::pi); };

@@ -5,6 +5,7 @@
 
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
+#include <iterator>
 #include <memory>
 
 #include "granmod/theory/compensated_sum.hpp"
@@ -72,8 +73,24 @@ double stiffness_factor_uniform() { return 1.0; }
 
 double stiffness_factor_gamma(double shape) {
   require_positive("gamma shape k", shape);
+  // The exact form needs k + 1/3, which rounds by up to ulp(k)/2: a relative error of about
+  // ln(k) ulp(k)/2 in s (1e-14 at k = 30, 0.15 at k = 1e14). From k = 30 on, ln s is its
+  // asymptotic series in 1/k, whose first neglected term is below 2e-19 there.
+  if (shape >= smallest_asymptotic_gamma_shape) return std::exp(log_stiffness_factor_gamma_series(shape));
   // tgamma_ratio stays accurate where Gamma(k) itself overflows (k > 171).
   return boost::math::tgamma_ratio(shape + 1.0 / 3.0, shape) / std::cbrt(shape);
+}
+
+double log_stiffness_factor_gamma_series(double shape) {
+  // ln[Gamma(k + a) / (Gamma(k) k^a)] = sum_n (-1)^(n+1) [B_(n+1)(a) - B_(n+1)] / (n (n+1) k^n)
+  // (Stirling's series with a shift; DLMF 5.11.8), a = 1/3: the coefficients, exact rationals.
+  static constexpr double coefficients[] = {-1.0 / 9,        -1.0 / 162,       1.0 / 243,    1.0 / 972,
+                                            -13.0 / 10935,   -7.0 / 13122,     41.0 / 45927, 809.0 / 1417176,
+                                            -671.0 / 531441, -1847.0 / 1771470};
+  const double x = 1.0 / shape;
+  double sum = 0.0;
+  for (auto c = std::rbegin(coefficients); c != std::rend(coefficients); ++c) sum = (sum + *c) * x;  // Horner
+  return sum;
 }
 
 double stiffness_factor_density(const std::function<double(double)>& density, const QuadratureOptions& options) {

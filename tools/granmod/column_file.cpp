@@ -1,5 +1,6 @@
 #include "column_file.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
@@ -122,6 +123,37 @@ void read_lammps_dump(std::istream& in, const std::string& path, std::size_t fir
   if (names.empty()) throw UsageError(path + ": LAMMPS dump without an 'ITEM: ENTRIES' line");
 }
 
+bool whole_numbers_only(const std::vector<Row>& rows, std::size_t index) {
+  for (const auto& row : rows) {
+    if (index >= row.cells.size()) return false;
+    const auto value = as_number(row.cells[index]);
+    if (!value || *value != std::floor(*value)) return false;
+  }
+  return true;
+}
+
+bool names_a_force(std::string name) {
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name.find("force") != std::string::npos || name == "fn" || name == "f_n";
+}
+
+// The default column: the first whose header names a force; in a dump local laid out as
+// `granmod import --contacts` reads it ([index] patom1 patom2 force p1 p2 p3), its force; else
+// the first numeric column that holds a value other than a whole number (ids are whole).
+std::size_t default_force_column(const std::vector<std::string>& names, const std::vector<Row>& rows, bool dump_local) {
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (names_a_force(names[c])) return c;
+  }
+  if (dump_local) {
+    const std::size_t first = !names.empty() && names[0] == "index" ? 1 : 0;
+    if (names.size() - first == 6) return first + 2;
+  }
+  for (std::size_t c = 0; c < names.size() && c < rows.front().cells.size(); ++c) {
+    if (as_number(rows.front().cells[c]) && !whole_numbers_only(rows, c)) return c;
+  }
+  return names.size();
+}
+
 }  // namespace
 
 ColumnData read_force_column(const std::string& path, const std::string& column) {
@@ -167,16 +199,14 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
   if (names.empty()) throw UsageError(path + ": no header line (the file is empty)");
   if (rows.empty()) throw UsageError(path + ": no data rows after the header");
 
+  const bool dump_local = data.file_format == "lammps-dump-local";
   std::size_t index = names.size();
   if (column.empty()) {
-    for (std::size_t c = 0; c < names.size() && c < rows.front().cells.size(); ++c) {
-      if (as_number(rows.front().cells[c])) {
-        index = c;
-        break;
-      }
-    }
+    index = default_force_column(names, rows, dump_local);
     if (index == names.size()) {
-      throw UsageError(path + ":" + std::to_string(rows.front().line) + ": no numeric column in the first data row");
+      throw UsageError(path + ":" + std::to_string(rows.front().line) +
+                       ": no column of forces found (no header names a force, and every numeric column holds whole "
+                       "numbers only, like ids); name it with --column");
     }
   } else {
     for (std::size_t c = 0; c < names.size(); ++c) {
@@ -192,6 +222,10 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
                          "; or an index from 1 to " + std::to_string(names.size()) + ")");
       }
       index = static_cast<std::size_t>(*position) - 1;
+    }
+    if (dump_local && whole_numbers_only(rows, index)) {
+      throw UsageError("--column: column '" + names[index] + "' of the dump local " + path +
+                       " holds whole numbers only, like atom ids, not forces; name the normal-force column");
     }
   }
   data.column = names[index];

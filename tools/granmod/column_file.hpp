@@ -13,8 +13,11 @@ struct ColumnData {
   std::vector<double> values;
 };
 
-/// `column`: a header name, or a 1-based index; empty means the first column whose first data
-/// cell is a number. Negative values are refused (they are forces).
+/// `column`: a header name, or a 1-based index. Empty means: the first column whose name holds
+/// "force" (any case) or is fn, f_n or p; in a dump local of the layout `granmod import
+/// --contacts` reads ([index] patom1 patom2 force p1 p2 p3), the force; else the first numeric
+/// column not made of whole numbers only (ids). In a dump local a column of whole numbers only
+/// is refused even when named. Negative values are refused (they are forces).
 ColumnData read_force_column(const std::string& path, const std::string& column);
 
 }  // namespace granmod::cli

@@ -108,10 +108,9 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   }
   const ForceFitReport report = fit_force_sample(*sample, data.values, families, bootstrap, tail_min);
   const std::vector<ModelFit>& fits = report.fits;
-  const std::size_t best = report.best;
+  const std::optional<std::size_t> best = report.best;
   const std::vector<std::string>& warnings = report.warnings;
   const double sample_factor = report.sample_factor;
-  const double best_factor = stiffness_factor(fits[best].law);
   if (!arguments.histogram_path.empty()) write_histogram(arguments.histogram_path, *sample, bins, fits);
 
   if (format == "json") {
@@ -152,7 +151,8 @@ int run_fit_forces(const FitForcesArguments& arguments) {
     }
     table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
                    rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
-                   rounded(stiffness_factor(f.law), 6), i == best ? "*" : ""});
+                   rounded(stiffness_factor(f.law), 6),
+                   best == i ? "*" : (f.outside_range.empty() ? "" : "out of range")});
   }
   table.write_aligned(std::cout);
   if (const auto& tail = report.tail) {
@@ -160,8 +160,8 @@ int run_fit_forces(const FitForcesArguments& arguments) {
               << rounded(tail->standard_error, 3) << " (n = " << tail->count << ")\n";
   }
   std::cout << "stiffness factor <f^1/3>: sample " << rounded(sample_factor, 6) << ", best model "
-            << rounded(best_factor, 6) << ", exponential " << rounded(theory::stiffness_factor_exponential(), 6)
-            << "\n";
+            << (best ? rounded(stiffness_factor(fits[*best].law), 6) : std::string("none (every fit out of range)"))
+            << ", exponential " << rounded(theory::stiffness_factor_exponential(), 6) << "\n";
   return 0;
 }
 
@@ -169,19 +169,23 @@ int run_fit_forces(const FitForcesArguments& arguments) {
 
 Command fit_forces_command() {
   auto arguments = std::make_shared<FitForcesArguments>();
-  Command command("fit-forces",
-                  "Fit the distribution of normal contact forces in FILE. Forces are normalised by their\n"
-                  "mean, f = P / Pbar; exact zeros are counted and left out. Each model is fitted by maximum\n"
-                  "likelihood and scored by log-likelihood, AIC, BIC and Kolmogorov-Smirnov; the lowest AIC\n"
-                  "is 'best'. Its stiffness factor <f^1/3> is what `granmod predict` averages K_N with\n"
-                  "(SPEC 3; exponential forces give Gamma(4/3) = 0.89298).");
+  Command command(
+      "fit-forces",
+      "Fit the distribution of normal contact forces in FILE. Forces are normalised by their\n"
+      "mean, f = P / Pbar; exact zeros are counted and left out. Each model is fitted by maximum\n"
+      "likelihood and scored by log-likelihood, AIC, BIC and Kolmogorov-Smirnov; the lowest AIC\n"
+      "within its family's range is 'best'. Its stiffness factor <f^1/3> is what `granmod predict` averages K_N with\n"
+      "(SPEC 3; exponential forces give Gamma(4/3) = 0.89298).");
   command
       .option("FILE", arguments->file,
               "CSV or whitespace-separated text with a header line ('#' lines skipped), or a "
               "LAMMPS 'dump local' file (its last snapshot)")
       .required();
   command.option("--column", arguments->column,
-                 "Column by header name or 1-based index; default: the first numeric column");
+                 "Column by header name or 1-based index; default: the first whose name holds 'force' (or is fn, "
+                 "f_n, p); in a LAMMPS dump local of [index] patom1 patom2 force p1 p2 p3 (what import --contacts "
+                 "reads), its force; else the first numeric column not of whole numbers only (ids). A dump local's "
+                 "column of whole numbers only is refused");
   command
       .option("--models", arguments->models,
               "Comma-separated: exponential, gamma, weibull, lognormal, mueth "

@@ -15,7 +15,7 @@ namespace granmod::cli {
 
 struct ForceFitReport {
   std::vector<stats::ModelFit> fits;
-  std::size_t best = 0;  // by AIC
+  std::optional<std::size_t> best;  // by AIC, among the fits within range; none if none is
   std::optional<stats::TailFit> tail;
   std::vector<std::string> warnings;
   double sample_factor = 0.0;  // <f^1/3> of the sample itself

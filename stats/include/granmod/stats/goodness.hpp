@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "granmod/stats/force_laws.hpp"
@@ -47,6 +48,9 @@ struct ModelFit {
   KsResult ks;
   std::vector<ParameterInterval> intervals;  // empty without bootstrap
   std::size_t bootstrap_replicas_used = 0;   // replicas whose resample could be fitted
+  /// Empty when the fit is within its family's trusted range (see fit_range_problem); else why
+  /// not. Such a fit is reported, never chosen as best.
+  std::string outside_range;
 };
 
 /// Fits each family (in the order given) by maximum likelihood, with KS, AIC, BIC and, when
@@ -57,8 +61,19 @@ struct ModelFit {
 std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Family> families,
                                  const BootstrapOptions& bootstrap = {});
 
-/// Index of the lowest AIC in `fits`.
-std::size_t best_by_aic(std::span<const ModelFit> fits);
+/// Why a fitted law cannot be trusted, or empty: a log-likelihood that is not finite, a
+/// stiffness factor outside (0, 1], or parameters past the family's range, where the spread is
+/// not resolved or the solver stopped at its bracket: relative spreads below 1e-6 (gamma shape
+/// above 1e12, Weibull shape above 1e6, lognormal sigma below 1e-6), gamma shape below 1e-3,
+/// Weibull shape below 0.05, lognormal sigma above 10, Mueth b at -10 or beta at 1e-6 or 1e4.
+std::string fit_range_problem(const ForceLaw& law, double log_likelihood);
+
+/// Below this relative spread (standard deviation over mean) of a sample, fit_models marks
+/// every fit outside its range.
+inline constexpr double smallest_resolved_spread = 1e-6;
+
+/// Index of the lowest AIC among the fits within range; none when every fit is outside it.
+std::optional<std::size_t> best_by_aic(std::span<const ModelFit> fits);
 
 /// Exponential tail f > f_min: the rate of exp(-beta (f - f_min)) by maximum likelihood,
 /// beta = 1 / mean(f - f_min), with the asymptotic standard error beta / sqrt(n).

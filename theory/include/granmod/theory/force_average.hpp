@@ -19,7 +19,15 @@ double stiffness_factor_uniform();
 
 /// Gamma density of shape k (> 0) and mean Pbar: s = Gamma(k + 1/3) / (Gamma(k) k^(1/3)).
 /// k = 1 is the exponential; s -> 1 as k -> infinity.
+/// Accurate to about 1e-15 relative for every finite k > 0 (the series below from k = 30).
 double stiffness_factor_gamma(double shape);
+
+/// From this shape on, stiffness_factor_gamma sums the asymptotic series below.
+inline constexpr double smallest_asymptotic_gamma_shape = 30.0;
+
+/// ln s(k) by its asymptotic series in 1/k, ten terms (-1/(9k) - 1/(162 k^2) + ...); meant for
+/// k >= smallest_asymptotic_gamma_shape.
+double log_stiffness_factor_gamma_series(double shape);
 
 struct QuadratureOptions {
   double relative_tolerance = 1e-12;

@@ -1,2 +1,3 @@
 granmod_library(granmod_io io
-  src/atomic_file.cpp)
+  src/atomic_file.cpp
+  src/read_file.cpp)

@@ -127,7 +127,10 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];
     if (refit) {
       const cli::RefitRow row = cli::refit_row(*refit, zi, pressures[i], p, extrapolate);
-      if (row.refused) throw py::value_error("brackets: " + *row.refused + "; pass extrapolate=True to use it there");
+      if (row.refused) {
+        throw py::value_error("brackets: " + *row.refused +
+                              (row.extrapolation_would_help ? "; pass extrapolate=True to use it there" : ""));
+      }
       for (std::size_t c = 0; c < row.values.size(); ++c) data[values.size() + c][i] = row.values[c];
     }
     warnings.append(py::cast(p.warnings));

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
@@ -74,11 +75,15 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
 }
 
 PackingData read_packing(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InvalidArgument(path + ": cannot open the packing file");
+  std::string text;
+  try {
+    text = io::read_text_file(path);
+  } catch (const std::runtime_error& error) {
+    throw InvalidArgument(std::string(error.what()) + " (reading the packing file)");
+  }
   ordered_json document;
   try {
-    document = ordered_json::parse(in);
+    document = ordered_json::parse(text);
   } catch (const std::exception& error) {
     throw InvalidArgument(path + ": not a JSON packing file (" + error.what() + ")");
   }

@@ -2,17 +2,24 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
+#include <sstream>
 
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
+#include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
 
 std::string detect_format(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InvalidArgument(path + ": cannot read: " + std::strerror(errno));
+  std::string head;
+  try {
+    head = io::read_text_head(path, 1 << 16);
+  } catch (const std::runtime_error& error) {
+    throw InvalidArgument(error.what());
+  }
+  if (head.find_first_not_of(" \t\r\n") == std::string::npos) throw InvalidArgument(path + ": the file is empty");
+  std::istringstream in(head);
   std::string line;
   for (int k = 0; k < 50 && std::getline(in, line); ++k) {
     if (line.rfind("ITEM:", 0) == 0) return "lammps-dump";

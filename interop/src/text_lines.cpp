@@ -7,20 +7,25 @@
 #include <fstream>
 #include <sstream>
 
+#include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::interop::detail {
 
 TextFile TextFile::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InvalidArgument(path + ": cannot read: " + std::strerror(errno));
+  std::string contents;
+  try {
+    contents = io::read_text_file(path);
+  } catch (const std::runtime_error& error) {
+    throw InvalidArgument(error.what());
+  }
   TextFile file{path, {}};
+  std::istringstream in(std::move(contents));
   std::string line;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     file.lines.push_back(std::move(line));
   }
-  if (in.bad()) throw InvalidArgument(path + ": cannot read: " + std::strerror(errno));
   return file;
 }
 

@@ -48,6 +48,21 @@ printf '\xEF\xBB\xBFforce,x\n"0.5",1\n' >"$w/bom.csv"
 printf 'force\n0.5\n-0.2\n' >"$w/negative.csv"
 printf 'force\n0.5\nnan\n' >"$w/nan.csv"
 mkdir -p "$w/folder"
+: >"$w/empty.txt"
+head -c 3000 /dev/urandom | tr -d '\n' | tr '\000' '\001' >"$w/junk.bin"; printf '\000' >>"$w/junk.bin"
+/usr/bin/python3 - "$w" <<'PY'
+import json, sys
+w = sys.argv[1]
+base = {"format": "granmod-theory-refit", "version": 1, "form": "scaling", "terms": ["1", "Z-4"], "stiffness_ratio": 0.5,
+        "bulk": {"coefficients": [30.0, 10.0]}, "shear": {"coefficients": [10.0, 5.0]},
+        "range": {"Z_star": [4.5, 6.5], "p0": [5e4, 1e7], "mu_prep": [0, 1]}}
+def refit(name, edit):
+    d = json.loads(json.dumps(base)); edit(d); json.dump(d, open(f"{w}/{name}.json", "w"))
+refit("refit_ok", lambda d: None)
+refit("refit_huge", lambda d: d["bulk"].update(coefficients=[1e308, 1e308]))
+refit("refit_negated", lambda d: d["bulk"].update(coefficients=[-30.0, -10.0]))
+refit("refit_zero_shear", lambda d: d["shear"].update(coefficients=[0.0, 0.0]))
+PY
 
 # WORD<TAB>ARGS: WORD must appear in the one line on stderr; OUT (if an --out is named) must not exist after.
 cases=$(cat <<EOF
@@ -140,6 +155,15 @@ no snapshot	import $data/lammps_atoms.dump --friction 0 --timestep 7 --out $w/ou
 not a dump local	import $data/lammps_atoms.dump --contacts $data/lammps_atoms.dump --friction 0 --out $w/out.json
 nonexistent	export-vtk $w/nonexistent.json --out $w/vtk
 probe.json	import-probe $w/folder
+--brackets	predict --z 5 --brackets $w/refit_huge.json
+--brackets	predict --z 5 --brackets $w/refit_negated.json
+--brackets	predict --z 5 --brackets $w/refit_zero_shear.json
+a folder	predict --z 5 --brackets $w/folder
+empty	import $w/empty.txt --friction 0 --out $w/out.json
+a folder	import $w/folder --friction 0 --out $w/out.json
+NUL byte	import $w/junk.bin --friction 0 --out $w/out.json
+NUL byte	fit-forces $w/junk.bin
+NUL byte	probe $w/junk.bin
 EOF
 )
 count=0

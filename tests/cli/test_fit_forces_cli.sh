@@ -11,7 +11,7 @@ printf 'id,force\n1,0.5\n2,-0.1\n' >"$work/negative.csv"
 printf 'id,force\n' >"$work/empty.csv"
 printf 'force\n0.5\n0.5\n' >"$work/equal.csv"
 printf 'id,force\n1,0.5\n2,0.7\n' >"$work/ok.csv"
-expect_usage_error "cannot open" fit-forces "$work/missing.csv"
+expect_usage_error "cannot read" fit-forces "$work/missing.csv"
 expect_usage_error ":3:" fit-forces "$work/word.csv"
 expect_usage_error "negative" fit-forces "$work/negative.csv" --column force
 expect_usage_error "no data rows" fit-forces "$work/empty.csv"

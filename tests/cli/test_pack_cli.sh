@@ -14,7 +14,7 @@ expect_usage_error --out pack --n 100 --mu-prep 0.3
 expect_usage_error --p0 pack --n 100 --p0 0 --mu-prep 0.3 --out "$work/x.json"
 expect_usage_error "blow-up limit" pack --n 100 --p0 1e9 --mu-prep 0.3 --out "$work/x.json"
 expect_usage_error --phi0 pack --n 100 --mu-prep 0.3 --phi0 0.7 --out "$work/x.json"
-expect_usage_error "cannot open" advance "$work/missing.json" --steps 10
+expect_usage_error "cannot read" advance "$work/missing.json" --steps 10
 expect_usage_error --steps advance "$work/missing.json"
 # An output that could not be written at the end is refused before any work is done.
 expect_usage_error "no folder $work/missing" pack --n 100 --mu-prep 0.3 --out "$work/missing/x.json"

@@ -63,6 +63,9 @@ RefitTheory paper_coefficients(double stiffness_ratio, const RefitRange& range) 
   return theory;
 }
 
+// Moduli over p0 of the paper's packings are 10-1000; a million leaves room for any material.
+constexpr double largest_normalised_modulus = 1e6;
+
 void validate_refit(const RefitTheory& theory) {
   const std::size_t count = refit_coefficient_count(theory.form);
   require_coefficients("bulk", theory.bulk, count);
@@ -81,6 +84,20 @@ void validate_refit(const RefitTheory& theory) {
   require_range("Z*", r.z_min, r.z_max, 0.0);
   require_range("p (Pa)", r.pressure_min, r.pressure_max, 0.0);
   require_range("mu_prep", r.friction_min, r.friction_max, 0.0);
+  // Over the data's own Z* range both moduli must be positive, and far from overflow: a refit
+  // that is not is no fit of any packing (a negated or zeroed coefficient list, 1e308).
+  constexpr int samples = 64;
+  for (int k = 0; k <= samples; ++k) {
+    const double z = r.z_min + (r.z_max - r.z_min) * k / samples;
+    const Moduli<double> m = refit_normalised(theory, z);
+    for (const auto& [name, value] : {std::pair{"bulk", m.bulk}, std::pair{"shear", m.shear}}) {
+      if (!(std::isfinite(value) && value > 0 && value < largest_normalised_modulus)) {
+        throw InvalidArgument(std::string("refit ") + name + " modulus over p0 is " + format_number(value) +
+                              " at Z* = " + format_number(z) + ", inside its own range: it must be in (0, " +
+                              format_number(largest_normalised_modulus) + ")");
+      }
+    }
+  }
 }
 
 Moduli<double> refit_normalised(const RefitTheory& theory, double z) {

@@ -7,9 +7,18 @@
 #include <iostream>
 #include <thread>
 
+#include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
+
+std::string read_input_file(const std::string& path, const std::string& prefix) {
+  try {
+    return io::read_text_file(path);
+  } catch (const std::runtime_error& error) {
+    throw UsageError(prefix + error.what());
+  }
+}
 namespace {
 
 bool parse_plain_number(const std::string& text, double& value) {

@@ -46,6 +46,10 @@ double parse_in_open_interval(const std::string& option, const std::string& text
 /// One of `choices`, or UsageError listing them.
 std::string parse_choice(const std::string& option, const std::string& text, const std::vector<std::string>& choices);
 
+/// The whole text file `path` (io::read_text_file: bounded, no folders, no binary), or a
+/// UsageError "PREFIXPATH: why".
+std::string read_input_file(const std::string& path, const std::string& prefix = "");
+
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
 void with_option(const std::string& option, const std::function<void()>& action);
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError with `prefix` and

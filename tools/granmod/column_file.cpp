@@ -157,13 +157,8 @@ std::size_t default_force_column(const std::vector<std::string>& names, const st
 }  // namespace
 
 ColumnData read_force_column(const std::string& path, const std::string& column) {
-  std::ifstream file;
-  if (path != "-") {
-    if (std::filesystem::is_directory(path)) throw UsageError(path + ": a folder, not a file");
-    file.open(path);
-    if (!file) throw UsageError(path + ": cannot open the file");
-  }
-  std::istream& in = path == "-" ? std::cin : file;
+  // Standard input too through the bounded reader: a pipe from /dev/zero is refused like the file.
+  std::istringstream in(read_input_file(path == "-" ? "/dev/stdin" : path));
   ColumnData data;
   std::vector<std::string> names;
   std::vector<Row> rows;

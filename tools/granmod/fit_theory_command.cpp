@@ -65,10 +65,10 @@ SweepData read_sweep(const std::string& folder) {
   std::sort(files.begin(), files.end());
   SweepData data;
   for (const auto& path : files) {
-    std::ifstream in(path);
+    const std::string text = read_input_file(path.string(), "SWEEP_DIR: ");
     ordered_json document;
     try {
-      document = ordered_json::parse(in);
+      document = ordered_json::parse(text);
     } catch (const nlohmann::json::exception&) {
       throw UsageError("SWEEP_DIR: " + path.string() + " is not JSON");
     }

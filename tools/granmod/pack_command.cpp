@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "atomic_file.hpp"
@@ -18,6 +20,7 @@
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
 #include "preparation_cli.hpp"
@@ -51,14 +54,19 @@ struct PackArguments {
   std::string from;  // a packing to start from instead of the gas
 };
 
-// The checkpoint beside OUT, or "" when there is none.
-std::string read_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (!in.good() && !in.eof()) throw UsageError("--resume: cannot read " + path);
-  return bytes.str();
+// The checkpoint beside OUT, or nothing when there is none. One that is there but cannot be
+// read is refused (and kept): resuming is asked for, and starting over would lose it.
+std::optional<std::string> read_checkpoint(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, error))) return std::nullopt;
+  std::string state;
+  try {
+    state = io::read_file(path);
+  } catch (const std::runtime_error& what) {
+    throw UsageError(std::string("--resume: ") + what.what() + " (the checkpoint is kept)");
+  }
+  if (state.empty()) throw UsageError("--resume: " + path + " is empty: not a checkpoint (it is kept)");
+  return state;
 }
 
 int run_pack(const PackArguments& a) {
@@ -96,20 +104,30 @@ int run_pack(const PackArguments& a) {
   if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
     checkpoints.save = [&](const std::string& state) { io::write_file_atomically(checkpoint_path, state); };
   }
+  std::error_code exists_error;
+  const bool checkpoint_there = std::filesystem::exists(std::filesystem::symlink_status(checkpoint_path, exists_error));
   if (a.resume) {
-    checkpoints.resume_from = read_checkpoint(checkpoint_path);
+    const auto state = read_checkpoint(checkpoint_path);
     checkpoints.resume_source = checkpoint_path;
-    if (checkpoints.resume_from.empty()) {
+    if (!state) {
       std::cerr << "granmod pack: no checkpoint " << checkpoint_path << " to resume from; starting from the gas\n";
     } else {
+      checkpoints.resume_from = *state;
       try {
         const auto step = check_checkpoint(checkpoints.resume_from, checkpoint_path, options);
         std::cerr << "granmod pack: resuming from " << checkpoint_path << " at step " << step << '\n';
       } catch (const InvalidArgument& error) {
-        throw UsageError(std::string("--resume: ") + error.what());
+        throw UsageError(std::string("--resume: ") + error.what() + " (the checkpoint is kept)");
       }
     }
+  } else if (checkpoint_there && checkpoints.save) {
+    // This run's checkpoints would overwrite another run's: never without being asked.
+    throw UsageError("--out: " + checkpoint_path +
+                     " is there from an earlier run: pass --resume to continue it, or "
+                     "remove it to start over");
   }
+  // Only a checkpoint this run consumed or wrote is removed at its end.
+  const bool checkpoint_is_ours = !checkpoints.resume_from.empty() || static_cast<bool>(checkpoints.save);
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
@@ -122,7 +140,7 @@ int run_pack(const PackArguments& a) {
     throw;
   }
   if (show_progress) std::cerr << '\n';
-  std::remove(checkpoint_path.c_str());  // the run ended: there is nothing left to resume
+  if (checkpoint_is_ours) std::remove(checkpoint_path.c_str());  // the run ended: nothing left to resume
   const bool converged = summary["converged"].get<bool>();
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';

@@ -130,7 +130,7 @@ void add_refit(std::vector<PredictPoint>& points, const PredictArguments& argume
     const RefitRow row = refit_row(refit, point.coordination, point.pressure, point.prediction, arguments.extrapolate);
     if (row.refused) {
       throw UsageError("--brackets: " + arguments.brackets + ": " + *row.refused +
-                       "; pass --extrapolate to use it there");
+                       (row.extrapolation_would_help ? "; pass --extrapolate to use it there" : ""));
     }
     point.refit = row.values;
   }

@@ -56,6 +56,7 @@ inline constexpr std::array<const char*, 4> refit_columns{"bulk_refit_Pa", "shea
 // Extrapolating, each reason becomes a warning of the prediction.
 struct RefitRow {
   std::optional<std::string> refused;
+  bool extrapolation_would_help = false;  // refused for the range alone
   std::array<double, refit_columns.size()> values{};
 };
 
@@ -66,6 +67,7 @@ inline RefitRow refit_row(const theory::RefitTheory& refit, double z, double pre
        theory::refit_range_warnings(refit, z, pressure, p.tangential_stiffness / p.normal_stiffness)) {
     if (!extrapolate) {
       row.refused = reason;
+      row.extrapolation_would_help = true;
       return row;
     }
     p.warnings.push_back("refit: " + reason);
@@ -73,6 +75,14 @@ inline RefitRow refit_row(const theory::RefitTheory& refit, double z, double pre
   const auto normalised = theory::refit_normalised(refit, z);
   row.values = {normalised.bulk * p.modulus_scale, normalised.shear * p.modulus_scale, normalised.bulk,
                 normalised.shear};
+  // A modulus is finite and positive: where the refit's polynomial leaves that, it is no answer.
+  for (double value : row.values) {
+    if (!(std::isfinite(value) && value > 0)) {
+      row.refused = "the refit gives a modulus of " + format_number(value) + " at Z* = " + format_number(z) +
+                    ", not a finite positive number";
+      return row;
+    }
+  }
   return row;
 }
 

@@ -30,12 +30,11 @@ ordered_json refit_json(const theory::RefitTheory& theory) {
 }
 
 theory::RefitTheory read_refit_file(const std::string& option, const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(option + ": cannot open " + path);
+  const std::string text = read_input_file(path, option + ": ");
   const std::string where = option + ": " + path;
   ordered_json document;
   try {
-    document = ordered_json::parse(in);
+    document = ordered_json::parse(text);
   } catch (const nlohmann::json::exception&) {
     throw UsageError(where + ": is not JSON");
   }

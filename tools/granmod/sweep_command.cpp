@@ -74,8 +74,7 @@ ordered_json settings_json(std::size_t particles, double tolerance, bool ladder,
 
 // A finished point file, checked against this sweep's settings (never mixed with others).
 ordered_json read_point(const fs::path& file, const ordered_json& settings) {
-  std::ifstream in(file);
-  ordered_json point = ordered_json::parse(in, nullptr, false);
+  ordered_json point = ordered_json::parse(read_input_file(file.string()), nullptr, false);
   if (point.is_discarded() || !point.contains("settings") || !point.contains("row")) {
     throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
   }

@@ -1,0 +1,67 @@
+#include "granmod/io/read_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+namespace granmod::io {
+
+namespace {
+
+// Reads `path` until its end or past `stop` bytes; past `limit` it refuses.
+std::string read_checked(const std::string& path, std::uintmax_t stop, std::uintmax_t limit, bool text) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw std::runtime_error(path + ": a folder, not a file");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  std::string contents;
+  constexpr std::size_t chunk = std::size_t{1} << 20;
+  try {
+    while (true) {
+      const std::size_t before = contents.size();
+      contents.resize(before + chunk);
+      const ssize_t n = ::read(fd, contents.data() + before, chunk);
+      if (n < 0) {
+        contents.resize(before);
+        if (errno == EINTR) continue;
+        throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+      }
+      contents.resize(before + static_cast<std::size_t>(n));
+      if (n == 0) break;
+      if (const void* nul = text ? std::memchr(contents.data() + before, '\0', static_cast<std::size_t>(n)) : nullptr) {
+        const auto at = static_cast<const char*>(nul) - contents.data();
+        throw std::runtime_error(path + ": holds a NUL byte at byte " + std::to_string(at) + ": not a text file");
+      }
+      if (contents.size() > limit) {
+        throw std::runtime_error(path + ": larger than " + std::to_string(limit) +
+                                 " bytes, the most granmod reads from one file");
+      }
+      if (contents.size() > stop) break;
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  return contents;
+}
+
+}  // namespace
+
+std::string read_text_file(const std::string& path, std::uintmax_t limit) {
+  return read_checked(path, limit, limit, true);
+}
+
+std::string read_file(const std::string& path, std::uintmax_t limit) { return read_checked(path, limit, limit, false); }
+
+std::string read_text_head(const std::string& path, std::size_t bytes) {
+  std::string head = read_checked(path, bytes, largest_input_bytes, true);
+  if (head.size() > bytes) head.resize(bytes);
+  return head;
+}
+
+}  // namespace granmod::io

@@ -61,6 +61,15 @@ void publish_file(const std::string& temporary, const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
+  // A rename over a device, a pipe or a socket would replace it (as root, /dev/full itself)
+  // and report success: a file written whole can only take the place of a file.
+  std::error_code error;
+  const auto status = std::filesystem::symlink_status(path, error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    errno = EEXIST;
+    throw std::runtime_error("cannot write " + path + ": it is there and not a regular file (a device, a pipe, a " +
+                             "folder or a link); give a file's name");
+  }
   remove_orphaned_temporaries(path);
   const std::string temporary = temporary_name(path);
   int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

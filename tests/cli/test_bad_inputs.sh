@@ -62,6 +62,16 @@ refit("refit_ok", lambda d: None)
 refit("refit_huge", lambda d: d["bulk"].update(coefficients=[1e308, 1e308]))
 refit("refit_negated", lambda d: d["bulk"].update(coefficients=[-30.0, -10.0]))
 refit("refit_zero_shear", lambda d: d["shear"].update(coefficients=[0.0, 0.0]))
+import os
+probe = {"mode": "volume", "strain": 1e-5, "tolerance": 1e-4, "shear_modulus": 29e9, "poisson": 0.2, "density": 2500}
+def deck(name, document):
+    os.makedirs(f"{w}/{name}", exist_ok=True); json.dump(document, open(f"{w}/{name}/probe.json", "w"))
+deck("probe_array", [1, 2])
+deck("probe_string", "volume")
+deck("probe_strain_0", dict(probe, strain=0))
+deck("probe_strain_text", dict(probe, strain="1e-5"))
+deck("probe_no_modulus", {k: v for k, v in probe.items() if k != "shear_modulus"})
+deck("probe_mode_twist", dict(probe, mode="twist"))
 PY
 
 # WORD<TAB>ARGS: WORD must appear in the one line on stderr; OUT (if an --out is named) must not exist after.
@@ -164,6 +174,12 @@ a folder	import $w/folder --friction 0 --out $w/out.json
 NUL byte	import $w/junk.bin --friction 0 --out $w/out.json
 NUL byte	fit-forces $w/junk.bin
 NUL byte	probe $w/junk.bin
+not a probe file	import-probe $w/probe_array
+not a probe file	import-probe $w/probe_string
+'strain' is 0	import-probe $w/probe_strain_0
+'strain' must be a number	import-probe $w/probe_strain_text
+'shear_modulus' must be a number	import-probe $w/probe_no_modulus
+'mode'	import-probe $w/probe_mode_twist
 EOF
 )
 count=0
@@ -178,4 +194,18 @@ while IFS=$'\t' read -r word args; do
 done <<<"$cases"
 echo "bad inputs tried: $count"
 [ "$count" -ge 60 ] || fail "only $count cases"
+
+# Write errors are errors, and the target is untouched: a device is never replaced by a file, a
+# full disk fails the command, a file-size limit (EFBIG, as ENOSPC would) leaves no file.
+if [ -c /dev/full ]; then
+  expect_usage_error "not a regular file" pack --n 40 --p0 1e5 --mu-prep 0 --out /dev/full
+  [ -c /dev/full ] || fail "pack --out /dev/full replaced the device"
+  "$granmod" predict --z 5 --format csv >/dev/full 2>"$w/err"; status=$?
+  [ "$status" -eq 1 ] || fail "predict >/dev/full: status $status, expected 1"
+  grep -q "standard output" "$w/err" || fail "predict >/dev/full: $(cat "$w/err")"
+fi
+(trap '' XFSZ; ulimit -f 8; "$granmod" pack --n 200 --p0 1e5 --mu-prep 0 --out "$w/big.json" --quiet >/dev/null 2>"$w/err")
+status=$?
+[ "$status" -ne 0 ] || fail "pack past the file-size limit: status 0"
+ls "$w"/big.json* >/dev/null 2>&1 && fail "pack past the file-size limit left $(ls "$w"/big.json*)"
 finish bad_inputs

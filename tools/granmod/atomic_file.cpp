@@ -38,8 +38,13 @@ std::string folder_problem(const std::string& folder) {
 
 void require_writable_file(const std::string& option, const std::string& path) {
   std::error_code error;
-  const std::string problem =
-      std::filesystem::is_directory(path, error) ? "it is a folder; give a file name" : folder_problem(folder_of(path));
+  const auto status = std::filesystem::symlink_status(path, error);
+  const std::string problem = std::filesystem::is_directory(status) ? "it is a folder; give a file name"
+                              : std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)
+                                  ? "it is not a regular file (a "
+                                    "device, a pipe or a link); "
+                                    "give a file's name"
+                                  : folder_problem(folder_of(path));
   if (!problem.empty()) throw UsageError(option + ": cannot write " + path + ": " + problem);
 }
 

@@ -2,6 +2,7 @@
 // back: the states R, F and B from their dumps (the springs carrying LAMMPS's tangential
 // forces), the modulus from their stresses and chi from their contact forces, as granmod's own
 // probe computes them.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -39,7 +40,54 @@ struct LammpsState {
   double lammps_unbalanced = 0;
 };
 
-LammpsState read_state(const std::string& folder, const std::string& stage, const nlohmann::json& probe) {
+// probe.json as export-lammps writes it, each field checked: an edited or foreign file is
+// refused naming the field, never read as 0 or NaN.
+struct ProbeFile {
+  std::string mode;
+  double strain = 0;
+  double tolerance = 1e-4;
+  double shear_modulus = 0;
+  double poisson = 0;
+  double density = 0;
+};
+
+ProbeFile read_probe_file(const std::string& folder) {
+  const std::string path = folder + "/probe.json";
+  const std::string text = read_input_file(path);
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& error) {
+    throw UsageError(path + ": not JSON: " + error.what());
+  }
+  if (!document.is_object()) throw UsageError(path + ": not a probe file (a JSON object with mode, strain, ...)");
+  auto number = [&](const char* name, double low, double high, bool open_low) {
+    if (!document.contains(name) || !document[name].is_number()) {
+      throw UsageError(path + ": '" + name + "' must be a number");
+    }
+    const double value = document[name].get<double>();
+    if (!(std::isfinite(value) && (open_low ? value > low : value >= low) && value < high)) {
+      throw UsageError(path + ": '" + name + "' is " + exact(value) + ", outside " + (open_low ? "(" : "[") +
+                       exact(low) + ", " + exact(high) + ")");
+    }
+    return value;
+  };
+  ProbeFile probe;
+  if (!document.contains("mode") || !document["mode"].is_string() ||
+      (document["mode"] != "volume" && document["mode"] != "shear")) {
+    throw UsageError(path + ": 'mode' must be \"volume\" or \"shear\"");
+  }
+  probe.mode = document["mode"].get<std::string>();
+  probe.strain = number("strain", -0.1, 0.1, true);
+  if (probe.strain == 0) throw UsageError(path + ": 'strain' is 0: a probe needs a strain");
+  if (document.contains("tolerance")) probe.tolerance = number("tolerance", 0, 1, true);
+  probe.shear_modulus = number("shear_modulus", 0, INFINITY, true);
+  probe.poisson = number("poisson", -1, 0.5, true);
+  probe.density = number("density", 0, INFINITY, true);
+  return probe;
+}
+
+LammpsState read_state(const std::string& folder, const std::string& stage, const ProbeFile& probe) {
   LammpsState s;
   interop::ImportedParticles particles;
   interop::ImportedContacts contacts;
@@ -50,11 +98,9 @@ LammpsState read_state(const std::string& folder, const std::string& stage, cons
   interop::SceneChoices choices;
   double diameter = 0;
   for (double r : particles.particles.radius) diameter += 2 * r / static_cast<double>(particles.particles.size());
-  with_option(folder + "/probe.json", [&] {
-    choices.elastic =
-        theory::Material(probe.at("shear_modulus").get<double>(), probe.at("poisson").get<double>(), diameter);
-    choices.density = probe.at("density").get<double>();
-  });
+  with_option(folder + "/probe.json",
+              [&] { choices.elastic = theory::Material(probe.shear_modulus, probe.poisson, diameter); });
+  choices.density = probe.density;
   choices.friction = 100;  // springs kept; the engine below runs the probe's no-slip law
   as_usage_error([&] {
     s.scene = interop::scene_from(particles, choices);
@@ -92,19 +138,9 @@ double modulus(const std::string& mode, const Mat3& from, const Mat3& to, double
 int run_import_probe(const ImportProbeArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   const int threads = parse_thread_count("--threads", a.threads);
-  nlohmann::json probe;
-  {
-    std::ifstream in(a.folder + "/probe.json");
-    if (!in) throw UsageError(a.folder + "/probe.json: cannot read (written by granmod export-lammps --probe)");
-    try {
-      in >> probe;
-    } catch (const nlohmann::json::exception& error) {
-      throw UsageError(a.folder + "/probe.json: not JSON: " + error.what());
-    }
-  }
-  const std::string mode = probe.value("mode", "");
-  if (mode != "volume" && mode != "shear") throw UsageError(a.folder + "/probe.json: mode must be volume or shear");
-  const double strain = probe.value("strain", 0.0);
+  const ProbeFile probe = read_probe_file(a.folder);
+  const std::string& mode = probe.mode;
+  const double strain = probe.strain;
   LammpsState r = read_state(a.folder, "R", probe), f = read_state(a.folder, "F", probe),
               b = read_state(a.folder, "B", probe);
   {
@@ -152,7 +188,7 @@ int run_import_probe(const ImportProbeArguments& a) {
     options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
     options.strain = strain;
     options.threads = threads;
-    options.unbalanced_tolerance = probe.value("tolerance", 1e-4);
+    options.unbalanced_tolerance = probe.tolerance;
     with_option(a.folder, [&] { own = run_probe(r.scene, options); });
     out["granmod_probe"] = {{"modulus", own->modulus},
                             {"relative_difference", lammps_modulus / own->modulus - 1},

@@ -1,5 +1,7 @@
 // granmod: the command-line tool over the theory, stats and DEM libraries.
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <vector>
@@ -55,7 +57,14 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < commands.size(); ++c) {
       if (parsers[c]->parsed()) {
         command_name = "granmod " + commands[c].name;
-        return commands[c].run();
+        const int status = commands[c].run();
+        // A table lost to a full disk or a closed pipe is a failed run, not a quiet success.
+        std::cout.flush();
+        if (!std::cout) {
+          std::cerr << command_name << ": error: cannot write the standard output (" << std::strerror(errno) << ")\n";
+          return 1;
+        }
+        return status;
       }
     }
     return 0;

@@ -9,4 +9,4 @@ granmod_library(granmod_interop interop
   src/text_table.cpp
   src/import.cpp
   src/vtk.cpp)
-target_link_libraries(granmod_interop PUBLIC granmod::dem PRIVATE granmod::io)
+target_link_libraries(granmod_interop PUBLIC granmod::dem granmod::io)

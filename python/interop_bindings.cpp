@@ -28,6 +28,7 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
                                         const std::vector<double>& origin, double shear_modulus, double poisson,
                                         const std::optional<double>& density) {
   const std::string path = path_text(path_object);
+  require_existing_path("path", path);
   try {
     interop::UnitsChoice units;
     if (units_name) units.given = interop::parse_lammps_units(*units_name, "units");

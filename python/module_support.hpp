@@ -5,12 +5,14 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/theory/errors.hpp"
+#include "granmod/theory/limits.hpp"
 
 namespace granmod::python {
 
@@ -34,9 +36,20 @@ auto with_name(const std::string& name, F&& f) {
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 inline int thread_count(int threads) {
-  if (threads < 1 || threads > 1024)
-    throw py::value_error("threads: must be in [1, 1024], got " + std::to_string(threads));
+  if (threads < 1 || threads > limits::largest_thread_count) {
+    throw py::value_error("threads: must be in [1, " + std::to_string(limits::largest_thread_count) + "], got " +
+                          std::to_string(threads));
+  }
   return threads;
+}
+
+// A path argument that names nothing raises FileNotFoundError, as open() would.
+inline void require_existing_path(const std::string& name, const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) {
+    PyErr_SetString(PyExc_FileNotFoundError, (name + ": no such file: " + path).c_str());
+    throw py::error_already_set();
+  }
 }
 
 inline double in_open_interval(const char* name, double value, double low, double high) {

@@ -38,6 +38,7 @@ namespace {
 std::shared_ptr<Packing> read_packing(const py::object& path) {
   auto packing = std::make_shared<Packing>();
   packing->source = py::str(py::module_::import("os").attr("fspath")(path));
+  require_existing_path("path", packing->source);
   try {
     packing->data = dem::read_packing(packing->source);  // its messages name the file
   } catch (const InvalidArgument& error) {

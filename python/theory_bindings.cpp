@@ -23,6 +23,7 @@
 #include "prediction_columns.hpp"
 #include "refit_file.hpp"
 
+#include "granmod/theory/limits.hpp"
 #include "module_support.hpp"
 
 namespace granmod::python {
@@ -93,6 +94,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   std::optional<theory::RefitTheory> refit;
   if (!brackets.is_none()) {
     try {
+      require_existing_path("brackets", py::str(brackets));
       refit = cli::read_refit_file("brackets", py::str(brackets));
     } catch (const cli::UsageError& error) {
       throw py::value_error(error.what());
@@ -150,6 +152,10 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
     throw py::value_error("models: name at least one of exponential, gamma, weibull, lognormal, mueth");
   if (!(tail_min >= 0)) throw py::value_error("tail_min: must be >= 0, got " + format_number(tail_min));
   const std::vector<double> values(forces.data(), forces.data() + forces.size());
+  if (bootstrap > limits::largest_bootstrap_replicas) {
+    throw py::value_error("bootstrap: at most " + std::to_string(limits::largest_bootstrap_replicas) +
+                          " replicas, got " + std::to_string(bootstrap));
+  }
   stats::BootstrapOptions options;
   options.replicas = bootstrap;
   options.seed = seed;

@@ -153,11 +153,11 @@ std::string cell_file(const dem::Cell& cell) {
 
 }  // namespace
 
-std::vector<std::string> write_vtk_state(const std::string& folder, const VtkState& s) {
+std::vector<std::string> add_vtk_state(io::FileSet& set, const VtkState& s) {
   const std::vector<std::string> names{s.name + "_particles.vtp", s.name + "_contacts.vtp", s.name + "_cell.vtp"};
-  io::write_file_atomically(folder + "/" + names[0], particles_file(s));
-  io::write_file_atomically(folder + "/" + names[1], contacts_file(s));
-  io::write_file_atomically(folder + "/" + names[2], cell_file(s.state->scene.cell));
+  set.add(names[0], particles_file(s));
+  set.add(names[1], contacts_file(s));
+  set.add(names[2], cell_file(s.state->scene.cell));
   return names;
 }
 
@@ -175,7 +175,7 @@ Displacements displacements(const dem::Scene& from, const dem::Scene& to) {
   return d;
 }
 
-void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps) {
+void add_vtk_collection(io::FileSet& set, const std::string& name, const std::vector<std::vector<std::string>>& steps) {
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
       << "<Collection>\n";
@@ -185,7 +185,7 @@ void write_vtk_collection(const std::string& path, const std::vector<std::vector
     }
   }
   out << "</Collection>\n</VTKFile>\n";
-  io::write_file_atomically(path, out.str());
+  set.add(name, out.str());
 }
 
 }  // namespace granmod::interop

@@ -79,7 +79,7 @@ def test_predict_with_a_refit_file_gives_its_curve_and_refuses_outside_it(tmp_pa
     with pytest.raises(ValueError, match="outside the refit's data"):
         granmod.predict(4.2, brackets=str(path))
     assert "refit: Z* = 4.2" in granmod.predict(4.2, brackets=str(path), extrapolate=True)["warnings"][0][0]
-    with pytest.raises(ValueError, match="cannot open"):
+    with pytest.raises(FileNotFoundError, match="missing.json"):
         granmod.predict(5.0, brackets=str(tmp_path / "missing.json"))
 
 
@@ -301,13 +301,23 @@ def test_a_progress_callback_that_raises_stops_the_ladder(packing):
     (lambda: granmod.predict(5.0, bulk_bracket="x"), "bulk_bracket"),
     (lambda: granmod.fit_forces(np.ones(10)), "forces"),
     (lambda: granmod.fit_forces(np.random.default_rng(1).random(50), models=["pareto"]), "models"),
-    (lambda: granmod.read_packing("/nonexistent/p.json"), "/nonexistent/p.json"),
-    (lambda: granmod.linear_response("/nonexistent/p.json"), "/nonexistent/p.json"),
+    (lambda: granmod.fit_forces(np.random.default_rng(1).random(50), bootstrap=10**7), "bootstrap"),
 ])
 def test_bad_input_raises_value_error_naming_the_argument(call, message):
     with pytest.raises(ValueError, match=None) as error:
         call()
     assert message in str(error.value)
+
+
+@pytest.mark.parametrize("call", [
+    lambda: granmod.read_packing("/nonexistent/p.json"),
+    lambda: granmod.linear_response("/nonexistent/p.json"),
+    lambda: granmod.import_packing("/nonexistent/p.data", friction=0.0),
+])
+def test_a_missing_file_raises_file_not_found_naming_it(call):
+    with pytest.raises(FileNotFoundError) as error:
+        call()
+    assert "/nonexistent/p." in str(error.value)
 
 
 def test_bad_keywords_of_the_packing_calls(packing):

@@ -49,7 +49,9 @@ TEST_CASE("a particle file holds the state's numbers exactly, with one vertex pe
   state.contacts.push_back({0, 1, {1.9e-4, 0, 0}, 1e-5, 0.25, {0.25, 0, 0}, {0, 0, 0}});
   const auto folder = std::filesystem::temp_directory_path() / ("granmod-vtk-" + std::to_string(getpid()));
   std::filesystem::create_directories(folder);
-  const auto files = write_vtk_state(folder.string(), {"two", &state, {}, {}});
+  granmod::io::FileSet set(folder.string());
+  const auto files = add_vtk_state(set, {"two", &state, {}, {}});
+  set.commit();
   REQUIRE(files.size() == 3);
   std::ifstream in(folder / files[0]);
   std::stringstream text;
@@ -72,4 +74,38 @@ TEST_CASE("a particle file holds the state's numbers exactly, with one vertex pe
   CHECK(f0x == -0.25);
   CHECK(f1x == 0.25);
   std::filesystem::remove_all(folder);
+}
+
+TEST_CASE("a file set moves in whole: the family's stale files go, the staging and marker leave no trace",
+          "[interop][io]") {
+  namespace fs = std::filesystem;
+  const auto folder = fs::temp_directory_path() / ("granmod-set-" + std::to_string(getpid())) / "deck";
+  fs::remove_all(folder.parent_path());
+  {
+    granmod::io::FileSet first(folder.string(), {"a.txt", "b.txt"});
+    first.add("a.txt", "one a");
+    first.add("b.txt", "one b");
+    CHECK_FALSE(fs::exists(folder));  // nothing is made before the commit
+    first.commit();
+  }
+  std::ofstream(folder / "mine.txt") << "the user's own file";
+  granmod::io::FileSet second(folder.string(), {"a.txt", "b.txt"});
+  second.add("a.txt", "two a");
+  second.commit();
+  auto read = [&](const char* name) {
+    std::ifstream in(folder / name);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  CHECK(read("a.txt") == "two a");
+  CHECK_FALSE(fs::exists(folder / "b.txt"));         // of the family, not rewritten: removed with the set
+  CHECK(read("mine.txt") == "the user's own file");  // not of the family: kept
+  CHECK_FALSE(granmod::io::holds_incomplete_set(folder.string()));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(folder)) ++entries;
+  CHECK(entries == 2);
+  std::ofstream(folder / granmod::io::incomplete_set_marker) << "stopped";
+  CHECK(granmod::io::holds_incomplete_set(folder.string()));
+  fs::remove_all(folder.parent_path());
 }

@@ -49,10 +49,16 @@ void require_writable_file(const std::string& option, const std::string& path) {
 }
 
 void require_writable_folder(const std::string& option, const std::string& path) {
+  // Checked where it stands, made only when the files are written: a refused run leaves no
+  // empty folder behind.
+  std::filesystem::path existing = std::filesystem::absolute(path);
   std::error_code error;
-  std::filesystem::create_directories(path, error);
-  if (error) throw UsageError(option + ": cannot create the folder " + path + ": " + error.message());
-  const std::string problem = folder_problem(path);
+  while (!std::filesystem::exists(existing, error) && existing.has_parent_path() && existing != existing.parent_path())
+    existing = existing.parent_path();
+  if (!std::filesystem::is_directory(existing, error)) {
+    throw UsageError(option + ": cannot create the folder " + path + ": " + existing.string() + " is not a folder");
+  }
+  const std::string problem = folder_problem(existing.string());
   if (!problem.empty()) throw UsageError(option + ": cannot write in " + path + ": " + problem);
 }
 

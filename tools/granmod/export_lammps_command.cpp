@@ -14,6 +14,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/file_set.hpp"
 #include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
@@ -278,12 +279,16 @@ int run_export(const ExportArguments& a) {
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;
   const DeckConstants constants = deck_constants(scene);
   try {
-    io::write_file_atomically(a.out_dir + "/packing.data", data_file_text(scene, frame, triclinic, a.file));
-    io::write_file_atomically(a.out_dir + "/in.granmod", run_deck_text(scene, style, dt, steps, a.file, constants));
+    // One set: a deck without --probe removes an earlier run's probe files, so that in.probe
+    // and probe.json never describe another packing than packing.data.
+    io::FileSet set(a.out_dir, {"packing.data", "in.granmod", "in.probe", "probe.json"});
+    set.add("packing.data", data_file_text(scene, frame, triclinic, a.file));
+    set.add("in.granmod", run_deck_text(scene, style, dt, steps, a.file, constants));
     if (probe) {
-      io::write_file_atomically(a.out_dir + "/in.probe", probe_deck_text(frame, *probe, dt, a.file, constants));
-      io::write_file_atomically(a.out_dir + "/probe.json", probe_json_text(scene, *probe, a.file));
+      set.add("in.probe", probe_deck_text(frame, *probe, dt, a.file, constants));
+      set.add("probe.json", probe_json_text(scene, *probe, a.file));
     }
+    set.commit();
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }

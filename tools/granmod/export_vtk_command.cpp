@@ -25,11 +25,14 @@ int run_export_vtk(const ExportVtkArguments& a) {
   const std::string name = a.name.empty() ? std::filesystem::path(a.file).stem().string() : a.name;
   if (name.find('/') != std::string::npos || name.empty()) throw UsageError("--name: a file stem, without '/'");
   require_writable_folder("--out", a.out_dir);
-  const dem::MeasuredScene state = dem::measure_scene(data.scene);
+  dem::MeasuredScene state;
+  as_usage_error([&] { state = dem::measure_scene(data.scene); }, a.file + ": ");
   std::vector<std::string> files;
   try {
-    files = interop::write_vtk_state(a.out_dir, {name, &state, {}, {}});
-    interop::write_vtk_collection(a.out_dir + "/" + name + ".pvd", {files});
+    io::FileSet set(a.out_dir);
+    files = interop::add_vtk_state(set, {name, &state, {}, {}});
+    interop::add_vtk_collection(set, name + ".pvd", {files});
+    set.commit();
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }

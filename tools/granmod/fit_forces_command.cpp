@@ -18,6 +18,7 @@
 #include "granmod/stats/histogram.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
+#include "granmod/theory/limits.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -86,7 +87,8 @@ int run_fit_forces(const FitForcesArguments& arguments) {
   const double tail_min = parse_number("--tail-min", arguments.tail_min);
   if (tail_min < 0) throw UsageError("--tail-min: must be >= 0, got '" + arguments.tail_min + "'");
   BootstrapOptions bootstrap;
-  bootstrap.replicas = parse_whole_number("--bootstrap", arguments.bootstrap, 0, 1e6);
+  bootstrap.replicas = parse_whole_number("--bootstrap", arguments.bootstrap, 0,
+                                          static_cast<double>(limits::largest_bootstrap_replicas));
   bootstrap.seed = parse_seed("--seed", arguments.seed);
   const std::size_t bins = parse_whole_number("--bins", arguments.bins, 1, 1e6);
   if (!arguments.histogram_path.empty()) require_writable_file("--histogram", arguments.histogram_path);

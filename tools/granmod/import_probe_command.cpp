@@ -14,6 +14,7 @@
 #include "granmod/dem/probe.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
+#include "granmod/io/file_set.hpp"
 #include "granmod/stats/irreversibility.hpp"
 #include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
@@ -52,6 +53,10 @@ struct ProbeFile {
 };
 
 ProbeFile read_probe_file(const std::string& folder) {
+  if (io::holds_incomplete_set(folder)) {
+    throw UsageError(folder + ": holds " + io::incomplete_set_marker +
+                     ": export-lammps was stopped while writing this deck; export it again");
+  }
   const std::string path = folder + "/probe.json";
   const std::string text = read_input_file(path);
   nlohmann::json document;

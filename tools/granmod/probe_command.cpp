@@ -16,6 +16,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/interop/vtk.hpp"
+#include "granmod/io/file_set.hpp"
 #include "granmod/theory/errors.hpp"
 #include "probe_reports.hpp"
 #include "refit_file.hpp"
@@ -211,12 +212,12 @@ std::string write_probe_vtk(const std::string& folder, const std::string& file, 
   const auto backward = interop::displacements(states.reference.scene, states.backward.scene);
   std::vector<std::vector<std::string>> steps;
   try {
-    steps.push_back(interop::write_vtk_state(folder, {stem + "_R", &states.reference, {}, {}}));
-    steps.push_back(
-        interop::write_vtk_state(folder, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
-    steps.push_back(
-        interop::write_vtk_state(folder, {stem + "_B", &states.backward, backward.total, backward.non_affine}));
-    interop::write_vtk_collection(folder + "/" + stem + "_probe.pvd", steps);
+    io::FileSet set(folder);
+    steps.push_back(interop::add_vtk_state(set, {stem + "_R", &states.reference, {}, {}}));
+    steps.push_back(interop::add_vtk_state(set, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
+    steps.push_back(interop::add_vtk_state(set, {stem + "_B", &states.backward, backward.total, backward.non_affine}));
+    interop::add_vtk_collection(set, stem + "_probe.pvd", steps);
+    set.commit();
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--vtk: ") + error.what());
   }

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "granmod/dem/contact_record.hpp"
+#include "granmod/io/file_set.hpp"
 
 namespace granmod::interop {
 
@@ -17,7 +18,7 @@ struct VtkState {
   std::vector<dem::Vec3> non_affine_displacement;
 };
 
-/// The file names written into `folder` (atomically), particles first.
+/// The file names added to `set` (written when the caller commits it), particles first.
 ///   particles: points at the wrapped centres, one vertex cell each; point data id, radius,
 ///     velocity, angular_velocity, force (net contact force), coordination (force-carrying
 ///     contacts), rattler (1 for a rattler: fewer than 2 such contacts with friction, 4 without,
@@ -26,8 +27,7 @@ struct VtkState {
 ///     spans the cell), cell data normal_force, tangential_force, tangential_force_magnitude,
 ///     force, overlap, first_id, second_id;
 ///   cell: the 12 edges of the periodic cell.
-/// Throws std::runtime_error when a file cannot be written.
-std::vector<std::string> write_vtk_state(const std::string& folder, const VtkState& state);
+std::vector<std::string> add_vtk_state(io::FileSet& set, const VtkState& state);
 
 /// Each particle's displacement from `from` to `to` (the same particles in the same order, as a
 /// probe's states are), and its part beyond the cells' affine map: x_to - H_to H_from^-1 x_from,
@@ -37,8 +37,8 @@ struct Displacements {
 };
 Displacements displacements(const dem::Scene& from, const dem::Scene& to);
 
-/// A ParaView collection: `steps[k]` are the files (relative to the .pvd's folder) of step k,
-/// each its own part.
-void write_vtk_collection(const std::string& path, const std::vector<std::vector<std::string>>& steps);
+/// A ParaView collection NAME (a .pvd) added to `set`: `steps[k]` are the files of step k, each
+/// its own part.
+void add_vtk_collection(io::FileSet& set, const std::string& name, const std::vector<std::vector<std::string>>& steps);
 
 }  // namespace granmod::interop

@@ -116,6 +116,9 @@ class Preparation {
           balance_under(compress_until_);
           enter(Stage::above_p0);
           compress_until_ = pressure_after(compress_until_);
+          // Between stages too: a stage balanced in its first stretch asks nowhere else, and
+          // each relaxation starts afresh, so a checkpoint here changes nothing of the course.
+          checkpoint_if_due();
         }
         // compress_until_: the pressure being balanced under (0 when the stages above p0 are done).
         if (stage_ == Stage::above_p0) {
@@ -123,8 +126,10 @@ class Preparation {
             balance_under(compress_until_);
             stretch_ = 0;
             compress_until_ = pressure_after(compress_until_);
+            checkpoint_if_due();
           }
           enter(Stage::stress);
+          checkpoint_if_due();
         }
         converged = relax_under_p0();
       } else {

@@ -49,6 +49,17 @@ double row_number(const ordered_json& row, const char* key, const std::string& f
   return row[key].get<double>();
 }
 
+// A row's number in its physical range [low, high] (open below when `open_low`), named on refusal.
+double row_number_in(const ordered_json& row, const char* key, const std::string& file, double low, double high,
+                     bool open_low) {
+  const double value = row_number(row, key, file);
+  if (!(std::isfinite(value) && (open_low ? value > low : value >= low) && value <= high)) {
+    throw UsageError("SWEEP_DIR: " + file + ": '" + key + "' is " + exact(value) + ", outside " +
+                     (open_low ? "(" : "[") + exact(low) + ", " + exact(high) + "]");
+  }
+  return value;
+}
+
 // The packings of a sweep: its point files (DIR/points/*.json, as `granmod sweep` writes them).
 SweepData read_sweep(const std::string& folder) {
   namespace fs = std::filesystem;
@@ -87,10 +98,12 @@ SweepData read_sweep(const std::string& folder) {
     point.z_star = row_number(row, "Z_star", file);
     point.bulk = row_number(row, "theta", file) / scale;
     point.shear = row_number(row, "g", file) / scale;
-    point.stiffness_ratio = row_number(row, "stiffness_ratio", file);
-    point.pressure = row_number(row, "p0", file);
-    point.friction = row_number(row, "mu_prep", file);
-    point.seed = static_cast<std::uint64_t>(row_number(row, "seed", file));
+    point.stiffness_ratio = row_number_in(row, "stiffness_ratio", file, 0, 1, true);
+    point.pressure = row_number_in(row, "p0", file, 0, INFINITY, true);
+    point.friction = row_number_in(row, "mu_prep", file, 0, INFINITY, false);
+    const double seed = row_number_in(row, "seed", file, 0, largest_exact_whole, false);
+    if (seed != std::floor(seed)) throw UsageError("SWEEP_DIR: " + file + ": 'seed' is " + exact(seed) + ", not whole");
+    point.seed = static_cast<std::uint64_t>(seed);
     data.points.push_back({path.stem().string(), point});
   }
   if (data.points.empty()) throw UsageError("SWEEP_DIR: " + points_folder.string() + " holds no converged point");

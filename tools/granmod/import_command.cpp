@@ -276,6 +276,7 @@ int run_import(const ImportArguments& a) {
   if (!a.pressure.empty()) {
     pressure = parse_number("--p0", a.pressure);
     if (!(*pressure > 0)) throw UsageError("--p0: must be > 0 Pa, got '" + a.pressure + "'");
+    if (a.relax) throw UsageError("--relax: not with --p0, which relaxes the state under that pressure");
   }
   const std::vector<std::string> columns = names(a.contact_columns);
   if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
@@ -287,6 +288,17 @@ int run_import(const ImportArguments& a) {
   double diameter_sum = 0.0;
   for (double r : imported.particles.radius) diameter_sum += 2 * r;
   choices.elastic = theory::Material(mu, nu, diameter_sum / static_cast<double>(imported.particles.size()));
+  if (pressure) {
+    // pack's bound: above it the mean overlap nears the engine's blow-up limit.
+    PreparationOptions bound;
+    bound.material.elastic = choices.elastic;
+    bound.radius = choices.elastic.diameter() / 2;
+    const double largest = largest_preparation_pressure(bound);
+    if (*pressure > largest) {
+      throw UsageError("--p0: " + exact(*pressure) + " Pa is above " + exact(largest) +
+                       " Pa, the most these spheres' Hertz contacts take (pack's bound for them)");
+    }
+  }
   Scene scene;
   with_option(a.file, [&] { scene = scene_from(imported, choices); });
   ordered_json source = {{"file", a.file},

@@ -38,20 +38,23 @@ std::string temporary_name(const std::string& path) { return path + ".tmp." + st
 // Temporaries of `path` that a killed writer left behind (`path.tmp.<pid>` of a process that no
 // longer runs): never a result, so the next writer of `path` removes them.
 void remove_orphaned_temporaries(const std::string& path) {
-  const std::string prefix = std::filesystem::path(path).filename().string() + ".tmp.";
+  remove_left_by_gone_writers(folder_of(path), std::filesystem::path(path).filename().string() + ".tmp.");
+}
+
+}  // namespace
+
+void remove_left_by_gone_writers(const std::string& folder, const std::string& prefix) {
   std::error_code error;
-  for (const auto& entry : std::filesystem::directory_iterator(folder_of(path), error)) {
+  for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
     const std::string digits = name.substr(prefix.size());
     if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
     const auto pid = static_cast<pid_t>(std::stol(digits));
     if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
-    std::filesystem::remove(entry.path(), error);
+    std::filesystem::remove_all(entry.path(), error);
   }
 }
-
-}  // namespace
 
 void publish_file(const std::string& temporary, const std::string& path) {
   sync_path(temporary, O_RDONLY);

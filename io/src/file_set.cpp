@@ -1,6 +1,5 @@
 #include "granmod/io/file_set.hpp"
 
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,21 +20,6 @@ namespace {
   throw std::runtime_error(what + " " + path + ": " + error.message());
 }
 
-// Staging folders of writers that were killed: never a result.
-void remove_orphaned_staging(const fs::path& folder) {
-  const std::string prefix = ".granmod-staging.";
-  std::error_code error;
-  for (const auto& entry : fs::directory_iterator(folder, error)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const auto pid = static_cast<pid_t>(std::stol(digits));
-    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
-    fs::remove_all(entry.path(), error);
-  }
-}
-
 }  // namespace
 
 FileSet::FileSet(std::string folder, std::vector<std::string> family)
@@ -53,7 +37,7 @@ void FileSet::commit() {
   std::error_code error;
   fs::create_directories(folder, error);
   if (error) fail("cannot create the folder", folder_, error);
-  remove_orphaned_staging(folder);
+  remove_left_by_gone_writers(folder_, ".granmod-staging.");
   const fs::path staging = folder / (".granmod-staging." + std::to_string(::getpid()));
   fs::remove_all(staging, error);
   fs::create_directory(staging, error);

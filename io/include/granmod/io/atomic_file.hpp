@@ -12,6 +12,10 @@ namespace granmod::io {
 /// of a process that no longer runs) are removed first.
 void write_file_atomically(const std::string& path, const std::string& contents);
 
+/// Removes the entries of `folder` named PREFIX<pid> (files or folders) whose process no longer
+/// runs: what killed writers left, never a result.
+void remove_left_by_gone_writers(const std::string& folder, const std::string& prefix);
+
 /// Moves a finished file into place the same way (fsync it, rename, fsync the folder).
 void publish_file(const std::string& temporary, const std::string& path);
 

@@ -3,6 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <cmath>
 
 #include <algorithm>
 #include <cstring>
@@ -27,6 +28,7 @@ dem::Scene validated_copy(const Packing& packing) {
   const std::string name = packing.source.empty() ? std::string("packing") : packing.source;
   try {
     dem::validate_scene(packing.data.scene);
+    dem::require_simulable(packing.data.scene);
   } catch (const InvalidArgument& error) {
     throw py::value_error(name + ": " + error.what());
   }
@@ -124,6 +126,23 @@ std::vector<T> column_from(const char* name, const py::object& array, std::optio
   return std::vector<T>(a.data(), a.data() + a.shape(0));
 }
 
+// A column of whole numbers in [low, high], whatever numeric dtype holds it: 1.7 or -1 is
+// refused, never cast to 1 or 2^64 - 1.
+template <class T>
+std::vector<T> whole_column_from(const char* name, const py::object& array, std::optional<std::size_t> rows, double low,
+                                 double high) {
+  std::vector<T> out;
+  for (const double value : column_from<double>(name, array, rows)) {
+    if (!(value == std::floor(value) && value >= low && value <= high)) {
+      throw py::value_error(std::string(name) + ": entry " + std::to_string(out.size()) + " is " +
+                            format_number(value) + ", not a whole number in [" + format_number(low) + ", " +
+                            format_number(high) + "]");
+    }
+    out.push_back(static_cast<T>(value));
+  }
+  return out;
+}
+
 // Assignments copy into the existing storage, so views handed out before stay valid.
 void assign_vectors(const char* name, std::vector<dem::Vec3>& into, const py::object& value) {
   const auto values = vectors_from(name, value, into.size());
@@ -180,7 +199,7 @@ std::shared_ptr<Packing> packing_from_arrays(const py::object& position, const p
     p.id.resize(n);
     for (std::size_t i = 0; i < n; ++i) p.id[i] = i;
   } else {
-    p.id = column_from<std::uint64_t>("id", ids, n);
+    p.id = whole_column_from<std::uint64_t>("id", ids, n, 0, 9007199254740992.0);  // ids exact in a double
   }
   scene.cell = cell_from(lattice);
   with_name("shear_modulus", [&] { return theory::Material(shear_modulus, 0.2, 1.0); });
@@ -193,8 +212,9 @@ std::shared_ptr<Packing> packing_from_arrays(const py::object& position, const p
     for (const char* key : {"first", "second", "tangential_force"}) {
       if (!s.contains(key)) throw py::value_error(std::string("springs: needs '") + key + "'");
     }
-    const auto first = column_from<std::int64_t>("springs['first']", s["first"], std::nullopt);
-    const auto second = column_from<std::int64_t>("springs['second']", s["second"], first.size());
+    const double last = static_cast<double>(n) - 1;
+    const auto first = whole_column_from<std::int64_t>("springs['first']", s["first"], std::nullopt, 0, last);
+    const auto second = whole_column_from<std::int64_t>("springs['second']", s["second"], first.size(), 0, last);
     const auto force = vectors_from("springs['tangential_force']", s["tangential_force"], first.size());
     for (std::size_t c = 0; c < first.size(); ++c) {
       for (const std::int64_t index : {first[c], second[c]}) {

@@ -23,6 +23,8 @@
 #include "prediction_columns.hpp"
 #include "refit_file.hpp"
 
+#include <algorithm>
+
 #include "granmod/theory/limits.hpp"
 #include "module_support.hpp"
 
@@ -123,6 +125,11 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
       return excludes_rattlers ? theory::PackingState::excluding_rattlers(zi, phis[i], rattlers[i])
                                : theory::PackingState::counting_every_particle(zi, phis[i]);
     });
+    if (!(pressures[i] >= limits::smallest_prediction_pressure && pressures[i] < shear_modulus)) {
+      throw py::value_error("p0: must be in [" + format_number(limits::smallest_prediction_pressure) + ", " +
+                            format_number(shear_modulus) + ") Pa (up to the grains' shear modulus), got " +
+                            format_number(pressures[i]));
+    }
     request.pressure = pressures[i];
     theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
     const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
@@ -147,7 +154,12 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
 py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>& models, double tail_min,
                       std::size_t bootstrap, std::uint64_t seed) {
   std::vector<stats::Family> families;
-  for (const auto& name : models) families.push_back(with_name("models", [&] { return stats::parse_family(name); }));
+  for (const auto& name : models) {
+    families.push_back(with_name("models", [&] { return stats::parse_family(name); }));
+    if (std::count(families.begin(), families.end(), families.back()) > 1) {
+      throw py::value_error("models: '" + name + "' given twice");
+    }
+  }
   if (families.empty())
     throw py::value_error("models: name at least one of exponential, gamma, weibull, lognormal, mueth");
   if (!(tail_min >= 0)) throw py::value_error("tail_min: must be >= 0, got " + format_number(tail_min));

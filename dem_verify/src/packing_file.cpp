@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "granmod/dem/engine.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/read_file.hpp"
 #include "granmod/theory/errors.hpp"
@@ -72,6 +73,14 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"tangential_z", component(c.tangential_force, 2)}}},
       {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
   io::write_file_atomically(path, document.dump(1) + "\n");
+}
+
+void require_simulable(const Scene& scene) {
+  try {
+    const Engine<FrictionlessHertz> engine(scene, {});  // its first force evaluation checks both
+  } catch (const BlowUp& error) {
+    throw InvalidArgument(std::string("a state the simulation cannot start from: ") + error.what());
+  }
 }
 
 PackingData read_packing(const std::string& path) {
@@ -156,6 +165,7 @@ PackingData read_packing(const std::string& path) {
           {particle_index("first", c, first[c]), particle_index("second", c, second[c]), {tx[c], ty[c], tz[c]}});
     }
     validate_scene(scene);
+    require_simulable(scene);
     data.provenance_json = document.contains("provenance") ? document["provenance"].dump() : "{}";
     return data;
   } catch (const InvalidArgument& error) {

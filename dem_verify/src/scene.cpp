@@ -52,8 +52,11 @@ void validate_scene(const Scene& scene) {
   require_vectors_finite("velocity", p.velocity);
   require_vectors_finite("angular velocity", p.angular_velocity);
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(p.radius[i] > 0 && std::isfinite(p.radius[i]))) {
-      throw InvalidArgument("radius of particle " + std::to_string(i) + " must be positive and finite, got " +
+    // A nanometre to a kilometre: past either end the masses (r^3) and Hertz stiffnesses
+    // underflow or overflow in double precision long before the physics stops applying.
+    if (!(p.radius[i] >= smallest_radius && p.radius[i] <= largest_radius)) {
+      throw InvalidArgument("radius of particle " + std::to_string(i) + " must be in [" +
+                            format_number(smallest_radius) + ", " + format_number(largest_radius) + "] m, got " +
                             format_number(p.radius[i]));
     }
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "granmod/dem/packing_file.hpp"
 #include "granmod/theory/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 
@@ -27,6 +28,7 @@ dem::Scene scene_from(const ImportedParticles& imported, const SceneChoices& cho
   }
   scene.contact.friction = choices.friction;
   dem::validate_scene(scene);
+  dem::require_simulable(scene);
   return scene;
 }
 
@@ -86,6 +88,14 @@ SpringReport set_springs(dem::Scene& scene, const ImportedContacts& dump) {
     hertz_sum += hertz;
     if (c.normal_force) largest_difference = std::max(largest_difference, std::abs(*c.normal_force - hertz));
     if (!with_springs) continue;
+    // What a scene can hold (validate_scene): refused here, where the dump's line is known.
+    const double spring_cap = std::max(scene.contact.friction, 1.0) * hertz * (1 + 1e-9);
+    if (!(norm(on_first) <= spring_cap)) {
+      throw InvalidArgument(dump.path + ":" + std::to_string(c.line) + ": tangential force " +
+                            format_number(norm(on_first)) + " N of the pair " + std::to_string(c.first_id) + " " +
+                            std::to_string(c.second_id) + " is above max(mu, 1) x its Hertz force, " +
+                            format_number(spring_cap) + " N");
+    }
     // The spring is the force `first` exerts on `second` (scene.hpp): -(the force on i).
     scene.history.push_back({i, j, -1.0 * on_first});
     ++report.springs;

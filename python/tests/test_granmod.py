@@ -228,7 +228,7 @@ def test_write_read_round_trip_keeps_order_springs_and_results(packing, tmp_path
 
 @pytest.mark.parametrize("edit, message", [
     (lambda p: p.position.__setitem__((3, 0), np.nan), "position of particle 3 is not finite"),
-    (lambda p: p.radius.__setitem__(5, -1.0), "radius of particle 5 must be positive"),
+    (lambda p: p.radius.__setitem__(5, -1.0), "radius of particle 5 must be in [1e-09, 1000] m"),
     (lambda p: p.id.__setitem__(1, p.id[0]), "particle ids are not distinct"),
 ])
 def test_an_edited_packing_is_checked_before_use(packing, edit, message):
@@ -248,9 +248,14 @@ def test_bad_arrays_and_parameters_of_a_packing():
                              (dict(friction=-0.5), "friction must be in [0, 100], got -0.5"),
                              (dict(poisson=0.6), "poisson"),
                              (dict(springs=dict(first=[0], second=[2], tangential_force=np.zeros((1, 3)))),
-                              "springs: contact 0 names particle 2"),
+                              "springs['second']: entry 0 is 2, not a whole number in [0, 1]"),
                              (dict(springs=dict(first=[1], second=[1], tangential_force=np.zeros((1, 3)))),
-                              "names particle 1 twice")]:
+                              "names particle 1 twice"),
+                             (dict(springs=dict(first=[0], second=[1.7], tangential_force=np.zeros((1, 3)))),
+                              "entry 0 is 1.7, not a whole number"),
+                             (dict(id=[-1, 2]), "id: entry 0 is -1, not a whole number"),
+                             (dict(position=np.zeros((2, 3))), "cannot start from"),
+                             (dict(radius=np.full(2, 1e-300)), "radius of particle 0 must be in")]:
         with pytest.raises(ValueError) as error:
             granmod.Packing(**{**good, **changes})
         assert message in str(error.value), (changes, str(error.value))
@@ -302,6 +307,9 @@ def test_a_progress_callback_that_raises_stops_the_ladder(packing):
     (lambda: granmod.fit_forces(np.ones(10)), "forces"),
     (lambda: granmod.fit_forces(np.random.default_rng(1).random(50), models=["pareto"]), "models"),
     (lambda: granmod.fit_forces(np.random.default_rng(1).random(50), bootstrap=10**7), "bootstrap"),
+    (lambda: granmod.fit_forces(np.random.default_rng(1).random(50), models=["gamma", "gamma"]), "given twice"),
+    (lambda: granmod.predict(5.0, p0=1e-30), "p0: must be in [1e-06"),
+    (lambda: granmod.pack("", mu_prep=0.3), "out: no file name"),
 ])
 def test_bad_input_raises_value_error_naming_the_argument(call, message):
     with pytest.raises(ValueError, match=None) as error:

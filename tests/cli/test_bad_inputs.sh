@@ -39,10 +39,17 @@ variant("far_spring", far_pair)
 def crushed(d):
     p = d["particles"]; p["x"][1], p["y"][1], p["z"][1] = p["x"][0] + 1e-6, p["y"][0], p["z"][0]
 variant("overlapping", crushed)
+def crushed_alone(d):
+    crushed(d)
+    for key in d["contacts"]: d["contacts"][key] = []
+variant("overlapping_no_springs", crushed_alone)
+variant("tiny_radius", lambda d: d["particles"]["radius"].__setitem__(0, 1e-300))
 open(f"{w}/not_json.json", "w").write("{ not json")
 PY
 printf 'LAMMPS data file\n\n2 atoms\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # atomic\n\n1 1 0 0 0\n2 1 .5 .5 .5\n' >"$w/atomic.data"
 printf 'x y z r\n0.1 0.1 0.1 0.1\n' >"$w/table.txt"
+printf '0.1 0.1 0.1 0.1 7\n' >"$w/table5.txt"
+mkdir -p "$w/sweep_out/sweep.csv" "$w/ck.json.checkpoint"
 printf 'ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n5\nITEM: ENTRIES c_f[1]\n0.1\n0.2\n' >"$w/short.dump"
 printf '\xEF\xBB\xBFforce,x\n"0.5",1\n' >"$w/bom.csv"
 printf 'force\n0.5\n-0.2\n' >"$w/negative.csv"
@@ -180,6 +187,14 @@ a folder	import $w/folder --friction 0 --out $w/out.json
 NUL byte	import $w/junk.bin --friction 0 --out $w/out.json
 NUL byte	fit-forces $w/junk.bin
 NUL byte	probe $w/junk.bin
+cannot start from	probe $w/overlapping_no_springs.json
+cannot start from	advance $w/overlapping_no_springs.json --steps 10 --out $w/out.json
+cannot start from	export-vtk $w/overlapping_no_springs.json --out $w/vtk
+cannot start from	export-lammps $w/overlapping_no_springs.json --out $w/deck --probe volume
+radius of particle 0	probe $w/tiny_radius.json
+table5.txt:1: 5 columns	import $w/table5.txt --cell 1,1,1 --friction 0 --out $w/out.json
+sweep.csv	sweep --n 40 --mu-prep 0 --p0 1e5 --seeds 1 --out $w/sweep_out
+checkpoint	pack --n 40 --p0 1e5 --mu-prep 0 --checkpoint-steps 100 --out $w/ck.json
 --relax	import $data/lammps_packing.data --friction 0 --relax --p0 1e5 --out $w/out.json
 --p0	import $data/lammps_packing.data --friction 0 --p0 1e9 --out $w/out.json
 'seed'	fit-theory $w/sweep_seed_minus

@@ -211,7 +211,7 @@ TEST_CASE("a packing file's values are checked with the rules of a scene, naming
   CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "-1")), Contains("'second' is -1"));
   CHECK_THAT(read_error(two_sphere_file("1", "0.3", "1", "1")), Contains("contact 0 names particle 1 twice"));
   CHECK_THAT(read_error(two_sphere_file("1", "0.3", "0", "1", "-1e-4")),
-             Contains("radius of particle 1 must be positive"));
+             Contains("radius of particle 1 must be in [1e-09, 1000] m"));
   CHECK_THAT(read_error(two_sphere_file("\"1\"", "0.3", "0", "1")),
              Contains("packing format version \"1\", this granmod reads 1"));
   CHECK_THAT(read_error("[1, 2]"), Contains("granmod_bad_values.json: not a granmod packing file"));

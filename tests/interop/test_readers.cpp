@@ -122,14 +122,25 @@ TEST_CASE("a plain x y z r table (YADE's export.text) with its cell given apart"
   const std::string table =
       write_temporary("yade.txt",
                       "#format x_y_z_r\n0.0001 0.0001 0.0001 0.0001\n0.0003,0.0001,0.0001,0.0001\n"
-                      "0.0011 0.0001 0.0001 0.0001 7 8\n");
+                      "0.0011 0.0001 0.0001 0.0001\n");
   dem::Mat3 lattice{};
   lattice.m[0][0] = lattice.m[1][1] = lattice.m[2][2] = 0.001;
   const auto t = read_text_table(table, lattice, {0, 0, 0});
   REQUIRE(t.particles.size() == 3);
   CHECK(t.particles.id[2] == 3);
   CHECK_THAT(t.particles.position[2].x, WithinRel(0.0001, 1e-9));  // wrapped into the cell
-  dem::Mat3 lattice_mm{};                                          // a table in mm
+  // Columns past r only where the file says what they are (YADE's textExt), never dropped unsaid.
+  const auto ext = read_text_table(
+      write_temporary("yade_ext.txt", "#format x_y_z_r_matId\n0.0001 0.0001 0.0001 0.0001 3\n"), lattice, {0, 0, 0});
+  CHECK(ext.particles.size() == 1);
+  CHECK_THAT(refusal([&] {
+               read_text_table(write_temporary("five.txt", "0.0001 0.0001 0.0001 0.0001 3\n"), lattice, {0, 0, 0});
+             }),
+             Contains("five.txt:1: 5 columns"));
+  const auto named = read_text_table(write_temporary("named.txt", "id x y z radius\n7 0.0002 0.0001 0.0001 0.0001\n"),
+                                     lattice, {0, 0, 0});
+  CHECK_THAT(named.particles.position[0].x, WithinRel(0.0002, 1e-9));
+  dem::Mat3 lattice_mm{};  // a table in mm
   lattice_mm.m[0][0] = lattice_mm.m[1][1] = lattice_mm.m[2][2] = 1.0;
   const auto mm = read_text_table(write_temporary("mm.txt", "x y z r\n0.1 0.1 0.1 0.1\n"), lattice_mm, {0, 0, 0}, 1e-3);
   CHECK_THAT(mm.particles.radius[0], WithinRel(1e-4, 1e-12));

@@ -37,6 +37,7 @@ std::string folder_problem(const std::string& folder) {
 }  // namespace
 
 void require_writable_file(const std::string& option, const std::string& path) {
+  if (path.empty()) throw UsageError(option + ": no file name given");
   std::error_code error;
   const auto status = std::filesystem::symlink_status(path, error);
   const std::string problem = std::filesystem::is_directory(status) ? "it is a folder; give a file name"

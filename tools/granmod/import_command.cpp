@@ -266,7 +266,7 @@ int run_import(const ImportArguments& a) {
     if (!(*choices.density > 0)) throw UsageError("--density: must be > 0 kg/m^3, got '" + a.density + "'");
   }
   UnitsChoice units;
-  if (!a.units.empty()) with_option("--units", [&] { units.given = parse_lammps_units(a.units, "--units"); });
+  if (!a.units.empty()) as_usage_error([&] { units.given = parse_lammps_units(a.units, "--units"); });
   std::optional<long long> timestep;
   if (!a.timestep.empty()) timestep = static_cast<long long>(parse_whole_number("--timestep", a.timestep, 0, 9e15));
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");

@@ -102,6 +102,7 @@ int run_pack(const PackArguments& a) {
   }
   const std::string checkpoint_path = a.out + ".checkpoint";
   if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
+    require_writable_file("--out (its checkpoint)", checkpoint_path);
     checkpoints.save = [&](const std::string& state) { io::write_file_atomically(checkpoint_path, state); };
   }
   std::error_code exists_error;

@@ -6,6 +6,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/theory/limits.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
 #include "prediction_columns.hpp"
@@ -138,7 +139,7 @@ void add_refit(std::vector<PredictPoint>& points, const PredictArguments& argume
 
 // The most points one predict prints (a million rows of CSV, about 300 MB).
 constexpr double largest_grid = 1e6;
-constexpr double smallest_pressure = 1e-6;  // Pa
+constexpr double smallest_pressure = limits::smallest_prediction_pressure;  // Pa
 
 // Every Z and p0 of the grid checked before any is computed, and the grid's size.
 void check_grid(const std::vector<double>& coordinations, const std::vector<double>& pressures, double phi, double mu,

@@ -209,6 +209,10 @@ fs::path make_folders(const SweepPlan& plan) {
   fs::create_directories(points_dir, error);
   if (error) throw UsageError("--out: cannot create " + points_dir.string() + ": " + error.message());
   if (plan.keep_packings) fs::create_directories(plan.out / "packings");
+  // The tables are written after the work: a name that cannot take them is refused before it.
+  for (const char* table : {"sweep.json", "sweep.csv", "sweep.md", "ladder.csv", "theory_curve.csv"}) {
+    require_writable_file("--out", (plan.out / table).string());
+  }
   // A killed sweep may leave a temporary point file behind; it was never a point.
   for (const auto& entry : fs::directory_iterator(points_dir)) {
     if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());

@@ -29,8 +29,12 @@ inline void write_packing(const std::string& path, const MeasuredScene& state, c
   write_packing(path, state.scene, state.contacts, provenance_json);
 }
 
+/// The engine can start from `scene`: no overlap above its limit (EngineOptions'
+/// overlap_limit_fraction of R_i + R_j) and finite forces; else granmod::InvalidArgument.
+void require_simulable(const Scene& scene);
+
 /// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another
-/// format or version, inconsistent arrays, bad values).
+/// format or version, inconsistent arrays, bad values, a state the engine cannot start from).
 PackingData read_packing(const std::string& path);
 
 }  // namespace granmod::dem

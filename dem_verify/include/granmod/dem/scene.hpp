@@ -64,9 +64,13 @@ struct Scene {
   std::vector<ContactHistory> history;  // to restore springs when a scene is loaded
 };
 
+/// The radii a scene may hold, m.
+inline constexpr double smallest_radius = 1e-9;
+inline constexpr double largest_radius = 1e3;
+
 /// Throws granmod::InvalidArgument naming the first field that no scene may hold: particle
 /// arrays of different lengths or none, a non-finite position, velocity or angular velocity, a
-/// radius that is not positive and finite, an id given twice, contact parameters outside their
+/// radius outside [smallest_radius, largest_radius], an id given twice, contact parameters outside their
 /// ranges (friction in [0, 100], damping ratios in [0, 1], local damping in [0, 1)), a contact
 /// history naming a particle beyond the count or one particle twice, or a non-finite spring.
 /// Readers of files and bindings call it on what they were given; the engine trusts it.

@@ -13,7 +13,9 @@ namespace granmod::interop {
 /// lattice's columns. Throws granmod::InvalidArgument for another count.
 dem::Mat3 lattice_from_numbers(const std::vector<double>& numbers);
 
-/// Rows of at least 4 numbers (x y z r; later columns are ignored), separated by spaces, tabs or
+/// Rows of exactly 4 numbers (x y z r), or of a header line's columns when it names x, y, z and r
+/// (or radius) among others, or of the columns a YADE comment "#format x_y_z_r_matId" announces;
+/// columns other than x y z r are then left out. Separated by spaces, tabs or
 /// commas; lines starting with `#` are comments, one header line of words is allowed. Lengths
 /// are multiplied by `length_scale` (m per unit). The cell is `lattice` (columns a, b, c, m)
 /// from `origin`. Ids are the row numbers from 1. Errors name the file and line.

@@ -9,6 +9,10 @@ namespace granmod::limits {
 /// their spread, and take minutes on 10^4 forces.
 inline constexpr std::size_t largest_bootstrap_replicas = 1000000;
 
+/// The smallest p0 a prediction takes (Pa): a micropascal, far below any granular experiment,
+/// keeps the arithmetic clear of underflow. The largest is the grains' shear modulus.
+inline constexpr double smallest_prediction_pressure = 1e-6;
+
 /// Threads of one run (the force team's layout is built for at most this many).
 inline constexpr int largest_thread_count = 1024;
 

@@ -221,6 +221,15 @@ double default_probe_strain(const Scene& scene, ProbeMode mode) {
   return default_strain(engine, r, mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
 }
 
+double smallest_probe_strain(const Scene& scene, ProbeMode mode) {
+  Engine<HertzMindlinNoSlip> engine(scene, {});
+  const Measurement r = measure(engine);
+  if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+  const double typical = default_strain(engine, r, mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
+  // default_strain changes the stress by about 1 % of p; the check wants 1000 x round-off.
+  return typical * 1000 * round_off_imbalance(engine) / 0.01;
+}
+
 ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options) {
   EngineOptions engine_options;
   engine_options.threads = options.threads;

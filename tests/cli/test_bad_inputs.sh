@@ -195,6 +195,7 @@ radius of particle 0	probe $w/tiny_radius.json
 table5.txt:1: 5 columns	import $w/table5.txt --cell 1,1,1 --friction 0 --out $w/out.json
 sweep.csv	sweep --n 40 --mu-prep 0 --p0 1e5 --seeds 1 --out $w/sweep_out
 checkpoint	pack --n 40 --p0 1e5 --mu-prep 0 --checkpoint-steps 100 --out $w/ck.json
+--strain	export-lammps $w/p.json --out $w/deck --probe volume --strain 1e-300
 --relax	import $data/lammps_packing.data --friction 0 --relax --p0 1e5 --out $w/out.json
 --p0	import $data/lammps_packing.data --friction 0 --p0 1e9 --out $w/out.json
 'seed'	fit-theory $w/sweep_seed_minus
@@ -220,6 +221,12 @@ while IFS=$'\t' read -r word args; do
     [ -e "$f" ] && { fail "$args: left $f behind"; rm -rf "$f"; }
   done
 done <<<"$cases"
+# An option given an empty value is refused, not read as absent (the table's words cannot hold '').
+expect_usage_error "--vtk: given an empty value" probe "$w/p.json" --vtk ''
+expect_usage_error "--out: given an empty value" pack --n 40 --p0 1e5 --mu-prep 0 --out ''
+expect_usage_error "--column: given an empty value" fit-forces "$w/f.csv" --column ''
+expect_usage_error "--p0: given an empty value" predict --p0 ''
+count=$((count + 4))
 echo "bad inputs tried: $count"
 [ "$count" -ge 60 ] || fail "only $count cases"
 

@@ -270,10 +270,18 @@ int run_export(const ExportArguments& a) {
     if (!(dt > 0)) throw UsageError("--dt: must be > 0 s, got '" + a.dt + "'");
   }
   require_writable_folder("--out", a.out_dir);
-  if (probe && probe->strain == 0) {
-    with_option(a.file, [&] {
-      probe->strain = default_probe_strain(scene, probe->mode == "volume" ? ProbeMode::volume : ProbeMode::shear);
-    });
+  if (probe) {
+    const ProbeMode mode = probe->mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
+    if (probe->strain == 0) {
+      with_option(a.file, [&] { probe->strain = default_probe_strain(scene, mode); });
+    } else {
+      double floor = 0;
+      with_option(a.file, [&] { floor = smallest_probe_strain(scene, mode); });
+      if (std::abs(probe->strain) < floor) {
+        throw UsageError("--strain: " + exact(probe->strain) + " is lost in the stress's round-off on " + a.file +
+                         ": use |strain| >= " + exact(floor));
+      }
+    }
   }
   const LammpsFrame frame = lammps_frame(scene.cell);
   const bool triclinic = std::abs(frame.xy) + std::abs(frame.xz) + std::abs(frame.yz) > 1e-12 * frame.lx;

@@ -22,6 +22,13 @@ CLI::App* add_parser(CLI::App& app, const Command& command) {
                                      : parser->add_flag(option.name, *option.flag, option.help);
     if (option.shows_default) added->capture_default_str();
     if (option.is_required) added->required();
+    // No option takes an empty value (`--vtk ''` wrote nothing and said nothing): a typo, or a
+    // shell variable that was never set, is refused rather than read as "not given".
+    if (option.text) {
+      added->check(CLI::Validator(
+          [](std::string& value) { return value.empty() ? std::string("given an empty value") : std::string(); }, "",
+          "non-empty"));
+    }
   }
   return parser;
 }

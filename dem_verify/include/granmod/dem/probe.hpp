@@ -73,6 +73,11 @@ class StrainOutOfRange : public InvalidArgument {
 /// by about 1 % of p (from the affine moduli of its contact network).
 double default_probe_strain(const Scene& scene, ProbeMode mode);
 
+/// The smallest |strain| whose affine stress change stands a thousand times clear of the
+/// stress's round-off (eps x cell edge / mean overlap, relative): the floor run_probe's strain
+/// check applies, for callers that hand the strain to another code (export-lammps --probe).
+double smallest_probe_strain(const Scene& scene, ProbeMode mode);
+
 /// Throws StrainOutOfRange for a strain the state cannot measure with, granmod::InvalidArgument
 /// for an empty packing, BlowUp if the physics breaks down.
 ProbeResult run_probe(const Scene& reference, const ProbeOptions& options);

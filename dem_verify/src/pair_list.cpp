@@ -102,7 +102,10 @@ std::vector<Candidate> every_candidate(const Cell& cell, std::span<const Vec3> p
 std::vector<std::uint32_t> spatial_order(const Cell& cell, std::span<const Vec3> positions, double cutoff) {
   const Vec3 faces = cell.face_distances();
   std::array<int, 3> bins{};
-  for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::floor(faces[k] / cutoff)));
+  // At most 2^20 a side, so that the key's product cannot overflow (a kilometre cell of
+  // nanometre grains asks for 10^12); packings are far below it, so their order is unchanged.
+  for (int k = 0; k < 3; ++k)
+    bins[k] = std::max(1, static_cast<int>(std::min(std::floor(faces[k] / cutoff), 1048576.0)));
   if (bins[0] < 3 || bins[1] < 3 || bins[2] < 3) return {};
   std::vector<std::pair<std::size_t, std::uint32_t>> keyed(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
@@ -138,7 +141,11 @@ std::vector<std::int64_t> PairList::build(const Cell& cell, std::span<Vec3> posi
     fractional[i] = cell.to_fractional(positions[i]);
   }
   std::array<int, 3> bins{};
-  for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::floor(faces[k] / cutoff)));
+  // Bins wider than the cutoff find the same candidates (each is checked against it, then all
+  // are sorted), so a dilute cell's bins are capped near 4 per particle: a kilometre cell of
+  // nanometre grains would otherwise ask for 10^36 of them.
+  const double widest = std::max(3.0, std::ceil(std::cbrt(4.0 * static_cast<double>(std::max<std::size_t>(n, 1)))));
+  for (int k = 0; k < 3; ++k) bins[k] = std::max(1, static_cast<int>(std::min(std::floor(faces[k] / cutoff), widest)));
   const bool use_bins = bins[0] >= 3 && bins[1] >= 3 && bins[2] >= 3;
 
   std::vector<Candidate> pairs = use_bins ? binned_candidates(cell, positions, radii, fractional, bins, skin)

@@ -158,6 +158,27 @@ class InverseHessian {
     }
   }
 
+  // The pairs as a checkpoint holds them, and back.
+  MinimiserMemory memory(std::uint64_t evaluation) const {
+    return {steps_, changes_, inverse_curvature_, stored_, newest_, scale_, evaluation};
+  }
+  void restore(const MinimiserMemory& memory) {
+    const std::size_t size = steps_.front().size();
+    const bool fits =
+        memory.steps.size() == steps_.size() && memory.changes.size() == steps_.size() &&
+        memory.inverse_curvature.size() == steps_.size() && memory.stored <= steps_.size() &&
+        memory.newest < steps_.size() &&
+        std::all_of(memory.steps.begin(), memory.steps.end(), [&](const Vector& v) { return v.size() == size; }) &&
+        std::all_of(memory.changes.begin(), memory.changes.end(), [&](const Vector& v) { return v.size() == size; });
+    if (!fits) throw InvalidArgument("enthalpy minimiser: the memory resumed from is not of this minimisation");
+    steps_ = memory.steps;
+    changes_ = memory.changes;
+    inverse_curvature_ = memory.inverse_curvature;
+    stored_ = static_cast<std::size_t>(memory.stored);
+    newest_ = static_cast<std::size_t>(memory.newest);
+    scale_ = memory.scale;
+  }
+
   // Keeps the pair where the curvature along the step is positive (swapping the vectors in).
   void learn(Vector& step, Vector& change) {
     const double curvature = dot(step, change);
@@ -202,7 +223,33 @@ void validate(const EnthalpyMinimiserOptions& options) {
 
 }  // namespace
 
-EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options) {
+void MinimiserMemory::save(StateWriter& state) const {
+  state.value(static_cast<std::uint64_t>(steps.size()));
+  for (const auto& v : steps) state.values(v);
+  for (const auto& v : changes) state.values(v);
+  state.values(inverse_curvature);
+  state.value(stored);
+  state.value(newest);
+  state.value(scale);
+  state.value(evaluation);
+}
+
+MinimiserMemory MinimiserMemory::read(StateReader& state) {
+  MinimiserMemory memory;
+  const auto pairs = state.value<std::uint64_t>();
+  if (pairs > 1024) throw InvalidArgument(state.source() + ": holds no minimiser memory");
+  for (std::uint64_t k = 0; k < pairs; ++k) memory.steps.push_back(state.values<double>());
+  for (std::uint64_t k = 0; k < pairs; ++k) memory.changes.push_back(state.values<double>());
+  memory.inverse_curvature = state.values<double>();
+  memory.stored = state.value<std::uint64_t>();
+  memory.newest = state.value<std::uint64_t>();
+  memory.scale = state.value<double>();
+  memory.evaluation = state.value<std::uint64_t>();
+  return memory;
+}
+
+EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options,
+                                          const MinimiserCheckpoints& checkpoints) {
   validate(options);
   engine.zero_velocities();
   Landscape landscape(engine, options.pressure);
@@ -215,11 +262,24 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   };
   Vector gradient(landscape.size()), previous(landscape.size()), step(landscape.size()), change(landscape.size()),
       back(landscape.size());
-  engine.compute_forces(0.0);
+  std::uint64_t evaluation = 0;
+  // A resumed engine holds the forces of the state it was saved in: evaluated again they would
+  // be the same, but counted twice.
+  if (checkpoints.resume) {
+    inverse_hessian.restore(*checkpoints.resume);
+    evaluation = checkpoints.resume->evaluation;
+  } else {
+    engine.compute_forces(0.0);
+  }
   landscape.gradient(gradient);
   double enthalpy = landscape.enthalpy();
-  std::uint64_t evaluation = 0;
   for (; evaluation < options.max_evaluations; ++evaluation) {
+    // Between two steps the state is the engine's and the memory's alone: a checkpoint here
+    // resumes bit for bit.
+    if (checkpoints.save && checkpoints.due && checkpoints.due(evaluation) &&
+        !(checkpoints.resume && evaluation == checkpoints.resume->evaluation)) {
+      checkpoints.save(inverse_hessian.memory(evaluation));
+    }
     if (evaluation % static_cast<std::uint64_t>(options.check_every) == 0 && balanced()) break;
     inverse_hessian.descend(gradient, step);
     // No contact may close by more than the cap in one step: the curvature seen so far does
@@ -257,7 +317,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
 }
 
 EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const RelaxOptions& options,
-                                          double max_displacement) {
+                                          double max_displacement, const MinimiserCheckpoints& checkpoints) {
   if (!options.target_pressure) throw InvalidArgument("enthalpy minimiser: a target pressure is needed");
   EnthalpyMinimiserOptions minimiser;
   minimiser.pressure = *options.target_pressure;
@@ -267,7 +327,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   minimiser.max_evaluations = options.max_steps;
   minimiser.max_displacement = max_displacement;
   minimiser.time_scale_cap = options.time_scale_cap;
-  return minimise_enthalpy(engine, minimiser);
+  return minimise_enthalpy(engine, minimiser, checkpoints);
 }
 
 }  // namespace granmod::dem

@@ -11,7 +11,7 @@ namespace granmod::dem {
 namespace {
 
 constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
-constexpr std::uint32_t checkpoint_version = 2;
+constexpr std::uint32_t checkpoint_version = 3;
 
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 14695981039346656037ull;

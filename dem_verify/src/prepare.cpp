@@ -181,11 +181,16 @@ class Preparation {
   }
 
   // Where the preparation stands beside the engine: what a checkpoint holds and a resume reads.
-  void write_course(StateWriter& state) const {
+  // `inside`: the minimisation in progress, for a checkpoint taken between two of its steps
+  // (steps_ is then the count at its start, and the memory holds the steps it has made).
+  void write_course(StateWriter& state, const MinimiserMemory* inside = nullptr) const {
     state.value(stage_);
     state.value(opened_);
     state.value(stretch_);
     state.value(steps_);
+    state.value(inside ? inside->evaluation : std::uint64_t{0});
+    state.value(inside != nullptr);
+    if (inside) inside->save(state);
     state.value(outer_);
     state.value(compress_until_);
     state.value(servo_);
@@ -196,6 +201,8 @@ class Preparation {
     opened_ = state.value<bool>();
     stretch_ = state.value<int>();
     steps_ = state.value<std::uint64_t>();
+    state.value<std::uint64_t>();  // the memory's evaluations, for check_checkpoint
+    if (state.value<bool>()) resumed_memory_ = MinimiserMemory::read(state);
     outer_ = state.value<int>();
     compress_until_ = state.value<double>();
     servo_ = state.value<ServoMemory>();
@@ -211,25 +218,41 @@ class Preparation {
   Engine<Model> resumed_engine() {
     StateReader state = open_checkpoint(checkpoints_.resume_from, checkpoints_.resume_source, options_);
     read_course(state);
-    resumed_at_step_ = steps_at_checkpoint_ = steps_;
+    resumed_at_step_ = steps_at_checkpoint_ = steps_ + (resumed_memory_ ? resumed_memory_->evaluation : 0);
     return Engine<Model>(state, engine_options(options_));
   }
 
-  // Between relaxations: a checkpoint once the steps or the seconds since the last one call for it.
-  void checkpoint_if_due() {
-    if (!checkpoints_.save) return;
-    const bool by_steps = checkpoints_.every_steps > 0 && steps_ - steps_at_checkpoint_ >= checkpoints_.every_steps;
-    const bool by_time =
-        checkpoints_.every_seconds > 0 &&
-        std::chrono::duration<double>(Clock::now() - checkpoint_time_).count() >= checkpoints_.every_seconds;
-    if (!by_steps && !by_time) return;
+  // Once the steps or the seconds since the last checkpoint call for one, at step `step`.
+  bool checkpoint_due(std::uint64_t step) const {
+    if (!checkpoints_.save) return false;
+    const bool by_steps = checkpoints_.every_steps > 0 && step - steps_at_checkpoint_ >= checkpoints_.every_steps;
+    return by_steps ||
+           (checkpoints_.every_seconds > 0 &&
+            std::chrono::duration<double>(Clock::now() - checkpoint_time_).count() >= checkpoints_.every_seconds);
+  }
+  void save_checkpoint(const MinimiserMemory* inside = nullptr) {
     StateWriter state;
     write_checkpoint_header(state, options_);
-    write_course(state);
+    write_course(state, inside);
     engine_.save_state(state);
     checkpoints_.save(sealed(state));
-    steps_at_checkpoint_ = steps_;
+    steps_at_checkpoint_ = steps_ + (inside ? inside->evaluation : 0);
     checkpoint_time_ = Clock::now();
+  }
+  // Between relaxations.
+  void checkpoint_if_due() {
+    if (checkpoint_due(steps_)) save_checkpoint();
+  }
+  // Inside a frictionless stage's minimisation, between two of its steps: a stretch of up to
+  // stress_controlled_stretch evaluations would otherwise be one unit a kill loses.
+  MinimiserCheckpoints minimiser_checkpoints() {
+    MinimiserCheckpoints inside;
+    if (checkpoints_.save) {
+      inside.due = [this](std::uint64_t evaluations) { return checkpoint_due(steps_ + evaluations); };
+      inside.save = [this](const MinimiserMemory& memory) { save_checkpoint(&memory); };
+    }
+    if (resumed_memory_) inside.resume = &*resumed_memory_;
+    return inside;
   }
   double p0() const { return options_.pressure; }
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
@@ -259,9 +282,11 @@ class Preparation {
     relax_options.unjammed_pressure = unjammed_pressure();
     if constexpr (!Model::tangential) {
       if (target_pressure) {
-        steps_ +=
-            minimise_enthalpy(engine_, relax_options, minimiser_step_limit(options_.material.elastic, *target_pressure))
-                .evaluations;
+        const MinimiserCheckpoints inside = minimiser_checkpoints();
+        const auto minimised = minimise_enthalpy(
+            engine_, relax_options, minimiser_step_limit(options_.material.elastic, *target_pressure), inside);
+        resumed_memory_.reset();
+        steps_ += minimised.evaluations;
         engine_.snapshot(last_good_);
         m_ = measure(engine_);
         return;
@@ -355,8 +380,9 @@ class Preparation {
   // network about as much as they unload it, and q/p stays at 0.1.
   bool relax_under_p0() {
     while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
-      ++outer_;
+      // Counted after the relaxation, so that a checkpoint inside it resumes with the count it had.
       relax(options_.tolerances.unbalanced, options_.stress_controlled_stretch, p0());
+      ++outer_;
       report("stress");
       if (meets_tolerances()) return true;
       ++stretch_;
@@ -478,6 +504,7 @@ class Preparation {
   } servo_;
   double seconds_before_ = 0.0;  // wall time before the resume
   std::uint64_t steps_at_checkpoint_ = 0, resumed_at_step_ = 0;
+  std::optional<MinimiserMemory> resumed_memory_;  // the minimisation a checkpoint was taken inside
   Engine<Model> engine_;
   Scene last_good_;
   Measurement m_{};
@@ -490,7 +517,8 @@ std::uint64_t check_checkpoint(const std::string& state, const std::string& sour
   reader.value<Stage>();
   reader.value<bool>();
   reader.value<int>();
-  return reader.value<std::uint64_t>();
+  const auto steps = reader.value<std::uint64_t>();
+  return steps + reader.value<std::uint64_t>();
 }
 
 PreparationResult prepare_packing(const PreparationOptions& options,

@@ -1,8 +1,10 @@
 // Checkpointed preparation (prepare.hpp): a preparation resumed from any of its checkpoints
 // ends bit for bit where the uninterrupted one does, with one thread and with two; a
 // checkpoint of other options, or a damaged one, is refused with the option or the damage named.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -113,4 +115,51 @@ TEST_CASE("a checkpoint of other options or a damaged one is refused, naming it"
   resume.resume_from = damaged;
   resume.resume_source = "run.ckpt";
   CHECK_THROWS_WITH(prepare_packing(options, {}, resume), Catch::Contains("run.ckpt"));
+}
+
+TEST_CASE("a frictionless preparation checkpointed inside its minimisations resumes bit for bit from any stage",
+          "[dem][checkpoint]") {
+  // The default stretch (20,000 evaluations, more than any stage here takes): every checkpoint
+  // but the ones between stages falls inside a minimisation, with its L-BFGS memory.
+  PreparationOptions options;
+  options.particles = 100;
+  options.pressure = 1e4;
+  options.preparation_friction = 0.0;
+  options.seed = 3;
+  std::vector<std::string> saved;
+  PreparationCheckpoints every;
+  every.every_steps = 250;
+  every.save = [&](const std::string& state) { saved.push_back(state); };
+  // Each balanced stage above p0 ends with a "compress" report: the last one is where the
+  // relaxation under p0 begins.
+  std::uint64_t stress_from = 0;
+  const auto progress = [&](const PreparationProgress& report) {
+    if (std::string(report.stage) == "compress") stress_from = report.steps;
+  };
+  const PreparationResult whole = prepare_packing(options, progress, every);
+  REQUIRE(whole.converged);
+  require_same_end(whole, prepare_packing(options));
+  std::vector<std::uint64_t> steps;
+  for (const auto& state : saved) steps.push_back(check_checkpoint(state, "checkpoint", options));
+  const auto in_stress = static_cast<std::size_t>(
+      std::count_if(steps.begin(), steps.end(), [&](std::uint64_t s) { return s > stress_from; }));
+  INFO(saved.size() << " checkpoints over " << whole.steps << " steps, under p0 from step " << stress_from);
+  REQUIRE(saved.size() - in_stress >= 2);  // the collapse and the stages down to 10 p0
+  REQUIRE(in_stress >= 1);
+  // Checkpoints picked at seeded random points, as kills would fall, and each stage's last.
+  std::mt19937 random(11);
+  std::vector<std::size_t> picks{saved.size() - 1};
+  for (int k = 0; k < 3; ++k) picks.push_back(std::uniform_int_distribution<std::size_t>(0, saved.size() - 1)(random));
+  for (std::size_t k = 0; k + 1 < saved.size(); ++k) {
+    if (steps[k] <= stress_from && steps[k + 1] > stress_from) picks.push_back(k);  // the last above p0
+  }
+  for (const std::size_t k : picks) {
+    INFO("checkpoint " << k << " of " << saved.size() << ", at step " << steps[k]);
+    PreparationCheckpoints resume;
+    resume.resume_from = saved[k];
+    CHECK(steps[k] <= whole.steps);
+    const PreparationResult resumed = prepare_packing(options, {}, resume);
+    CHECK(resumed.resumed_at_step == steps[k]);
+    require_same_end(whole, resumed);
+  }
 }

@@ -10,10 +10,13 @@
 // raises H.
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <vector>
 
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/relax.hpp"
+#include "granmod/dem/state_stream.hpp"
 
 namespace granmod::dem {
 
@@ -41,14 +44,40 @@ struct EnthalpyMinimiserResult {
   bool converged;
 };
 
+/// Where a minimisation stands between two of its steps, beside the engine's state: the
+/// L-BFGS pairs (a ring, `newest` the last written), their count, the scale, and the
+/// evaluations made so far. With the engine saved at the same moment it resumes the
+/// minimisation bit for bit.
+struct MinimiserMemory {
+  std::vector<std::vector<double>> steps, changes;
+  std::vector<double> inverse_curvature;
+  std::uint64_t stored = 0, newest = 0;
+  double scale = 0.0;
+  std::uint64_t evaluation = 0;
+
+  void save(StateWriter& state) const;
+  /// Throws InvalidArgument (naming the state's source) when what it holds is not a memory.
+  static MinimiserMemory read(StateReader& state);
+};
+
+/// A minimisation that may be checkpointed inside: `due(evaluations so far)` is asked before
+/// each step, and where it says so `save` is handed the memory; `resume`, when given, continues
+/// the minimisation it was saved from (the engine restored from the same checkpoint).
+struct MinimiserCheckpoints {
+  std::function<bool(std::uint64_t)> due;
+  std::function<void(const MinimiserMemory&)> save;
+  const MinimiserMemory* resume = nullptr;
+};
+
 /// Minimises from the engine's state, then zeroes its velocities. Bit for bit the same with
 /// any thread count (the engine's forces are, and its own sums run on one thread).
-EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options);
+EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const EnthalpyMinimiserOptions& options,
+                                          const MinimiserCheckpoints& checkpoints = {});
 
 /// The minimiser as the frictionless stress-controlled relaxation: under the options' target
 /// pressure, to their tolerances, within their steps and with their time scale; no step larger
 /// than `max_displacement` (m).
 EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const RelaxOptions& options,
-                                          double max_displacement);
+                                          double max_displacement, const MinimiserCheckpoints& checkpoints = {});
 
 }  // namespace granmod::dem

@@ -53,4 +53,40 @@ for key in ("steps", "force_evaluations", "outer_iterations", "pressure", "Z"):
     assert w["result"][key] == r["result"][key], key
 PY
 
+# Frictionless, killed again and again wherever the clock falls (inside the collapse, the
+# stages down, or the relaxation under p0: every stage checkpoints inside its minimisations),
+# each run resuming the last checkpoint; the end is the uninterrupted packing.
+frictionless=(pack --n 400 --p0 10 --mu-prep 0 --seed 2 --threads 1 --quiet)
+"$granmod" "${frictionless[@]}" --out "$work/f_whole.json" >/dev/null || fail "uninterrupted frictionless pack failed"
+resumed_at=()
+for delay in 0.15 0.3 0.45 0.6; do
+  "$granmod" "${frictionless[@]}" --out "$work/f.json" --checkpoint-steps 700 --resume >/dev/null 2>>"$work/f.err" &
+  pid=$!
+  sleep "$delay"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  [ -e "$work/f.json" ] && break
+done
+"$granmod" "${frictionless[@]}" --out "$work/f.json" --checkpoint-steps 700 --resume >/dev/null 2>>"$work/f.err" \
+  || fail "resumed frictionless pack failed: $(cat "$work/f.err")"
+grep -c "resuming from" "$work/f.err" >/dev/null || fail "the frictionless pack was never resumed: $(cat "$work/f.err")"
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+work = sys.argv[1]
+whole, resumed = (json.load(open(f"{work}/{name}.json")) for name in ("f_whole", "f"))
+whole.pop("provenance"), resumed.pop("provenance")
+assert whole == resumed, "the frictionless packing resumed after kills differs"
+PY
+grep "resuming from" "$work/f.err" | sed 's/^/  /'
+
+# An empty checkpoint is refused and kept; a run that would overwrite another's is refused.
+: >"$work/empty.json.checkpoint"
+expect_usage_error "is empty" "${options[@]}" --out "$work/empty.json" --resume
+[ -e "$work/empty.json.checkpoint" ] || fail "a refused empty checkpoint was removed"
+cp "$work/kept.checkpoint" "$work/other.json.checkpoint"
+expect_usage_error "pass --resume" "${options[@]}" --out "$work/other.json" --checkpoint-steps 5000
+cmp -s "$work/other.json.checkpoint" "$work/kept.checkpoint" || fail "another run's checkpoint was overwritten"
+"$granmod" "${options[@]}" --out "$work/other.json" --checkpoint-seconds 0 >/dev/null || fail "pack beside a checkpoint failed"
+cmp -s "$work/other.json.checkpoint" "$work/kept.checkpoint" || fail "a run removed a checkpoint it did not consume"
+
 finish pack_resume

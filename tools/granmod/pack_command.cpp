@@ -315,8 +315,8 @@ Command pack_command() {
   command.option("--format", a->format, "table or json (one object on stdout)").show_default();
   command
       .option("--checkpoint-steps", a->checkpoint_steps,
-              "Write the whole state to OUT.checkpoint at the first point between relaxations after this "
-              "many steps since the last one (0: not by steps)")
+              "Write the whole state to OUT.checkpoint this many steps after the last one (0: not by steps): "
+              "frictionless at the minimiser's next step, with friction at the next point between relaxations")
       .show_default();
   command
       .option(
@@ -325,7 +325,8 @@ Command pack_command() {
       .show_default();
   command.flag("--resume", a->resume,
                "Continue from OUT.checkpoint (same options; threads may differ): the packing is bit for bit "
-               "the one an uninterrupted run writes");
+               "the one an uninterrupted run writes. An empty or damaged checkpoint is refused and kept; without "
+               "--resume, a run that would overwrite one is refused");
   command.option("--from", a->from,
                  "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the enthalpy minimised "

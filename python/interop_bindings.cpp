@@ -43,7 +43,7 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
     choices.friction = friction;
     auto packing = std::make_shared<Packing>();
     packing->source = path;
-    packing->data.scene = interop::scene_from(imported, choices);
+    packing->data.scene = with_name(path, [&] { return interop::scene_from(imported, choices); });
     nlohmann::ordered_json provenance = {{"command", "import_packing"},
                                          {"file", path},
                                          {"format", imported.format},

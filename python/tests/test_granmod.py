@@ -375,3 +375,14 @@ def test_pack_refuses_an_unwritable_output_before_any_work():
     with pytest.raises(ValueError) as error:
         granmod.pack("/nonexistent/folder/p.json", mu_prep=0.3)
     assert "/nonexistent/folder/p.json" in str(error.value)
+
+
+def test_an_imported_state_the_engine_cannot_start_from_is_refused_naming_the_file(tmp_path):
+    table = tmp_path / "two.txt"
+    table.write_text("x y z r\n0.1 0.1 0.1 0.05\n0.1 0.1 0.1 0.05\n")  # two spheres at one point
+    with pytest.raises(ValueError, match="two.txt: a state the simulation cannot start from"):
+        granmod.import_packing(str(table), friction=0.0, cell=[1, 1, 1])
+    doubled = tmp_path / "doubled.txt"
+    doubled.write_text("x y z r\n0.1 0.1 0.1 0.05\n0.2 0.1 0.1 0.1\n")  # radii twice their spacing
+    with pytest.raises(ValueError, match="cannot start from"):
+        granmod.import_packing(str(doubled), friction=0.0, cell=[1, 1, 1])

@@ -49,6 +49,8 @@ PY
 printf 'LAMMPS data file\n\n2 atoms\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\nAtoms # atomic\n\n1 1 0 0 0\n2 1 .5 .5 .5\n' >"$w/atomic.data"
 printf 'x y z r\n0.1 0.1 0.1 0.1\n' >"$w/table.txt"
 printf '0.1 0.1 0.1 0.1 7\n' >"$w/table5.txt"
+# The contacts dump with one tangential force far past any Coulomb cone (line 11: the first row).
+sed '11s/^\([0-9]* [0-9]* [^ ]*\) [^ ]*/\1 1e6/' "$data/lammps_contacts.dump" >"$w/huge_tangential.dump"
 mkdir -p "$w/sweep_out/sweep.csv" "$w/ck.json.checkpoint"
 printf 'ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n5\nITEM: ENTRIES c_f[1]\n0.1\n0.2\n' >"$w/short.dump"
 printf '\xEF\xBB\xBFforce,x\n"0.5",1\n' >"$w/bom.csv"
@@ -196,6 +198,7 @@ table5.txt:1: 5 columns	import $w/table5.txt --cell 1,1,1 --friction 0 --out $w/
 sweep.csv	sweep --n 40 --mu-prep 0 --p0 1e5 --seeds 1 --out $w/sweep_out
 checkpoint	pack --n 40 --p0 1e5 --mu-prep 0 --checkpoint-steps 100 --out $w/ck.json
 --strain	export-lammps $w/p.json --out $w/deck --probe volume --strain 1e-300
+huge_tangential.dump:11: tangential force	import $data/lammps_atoms.dump --contacts $w/huge_tangential.dump --friction 0.3 --out $w/out.json
 --relax	import $data/lammps_packing.data --friction 0 --relax --p0 1e5 --out $w/out.json
 --p0	import $data/lammps_packing.data --friction 0 --p0 1e9 --out $w/out.json
 'seed'	fit-theory $w/sweep_seed_minus

@@ -406,9 +406,13 @@ double stiffness_factor(const ForceLaw& law) {
   return std::visit(Overloaded{[](const ExponentialLaw&) { return theory::stiffness_factor_exponential(); },
                                [](const GammaLaw& l) { return theory::stiffness_factor_gamma(l.shape); },
                                [](const WeibullLaw& l) {
-                                 // <f^a> = lambda^a Gamma(1 + a/k): s = Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3).
-                                 return boost::math::tgamma(1 + 1 / (3 * l.shape)) /
-                                        std::cbrt(boost::math::tgamma(1 + 1 / l.shape));
+                                 // <f^a> = lambda^a Gamma(1 + a/k): s = Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3),
+                                 // by ln Gamma(1 + x) = log1p(Gamma(1 + x) - 1) so that a narrow law's s,
+                                 // within 1e-16 of 1, cannot round above it.
+                                 auto log_gamma_1p = [](double x) {
+                                   return std::log1p(boost::math::tgamma1pm1(x, DoublePolicy()));
+                                 };
+                                 return std::exp(log_gamma_1p(1 / (3 * l.shape)) - log_gamma_1p(1 / l.shape) / 3);
                                },
                                // <f^a> = exp(a mu + a^2 sigma^2 / 2): s = exp(-sigma^2 / 9).
                                [](const LognormalLaw& l) { return std::exp(-l.log_sd * l.log_sd / 9); },

@@ -114,3 +114,21 @@ TEST_CASE("a gamma law of nearly equal forces has the normal limit's density and
   CHECK(std::get<GammaLaw>(law).shape > 1e11);
   CHECK(cdf(law, 1.0 + 1e-5) > 0.999);
 }
+
+TEST_CASE("every family's stiffness factor stays above 0 and at most 1, narrow laws included", "[stats][laws]") {
+  for (double k : {0.05, 0.5, 2.0, 30.0, 1e3, 1e6, 1e9, 1e12, 1e15}) {
+    INFO("shape " << k);
+    const double weibull = stiffness_factor(WeibullLaw(k, 1.0));
+    CHECK(weibull > 0.0);
+    CHECK(weibull <= 1.0);
+    // Gamma(1 + 1/(3k)) / Gamma(1 + 1/k)^(1/3) directly, where it has digits to spare.
+    if (k <= 1e3)
+      CHECK_THAT(weibull, WithinRel(std::tgamma(1 + 1 / (3 * k)) / std::cbrt(std::tgamma(1 + 1 / k)), 1e-13));
+    const double gamma = stiffness_factor(GammaLaw(k, 1.0 / k));
+    CHECK(gamma > 0.0);
+    CHECK(gamma <= 1.0);
+    const double lognormal = stiffness_factor(LognormalLaw(0.0, 1.0 / k));
+    CHECK(lognormal > 0.0);
+    CHECK(lognormal <= 1.0);
+  }
+}

@@ -69,7 +69,6 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   std::error_code error;
   const auto status = std::filesystem::symlink_status(path, error);
   if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    errno = EEXIST;
     throw std::runtime_error("cannot write " + path + ": it is there and not a regular file (a device, a pipe, a " +
                              "folder or a link); give a file's name");
   }

@@ -3,6 +3,7 @@
 # the sanitizers' tens of minutes. The resume test is tiny and runs everywhere.
 add_test(NAME sweep/resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_resume.sh $<TARGET_FILE:granmod>)
 add_test(NAME docs/claims_quoted COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_claims_quoted.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME docs/manual_links COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_manual_links.sh ${PROJECT_SOURCE_DIR})
 if(NOT GRANMOD_SANITIZE)
   set(small_sweep ${CMAKE_BINARY_DIR}/sweep-small)
   add_test(NAME sweep/small COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_small.sh $<TARGET_FILE:granmod> ${small_sweep})

@@ -13,7 +13,7 @@ for png in zeta_vs_Z chi_vs_Z bulk_vs_Z shear_vs_Z ladder; do
   [ -s "$figures/$png.png" ] || fail "$png.png missing or empty"
   head -c 8 "$figures/$png.png" | od -An -c | grep -q "P   N   G" || fail "$png.png is not a PNG"
 done
-# The claims table the README quotes: four claims, one row each, every one with numbers.
+# The claims table data/paper/README.md quotes: four claims, one row each, every one with numbers.
 [ "$(grep -c '^| (.) ' "$figures/claims.md")" -eq 4 ] || fail "claims.md: $(cat "$figures/claims.md")"
 grep '^| (.) ' "$figures/claims.md" | grep -qv '[0-9]' && fail "a claims row has no number"
 finish "notebooks"

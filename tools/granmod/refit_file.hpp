@@ -1,7 +1,7 @@
 #pragma once
 // The refit closed form as a file (`granmod fit-theory --out`, read by `predict --brackets`
 // and `probe --ladder --brackets`): JSON with the coefficients, their intervals, the data's
-// range and errors, and where they came from. Format in the README ("fit-theory").
+// range and errors, and where they came from. Format in docs/fit-theory.md.
 #include <nlohmann/json.hpp>
 #include <string>
 

@@ -15,6 +15,7 @@
 #include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "preparation_checkpoint.hpp"
+#include "preparation_course.hpp"
 #include "stopwatch.hpp"
 
 namespace granmod::dem {
@@ -66,8 +67,6 @@ Scene random_gas(std::size_t particles, double radius, double solid_fraction, st
 
 namespace {
 
-enum class Stage : std::uint8_t { compress, above_p0, stress, servo };
-
 // The contact time scale sqrt(m* / K_N) (m* = m/2 for identical spheres) of a Z = 6,
 // phi = 0.64 packing at p0 with uniform forces (SPEC 3): FIRE's time step before there are
 // contacts to take it from.
@@ -103,7 +102,7 @@ class Preparation {
         last_good_(engine_.snapshot()) {
     if (!checkpoints.resume_from.empty() || options.start) m_ = measure(engine_);
     // A packing is already compressed: only stage 2 is left.
-    if (options.start) stage_ = Model::tangential ? Stage::servo : Stage::stress;
+    if (options.start) course_.stage = Model::tangential ? Stage::servo : Stage::stress;
   }
 
   PreparationResult run() {
@@ -111,21 +110,21 @@ class Preparation {
     try {
       // A resumed preparation skips the stages its checkpoint had finished.
       if constexpr (!Model::tangential) {
-        if (stage_ == Stage::compress) {
-          compress_until_ = gas_compression_pressure();
-          balance_under(compress_until_);
+        if (course_.stage == Stage::compress) {
+          course_.compress_until = gas_compression_pressure();
+          balance_under(course_.compress_until);
           enter(Stage::above_p0);
-          compress_until_ = pressure_after(compress_until_);
+          course_.compress_until = pressure_after(course_.compress_until);
           // Between stages too: a stage balanced in its first stretch asks nowhere else, and
           // each relaxation starts afresh, so a checkpoint here changes nothing of the course.
           checkpoint_if_due();
         }
-        // compress_until_: the pressure being balanced under (0 when the stages above p0 are done).
-        if (stage_ == Stage::above_p0) {
-          while (compress_until_ > 0) {
-            balance_under(compress_until_);
-            stretch_ = 0;
-            compress_until_ = pressure_after(compress_until_);
+        // course_.compress_until: the pressure being balanced under (0 when the stages above p0 are done).
+        if (course_.stage == Stage::above_p0) {
+          while (course_.compress_until > 0) {
+            balance_under(course_.compress_until);
+            course_.stretch = 0;
+            course_.compress_until = pressure_after(course_.compress_until);
             checkpoint_if_due();
           }
           enter(Stage::stress);
@@ -133,11 +132,11 @@ class Preparation {
         }
         converged = relax_under_p0();
       } else {
-        if (stage_ == Stage::compress) {
+        if (course_.stage == Stage::compress) {
           compress();
           enter(Stage::servo);
         }
-        if (stage_ == Stage::servo) {
+        if (course_.stage == Stage::servo) {
           converged = servo();
           // What the servo could not reach, stress-controlled relaxation can; a fallback only,
           // so that packings the servo makes stay as they were (data/paper).
@@ -148,7 +147,7 @@ class Preparation {
     } catch (const BlowUp& error) {
       throw PreparationBlowUp(error.what(), std::move(last_good_));
     }
-    return {engine_.snapshot(),          m_,        converged,   outer_,          steps_,
+    return {engine_.snapshot(),          m_,        converged,   course_.outer,   course_.steps,
             engine_.force_evaluations(), seconds(), Model::name, resumed_at_step_};
   }
 
@@ -172,43 +171,19 @@ class Preparation {
     return engine;
   }
   // Wall time of the whole preparation, before a resume included.
-  double seconds() const { return seconds_before_ + std::chrono::duration<double>(Clock::now() - start_).count(); }
+  double seconds() const { return resumed_seconds_ + std::chrono::duration<double>(Clock::now() - start_).count(); }
 
   void enter(Stage stage) {
-    stage_ = stage;
-    opened_ = false;
-    stretch_ = 0;
+    course_.stage = stage;
+    course_.opened = false;
+    course_.stretch = 0;
   }
 
-  // Where the preparation stands beside the engine: what a checkpoint holds and a resume reads.
-  // `inside`: the minimisation in progress, for a checkpoint taken between two of its steps
-  // (steps_ is then the count at its start, and the memory holds the steps it has made).
-  void write_course(StateWriter& state, const MinimiserMemory* inside = nullptr) const {
-    state.value(stage_);
-    state.value(opened_);
-    state.value(stretch_);
-    state.value(steps_);
-    state.value(inside ? inside->evaluation : std::uint64_t{0});
-    state.value(inside != nullptr);
-    if (inside) inside->save(state);
-    state.value(outer_);
-    state.value(compress_until_);
-    state.value(servo_);
-    state.value(seconds());
-  }
   void read_course(StateReader& state) {
-    stage_ = state.value<Stage>();
-    opened_ = state.value<bool>();
-    stretch_ = state.value<int>();
-    steps_ = state.value<std::uint64_t>();
-    state.value<std::uint64_t>();  // the memory's evaluations, for check_checkpoint
-    if (state.value<bool>()) resumed_memory_ = MinimiserMemory::read(state);
-    outer_ = state.value<int>();
-    compress_until_ = state.value<double>();
-    servo_ = state.value<ServoMemory>();
-    seconds_before_ = state.value<double>();
-    const bool known = stage_ == Stage::compress || stage_ == Stage::stress ||
-                       stage_ == (Model::tangential ? Stage::servo : Stage::above_p0);
+    course_ = Course::read(state);
+    const Stage stage = course_.stage;
+    const bool known = stage == Stage::compress || stage == Stage::stress ||
+                       stage == (Model::tangential ? Stage::servo : Stage::above_p0);
     if (!known) {
       throw InvalidArgument(state.source() + ": names a stage this preparation does not have");
     }
@@ -218,7 +193,8 @@ class Preparation {
   Engine<Model> resumed_engine() {
     StateReader state = open_checkpoint(checkpoints_.resume_from, checkpoints_.resume_source, options_);
     read_course(state);
-    resumed_at_step_ = steps_at_checkpoint_ = steps_ + (resumed_memory_ ? resumed_memory_->evaluation : 0);
+    resumed_at_step_ = steps_at_checkpoint_ = course_.step();
+    resumed_seconds_ = course_.seconds;
     return Engine<Model>(state, engine_options(options_));
   }
 
@@ -233,25 +209,29 @@ class Preparation {
   void save_checkpoint(const MinimiserMemory* inside = nullptr) {
     StateWriter state;
     write_checkpoint_header(state, options_);
-    write_course(state, inside);
+    Course now = course_;
+    now.seconds = seconds();
+    now.inside.reset();
+    if (inside) now.inside = *inside;
+    now.write(state);
     engine_.save_state(state);
     checkpoints_.save(sealed(state));
-    steps_at_checkpoint_ = steps_ + (inside ? inside->evaluation : 0);
+    steps_at_checkpoint_ = now.step();
     checkpoint_time_ = Clock::now();
   }
   // Between relaxations.
   void checkpoint_if_due() {
-    if (checkpoint_due(steps_)) save_checkpoint();
+    if (checkpoint_due(course_.steps)) save_checkpoint();
   }
   // Inside a frictionless stage's minimisation, between two of its steps: a stretch of up to
   // stress_controlled_stretch evaluations would otherwise be one unit a kill loses.
   MinimiserCheckpoints minimiser_checkpoints() {
     MinimiserCheckpoints inside;
     if (checkpoints_.save) {
-      inside.due = [this](std::uint64_t evaluations) { return checkpoint_due(steps_ + evaluations); };
+      inside.due = [this](std::uint64_t evaluations) { return checkpoint_due(course_.steps + evaluations); };
       inside.save = [this](const MinimiserMemory& memory) { save_checkpoint(&memory); };
     }
-    if (resumed_memory_) inside.resume = &*resumed_memory_;
+    if (course_.inside) inside.resume = &*course_.inside;
     return inside;
   }
   double p0() const { return options_.pressure; }
@@ -261,8 +241,8 @@ class Preparation {
   void report(const char* stage) const {
     if (!progress_) return;
     const double elapsed = seconds();
-    progress_({stage, outer_, m_.pressure, m_.solid_fraction, m_.coordination.z, m_.unbalanced_force_ratio, steps_,
-               elapsed > 0 ? static_cast<double>(steps_) / elapsed : 0.0});
+    progress_({stage, course_.outer, m_.pressure, m_.solid_fraction, m_.coordination.z, m_.unbalanced_force_ratio,
+               course_.steps, elapsed > 0 ? static_cast<double>(course_.steps) / elapsed : 0.0});
   }
 
   // FIRE to `tolerance` at fixed cell, or with the cell under `target_pressure` (frictionless:
@@ -276,7 +256,7 @@ class Preparation {
     relax_options.deviatoric_tolerance = 0.5 * tol.deviatoric;
     relax_options.tolerance = tolerance;
     relax_options.max_steps =
-        std::min<std::uint64_t>(step_cap, options_.max_steps > steps_ ? options_.max_steps - steps_ : 0);
+        std::min<std::uint64_t>(step_cap, options_.max_steps > course_.steps ? options_.max_steps - course_.steps : 0);
     relax_options.max_step_fraction = options_.fire_max_step_fraction;
     relax_options.time_scale_cap = time_scale_;
     relax_options.unjammed_pressure = unjammed_pressure();
@@ -285,14 +265,14 @@ class Preparation {
         const MinimiserCheckpoints inside = minimiser_checkpoints();
         const auto minimised = minimise_enthalpy(
             engine_, relax_options, minimiser_step_limit(options_.material.elastic, *target_pressure), inside);
-        resumed_memory_.reset();
-        steps_ += minimised.evaluations;
+        course_.inside.reset();
+        course_.steps += minimised.evaluations;
         engine_.snapshot(last_good_);
         m_ = measure(engine_);
         return;
       }
     }
-    steps_ += relax_to_balance(engine_, relax_options).steps;
+    course_.steps += relax_to_balance(engine_, relax_options).steps;
     engine_.snapshot(last_good_);
     m_ = measure(engine_);
   }
@@ -310,20 +290,20 @@ class Preparation {
   // Stage 1 with friction: compress the gas in affine steps, each relaxed, until it carries
   // stress.
   void compress() {
-    if (!opened_) {
-      compress_until_ = unjammed_pressure();
+    if (!course_.opened) {
+      course_.compress_until = unjammed_pressure();
       relax(1e-2);
-      opened_ = true;
+      course_.opened = true;
     }
     constexpr std::uint64_t compress_relaxation_cap = 5000;
-    while (m_.pressure < compress_until_ || m_.coordination.rattler_fraction >= 0.5) {
+    while (m_.pressure < course_.compress_until || m_.coordination.rattler_fraction >= 0.5) {
       const double phi = m_.solid_fraction;
       compress_by(phi < 0.5 ? 0.02 : (phi < 0.6 ? 0.005 : 0.001));
       // Near jamming an unjammed state relaxes very slowly and need not be finished: the next
       // compression step overtakes it.
       relax(1e-2, compress_relaxation_cap);
       report("compress");
-      if (steps_ >= options_.max_steps) break;
+      if (course_.steps >= options_.max_steps) break;
       checkpoint_if_due();
     }
   }
@@ -364,10 +344,10 @@ class Preparation {
 
   void balance_under(double pressure) {
     const double tolerance = options_.tolerances.pressure * pressure;
-    while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
+    while (course_.stretch < options_.max_servo_iterations && course_.steps < options_.max_steps) {
       relax(over_compressed_balance, options_.stress_controlled_stretch, pressure);
       report("compress");
-      ++stretch_;
+      ++course_.stretch;
       if (std::abs(m_.pressure - pressure) <= tolerance && backbone_balanced(m_, over_compressed_balance)) return;
       checkpoint_if_due();
     }
@@ -379,13 +359,13 @@ class Preparation {
   // servo fail (frictionless, 200 spheres: below 10 kPa; with mu_prep = 1 below 1 kPa): their shear steps rearrange the
   // network about as much as they unload it, and q/p stays at 0.1.
   bool relax_under_p0() {
-    while (stretch_ < options_.max_servo_iterations && steps_ < options_.max_steps) {
+    while (course_.stretch < options_.max_servo_iterations && course_.steps < options_.max_steps) {
       // Counted after the relaxation, so that a checkpoint inside it resumes with the count it had.
       relax(options_.tolerances.unbalanced, options_.stress_controlled_stretch, p0());
-      ++outer_;
+      ++course_.outer;
       report("stress");
       if (meets_tolerances()) return true;
-      ++stretch_;
+      ++course_.stretch;
       checkpoint_if_due();
     }
     return false;
@@ -394,8 +374,8 @@ class Preparation {
   // Stage 2 with friction: servo to p0 (SPEC 8): relax at fixed cell, then one affine step that
   // cancels the stress error, sized by the stiffness seen in the previous step.
   bool servo() {
-    while (steps_ < options_.max_steps && outer_ < options_.max_servo_iterations) {
-      ++outer_;
+    while (course_.steps < options_.max_steps && course_.outer < options_.max_servo_iterations) {
+      ++course_.outer;
       if (meets_tolerances()) return true;
       servo_step();
       checkpoint_if_due();
@@ -412,18 +392,18 @@ class Preparation {
     double volume_step = 0.0;
     if (p_now < unjammed_pressure() || m_.coordination.rattler_fraction >= 0.5) {
       // Unjammed again (a frictional network can let go when unloaded): compress.
-      servo_.unjammed_strain = servo_.strain;
+      course_.servo.unjammed_strain = course_.servo.strain;
       volume_step = 5e-4;
-      servo_.strain += volume_step;
+      course_.servo.strain += volume_step;
     } else if (std::abs(pressure_error) > 0.3 * tol.pressure) {
-      double slope = servo_.volumetric_slope;
+      double slope = course_.servo.volumetric_slope;
       const double affine_slope = 2.0 / 3.0 * affine_bulk / std::cbrt(p_now);
       if (!(slope > 0.05 * affine_slope && slope < 2 * affine_slope)) slope = affine_slope;
       volume_step = std::clamp((std::cbrt(p0() * p0()) - std::cbrt(p_now * p_now)) / slope, -2e-3, 2e-3);
-      if (std::isfinite(servo_.unjammed_strain)) {
-        volume_step = std::max(volume_step, 0.5 * (servo_.unjammed_strain - servo_.strain));
+      if (std::isfinite(course_.servo.unjammed_strain)) {
+        volume_step = std::max(volume_step, 0.5 * (course_.servo.unjammed_strain - course_.servo.strain));
       }
-      servo_.strain += volume_step;
+      course_.servo.strain += volume_step;
     }
     return volume_step;
   }
@@ -431,7 +411,7 @@ class Preparation {
   // The deviatoric step, if q/p calls for one: cancel s with the modulus seen last time (the
   // affine value to start).
   std::optional<Mat3> servo_deviator_step(double affine_bulk) const {
-    const double g = servo_.shear_modulus > 0.0 ? servo_.shear_modulus : affine_bulk;
+    const double g = course_.servo.shear_modulus > 0.0 ? course_.servo.shear_modulus : affine_bulk;
     if (!(m_.deviatoric_over_p > 0.3 * options_.tolerances.deviatoric && g > 0)) return std::nullopt;
     Mat3 step;
     for (int a = 0; a < 3; ++a)
@@ -462,7 +442,8 @@ class Preparation {
     relax(std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m_.deviatoric_over_p))));
     report("servo");
     if (volume_step != 0.0 && m_.pressure > unjammed_pressure() && p_before > unjammed_pressure()) {
-      servo_.volumetric_slope = (std::cbrt(m_.pressure * m_.pressure) - std::cbrt(p_before * p_before)) / volume_step;
+      course_.servo.volumetric_slope =
+          (std::cbrt(m_.pressure * m_.pressure) - std::cbrt(p_before * p_before)) / volume_step;
     }
     double ds_de = 0.0, de_de = 0.0;
     for (int a = 0; a < 3; ++a)
@@ -475,7 +456,7 @@ class Preparation {
     // Keep the last believable estimate: near jamming G is tiny (SPEC 8) but never above affine.
     if (de_de > 0) {
       const double measured = ds_de / (2 * de_de);
-      if (measured > 0.002 * affine_bulk && measured < 2 * affine_bulk) servo_.shear_modulus = measured;
+      if (measured > 0.002 * affine_bulk && measured < 2 * affine_bulk) course_.servo.shear_modulus = measured;
     }
   }
 
@@ -485,26 +466,11 @@ class Preparation {
   Clock::time_point start_, checkpoint_time_;
   double time_scale_;
   // Where the preparation stands (a checkpoint's course); before engine_, which a resume makes
-  // after reading them.
-  Stage stage_ = Stage::compress;
-  bool opened_ = false;  // the stage's opening relaxation is done
-  int stretch_ = 0;      // stretches of the stress-controlled relaxation so far
-  std::uint64_t steps_ = 0;
-  int outer_ = 0;
-  double compress_until_ = 0.0;  // Pa, the target of stage 1 or of the stage above p0 in progress
-  // What the servo learnt from its previous steps.
-  struct ServoMemory {
-    double volumetric_slope = 0.0;  // d(p^(2/3)) / d(eps_v), from the last step
-    double shear_modulus = 0.0;     // from the last deviatoric response
-    // Volume strain (compression positive) since the servo began, and the largest strain at
-    // which the packing was last seen unjammed: a decompression never goes more than half way
-    // back to it (friction makes p path dependent, so no other bound is trusted).
-    double strain = 0.0;
-    double unjammed_strain = -INFINITY;
-  } servo_;
-  double seconds_before_ = 0.0;  // wall time before the resume
+  // after reading it. course_.inside: the minimisation a resumed checkpoint was taken inside,
+  // until it is finished; course_.seconds: the wall time before the resume.
+  Course course_;
+  double resumed_seconds_ = 0.0;  // wall time before the resume
   std::uint64_t steps_at_checkpoint_ = 0, resumed_at_step_ = 0;
-  std::optional<MinimiserMemory> resumed_memory_;  // the minimisation a checkpoint was taken inside
   Engine<Model> engine_;
   Scene last_good_;
   Measurement m_{};
@@ -514,11 +480,7 @@ class Preparation {
 
 std::uint64_t check_checkpoint(const std::string& state, const std::string& source, const PreparationOptions& options) {
   StateReader reader = open_checkpoint(state, source, options);
-  reader.value<Stage>();
-  reader.value<bool>();
-  reader.value<int>();
-  const auto steps = reader.value<std::uint64_t>();
-  return steps + reader.value<std::uint64_t>();
+  return Course::read(reader).step();
 }
 
 PreparationResult prepare_packing(const PreparationOptions& options,

@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -17,16 +18,13 @@
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/force_sample.hpp"
 #include "granmod/theory/fluctuation.hpp"
+#include "granmod/theory/limits.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
+#include "module_support.hpp"
 #include "pack_run.hpp"
 #include "prediction_columns.hpp"
 #include "refit_file.hpp"
-
-#include <algorithm>
-
-#include "granmod/theory/limits.hpp"
-#include "module_support.hpp"
 
 namespace granmod::python {
 
@@ -39,31 +37,7 @@ theory::ForceAverage force_average(const py::object& forces) {
                      [&] { return theory::ForceAverage::from_factor("factor:" + format_number(factor), factor); });
   }
   const std::string text = py::str(forces);
-  if (text == "exponential") return theory::ForceAverage::exponential();
-  if (text == "uniform") return theory::ForceAverage::uniform();
-  auto number_after = [&](std::size_t prefix) {
-    std::size_t used = 0;
-    double value = NAN;
-    try {
-      value = std::stod(text.substr(prefix), &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != text.size() - prefix) {
-      throw py::value_error("forces: '" + text.substr(prefix) + "' is not a number");
-    }
-    return value;
-  };
-  if (text.rfind("gamma:", 0) == 0) {
-    const double shape = number_after(6);
-    return with_name("forces", [&] { return theory::ForceAverage::gamma(shape); });
-  }
-  if (text.rfind("factor:", 0) == 0) {
-    const double factor = number_after(7);
-    return with_name("forces", [&] { return theory::ForceAverage::from_factor(text, factor); });
-  }
-  throw py::value_error(
-      "forces: must be exponential, uniform, gamma:K (K > 0), factor:S (0 < S <= 1) or a number S; got '" + text + "'");
+  return with_name("forces", [&] { return theory::parse_force_average(text); });
 }
 
 // SPEC 2-4 over broadcast arrays of Z, phi, p0 (and x0): the columns of `granmod predict

@@ -135,3 +135,18 @@ TEST_CASE("bad samples are refused with the index", "[theory][forces]") {
   CHECK_THROWS_AS(ForceAverage::from_factor("x", 1.2), granmod::InvalidArgument);
   CHECK_THROWS_AS(ForceAverage::from_factor("x", 0.0), granmod::InvalidArgument);
 }
+
+TEST_CASE("the force law's text, as the command line and Python spell it", "[theory][forces]") {
+  CHECK(parse_force_average("exponential").stiffness_factor == stiffness_factor_exponential());
+  CHECK(parse_force_average("uniform").stiffness_factor == 1.0);
+  CHECK(parse_force_average("gamma:2").stiffness_factor == stiffness_factor_gamma(2.0));
+  CHECK(parse_force_average("gamma:1e300").stiffness_factor == 1.0);
+  CHECK(parse_force_average("factor:0.9").stiffness_factor == 0.9);
+  CHECK(parse_force_average("factor:0.9").name == "factor:0.9");
+  CHECK_THROWS_WITH(parse_force_average("weibull"), Catch::Contains("must be exponential, uniform"));
+  CHECK_THROWS_WITH(parse_force_average("gamma:abc"), Catch::Contains("gamma: 'abc' is not a number"));
+  CHECK_THROWS_WITH(parse_force_average("gamma:"), Catch::Contains("is not a number"));
+  CHECK_THROWS_WITH(parse_force_average("gamma:2x"), Catch::Contains("is not a number"));
+  CHECK_THROWS_WITH(parse_force_average("gamma:-1"), Catch::Contains("gamma shape"));
+  CHECK_THROWS_WITH(parse_force_average("factor:1.5"), Catch::Contains("(0, 1]"));
+}

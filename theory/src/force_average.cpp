@@ -4,6 +4,7 @@
 #include <gsl/gsl_integration.h>
 
 #include <boost/math/special_functions/gamma.hpp>
+#include <charconv>
 #include <cmath>
 #include <iterator>
 #include <memory>
@@ -124,6 +125,30 @@ double stiffness_factor_sample(std::span<const double> forces) {
   }
   const double n = static_cast<double>(forces.size());
   return (sum_cube_root.value() / n) / std::cbrt(sum_force.value() / n);
+}
+
+namespace {
+
+double number_after(std::string_view text, std::string_view prefix) {
+  const std::string_view digits = text.substr(prefix.size());
+  double value = 0.0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, error] = std::from_chars(digits.data(), end, value);
+  if (digits.empty() || error != std::errc() || ptr != end) {
+    throw InvalidArgument(std::string(prefix) + " '" + std::string(digits) + "' is not a number");
+  }
+  return value;
+}
+
+}  // namespace
+
+ForceAverage parse_force_average(std::string_view text) {
+  if (text == "exponential") return ForceAverage::exponential();
+  if (text == "uniform") return ForceAverage::uniform();
+  if (text.rfind("gamma:", 0) == 0) return ForceAverage::gamma(number_after(text, "gamma:"));
+  if (text.rfind("factor:", 0) == 0) return ForceAverage::from_factor(std::string(text), number_after(text, "factor:"));
+  throw InvalidArgument("must be exponential, uniform, gamma:K (K > 0) or factor:S (0 < S <= 1), got '" +
+                        std::string(text) + "'");
 }
 
 ForceAverage ForceAverage::exponential() { return {"exponential", stiffness_factor_exponential()}; }

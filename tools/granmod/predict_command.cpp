@@ -40,25 +40,6 @@ struct PredictPoint {
   std::optional<std::array<double, refit_columns.size()>> refit;  // with --brackets, in refit_columns' order
 };
 
-ForceAverage parse_forces(const std::string& text) {
-  if (text == "exponential") return ForceAverage::exponential();
-  if (text == "uniform") return ForceAverage::uniform();
-  if (text.rfind("gamma:", 0) == 0) {
-    ForceAverage average = ForceAverage::uniform();
-    const double shape = parse_number("--forces gamma:K", text.substr(6));
-    with_option("--forces", [&] { average = ForceAverage::gamma(shape); });
-    return average;
-  }
-  if (text.rfind("factor:", 0) == 0) {
-    ForceAverage average = ForceAverage::uniform();
-    const double factor = parse_number("--forces factor:S", text.substr(7));
-    with_option("--forces", [&] { average = ForceAverage::from_factor(text, factor); });
-    return average;
-  }
-  throw UsageError("--forces: must be exponential, uniform, gamma:K (K > 0) or factor:S (0 < S <= 1); got '" + text +
-                   "'");
-}
-
 ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear", moduli.shear}}; }
 
 ordered_json point_json(const PredictPoint& point, const PredictionRequest& request,
@@ -182,7 +163,7 @@ int run_predict(const PredictArguments& arguments) {
   with_option("--poisson", [&] { Material(1.0, nu, 1.0); });
   with_option("--diameter", [&] { Material(1.0, 0.2, d); });
   request.material = Material(mu, nu, d);
-  request.forces = parse_forces(arguments.forces);
+  with_option("--forces", [&] { request.forces = parse_force_average(arguments.forces); });
   request.bulk_bracket = bracket_name == "printed" ? BulkBracket::printed : BulkBracket::corrected;
   request.extrapolation = arguments.extrapolate ? Extrapolation::allow : Extrapolation::refuse;
   const double phi = parse_number("--phi", arguments.solid_fraction);

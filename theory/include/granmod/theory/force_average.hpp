@@ -8,6 +8,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace granmod::theory {
 
@@ -57,5 +58,10 @@ struct ForceAverage {
   /// A factor computed elsewhere (e.g. by a fit in stats/); must lie in (0, 1].
   static ForceAverage from_factor(std::string name, double stiffness_factor);
 };
+
+/// The force law as the command line's --forces and Python's forces= spell it: "exponential",
+/// "uniform", "gamma:K" (K > 0) or "factor:S" (0 < S <= 1). Throws granmod::InvalidArgument
+/// without a name in front ("must be exponential, ..."), for the caller to name the option.
+ForceAverage parse_force_average(std::string_view text);
 
 }  // namespace granmod::theory

@@ -54,6 +54,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 CONFIG REQUIRED)
 
+add_subdirectory(base)
 add_subdirectory(io)
 add_subdirectory(theory)
 add_subdirectory(stats)

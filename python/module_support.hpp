@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "granmod/base/errors.hpp"
+#include "granmod/base/limits.hpp"
 #include "granmod/dem/packing_file.hpp"
-#include "granmod/theory/errors.hpp"
-#include "granmod/theory/limits.hpp"
 
 namespace granmod::python {
 

@@ -15,10 +15,10 @@
 
 #include "cli_support.hpp"
 #include "column_file.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace {
 

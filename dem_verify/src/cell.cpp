@@ -1,6 +1,6 @@
 #include "granmod/dem/cell.hpp"
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::dem {
 

@@ -15,8 +15,8 @@
 
 #include <omp.h>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/spin_barrier.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/relax.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 

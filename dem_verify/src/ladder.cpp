@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/goodness.hpp"
-#include "granmod/theory/errors.hpp"
 #include "stopwatch.hpp"
 
 namespace granmod::dem {

@@ -8,9 +8,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/voigt.hpp"
-#include "granmod/theory/errors.hpp"
 #include "prestressed_solver.hpp"
 
 #include "linear_network.hpp"

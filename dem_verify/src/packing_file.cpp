@@ -7,10 +7,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/read_file.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 namespace {

@@ -5,8 +5,8 @@
 #include <numeric>
 #include <string>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/state_stream.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 namespace {

@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::dem {
 namespace {

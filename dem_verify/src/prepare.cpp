@@ -7,10 +7,10 @@
 #include <optional>
 #include <random>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/dem/state_stream.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"

@@ -14,7 +14,7 @@
 #include <mutex>
 #include <vector>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "stopwatch.hpp"
 
 namespace granmod::dem::detail {

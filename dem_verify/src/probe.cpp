@@ -6,9 +6,9 @@
 #include <limits>
 #include <unordered_map>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/relax.hpp"
 #include "granmod/dem/voigt.hpp"
-#include "granmod/theory/errors.hpp"
 #include "stopwatch.hpp"
 
 namespace granmod::dem {

@@ -5,7 +5,7 @@
 #include <string>
 #include <unordered_set>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 
 namespace granmod::dem {

@@ -4,10 +4,10 @@
 #include <cstring>
 #include <sstream>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
 #include "granmod/io/read_file.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 
 namespace granmod::interop {

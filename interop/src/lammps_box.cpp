@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/interop/lammps.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
 

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <set>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/interop/lammps.hpp"
-#include "granmod/theory/errors.hpp"
 #include "lammps_box.hpp"
 #include "text_lines.hpp"
 

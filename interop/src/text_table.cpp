@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <array>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "lammps_box.hpp"
 #include "text_lines.hpp"
 

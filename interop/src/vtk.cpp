@@ -4,9 +4,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/coordination.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::interop {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::stats {
 namespace {

@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <numbers>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/compensated_sum.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 
 namespace granmod::stats {

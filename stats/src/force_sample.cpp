@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/compensated_sum.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::stats {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::stats {
 

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/compensated_sum.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::stats {
 namespace {

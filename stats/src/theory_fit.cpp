@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::stats {
 

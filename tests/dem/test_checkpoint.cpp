@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/prepare.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod::dem;
 

@@ -8,8 +8,8 @@
 
 #include <omp.h>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
-#include "granmod/theory/errors.hpp"
 #include "scenes.hpp"
 
 using namespace granmod::dem;

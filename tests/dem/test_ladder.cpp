@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/prepare.hpp"
-#include "granmod/theory/errors.hpp"
 #include "scenes.hpp"
 
 using namespace granmod::dem;

@@ -9,10 +9,10 @@
 #include <numbers>
 #include <string>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod::dem;
 using Catch::Matchers::WithinAbs;

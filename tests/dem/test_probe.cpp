@@ -3,10 +3,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
-#include "granmod/theory/errors.hpp"
 #include "scenes.hpp"
 
 using namespace granmod::dem;

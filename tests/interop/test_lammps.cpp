@@ -7,11 +7,11 @@
 #include <map>
 #include <sstream>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod;
 using namespace granmod::interop;

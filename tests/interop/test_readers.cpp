@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod;
 using namespace granmod::interop;

@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/goodness.hpp"
-#include "granmod/theory/errors.hpp"
 #include "samplers.hpp"
 
 using namespace granmod::stats;

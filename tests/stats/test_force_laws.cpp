@@ -5,8 +5,8 @@
 #include <numbers>
 #include <variant>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/force_laws.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "samplers.hpp"
 

@@ -2,9 +2,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/coordination.hpp"
 #include "granmod/stats/histogram.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod::stats;
 using Catch::Matchers::WithinAbs;

@@ -2,8 +2,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/irreversibility.hpp"
-#include "granmod/theory/errors.hpp"
 
 using namespace granmod::stats;
 using Catch::Matchers::WithinAbs;

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/stats/theory_fit.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/refit.hpp"
 
 using namespace granmod::stats;

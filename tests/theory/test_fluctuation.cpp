@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/fluctuation.hpp"
 
 using namespace granmod::theory;

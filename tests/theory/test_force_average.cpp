@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 
 using namespace granmod::theory;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 
 using namespace granmod::theory;

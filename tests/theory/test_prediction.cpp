@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 #include "granmod/theory/prediction.hpp"
 

@@ -1,6 +1,6 @@
 #include "granmod/theory/fluctuation.hpp"
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::theory {
 namespace {

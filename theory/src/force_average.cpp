@@ -9,8 +9,8 @@
 #include <iterator>
 #include <memory>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/compensated_sum.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::theory {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <numbers>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
 
 namespace granmod::theory {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/fluctuation.hpp"
 
 namespace granmod::theory {

@@ -7,8 +7,8 @@
 #include <iostream>
 #include <thread>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/io/read_file.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
 

@@ -10,12 +10,12 @@
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/file_set.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::cli {
 namespace {

@@ -13,12 +13,12 @@
 #include "column_file.hpp"
 #include "commands.hpp"
 #include "fit_reports.hpp"
+#include "granmod/base/errors.hpp"
+#include "granmod/base/limits.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/goodness.hpp"
 #include "granmod/stats/histogram.hpp"
-#include "granmod/theory/errors.hpp"
 #include "granmod/theory/force_average.hpp"
-#include "granmod/theory/limits.hpp"
 
 namespace granmod::cli {
 namespace {

@@ -1,6 +1,6 @@
 #include "fit_reports.hpp"
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 
 namespace granmod::cli {

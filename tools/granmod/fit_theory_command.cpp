@@ -9,9 +9,9 @@
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/stats/theory_fit.hpp"
-#include "granmod/theory/errors.hpp"
 #include "refit_file.hpp"
 
 namespace granmod::cli {

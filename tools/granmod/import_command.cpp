@@ -12,6 +12,7 @@
 #include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -21,7 +22,6 @@
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
-#include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
 
 namespace granmod::cli {

@@ -10,13 +10,13 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/io/file_set.hpp"
 #include "granmod/stats/irreversibility.hpp"
-#include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
 
 namespace granmod::cli {

@@ -8,7 +8,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "granmod/theory/limits.hpp"
+#include "granmod/base/limits.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
 #include "prediction_columns.hpp"

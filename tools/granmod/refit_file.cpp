@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "cli_support.hpp"
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::cli {
 

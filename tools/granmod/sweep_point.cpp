@@ -4,12 +4,12 @@
 #include <iostream>
 #include <numbers>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
-#include "granmod/theory/errors.hpp"
 #include "pack_run.hpp"
 #include "preparation_progress.hpp"
 

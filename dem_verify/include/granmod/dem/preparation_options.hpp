@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/scene.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 

@@ -7,11 +7,11 @@
 #include <optional>
 #include <string>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/stats/irreversibility.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <optional>
 
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/fire.hpp"
 #include "granmod/dem/measure.hpp"
-#include "granmod/theory/errors.hpp"
 
 namespace granmod::dem {
 

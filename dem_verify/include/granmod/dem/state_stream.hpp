@@ -12,7 +12,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::dem {
 

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <span>
 
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 namespace granmod::stats {
 

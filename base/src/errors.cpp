@@ -1,4 +1,4 @@
-#include "granmod/theory/errors.hpp"
+#include "granmod/base/errors.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -40,6 +40,27 @@ theory::ForceAverage force_average(const py::object& forces) {
   return with_name("forces", [&] { return theory::parse_force_average(text); });
 }
 
+// A refit of fit-theory (brackets=): four more columns, as predict --brackets gives.
+std::optional<theory::RefitTheory> read_brackets(const py::object& brackets) {
+  if (brackets.is_none()) return std::nullopt;
+  try {
+    require_existing_path("brackets", py::str(brackets));
+    return cli::read_refit_file("brackets", py::str(brackets));
+  } catch (const cli::UsageError& error) {
+    throw py::value_error(error.what());
+  }
+}
+
+// The command line's range for p0 (predict_command.cpp): a micropascal up to the grains' modulus.
+double checked_pressure(double p0, double shear_modulus) {
+  if (!(p0 >= limits::smallest_prediction_pressure && p0 < shear_modulus)) {
+    throw py::value_error("p0: must be in [" + format_number(limits::smallest_prediction_pressure) + ", " +
+                          format_number(shear_modulus) + ") Pa (up to the grains' shear modulus), got " +
+                          format_number(p0));
+  }
+  return p0;
+}
+
 // SPEC 2-4 over broadcast arrays of Z, phi, p0 (and x0): the columns of `granmod predict
 // --format csv`, each an array of the broadcast shape, and the warnings per point.
 py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, double shear_modulus, double poisson,
@@ -66,16 +87,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
 
-  // A refit of fit-theory: four more columns, as predict --brackets gives.
-  std::optional<theory::RefitTheory> refit;
-  if (!brackets.is_none()) {
-    try {
-      require_existing_path("brackets", py::str(brackets));
-      refit = cli::read_refit_file("brackets", py::str(brackets));
-    } catch (const cli::UsageError& error) {
-      throw py::value_error(error.what());
-    }
-  }
+  const std::optional<theory::RefitTheory> refit = read_brackets(brackets);
   std::vector<std::string> columns(cli::prediction_columns.begin(), cli::prediction_columns.end());
   if (refit) columns.insert(columns.end(), cli::refit_columns.begin(), cli::refit_columns.end());
   const std::size_t column_count = columns.size();
@@ -99,12 +111,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
       return excludes_rattlers ? theory::PackingState::excluding_rattlers(zi, phis[i], rattlers[i])
                                : theory::PackingState::counting_every_particle(zi, phis[i]);
     });
-    if (!(pressures[i] >= limits::smallest_prediction_pressure && pressures[i] < shear_modulus)) {
-      throw py::value_error("p0: must be in [" + format_number(limits::smallest_prediction_pressure) + ", " +
-                            format_number(shear_modulus) + ") Pa (up to the grains' shear modulus), got " +
-                            format_number(pressures[i]));
-    }
-    request.pressure = pressures[i];
+    request.pressure = checked_pressure(pressures[i], shear_modulus);
     theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
     const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
     for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];

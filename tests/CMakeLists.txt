@@ -5,6 +5,7 @@ add_subdirectory(interop)
 add_subdirectory(cli)
 add_subdirectory(sweep)
 add_subdirectory(fuzz)
+add_subdirectory(budgets)
 
 # find_package(granmod) from an outside project. A sanitizer build would need the same flags
 # in the consumer, so the check runs in the plain build only.

@@ -83,7 +83,10 @@ void require_simulable(const Scene& scene) {
   }
 }
 
-PackingData read_packing(const std::string& path) {
+namespace {
+
+// The file's JSON document, once it is known to be a packing of this format version.
+ordered_json packing_document(const std::string& path) {
   std::string text;
   try {
     text = io::read_text_file(path);
@@ -104,6 +107,13 @@ PackingData read_packing(const std::string& path) {
                           (document.contains("version") ? document["version"].dump() : "missing") +
                           ", this granmod reads " + std::to_string(packing_format_version));
   }
+  return document;
+}
+
+}  // namespace
+
+PackingData read_packing(const std::string& path) {
+  const ordered_json document = packing_document(path);
   try {
     PackingData data;
     Scene& scene = data.scene;

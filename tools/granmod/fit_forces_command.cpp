@@ -81,6 +81,29 @@ void write_histogram(const std::string& path, const ForceSample& sample, std::si
   }
 }
 
+// One row a model: its parameters (with their intervals), scores and factor; "*" for the best,
+// "out of range" for a fit outside its family's range.
+void write_model_table(const std::vector<ModelFit>& fits, std::optional<std::size_t> best) {
+  Table table({"model", "parameters", "loglik", "AIC", "BIC", "KS_D", "KS_p", "<f^1/3>", "best"});
+  for (std::size_t i = 0; i < fits.size(); ++i) {
+    const auto& f = fits[i];
+    std::string params;
+    for (const auto& p : parameters(f.law)) {
+      params += (params.empty() ? "" : " ") + p.name + "=" + rounded(p.value, 5);
+      for (const auto& interval : f.intervals) {
+        if (interval.name != p.name) continue;
+        // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "[" + std::string here.
+        params.append("[").append(rounded(interval.low, 4)).append(",").append(rounded(interval.high, 4)).append("]");
+      }
+    }
+    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
+                   rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
+                   rounded(stiffness_factor(f.law), 6),
+                   best == i ? "*" : (f.outside_range.empty() ? "" : "out of range")});
+  }
+  table.write_aligned(std::cout);
+}
+
 int run_fit_forces(const FitForcesArguments& arguments) {
   const std::string format = parse_choice("--format", arguments.format, {"table", "json"});
   const std::vector<Family> families = parse_models(arguments.models);
@@ -139,24 +162,7 @@ int run_fit_forces(const FitForcesArguments& arguments) {
               << bootstrap.seed;
   }
   std::cout << "\n";
-  Table table({"model", "parameters", "loglik", "AIC", "BIC", "KS_D", "KS_p", "<f^1/3>", "best"});
-  for (std::size_t i = 0; i < fits.size(); ++i) {
-    const auto& f = fits[i];
-    std::string params;
-    for (const auto& p : parameters(f.law)) {
-      params += (params.empty() ? "" : " ") + p.name + "=" + rounded(p.value, 5);
-      for (const auto& interval : f.intervals) {
-        if (interval.name != p.name) continue;
-        // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "[" + std::string here.
-        params.append("[").append(rounded(interval.low, 4)).append(",").append(rounded(interval.high, 4)).append("]");
-      }
-    }
-    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
-                   rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
-                   rounded(stiffness_factor(f.law), 6),
-                   best == i ? "*" : (f.outside_range.empty() ? "" : "out of range")});
-  }
-  table.write_aligned(std::cout);
+  write_model_table(fits, best);
   if (const auto& tail = report.tail) {
     std::cout << "tail f > " << exact(tail->f_min) << ": beta = " << rounded(tail->beta, 5) << " +- "
               << rounded(tail->standard_error, 3) << " (n = " << tail->count << ")\n";

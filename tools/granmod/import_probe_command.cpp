@@ -3,10 +3,11 @@
 // forces), the modulus from their stresses and chi from their contact forces, as granmod's own
 // probe computes them.
 #include <cmath>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
@@ -140,6 +141,22 @@ double modulus(const std::string& mode, const Mat3& from, const Mat3& to, double
   return 0.5 * ((to.m[0][1] + to.m[1][0]) - (from.m[0][1] + from.m[1][0])) / strain;
 }
 
+// LAMMPS's steps and imbalance at the end of each stage, where the deck's run wrote them
+// (probe_stages.txt: "R|F|B step unbalanced" lines).
+void read_stage_steps(const std::string& folder, LammpsState& r, LammpsState& f, LammpsState& b) {
+  const std::string path = folder + "/probe_stages.txt";
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) return;
+  std::istringstream in(read_input_file(path));
+  std::string stage;
+  long long step;
+  double unbalanced;
+  while (in >> stage >> step >> unbalanced) {
+    LammpsState* s = stage == "R" ? &r : stage == "F" ? &f : stage == "B" ? &b : nullptr;
+    if (s) s->step = step, s->lammps_unbalanced = unbalanced;
+  }
+}
+
 int run_import_probe(const ImportProbeArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   const int threads = parse_thread_count("--threads", a.threads);
@@ -148,16 +165,7 @@ int run_import_probe(const ImportProbeArguments& a) {
   const double strain = probe.strain;
   LammpsState r = read_state(a.folder, "R", probe), f = read_state(a.folder, "F", probe),
               b = read_state(a.folder, "B", probe);
-  {
-    std::ifstream in(a.folder + "/probe_stages.txt");
-    std::string stage;
-    long long step;
-    double unbalanced;
-    while (in >> stage >> step >> unbalanced) {
-      LammpsState* s = stage == "R" ? &r : stage == "F" ? &f : stage == "B" ? &b : nullptr;
-      if (s) s->step = step, s->lammps_unbalanced = unbalanced;
-    }
-  }
+  read_stage_steps(a.folder, r, f, b);
   stats::Irreversibility z;
   with_option(a.folder, [&] { z = stats::irreversibility(r.contacts, f.contacts, b.contacts); });
   const double applied = applied_strain(mode, r.scene.cell, f.scene.cell);

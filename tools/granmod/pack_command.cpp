@@ -69,30 +69,9 @@ std::optional<std::string> read_checkpoint(const std::string& path) {
   return state;
 }
 
-int run_pack(const PackArguments& a) {
-  // Read here, checked once where the library checks every preparation (validate_preparation).
-  PreparationOptions options;
-  options.particles = parse_count("--n", a.particles);
-  options.pressure = parse_number("--p0", a.pressure);
-  if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
-  options.preparation_friction = parse_number("--mu-prep", a.friction);
-  options.initial_solid_fraction = parse_number("--phi0", a.solid_fraction);
-  options.seed = parse_seed("--seed", a.seed);
-  options.threads = parse_thread_count("--threads", a.threads);
-  options.tolerances.pressure = parse_number("--pressure-tolerance", a.pressure_tolerance);
-  options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);
-  options.tolerances.unbalanced = parse_number("--unbalanced-tolerance", a.unbalanced_tolerance);
-  options.max_steps = parse_count("--max-steps", a.max_steps);
-  const std::string format = parse_choice("--format", a.format, {"table", "json"});
-  if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
-  require_writable_file("--out", a.out);
-  if (!a.from.empty()) {
-    if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
-    as_usage_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
-    options.particles = options.start->particles.size();
-    options.start_source = a.from;
-  }
-  validate_preparation(options);
+// --checkpoint-steps, --checkpoint-seconds and --resume as the preparation takes them. `ours`:
+// whether this run consumes or writes OUT.checkpoint, and so removes it at its end.
+PreparationCheckpoints pack_checkpoints(const PackArguments& a, const PreparationOptions& options, bool& ours) {
   PreparationCheckpoints checkpoints;
   checkpoints.every_steps = parse_whole_number("--checkpoint-steps", a.checkpoint_steps, 0, 1e15);
   checkpoints.every_seconds = parse_number("--checkpoint-seconds", a.checkpoint_seconds);
@@ -103,7 +82,9 @@ int run_pack(const PackArguments& a) {
   const std::string checkpoint_path = a.out + ".checkpoint";
   if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
     require_writable_file("--out (its checkpoint)", checkpoint_path);
-    checkpoints.save = [&](const std::string& state) { io::write_file_atomically(checkpoint_path, state); };
+    checkpoints.save = [checkpoint_path](const std::string& state) {
+      io::write_file_atomically(checkpoint_path, state);
+    };
   }
   std::error_code exists_error;
   const bool checkpoint_there = std::filesystem::exists(std::filesystem::symlink_status(checkpoint_path, exists_error));
@@ -128,7 +109,58 @@ int run_pack(const PackArguments& a) {
                      "remove it to start over");
   }
   // Only a checkpoint this run consumed or wrote is removed at its end.
-  const bool checkpoint_is_ours = !checkpoints.resume_from.empty() || static_cast<bool>(checkpoints.save);
+  ours = !checkpoints.resume_from.empty() || static_cast<bool>(checkpoints.save);
+  return checkpoints;
+}
+
+// pack's summary as a table (--format table).
+void print_pack_table(const ordered_json& summary, const PackArguments& a, const PreparationOptions& options) {
+  const bool converged = summary["converged"].get<bool>();
+  auto number = [&](const char* key) { return summary[key].get<double>(); };
+  std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
+            << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
+            << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
+            << summary["contact_law"].get<std::string>() << "\n"
+            << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure)
+            << "), q/p = " << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
+            << rounded(number("unbalanced_force_ratio"), 3) << " (torque "
+            << rounded(number("unbalanced_torque_ratio"), 3) << ")\n"
+            << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5)
+            << ", Z* = " << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4)
+            << "\n  " << summary["steps"].get<std::uint64_t>() << " steps, "
+            << summary["force_evaluations"].get<std::uint64_t>() << " force evaluations, "
+            << rounded(number("wall_seconds"), 4) << " s, " << summary["outer_iterations"].get<int>()
+            << " servo iterations (stress-controlled: stretches of up to " << options.stress_controlled_stretch
+            << " steps)\n";
+}
+
+int run_pack(const PackArguments& a) {
+  // Read here, checked once where the library checks every preparation (validate_preparation).
+  PreparationOptions options;
+  options.particles = parse_count("--n", a.particles);
+  options.pressure = parse_number("--p0", a.pressure);
+  if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
+  options.preparation_friction = parse_number("--mu-prep", a.friction);
+  options.initial_solid_fraction = parse_number("--phi0", a.solid_fraction);
+  options.seed = parse_seed("--seed", a.seed);
+  options.threads = parse_thread_count("--threads", a.threads);
+  options.tolerances.pressure = parse_number("--pressure-tolerance", a.pressure_tolerance);
+  options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);
+  options.tolerances.unbalanced = parse_number("--unbalanced-tolerance", a.unbalanced_tolerance);
+  options.max_steps = parse_count("--max-steps", a.max_steps);
+  const std::string format = parse_choice("--format", a.format, {"table", "json"});
+  if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
+  require_writable_file("--out", a.out);
+  if (!a.from.empty()) {
+    if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
+    as_usage_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
+    options.particles = options.start->particles.size();
+    options.start_source = a.from;
+  }
+  validate_preparation(options);
+  bool checkpoint_is_ours = false;
+  const PreparationCheckpoints checkpoints = pack_checkpoints(a, options, checkpoint_is_ours);
+  const std::string checkpoint_path = a.out + ".checkpoint";
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
@@ -146,22 +178,7 @@ int run_pack(const PackArguments& a) {
   if (format == "json") {
     std::cout << summary.dump(2) << '\n';
   } else {
-    auto number = [&](const char* key) { return summary[key].get<double>(); };
-    std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
-              << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
-              << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
-              << summary["contact_law"].get<std::string>() << "\n"
-              << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure)
-              << "), q/p = " << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
-              << rounded(number("unbalanced_force_ratio"), 3) << " (torque "
-              << rounded(number("unbalanced_torque_ratio"), 3) << ")\n"
-              << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5)
-              << ", Z* = " << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4)
-              << "\n  " << summary["steps"].get<std::uint64_t>() << " steps, "
-              << summary["force_evaluations"].get<std::uint64_t>() << " force evaluations, "
-              << rounded(number("wall_seconds"), 4) << " s, " << summary["outer_iterations"].get<int>()
-              << " servo iterations (stress-controlled: stretches of up to " << options.stress_controlled_stretch
-              << " steps)\n";
+    print_pack_table(summary, a, options);
   }
   if (!converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations

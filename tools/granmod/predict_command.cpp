@@ -148,6 +148,34 @@ void check_grid(const std::vector<double>& coordinations, const std::vector<doub
   }
 }
 
+// The table format: one aligned row a point, moduli in Pa.
+void write_predict_table(const std::vector<PredictPoint>& points, bool with_refit) {
+  std::vector<std::string> columns{"Z",        "p0_Pa",   "P_mean_N", "K_N_N/m",    "K_T_N/m",    "bulk_AS",
+                                   "shear_AS", "bulk_PF", "shear_PF", "bulk_PF/AS", "shear_PF/AS"};
+  if (with_refit) columns.insert(columns.end(), {"bulk_refit", "shear_refit"});
+  Table table(columns);
+  for (const auto& point : points) {
+    const Prediction& p = point.prediction;
+    std::vector<std::string> row{rounded(point.coordination),
+                                 rounded(point.pressure),
+                                 rounded(p.mean_normal_force),
+                                 rounded(p.normal_stiffness),
+                                 rounded(p.tangential_stiffness),
+                                 rounded(p.average_strain.bulk),
+                                 rounded(p.average_strain.shear),
+                                 rounded(p.fluctuation.bulk),
+                                 rounded(p.fluctuation.shear),
+                                 rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
+                                 rounded(p.normalised.fluctuation_over_average_strain.shear, 4)};
+    if (point.refit) {
+      row.push_back(rounded((*point.refit)[0]));
+      row.push_back(rounded((*point.refit)[1]));
+    }
+    table.add_row(row);
+  }
+  table.write_aligned(std::cout);
+}
+
 int run_predict(const PredictArguments& arguments) {
   // Parse and check everything before printing anything: bad input leaves stdout empty.
   const std::vector<double> coordinations = parse_value_list("--z", arguments.coordination);
@@ -207,30 +235,7 @@ int run_predict(const PredictArguments& arguments) {
             << "), bulk bracket " << bracket_name << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4)"
             << (arguments.brackets.empty() ? "" : ", refit = fit-theory's closed form from " + arguments.brackets)
             << "; moduli in Pa\n";
-  std::vector<std::string> columns{"Z",        "p0_Pa",   "P_mean_N", "K_N_N/m",    "K_T_N/m",    "bulk_AS",
-                                   "shear_AS", "bulk_PF", "shear_PF", "bulk_PF/AS", "shear_PF/AS"};
-  if (!arguments.brackets.empty()) columns.insert(columns.end(), {"bulk_refit", "shear_refit"});
-  Table table(columns);
-  for (const auto& point : points) {
-    const Prediction& p = point.prediction;
-    std::vector<std::string> row{rounded(point.coordination),
-                                 rounded(point.pressure),
-                                 rounded(p.mean_normal_force),
-                                 rounded(p.normal_stiffness),
-                                 rounded(p.tangential_stiffness),
-                                 rounded(p.average_strain.bulk),
-                                 rounded(p.average_strain.shear),
-                                 rounded(p.fluctuation.bulk),
-                                 rounded(p.fluctuation.shear),
-                                 rounded(p.normalised.fluctuation_over_average_strain.bulk, 4),
-                                 rounded(p.normalised.fluctuation_over_average_strain.shear, 4)};
-    if (point.refit) {
-      row.push_back(rounded((*point.refit)[0]));
-      row.push_back(rounded((*point.refit)[1]));
-    }
-    table.add_row(row);
-  }
-  table.write_aligned(std::cout);
+  write_predict_table(points, !arguments.brackets.empty());
   return 0;
 }
 

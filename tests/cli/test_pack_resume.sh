@@ -58,18 +58,27 @@ PY
 # each run resuming the last checkpoint; the end is the uninterrupted packing.
 frictionless=(pack --n 400 --p0 10 --mu-prep 0 --seed 2 --threads 1 --quiet)
 "$granmod" "${frictionless[@]}" --out "$work/f_whole.json" >/dev/null || fail "uninterrupted frictionless pack failed"
-resumed_at=()
-for delay in 0.15 0.3 0.45 0.6; do
+# Each run is killed a random moment (0-0.2 s, seeded) after it has written a new checkpoint,
+# so that the kills land wherever the run then is, on a fast machine or under the sanitizers.
+RANDOM=7
+for _ in 1 2 3; do
+  before=$(cksum <"$work/f.json.checkpoint" 2>/dev/null)
   "$granmod" "${frictionless[@]}" --out "$work/f.json" --checkpoint-steps 700 --resume >/dev/null 2>>"$work/f.err" &
   pid=$!
-  sleep "$delay"
+  for _ in $(seq 6000); do  # at most 60 s for a new checkpoint
+    now=$(cksum <"$work/f.json.checkpoint" 2>/dev/null)
+    [ -n "$now" ] && [ "$now" != "$before" ] && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.01
+  done
+  sleep "0.$(printf '%02d' $((RANDOM % 20)))"
   kill -9 "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   [ -e "$work/f.json" ] && break
 done
 "$granmod" "${frictionless[@]}" --out "$work/f.json" --checkpoint-steps 700 --resume >/dev/null 2>>"$work/f.err" \
   || fail "resumed frictionless pack failed: $(cat "$work/f.err")"
-grep -c "resuming from" "$work/f.err" >/dev/null || fail "the frictionless pack was never resumed: $(cat "$work/f.err")"
+grep -q "resuming from" "$work/f.err" || fail "the frictionless pack was never resumed: $(cat "$work/f.err")"
 /usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
 import json, sys
 work = sys.argv[1]

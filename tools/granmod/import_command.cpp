@@ -139,6 +139,40 @@ FireResult minimise_imported(Engine<FrictionlessHertz>& engine, const RelaxOptio
   return {result.evaluations, result.converged};
 }
 
+// One state's line of the table: phi, Z, Z*, rattlers, p, q/p and the balance.
+void print_state(const char* label, const Measurement& m) {
+  std::cout << "  " << label << ": phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
+            << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers "
+            << rounded(m.coordination.rattler_fraction, 4) << ", p = " << rounded(m.pressure, 6)
+            << " Pa, q/p = " << rounded(m.deviatoric_over_p, 3) << ", largest unbalanced force "
+            << rounded(m.unbalanced_force_ratio, 3) << " of the mean contact force (torque "
+            << rounded(m.unbalanced_torque_ratio, 3) << ")\n";
+}
+
+// The relaxation's line: its kind, steps, seconds and how far it moved the spheres (mean diameter d).
+void print_relaxation(const ordered_json& r, double d) {
+  std::cout << "  relaxed (" << r["kind"].get<std::string>() << "): " << r["steps"].get<std::uint64_t>() << " steps, "
+            << rounded(r["wall_seconds"].get<double>(), 3) << " s, "
+            << (r["converged"].get<bool>() ? "balanced" : "NOT balanced within --max-steps") << "; moved at most "
+            << rounded(r["largest_displacement"].get<double>() / d, 3) << " d (rms "
+            << rounded(r["rms_displacement"].get<double>() / d, 3) << " d) besides the cell's change, volume x "
+            << rounded(r["volume_ratio"].get<double>(), 6) << "\n";
+}
+
+// --relax or --p0: frictionless under a pressure the enthalpy minimised, as `pack` does (fewer
+// steps than FIRE with the cell under the stress; bench/README.md, "Preparation cost"); else FIRE.
+template <class Model>
+FireResult relax_imported(Engine<Model>& engine, const RelaxOptions& options) {
+  try {
+    if constexpr (!Model::tangential) {
+      if (options.target_pressure) return minimise_imported(engine, options);
+    }
+    return relax_to_balance(engine, options);
+  } catch (const BlowUp& error) {
+    throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
+  }
+}
+
 template <class Model>
 int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& source, double tolerance,
                     const std::optional<double>& pressure, std::uint64_t max_steps, int threads,
@@ -165,17 +199,7 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
     options.max_steps = max_steps;
     options.target_pressure = pressure;
     const auto start = std::chrono::steady_clock::now();
-    FireResult result;
-    try {
-      if constexpr (!Model::tangential) {
-        // Frictionless under a pressure: the enthalpy minimised, as `pack` does (fewer steps than
-        // FIRE with the cell under the stress; bench/README.md, "Preparation cost").
-        if (pressure) result = minimise_imported(*engine, options);
-      }
-      if (!pressure || Model::tangential) result = relax_to_balance(*engine, options);
-    } catch (const BlowUp& error) {
-      throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
-    }
+    const FireResult result = relax_imported(*engine, options);
     relaxed = measure(*engine);
     const Scene after = engine->snapshot();
     const Moved m = moved(scene, after);
@@ -201,19 +225,11 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
   } else {
-    auto line = [](const char* label, const Measurement& m) {
-      std::cout << "  " << label << ": phi = " << rounded(m.solid_fraction, 6)
-                << ", Z = " << rounded(m.coordination.z, 5) << ", Z* = " << rounded(m.coordination.z_star, 5)
-                << ", rattlers " << rounded(m.coordination.rattler_fraction, 4) << ", p = " << rounded(m.pressure, 6)
-                << " Pa, q/p = " << rounded(m.deviatoric_over_p, 3) << ", largest unbalanced force "
-                << rounded(m.unbalanced_force_ratio, 3) << " of the mean contact force (torque "
-                << rounded(m.unbalanced_torque_ratio, 3) << ")\n";
-    };
     std::cout << "imported " << scene.particles.size() << " spheres from " << a.file << " ("
               << source["format"].get<std::string>() << ", units " << source["units"].get<std::string>() << "), law "
               << Model::name << "\n";
     if (source.contains("contacts")) print_contacts(source["contacts"], as_read.contacts);
-    line("as read", as_read);
+    print_state("as read", as_read);
     if (!balanced) {
       std::cout << "  NOT in static balance under granmod's law (tolerance " << exact(tolerance) << ")"
                 << (relax ? "" : ": --relax brings it to balance at this cell, --p0 P to a pressure P") << "\n";
@@ -221,15 +237,8 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
       std::cout << "  in static balance under granmod's law (tolerance " << exact(tolerance) << ")\n";
     }
     if (relaxed) {
-      const auto& r = out["relaxation"];
-      const double d = scene.material.elastic.diameter();  // the mean diameter
-      std::cout << "  relaxed (" << r["kind"].get<std::string>() << "): " << r["steps"].get<std::uint64_t>()
-                << " steps, " << rounded(r["wall_seconds"].get<double>(), 3) << " s, "
-                << (r["converged"].get<bool>() ? "balanced" : "NOT balanced within --max-steps") << "; moved at most "
-                << rounded(r["largest_displacement"].get<double>() / d, 3) << " d (rms "
-                << rounded(r["rms_displacement"].get<double>() / d, 3) << " d) besides the cell's change, volume x "
-                << rounded(r["volume_ratio"].get<double>(), 6) << "\n";
-      line("relaxed", *relaxed);
+      print_relaxation(out["relaxation"], scene.material.elastic.diameter());
+      print_state("relaxed", *relaxed);
     }
     std::cout << "written to " << a.out << "\n";
   }
@@ -239,6 +248,35 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
     return 1;
   }
   return 0;
+}
+
+// pack's bound on p0 for these spheres: above it the mean overlap nears the engine's blow-up limit.
+void require_pressure_within_bound(double pressure, const theory::Material& elastic) {
+  PreparationOptions bound;
+  bound.material.elastic = elastic;
+  bound.radius = elastic.diameter() / 2;
+  const double largest = largest_preparation_pressure(bound);
+  if (pressure > largest) {
+    throw UsageError("--p0: " + exact(pressure) + " Pa is above " + exact(largest) +
+                     " Pa, the most these spheres' Hertz contacts take (pack's bound for them)");
+  }
+}
+
+// --contacts: the dump local's springs set on the scene; what was read and set, for the report.
+ordered_json add_contact_springs(const ImportArguments& a, Scene& scene, const UnitsChoice& units,
+                                 std::optional<long long> timestep) {
+  ImportedContacts contacts;
+  as_usage_error([&] {
+    contacts = read_lammps_contacts(a.contacts, names(a.contact_columns), {units.given ? units.given : std::nullopt},
+                                    timestep);
+  });
+  SpringReport report;
+  as_usage_error([&] { report = set_springs(scene, contacts); });
+  ordered_json used = ordered_json::array();
+  for (const auto& c : contacts.columns) used.push_back(c);
+  ordered_json described = {{"file", a.contacts}, {"columns", used}, {"has_forces", contacts.has_forces}};
+  described.update(spring_report_json(report));
+  return described;
 }
 
 int run_import(const ImportArguments& a) {
@@ -278,7 +316,6 @@ int run_import(const ImportArguments& a) {
     if (!(*pressure > 0)) throw UsageError("--p0: must be > 0 Pa, got '" + a.pressure + "'");
     if (a.relax) throw UsageError("--relax: not with --p0, which relaxes the state under that pressure");
   }
-  const std::vector<std::string> columns = names(a.contact_columns);
   if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
   require_writable_file("--out", a.out);
 
@@ -288,17 +325,7 @@ int run_import(const ImportArguments& a) {
   double diameter_sum = 0.0;
   for (double r : imported.particles.radius) diameter_sum += 2 * r;
   choices.elastic = theory::Material(mu, nu, diameter_sum / static_cast<double>(imported.particles.size()));
-  if (pressure) {
-    // pack's bound: above it the mean overlap nears the engine's blow-up limit.
-    PreparationOptions bound;
-    bound.material.elastic = choices.elastic;
-    bound.radius = choices.elastic.diameter() / 2;
-    const double largest = largest_preparation_pressure(bound);
-    if (*pressure > largest) {
-      throw UsageError("--p0: " + exact(*pressure) + " Pa is above " + exact(largest) +
-                       " Pa, the most these spheres' Hertz contacts take (pack's bound for them)");
-    }
-  }
+  if (pressure) require_pressure_within_bound(*pressure, choices.elastic);
   Scene scene;
   with_option(a.file, [&] { scene = scene_from(imported, choices); });
   ordered_json source = {{"file", a.file},
@@ -313,19 +340,8 @@ int run_import(const ImportArguments& a) {
                          {"density", scene.material.density},
                          {"friction", choices.friction}};
   if (!a.contacts.empty()) {
-    ImportedContacts contacts;
     // A dump local of the same run: its snapshot at the particles' timestep where they have one.
-    const auto contact_timestep = timestep ? timestep : imported.timestep;
-    as_usage_error([&] {
-      contacts =
-          read_lammps_contacts(a.contacts, columns, {units.given ? units.given : std::nullopt}, contact_timestep);
-    });
-    SpringReport report;
-    as_usage_error([&] { report = set_springs(scene, contacts); });
-    ordered_json used = ordered_json::array();
-    for (const auto& c : contacts.columns) used.push_back(c);
-    source["contacts"] = {{"file", a.contacts}, {"columns", used}, {"has_forces", contacts.has_forces}};
-    source["contacts"].update(spring_report_json(report));
+    source["contacts"] = add_contact_springs(a, scene, units, timestep ? timestep : imported.timestep);
   }
   return with_law(law_for_friction(choices.friction), [&](auto model) {
     return import_with_law<decltype(model)>(a, scene, source, tolerance, pressure, max_steps, threads, format);

@@ -220,22 +220,42 @@ fs::path make_folders(const SweepPlan& plan) {
   return points_dir;
 }
 
+// A point's line on stderr: its time, the count done and the time left at the pace so far.
+void print_point_done(const PointKey& key, const ordered_json& point, std::size_t done, std::size_t pending,
+                      double elapsed) {
+  std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4) << " s; "
+            << done << " of " << pending << " points, " << rounded(elapsed, 4) << " s, about "
+            << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending - done), 3) << " s left\n";
+}
+
+// OUT/sweep.json: the grid and the settings every point file must share.
+ordered_json write_manifest(const SweepPlan& plan, const ordered_json& settings) {
+  const ordered_json manifest = {
+      {"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
+      {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
+      {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
+  io::write_file_atomically((plan.out / "sweep.json").string(), manifest.dump(2) + "\n");
+  return manifest;
+}
+
+// Every point of the grid, mu_prep slowest, then p0, then the seed.
+std::vector<PointKey> sweep_keys(const SweepPlan& plan) {
+  std::vector<PointKey> keys;
+  for (double mu : plan.frictions)
+    for (double p : plan.pressures)
+      for (double s : plan.seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
+  return keys;
+}
+
 int run_sweep(const SweepArguments& a) {
   const SweepPlan plan = plan_sweep(a);
   const fs::path& out = plan.out;
   const fs::path points_dir = make_folders(plan);
   const ordered_json settings = settings_json(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
-  ordered_json manifest = {
-      {"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
-      {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
-      {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
-  io::write_file_atomically((out / "sweep.json").string(), manifest.dump(2) + "\n");
+  ordered_json manifest = write_manifest(plan, settings);
   write_theory_curve(out);
 
-  std::vector<PointKey> keys;
-  for (double mu : plan.frictions)
-    for (double p : plan.pressures)
-      for (double s : plan.seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
+  const std::vector<PointKey> keys = sweep_keys(plan);
   const auto units = work_units(keys, plan);
   auto point_file = [&](std::size_t k) { return points_dir / (keys[k].name() + ".json"); };
   auto packing_file = [&](std::size_t k) { return out / "packings" / (keys[k].name() + ".json"); };
@@ -275,12 +295,7 @@ int run_sweep(const SweepArguments& a) {
     const std::lock_guard<std::mutex> lock(shared);
     write_tables(out, folder_points(points_dir, settings));
     ++done;
-    if (plan.show_progress) {
-      const double elapsed = seconds_since(sweep_start);
-      std::cerr << "  " << key.name() << " done in " << rounded(point["row"]["point_seconds"].get<double>(), 4)
-                << " s; " << done << " of " << pending << " points, " << rounded(elapsed, 4) << " s, about "
-                << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending - done), 3) << " s left\n";
-    }
+    if (plan.show_progress) print_point_done(key, point, done, pending, seconds_since(sweep_start));
   };
   auto work = [&] {
     while (true) {

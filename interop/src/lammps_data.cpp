@@ -203,6 +203,18 @@ void set_velocities(const TextFile& f, std::size_t section, const std::vector<Ve
 
 }  // namespace
 
+namespace {
+
+// The header's box in m: LAMMPS's general triclinic (a, b, c, origin) or restricted one.
+detail::Box header_box(const Header& h, double length) {
+  return h.general
+             ? detail::general_box(length * h.a, length * h.b, length * h.c, length * h.origin)
+             : detail::restricted_box(length * h.xlo, length * h.xhi, length * h.ylo, length * h.yhi, length * h.zlo,
+                                      length * h.zhi, length * h.xy, length * h.xz, length * h.yz);
+}
+
+}  // namespace
+
 ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
   const TextFile f = TextFile::read(path);
   if (f.lines.empty()) f.fail("empty file (a LAMMPS data file starts with a title line)");
@@ -280,13 +292,7 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units) {
     set_velocities(f, velocity_section, velocity, index_of, scale, p);
     out.has_velocities = out.has_angular_velocities = true;
   }
-  const detail::Box box =
-      h.general
-          ? detail::general_box(scale.length * h.a, scale.length * h.b, scale.length * h.c, scale.length * h.origin)
-          : detail::restricted_box(scale.length * h.xlo, scale.length * h.xhi, scale.length * h.ylo,
-                                   scale.length * h.yhi, scale.length * h.zlo, scale.length * h.zhi,
-                                   scale.length * h.xy, scale.length * h.xz, scale.length * h.yz);
-  return detail::finish_import(f, std::move(out), box);
+  return detail::finish_import(f, std::move(out), header_box(h, scale.length));
 }
 
 }  // namespace granmod::interop

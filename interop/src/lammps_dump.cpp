@@ -181,6 +181,31 @@ std::string listed(const std::vector<std::string>& words) {
 
 }  // namespace
 
+namespace {
+
+// Where a dump's positions are: x y z, xu yu zu (unwrapped), or scaled (xs ys zs, xsu ysu zsu).
+struct PositionColumns {
+  int index[3] = {-1, -1, -1};
+  bool scaled = false;
+};
+
+PositionColumns position_columns(const TextFile& f, const std::vector<std::string>& cols, std::size_t header) {
+  PositionColumns found;
+  for (const auto& names : std::vector<std::array<std::string, 3>>{
+           {"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}, {"xsu", "ysu", "zsu"}}) {
+    if (column(cols, names[0]) < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      found.index[k] = column(cols, names[k]);
+      if (found.index[k] < 0) f.fail(header, "column '" + names[0] + "' without '" + names[k] + "'");
+    }
+    found.scaled = names[0][1] == 's';
+    return found;
+  }
+  f.fail(header, "no position columns (x y z, xu yu zu, xs ys zs or xsu ysu zsu)");
+}
+
+}  // namespace
+
 ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, std::optional<long long> timestep) {
   const TextFile f = TextFile::read(path);
   const auto frames = scan_frames(f, "NUMBER OF ATOMS", "ATOMS", "dump custom");
@@ -193,19 +218,9 @@ ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, s
 
   const int id = column(cols, "id");
   if (id < 0) f.fail(header, "no 'id' column (the columns are: " + listed(cols) + ")");
-  int position[3] = {-1, -1, -1};
-  bool scaled = false;
-  for (const auto& names : std::vector<std::array<std::string, 3>>{
-           {"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}, {"xsu", "ysu", "zsu"}}) {
-    if (column(cols, names[0]) < 0) continue;
-    for (int k = 0; k < 3; ++k) {
-      position[k] = column(cols, names[k]);
-      if (position[k] < 0) f.fail(header, "column '" + names[0] + "' without '" + names[k] + "'");
-    }
-    scaled = names[0][1] == 's';
-    break;
-  }
-  if (position[0] < 0) f.fail(header, "no position columns (x y z, xu yu zu, xs ys zs or xsu ysu zsu)");
+  const PositionColumns positions = position_columns(f, cols, header);
+  const int* position = positions.index;
+  const bool scaled = positions.scaled;
   const int radius = column(cols, "radius"), diameter = column(cols, "diameter");
   if (radius < 0 && diameter < 0)
     f.fail(header, "no 'radius' or 'diameter' column (the columns are: " + listed(cols) + ")");

@@ -30,6 +30,22 @@ ContactNumberDistribution distribution(const std::vector<std::size_t>& degree, c
   return result;
 }
 
+// A contact between two distinct particles of the count, with a force that is a number.
+void require_valid_contact(const ContactPair& contact, std::size_t c, std::size_t particle_count) {
+  if (contact.first >= particle_count || contact.second >= particle_count) {
+    throw InvalidArgument("coordination: contact " + std::to_string(c) + " names particle " +
+                          std::to_string(std::max(contact.first, contact.second)) + ", outside [0, " +
+                          std::to_string(particle_count - 1) + "]");
+  }
+  if (contact.first == contact.second) {
+    throw InvalidArgument("coordination: contact " + std::to_string(c) + " joins particle " +
+                          std::to_string(contact.first) + " to itself");
+  }
+  if (std::isnan(contact.normal_force)) {
+    throw InvalidArgument("coordination: contact " + std::to_string(c) + " has a NaN force");
+  }
+}
+
 }  // namespace
 
 CoordinationStats coordination(std::size_t particle_count, std::span<const ContactPair> contacts,
@@ -43,18 +59,7 @@ CoordinationStats coordination(std::size_t particle_count, std::span<const Conta
   std::size_t carrying = 0;
   for (std::size_t c = 0; c < contacts.size(); ++c) {
     const auto& contact = contacts[c];
-    if (contact.first >= particle_count || contact.second >= particle_count) {
-      throw InvalidArgument("coordination: contact " + std::to_string(c) + " names particle " +
-                            std::to_string(std::max(contact.first, contact.second)) + ", outside [0, " +
-                            std::to_string(particle_count - 1) + "]");
-    }
-    if (contact.first == contact.second) {
-      throw InvalidArgument("coordination: contact " + std::to_string(c) + " joins particle " +
-                            std::to_string(contact.first) + " to itself");
-    }
-    if (std::isnan(contact.normal_force)) {
-      throw InvalidArgument("coordination: contact " + std::to_string(c) + " has a NaN force");
-    }
+    require_valid_contact(contact, c, particle_count);
     if (contact.normal_force > options.force_threshold) {
       ++degree[contact.first];
       ++degree[contact.second];

@@ -10,6 +10,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -228,6 +229,14 @@ void print_point_done(const PointKey& key, const ordered_json& point, std::size_
             << rounded(elapsed / static_cast<double>(done) * static_cast<double>(pending - done), 3) << " s left\n";
 }
 
+// `work` on `jobs` threads, this one among them, until each returns.
+void run_on_workers(int jobs, const std::function<void()>& work) {
+  std::vector<std::thread> workers;
+  for (int j = 1; j < jobs; ++j) workers.emplace_back(work);
+  work();
+  for (auto& w : workers) w.join();
+}
+
 // OUT/sweep.json: the grid and the settings every point file must share.
 ordered_json write_manifest(const SweepPlan& plan, const ordered_json& settings) {
   const ordered_json manifest = {
@@ -263,15 +272,13 @@ int run_sweep(const SweepArguments& a) {
   auto finished = [&](std::size_t k) {
     return fs::exists(point_file(k)) && (!plan.load || fs::exists(packing_file(k)));
   };
-  std::size_t reused = 0, pending = 0;
+  std::size_t reused = 0;
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    if (finished(k)) {
-      read_point(point_file(k), settings);
-      ++reused;
-    } else {
-      ++pending;
-    }
+    if (!finished(k)) continue;
+    read_point(point_file(k), settings);  // refuses a point of other settings
+    ++reused;
   }
+  const std::size_t pending = keys.size() - reused;
   // Units are independent and each is deterministic, so J workers give the same point files
   // as one; they share the tables (rebuilt after each point) and the progress lines.
   std::mutex shared;
@@ -324,10 +331,7 @@ int run_sweep(const SweepArguments& a) {
       }
     }
   };
-  std::vector<std::thread> workers;
-  for (int j = 1; j < plan.jobs; ++j) workers.emplace_back(work);
-  work();
-  for (auto& w : workers) w.join();
+  run_on_workers(plan.jobs, work);
   if (failure) std::rethrow_exception(failure);
   return finish_sweep(plan, points_dir, settings, manifest, keys.size(), reused);
 }

@@ -114,6 +114,26 @@ int particle_dofs(const DofMap& map, std::uint32_t particle) {
   return static_cast<std::int64_t>(particle) == map.held ? map.per_particle - 3 : map.per_particle;
 }
 
+// S = diag(K0 + G)^(-1/2), from the contacts' diagonal blocks: it makes the pivots of
+// translations (N/m) and rotations (N m/rad) comparable.
+Eigen::VectorXd diagonal_scale(const Network& network, const DofMap& map) {
+  const int blocks = network.rotations ? 4 : 2;
+  const auto n = static_cast<Eigen::Index>(map.count);
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
+  for (const auto& c : network.contacts)
+    for (int ai = 0; ai < blocks; ++ai) {
+      const int a = network.rotations ? ai : 2 * ai;
+      const Matrix3 k = c.spring_block(a, a) + c.prestress_block(a, a);
+      for (int r = 0; r < 3; ++r) {
+        const std::int64_t row = map.index(a < 2 ? c.i : c.j, 3 * (a % 2) + r);
+        if (row >= 0) diagonal[row] += k(r, r);
+      }
+    }
+  Eigen::VectorXd scale(n);
+  for (Eigen::Index i = 0; i < n; ++i) scale[i] = diagonal[i] > 0 ? 1 / std::sqrt(diagonal[i]) : 1.0;
+  return scale;
+}
+
 // K0 and G in one pass, straight into the scaled S K S and S (K0 + G) S of the MINRES solver.
 // Both share one block pattern: every degree of freedom of a particle has as rows the degrees
 // of freedom of that particle and its contact neighbours, in order; no triplets to sort.
@@ -156,20 +176,7 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
       for (const std::uint32_t q : neighbours[p])
         for (int r = 0; r < particle_dofs(map, q); ++r) inner[position++] = static_cast<int>(map.first[q] + r);
     }
-  // The scale first, from the diagonal of K0 + G (the contacts' diagonal blocks): it makes the
-  // pivots of translations (N/m) and rotations (N m/rad) comparable.
-  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(n);
-  for (const auto& c : network.contacts)
-    for (int ai = 0; ai < blocks; ++ai) {
-      const int a = block_of(ai);
-      const Matrix3 k = c.spring_block(a, a) + c.prestress_block(a, a);
-      for (int r = 0; r < 3; ++r) {
-        const std::int64_t row = map.index(block_particle(c, a), 3 * (a % 2) + r);
-        if (row >= 0) diagonal[row] += k(r, r);
-      }
-    }
-  Eigen::VectorXd scale(n);
-  for (Eigen::Index i = 0; i < n; ++i) scale[i] = diagonal[i] > 0 ? 1 / std::sqrt(diagonal[i]) : 1.0;
+  const Eigen::VectorXd scale = diagonal_scale(network, map);
 
   std::fill(stiffness.valuePtr(), stiffness.valuePtr() + outer.back(), 0.0);
   Eigen::SparseMatrix<double> resisting = stiffness;

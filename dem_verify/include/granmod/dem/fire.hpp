@@ -43,6 +43,40 @@ struct FireResult {
   bool converged;
 };
 
+namespace fire_detail {
+
+// FIRE's power P = F.v and the squared norms of the velocities and the accelerations, in
+// acceleration space (the cell's in its length coordinates L * strain), summed cell first.
+struct Power {
+  double power = 0.0, v_norm = 0.0, a_norm = 0.0, w_norm = 0.0, b_norm = 0.0;
+
+  void add_cell(const Mat3& cell_force, const Mat3& strain_rate, const Mat3& cell_push, double length_squared) {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        power += cell_force.m[a][b] * strain_rate.m[a][b];
+        v_norm += length_squared * strain_rate.m[a][b] * strain_rate.m[a][b];
+        a_norm += length_squared * cell_push.m[a][b] * cell_push.m[a][b];
+      }
+  }
+
+  template <bool with_rotations, class Forces, class Velocities, class Inverse>
+  void add_particles(const Forces& f, const Forces& t, const Velocities& v, const Velocities& w,
+                     const Inverse& inverse_mass, const Inverse& inverse_inertia) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      power += dot(f[i], v[i]);
+      v_norm += norm_squared(v[i]);
+      a_norm += norm_squared(f[i]) * inverse_mass[i] * inverse_mass[i];
+      if constexpr (with_rotations) {
+        power += dot(t[i], w[i]);
+        w_norm += norm_squared(w[i]);
+        b_norm += norm_squared(t[i]) * inverse_inertia[i] * inverse_inertia[i];
+      }
+    }
+  }
+};
+
+}  // namespace fire_detail
+
 /// Runs FIRE until `converged(engine)` (checked every `check_every` steps) or max_steps.
 /// With `cell`, the cell relaxes too (CellControl); the forces are then evaluated once more
 /// at the end, so that the state returned is consistent with its last strain.
@@ -81,27 +115,14 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
     // Power and norms in acceleration space, so grains of any mass mix alike (the cell's in
     // its length coordinates L * strain).
     const auto f = engine.forces(), t = engine.torques();  // views that a step may move
-    double power = 0.0, v_norm = 0.0, a_norm = 0.0, w_norm = 0.0, b_norm = 0.0;
+    fire_detail::Power sums;
     if (cell) {
       const double length_squared = std::cbrt(engine.scene().cell.volume() * engine.scene().cell.volume());
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) {
-          power += cell_force.m[a][b] * strain_rate.m[a][b];
-          v_norm += length_squared * strain_rate.m[a][b] * strain_rate.m[a][b];
-          a_norm += length_squared * cell_push.m[a][b] * cell_push.m[a][b];
-        }
+      sums.add_cell(cell_force, strain_rate, cell_push, length_squared);
     }
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      power += dot(f[i], v[i]);
-      v_norm += norm_squared(v[i]);
-      a_norm += norm_squared(f[i]) * inverse_mass[i] * inverse_mass[i];
-      if constexpr (Model::tangential) {
-        power += dot(t[i], w[i]);
-        w_norm += norm_squared(w[i]);
-        b_norm += norm_squared(t[i]) * inverse_inertia[i] * inverse_inertia[i];
-      }
-    }
-    if (power > 0.0) {
+    sums.add_particles<Model::tangential>(f, t, v, w, inverse_mass, inverse_inertia);
+    const double v_norm = sums.v_norm, a_norm = sums.a_norm, w_norm = sums.w_norm, b_norm = sums.b_norm;
+    if (sums.power > 0.0) {
       const double scale_v = a_norm > 0.0 ? alpha * std::sqrt(v_norm / a_norm) : 0.0;
       const double scale_w = b_norm > 0.0 ? alpha * std::sqrt(w_norm / b_norm) : 0.0;
       for (std::size_t i = 0; i < v.size(); ++i) {

@@ -1,8 +1,9 @@
-# The budgets kept by tests: file lengths and private includes (a script), and every public
-# header compiling alone: one translation unit per header, built file by file (a unity build
-# would hide a missing include), in the plain build only.
+# The budgets kept by tests: file and function lengths and private includes (a script), and
+# every public header compiling alone: one translation unit per header, built file by file (a
+# unity build would hide a missing include), in the test build (-DGRANMOD_WERROR=ON, what the
+# quick start's `test` and CI build) without the sanitizers, so a plain build is not slowed.
 add_test(NAME budgets/files_and_includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_budgets.sh ${PROJECT_SOURCE_DIR})
-if(NOT GRANMOD_SANITIZE)
+if(GRANMOD_WERROR AND NOT GRANMOD_SANITIZE)
   set(alone_sources)
   foreach(room base theory stats dem_verify interop io)
     file(GLOB_RECURSE headers CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/${room}/include

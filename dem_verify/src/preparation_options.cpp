@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "granmod/base/limits.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "granmod/theory/hertz_mindlin.hpp"
@@ -85,7 +86,7 @@ void validate_preparation_options(const PreparationOptions& o) {
     }
   }
   if (!o.start) require_open("phi0", o.initial_solid_fraction, 0.0, 0.45);
-  require_whole("threads", o.threads, 1, 1024);
+  require_whole("threads", o.threads, 1, limits::largest_thread_count);
   require_open("pressure_tolerance", o.tolerances.pressure, 0.0, 1.0);
   require_open("deviatoric_tolerance", o.tolerances.deviatoric, 0.0, 1.0);
   require_open("unbalanced_tolerance", o.tolerances.unbalanced, 0.0, 1.0);

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/limits.hpp"
 #include "granmod/io/read_file.hpp"
 
 namespace granmod::cli {
@@ -93,7 +94,8 @@ std::vector<double> parse_value_list(const std::string& option, const std::strin
 }
 
 int parse_thread_count(const std::string& option, const std::string& text) {
-  const auto threads = static_cast<unsigned>(parse_whole_number(option, text, 1, 1024));
+  const auto threads =
+      static_cast<unsigned>(parse_whole_number(option, text, 1, static_cast<double>(limits::largest_thread_count)));
   const unsigned processors = std::max(1u, std::thread::hardware_concurrency());
   if (threads <= processors) return static_cast<int>(threads);
   std::cerr << "granmod: " << option << " " << threads << " is more than this machine's " << processors

@@ -35,8 +35,8 @@ std::size_t parse_count(const std::string& option, const std::string& text);
 /// A random seed: a whole number in [0, 2^53], or UsageError naming `option`.
 std::size_t parse_seed(const std::string& option, const std::string& text);
 
-/// A thread count in [1, 1024], capped at the machine's processors with a warning on stderr
-/// (more threads than processors only wait for each other; results do not depend on the count).
+/// A thread count in [1, limits::largest_thread_count (1024)], capped at the machine's processors with a warning on
+/// stderr (more threads than processors only wait for each other; results do not depend on the count).
 int parse_thread_count(const std::string& option, const std::string& text);
 
 /// A number in the open interval (low, high); `range_text` is how the error states it.

@@ -135,17 +135,22 @@ double excess_over_log(double x, double log_x) {
   return std::abs(d) < 0.5 ? -boost::math::log1pmx(d, DoublePolicy()) : d - log_x;
 }
 
+// sum over the sample of f/m - 1 - ln(f/m), compensated.
+double summed_excess_over_log(const ForceSample& sample, double m) {
+  const double log_m = std::log(m);
+  CompensatedSum excess;
+  const auto forces = sample.sorted();
+  const auto logs = sample.log_sorted();
+  for (std::size_t i = 0; i < forces.size(); ++i) excess.add(excess_over_log(forces[i] / m, logs[i] - log_m));
+  return excess.value();
+}
+
 ForceLaw fit_gamma(const ForceSample& sample) {
   const double n = static_cast<double>(sample.size());
   // MLE: ln k - psi(k) = s = ln(mean f) - mean(ln f) > 0 (Jensen), theta = mean / k. With
   // m = mean f, s = mean(f/m - 1 - ln(f/m)): a mean of non-negative terms.
   const double mean_f = sample.sum() / n;
-  const double log_mean = std::log(mean_f);
-  CompensatedSum excess;
-  const auto forces = sample.sorted();
-  const auto logs = sample.log_sorted();
-  for (std::size_t i = 0; i < forces.size(); ++i) excess.add(excess_over_log(forces[i] / mean_f, logs[i] - log_mean));
-  const double s = excess.value() / n;
+  const double s = summed_excess_over_log(sample, mean_f) / n;
   if (!(s > 0.0)) throw InvalidArgument("gamma fit: sample has no spread (ln mean - mean ln <= 0)");
   // Minka's (2002) starting value is within 1.5 % of the root for every s.
   const double start = (3 - s + std::sqrt((s - 3) * (s - 3) + 24 * s)) / (12 * s);
@@ -164,16 +169,8 @@ ForceLaw fit_gamma(const ForceSample& sample) {
 // cancellation of terms of size n k ln k at large k.
 double gamma_log_likelihood(const GammaLaw& l, const ForceSample& sample) {
   const double n = static_cast<double>(sample.size());
-  const double law_mean = l.shape * l.scale;
-  const double log_law_mean = std::log(law_mean);
-  CompensatedSum excess;
-  const auto forces = sample.sorted();
-  const auto logs = sample.log_sorted();
-  for (std::size_t i = 0; i < forces.size(); ++i) {
-    excess.add(excess_over_log(forces[i] / law_mean, logs[i] - log_law_mean));
-  }
   return n * (0.5 * std::log(l.shape / (2 * std::numbers::pi)) - stirling_remainder(l.shape)) - sample.sum_log() -
-         l.shape * excess.value();
+         l.shape * summed_excess_over_log(sample, l.shape * l.scale);
 }
 
 ForceLaw fit_weibull(const ForceSample& sample) {

@@ -47,9 +47,10 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
   const double n = static_cast<double>(sample.size());
   // Forces equal to six digits resolve no family's shape: each fits a narrow peak, and the
   // one-parameter exponential, far off, would be "best" for lack of a competitor.
+  const double mean_f = sample.sum() / n;
   CompensatedSum squares;
-  for (double f : sample.sorted()) squares.add((f - sample.sum() / n) * (f - sample.sum() / n));
-  const double relative_spread = std::sqrt(squares.value() / n) / (sample.sum() / n);
+  for (double f : sample.sorted()) squares.add((f - mean_f) * (f - mean_f));
+  const double relative_spread = std::sqrt(squares.value() / n) / mean_f;
   const std::string unresolved = relative_spread < smallest_resolved_spread
                                      ? "the forces' relative spread " + format_number(relative_spread) + " is below " +
                                            format_number(smallest_resolved_spread) + ": no family's shape is resolved"

@@ -179,12 +179,9 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
                     const std::string& format) {
   EngineOptions engine_options;
   engine_options.threads = threads;
+  // scene_from has checked that the engine can start from this state.
   std::optional<Engine<Model>> engine;
-  try {
-    engine.emplace(scene, engine_options);
-  } catch (const BlowUp& error) {
-    throw UsageError(a.file + ": " + error.what() + " (granmod's limit): are the units (--units) and radii right?");
-  }
+  engine.emplace(scene, engine_options);
   const Measurement as_read = measure(*engine);
   const bool balanced = backbone_balanced(as_read, tolerance);
   ordered_json out = source;

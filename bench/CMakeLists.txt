@@ -5,8 +5,7 @@ granmod_warnings(granmod_bench_fit)
 # The readers' libFuzzer harness (bench/fuzz.sh builds it with clang; GRANMOD_FUZZ instruments
 # every library for it).
 if(GRANMOD_FUZZ)
-  add_executable(granmod_fuzz_readers fuzz/fuzz_readers.cpp ${PROJECT_SOURCE_DIR}/tools/granmod/column_file.cpp)
-  target_link_libraries(granmod_fuzz_readers PRIVATE granmod::dem granmod::interop granmod_cli_common)
-  target_include_directories(granmod_fuzz_readers PRIVATE ${PROJECT_SOURCE_DIR}/tools/granmod)
+  add_executable(granmod_fuzz_readers fuzz/fuzz_readers.cpp)
+  target_link_libraries(granmod_fuzz_readers PRIVATE granmod::dem granmod::interop)
   target_link_options(granmod_fuzz_readers PRIVATE -fsanitize=fuzzer)
 endif()

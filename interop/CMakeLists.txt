@@ -7,6 +7,7 @@ granmod_library(granmod_interop interop
   src/lammps_data.cpp
   src/lammps_dump.cpp
   src/text_table.cpp
+  src/force_column.cpp
   src/import.cpp
   src/vtk.cpp)
 target_link_libraries(granmod_interop PUBLIC granmod::dem granmod::io)

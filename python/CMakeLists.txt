@@ -4,7 +4,7 @@ pybind11_add_module(granmod_python NO_EXTRAS granmod_module.cpp theory_bindings.
   interop_bindings.cpp)  # no LTO: a long serial link for nothing measurable
 set_target_properties(granmod_python PROPERTIES OUTPUT_NAME granmod
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod_cli_common)
+target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod::workflows)
 target_compile_definitions(granmod_python PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_warnings(granmod_python)
 granmod_front_end(granmod_python)

@@ -11,7 +11,7 @@
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/probe.hpp"
-#include "probe_reports.hpp"
+#include "granmod/workflows/probe_reports.hpp"
 
 #include "module_support.hpp"
 
@@ -38,7 +38,7 @@ py::object linear_response(const py::object& packing, const std::string& solver,
     py::gil_scoped_release release;
     r = with_name(input.name(), [&] { return dem::linear_response(input.scene, options); });
   }
-  nlohmann::ordered_json document = cli::linear_response_json(r);
+  nlohmann::ordered_json document = workflows::linear_response_json(r);
   document["rotations"] = options.rotations;
   document["parameters"] = {{"file", input.file()}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
@@ -79,11 +79,11 @@ py::object probe(const py::object& packing, const std::string& mode, const std::
     py::gil_scoped_release release;
     if (mode == "tensor") {
       const auto t = with_name(input.name(), [&] { return dem::run_tensor_probe(input.scene, options); });
-      document = cli::tensor_probe_json(t);
+      document = workflows::tensor_probe_json(t);
       document["mode"] = "tensor";
     } else {
       const auto result = with_name(input.name(), [&] { return dem::run_probe(input.scene, options); });
-      document = cli::probe_json(result);
+      document = workflows::probe_json(result);
       friction = result.friction_model;
     }
   }
@@ -121,7 +121,7 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
     py::gil_scoped_release release;
     result = with_name(input.name(), [&] { return dem::run_ladder(input.scene, options); });
   }
-  nlohmann::ordered_json document = cli::ladder_json(result, input.scene.particles.size());
+  nlohmann::ordered_json document = workflows::ladder_json(result, input.scene.particles.size());
   document["parameters"] = {{"file", input.file()},
                             {"tolerance", options.probe.unbalanced_tolerance},
                             {"threads", options.probe.threads},

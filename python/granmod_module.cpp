@@ -1,6 +1,6 @@
 // `import granmod`: the theory, the force fits and the packing analyses from Python, numpy in
 // and out. The module binds the libraries; the documents it returns are the same JSON the
-// command line prints (tools/granmod/*_reports), turned into Python objects.
+// command line prints (granmod::workflows, workflows/README.md), turned into Python objects.
 #include <pybind11/pybind11.h>
 
 #include "module_support.hpp"

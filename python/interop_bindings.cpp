@@ -11,8 +11,8 @@
 #include "granmod/interop/detect.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
+#include "granmod/workflows/make_packing.hpp"
 #include "module_support.hpp"
-#include "pack_run.hpp"
 
 namespace granmod::python {
 namespace {
@@ -55,7 +55,7 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
           interop::read_lammps_contacts(contacts_path, contact_columns, units, timestep ? timestep : imported.timestep);
       const auto report = interop::set_springs(packing->data.scene, contacts);
       provenance["contacts"] = {{"file", contacts_path}, {"has_forces", contacts.has_forces}};
-      provenance["contacts"].update(cli::spring_report_json(report));
+      provenance["contacts"].update(workflows::spring_report_json(report));
     }
     packing->data.provenance_json = provenance.dump();
     return packing;

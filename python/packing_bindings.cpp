@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
-#include "atomic_file.hpp"
-#include "cli_support.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/measure.hpp"
+#include "granmod/io/writable.hpp"
 
 #include "module_support.hpp"
 
@@ -254,8 +254,8 @@ py::dict contacts_of(const Packing& packing) {
 void write_packing(const Packing& packing, const py::object& path) {
   const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
   try {
-    cli::require_writable_file("path", file);
-  } catch (const cli::UsageError& error) {
+    io::require_writable_file("path", file);
+  } catch (const granmod::InputError& error) {
     throw py::value_error(error.what());
   }
   const dem::Scene scene = validated_copy(packing);

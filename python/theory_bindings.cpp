@@ -11,20 +11,20 @@
 #include <string>
 #include <vector>
 
-#include "atomic_file.hpp"
-#include "cli_support.hpp"
-#include "fit_reports.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/base/limits.hpp"
 #include "granmod/dem/prepare.hpp"
+#include "granmod/io/writable.hpp"
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/force_sample.hpp"
 #include "granmod/theory/fluctuation.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
+#include "granmod/workflows/force_fit_report.hpp"
+#include "granmod/workflows/make_packing.hpp"
+#include "granmod/workflows/prediction_columns.hpp"
+#include "granmod/workflows/refit_file.hpp"
 #include "module_support.hpp"
-#include "pack_run.hpp"
-#include "prediction_columns.hpp"
-#include "refit_file.hpp"
 
 namespace granmod::python {
 
@@ -45,8 +45,8 @@ std::optional<theory::RefitTheory> read_brackets(const py::object& brackets) {
   if (brackets.is_none()) return std::nullopt;
   try {
     require_existing_path("brackets", py::str(brackets));
-    return cli::read_refit_file("brackets", py::str(brackets));
-  } catch (const cli::UsageError& error) {
+    return workflows::read_refit_file("brackets", py::str(brackets));
+  } catch (const granmod::InputError& error) {
     throw py::value_error(error.what());
   }
 }
@@ -88,8 +88,8 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
 
   const std::optional<theory::RefitTheory> refit = read_brackets(brackets);
-  std::vector<std::string> columns(cli::prediction_columns.begin(), cli::prediction_columns.end());
-  if (refit) columns.insert(columns.end(), cli::refit_columns.begin(), cli::refit_columns.end());
+  std::vector<std::string> columns(workflows::prediction_columns.begin(), workflows::prediction_columns.end());
+  if (refit) columns.insert(columns.end(), workflows::refit_columns.begin(), workflows::refit_columns.end());
   const std::size_t column_count = columns.size();
   std::vector<py::array_t<double>> out;
   for (std::size_t c = 0; c < column_count; ++c) out.emplace_back(shape);
@@ -113,10 +113,10 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     });
     request.pressure = checked_pressure(pressures[i], shear_modulus);
     theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
-    const auto values = cli::prediction_values(zi, phis[i], pressures[i], p);
+    const auto values = workflows::prediction_values(zi, phis[i], pressures[i], p);
     for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];
     if (refit) {
-      const cli::RefitRow row = cli::refit_row(*refit, zi, pressures[i], p, extrapolate);
+      const workflows::RefitRow row = workflows::refit_row(*refit, zi, pressures[i], p, extrapolate);
       if (row.refused) {
         throw py::value_error("brackets: " + *row.refused +
                               (row.extrapolation_would_help ? "; pass extrapolate=True to use it there" : ""));
@@ -161,12 +161,12 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
     throw py::value_error("forces: " + std::to_string(sample->size()) +
                           " positive force(s), all equal; fitting needs at least two different forces");
   }
-  cli::ForceFitReport report;
+  workflows::ForceFitReport report;
   {
     py::gil_scoped_release release;
-    report = cli::fit_force_sample(*sample, values, families, options, tail_min);
+    report = workflows::fit_force_sample(*sample, values, families, options, tail_min);
   }
-  nlohmann::ordered_json document = cli::force_fit_json(*sample, report);
+  nlohmann::ordered_json document = workflows::force_fit_json(*sample, report);
   document["parameters"] = {{"models", models}, {"tail_min", tail_min},      {"bootstrap", bootstrap},
                             {"seed", seed},     {"ci_level", options.level}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
@@ -196,8 +196,8 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
     throw py::value_error(error.what());
   }
   try {
-    cli::require_writable_file("out", out);
-  } catch (const cli::UsageError& error) {
+    io::require_writable_file("out", out);
+  } catch (const granmod::InputError& error) {
     throw py::value_error(error.what());
   }
   std::function<void(const dem::PreparationProgress&)> report;
@@ -214,7 +214,7 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
   nlohmann::ordered_json summary;
   {
     py::gil_scoped_release release;
-    summary = with_name("pack", [&] { return cli::make_packing(options, out, report); });
+    summary = workflows::to_json(with_name("pack", [&] { return workflows::make_packing(options, out, report); }));
   }
   return to_python(summary);
 }

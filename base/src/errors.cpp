@@ -34,4 +34,12 @@ void require_in_open_interval(const std::string& name, double value, double low,
   }
 }
 
+void as_input_error(const std::function<void()>& action, const std::string& prefix) {
+  try {
+    action();
+  } catch (const InvalidArgument& error) {
+    throw InputError(prefix + error.what());
+  }
+}
+
 }  // namespace granmod

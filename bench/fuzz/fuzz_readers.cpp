@@ -13,10 +13,9 @@
 #include <fstream>
 #include <string>
 
-#include "cli_support.hpp"
-#include "column_file.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/interop/force_column.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
 
@@ -34,7 +33,7 @@ void read_with(std::uint8_t reader, const std::string& path) {
       dem::read_packing(path);
       break;
     case 1:
-      cli::read_force_column(path, "");
+      interop::read_force_column(path, "");
       break;
     case 2:
       interop::read_lammps_data(path);
@@ -65,7 +64,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     read_with(data[0], path);
   } catch (const granmod::InvalidArgument&) {
-  } catch (const granmod::cli::UsageError&) {
+  } catch (const granmod::InputError&) {
   } catch (const std::exception& error) {
     std::fprintf(stderr, "fuzz_readers: reader %d let through: %s\n", data[0] % 6, error.what());
     std::abort();

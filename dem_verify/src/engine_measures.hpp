@@ -1,7 +1,7 @@
 #pragma once
-// Part of Engine<Model>'s implementation (engine_impl.hpp, which includes it at its end):
+// Part of Engine<Model>'s implementation (engine_impl.hpp gathers the parts over engine_core.hpp):
 // the measures of a state (stress, balance, energies, contacts, time step).
-#include "engine_impl.hpp"
+#include "engine_core.hpp"
 
 namespace granmod::dem {
 

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "folder_of.hpp"
+
 namespace granmod::io {
 namespace {
 
@@ -27,18 +29,13 @@ void sync_path(const std::string& path, int flags) {
   ::close(fd);
 }
 
-std::string folder_of(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  return parent.empty() ? std::string(".") : parent.string();
-}
-
 // The temporary name write_file_atomically uses for `path` in this process.
 std::string temporary_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
 
 // Temporaries of `path` that a killed writer left behind (`path.tmp.<pid>` of a process that no
 // longer runs): never a result, so the next writer of `path` removes them.
 void remove_orphaned_temporaries(const std::string& path) {
-  remove_left_by_gone_writers(folder_of(path), std::filesystem::path(path).filename().string() + ".tmp.");
+  remove_left_by_gone_writers(detail::folder_of(path), std::filesystem::path(path).filename().string() + ".tmp.");
 }
 
 }  // namespace
@@ -60,7 +57,7 @@ void publish_file(const std::string& temporary, const std::string& path) {
   sync_path(temporary, O_RDONLY);
   if (std::rename(temporary.c_str(), path.c_str()) != 0) fail("cannot rename " + temporary + " to", path);
   // The rename is durable only once the folder's entry is.
-  sync_path(folder_of(path), O_RDONLY | O_DIRECTORY);
+  sync_path(detail::folder_of(path), O_RDONLY | O_DIRECTORY);
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {

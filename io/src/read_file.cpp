@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "granmod/base/errors.hpp"
+
 namespace granmod::io {
 
 namespace {
@@ -62,6 +64,14 @@ std::string read_text_head(const std::string& path, std::size_t bytes) {
   std::string head = read_checked(path, bytes, largest_input_bytes, true);
   if (head.size() > bytes) head.resize(bytes);
   return head;
+}
+
+std::string read_input_file(const std::string& path, const std::string& prefix) {
+  try {
+    return read_text_file(path);
+  } catch (const std::runtime_error& error) {
+    throw InputError(prefix + error.what());
+  }
 }
 
 }  // namespace granmod::io

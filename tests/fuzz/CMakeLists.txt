@@ -1,8 +1,7 @@
 # The readers' fuzz harness in every build, driven by seeded mutations for a bounded time (under
 # AddressSanitizer + UBSan in the sanitize build); bench/fuzz.sh runs it with libFuzzer.
-add_executable(mutate_readers mutate_readers.cpp ${PROJECT_SOURCE_DIR}/bench/fuzz/fuzz_readers.cpp
-  ${PROJECT_SOURCE_DIR}/tools/granmod/column_file.cpp)
-target_link_libraries(mutate_readers PRIVATE granmod::dem granmod::interop granmod_cli_common)
+add_executable(mutate_readers mutate_readers.cpp ${PROJECT_SOURCE_DIR}/bench/fuzz/fuzz_readers.cpp)
+target_link_libraries(mutate_readers PRIVATE granmod::dem granmod::interop)
 granmod_warnings(mutate_readers)
 granmod_front_end(mutate_readers)
 add_test(NAME fuzz/readers_mutated

@@ -9,17 +9,9 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/base/limits.hpp"
-#include "granmod/io/read_file.hpp"
 
 namespace granmod::cli {
 
-std::string read_input_file(const std::string& path, const std::string& prefix) {
-  try {
-    return io::read_text_file(path);
-  } catch (const std::runtime_error& error) {
-    throw UsageError(prefix + error.what());
-  }
-}
 namespace {
 
 bool parse_plain_number(const std::string& text, double& value) {
@@ -140,14 +132,6 @@ std::string parse_choice(const std::string& option, const std::string& text, con
 
 void with_option(const std::string& option, const std::function<void()>& action) {
   as_usage_error(action, option + ": ");
-}
-
-void as_usage_error(const std::function<void()>& action, const std::string& prefix) {
-  try {
-    action();
-  } catch (const granmod::InvalidArgument& error) {
-    throw UsageError(prefix + error.what());
-  }
 }
 
 std::string exact(double value) { return granmod::format_number(value); }

@@ -8,13 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "granmod/base/errors.hpp"
+#include "granmod/io/read_file.hpp"
+
 namespace granmod::cli {
 
-/// Bad command-line input: main prints "granmod <command>: <what>" and exits with status 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// Bad command-line input (granmod::InputError, which the libraries below raise too): main
+/// prints "granmod <command>: <what>" and exits with status 2.
+using UsageError = granmod::InputError;
 
 /// A finite number: decimal or scientific ("1e5", "0.64") or a fraction "A/B" ("22/3").
 /// Throws UsageError naming `option` for anything else (words, NaN, inf, trailing junk).
@@ -46,15 +47,16 @@ double parse_in_open_interval(const std::string& option, const std::string& text
 /// One of `choices`, or UsageError listing them.
 std::string parse_choice(const std::string& option, const std::string& text, const std::vector<std::string>& choices);
 
-/// The whole text file `path` (io::read_text_file: bounded, no folders, no binary), or a
-/// UsageError "PREFIXPATH: why".
-std::string read_input_file(const std::string& path, const std::string& prefix = "");
+/// The whole text file `path`, or a UsageError "PREFIXPATH: why" (io::read_input_file).
+using io::read_input_file;
 
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
 void with_option(const std::string& option, const std::function<void()>& action);
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError with `prefix` and
 /// its message (no prefix for errors that already name their input, such as a packing file's path).
-void as_usage_error(const std::function<void()>& action, const std::string& prefix = "");
+inline void as_usage_error(const std::function<void()>& action, const std::string& prefix = "") {
+  as_input_error(action, prefix);
+}
 
 /// Shortest text that reads back to the same double (for CSV and JSON-like exactness).
 std::string exact(double value);

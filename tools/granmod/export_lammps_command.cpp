@@ -7,7 +7,6 @@
 #include <optional>
 #include <sstream>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
@@ -16,6 +15,7 @@
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/file_set.hpp"
+#include "granmod/io/writable.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -269,7 +269,7 @@ int run_export(const ExportArguments& a) {
     dt = parse_number("--dt", a.dt);
     if (!(dt > 0)) throw UsageError("--dt: must be > 0 s, got '" + a.dt + "'");
   }
-  require_writable_folder("--out", a.out_dir);
+  io::require_writable_folder("--out", a.out_dir);
   if (probe) {
     const ProbeMode mode = probe->mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
     if (probe->strain == 0) {

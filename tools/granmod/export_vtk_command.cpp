@@ -3,12 +3,12 @@
 #include <iostream>
 #include <memory>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/interop/vtk.hpp"
+#include "granmod/io/writable.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -24,7 +24,7 @@ int run_export_vtk(const ExportVtkArguments& a) {
   as_usage_error([&] { data = dem::read_packing(a.file); });  // its errors name the file
   const std::string name = a.name.empty() ? std::filesystem::path(a.file).stem().string() : a.name;
   if (name.find('/') != std::string::npos || name.empty()) throw UsageError("--name: a file stem, without '/'");
-  require_writable_folder("--out", a.out_dir);
+  io::require_writable_folder("--out", a.out_dir);
   dem::MeasuredScene state;
   as_usage_error([&] { state = dem::measure_scene(data.scene); }, a.file + ": ");
   std::vector<std::string> files;

@@ -8,17 +8,17 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
-#include "column_file.hpp"
 #include "commands.hpp"
-#include "fit_reports.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/base/limits.hpp"
+#include "granmod/interop/force_column.hpp"
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/writable.hpp"
 #include "granmod/stats/goodness.hpp"
 #include "granmod/stats/histogram.hpp"
 #include "granmod/theory/force_average.hpp"
+#include "granmod/workflows/force_fit_report.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -114,9 +114,9 @@ int run_fit_forces(const FitForcesArguments& arguments) {
                                           static_cast<double>(limits::largest_bootstrap_replicas));
   bootstrap.seed = parse_seed("--seed", arguments.seed);
   const std::size_t bins = parse_whole_number("--bins", arguments.bins, 1, 1e6);
-  if (!arguments.histogram_path.empty()) require_writable_file("--histogram", arguments.histogram_path);
+  if (!arguments.histogram_path.empty()) io::require_writable_file("--histogram", arguments.histogram_path);
 
-  const ColumnData data = read_force_column(arguments.file, arguments.column);
+  const interop::ColumnData data = interop::read_force_column(arguments.file, arguments.column);
   std::unique_ptr<ForceSample> sample;
   with_option(arguments.file, [&] { sample = std::make_unique<ForceSample>(data.values); });
   if (sample->size() < 2 || sample->degenerate()) {
@@ -131,7 +131,8 @@ int run_fit_forces(const FitForcesArguments& arguments) {
       }
     };
   }
-  const ForceFitReport report = fit_force_sample(*sample, data.values, families, bootstrap, tail_min);
+  const workflows::ForceFitReport report =
+      workflows::fit_force_sample(*sample, data.values, families, bootstrap, tail_min);
   const std::vector<ModelFit>& fits = report.fits;
   const std::optional<std::size_t> best = report.best;
   const std::vector<std::string>& warnings = report.warnings;
@@ -140,7 +141,7 @@ int run_fit_forces(const FitForcesArguments& arguments) {
 
   if (format == "json") {
     ordered_json out = {{"file", arguments.file}, {"file_format", data.file_format}, {"column", data.column}};
-    out.update(force_fit_json(*sample, report));
+    out.update(workflows::force_fit_json(*sample, report));
     out["parameters"] = {{"models", arguments.models},
                          {"tail_min", tail_min},
                          {"bootstrap", bootstrap.replicas},

@@ -6,13 +6,13 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/writable.hpp"
 #include "granmod/stats/theory_fit.hpp"
-#include "refit_file.hpp"
+#include "granmod/workflows/refit_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -207,7 +207,7 @@ ordered_json fit_theory_json(const SweepData& data, const std::vector<Calibratio
                              const FitOutcome& outcome, bool constrained, const stats::TheoryFitOptions& options,
                              const std::string& folder) {
   const stats::TheoryFit& fit = outcome.fit;
-  ordered_json document = refit_json(fit.theory);
+  ordered_json document = workflows::refit_json(fit.theory);
   document["constrained"] = constrained;
   document["normalisation"] =
       "phi (1 - x0) <K_N> / (pi d), <K_N> with exponential forces (the sweep's modulus_scale); Z = Z*";
@@ -296,7 +296,7 @@ void print_fit_theory(const SweepData& data, const std::vector<CalibrationPoint>
             << "95 % bootstrap intervals (" << fit.bulk_intervals.replicas << " of " << options.bootstrap_replicas
             << " replicas fitted, seed " << options.seed << ")\n";
   Table coefficients({"modulus", "term", "value", "low", "high"});
-  const auto terms = refit_term_names(form);
+  const auto terms = workflows::refit_term_names(form);
   for (const auto& [name, c, intervals] : {std::tuple{"bulk", &fit.theory.bulk, &fit.bulk_intervals},
                                            std::tuple{"shear", &fit.theory.shear, &fit.shear_intervals}}) {
     for (std::size_t k = 0; k < c->size(); ++k) {
@@ -316,7 +316,7 @@ int run_fit_theory(const FitTheoryArguments& a) {
   options.bootstrap_replicas = static_cast<int>(parse_whole_number("--bootstrap", a.bootstrap, 0, 1e6));
   options.seed = parse_seed("--seed", a.seed);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
-  if (!a.out.empty()) require_writable_file("--out", a.out);
+  if (!a.out.empty()) io::require_writable_file("--out", a.out);
   const SweepData data = read_sweep(a.folder);
   std::vector<CalibrationPoint> points;
   for (const auto& p : data.points) points.push_back(p.calibration);

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
@@ -22,7 +21,8 @@
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
-#include "pack_run.hpp"
+#include "granmod/io/writable.hpp"
+#include "granmod/workflows/make_packing.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -186,7 +186,7 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
   const bool balanced = backbone_balanced(as_read, tolerance);
   ordered_json out = source;
   out["contact_law"] = Model::name;
-  out["as_read"] = measurement_json(as_read);
+  out["as_read"] = workflows::measurement_json(as_read);
   out["as_read"]["balanced"] = balanced;
   const bool relax = a.relax || pressure.has_value();
   std::optional<Measurement> relaxed;
@@ -212,7 +212,7 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
                          {"largest_displacement", m.largest},
                          {"rms_displacement", m.rms},
                          {"volume_ratio", after.cell.volume() / scene.cell.volume()}};
-    out["relaxed"] = measurement_json(*relaxed);
+    out["relaxed"] = workflows::measurement_json(*relaxed);
   }
   try {
     write_packing(a.out, measured(*engine), ordered_json{{"command", "import"}, {"result", out}}.dump());
@@ -272,7 +272,7 @@ ordered_json add_contact_springs(const ImportArguments& a, Scene& scene, const U
   ordered_json used = ordered_json::array();
   for (const auto& c : contacts.columns) used.push_back(c);
   ordered_json described = {{"file", a.contacts}, {"columns", used}, {"has_forces", contacts.has_forces}};
-  described.update(spring_report_json(report));
+  described.update(workflows::spring_report_json(report));
   return described;
 }
 
@@ -314,7 +314,7 @@ int run_import(const ImportArguments& a) {
     if (a.relax) throw UsageError("--relax: not with --p0, which relaxes the state under that pressure");
   }
   if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
-  require_writable_file("--out", a.out);
+  io::require_writable_file("--out", a.out);
 
   std::string file_format = from;
   if (from == "auto") as_usage_error([&] { file_format = detect_format(a.file); });

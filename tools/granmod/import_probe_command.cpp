@@ -18,7 +18,7 @@
 #include "granmod/interop/lammps.hpp"
 #include "granmod/io/file_set.hpp"
 #include "granmod/stats/irreversibility.hpp"
-#include "pack_run.hpp"
+#include "granmod/workflows/make_packing.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -193,7 +193,7 @@ int run_import_probe(const ImportProbeArguments& a) {
        {{"R", r.measurement.unbalanced_force_ratio},
         {"F", f.measurement.unbalanced_force_ratio},
         {"B", b.measurement.unbalanced_force_ratio}}},
-      {"R", measurement_json(r.measurement)}};
+      {"R", workflows::measurement_json(r.measurement)}};
   std::optional<ProbeResult> own;
   if (a.compare) {
     // granmod's own probe of the same R (LAMMPS's relaxed state, springs included), same strain.

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     }
     std::cerr << command_name << ": " << error.what() << " (see --help)\n";
     return 2;
-  } catch (const granmod::cli::UsageError& error) {
+  } catch (const granmod::InputError& error) {
     std::cerr << command_name << ": " << error.what() << '\n';
     return 2;
   } catch (const granmod::InvalidArgument& error) {

@@ -12,7 +12,6 @@
 #include <optional>
 #include <sstream>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
@@ -22,8 +21,9 @@
 #include "granmod/dem/relax.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/read_file.hpp"
-#include "pack_run.hpp"
-#include "preparation_cli.hpp"
+#include "granmod/io/writable.hpp"
+#include "granmod/workflows/make_packing.hpp"
+#include "granmod/workflows/preparation_flags.hpp"
 #include "preparation_progress.hpp"
 
 namespace granmod::cli {
@@ -81,7 +81,7 @@ PreparationCheckpoints pack_checkpoints(const PackArguments& a, const Preparatio
   }
   const std::string checkpoint_path = a.out + ".checkpoint";
   if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
-    require_writable_file("--out (its checkpoint)", checkpoint_path);
+    io::require_writable_file("--out (its checkpoint)", checkpoint_path);
     checkpoints.save = [checkpoint_path](const std::string& state) {
       io::write_file_atomically(checkpoint_path, state);
     };
@@ -114,24 +114,21 @@ PreparationCheckpoints pack_checkpoints(const PackArguments& a, const Preparatio
 }
 
 // pack's summary as a table (--format table).
-void print_pack_table(const ordered_json& summary, const PackArguments& a, const PreparationOptions& options) {
-  const bool converged = summary["converged"].get<bool>();
-  auto number = [&](const char* key) { return summary[key].get<double>(); };
-  std::cout << "packing written to " << a.out << (converged ? "" : " (NOT converged)") << "\n"
+void print_pack_table(const PreparationResult& result, const PackArguments& a, const PreparationOptions& options) {
+  const Measurement& m = result.measurement;
+  std::cout << "packing written to " << a.out << (result.converged ? "" : " (NOT converged)") << "\n"
             << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
             << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
-            << summary["contact_law"].get<std::string>() << "\n"
-            << "  p = " << rounded(number("pressure"), 7) << " Pa (target " << exact(options.pressure)
-            << "), q/p = " << rounded(number("deviatoric_over_p"), 3) << ", unbalanced force ratio "
-            << rounded(number("unbalanced_force_ratio"), 3) << " (torque "
-            << rounded(number("unbalanced_torque_ratio"), 3) << ")\n"
-            << "  phi = " << rounded(number("phi"), 6) << ", Z = " << rounded(number("Z"), 5)
-            << ", Z* = " << rounded(number("Z_star"), 5) << ", rattlers " << rounded(number("rattler_fraction"), 4)
-            << "\n  " << summary["steps"].get<std::uint64_t>() << " steps, "
-            << summary["force_evaluations"].get<std::uint64_t>() << " force evaluations, "
-            << rounded(number("wall_seconds"), 4) << " s, " << summary["outer_iterations"].get<int>()
-            << " servo iterations (stress-controlled: stretches of up to " << options.stress_controlled_stretch
-            << " steps)\n";
+            << result.contact_law << "\n"
+            << "  p = " << rounded(m.pressure, 7) << " Pa (target " << exact(options.pressure)
+            << "), q/p = " << rounded(m.deviatoric_over_p, 3) << ", unbalanced force ratio "
+            << rounded(m.unbalanced_force_ratio, 3) << " (torque " << rounded(m.unbalanced_torque_ratio, 3) << ")\n"
+            << "  phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
+            << ", Z* = " << rounded(m.coordination.z_star, 5) << ", rattlers "
+            << rounded(m.coordination.rattler_fraction, 4) << "\n  " << result.steps << " steps, "
+            << result.force_evaluations << " force evaluations, " << rounded(result.wall_seconds, 4) << " s, "
+            << result.outer_iterations << " servo iterations (stress-controlled: stretches of up to "
+            << options.stress_controlled_stretch << " steps)\n";
 }
 
 int run_pack(const PackArguments& a) {
@@ -150,14 +147,14 @@ int run_pack(const PackArguments& a) {
   options.max_steps = parse_count("--max-steps", a.max_steps);
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
-  require_writable_file("--out", a.out);
+  io::require_writable_file("--out", a.out);
   if (!a.from.empty()) {
     if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
     as_usage_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
     options.particles = options.start->particles.size();
     options.start_source = a.from;
   }
-  validate_preparation(options);
+  workflows::validate_preparation(options);
   bool checkpoint_is_ours = false;
   const PreparationCheckpoints checkpoints = pack_checkpoints(a, options, checkpoint_is_ours);
   const std::string checkpoint_path = a.out + ".checkpoint";
@@ -165,22 +162,21 @@ int run_pack(const PackArguments& a) {
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   const auto progress = preparation_progress(show_progress);
 
-  ordered_json summary;
+  workflows::MadePacking made;
   try {
-    summary = make_packing(options, a.out, progress, checkpoints);
+    made = workflows::make_packing(options, a.out, progress, checkpoints);
   } catch (...) {
     if (show_progress) std::cerr << '\n';
     throw;
   }
   if (show_progress) std::cerr << '\n';
   if (checkpoint_is_ours) std::remove(checkpoint_path.c_str());  // the run ended: nothing left to resume
-  const bool converged = summary["converged"].get<bool>();
   if (format == "json") {
-    std::cout << summary.dump(2) << '\n';
+    std::cout << workflows::to_json(made).dump(2) << '\n';
   } else {
-    print_pack_table(summary, a, options);
+    print_pack_table(made.result, a, options);
   }
-  if (!converged) {
+  if (!made.result.converged) {
     std::cerr << "granmod pack: did not reach the tolerances within --max-steps or " << options.max_servo_iterations
               << " servo iterations (each kind); the state reached is in " << a.out << '\n';
     return 1;
@@ -251,7 +247,7 @@ int advance(const PackingData& data, const AdvanceArguments& a, std::size_t step
   const double seconds = seconds_since(start);
   const Measurement m = measure(engine);
   const double rate = static_cast<double>(steps) * static_cast<double>(engine.particles().size()) / seconds;
-  ordered_json out = measurement_json(m);
+  ordered_json out = workflows::measurement_json(m);
   out["steps"] = steps;
   out["dt"] = dt;
   out["threads"] = threads;
@@ -279,7 +275,7 @@ int run_advance(const AdvanceArguments& a) {
   const int threads = parse_thread_count("--threads", a.threads);
   parse_choice("--format", a.format, {"table", "json"});
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
-  if (!a.out.empty()) require_writable_file("--out", a.out);
+  if (!a.out.empty()) io::require_writable_file("--out", a.out);
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
   // "file": the law the scene's own friction implies.
@@ -313,7 +309,7 @@ Command pack_command() {
       .show_default();
   command
       .option("--p0", a->pressure,
-              "Target pressure in Pa, in " + pressure_range() +
+              "Target pressure in Pa, in " + workflows::pressure_range() +
                   ": above, Hertz overlaps near the\n"
                   "blow-up limit. Tested from 10 Pa up to it")
       .show_default();

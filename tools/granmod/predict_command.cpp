@@ -9,8 +9,8 @@
 #include "granmod/base/limits.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
-#include "prediction_columns.hpp"
-#include "refit_file.hpp"
+#include "granmod/workflows/prediction_columns.hpp"
+#include "granmod/workflows/refit_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -37,7 +37,8 @@ struct PredictPoint {
   double coordination;
   double pressure;
   Prediction prediction;
-  std::optional<std::array<double, refit_columns.size()>> refit;  // with --brackets, in refit_columns' order
+  std::optional<std::array<double, workflows::refit_columns.size()>>
+      refit;  // with --brackets, in workflows::refit_columns' order
 };
 
 ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear", moduli.shear}}; }
@@ -87,14 +88,14 @@ std::string joined(const std::vector<std::string>& lines) {
 
 // The columns of `--format csv`, the same names as the Python module's predict().
 void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool refit) {
-  std::vector<std::string> columns(prediction_columns.begin(), prediction_columns.end());
-  if (refit) columns.insert(columns.end(), refit_columns.begin(), refit_columns.end());
+  std::vector<std::string> columns(workflows::prediction_columns.begin(), workflows::prediction_columns.end());
+  if (refit) columns.insert(columns.end(), workflows::refit_columns.begin(), workflows::refit_columns.end());
   columns.push_back("warnings");
   Table table(columns);
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
     std::vector<std::string> row;
-    for (double v : prediction_values(point.coordination, phi, point.pressure, p)) row.push_back(exact(v));
+    for (double v : workflows::prediction_values(point.coordination, phi, point.pressure, p)) row.push_back(exact(v));
     if (refit) {
       for (double v : *point.refit) row.push_back(exact(v));
     }
@@ -107,9 +108,10 @@ void write_predict_csv(const std::vector<PredictPoint>& points, double phi, bool
 // With --brackets: the refit moduli of every point, refused outside the refit's data (Z*, p0,
 // K_T/K_N) unless --extrapolate, which turns each reason into a warning of its row.
 void add_refit(std::vector<PredictPoint>& points, const PredictArguments& arguments) {
-  const RefitTheory refit = read_refit_file("--brackets", arguments.brackets);
+  const RefitTheory refit = workflows::read_refit_file("--brackets", arguments.brackets);
   for (auto& point : points) {
-    const RefitRow row = refit_row(refit, point.coordination, point.pressure, point.prediction, arguments.extrapolate);
+    const workflows::RefitRow row =
+        workflows::refit_row(refit, point.coordination, point.pressure, point.prediction, arguments.extrapolate);
     if (row.refused) {
       throw UsageError("--brackets: " + arguments.brackets + ": " + *row.refused +
                        (row.extrapolation_would_help ? "; pass --extrapolate to use it there" : ""));

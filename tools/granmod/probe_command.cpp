@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
@@ -18,8 +17,9 @@
 #include "granmod/dem/probe.hpp"
 #include "granmod/interop/vtk.hpp"
 #include "granmod/io/file_set.hpp"
-#include "probe_reports.hpp"
-#include "refit_file.hpp"
+#include "granmod/io/writable.hpp"
+#include "granmod/workflows/probe_reports.hpp"
+#include "granmod/workflows/refit_file.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -92,7 +92,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   LinearResponse r;
   with_option(a.file, [&] { r = linear_response(data.scene, options); });
   const double seconds = seconds_since(start);
-  ordered_json out = linear_response_json(r);
+  ordered_json out = workflows::linear_response_json(r);
   out["rotations"] = options.rotations;
   out["seconds"] = seconds;
   out["parameters"] = {{"file", a.file}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
@@ -140,7 +140,7 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
   TensorProbeResult t;
   with_option(a.file, [&] { t = strain_named([&] { return run_tensor_probe(data.scene, options); }, a.file); });
   if (format == "json") {
-    ordered_json out = tensor_probe_json(t);
+    ordered_json out = workflows::tensor_probe_json(t);
     out["mode"] = "tensor";
     out["parameters"] = {{"file", a.file},
                          {"tolerance", options.unbalanced_tolerance},
@@ -164,7 +164,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   LadderOptions options;
   options.probe = probe_options(a, "tensor");
   options.linear = linear_options(a);
-  if (!a.brackets.empty()) options.refit = read_refit_file("--brackets", a.brackets);
+  if (!a.brackets.empty()) options.refit = workflows::read_refit_file("--brackets", a.brackets);
   if (!a.quiet && isatty(STDERR_FILENO)) {
     options.on_rung = [](const std::string& model) { std::cerr << "ladder: " << model << "...\n"; };
   }
@@ -175,7 +175,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   const auto& m = ladder.theory.measurement;
   const auto& lr = ladder.linear;
   if (format == "json") {
-    ordered_json out = ladder_json(ladder, data.scene.particles.size());
+    ordered_json out = workflows::ladder_json(ladder, data.scene.particles.size());
     out["parameters"] = {{"file", a.file},
                          {"tolerance", options.probe.unbalanced_tolerance},
                          {"threads", options.probe.threads},
@@ -233,7 +233,7 @@ int run_probe_command(const ProbeArguments& a) {
   if (!a.vtk.empty() && (a.linear || a.ladder || mode == "tensor")) {
     throw UsageError("--vtk: the states R, F and B of a volume or shear probe (not with --linear, --ladder or tensor)");
   }
-  if (!a.vtk.empty()) require_writable_folder("--vtk", a.vtk);
+  if (!a.vtk.empty()) io::require_writable_folder("--vtk", a.vtk);
   if (a.linear) return run_linear_response(a, format);
   if (a.ladder) return run_ladder_command(a, format);
   if (mode == "tensor") return run_tensor_probe_command(a, format);
@@ -246,7 +246,7 @@ int run_probe_command(const ProbeArguments& a) {
   const auto& z = result.irreversibility;
   const bool converged =
       result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
-  ordered_json out = probe_json(result);
+  ordered_json out = workflows::probe_json(result);
   out["parameters"] = {{"file", a.file},
                        {"tolerance", options.unbalanced_tolerance},
                        {"threads", options.threads},

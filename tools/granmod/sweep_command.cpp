@@ -17,14 +17,14 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "atomic_file.hpp"
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
-#include "preparation_cli.hpp"
+#include "granmod/io/writable.hpp"
+#include "granmod/workflows/preparation_flags.hpp"
 #include "sweep_point.hpp"
 #include "sweep_tables.hpp"
 
@@ -139,9 +139,10 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   // Every point's preparation checked before any work, as `pack` checks its own.
   for (double mu : plan.frictions)
     for (double p : plan.pressures) {
-      validate_preparation(point_preparation({mu, p, 0}, plan.particles, plan.threads), [](const std::string& option) {
-        return option == "seed" ? std::string("--seeds") : preparation_flag(option);
-      });
+      workflows::validate_preparation(
+          point_preparation({mu, p, 0}, plan.particles, plan.threads), [](const std::string& option) {
+            return option == "seed" ? std::string("--seeds") : workflows::preparation_flag(option);
+          });
     }
   plan.tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
@@ -212,7 +213,7 @@ fs::path make_folders(const SweepPlan& plan) {
   if (plan.keep_packings) fs::create_directories(plan.out / "packings");
   // The tables are written after the work: a name that cannot take them is refused before it.
   for (const char* table : {"sweep.json", "sweep.csv", "sweep.md", "ladder.csv", "theory_curve.csv"}) {
-    require_writable_file("--out", (plan.out / table).string());
+    io::require_writable_file("--out", (plan.out / table).string());
   }
   // A killed sweep may leave a temporary point file behind; it was never a point.
   for (const auto& entry : fs::directory_iterator(points_dir)) {

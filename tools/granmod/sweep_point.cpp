@@ -10,7 +10,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
-#include "pack_run.hpp"
+#include "granmod/workflows/make_packing.hpp"
 #include "preparation_progress.hpp"
 
 namespace granmod::cli {
@@ -134,7 +134,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, double to
                                {"point", key.name()},
                                {"protocol", from.name()},
                                {"converged", packing.converged},
-                               {"parameters", preparation_parameters_json(preparation)}}
+                               {"parameters", workflows::preparation_parameters_json(preparation)}}
                       .dump());
   }
   const double preparation_seconds = seconds_since(start);

@@ -17,6 +17,10 @@ inline constexpr std::uintmax_t largest_input_bytes = std::uintmax_t{4} << 30;
 /// "PATH: holds a NUL byte at byte N: not a text file", "PATH: larger than LIMIT bytes ...".
 std::string read_text_file(const std::string& path, std::uintmax_t limit = largest_input_bytes);
 
+/// read_text_file for a file a user named: its errors are granmod::InputError "PREFIXPATH: why"
+/// (`prefix` names the option it came from, "--brackets: ").
+std::string read_input_file(const std::string& path, const std::string& prefix = "");
+
 /// The same for a file that may hold any bytes (a checkpoint).
 std::string read_file(const std::string& path, std::uintmax_t limit = largest_input_bytes);
 

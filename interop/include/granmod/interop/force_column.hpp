@@ -1,11 +1,11 @@
 #pragma once
 // Reads one numeric column from a text table (CSV or whitespace-separated, with a header line)
-// or from a LAMMPS `dump local` file (the last snapshot). Errors are UsageErrors naming the file
-// and line.
+// or from a LAMMPS `dump local` file (the last snapshot). Errors are granmod::InputError naming
+// the file and line (and --column for a column it does not hold).
 #include <string>
 #include <vector>
 
-namespace granmod::cli {
+namespace granmod::interop {
 
 struct ColumnData {
   std::string column;       // the column's name as the file spells it
@@ -20,4 +20,4 @@ struct ColumnData {
 /// is refused even when named. Negative values are refused (they are forces).
 ColumnData read_force_column(const std::string& path, const std::string& column);
 
-}  // namespace granmod::cli
+}  // namespace granmod::interop

@@ -1,4 +1,4 @@
-#include "atomic_file.hpp"
+#include "granmod/io/writable.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,15 +9,12 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "cli_support.hpp"
+#include "folder_of.hpp"
 
-namespace granmod::cli {
+#include "granmod/base/errors.hpp"
+
+namespace granmod::io {
 namespace {
-
-std::string folder_of(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  return parent.empty() ? std::string(".") : parent.string();
-}
 
 // Why new files cannot be made in `folder`, or empty. It makes one and removes it: the only
 // test that read-only mounts, special file systems and root's rights all answer truthfully.
@@ -37,7 +34,7 @@ std::string folder_problem(const std::string& folder) {
 }  // namespace
 
 void require_writable_file(const std::string& option, const std::string& path) {
-  if (path.empty()) throw UsageError(option + ": no file name given");
+  if (path.empty()) throw InputError(option + ": no file name given");
   std::error_code error;
   const auto status = std::filesystem::symlink_status(path, error);
   const std::string problem = std::filesystem::is_directory(status) ? "it is a folder; give a file name"
@@ -45,8 +42,8 @@ void require_writable_file(const std::string& option, const std::string& path) {
                                   ? "it is not a regular file (a "
                                     "device, a pipe or a link); "
                                     "give a file's name"
-                                  : folder_problem(folder_of(path));
-  if (!problem.empty()) throw UsageError(option + ": cannot write " + path + ": " + problem);
+                                  : folder_problem(detail::folder_of(path));
+  if (!problem.empty()) throw InputError(option + ": cannot write " + path + ": " + problem);
 }
 
 void require_writable_folder(const std::string& option, const std::string& path) {
@@ -57,10 +54,10 @@ void require_writable_folder(const std::string& option, const std::string& path)
   while (!std::filesystem::exists(existing, error) && existing.has_parent_path() && existing != existing.parent_path())
     existing = existing.parent_path();
   if (!std::filesystem::is_directory(existing, error)) {
-    throw UsageError(option + ": cannot create the folder " + path + ": " + existing.string() + " is not a folder");
+    throw InputError(option + ": cannot create the folder " + path + ": " + existing.string() + " is not a folder");
   }
   const std::string problem = folder_problem(existing.string());
-  if (!problem.empty()) throw UsageError(option + ": cannot write in " + path + ": " + problem);
+  if (!problem.empty()) throw InputError(option + ": cannot write in " + path + ": " + problem);
 }
 
-}  // namespace granmod::cli
+}  // namespace granmod::io

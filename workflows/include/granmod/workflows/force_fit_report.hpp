@@ -11,7 +11,7 @@
 #include "granmod/stats/force_sample.hpp"
 #include "granmod/stats/goodness.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 struct ForceFitReport {
   std::vector<stats::ModelFit> fits;
@@ -28,4 +28,4 @@ ForceFitReport fit_force_sample(const stats::ForceSample& sample, std::span<cons
 
 nlohmann::ordered_json force_fit_json(const stats::ForceSample& sample, const ForceFitReport& report);
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

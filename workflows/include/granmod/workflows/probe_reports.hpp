@@ -9,7 +9,7 @@
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/probe.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 inline constexpr const char* voigt_order = "11 22 33 23 13 12, engineering shear strains, compression positive";
 
@@ -27,4 +27,4 @@ nlohmann::ordered_json tensor_probe_json(const dem::TensorProbeResult& t);
 nlohmann::ordered_json probe_json(const dem::ProbeResult& result);
 nlohmann::ordered_json ladder_json(const dem::Ladder& ladder, std::size_t particles);
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

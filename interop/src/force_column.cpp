@@ -1,4 +1,4 @@
-#include "column_file.hpp"
+#include "granmod/interop/force_column.hpp"
 
 #include <cctype>
 #include <charconv>
@@ -9,9 +9,10 @@
 #include <optional>
 #include <sstream>
 
-#include "cli_support.hpp"
+#include "granmod/base/errors.hpp"
+#include "granmod/io/read_file.hpp"
 
-namespace granmod::cli {
+namespace granmod::interop {
 namespace {
 
 struct Row {
@@ -89,7 +90,7 @@ void read_lammps_dump(std::istream& in, const std::string& path, std::size_t fir
   std::size_t announced_at = 0;
   auto check_count = [&] {
     if (in_entries && announced >= 0 && rows.size() != static_cast<std::size_t>(announced)) {
-      throw UsageError(path + ":" + std::to_string(announced_at) + ": NUMBER OF ENTRIES says " +
+      throw InputError(path + ":" + std::to_string(announced_at) + ": NUMBER OF ENTRIES says " +
                        std::to_string(announced) + ", the snapshot has " + std::to_string(rows.size()) + " rows");
     }
   };
@@ -109,7 +110,7 @@ void read_lammps_dump(std::istream& in, const std::string& path, std::size_t fir
     if (count_next) {
       const auto value = as_number(trim(line));
       if (!value || *value < 0 || *value != std::floor(*value)) {
-        throw UsageError(path + ":" + std::to_string(number) + ": NUMBER OF ENTRIES is not a whole number: '" +
+        throw InputError(path + ":" + std::to_string(number) + ": NUMBER OF ENTRIES is not a whole number: '" +
                          trim(line) + "'");
       }
       announced = static_cast<long long>(*value);
@@ -120,7 +121,7 @@ void read_lammps_dump(std::istream& in, const std::string& path, std::size_t fir
     if (in_entries && !trim(line).empty()) rows.push_back({number, split(line, false)});
   }
   check_count();
-  if (names.empty()) throw UsageError(path + ": LAMMPS dump without an 'ITEM: ENTRIES' line");
+  if (names.empty()) throw InputError(path + ": LAMMPS dump without an 'ITEM: ENTRIES' line");
 }
 
 bool whole_numbers_only(const std::vector<Row>& rows, std::size_t index) {
@@ -158,7 +159,7 @@ std::size_t default_force_column(const std::vector<std::string>& names, const st
 
 ColumnData read_force_column(const std::string& path, const std::string& column) {
   // Standard input too through the bounded reader: a pipe from /dev/zero is refused like the file.
-  std::istringstream in(read_input_file(path == "-" ? "/dev/stdin" : path));
+  std::istringstream in(io::read_input_file(path == "-" ? "/dev/stdin" : path));
   ColumnData data;
   std::vector<std::string> names;
   std::vector<Row> rows;
@@ -191,15 +192,15 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
     }
     break;
   }
-  if (names.empty()) throw UsageError(path + ": no header line (the file is empty)");
-  if (rows.empty()) throw UsageError(path + ": no data rows after the header");
+  if (names.empty()) throw InputError(path + ": no header line (the file is empty)");
+  if (rows.empty()) throw InputError(path + ": no data rows after the header");
 
   const bool dump_local = data.file_format == "lammps-dump-local";
   std::size_t index = names.size();
   if (column.empty()) {
     index = default_force_column(names, rows, dump_local);
     if (index == names.size()) {
-      throw UsageError(path + ":" + std::to_string(rows.front().line) +
+      throw InputError(path + ":" + std::to_string(rows.front().line) +
                        ": no column of forces found (no header names a force, and every numeric column holds whole "
                        "numbers only, like ids); name it with --column");
     }
@@ -213,13 +214,13 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
           *position != std::floor(*position)) {
         std::string known;
         for (const auto& name : names) known += (known.empty() ? "" : ", ") + name;
-        throw UsageError("--column: no column '" + column + "' in " + path + " (columns: " + known +
+        throw InputError("--column: no column '" + column + "' in " + path + " (columns: " + known +
                          "; or an index from 1 to " + std::to_string(names.size()) + ")");
       }
       index = static_cast<std::size_t>(*position) - 1;
     }
     if (dump_local && whole_numbers_only(rows, index)) {
-      throw UsageError("--column: column '" + names[index] + "' of the dump local " + path +
+      throw InputError("--column: column '" + names[index] + "' of the dump local " + path +
                        " holds whole numbers only, like atom ids, not forces; name the normal-force column");
     }
   }
@@ -228,13 +229,13 @@ ColumnData read_force_column(const std::string& path, const std::string& column)
   for (const auto& row : rows) {
     const std::string where = path + ":" + std::to_string(row.line) + ": column '" + data.column + "'";
     if (index >= row.cells.size())
-      throw UsageError(where + ": the row has only " + std::to_string(row.cells.size()) + " cells");
+      throw InputError(where + ": the row has only " + std::to_string(row.cells.size()) + " cells");
     const auto value = as_number(row.cells[index]);
-    if (!value) throw UsageError(where + ": '" + row.cells[index] + "' is not a finite number");
-    if (*value < 0.0) throw UsageError(where + ": negative force " + row.cells[index] + " (forces must be >= 0)");
+    if (!value) throw InputError(where + ": '" + row.cells[index] + "' is not a finite number");
+    if (*value < 0.0) throw InputError(where + ": negative force " + row.cells[index] + " (forces must be >= 0)");
     data.values.push_back(*value);
   }
   return data;
 }
 
-}  // namespace granmod::cli
+}  // namespace granmod::interop

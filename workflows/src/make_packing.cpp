@@ -1,13 +1,13 @@
-#include "pack_run.hpp"
+#include "granmod/workflows/make_packing.hpp"
 
 #include <stdexcept>
 
-#include "cli_support.hpp"
+#include "granmod/base/errors.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/relax.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 using nlohmann::ordered_json;
 using namespace granmod::dem;
@@ -39,10 +39,11 @@ ordered_json spring_report_json(const interop::SpringReport& report) {
 ordered_json preparation_parameters_json(const PreparationOptions& options) {
   const bool frictionless = options.preparation_friction == 0.0;
   const std::string fire_relaxation =
-      "FIRE (Bitzek et al. 2006), max step " + exact(options.fire_max_step_fraction) + " sqrt(m*/K_N)";
+      "FIRE (Bitzek et al. 2006), max step " + format_number(options.fire_max_step_fraction) + " sqrt(m*/K_N)";
   const std::string frictionless_relaxation =
       "L-BFGS on the enthalpy U + p0 V over particles and cell (enthalpy_minimiser.hpp), memory " +
-      std::to_string(EnthalpyMinimiserOptions{}.memory) + ", steps capped at " + exact(minimiser_step_in_overlaps) +
+      std::to_string(EnthalpyMinimiserOptions{}.memory) + ", steps capped at " +
+      format_number(minimiser_step_in_overlaps) +
       " mean overlaps at the stage's pressure and to a third of the room left below 0.9 of the blow-up limit";
   ordered_json parameters = {
       {"n", options.particles},
@@ -68,7 +69,7 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
                       "most a factor 20 to 10 p0, then under p0"
                     : "none: quasi-static affine steps, each relaxed by FIRE (where the servo falls short FIRE "
                       "with the cell relaxed under p0, the cell's inertia " +
-                          exact(cell_inertia_share) + " x the particles' mass)"},
+                          format_number(cell_inertia_share) + " x the particles' mass)"},
       {"granmod_version", GRANMOD_VERSION}};
   if (options.start) {
     // n, phi0 and seed are then the start's, not the gas's.
@@ -79,19 +80,8 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
   return parameters;
 }
 
-ordered_json make_packing(const PreparationOptions& options, const std::string& out,
-                          const std::function<void(const PreparationProgress&)>& progress,
-                          const PreparationCheckpoints& checkpoints) {
-  const ordered_json parameters = preparation_parameters_json(options);
-  PreparationResult result;
-  try {
-    result = prepare_packing(options, progress, checkpoints);
-  } catch (const PreparationBlowUp& error) {
-    const std::string saved = out + ".last-good.json";
-    write_packing(saved, measure_scene(error.last_good_state),
-                  ordered_json{{"command", "pack"}, {"parameters", parameters}, {"blow_up", error.what()}}.dump());
-    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
-  }
+ordered_json to_json(const MadePacking& made) {
+  const PreparationResult& result = made.result;
   ordered_json summary = measurement_json(result.measurement);
   summary["converged"] = result.converged;
   summary["outer_iterations"] = result.outer_iterations;
@@ -99,12 +89,29 @@ ordered_json make_packing(const PreparationOptions& options, const std::string& 
   summary["force_evaluations"] = result.force_evaluations;
   summary["wall_seconds"] = result.wall_seconds;
   summary["resumed_at_step"] = result.resumed_at_step;
-  if (!options.start) summary["seed"] = options.seed;
+  if (made.seed) summary["seed"] = *made.seed;
   summary["contact_law"] = result.contact_law;
-  summary["parameters"] = parameters;
-  write_packing(out, measure_scene(result.scene), ordered_json{{"command", "pack"}, {"result", summary}}.dump());
-
+  summary["parameters"] = made.parameters;
   return summary;
 }
 
-}  // namespace granmod::cli
+MadePacking make_packing(const PreparationOptions& options, const std::string& out,
+                         const std::function<void(const PreparationProgress&)>& progress,
+                         const PreparationCheckpoints& checkpoints) {
+  MadePacking made;
+  made.parameters = preparation_parameters_json(options);
+  if (!options.start) made.seed = options.seed;
+  try {
+    made.result = prepare_packing(options, progress, checkpoints);
+  } catch (const PreparationBlowUp& error) {
+    const std::string saved = out + ".last-good.json";
+    write_packing(saved, measure_scene(error.last_good_state),
+                  ordered_json{{"command", "pack"}, {"parameters", made.parameters}, {"blow_up", error.what()}}.dump());
+    throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
+  }
+  write_packing(out, measure_scene(made.result.scene),
+                ordered_json{{"command", "pack"}, {"result", to_json(made)}}.dump());
+  return made;
+}
+
+}  // namespace granmod::workflows

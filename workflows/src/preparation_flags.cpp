@@ -1,10 +1,10 @@
-#include "preparation_cli.hpp"
+#include "granmod/workflows/preparation_flags.hpp"
 
 #include <algorithm>
 
-#include "cli_support.hpp"
+#include "granmod/base/errors.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 std::string preparation_flag(const std::string& option) {
   std::string flag = "--" + option;
@@ -17,10 +17,10 @@ void validate_preparation(const dem::PreparationOptions& options,
   try {
     dem::validate_preparation_options(options);
   } catch (const dem::PreparationOptionError& error) {
-    throw UsageError(flag_of(error.option) + ": " + error.requirement + ", got " + error.value);
+    throw InputError(flag_of(error.option) + ": " + error.requirement + ", got " + error.value);
   }
 }
 
 std::string pressure_range() { return dem::preparation_pressure_range(dem::PreparationOptions{}); }
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

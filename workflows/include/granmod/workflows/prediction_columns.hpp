@@ -8,7 +8,7 @@
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 inline constexpr std::array<const char*, 16> prediction_columns{"Z",
                                                                 "phi",
@@ -27,25 +27,9 @@ inline constexpr std::array<const char*, 16> prediction_columns{"Z",
                                                                 "bulk_fluctuation_over_average_strain",
                                                                 "shear_fluctuation_over_average_strain"};
 
-inline std::array<double, prediction_columns.size()> prediction_values(double z, double phi, double pressure,
-                                                                       const theory::Prediction& p) {
-  return {z,
-          phi,
-          pressure,
-          p.mean_normal_force,
-          p.normal_stiffness,
-          p.tangential_stiffness,
-          p.average_strain.bulk,
-          p.average_strain.shear,
-          p.fluctuation.bulk,
-          p.fluctuation.shear,
-          p.normalised.average_strain.bulk,
-          p.normalised.average_strain.shear,
-          p.normalised.fluctuation.bulk,
-          p.normalised.fluctuation.shear,
-          p.normalised.fluctuation_over_average_strain.bulk,
-          p.normalised.fluctuation_over_average_strain.shear};
-}
+/// One prediction's values in prediction_columns' order.
+std::array<double, prediction_columns.size()> prediction_values(double z, double phi, double pressure,
+                                                                const theory::Prediction& p);
 
 // The columns a refit of fit-theory adds (predict --brackets, predict(brackets=...)).
 inline constexpr std::array<const char*, 4> refit_columns{"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised",
@@ -60,30 +44,7 @@ struct RefitRow {
   std::array<double, refit_columns.size()> values{};
 };
 
-inline RefitRow refit_row(const theory::RefitTheory& refit, double z, double pressure, theory::Prediction& p,
-                          bool extrapolate) {
-  RefitRow row;
-  for (const auto& reason :
-       theory::refit_range_warnings(refit, z, pressure, p.tangential_stiffness / p.normal_stiffness)) {
-    if (!extrapolate) {
-      row.refused = reason;
-      row.extrapolation_would_help = true;
-      return row;
-    }
-    p.warnings.push_back("refit: " + reason);
-  }
-  const auto normalised = theory::refit_normalised(refit, z);
-  row.values = {normalised.bulk * p.modulus_scale, normalised.shear * p.modulus_scale, normalised.bulk,
-                normalised.shear};
-  // A modulus is finite and positive: where the refit's polynomial leaves that, it is no answer.
-  for (double value : row.values) {
-    if (!(std::isfinite(value) && value > 0)) {
-      row.refused = "the refit gives a modulus of " + format_number(value) + " at Z* = " + format_number(z) +
-                    ", not a finite positive number";
-      return row;
-    }
-  }
-  return row;
-}
+RefitRow refit_row(const theory::RefitTheory& refit, double z, double pressure, theory::Prediction& p,
+                   bool extrapolate);
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

@@ -1,9 +1,9 @@
-#include "fit_reports.hpp"
+#include "granmod/workflows/force_fit_report.hpp"
 
 #include "granmod/base/errors.hpp"
 #include "granmod/theory/force_average.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 using nlohmann::ordered_json;
 using namespace granmod::stats;
@@ -72,4 +72,4 @@ ordered_json force_fit_json(const ForceSample& sample, const ForceFitReport& rep
           {"warnings", report.warnings}};
 }
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

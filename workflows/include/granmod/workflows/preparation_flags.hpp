@@ -7,12 +7,12 @@
 
 #include "granmod/dem/preparation_options.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 /// "--" and the option's name with '-' for '_' ("mu_prep" -> "--mu-prep").
 std::string preparation_flag(const std::string& option);
 
-/// dem::validate_preparation_options; an option out of range is a UsageError naming the flag
+/// dem::validate_preparation_options; an option out of range is a InputError naming the flag
 /// `flag_of` gives for it ("--p0: must be in (0, 4.128e+07] Pa (...), got 1e+09").
 void validate_preparation(const dem::PreparationOptions& options,
                           const std::function<std::string(const std::string&)>& flag_of = preparation_flag);
@@ -20,4 +20,4 @@ void validate_preparation(const dem::PreparationOptions& options,
 /// The p0 the command line's spheres (PreparationOptions' defaults) accept: "(0, 4.128e+07]".
 std::string pressure_range();
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

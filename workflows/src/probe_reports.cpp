@@ -1,6 +1,6 @@
-#include "probe_reports.hpp"
+#include "granmod/workflows/probe_reports.hpp"
 
-namespace granmod::cli {
+namespace granmod::workflows {
 
 using nlohmann::ordered_json;
 using namespace granmod::dem;
@@ -157,4 +157,4 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
           {"nonlinear", tensor_probe_json(ladder.nonlinear)}};
 }
 
-}  // namespace granmod::cli
+}  // namespace granmod::workflows

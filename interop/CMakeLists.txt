@@ -9,5 +9,6 @@ granmod_library(granmod_interop interop
   src/text_table.cpp
   src/force_column.cpp
   src/import.cpp
+  src/lammps_deck.cpp
   src/vtk.cpp)
 target_link_libraries(granmod_interop PUBLIC granmod::dem granmod::io)

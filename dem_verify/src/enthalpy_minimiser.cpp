@@ -256,9 +256,8 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   InverseHessian inverse_hessian(static_cast<std::size_t>(options.memory), landscape.size(),
                                  initial_scale(engine, options.time_scale_cap));
   auto balanced = [&] {
-    return stress_within(engine.contact_stress(), options.pressure, options.pressure_tolerance,
-                         options.deviatoric_tolerance) &&
-           forces_balanced(engine, options.tolerance);
+    return stress_within(engine.contact_stress(), options.pressure, options.tolerances) &&
+           forces_balanced(engine, options.tolerances.unbalanced);
   };
   Vector gradient(landscape.size()), previous(landscape.size()), step(landscape.size()), change(landscape.size()),
       back(landscape.size());
@@ -321,9 +320,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   if (!options.target_pressure) throw InvalidArgument("enthalpy minimiser: a target pressure is needed");
   EnthalpyMinimiserOptions minimiser;
   minimiser.pressure = *options.target_pressure;
-  minimiser.tolerance = options.tolerance;
-  minimiser.pressure_tolerance = options.pressure_tolerance;
-  minimiser.deviatoric_tolerance = options.deviatoric_tolerance;
+  minimiser.tolerances = options.tolerances;
   minimiser.max_evaluations = options.max_steps;
   minimiser.max_displacement = max_displacement;
   minimiser.time_scale_cap = options.time_scale_cap;

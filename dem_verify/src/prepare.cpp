@@ -252,9 +252,7 @@ class Preparation {
     RelaxOptions relax_options;
     relax_options.target_pressure = target_pressure;
     // Inside the final tolerances, so that the state measured after the relaxation meets them.
-    relax_options.pressure_tolerance = 0.5 * tol.pressure;
-    relax_options.deviatoric_tolerance = 0.5 * tol.deviatoric;
-    relax_options.tolerance = tolerance;
+    relax_options.tolerances = {0.5 * tol.pressure, 0.5 * tol.deviatoric, tolerance};
     relax_options.max_steps =
         std::min<std::uint64_t>(step_cap, options_.max_steps > course_.steps ? options_.max_steps - course_.steps : 0);
     relax_options.max_step_fraction = options_.fire_max_step_fraction;

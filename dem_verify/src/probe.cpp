@@ -96,7 +96,7 @@ double default_strain(const Engine<Model>& engine, const Measurement& r, StrainK
 RelaxOptions relax_options(const ProbeOptions& options) {
   require_positive("probe unbalanced tolerance", options.unbalanced_tolerance);
   RelaxOptions relax;
-  relax.tolerance = options.unbalanced_tolerance;
+  relax.tolerances.unbalanced = options.unbalanced_tolerance;
   relax.max_steps = options.max_steps_per_stage;
   return relax;
 }
@@ -190,14 +190,14 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
     // increment leaves it balanced: nothing to relax, nothing lost.)
     const double made = imbalance_made(engine, before);
     if (check->residue_cancels) residue = 0.0;
-    const double floor = std::max(relax.tolerance, residue);
+    const double floor = std::max(relax.tolerances.unbalanced, residue);
     const double needed = smallest_imbalance_over_tolerance * floor;
     if (made > 100 * round_off && made < needed) {
-      const bool by_residue = residue > relax.tolerance;
+      const bool by_residue = residue > relax.tolerances.unbalanced;
       refuse("unbalances the packing by " + three_digits(made) + " of the mean contact force, below " +
                  three_digits(smallest_imbalance_over_tolerance) + " x " +
                  (by_residue ? "the imbalance the packing already has, " + three_digits(residue)
-                             : "the relaxation tolerance " + three_digits(relax.tolerance)) +
+                             : "the relaxation tolerance " + three_digits(relax.tolerances.unbalanced)) +
                  ", so the modulus would be the " + (by_residue ? "residue's" : "tolerance's"),
              three_digits(std::abs(check->strain) * needed / made) + (by_residue ? "" : ", or a smaller tolerance"));
     }

@@ -112,10 +112,10 @@ TEST_CASE("a sheared FCC lattice relaxed under p0 returns to a cube at the analy
   Engine<FrictionlessHertz> engine(granmod::test::fcc(3, paper_radius, 2 * paper_radius - 2e-3 * paper_radius), {});
   shear_fcc(engine);
   RelaxOptions options;
-  options.tolerance = 1e-6;
+  options.tolerances.unbalanced = 1e-6;
   options.target_pressure = target;
-  options.pressure_tolerance = 1e-7;
-  options.deviatoric_tolerance = 1e-7;
+  options.tolerances.pressure = 1e-7;
+  options.tolerances.deviatoric = 1e-7;
   options.max_steps = 200000;
   const FireResult result = relax_to_balance(engine, options);
   REQUIRE(result.converged);
@@ -190,9 +190,9 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
   shear_fcc(engine);
   EnthalpyMinimiserOptions options;
   options.pressure = target;
-  options.tolerance = 1e-6;
-  options.pressure_tolerance = 1e-7;
-  options.deviatoric_tolerance = 1e-7;
+  options.tolerances.unbalanced = 1e-6;
+  options.tolerances.pressure = 1e-7;
+  options.tolerances.deviatoric = 1e-7;
   options.max_displacement = overlap;
   const EnthalpyMinimiserResult result = minimise_enthalpy(engine, options);
   REQUIRE(result.converged);

@@ -192,7 +192,7 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
   std::optional<Measurement> relaxed;
   if (relax) {
     RelaxOptions options;
-    options.tolerance = tolerance;
+    options.tolerances.unbalanced = tolerance;
     options.max_steps = max_steps;
     options.target_pressure = pressure;
     const auto start = std::chrono::steady_clock::now();

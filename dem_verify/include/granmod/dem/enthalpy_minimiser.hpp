@@ -22,12 +22,10 @@ namespace granmod::dem {
 
 struct EnthalpyMinimiserOptions {
   double pressure;  // p0, Pa, > 0
-  /// Balanced: the backbone's largest net force within `tolerance` of the mean contact force
-  /// (rattlers to 100 times it, backbone_balanced), the pressure within pressure_tolerance of
-  /// p0 and q/p within deviatoric_tolerance.
-  double tolerance = 1e-4;
-  double pressure_tolerance = 1e-3;
-  double deviatoric_tolerance = 1e-3;
+  /// Balanced: the backbone's largest net force within tolerances.unbalanced of the mean
+  /// contact force (rattlers to 100 times it, backbone_balanced), the pressure within
+  /// tolerances.pressure of p0 and q/p within tolerances.deviatoric.
+  EquilibriumTolerances tolerances;
   std::uint64_t max_evaluations = 200000;
   /// The largest move of any particle in one step, and of one diameter's span of the cell
   /// (|strain| d), m. A step the curvature calls larger is scaled down to it.

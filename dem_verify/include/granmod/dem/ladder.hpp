@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "granmod/dem/linear_response.hpp"
-#include "granmod/dem/measure.hpp"
+#include "granmod/dem/measurement.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"

@@ -1,29 +1,14 @@
 #pragma once
-// What a state is, measured (SPEC 5): stress (contact and kinetic parts), pressure, deviatoric
-// ratio, balance over the force-carrying backbone, coordination with and without rattlers.
+// Measuring an engine's state (SPEC 5) into a Measurement (measurement.hpp): stress (contact and
+// kinetic parts), pressure, deviatoric ratio, balance over the force-carrying backbone,
+// coordination with and without rattlers.
 #include <vector>
 
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/measurement.hpp"
 #include "granmod/stats/coordination.hpp"
 
 namespace granmod::dem {
-
-struct Measurement {
-  Mat3 contact_stress;       // Pa, compression positive
-  Mat3 kinetic_stress;       // Pa
-  double pressure;           // tr(contact stress)/3, Pa
-  double deviatoric_over_p;  // q/p with q = sqrt(3/2 s:s) of the contact stress
-  double solid_fraction;
-  std::size_t contacts;
-  double mean_normal_force;  // N
-  /// Largest |net contact force| on a backbone particle over the mean contact force. Rattlers
-  /// (fewer than 2 force-carrying contacts with friction, 4 without, removed iteratively) are
-  /// not part of the network and are reported apart: they creep and carry no stress.
-  double unbalanced_force_ratio;
-  double unbalanced_torque_ratio;   // largest |net torque| / (mean force x radius), backbone
-  double rattler_unbalanced_ratio;  // the same force ratio over the rattlers
-  stats::CoordinationStats coordination;
-};
 
 /// Affine bulk modulus of the contact network as it stands, without its O(p) terms (SPEC 7):
 /// sum K_N l^2 / (9 V), Pa. An upper bound on the relaxed stiffness, so steps sized with it
@@ -49,9 +34,6 @@ MeasuredScene measured(const Engine<Model>& engine) {
 /// A scene as an engine under the law its friction implies holds it (contact_model.hpp:
 /// law_for_friction), with its contacts.
 MeasuredScene measure_scene(const Scene& scene);
-
-/// Pressure-normalised von Mises measure of a stress tensor: sqrt(3/2 s:s) / p.
-double deviatoric_ratio(const Mat3& stress);
 
 template <class Model>
 Measurement measure(const Engine<Model>& engine) {

@@ -7,15 +7,10 @@
 #include <string>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/equilibrium.hpp"
 #include "granmod/dem/scene.hpp"
 
 namespace granmod::dem {
-
-struct EquilibriumTolerances {
-  double pressure = 1e-3;    // |p - p0| / p0
-  double deviatoric = 1e-3;  // q / p
-  double unbalanced = 1e-4;  // largest net force (and torque / R) on the backbone / mean contact force
-};
 
 /// The fewest spheres prepare_packing takes: with fewer, the periodic cube of a packing as dense
 /// as spheres can be (phi = 0.74) is narrower than twice the neighbour cutoff 2R + skin.

@@ -8,8 +8,9 @@
 #include <string>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/linear_response.hpp"
-#include "granmod/dem/measure.hpp"
+#include "granmod/dem/measurement.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/stats/irreversibility.hpp"
 

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/equilibrium.hpp"
 #include "granmod/dem/fire.hpp"
 #include "granmod/dem/measure.hpp"
 
@@ -22,14 +23,6 @@ bool backbone_balanced(const Measurement& m, double tolerance);
 /// spheres, 100 Pa: 0.8-1.0, 0.54-0.87, 1.36-1.43 and 1.16-1.25 million steps, seeds 1 and 2;
 /// at 100 kPa 0.1 and 0.01 alike). Cell and packing slow down alike with N.
 inline constexpr double cell_inertia_share = 0.1;
-
-/// The stress within the tolerances of an isotropic target: |p - p0| <= pressure_tolerance p0
-/// and q/p <= deviatoric_tolerance.
-inline bool stress_within(const Mat3& stress, double target_pressure, double pressure_tolerance,
-                          double deviatoric_tolerance) {
-  return std::abs(stress.trace() / 3 - target_pressure) <= pressure_tolerance * target_pressure &&
-         deviatoric_ratio(stress) <= deviatoric_tolerance;
-}
 
 /// backbone_balanced for the engine's state, with a cheap test over every particle first: the
 /// backbone test (rattlers removed) runs only when the worst particle is within reach of the
@@ -50,7 +43,9 @@ bool forces_balanced(const Engine<Model>& engine, double tolerance) {
 }
 
 struct RelaxOptions {
-  double tolerance = 1e-4;
+  /// Balanced: the backbone to tolerances.unbalanced (forces_balanced); under a target pressure
+  /// the stress within tolerances.pressure and tolerances.deviatoric too.
+  EquilibriumTolerances tolerances;
   std::uint64_t max_steps = 200000;
   /// FIRE's largest step as a fraction of the stiffest contact's sqrt(m*/K_N), taken afresh at
   /// each call: it shrinks as p^(-1/6) when over-compressed, where a fixed large step would
@@ -60,11 +55,9 @@ struct RelaxOptions {
   double unjammed_pressure = 0.0;    // Pa; below it a state counts as relaxed (it only fades)
   /// Stress control: the cell relaxes too, under this isotropic stress (CellControl, its
   /// inertia cell_inertia_share of the particles' mass), and the state counts as relaxed only
-  /// once its stress is also within the two tolerances below. unjammed_pressure is then not
-  /// used. Empty: the cell stays fixed.
+  /// once its stress is also within the tolerances. unjammed_pressure is then not used.
+  /// Empty: the cell stays fixed.
   std::optional<double> target_pressure;  // Pa, > 0
-  double pressure_tolerance = 1e-3;       // |p - p0| / p0
-  double deviatoric_tolerance = 1e-3;     // q / p
 };
 
 /// Relaxes, then zeroes the velocities. Returns the steps taken and whether it balanced.
@@ -73,7 +66,7 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
   const double contact_time = std::min(engine.critical_time_step(), options.time_scale_cap);
   FireOptions fire{0.05 * contact_time, options.max_step_fraction * contact_time};
   fire.max_steps = options.max_steps;
-  const double tolerance = options.tolerance;
+  const double tolerance = options.tolerances.unbalanced;
   const bool stress_controlled = options.target_pressure.has_value();
   if (stress_controlled && !(*options.target_pressure > 0)) {
     throw InvalidArgument("relaxation: target pressure must be > 0 Pa, got " + format_number(*options.target_pressure));
@@ -87,8 +80,7 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
       engine, fire,
       [&](const Engine<Model>& e) {
         if (stress_controlled) {
-          return stress_within(e.contact_stress(), *options.target_pressure, options.pressure_tolerance,
-                               options.deviatoric_tolerance) &&
+          return stress_within(e.contact_stress(), *options.target_pressure, options.tolerances) &&
                  forces_balanced(e, tolerance);
         }
         if (e.contact_count() == 0) return true;

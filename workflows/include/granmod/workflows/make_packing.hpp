@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "granmod/dem/measure.hpp"
+#include "granmod/dem/measurement.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/interop/import.hpp"
 

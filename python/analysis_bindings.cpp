@@ -109,11 +109,11 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
   int rung_index = 0;
   const auto start = std::chrono::steady_clock::now();
   if (!progress.is_none()) {
-    options.on_rung = [&](const std::string& model) {
+    options.on_rung = [&](dem::LadderModel model) {
       const py::gil_scoped_acquire acquire;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress(py::dict(py::arg("rung") = model, py::arg("index") = rung_index++, py::arg("count") = rung_count,
-                        py::arg("elapsed_seconds") = elapsed));
+      progress(py::dict(py::arg("rung") = dem::to_string(model), py::arg("index") = rung_index++,
+                        py::arg("count") = rung_count, py::arg("elapsed_seconds") = elapsed));
     };
   }
   dem::Ladder result;

@@ -69,26 +69,48 @@ PackingTheory packing_theory(const Scene& scene) {
   return result;
 }
 
+const char* to_string(LadderModel model) {
+  switch (model) {
+    case LadderModel::theory_exponential:
+      return "theory_exponential";
+    case LadderModel::theory_fitted:
+      return "theory_fitted";
+    case LadderModel::theory_refit:
+      return "theory_refit";
+    case LadderModel::affine:
+      return "affine";
+    case LadderModel::local_particle:
+      return "local_particle";
+    case LadderModel::local_pair:
+      return "local_pair";
+    case LadderModel::linear_response:
+      return "linear_response";
+    case LadderModel::nonlinear:
+      break;
+  }
+  return "nonlinear";
+}
+
 Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   Ladder ladder{};
-  auto announce = [&](const char* model) {
+  auto announce = [&](LadderModel model) {
     if (options.on_rung) options.on_rung(model);
   };
-  auto add = [&](const char* model, double bulk, double shear, double seconds) {
+  auto add = [&](LadderModel model, double bulk, double shear, double seconds) {
     ladder.rungs.push_back({model, bulk, shear, seconds, 0.0, 0.0, {}});
   };
 
-  announce("theory_exponential");
+  announce(LadderModel::theory_exponential);
   ladder.theory = packing_theory(scene);
   const PackingTheory& theory = ladder.theory;
-  add("theory_exponential", theory.exponential.fluctuation.bulk, theory.exponential.fluctuation.shear,
+  add(LadderModel::theory_exponential, theory.exponential.fluctuation.bulk, theory.exponential.fluctuation.shear,
       theory.measure_seconds + theory.prediction_seconds);
-  announce("theory_fitted");
-  add("theory_fitted", theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
+  announce(LadderModel::theory_fitted);
+  add(LadderModel::theory_fitted, theory.fitted.fluctuation.bulk, theory.fitted.fluctuation.shear,
       theory.measure_seconds + theory.fit_seconds + theory.prediction_seconds);
   ladder.rungs.back().failure = theory.fit_failure;
   if (options.refit) {
-    announce("theory_refit");
+    announce(LadderModel::theory_refit);
     const auto start = Clock::now();
     const double z = theory.measurement.coordination.z_star;
     const auto normalised = theory::refit_normalised(*options.refit, z);
@@ -97,15 +119,15 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
     for (const auto& w :
          theory::refit_range_warnings(*options.refit, z, theory.pressure, e.tangential_stiffness / e.normal_stiffness))
       ladder.theory.warnings.push_back("theory_refit: " + w);
-    add("theory_refit", normalised.bulk * scale, normalised.shear * scale,
+    add(LadderModel::theory_refit, normalised.bulk * scale, normalised.shear * scale,
         theory.measure_seconds + seconds_since(start));
   }
 
   // Each rung linearises the packing itself, so its time is what a user choosing it would pay.
-  const std::pair<const char*, NetworkApproximation> approximations[] = {
-      {"affine", NetworkApproximation::affine},
-      {"local_particle", NetworkApproximation::local_particle},
-      {"local_pair", NetworkApproximation::local_pair}};
+  const std::pair<LadderModel, NetworkApproximation> approximations[] = {
+      {LadderModel::affine, NetworkApproximation::affine},
+      {LadderModel::local_particle, NetworkApproximation::local_particle},
+      {LadderModel::local_pair, NetworkApproximation::local_pair}};
   for (const auto& [model, approximation] : approximations) {
     announce(model);
     const auto start = Clock::now();
@@ -113,22 +135,22 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
     add(model, t.bulk, t.shear, seconds_since(start));
   }
 
-  announce("linear_response");
+  announce(LadderModel::linear_response);
   const auto start = Clock::now();
   LinearResponseOptions linear = options.linear;
   linear.rotations = true;
   try {
     ladder.linear = linear_response(scene, linear);
-    add("linear_response", ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
+    add(LadderModel::linear_response, ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));
   } catch (const InvalidArgument& error) {
     // The other rungs still stand: a solver that refuses (CG near isostaticity) is itself a finding.
-    add("linear_response", NAN, NAN, seconds_since(start));
+    add(LadderModel::linear_response, NAN, NAN, seconds_since(start));
     ladder.rungs.back().failure = error.what();
   }
 
-  announce("nonlinear");
+  announce(LadderModel::nonlinear);
   ladder.nonlinear = run_tensor_probe(scene, options.probe);
-  add("nonlinear", ladder.nonlinear.elastic.bulk, ladder.nonlinear.elastic.shear, ladder.nonlinear.seconds);
+  add(LadderModel::nonlinear, ladder.nonlinear.elastic.bulk, ladder.nonlinear.elastic.shear, ladder.nonlinear.seconds);
 
   const LadderRung& reference = ladder.rungs.back();
   for (auto& rung : ladder.rungs) {

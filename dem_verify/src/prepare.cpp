@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
-#include <random>
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
@@ -19,51 +18,6 @@
 #include "stopwatch.hpp"
 
 namespace granmod::dem {
-
-Scene random_gas(std::size_t particles, double radius, double solid_fraction, std::uint64_t seed) {
-  if (particles < 2) throw InvalidArgument("particles must be >= 2, got " + std::to_string(particles));
-  require_positive("radius (m)", radius);
-  require_in_open_interval("initial solid fraction", solid_fraction, 0.0, 0.45, "(0, 0.45)");
-  const double volume =
-      static_cast<double>(particles) * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius / solid_fraction;
-  const double edge = std::cbrt(volume);
-  Scene scene;
-  scene.cell = Cell::cube(edge);
-  scene.particles.resize(particles);
-  std::fill(scene.particles.radius.begin(), scene.particles.radius.end(), radius);
-  // Grid of bins at least one diameter wide: an overlap can only come from the 27 nearby bins.
-  const int bins = std::max(1, static_cast<int>(std::floor(edge / (2 * radius))));
-  std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(bins) * bins * bins);
-  std::mt19937_64 engine(seed);
-  std::uniform_real_distribution<double> uniform(0.0, edge);
-  auto bin_of = [&](double c) { return std::min(bins - 1, static_cast<int>(c / edge * bins)); };
-  for (std::size_t placed = 0; placed < particles;) {
-    std::uint64_t attempts = 0;
-    while (true) {
-      if (++attempts > 100000) throw InvalidArgument("random gas: no room left for particle " + std::to_string(placed));
-      const Vec3 x{uniform(engine), uniform(engine), uniform(engine)};
-      const int b[3] = {bin_of(x.x), bin_of(x.y), bin_of(x.z)};
-      bool free = true;
-      for (int d0 = -1; d0 <= 1 && free; ++d0)
-        for (int d1 = -1; d1 <= 1 && free; ++d1)
-          for (int d2 = -1; d2 <= 1 && free; ++d2) {
-            const int c0 = (b[0] + d0 + bins) % bins, c1 = (b[1] + d1 + bins) % bins, c2 = (b[2] + d2 + bins) % bins;
-            for (std::size_t j : grid[(static_cast<std::size_t>(c0) * bins + c1) * bins + c2]) {
-              if (norm(scene.cell.minimum_image(scene.particles.position[j] - x)) < 2 * radius) {
-                free = false;
-                break;
-              }
-            }
-          }
-      if (!free) continue;
-      scene.particles.position[placed] = x;
-      grid[(static_cast<std::size_t>(b[0]) * bins + b[1]) * bins + b[2]].push_back(placed);
-      ++placed;
-      break;
-    }
-  }
-  return scene;
-}
 
 namespace {
 
@@ -147,8 +101,15 @@ class Preparation {
     } catch (const BlowUp& error) {
       throw PreparationBlowUp(error.what(), std::move(last_good_));
     }
-    return {engine_.snapshot(),          m_,        converged,   course_.outer,   course_.steps,
-            engine_.force_evaluations(), seconds(), Model::name, resumed_at_step_};
+    return {.scene = engine_.snapshot(),
+            .measurement = m_,
+            .converged = converged,
+            .outer_iterations = course_.outer,
+            .steps = course_.steps,
+            .force_evaluations = engine_.force_evaluations(),
+            .wall_seconds = seconds(),
+            .contact_law = Model::law,
+            .resumed_at_step = resumed_at_step_};
   }
 
  private:

@@ -113,8 +113,8 @@ TEST_CASE("FCC lattice: the whole ladder runs; its equal forces leave only the f
   const Ladder ladder = run_ladder(granmod::test::fcc(3, paper_radius, spacing), options);
   REQUIRE(ladder.rungs.size() == 7);
   for (const auto& rung : ladder.rungs) {
-    INFO(rung.model);
-    if (rung.model == "theory_fitted") {
+    INFO(to_string(rung.model));
+    if (rung.model == LadderModel::theory_fitted) {
       CHECK_THAT(rung.failure, Catch::Contains("no force law fits"));
       CHECK(std::isnan(rung.bulk));
     } else {
@@ -167,7 +167,7 @@ TEST_CASE("random packing: the ladder's order, its reference and its closed-form
                          "local_pair",         "linear_response", "nonlinear"};
   REQUIRE(ladder.rungs.size() == 7);
   for (std::size_t k = 0; k < 7; ++k) {
-    CHECK(ladder.rungs[k].model == names[k]);
+    CHECK(std::string(to_string(ladder.rungs[k].model)) == names[k]);
     CHECK(ladder.rungs[k].seconds >= 0);
     CHECK(ladder.rungs[k].bulk > 0);
     CHECK(ladder.rungs[k].shear > 0);
@@ -196,7 +196,7 @@ TEST_CASE("random packing: a linear response that refuses leaves the other rungs
   options.linear.cg_max_iterations = 1;  // far too few: CG must refuse
   const Ladder ladder = run_ladder(packing.scene, options);
   REQUIRE(ladder.rungs.size() == 7);
-  CHECK(ladder.rungs[5].model == "linear_response");
+  CHECK(ladder.rungs[5].model == LadderModel::linear_response);
   CHECK_THAT(ladder.rungs[5].failure, Catch::Contains("conjugate gradients"));
   CHECK(std::isnan(ladder.rungs[5].bulk));
   for (std::size_t k : {0, 1, 2, 3, 4, 6}) {
@@ -214,7 +214,7 @@ TEST_CASE("random packing: a refit holding the paper's coefficients is the theor
   options.refit = granmod::theory::paper_coefficients(ratio, {4.0, 22.0 / 3.0, 1e3, 1e7, 0.0, 1.0});
   const Ladder ladder = run_ladder(packing.scene, options);
   REQUIRE(ladder.rungs.size() == 8);
-  REQUIRE(ladder.rungs[2].model == "theory_refit");
+  REQUIRE(ladder.rungs[2].model == LadderModel::theory_refit);
   CHECK_THAT(ladder.rungs[2].bulk, WithinRel(ladder.rungs[0].bulk, 1e-12));
   CHECK_THAT(ladder.rungs[2].shear, WithinRel(ladder.rungs[0].shear, 1e-12));
   CHECK(ladder.theory.warnings.empty());

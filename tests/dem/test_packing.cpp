@@ -52,7 +52,8 @@ TEST_CASE("a 500-sphere frictional packing reaches every tolerance", "[dem][pack
 TEST_CASE("frictionless preparation is isostatic and Z falls as mu_prep grows", "[dem][pack]") {
   const auto& smooth = packing_with(0.0);
   CHECK(smooth.converged);
-  CHECK(smooth.contact_law == "hertz");
+  CHECK(smooth.contact_law == ContactLaw::frictionless_hertz);
+  CHECK(std::string(to_string(smooth.contact_law)) == "hertz");
   // Frictionless isostaticity Z* = 6 (SPEC 5): a finite packing at 100 kPa sits a little above.
   CHECK(smooth.measurement.coordination.z_star > 6.0);
   CHECK(smooth.measurement.coordination.z_star < 6.4);

@@ -119,7 +119,7 @@ void print_pack_table(const PreparationResult& result, const PackArguments& a, c
   std::cout << "packing written to " << a.out << (result.converged ? "" : " (NOT converged)") << "\n"
             << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
             << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
-            << result.contact_law << "\n"
+            << to_string(result.contact_law) << "\n"
             << "  p = " << rounded(m.pressure, 7) << " Pa (target " << exact(options.pressure)
             << "), q/p = " << rounded(m.deviatoric_over_p, 3) << ", unbalanced force ratio "
             << rounded(m.unbalanced_force_ratio, 3) << " (torque " << rounded(m.unbalanced_torque_ratio, 3) << ")\n"

@@ -166,7 +166,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   options.linear = linear_options(a);
   if (!a.brackets.empty()) options.refit = workflows::read_refit_file("--brackets", a.brackets);
   if (!a.quiet && isatty(STDERR_FILENO)) {
-    options.on_rung = [](const std::string& model) { std::cerr << "ladder: " << model << "...\n"; };
+    options.on_rung = [](LadderModel model) { std::cerr << "ladder: " << to_string(model) << "...\n"; };
   }
   PackingData data;
   as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
@@ -189,14 +189,14 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
               << "\n";
     Table table({"model", "bulk_MPa", "shear_MPa", "seconds", "bulk_error", "shear_error"});
     for (const auto& r : ladder.rungs) {
-      table.add_row({r.model, rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),
+      table.add_row({to_string(r.model), rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),
                      rounded(r.bulk_error, 3), rounded(r.shear_error, 3)});
     }
     table.write_aligned(std::cout);
     for (const auto& w : ladder.theory.warnings) std::cout << "warning: " << w << '\n';
     for (const auto& w : lr.warnings) std::cout << "warning: linear_response: " << w << '\n';
     for (const auto& r : ladder.rungs)
-      if (!r.failure.empty()) std::cout << r.model << ": " << r.failure << '\n';
+      if (!r.failure.empty()) std::cout << to_string(r.model) << ": " << r.failure << '\n';
   }
   if (!ladder.nonlinear.converged) {
     return report_unconverged();

@@ -102,7 +102,7 @@ ordered_json ladder_rungs(const Scene& scene, double tolerance, int threads, ord
   try {
     const Ladder ladder = run_ladder(scene, options);
     for (const auto& r : ladder.rungs) {
-      rungs.push_back({{"model", r.model},
+      rungs.push_back({{"model", to_string(r.model)},
                        {"bulk", r.bulk},
                        {"shear", r.shear},
                        {"seconds", r.seconds},

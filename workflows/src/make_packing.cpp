@@ -90,7 +90,7 @@ ordered_json to_json(const MadePacking& made) {
   summary["wall_seconds"] = result.wall_seconds;
   summary["resumed_at_step"] = result.resumed_at_step;
   if (made.seed) summary["seed"] = *made.seed;
-  summary["contact_law"] = result.contact_law;
+  summary["contact_law"] = to_string(result.contact_law);
   summary["parameters"] = made.parameters;
   return summary;
 }

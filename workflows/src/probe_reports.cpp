@@ -133,7 +133,7 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
   const auto& m = ladder.theory.measurement;
   ordered_json rungs = ordered_json::array();
   for (const auto& r : ladder.rungs) {
-    rungs.push_back({{"model", r.model},
+    rungs.push_back({{"model", to_string(r.model)},
                      {"bulk", r.bulk},
                      {"shear", r.shear},
                      {"seconds", r.seconds},

@@ -37,9 +37,24 @@ struct PackingTheory {
 /// Throws granmod::InvalidArgument when the packing carries no stress or too few forces.
 PackingTheory packing_theory(const Scene& scene);
 
+/// The rungs, cheapest first: the closed form with exponential forces, with the fitted law,
+/// refitted (with a refit), the three network approximations, the linear response, the
+/// nonlinear probe (the reference).
+enum class LadderModel {
+  theory_exponential,
+  theory_fitted,
+  theory_refit,
+  affine,
+  local_particle,
+  local_pair,
+  linear_response,
+  nonlinear
+};
+/// The rung's name as reports spell it: the enumerator's ("theory_exponential", ...).
+const char* to_string(LadderModel model);
+
 struct LadderRung {
-  std::string model;  // theory_exponential, theory_fitted, theory_refit (with a refit), affine,
-                      // local_particle, local_pair, linear_response, nonlinear
+  LadderModel model;
   double bulk;        // Pa
   double shear;       // Pa, isotropic (Voigt) average for the tensors; theory's G
   double seconds;     // wall time of this rung alone
@@ -51,9 +66,9 @@ struct LadderRung {
 };
 
 struct LadderOptions {
-  ProbeOptions probe;                                     // the nonlinear rung (six components); mode ignored
-  LinearResponseOptions linear;                           // rotations is always on: the probe's contacts are rough
-  std::function<void(const std::string& model)> on_rung;  // called before each rung
+  ProbeOptions probe;                              // the nonlinear rung (six components); mode ignored
+  LinearResponseOptions linear;                    // rotations is always on: the probe's contacts are rough
+  std::function<void(LadderModel model)> on_rung;  // called before each rung
   /// The closed form refitted by fit-theory (theory/refit.hpp): its rung, theory_refit, takes
   /// the packing's Z* and the exponential forces' scale; outside the refit's data it warns.
   std::optional<theory::RefitTheory> refit;

@@ -59,7 +59,7 @@ struct PreparationResult {
   std::uint64_t steps;
   std::uint64_t force_evaluations;
   double wall_seconds;
-  std::string contact_law;            // the compile-time law used: "hertz" or "hertz-mindlin-coulomb"
+  ContactLaw contact_law;             // the compile-time law used (to_string: "hertz", ...)
   std::uint64_t resumed_at_step = 0;  // the checkpoint's step when resumed from one, else 0
 };
 

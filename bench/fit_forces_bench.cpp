@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   std::printf("n = %zu forces, median of %d runs, one thread\n", n, repeats);
   std::printf("  %-34s %8.3f s\n", "validate + normalise + sort", median(sample_times));
   for (int k = 0; k < 5; ++k) {
-    std::printf("  fit %-30s %8.3f s\n", std::string(family_name(all_families[k])).c_str(), median(family_times[k]));
+    std::printf("  fit %-30s %8.3f s\n", std::string(to_string(all_families[k])).c_str(), median(family_times[k]));
   }
   std::printf("  %-34s %8.3f s\n", "all five: sample + fits + KS/AIC/BIC", median(all_times));
   return 0;

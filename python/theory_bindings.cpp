@@ -204,7 +204,7 @@ py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep
   if (!progress.is_none()) {
     report = [&progress](const dem::PreparationProgress& p) {
       const py::gil_scoped_acquire acquire;
-      progress(py::dict(py::arg("stage") = p.stage, py::arg("outer_iteration") = p.outer_iteration,
+      progress(py::dict(py::arg("stage") = dem::to_string(p.stage), py::arg("outer_iteration") = p.outer_iteration,
                         py::arg("pressure") = p.pressure, py::arg("solid_fraction") = p.solid_fraction,
                         py::arg("coordination") = p.coordination,
                         py::arg("unbalanced_force_ratio") = p.unbalanced_force_ratio, py::arg("steps") = p.steps,

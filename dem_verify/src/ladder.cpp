@@ -36,7 +36,7 @@ PackingTheory packing_theory(const Scene& scene) {
     const auto best_index = stats::best_by_aic(fits);
     if (!best_index) throw InvalidArgument("every family's fit is outside its range: " + fits.front().outside_range);
     const auto& best = fits[*best_index];
-    result.fitted_family = std::string(stats::family_name(stats::family_of(best.law)));
+    result.fitted_family = stats::family_of(best.law);
     result.fitted_stiffness_factor = stats::stiffness_factor(best.law);
   } catch (const InvalidArgument& error) {
     result.fit_failure = std::string("no force law fits these contact forces (") + error.what() + ")";
@@ -56,8 +56,8 @@ PackingTheory packing_theory(const Scene& scene) {
   result.exponential = theory::predict(request);
   result.prediction_seconds = seconds_since(start);
   if (result.fit_failure.empty()) {
-    request.forces =
-        theory::ForceAverage::from_factor("fitted " + result.fitted_family, result.fitted_stiffness_factor);
+    request.forces = theory::ForceAverage::from_factor("fitted " + std::string(stats::to_string(*result.fitted_family)),
+                                                       result.fitted_stiffness_factor);
     result.fitted = theory::predict(request);
   } else {
     const theory::Moduli<double> none{NAN, NAN};

@@ -8,11 +8,12 @@
 #include <optional>
 
 #include "granmod/dem/enthalpy_minimiser.hpp"
+#include "granmod/dem/prepare.hpp"
 #include "granmod/dem/state_stream.hpp"
 
 namespace granmod::dem {
 
-enum class Stage : std::uint8_t { compress, above_p0, stress, servo };
+using Stage = PreparationStage;
 
 // What the servo learnt from its previous steps.
 struct ServoMemory {

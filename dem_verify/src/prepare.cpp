@@ -199,7 +199,7 @@ class Preparation {
   // Below this the packing is unjammed: what contacts remain carry next to nothing and only fade.
   double unjammed_pressure() const { return 1e-3 * p0(); }
 
-  void report(const char* stage) const {
+  void report(Stage stage) const {
     if (!progress_) return;
     const double elapsed = seconds();
     progress_({stage, course_.outer, m_.pressure, m_.solid_fraction, m_.coordination.z, m_.unbalanced_force_ratio,
@@ -261,7 +261,7 @@ class Preparation {
       // Near jamming an unjammed state relaxes very slowly and need not be finished: the next
       // compression step overtakes it.
       relax(1e-2, compress_relaxation_cap);
-      report("compress");
+      report(Stage::compress);
       if (course_.steps >= options_.max_steps) break;
       checkpoint_if_due();
     }
@@ -305,7 +305,7 @@ class Preparation {
     const double tolerance = options_.tolerances.pressure * pressure;
     while (course_.stretch < options_.max_servo_iterations && course_.steps < options_.max_steps) {
       relax(over_compressed_balance, options_.stress_controlled_stretch, pressure);
-      report("compress");
+      report(Stage::compress);
       ++course_.stretch;
       if (std::abs(m_.pressure - pressure) <= tolerance && backbone_balanced(m_, over_compressed_balance)) return;
       checkpoint_if_due();
@@ -322,7 +322,7 @@ class Preparation {
       // Counted after the relaxation, so that a checkpoint inside it resumes with the count it had.
       relax(options_.tolerances.unbalanced, options_.stress_controlled_stretch, p0());
       ++course_.outer;
-      report("stress");
+      report(Stage::stress);
       if (meets_tolerances()) return true;
       ++course_.stretch;
       checkpoint_if_due();
@@ -399,7 +399,7 @@ class Preparation {
     engine_.deform(gradient);
     // Relax well enough that the stress read next is trustworthy at the size of its error.
     relax(std::max(tol.unbalanced, std::min(1e-3, 0.1 * std::max(std::abs(pressure_error), m_.deviatoric_over_p))));
-    report("servo");
+    report(Stage::servo);
     if (volume_step != 0.0 && m_.pressure > unjammed_pressure() && p_before > unjammed_pressure()) {
       course_.servo.volumetric_slope =
           (std::cbrt(m_.pressure * m_.pressure) - std::cbrt(p_before * p_before)) / volume_step;
@@ -436,6 +436,20 @@ class Preparation {
 };
 
 }  // namespace
+
+const char* to_string(PreparationStage stage) {
+  switch (stage) {
+    case PreparationStage::compress:
+      return "compress";
+    case PreparationStage::above_p0:
+      return "above_p0";
+    case PreparationStage::stress:
+      return "stress";
+    case PreparationStage::servo:
+      break;
+  }
+  return "servo";
+}
 
 std::uint64_t check_checkpoint(const std::string& state, const std::string& source, const PreparationOptions& options) {
   StateReader reader = open_checkpoint(state, source, options);

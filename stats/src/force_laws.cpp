@@ -271,7 +271,7 @@ MuethLaw::MuethLaw(double b_, double beta_) : b(b_), beta(beta_), a(0.0), scaled
   scaled_erfc_half_beta = erfcx(beta / 2);
 }
 
-std::string_view family_name(Family family) {
+std::string_view to_string(Family family) {
   switch (family) {
     case Family::exponential:
       return "exponential";
@@ -289,7 +289,7 @@ std::string_view family_name(Family family) {
 
 Family parse_family(std::string_view name) {
   for (Family family : all_families) {
-    if (family_name(family) == name) return family;
+    if (to_string(family) == name) return family;
   }
   throw InvalidArgument("unknown model '" + std::string(name) +
                         "'; the models are exponential, gamma, weibull, lognormal, mueth");

@@ -134,7 +134,7 @@ TEST_CASE("a frictionless preparation checkpointed inside its minimisations resu
   // relaxation under p0 begins.
   std::uint64_t stress_from = 0;
   const auto progress = [&](const PreparationProgress& report) {
-    if (std::string(report.stage) == "compress") stress_from = report.steps;
+    if (report.stage == PreparationStage::compress) stress_from = report.steps;
   };
   const PreparationResult whole = prepare_packing(options, progress, every);
   REQUIRE(whole.converged);

@@ -70,7 +70,7 @@ TEST_CASE("fits recover the true parameters on large samples", "[stats][fit]") {
     const ForceSample sample(truth.sampler(200000, 7));
     const ForceLaw law = fit(truth.family, sample);
     for (const auto& [name, value] : truth.params) {
-      INFO(family_name(truth.family) << " " << name);
+      INFO(to_string(truth.family) << " " << name);
       CHECK_THAT(parameter(law, name), WithinRel(value, 0.02));
     }
   }
@@ -106,7 +106,7 @@ TEST_CASE("fitted parameters maximise the likelihood", "[stats][fit]") {
           case Family::exponential:
             break;
         }
-        INFO(family_name(truth.family) << " parameter " << which << " step " << step);
+        INFO(to_string(truth.family) << " parameter " << which << " step " << step);
         CHECK(log_likelihood(moved, sample) <= best + 1e-9 * std::abs(best));
       }
     }
@@ -138,7 +138,7 @@ TEST_CASE("bootstrap intervals cover the truth at about their level", "[stats][f
       }
     }
     for (std::size_t p = 0; p < truth.params.size(); ++p) {
-      INFO(family_name(truth.family) << " " << truth.params[p].first << ": " << covered[p] << " of " << replicas);
+      INFO(to_string(truth.family) << " " << truth.params[p].first << ": " << covered[p] << " of " << replicas);
       CHECK(covered[p] >= required);
     }
   }
@@ -149,7 +149,7 @@ TEST_CASE("the lowest AIC picks the true family when families are well separated
     for (std::uint64_t seed : {21, 22, 23}) {
       const ForceSample sample(truth.sampler(20000, seed));
       const auto fits = fit_models(sample, all_families);
-      INFO(family_name(truth.family) << " seed " << seed);
+      INFO(to_string(truth.family) << " seed " << seed);
       CHECK(family_of(fits[best_by_aic(fits).value()].law) == truth.family);
       for (const auto& f : fits) {
         CHECK_THAT(f.aic, WithinRel(2 * free_parameter_count(f.law) - 2 * f.log_likelihood, 1e-15));

@@ -25,7 +25,7 @@ std::vector<ForceLaw> example_laws() {
 
 TEST_CASE("densities integrate to 1, to their mean and to their CDF", "[stats][laws]") {
   for (const ForceLaw& law : example_laws()) {
-    INFO(family_name(family_of(law)));
+    INFO(to_string(family_of(law)));
     // [1e-9, 40] holds everything but < 1e-12 of each of these laws.
     auto density = [&law](double f) { return pdf(law, f); };
     CHECK_THAT(simpson(density, 1e-9, 40.0, 400000), WithinAbs(1.0, 1e-6));
@@ -51,7 +51,7 @@ TEST_CASE("the Mueth constant a normalises the density", "[stats][laws]") {
 
 TEST_CASE("stiffness factors: closed forms equal theory's quadrature", "[stats][laws]") {
   for (const ForceLaw& law : example_laws()) {
-    INFO(family_name(family_of(law)));
+    INFO(to_string(family_of(law)));
     const double by_quadrature = granmod::theory::stiffness_factor_density([&law](double f) { return pdf(law, f); });
     CHECK_THAT(stiffness_factor(law), WithinRel(by_quadrature, 1e-9));
     CHECK(stiffness_factor(law) <= 1.0);
@@ -63,7 +63,7 @@ TEST_CASE("log-likelihood equals the sum of log densities", "[stats][laws]") {
   const std::vector<double> forces{0.2, 0.7, 1.1, 1.9, 3.4, 0.05};
   const ForceSample sample(forces);
   for (const ForceLaw& law : example_laws()) {
-    INFO(family_name(family_of(law)));
+    INFO(to_string(family_of(law)));
     double direct = 0.0;
     for (double f : sample.sorted()) direct += std::log(pdf(law, f));
     CHECK_THAT(log_likelihood(law, sample), WithinRel(direct, 1e-12));
@@ -71,7 +71,7 @@ TEST_CASE("log-likelihood equals the sum of log densities", "[stats][laws]") {
 }
 
 TEST_CASE("family names round-trip and bad parameters are refused", "[stats][laws]") {
-  for (Family family : all_families) CHECK(parse_family(family_name(family)) == family);
+  for (Family family : all_families) CHECK(parse_family(to_string(family)) == family);
   CHECK_THROWS_AS(parse_family("pareto"), granmod::InvalidArgument);
   CHECK_THROWS_AS(ExponentialLaw(0.0), granmod::InvalidArgument);
   CHECK_THROWS_AS(GammaLaw(-1.0, 1.0), granmod::InvalidArgument);

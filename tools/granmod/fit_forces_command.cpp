@@ -58,7 +58,7 @@ std::vector<Family> parse_models(const std::string& text) {
 void write_histogram(const std::string& path, const ForceSample& sample, std::size_t bins,
                      const std::vector<ModelFit>& fits) {
   std::vector<std::string> columns{"binning", "left", "right", "center", "count", "density"};
-  for (const auto& f : fits) columns.push_back("pdf_" + std::string(family_name(family_of(f.law))));
+  for (const auto& f : fits) columns.push_back("pdf_" + std::string(to_string(family_of(f.law))));
   Table table(columns);
   for (Binning binning : {Binning::linear, Binning::logarithmic}) {
     for (const auto& bin : histogram(sample.sorted(), bins, binning)) {
@@ -96,7 +96,7 @@ void write_model_table(const std::vector<ModelFit>& fits, std::optional<std::siz
         params.append("[").append(rounded(interval.low, 4)).append(",").append(rounded(interval.high, 4)).append("]");
       }
     }
-    table.add_row({std::string(family_name(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
+    table.add_row({std::string(to_string(family_of(f.law))), params, rounded(f.log_likelihood, 8), rounded(f.aic, 8),
                    rounded(f.bic, 8), rounded(f.ks.statistic, 4), rounded(f.ks.p_value, 3),
                    rounded(stiffness_factor(f.law), 6),
                    best == i ? "*" : (f.outside_range.empty() ? "" : "out of range")});

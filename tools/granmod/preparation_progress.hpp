@@ -19,10 +19,10 @@ inline std::function<void(const dem::PreparationProgress&)> preparation_progress
     const auto now = std::chrono::steady_clock::now();
     if (now - last_print < std::chrono::milliseconds(500)) return;
     last_print = now;
-    std::fprintf(stderr,
-                 "\r%s%-8s it %3d  p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu  %8.3g steps/s ",
-                 indent.c_str(), p.stage, p.outer_iteration, p.pressure, p.solid_fraction, p.coordination,
-                 p.unbalanced_force_ratio, static_cast<unsigned long long>(p.steps), p.steps_per_second);
+    std::fprintf(
+        stderr, "\r%s%-8s it %3d  p %10.4g Pa  phi %.5f  Z %5.3f  unbalanced %9.3g  steps %10llu  %8.3g steps/s ",
+        indent.c_str(), dem::to_string(p.stage), p.outer_iteration, p.pressure, p.solid_fraction, p.coordination,
+        p.unbalanced_force_ratio, static_cast<unsigned long long>(p.steps), p.steps_per_second);
   };
 }
 

@@ -185,8 +185,8 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
               << rounded(m.pressure, 4) << " Pa, phi " << rounded(m.solid_fraction, 4) << ", Z* "
               << rounded(m.coordination.z_star, 4) << ", rattlers " << rounded(m.coordination.rattler_fraction, 3)
-              << "; fitted forces: " << (ladder.theory.fitted_family.empty() ? "none" : ladder.theory.fitted_family)
-              << "\n";
+              << "; fitted forces: "
+              << (ladder.theory.fitted_family ? stats::to_string(*ladder.theory.fitted_family) : "none") << "\n";
     Table table({"model", "bulk_MPa", "shear_MPa", "seconds", "bulk_error", "shear_error"});
     for (const auto& r : ladder.rungs) {
       table.add_row({to_string(r.model), rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),

@@ -11,6 +11,7 @@
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/workflows/make_packing.hpp"
+#include "granmod/workflows/probe_reports.hpp"
 #include "preparation_progress.hpp"
 
 namespace granmod::cli {
@@ -73,7 +74,7 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
       {"modulus_scale", scale},
       {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
       {"sample_stiffness_factor", theory.sample_stiffness_factor},
-      {"fitted_family", theory.fitted_family},
+      {"fitted_family", workflows::fitted_family_name(theory)},
       {"zeta_volume", volume.irreversibility.zeta.mean_ratio},
       {"zeta_volume_sums", volume.irreversibility.zeta.ratio_of_sums},
       {"chi_volume", volume.irreversibility.chi.mean_ratio},

@@ -15,8 +15,8 @@ ForceFitReport fit_force_sample(const ForceSample& sample, std::span<const doubl
   report.best = best_by_aic(report.fits);
   for (const auto& f : report.fits) {
     if (f.outside_range.empty()) continue;
-    report.warnings.push_back(std::string(family_name(family_of(f.law))) + " fit outside its range (" +
-                              f.outside_range + "): reported, not chosen");
+    report.warnings.push_back(std::string(to_string(family_of(f.law))) + " fit outside its range (" + f.outside_range +
+                              "): reported, not chosen");
   }
   if (!report.best) {
     report.warnings.push_back("no model's fit is within its range; use the sample's own stiffness factor");
@@ -41,7 +41,7 @@ ordered_json force_fit_json(const ForceSample& sample, const ForceFitReport& rep
     ordered_json ci = ordered_json::object();
     for (const auto& interval : f.intervals) ci[interval.name] = {interval.low, interval.high};
     models.push_back(
-        {{"name", family_name(family_of(f.law))},
+        {{"name", to_string(family_of(f.law))},
          {"params", params},
          {"loglik", f.log_likelihood},
          {"aic", f.aic},
@@ -53,23 +53,23 @@ ordered_json force_fit_json(const ForceSample& sample, const ForceFitReport& rep
          {"outside_range", f.outside_range.empty() ? ordered_json(nullptr) : ordered_json(f.outside_range)}});
   }
   const auto& tail = report.tail;
-  return {{"n", sample.size()},
-          {"n_zero", sample.zero_count()},
-          {"mean", sample.mean_force()},
-          {"models", models},
-          {"best",
-           report.best ? ordered_json(family_name(family_of(report.fits[*report.best].law))) : ordered_json(nullptr)},
-          {"tail", tail ? ordered_json{{"beta", tail->beta},
-                                       {"stderr", tail->standard_error},
-                                       {"f_min", tail->f_min},
-                                       {"n", tail->count}}
-                        : ordered_json(nullptr)},
-          {"stiffness_factor",
-           {{"sample", report.sample_factor},
-            {"best_model",
-             report.best ? ordered_json(stiffness_factor(report.fits[*report.best].law)) : ordered_json(nullptr)},
-            {"exponential", theory::stiffness_factor_exponential()}}},
-          {"warnings", report.warnings}};
+  return {
+      {"n", sample.size()},
+      {"n_zero", sample.zero_count()},
+      {"mean", sample.mean_force()},
+      {"models", models},
+      {"best", report.best ? ordered_json(to_string(family_of(report.fits[*report.best].law))) : ordered_json(nullptr)},
+      {"tail", tail ? ordered_json{{"beta", tail->beta},
+                                   {"stderr", tail->standard_error},
+                                   {"f_min", tail->f_min},
+                                   {"n", tail->count}}
+                    : ordered_json(nullptr)},
+      {"stiffness_factor",
+       {{"sample", report.sample_factor},
+        {"best_model",
+         report.best ? ordered_json(stiffness_factor(report.fits[*report.best].law)) : ordered_json(nullptr)},
+        {"exponential", theory::stiffness_factor_exponential()}}},
+      {"warnings", report.warnings}};
 }
 
 }  // namespace granmod::workflows

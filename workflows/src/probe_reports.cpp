@@ -129,6 +129,10 @@ ordered_json probe_json(const ProbeResult& result) {
             {"phi", result.reference_measurement.solid_fraction}}}};
 }
 
+std::string fitted_family_name(const PackingTheory& theory) {
+  return theory.fitted_family ? std::string(stats::to_string(*theory.fitted_family)) : std::string();
+}
+
 ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
   const auto& m = ladder.theory.measurement;
   ordered_json rungs = ordered_json::array();
@@ -149,7 +153,7 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
             {"Z_star", m.coordination.z_star},
             {"rattler_fraction", m.coordination.rattler_fraction}}},
           {"theory",
-           {{"fitted_family", ladder.theory.fitted_family},
+           {{"fitted_family", fitted_family_name(ladder.theory)},
             {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
             {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
             {"warnings", ladder.theory.warnings}}},

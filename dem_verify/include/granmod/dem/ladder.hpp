@@ -10,6 +10,7 @@
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/measurement.hpp"
 #include "granmod/dem/probe.hpp"
+#include "granmod/stats/force_laws.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
 
@@ -19,13 +20,13 @@ namespace granmod::dem {
 /// whatever mu_prep made it: rattlers by the frictional rule, Z* and phi (1 - x0) counted
 /// without them (SPEC 3), the measured contact pressure as p0.
 struct PackingTheory {
-  Measurement measurement;         // the no-slip network's measures
-  double pressure;                 // Pa
-  theory::Prediction exponential;  // exponential forces, Gamma(4/3)
-  theory::Prediction fitted;       // the best (lowest AIC) of the stats/ families
-  theory::Prediction measured;     // the forces themselves: <f^(1/3)> of the sample
-  std::string fitted_family;       // empty when no family fits (fit_failure says why)
-  std::string fit_failure;         // fitted is NaN then (a crystal's equal forces, say)
+  Measurement measurement;                     // the no-slip network's measures
+  double pressure;                             // Pa
+  theory::Prediction exponential;              // exponential forces, Gamma(4/3)
+  theory::Prediction fitted;                   // the best (lowest AIC) of the stats/ families
+  theory::Prediction measured;                 // the forces themselves: <f^(1/3)> of the sample
+  std::optional<stats::Family> fitted_family;  // none when no family fits (fit_failure says why)
+  std::string fit_failure;                     // fitted is NaN then (a crystal's equal forces, say)
   double fitted_stiffness_factor;
   double sample_stiffness_factor;     // <f^(1/3)> of the forces themselves
   double measure_seconds;             // building the network and measuring it

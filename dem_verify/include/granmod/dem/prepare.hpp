@@ -19,8 +19,15 @@ class PreparationBlowUp : public BlowUp {
   Scene last_good_state;
 };
 
+/// The preparation's stages (SPEC 8): compress the gas (frictionless: minimise under 8.26 MPa),
+/// come down to p0 from above, relax with the cell under p0 (stress), the servo's affine steps
+/// (with friction). Checkpoints store the stage by its number: the order is fixed.
+enum class PreparationStage : std::uint8_t { compress, above_p0, stress, servo };
+/// "compress", "above_p0", "stress" or "servo".
+const char* to_string(PreparationStage stage);
+
 struct PreparationProgress {
-  const char* stage;  // "compress", "servo" or "stress" (stress-controlled relaxation)
+  PreparationStage stage;  // compress (coming down from above p0 too), servo or stress
   int outer_iteration;
   double pressure;
   double solid_fraction;

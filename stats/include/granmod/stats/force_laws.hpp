@@ -54,7 +54,7 @@ enum class Family { exponential, gamma, weibull, lognormal, mueth };
 inline constexpr Family all_families[] = {Family::exponential, Family::gamma, Family::weibull, Family::lognormal,
                                           Family::mueth};
 
-std::string_view family_name(Family family);
+std::string_view to_string(Family family);
 /// "exponential", "gamma", "weibull", "lognormal" or "mueth"; throws granmod::InvalidArgument.
 Family parse_family(std::string_view name);
 Family family_of(const ForceLaw& law);

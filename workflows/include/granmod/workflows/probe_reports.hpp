@@ -25,6 +25,8 @@ nlohmann::ordered_json linear_diagnostics_json(const dem::LinearResponse& r);
 nlohmann::ordered_json linear_response_json(const dem::LinearResponse& r);
 nlohmann::ordered_json tensor_probe_json(const dem::TensorProbeResult& t);
 nlohmann::ordered_json probe_json(const dem::ProbeResult& result);
+/// The fitted family's name as the reports give it, "" when none fits.
+std::string fitted_family_name(const dem::PackingTheory& theory);
 nlohmann::ordered_json ladder_json(const dem::Ladder& ladder, std::size_t particles);
 
 }  // namespace granmod::workflows

@@ -33,8 +33,8 @@ std::shared_ptr<Packing> import_packing(const py::object& path_object, double fr
     interop::UnitsChoice units;
     if (units_name) units.given = interop::parse_lammps_units(*units_name, "units");
     if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
-    const interop::ImportedParticles imported =
-        interop::read_particles(path, {format, units, timestep, cell, {origin[0], origin[1], origin[2]}});
+    const interop::ImportedParticles imported = interop::read_particles(
+        path, {interop::parse_particle_format(format), units, timestep, cell, {origin[0], origin[1], origin[2]}});
     double diameter = 0.0;
     for (double r : imported.particles.radius) diameter += 2 * r / static_cast<double>(imported.particles.size());
     interop::SceneChoices choices;

@@ -11,7 +11,27 @@
 
 namespace granmod::interop {
 
-std::string detect_format(const std::string& path) {
+std::string to_string(ParticleFormat format) {
+  switch (format) {
+    case ParticleFormat::lammps_data:
+      return "lammps-data";
+    case ParticleFormat::lammps_dump:
+      return "lammps-dump";
+    case ParticleFormat::table:
+      break;
+  }
+  return "table";
+}
+
+std::optional<ParticleFormat> parse_particle_format(const std::string& name) {
+  if (name == "auto") return std::nullopt;
+  for (auto format : {ParticleFormat::lammps_data, ParticleFormat::lammps_dump, ParticleFormat::table}) {
+    if (name == to_string(format)) return format;
+  }
+  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + name + "'");
+}
+
+ParticleFormat detect_format(const std::string& path) {
   std::string head;
   try {
     head = io::read_text_head(path, 1 << 16);
@@ -22,20 +42,22 @@ std::string detect_format(const std::string& path) {
   std::istringstream in(head);
   std::string line;
   for (int k = 0; k < 50 && std::getline(in, line); ++k) {
-    if (line.rfind("ITEM:", 0) == 0) return "lammps-dump";
+    if (line.rfind("ITEM:", 0) == 0) return ParticleFormat::lammps_dump;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     if (k == 0 && (line.find("LAMMPS") != std::string::npos || line.find("LIGGGHTS") != std::string::npos)) {
-      return "lammps-data";
+      return ParticleFormat::lammps_data;
     }
-    if (line.find(" atoms") != std::string::npos || line.find("xlo xhi") != std::string::npos) return "lammps-data";
+    if (line.find(" atoms") != std::string::npos || line.find("xlo xhi") != std::string::npos) {
+      return ParticleFormat::lammps_data;
+    }
   }
-  return "table";
+  return ParticleFormat::table;
 }
 
 ImportedParticles read_particles(const std::string& path, const ReadRequest& request) {
-  const std::string format = request.format == "auto" ? detect_format(path) : request.format;
-  if (format == "table") {
+  const ParticleFormat format = request.format ? *request.format : detect_format(path);
+  if (format == ParticleFormat::table) {
     if (!request.cell) {
       throw InvalidArgument("cell: a table needs the periodic cell, 3 edge lengths or 9 numbers (a, b, c), m");
     }
@@ -45,12 +67,11 @@ ImportedParticles read_particles(const std::string& path, const ReadRequest& req
     return imported;
   }
   if (request.cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
-  if (format == "lammps-data") {
+  if (format == ParticleFormat::lammps_data) {
     if (request.timestep) throw InvalidArgument("timestep: a data file has one state");
     return read_lammps_data(path, request.units);
   }
-  if (format == "lammps-dump") return read_lammps_dump(path, request.units, request.timestep);
-  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + format + "'");
+  return read_lammps_dump(path, request.units, request.timestep);
 }
 
 }  // namespace granmod::interop

@@ -68,10 +68,10 @@ std::vector<std::string> names(const std::string& text) {
 }
 
 // The command's options checked against the format, then the library's reading.
-ImportedParticles read_particles(const ImportArguments& a, const std::string& format, UnitsChoice units,
+ImportedParticles read_particles(const ImportArguments& a, ParticleFormat format, UnitsChoice units,
                                  std::optional<long long> timestep) {
   ReadRequest request{format, units, timestep, std::nullopt, {}};
-  if (format == "table") {
+  if (format == ParticleFormat::table) {
     if (a.cell.empty())
       throw UsageError("--cell: required for a text table (LX,LY,LZ or the 9 numbers ax,ay,az,bx,...)");
     request.cell = parse_value_list("--cell", a.cell);
@@ -81,7 +81,7 @@ ImportedParticles read_particles(const ImportArguments& a, const std::string& fo
     with_option("--cell", [&] { lattice_from_numbers(*request.cell); });
   } else if (!a.cell.empty()) {
     throw UsageError("--cell: only for a text table (LAMMPS files carry their box)");
-  } else if (format == "lammps-data" && timestep) {
+  } else if (format == ParticleFormat::lammps_data && timestep) {
     throw UsageError("--timestep: a data file has one state; the option is for dumps");
   }
   ImportedParticles imported;
@@ -316,9 +316,9 @@ int run_import(const ImportArguments& a) {
   if (!a.contact_columns.empty() && a.contacts.empty()) throw UsageError("--contact-columns: only with --contacts");
   io::require_writable_file("--out", a.out);
 
-  std::string file_format = from;
-  if (from == "auto") as_usage_error([&] { file_format = detect_format(a.file); });
-  const ImportedParticles imported = read_particles(a, file_format, units, timestep);
+  std::optional<ParticleFormat> file_format = parse_particle_format(from);
+  if (!file_format) as_usage_error([&] { file_format = detect_format(a.file); });
+  const ImportedParticles imported = read_particles(a, *file_format, units, timestep);
   double diameter_sum = 0.0;
   for (double r : imported.particles.radius) diameter_sum += 2 * r;
   choices.elastic = theory::Material(mu, nu, diameter_sum / static_cast<double>(imported.particles.size()));

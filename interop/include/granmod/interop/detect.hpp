@@ -9,13 +9,21 @@
 
 namespace granmod::interop {
 
-/// "lammps-dump" (a line starting with ITEM:), "lammps-data" (a LAMMPS or LIGGGHTS title, an
-/// "N atoms" or "xlo xhi" header line among the first 50) or "table". Throws
+/// The files of particles interop reads: a LAMMPS data file, a LAMMPS dump custom, a table.
+enum class ParticleFormat { lammps_data, lammps_dump, table };
+/// "lammps-data", "lammps-dump" or "table", as the command line and Python name them.
+std::string to_string(ParticleFormat format);
+/// "auto" gives none (the file tells: detect_format), the three names their format; anything
+/// else throws granmod::InvalidArgument "format: auto, lammps-data, lammps-dump or table, got 'X'".
+std::optional<ParticleFormat> parse_particle_format(const std::string& name);
+
+/// lammps_dump (a line starting with ITEM:), lammps_data (a LAMMPS or LIGGGHTS title, an
+/// "N atoms" or "xlo xhi" header line among the first 50) or table. Throws
 /// granmod::InvalidArgument when the file cannot be read.
-std::string detect_format(const std::string& path);
+ParticleFormat detect_format(const std::string& path);
 
 struct ReadRequest {
-  std::string format = "auto";  // auto, lammps-data, lammps-dump or table
+  std::optional<ParticleFormat> format;  // none: detect_format
   UnitsChoice units;
   std::optional<long long> timestep;        // dumps only
   std::optional<std::vector<double>> cell;  // tables only: 3 edge lengths or 9 numbers (a, b, c)

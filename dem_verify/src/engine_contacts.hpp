@@ -5,6 +5,13 @@
 
 namespace granmod::dem {
 
+// A vector per lane: values[index[k]] in lane k.
+[[gnu::always_inline]] inline Vector3<Lanes> gather_vectors(const Vec3* values, const std::uint32_t* index) {
+  return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
+                        gather_lanes([&](int k) { return values[index[k]].y; }),
+                        gather_lanes([&](int k) { return values[index[k]].z; })};
+}
+
 // Pairs [begin, end) in order: a pair apart has its stored state zeroed (SPEC 1: the spring is
 // reset when the contact opens); pairs in contact go through
 // contact_force lane_count at a time, and `deliver(q, result, lane)` receives them in pair
@@ -33,11 +40,6 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   int filled = 0;
   double max_ratio = 0.0;
   const bool damped = viscously_damped();
-  auto gather = [](const Vec3* values, const std::uint32_t* index) {
-    return Vector3<Lanes>{gather_lanes([&](int k) { return values[index[k]].x; }),
-                          gather_lanes([&](int k) { return values[index[k]].y; }),
-                          gather_lanes([&](int k) { return values[index[k]].z; })};
-  };
   auto run_batch = [&] {
     // Unused lanes repeat the first contact; their results are dropped.
     std::uint32_t slot[lane_count], pair[lane_count], first[lane_count], second[lane_count];
@@ -48,17 +50,17 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
       second[k] = second_of[pair[k]];
     }
     ContactState<Lanes> state;
-    state.branch = gather(branch, slot);
+    state.branch = gather_vectors(branch, slot);
     state.radius_first = gather_lanes([&](int k) { return radius[first[k]]; });
     state.radius_second = gather_lanes([&](int k) { return radius[second[k]]; });
     if (Model::tangential || damped) {
-      state.velocity_first = gather(velocity, first);
-      state.velocity_second = gather(velocity, second);
+      state.velocity_first = gather_vectors(velocity, first);
+      state.velocity_second = gather_vectors(velocity, second);
     }
     if constexpr (Model::tangential) {
-      state.angular_velocity_first = gather(angular_velocity, first);
-      state.angular_velocity_second = gather(angular_velocity, second);
-      state.spring = gather(tangential, pair);
+      state.angular_velocity_first = gather_vectors(angular_velocity, first);
+      state.angular_velocity_second = gather_vectors(angular_velocity, second);
+      state.spring = gather_vectors(tangential, pair);
     }
     if (damped) {
       state.effective_mass =

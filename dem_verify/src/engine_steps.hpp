@@ -138,6 +138,28 @@ void Engine<Model>::advance_alone(double dt, std::size_t steps) {
 // rebuild or a re-partition runs on thread 0 while the others wait. The throws come after the
 // region, in the order step() would raise them.
 template <class Model>
+unsigned Engine<Model>::team_particle_passes(std::size_t t, bool open_next, const StepConstants& c, std::uint64_t loops,
+                                             const ProgressCounters& contact_loops_done) {
+  const double pass_start = omp_get_wtime();
+  auto pass = [&](std::size_t from, std::size_t to) {
+    return open_next ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c);
+  };
+  // The interior first: its forces are complete, and no other thread reads its particles now
+  // (a handed-off one was read before this thread's contact loop got past it).
+  unsigned found = pass(layout_.interior_from[t], layout_.interior_to[t]);
+  // The shared particles need the slots of the threads before t (later threads' pairs never
+  // reach back), and thread t's contact loop reads none of theirs, so it waits for those alone.
+  const double wait_start = omp_get_wtime();
+  for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), loops);
+  const double waited = omp_get_wtime() - wait_start;
+  add_up_slots(layout_.shared, t);
+  found |=
+      pass(layout_.owned_from[t], layout_.interior_from[t]) | pass(layout_.interior_to[t], layout_.owned_from[t + 1]);
+  busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
+  return found;
+}
+
+template <class Model>
 bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
   const int threads = options_.threads;
   const StepConstants c = step_constants(dt);
@@ -195,24 +217,7 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
         }
         const double ratio = contact_loop(t, dt, false);
         contact_loops_done.publish(static_cast<unsigned>(t), s + 1);
-        const double pass_start = omp_get_wtime();
-        auto pass = [&](std::size_t from, std::size_t to) {
-          return s + 1 < steps ? particle_pass<true, true>(from, to, c) : particle_pass<true, false>(from, to, c);
-        };
-        // The interior first: its forces are complete, and no other thread reads its particles
-        // now (a handed-off one was read before this thread's contact loop got past it).
-        unsigned found_now = pass(layout_.interior_from[t], layout_.interior_to[t]);
-        // The shared particles need the slots of the threads before t (later threads' pairs
-        // never reach back), and thread t's contact loop reads none of theirs, so it waits for
-        // those alone.
-        const double wait_start = omp_get_wtime();
-        for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), s + 1);
-        const double waited = omp_get_wtime() - wait_start;
-        add_up_slots(layout_.shared, t);
-        found_now |= pass(layout_.owned_from[t], layout_.interior_from[t]) |
-                     pass(layout_.interior_to[t], layout_.owned_from[t + 1]);
-        report[t] = {found_now, ratio};
-        busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
+        report[t] = {team_particle_passes(t, s + 1 < steps, c, s + 1, contact_loops_done), ratio};
         ++since_rebalance;
         if (t == 0) unchecked = true;
       }

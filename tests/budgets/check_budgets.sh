@@ -17,15 +17,11 @@ while IFS= read -r header; do
   private=$(grep -n '^#include "' "$header" | grep -v '#include "granmod/')
   [ -z "$private" ] || fail "$header includes a private header: $private"
 done < <(git ls-files -- '*/include/granmod/*.hpp')
-# Functions (members included) at most 80 lines, by universal-ctags' extents. The engine's step
-# and contact loops wait for the engine's redesign (issue 39), which must keep advance's
-# throughput within 2 % (bench/ab_advance.sh); no other function may join them.
-waiting="advance_on_team for_each_contact"
+# Functions (members included) at most 80 lines, by universal-ctags' extents.
 if ! ctags --version 2>/dev/null | grep -q "Universal Ctags"; then
   fail "universal-ctags is missing (the quick start installs it)"
 else
   while read -r length name file line; do
-    case " $waiting " in *" $name "*) continue ;; esac
     fail "$file:$line: $name is $length lines, more than 80"
   done < <(git ls-files -- '*.cpp' '*.hpp' | grep -v '^tests/' |
            xargs ctags -x --c++-kinds=f --fields=+ne --_xformat='%{line} %{end} %N %F' 2>/dev/null |

@@ -157,6 +157,10 @@ class Engine {
   unsigned particle_pass(std::size_t from, std::size_t to, const StepConstants& c);
   void advance_alone(double dt, std::size_t steps);
   bool advance_on_team(double dt, std::size_t steps);  // false: OpenMP gave a team of another size
+  /// Thread t's passes over its particles once its contact loop (its `loops`-th) is through:
+  /// the second half-kick, and with `open_next` the next step's first half-kick and drift.
+  unsigned team_particle_passes(std::size_t t, bool open_next, const StepConstants& c, std::uint64_t loops,
+                                const ProgressCounters& contact_loops_done);
   /// Thread t's contact loop, or, `alone`, every pair delivered straight to its particles.
   /// Returns the largest overlap ratio.
   double contact_loop(std::size_t t, double dt, bool alone);

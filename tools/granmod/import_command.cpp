@@ -127,16 +127,15 @@ void print_contacts(const ordered_json& c, std::size_t found) {
   std::cout << "\n";
 }
 
-// The enthalpy minimiser under options.target_pressure, its step limit that of spheres of the
-// packing's mean diameter.
-FireResult minimise_imported(Engine<FrictionlessHertz>& engine, const RelaxOptions& options) {
+// The grains' material as spheres of the packing's mean diameter: the enthalpy minimiser's
+// step limit is theirs.
+template <class Model>
+theory::Material mean_sphere(const Engine<Model>& engine) {
   double mean_radius = 0.0;
   for (double r : engine.particles().radius) mean_radius += r;
   mean_radius /= static_cast<double>(engine.particles().size());
   const theory::Material& grains = engine.scene().material.elastic;
-  const theory::Material mean_sphere(grains.shear_modulus(), grains.poisson_ratio(), 2 * mean_radius);
-  const auto result = minimise_enthalpy(engine, options, minimiser_step_limit(mean_sphere, *options.target_pressure));
-  return {result.evaluations, result.converged};
+  return theory::Material(grains.shear_modulus(), grains.poisson_ratio(), 2 * mean_radius);
 }
 
 // One state's line of the table: phi, Z, Z*, rattlers, p, q/p and the balance.
@@ -159,15 +158,14 @@ void print_relaxation(const ordered_json& r, double d) {
             << rounded(r["volume_ratio"].get<double>(), 6) << "\n";
 }
 
-// --relax or --p0: frictionless under a pressure the enthalpy minimised, as `pack` does (fewer
-// steps than FIRE with the cell under the stress; bench/README.md, "Preparation cost"); else FIRE.
+// --relax or --p0: the relaxation `pack` uses too (relax_to_equilibrium: frictionless under a
+// pressure the enthalpy minimised, else FIRE).
 template <class Model>
 FireResult relax_imported(Engine<Model>& engine, const RelaxOptions& options) {
   try {
-    if constexpr (!Model::tangential) {
-      if (options.target_pressure) return minimise_imported(engine, options);
-    }
-    return relax_to_balance(engine, options);
+    const double step_limit =
+        options.target_pressure ? minimiser_step_limit(mean_sphere(engine), *options.target_pressure) : 0.0;
+    return relax_to_equilibrium(engine, options, step_limit);
   } catch (const BlowUp& error) {
     throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
   }

@@ -78,4 +78,21 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
 EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, const RelaxOptions& options,
                                           double max_displacement, const MinimiserCheckpoints& checkpoints = {});
 
+/// Relaxation to equilibrium by the method that suits the law, the one choice the preparation
+/// and `import --p0` share: frictionless under a target pressure the enthalpy minimiser (far
+/// fewer steps than FIRE with the cell under the stress; bench/README.md, "Preparation cost"),
+/// its steps no larger than `max_displacement` (m) and checkpointed by `checkpoints`; else FIRE
+/// (relax_to_balance). The steps counted are the minimiser's force evaluations.
+template <class Model>
+FireResult relax_to_equilibrium(Engine<Model>& engine, const RelaxOptions& options, double max_displacement,
+                                const MinimiserCheckpoints& checkpoints = {}) {
+  if constexpr (!Model::tangential) {
+    if (options.target_pressure) {
+      const EnthalpyMinimiserResult minimised = minimise_enthalpy(engine, options, max_displacement, checkpoints);
+      return {minimised.evaluations, minimised.converged};
+    }
+  }
+  return relax_to_balance(engine, options);
+}
+
 }  // namespace granmod::dem

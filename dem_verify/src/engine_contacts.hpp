@@ -101,11 +101,11 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
 template <class Model>
 void Engine<Model>::partition_among_threads() {
   const double start = omp_get_wtime();
-  const std::size_t entries = layout_.lay_out(pairs_, scene_.particles.size(), pair_share_);
+  const std::size_t entries = team_->layout.lay_out(pairs_, scene_.particles.size(), team_->pair_share);
   force_.resize(entries);
   if constexpr (Model::tangential) torque_.resize(entries);
-  partition_seconds_ = omp_get_wtime() - start;
-  unbalanced_seconds_ = 0.0;
+  team_->partition_seconds = omp_get_wtime() - start;
+  team_->unbalanced_seconds = 0.0;
 }
 
 // Moves the partition towards equal busy times: each thread's new share is the mean of its old
@@ -117,30 +117,30 @@ void Engine<Model>::partition_among_threads() {
 // gets through within an interval or two, and timing noise re-partitions seldom.
 template <class Model>
 void Engine<Model>::rebalance_threads() {
-  const std::size_t threads = pair_share_.size();
+  const std::size_t threads = team_->pair_share.size();
   const auto& offset = pairs_.first_offset;
   std::vector<double> speed(threads);
   double total_speed = 0.0, slowest = 0.0, mean = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
-    const double pairs = offset[layout_.owned_from[t + 1]] - offset[layout_.owned_from[t]];
-    speed[t] = busy_seconds_[t] > 0.0 ? std::max(pairs, 1.0) / busy_seconds_[t] : 0.0;
+    const double pairs = offset[team_->layout.owned_from[t + 1]] - offset[team_->layout.owned_from[t]];
+    speed[t] = team_->busy_seconds[t] > 0.0 ? std::max(pairs, 1.0) / team_->busy_seconds[t] : 0.0;
     total_speed += speed[t];
-    slowest = std::max(slowest, busy_seconds_[t]);
-    mean += busy_seconds_[t] / static_cast<double>(threads);
+    slowest = std::max(slowest, team_->busy_seconds[t]);
+    mean += team_->busy_seconds[t] / static_cast<double>(threads);
   }
-  evaluations_since_rebalance_ = 0;
-  std::fill(busy_seconds_.begin(), busy_seconds_.end(), 0.0);
+  team_->evaluations_since_rebalance = 0;
+  std::fill(team_->busy_seconds.begin(), team_->busy_seconds.end(), 0.0);
   if (!(total_speed > 0.0 && std::isfinite(total_speed))) return;
-  unbalanced_seconds_ += slowest - mean;
+  team_->unbalanced_seconds += slowest - mean;
   const double floor = 0.1 / static_cast<double>(threads);
   double total_share = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
-    pair_share_[t] = std::max(floor, 0.5 * pair_share_[t] + 0.5 * speed[t] / total_speed);
-    total_share += pair_share_[t];
+    team_->pair_share[t] = std::max(floor, 0.5 * team_->pair_share[t] + 0.5 * speed[t] / total_speed);
+    total_share += team_->pair_share[t];
   }
-  for (double& share : pair_share_) share /= total_share;
-  if (unbalanced_seconds_ > partition_seconds_ &&
-      ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), pair_share_) != layout_.owned_from)
+  for (double& share : team_->pair_share) share /= total_share;
+  if (team_->unbalanced_seconds > team_->partition_seconds &&
+      ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), team_->pair_share) != team_->layout.owned_from)
     partition_among_threads();
 }
 
@@ -156,20 +156,20 @@ void Engine<Model>::rebalance_threads() {
 template <class Model>
 double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   const double start = omp_get_wtime();
-  const std::size_t from = alone ? 0 : layout_.owned_from[t],
-                    to = alone ? scene_.particles.size() : layout_.owned_from[t + 1];
+  const std::size_t from = alone ? 0 : team_->layout.owned_from[t],
+                    to = alone ? scene_.particles.size() : team_->layout.owned_from[t + 1];
   const bool direct = alone || options_.threads == 1;
   std::fill(force_.begin() + from, force_.begin() + to, Vec3{});
   if constexpr (Model::tangential) std::fill(torque_.begin() + from, torque_.begin() + to, Vec3{});
   if (!direct) {
-    std::fill(force_.begin() + layout_.slot_from[t], force_.begin() + layout_.slot_from[t + 1], Vec3{});
+    std::fill(force_.begin() + team_->layout.slot_from[t], force_.begin() + team_->layout.slot_from[t + 1], Vec3{});
     if constexpr (Model::tangential)
-      std::fill(torque_.begin() + layout_.slot_from[t], torque_.begin() + layout_.slot_from[t + 1], Vec3{});
+      std::fill(torque_.begin() + team_->layout.slot_from[t], torque_.begin() + team_->layout.slot_from[t + 1], Vec3{});
   }
   // The callback captures pointers, by value: see for_each_contact.
   auto deliver = [force = force_.data(), torque = torque_.data(),
-                  to_first = direct ? pairs_.first.data() : layout_.target_of_first.data(),
-                  to_second = direct ? pairs_.second.data() : layout_.target_of_second.data()](
+                  to_first = direct ? pairs_.first.data() : team_->layout.target_of_first.data(),
+                  to_second = direct ? pairs_.second.data() : team_->layout.target_of_second.data()](
                      std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t i = to_first[q], j = to_second[q];
     const Vec3 f = lane(c.force, k);
@@ -193,26 +193,28 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   // same lines changed nothing here.) With the fetch-back in take_over: 10k packing, 2 threads,
   // 2.802e7 -> 2.858e7 and 2.722e7 -> 2.831e7 particle-steps/s (medians of 10 alternating runs).
   const bool reads_velocities = Model::tangential || viscously_damped();  // as for_each_contact gathers them
-  pull_in_state(std::span(layout_.faces_read)
-                    .subspan(layout_.faces_read_from[t], layout_.faces_read_from[t + 1] - layout_.faces_read_from[t]),
+  pull_in_state(std::span(team_->layout.faces_read)
+                    .subspan(team_->layout.faces_read_from[t],
+                             team_->layout.faces_read_from[t + 1] - team_->layout.faces_read_from[t]),
                 reads_velocities);
-  const std::uint64_t loop = team_loops_[t] + 1;
+  const std::uint64_t loop = team_->loops[t] + 1;
   double waited = 0.0;
-  auto publish = [&] { handoffs_ready_->publish(static_cast<unsigned>(t), loop); };
+  auto publish = [&] { team_->handoffs_ready->publish(static_cast<unsigned>(t), loop); };
   auto take_over = [&] {
     const double wait_start = omp_get_wtime();
-    for (std::size_t u = 0; u < t; ++u) handoffs_ready_->wait_for(static_cast<unsigned>(u), loop);
+    for (std::size_t u = 0; u < t; ++u) team_->handoffs_ready->wait_for(static_cast<unsigned>(u), loop);
     waited = omp_get_wtime() - wait_start;
-    add_up_slots(layout_.handed_off, t);
+    add_up_slots(team_->layout.handed_off, t);
     // The threads before read these particles at the start of their loops and took the lines
     // with them (on this project's AMD machines a line its owner has written goes to the
     // reader for keeps, as the timings show: this thread's last pairs, at these particles, ran
     // 25-40 % slow), so fetching them back in one go beats a miss at each pair.
-    pull_in_state(std::span(layout_.handed_off.particles)
-                      .subspan(layout_.handed_off.from[t], layout_.handed_off.from[t + 1] - layout_.handed_off.from[t]),
+    pull_in_state(std::span(team_->layout.handed_off.particles)
+                      .subspan(team_->layout.handed_off.from[t],
+                               team_->layout.handed_off.from[t + 1] - team_->layout.handed_off.from[t]),
                   reads_velocities);
   };
-  const std::size_t ready = layout_.handoff_ready_pair[t], wait = layout_.handoff_wait_pair[t];
+  const std::size_t ready = team_->layout.handoff_ready_pair[t], wait = team_->layout.handoff_wait_pair[t];
   double max_ratio = 0.0;
   if (ready <= wait) {
     max_ratio = for_each_contact(begin, ready, dt, deliver);
@@ -226,13 +228,13 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
     publish();
   }
   max_ratio = std::max(max_ratio, for_each_contact(std::max(ready, wait), end, dt, deliver));
-  team_loops_[t] = loop;
-  busy_seconds_[t] += omp_get_wtime() - start - waited;  // for rebalance_threads
+  team_->loops[t] = loop;
+  team_->busy_seconds[t] += omp_get_wtime() - start - waited;  // for rebalance_threads
   return max_ratio;
 }
 
 template <class Model>
-void Engine<Model>::add_up_slots(const ThreadLayout::SlotSums& sums, std::size_t t) {
+void Engine<Model>::add_up_slots(const ThreadSlotSums& sums, std::size_t t) {
   for (std::uint32_t s = sums.from[t]; s < sums.from[t + 1]; ++s) {
     Vec3 f{}, torque{};
     for (std::uint32_t k = sums.source_from[s]; k < sums.source_from[s + 1]; ++k) {

@@ -13,8 +13,8 @@
 
 #include <omp.h>
 
+#include "force_team.hpp"
 #include "granmod/base/errors.hpp"
-#include "granmod/dem/spin_barrier.hpp"
 
 namespace granmod::dem {
 
@@ -73,8 +73,17 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
   compute_forces(0.0);
 }
 
+// Out of line, where ForceTeam is complete (engine.hpp holds it by pointer).
+template <class Model>
+Engine<Model>::~Engine() = default;
+template <class Model>
+Engine<Model>::Engine(Engine&&) noexcept = default;
+template <class Model>
+Engine<Model>& Engine<Model>::operator=(Engine&&) noexcept = default;
+
 template <class Model>
 void Engine<Model>::set_up() {
+  team_ = std::make_unique<ForceTeam>();
   Particles& p = scene_.particles;
   const std::size_t n = p.size();
   require_positive("grain density (kg/m^3)", scene_.material.density);
@@ -83,16 +92,16 @@ void Engine<Model>::set_up() {
   if (options_.rebalance_interval < 0) {
     throw InvalidArgument("rebalance interval must be >= 0, got " + std::to_string(options_.rebalance_interval));
   }
-  pair_share_.assign(options_.threads, 1.0 / options_.threads);
+  team_->pair_share.assign(options_.threads, 1.0 / options_.threads);
 #if defined(__x86_64__) && !defined(__clang__)  // clang's builtin does not know "prfchw"
   __builtin_cpu_init();
   claim_lines_ahead_ = options_.threads > 1 && __builtin_cpu_supports("prfchw");
 #endif
-  busy_seconds_.assign(options_.threads, 0.0);
-  team_loops_.assign(options_.threads, 0);
+  team_->busy_seconds.assign(options_.threads, 0.0);
+  team_->loops.assign(options_.threads, 0);
   if (options_.threads > 1) {
-    handoffs_ready_ = std::make_unique<ProgressCounters>(static_cast<unsigned>(options_.threads),
-                                                         static_cast<unsigned>(omp_get_num_procs()));
+    team_->handoffs_ready = std::make_unique<ProgressCounters>(static_cast<unsigned>(options_.threads),
+                                                               static_cast<unsigned>(omp_get_num_procs()));
   }
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
@@ -219,8 +228,8 @@ void Engine<Model>::compute_forces(double dt) {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
         max_ratio = contact_loop(t, dt, false);
 #pragma omp barrier
-        add_up_slots(layout_.shared, t);
-        finite = forces_finite(layout_.owned_from[t], layout_.owned_from[t + 1]);
+        add_up_slots(team_->layout.shared, t);
+        finite = forces_finite(team_->layout.owned_from[t], team_->layout.owned_from[t + 1]);
       }
     }
   }
@@ -234,7 +243,7 @@ void Engine<Model>::compute_forces(double dt) {
 template <class Model>
 bool Engine<Model>::rebalance_due() const {
   return options_.threads > 1 && options_.rebalance_interval > 0 &&
-         evaluations_since_rebalance_ >= options_.rebalance_interval;
+         team_->evaluations_since_rebalance >= options_.rebalance_interval;
 }
 
 template <class Model>
@@ -242,7 +251,7 @@ void Engine<Model>::end_evaluation(double max_ratio, bool finite) {
   if (!finite) throw_not_finite();
   max_overlap_ratio_ = max_ratio;
   ++force_evaluations_;
-  ++evaluations_since_rebalance_;
+  ++team_->evaluations_since_rebalance;
   if (max_ratio > options_.overlap_limit_fraction) {
     const auto& radius = scene_.particles.radius;
     for (std::size_t q = 0; q < pairs_.size(); ++q) {

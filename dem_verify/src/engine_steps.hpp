@@ -146,16 +146,16 @@ unsigned Engine<Model>::team_particle_passes(std::size_t t, bool open_next, cons
   };
   // The interior first: its forces are complete, and no other thread reads its particles now
   // (a handed-off one was read before this thread's contact loop got past it).
-  unsigned found = pass(layout_.interior_from[t], layout_.interior_to[t]);
+  unsigned found = pass(team_->layout.interior_from[t], team_->layout.interior_to[t]);
   // The shared particles need the slots of the threads before t (later threads' pairs never
   // reach back), and thread t's contact loop reads none of theirs, so it waits for those alone.
   const double wait_start = omp_get_wtime();
   for (std::size_t u = 0; u < t; ++u) contact_loops_done.wait_for(static_cast<unsigned>(u), loops);
   const double waited = omp_get_wtime() - wait_start;
-  add_up_slots(layout_.shared, t);
-  found |=
-      pass(layout_.owned_from[t], layout_.interior_from[t]) | pass(layout_.interior_to[t], layout_.owned_from[t + 1]);
-  busy_seconds_[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
+  add_up_slots(team_->layout.shared, t);
+  found |= pass(team_->layout.owned_from[t], team_->layout.interior_from[t]) |
+           pass(team_->layout.interior_to[t], team_->layout.owned_from[t + 1]);
+  team_->busy_seconds[t] += omp_get_wtime() - pass_start - waited;  // the rebalance evens out whole steps
   return found;
 }
 
@@ -188,8 +188,8 @@ bool Engine<Model>::advance_on_team(double dt, std::size_t steps) {
     if (omp_get_num_threads() != threads) {
       if (t == 0) team_matches = false;
     } else {
-      report[t].found = particle_pass<false, true>(layout_.owned_from[t], layout_.owned_from[t + 1], c);
-      int since_rebalance = evaluations_since_rebalance_;  // each thread's copy; thread 0 keeps the engine's
+      report[t].found = particle_pass<false, true>(team_->layout.owned_from[t], team_->layout.owned_from[t + 1], c);
+      int since_rebalance = team_->evaluations_since_rebalance;  // each thread's copy; thread 0 keeps the engine's
       for (std::size_t s = 0; s < steps; ++s) {
         team_barrier.arrive_and_wait();
         // Every thread reads the same reports, so all take the same branches to the same barriers.

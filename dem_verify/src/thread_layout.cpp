@@ -1,4 +1,4 @@
-#include "granmod/dem/thread_layout.hpp"
+#include "thread_layout.hpp"
 
 #include <algorithm>
 #include <tuple>

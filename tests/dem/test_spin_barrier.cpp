@@ -6,7 +6,7 @@
 
 #include <omp.h>
 
-#include "granmod/dem/spin_barrier.hpp"
+#include "spin_barrier.hpp"  // private to the engine (dem_verify/src)
 
 using granmod::dem::ProgressCounters;
 using granmod::dem::SpinBarrier;

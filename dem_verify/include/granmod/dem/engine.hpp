@@ -18,9 +18,7 @@
 #include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/pair_list.hpp"
 #include "granmod/dem/scene.hpp"
-#include "granmod/dem/spin_barrier.hpp"
 #include "granmod/dem/state_stream.hpp"
-#include "granmod/dem/thread_layout.hpp"
 
 namespace granmod::dem {
 
@@ -51,6 +49,10 @@ struct BalanceMeasures {
   double ratio() const { return mean_normal_force > 0 ? max_unbalanced_force / mean_normal_force : INFINITY; }
 };
 
+struct ForceTeam;  // src/force_team.hpp: the threads' layout, progress counters and shares
+struct ThreadSlotSums;
+class ProgressCounters;
+
 template <class Model>
 class Engine {
  public:
@@ -60,6 +62,9 @@ class Engine {
   /// would have (with any thread count). Throws granmod::InvalidArgument naming the state's
   /// source when it does not hold an engine of this contact law.
   Engine(StateReader& state, const EngineOptions& options);
+  Engine(Engine&&) noexcept;
+  Engine& operator=(Engine&&) noexcept;
+  ~Engine();
 
   // --- dynamics -------------------------------------------------------------------------
   /// Forces and torques at the current positions; `dt` is the time over which the velocities
@@ -187,21 +192,11 @@ class Engine {
   // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history.
   std::vector<Vec3> pair_force_, tangential_;
   std::vector<double> pair_normal_, pair_overlap_;
-  ThreadLayout layout_;  // how the threads share an evaluation (thread_layout.hpp)
-  void add_up_slots(const ThreadLayout::SlotSums& sums, std::size_t t);  // thread t's particles of the list
+  std::unique_ptr<ForceTeam> team_;  // how the threads share an evaluation (src/force_team.hpp)
+  void add_up_slots(const ThreadSlotSums& sums, std::size_t t);  // thread t's particles of the list
   /// Loads the positions (and velocities, and the spins of a model with them) of `particles`
   /// into this core's cache.
   void pull_in_state(std::span<const std::uint32_t> particles, bool velocities) const;
-  std::unique_ptr<ProgressCounters> handoffs_ready_;  // contact loops past layout_.handoff_ready_pair
-  std::vector<std::uint64_t> team_loops_;             // contact loops thread t ran on the team
-  // Each thread's share of the pairs, and the seconds each spent working since the last
-  // rebalance: in its contact loops, and in `advance` also in its kicks, drifts and sums.
-  std::vector<double> pair_share_, busy_seconds_;
-  int evaluations_since_rebalance_ = 0;
-  // The wall time the latest layout cost to make, and what uneven shares have cost the team
-  // since (the slowest thread's busy time over the mean): a rebalance re-partitions once the
-  // second exceeds the first.
-  double partition_seconds_ = 0.0, unbalanced_seconds_ = 0.0;
   bool claim_lines_ahead_ = false;  // PREFETCHW ahead of the drift and kicks (several threads)
   double skin_ = 0.0;
   double max_overlap_ratio_ = 0.0;

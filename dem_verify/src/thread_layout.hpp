@@ -1,7 +1,7 @@
 #pragma once
 // How T threads share one force evaluation of the engine without changing a bit of its sums
-// (dem_verify/README.md, "Determinism"). It depends on the pair list only, not on the contact
-// law: the engine sizes its force and torque arrays from what lay_out returns.
+// (dem_verify/README.md, "Determinism"); private to the engine (force_team.hpp). It depends on the pair list only, not
+// on the contact law: the engine sizes its force and torque arrays from what lay_out returns.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -10,18 +10,20 @@
 
 namespace granmod::dem {
 
+// Particle s of a list (particles[s], in index order, thread t's from from[t]) gets the sum of
+// the slots sources[source_from[s] .. source_from[s + 1]).
+struct ThreadSlotSums {
+  std::vector<std::uint32_t> particles, from, sources, source_from;
+  void clear(std::size_t threads) {
+    particles.clear();
+    from.assign(threads + 1, 0);
+    sources.clear();
+    source_from.assign(1, 0);
+  }
+};
+
 struct ThreadLayout {
-  // Particle s of a list (particles[s], in index order, thread t's from from[t]) gets the sum of
-  // the slots sources[source_from[s] .. source_from[s + 1]).
-  struct SlotSums {
-    std::vector<std::uint32_t> particles, from, sources, source_from;
-    void clear(std::size_t threads) {
-      particles.clear();
-      from.assign(threads + 1, 0);
-      sources.clear();
-      source_from.assign(1, 0);
-    }
-  };
+  using SlotSums = ThreadSlotSums;
 
   /// Lays out pair_share.size() threads over `pairs` of `particles` particles, thread t taking
   /// about pair_share[t] of the pairs. Returns how many force entries (the particles, then the

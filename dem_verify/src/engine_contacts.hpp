@@ -28,13 +28,13 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
   const Vec3* const velocity = p.velocity.data();
   const Vec3* const angular_velocity = p.angular_velocity.data();
   const double* const mass = mass_.data();
-  const std::uint32_t* const first_of = pairs_.first.data();
-  const std::uint32_t* const second_of = pairs_.second.data();
-  const Vec3* const shift = pairs_.shift.data();
-  Vec3* const pair_force = pair_force_.data();
-  double* const pair_normal = pair_normal_.data();
-  double* const pair_overlap = pair_overlap_.data();
-  Vec3* const tangential = tangential_.data();
+  const std::uint32_t* const first_of = store_.pairs.first.data();
+  const std::uint32_t* const second_of = store_.pairs.second.data();
+  const Vec3* const shift = store_.pairs.shift.data();
+  Vec3* const pair_force = store_.force.data();
+  double* const pair_normal = store_.normal.data();
+  double* const pair_overlap = store_.overlap.data();
+  Vec3* const tangential = store_.tangential.data();
   std::uint32_t batch[lane_count];
   Vec3 branch[lane_count];
   int filled = 0;
@@ -101,7 +101,7 @@ GRANMOD_KERNEL_CLONES double Engine<Model>::for_each_contact(std::size_t begin, 
 template <class Model>
 void Engine<Model>::partition_among_threads() {
   const double start = omp_get_wtime();
-  const std::size_t entries = team_->layout.lay_out(pairs_, scene_.particles.size(), team_->pair_share);
+  const std::size_t entries = team_->layout.lay_out(store_.pairs, scene_.particles.size(), team_->pair_share);
   force_.resize(entries);
   if constexpr (Model::tangential) torque_.resize(entries);
   team_->partition_seconds = omp_get_wtime() - start;
@@ -118,7 +118,7 @@ void Engine<Model>::partition_among_threads() {
 template <class Model>
 void Engine<Model>::rebalance_threads() {
   const std::size_t threads = team_->pair_share.size();
-  const auto& offset = pairs_.first_offset;
+  const auto& offset = store_.pairs.first_offset;
   std::vector<double> speed(threads);
   double total_speed = 0.0, slowest = 0.0, mean = 0.0;
   for (std::size_t t = 0; t < threads; ++t) {
@@ -140,7 +140,7 @@ void Engine<Model>::rebalance_threads() {
   }
   for (double& share : team_->pair_share) share /= total_share;
   if (team_->unbalanced_seconds > team_->partition_seconds &&
-      ThreadLayout::owned_ranges(pairs_, scene_.particles.size(), team_->pair_share) != team_->layout.owned_from)
+      ThreadLayout::owned_ranges(store_.pairs, scene_.particles.size(), team_->pair_share) != team_->layout.owned_from)
     partition_among_threads();
 }
 
@@ -168,8 +168,8 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
   }
   // The callback captures pointers, by value: see for_each_contact.
   auto deliver = [force = force_.data(), torque = torque_.data(),
-                  to_first = direct ? pairs_.first.data() : team_->layout.target_of_first.data(),
-                  to_second = direct ? pairs_.second.data() : team_->layout.target_of_second.data()](
+                  to_first = direct ? store_.pairs.first.data() : team_->layout.target_of_first.data(),
+                  to_second = direct ? store_.pairs.second.data() : team_->layout.target_of_second.data()](
                      std::uint32_t q, const ContactForce<Lanes>& c, int k) {
     const std::uint32_t i = to_first[q], j = to_second[q];
     const Vec3 f = lane(c.force, k);
@@ -180,7 +180,7 @@ double Engine<Model>::contact_loop(std::size_t t, double dt, bool alone) {
       torque[j] += lane(c.torque_on_second, k);
     }
   };
-  const std::size_t begin = pairs_.first_offset[from], end = pairs_.first_offset[to];
+  const std::size_t begin = store_.pairs.first_offset[from], end = store_.pairs.first_offset[to];
   if (direct) return for_each_contact(begin, end, dt, deliver);
   // Handed-off particles: thread t publishes once its loop is through the pairs that deliver
   // to later threads' handed-off particles, and before its first pair at one of its own it

@@ -64,9 +64,9 @@ Engine<Model>::Engine(Scene scene, const EngineOptions& options)
       const auto a = std::min(h.first, h.second), b = std::max(h.first, h.second);
       stored[(std::uint64_t(a) << 32) | b] = h.first < h.second ? h.tangential_force : -h.tangential_force;
     }
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      const auto it = stored.find((std::uint64_t(pairs_.first[q]) << 32) | pairs_.second[q]);
-      if (it != stored.end()) tangential_[q] = it->second;
+    for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+      const auto it = stored.find((std::uint64_t(store_.pairs.first[q]) << 32) | store_.pairs.second[q]);
+      if (it != stored.end()) store_.tangential[q] = it->second;
     }
   }
   scene_.history.clear();
@@ -142,18 +142,19 @@ Engine<Model>::Engine(StateReader& state, const EngineOptions& options) : option
   }
   validate_scene(scene_);
   set_up();
-  pairs_.restore_state(state);
-  const std::size_t m = pairs_.size();
-  pair_force_ = state.values<Vec3>();
-  tangential_ = state.values<Vec3>();
-  pair_normal_ = state.values<double>();
-  pair_overlap_ = state.values<double>();
-  if (pairs_.first_offset.size() != n + 1 || pair_force_.size() != m ||
-      tangential_.size() != (Model::tangential ? m : 0) || pair_normal_.size() != m || pair_overlap_.size() != m) {
+  store_.pairs.restore_state(state);
+  const std::size_t m = store_.pairs.size();
+  store_.force = state.values<Vec3>();
+  store_.tangential = state.values<Vec3>();
+  store_.normal = state.values<double>();
+  store_.overlap = state.values<double>();
+  if (store_.pairs.first_offset.size() != n + 1 || store_.force.size() != m ||
+      store_.tangential.size() != (Model::tangential ? m : 0) || store_.normal.size() != m ||
+      store_.overlap.size() != m) {
     throw InvalidArgument(state.source() + ": the neighbour list does not match the particles");
   }
   for (std::size_t q = 0; q < m; ++q) {
-    if (pairs_.first[q] >= n || pairs_.second[q] >= n || pairs_.second_slot[q] >= m)
+    if (store_.pairs.first[q] >= n || store_.pairs.second[q] >= n || store_.pairs.second_slot[q] >= m)
       throw InvalidArgument(state.source() + ": the neighbour list names a particle beyond " + std::to_string(n));
   }
   partition_among_threads();
@@ -181,11 +182,11 @@ void Engine<Model>::save_state(StateWriter& state) const {
   state.values(p.angular_velocity);
   state.values(p.radius);
   state.values(p.id);
-  pairs_.save_state(state);
-  state.values(pair_force_);
-  state.values(tangential_);
-  state.values(pair_normal_);
-  state.values(pair_overlap_);
+  store_.pairs.save_state(state);
+  state.values(store_.force);
+  state.values(store_.tangential);
+  state.values(store_.normal);
+  state.values(store_.overlap);
   const std::size_t n = p.size();
   state.values(std::span<const Vec3>(force_.data(), n));
   state.values(std::span<const Vec3>(torque_.data(), n));
@@ -196,25 +197,25 @@ void Engine<Model>::save_state(StateWriter& state) const {
 
 template <class Model>
 void Engine<Model>::rebuild() {
-  const auto previous = pairs_.build(scene_.cell, scene_.particles.position, scene_.particles.radius, skin_);
-  const std::size_t m = pairs_.size();
+  const auto previous = store_.pairs.build(scene_.cell, scene_.particles.position, scene_.particles.radius, skin_);
+  const std::size_t m = store_.pairs.size();
   if constexpr (Model::tangential) {
     std::vector<Vec3> carried(m);
     for (std::size_t q = 0; q < m; ++q) {
-      if (previous[q] != PairList::no_previous) carried[q] = tangential_[static_cast<std::size_t>(previous[q])];
+      if (previous[q] != PairList::no_previous) carried[q] = store_.tangential[static_cast<std::size_t>(previous[q])];
     }
-    tangential_ = std::move(carried);
+    store_.tangential = std::move(carried);
   }
-  pair_force_.assign(m, {});
+  store_.force.assign(m, {});
   partition_among_threads();
-  pair_normal_.assign(m, 0.0);
-  pair_overlap_.assign(m, 0.0);
+  store_.normal.assign(m, 0.0);
+  store_.overlap.assign(m, 0.0);
   pairs_dirty_ = false;
 }
 
 template <class Model>
 void Engine<Model>::compute_forces(double dt) {
-  if (pairs_dirty_ || pairs_.stale(scene_.particles.position)) rebuild();
+  if (pairs_dirty_ || store_.pairs.stale(scene_.particles.position)) rebuild();
   if (rebalance_due()) rebalance_threads();
   const int threads = options_.threads;
   double max_ratio = 0.0;
@@ -254,10 +255,10 @@ void Engine<Model>::end_evaluation(double max_ratio, bool finite) {
   ++team_->evaluations_since_rebalance;
   if (max_ratio > options_.overlap_limit_fraction) {
     const auto& radius = scene_.particles.radius;
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      if (pair_overlap_[q] / (radius[pairs_.first[q]] + radius[pairs_.second[q]]) == max_ratio) {
-        throw BlowUp("overlap of contact (" + std::to_string(scene_.particles.id[pairs_.first[q]]) + ", " +
-                     std::to_string(scene_.particles.id[pairs_.second[q]]) + ") is " + format_number(max_ratio) +
+    for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+      if (store_.overlap[q] / (radius[store_.pairs.first[q]] + radius[store_.pairs.second[q]]) == max_ratio) {
+        throw BlowUp("overlap of contact (" + std::to_string(scene_.particles.id[store_.pairs.first[q]]) + ", " +
+                     std::to_string(scene_.particles.id[store_.pairs.second[q]]) + ") is " + format_number(max_ratio) +
                      " of R_i + R_j, above the limit " + format_number(options_.overlap_limit_fraction));
       }
     }

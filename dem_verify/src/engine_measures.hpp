@@ -13,9 +13,9 @@ template <class Model>
 Mat3 Engine<Model>::contact_stress() const {
   Mat3 sum;
   const auto& x = scene_.particles.position;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    const Vec3 r = x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q];
-    sum = sum + outer(pair_force_[q], r);
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+    const Vec3 r = x[store_.pairs.second[q]] - x[store_.pairs.first[q]] + store_.pairs.shift[q];
+    sum = sum + outer(store_.force[q], r);
   }
   return (1.0 / scene_.cell.volume()) * sum;
 }
@@ -34,9 +34,9 @@ BalanceMeasures Engine<Model>::balance() const {
   for (const auto& f : forces()) largest = std::max(largest, norm(f));
   double total = 0.0;
   std::size_t count = 0;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (pair_overlap_[q] > 0.0) {
-      total += pair_normal_[q];
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+    if (store_.overlap[q] > 0.0) {
+      total += store_.normal[q];
       ++count;
     }
   }
@@ -58,12 +58,12 @@ template <class Model>
 double Engine<Model>::elastic_energy() const {
   double energy = 0.0;
   const auto& radius = scene_.particles.radius;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (pair_overlap_[q] <= 0.0) continue;
-    const auto pair = theory::with_radii(material_pair_, radius[pairs_.first[q]], radius[pairs_.second[q]]);
-    energy += theory::normal_elastic_energy(pair, pair_overlap_[q]);
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+    if (store_.overlap[q] <= 0.0) continue;
+    const auto pair = theory::with_radii(material_pair_, radius[store_.pairs.first[q]], radius[store_.pairs.second[q]]);
+    energy += theory::normal_elastic_energy(pair, store_.overlap[q]);
     if constexpr (Model::tangential) {
-      energy += theory::tangential_elastic_energy(pair, pair_overlap_[q], norm_squared(tangential_[q]));
+      energy += theory::tangential_elastic_energy(pair, store_.overlap[q], norm_squared(store_.tangential[q]));
     }
   }
   return energy;
@@ -74,30 +74,30 @@ double Engine<Model>::normal_spring_energy() const {
   // A listed pair out of contact carries P = 0 and a negative overlap: max, not a branch that
   // the listed pairs, about half of them touching, would mispredict.
   double energy = 0.0;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) energy += pair_normal_[q] * std::max(pair_overlap_[q], 0.0);
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) energy += store_.normal[q] * std::max(store_.overlap[q], 0.0);
   return 0.4 * energy;  // U = (2/5) k delta^(5/2) = (2/5) P delta (SPEC 1)
 }
 
 template <class Model>
 std::size_t Engine<Model>::contact_count() const {
   return static_cast<std::size_t>(
-      std::count_if(pair_overlap_.begin(), pair_overlap_.end(), [](double o) { return o > 0.0; }));
+      std::count_if(store_.overlap.begin(), store_.overlap.end(), [](double o) { return o > 0.0; }));
 }
 
 template <class Model>
 std::vector<ContactRecord> Engine<Model>::contacts() const {
   std::vector<ContactRecord> records;
   const auto& x = scene_.particles.position;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (pair_overlap_[q] <= 0.0) continue;
-    ContactRecord record{pairs_.first[q],
-                         pairs_.second[q],
-                         x[pairs_.second[q]] - x[pairs_.first[q]] + pairs_.shift[q],
-                         pair_overlap_[q],
-                         pair_normal_[q],
-                         pair_force_[q],
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+    if (store_.overlap[q] <= 0.0) continue;
+    ContactRecord record{store_.pairs.first[q],
+                         store_.pairs.second[q],
+                         x[store_.pairs.second[q]] - x[store_.pairs.first[q]] + store_.pairs.shift[q],
+                         store_.overlap[q],
+                         store_.normal[q],
+                         store_.force[q],
                          {}};
-    if constexpr (Model::tangential) record.tangential_force = tangential_[q];
+    if constexpr (Model::tangential) record.tangential_force = store_.tangential[q];
     records.push_back(record);
   }
   return records;
@@ -124,8 +124,9 @@ void Engine<Model>::snapshot(Scene& into) const {
   into = scene_;
   into.history.clear();
   if constexpr (Model::tangential) {
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      if (pair_overlap_[q] > 0.0) into.history.push_back({pairs_.first[q], pairs_.second[q], tangential_[q]});
+    for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+      if (store_.overlap[q] > 0.0)
+        into.history.push_back({store_.pairs.first[q], store_.pairs.second[q], store_.tangential[q]});
     }
   }
 }
@@ -134,12 +135,12 @@ template <class Model>
 double Engine<Model>::critical_time_step() const {
   double smallest = INFINITY;
   const auto& radius = scene_.particles.radius;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (pair_overlap_[q] <= 0.0) continue;
-    const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
+  for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+    if (store_.overlap[q] <= 0.0) continue;
+    const std::uint32_t i = store_.pairs.first[q], j = store_.pairs.second[q];
     const auto pair = theory::with_radii(material_pair_, radius[i], radius[j]);
     const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-    smallest = std::min(smallest, std::sqrt(m / theory::normal_stiffness(pair, pair_overlap_[q])));
+    smallest = std::min(smallest, std::sqrt(m / theory::normal_stiffness(pair, store_.overlap[q])));
   }
   return smallest;
 }

@@ -74,7 +74,7 @@ template <class Model>
   p.position[i] += move;
   if constexpr (Model::tangential) rotation_[i] += c.dt * p.angular_velocity[i];
   return (norm_squared(move) <= c.runaway_step_squared * p.radius[i] * p.radius[i] ? 0u : runaway) |
-         (pairs_.moved_beyond_allowance(i, p.position[i]) ? moved_beyond_skin : 0u);
+         (store_.pairs.moved_beyond_allowance(i, p.position[i]) ? moved_beyond_skin : 0u);
 }
 
 template <class Model>
@@ -256,24 +256,25 @@ void Engine<Model>::strain_affinely(const Mat3& gradient) {
     // The affine field moves the two centres apart by grad r: load the springs with its
     // tangential part (the integrator never sees this displacement as a velocity).
     const auto& x = p.position;
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      if (pair_overlap_[q] <= 0.0) continue;
-      const std::uint32_t i = pairs_.first[q], j = pairs_.second[q];
-      const Vec3 r = x[j] - x[i] + pairs_.shift[q];
+    for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+      if (store_.overlap[q] <= 0.0) continue;
+      const std::uint32_t i = store_.pairs.first[q], j = store_.pairs.second[q];
+      const Vec3 r = x[j] - x[i] + store_.pairs.shift[q];
       const Vec3 n = (1.0 / norm(r)) * r;
       const Vec3 du = gradient * r;
       const Vec3 slip = du - dot(du, n) * n;
       const auto pair = theory::with_radii(material_pair_, p.radius[i], p.radius[j]);
-      tangential_[q] = mindlin_loaded(tangential_[q], theory::tangential_stiffness(pair, pair_overlap_[q]), slip);
+      store_.tangential[q] =
+          mindlin_loaded(store_.tangential[q], theory::tangential_stiffness(pair, store_.overlap[q]), slip);
       if constexpr (Model::sliding)
-        tangential_[q] = coulomb_capped(tangential_[q], scene_.contact.friction * pair_normal_[q]);
+        store_.tangential[q] = coulomb_capped(store_.tangential[q], scene_.contact.friction * store_.normal[q]);
     }
   }
   const Mat3 map = Mat3::identity() + gradient;
   for (auto& position : p.position) position = map * position;
   scene_.cell.deform(gradient);
-  pairs_.update_shifts(scene_.cell);
-  if (!pairs_.strain_affinely(map)) pairs_dirty_ = true;
+  store_.pairs.update_shifts(scene_.cell);
+  if (!store_.pairs.strain_affinely(map)) pairs_dirty_ = true;
 }
 
 template <class Model>

@@ -16,7 +16,7 @@
 #include "granmod/dem/contact_force.hpp"
 #include "granmod/dem/contact_model.hpp"
 #include "granmod/dem/contact_record.hpp"
-#include "granmod/dem/pair_list.hpp"
+#include "granmod/dem/contact_store.hpp"
 #include "granmod/dem/scene.hpp"
 #include "granmod/dem/state_stream.hpp"
 
@@ -103,8 +103,8 @@ class Engine {
   /// contacts()): what the balance and coordination measures read, without building records.
   template <class Visit>
   void visit_contacts(Visit&& visit) const {
-    for (std::size_t q = 0; q < pairs_.size(); ++q) {
-      if (pair_overlap_[q] > 0.0) visit(pairs_.first[q], pairs_.second[q], pair_normal_[q]);
+    for (std::size_t q = 0; q < store_.pairs.size(); ++q) {
+      if (store_.overlap[q] > 0.0) visit(store_.pairs.first[q], store_.pairs.second[q], store_.normal[q]);
     }
   }
   double solid_fraction() const;
@@ -134,7 +134,7 @@ class Engine {
   /// Rotation of each particle since the engine was made, the sum of omega dt (rad): small
   /// rotations add as vectors, which is all a strain probe's contact displacements need.
   const std::vector<Vec3>& rotations() const { return rotation_; }
-  std::size_t neighbour_builds() const { return pairs_.builds; }
+  std::size_t neighbour_builds() const { return store_.pairs.builds; }
   /// Smallest Hertz contact duration over the current contacts, the natural time-step scale.
   double critical_time_step() const;
 
@@ -187,11 +187,8 @@ class Engine {
   theory::HertzMindlinPair<double> material_pair_;  // E*, G* (radius set per pair)
   std::vector<double> inverse_mass_, inverse_inertia_, mass_;
   std::vector<Vec3> force_, torque_, rotation_;
-  PairList pairs_;
+  ContactStore store_;  // the pairs and their forces, overlaps and springs
   bool pairs_dirty_ = true;
-  // Per pair: force on `second` by `first`, Hertz force, overlap, tangential history.
-  std::vector<Vec3> pair_force_, tangential_;
-  std::vector<double> pair_normal_, pair_overlap_;
   std::unique_ptr<ForceTeam> team_;  // how the threads share an evaluation (src/force_team.hpp)
   void add_up_slots(const ThreadSlotSums& sums, std::size_t t);  // thread t's particles of the list
   /// Loads the positions (and velocities, and the spins of a model with them) of `particles`

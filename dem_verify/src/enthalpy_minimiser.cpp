@@ -58,7 +58,7 @@ class Landscape {
       into[3 * i + 1] = -f[i].y;
       into[3 * i + 2] = -f[i].z;
     }
-    const Mat3 stress = engine_.contact_stress();
+    const Mat3 stress = contact_stress(engine_);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) {
         const double excess = 0.5 * (stress.m[a][b] + stress.m[b][a]) - (a == b ? pressure_ : 0.0);
@@ -67,7 +67,7 @@ class Landscape {
   }
 
   // H = U + p0 V at the last evaluation, J.
-  double enthalpy() const { return engine_.normal_spring_energy() + pressure_ * engine_.scene().cell.volume(); }
+  double enthalpy() const { return normal_spring_energy(engine_) + pressure_ * engine_.scene().cell.volume(); }
 
   // The largest move a step makes: of a particle, or of a diameter's span under the strain.
   double largest_move(const Vector& step) const {
@@ -256,7 +256,7 @@ EnthalpyMinimiserResult minimise_enthalpy(Engine<FrictionlessHertz>& engine, con
   InverseHessian inverse_hessian(static_cast<std::size_t>(options.memory), landscape.size(),
                                  initial_scale(engine, options.time_scale_cap));
   auto balanced = [&] {
-    return stress_within(engine.contact_stress(), options.pressure, options.tolerances) &&
+    return stress_within(contact_stress(engine), options.pressure, options.tolerances) &&
            forces_balanced(engine, options.tolerances.unbalanced);
   };
   Vector gradient(landscape.size()), previous(landscape.size()), step(landscape.size()), change(landscape.size()),

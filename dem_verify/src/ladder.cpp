@@ -22,7 +22,7 @@ PackingTheory packing_theory(const Scene& scene) {
 
   // The backbone's normal forces: the contacts that Z* counts.
   std::vector<double> forces;
-  for (const auto& c : engine.contacts()) {
+  for (const auto& c : contacts(engine)) {
     if (!m.coordination.is_rattler[c.first] && !m.coordination.is_rattler[c.second]) forces.push_back(c.normal_force);
   }
   start = Clock::now();

@@ -32,7 +32,7 @@ Network linearise(const Scene& scene) {
     for (int s = 0; s < 3; ++s) network.stress(r, s) = m.contact_stress.m[r][s];
   const auto& radius = engine.particles().radius;
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
-  for (const auto& record : engine.contacts()) {
+  for (const auto& record : contacts(engine)) {
     if (network.rattler[record.first] || network.rattler[record.second]) continue;
     LinearContact c{};
     c.i = record.first;

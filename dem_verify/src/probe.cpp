@@ -51,7 +51,7 @@ std::vector<stats::ContactState> contact_states(const Engine<Model>& engine,
   const auto& radius = engine.particles().radius;
   const auto& theta = engine.rotations();
   std::vector<stats::ContactState> states;
-  for (const auto& c : engine.contacts()) {
+  for (const auto& c : contacts(engine)) {
     const std::uint64_t key = pair_key(ids[c.first], ids[c.second]);
     const Vec3 n = (1.0 / norm(c.branch)) * c.branch;
     if (record_reference) reference[key] = {n, radius[c.first] - 0.5 * c.overlap, radius[c.second] - 0.5 * c.overlap};
@@ -118,7 +118,7 @@ double imbalance_made(const Engine<Model>& engine, const std::vector<Vec3>& befo
   const auto after = net_loads(engine);
   double worst = 0.0;
   for (std::size_t k = 0; k < after.size(); ++k) worst = std::max(worst, norm(after[k] - before[k]));
-  return worst / engine.balance().mean_normal_force;
+  return worst / balance(engine).mean_normal_force;
 }
 
 // The relaxation after an increment stops once the imbalance is below the tolerance, and it
@@ -151,7 +151,7 @@ struct StrainCheck {
 template <class Model>
 double round_off_imbalance(const Engine<Model>& engine) {
   double overlap = 0.0;
-  const auto contacts = engine.contacts();
+  const auto contacts = dem::contacts(engine);
   for (const auto& c : contacts) overlap += c.overlap / static_cast<double>(contacts.size());
   const double edge = std::cbrt(engine.scene().cell.volume());
   return 1.5 * std::numeric_limits<double>::epsilon() * edge / overlap;
@@ -176,7 +176,7 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
       throw StrainOutOfRange("probe strain " + format_number(check->strain) + " " + why + ": use |strain| >= " + use);
     };
     // The affine stress change must stand clear of the stress's own round-off.
-    const Mat3 change = engine.contact_stress() + (-1.0) * stress_before;
+    const Mat3 change = contact_stress(engine) + (-1.0) * stress_before;
     double size = 0.0;
     for (const auto& row : change.m)
       for (double v : row) size = std::max(size, std::abs(v));
@@ -203,7 +203,7 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
     }
   }
   const FireResult fire = relax_to_balance(engine, relax);
-  return ProbeStage{engine.contact_stress(), fire.steps, std::chrono::duration<double>(Clock::now() - start).count(),
+  return ProbeStage{contact_stress(engine), fire.steps, std::chrono::duration<double>(Clock::now() - start).count(),
                     fire.converged};
 }
 
@@ -256,7 +256,7 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   const auto states_r = contact_states(engine, geometry, true);
   const Scene at_reference = engine.snapshot();
   const Mat3 forward = displacement_gradient(options.mode, strain);
-  if (options.keep_states) result.states = ProbeStates{{at_reference, engine.contacts()}, {}, {}, forward};
+  if (options.keep_states) result.states = ProbeStates{{at_reference, contacts(engine)}, {}, {}, forward};
   const double suggestion =
       default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
   result.forward = relaxed_stage(engine, forward, relax, StrainCheck{strain, suggestion, options.central_difference});

@@ -37,7 +37,7 @@ TEST_CASE("head-on Hertz collision: maximum overlap, duration, restitution", "[d
   for (int step = 0; step < 20000 && release_time < 0; ++step) {
     engine.step(dt);
     time += dt;
-    const auto contacts = engine.contacts();
+    const auto contacts = granmod::dem::contacts(engine);
     if (!contacts.empty()) {
       if (touch_time < 0) touch_time = time;
       max_overlap = std::max(max_overlap, contacts[0].overlap);
@@ -62,7 +62,7 @@ Vec3 orbit(Engine<HertzMindlinCoulomb>& engine, double& angle, double step, doub
   engine.positions()[1] = centre + Vec3{distance * std::cos(angle), distance * std::sin(angle), 0};
   engine.velocities()[1] = Vec3{-std::sin(angle), std::cos(angle), 0} * (step / dt);
   engine.compute_forces(dt);
-  return engine.contacts().at(0).tangential_force;
+  return contacts(engine).at(0).tangential_force;
 }
 
 }  // namespace
@@ -88,7 +88,7 @@ TEST_CASE("one Mindlin contact: bilinear loading, Coulomb cap, bilinear unloadin
     CHECK(dot(t, Vec3{-std::sin(angle), std::cos(angle), 0}) < 0);
   }
   for (int s = 0; s < 40; ++s) orbit(engine, angle, du, distance, 1e-6);
-  const Vec3 capped = engine.contacts().at(0).tangential_force;
+  const Vec3 capped = contacts(engine).at(0).tangential_force;
   CHECK_THAT(norm(capped), WithinRel(cap, 1e-12));
   // Reverse: the force falls at the elastic slope from the cap, through zero, to -cap.
   for (int s = 1; s <= 100; ++s) {
@@ -108,7 +108,7 @@ TEST_CASE("a rigid rotation of the pair keeps |T| and turns T with the pair", "[
   const double distance = 2 * paper_radius - overlap;
   orbit(engine, angle, 1e-8, distance, 1e-6);  // load the spring a little
   engine.zero_velocities();
-  const Vec3 loaded = engine.contacts().at(0).tangential_force;
+  const Vec3 loaded = contacts(engine).at(0).tangential_force;
   // Rotate both spheres about their midpoint by 30 degrees in 300 steps, as a rigid body:
   // centre velocities Omega x (x - c) and both spins Omega, so the contact point does not slip.
   const Vec3 c = 0.5 * (engine.particles().position[0] + engine.particles().position[1]);
@@ -127,7 +127,7 @@ TEST_CASE("a rigid rotation of the pair keeps |T| and turns T with the pair", "[
     }
     engine.compute_forces(dt);
   }
-  const Vec3 t = engine.contacts().at(0).tangential_force;
+  const Vec3 t = contacts(engine).at(0).tangential_force;
   CHECK_THAT(norm(t), WithinRel(norm(loaded), 1e-9));
   const Vec3 turned_loaded{std::cos(turned) * loaded.x - std::sin(turned) * loaded.y,
                            std::sin(turned) * loaded.x + std::cos(turned) * loaded.y, loaded.z};
@@ -149,11 +149,11 @@ double energy_drift(double jitter, double spin_rate, std::uint64_t seed, double 
   }
   Engine<Model> engine(scene, {});
   const double dt = dt_fraction * engine.critical_time_step();
-  const double start = engine.kinetic_energy() + engine.elastic_energy();
+  const double start = kinetic_energy(engine) + elastic_energy(engine);
   double worst = 0.0;
   for (int s = 0; s < static_cast<int>(200 / dt_fraction); ++s) {
     engine.step(dt);
-    worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.elastic_energy() - start) / start);
+    worst = std::max(worst, std::abs(kinetic_energy(engine) + elastic_energy(engine) - start) / start);
   }
   return worst;
 }
@@ -191,11 +191,11 @@ TEST_CASE("forces do not change under rigid translation or a change of periodic 
   moved.particles.position[3] += lattice_a;  // another image of particle 3
   moved.particles.position[5] -= 2.0 * lattice_a;
   Engine<FrictionlessHertz> translated(moved, {});
-  const double scale = reference.balance().mean_normal_force;
+  const double scale = balance(reference).mean_normal_force;
   for (std::size_t i = 0; i < base.particles.size(); ++i) {
     CHECK_THAT(norm(translated.forces()[i] - reference.forces()[i]) / scale, WithinAbs(0.0, 1e-9));
   }
-  CHECK(translated.contact_count() == reference.contact_count());
+  CHECK(contact_count(translated) == contact_count(reference));
 }
 
 TEST_CASE("FCC lattice: stress equals 2 sqrt(2) P / l^2 and forces balance", "[dem][fcc]") {
@@ -205,15 +205,15 @@ TEST_CASE("FCC lattice: stress equals 2 sqrt(2) P / l^2 and forces balance", "[d
   const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
   // 12 contacts per sphere with sum n n = 4 I, V = N l^3 / sqrt(2): p = 2 sqrt(2) P / l^2.
   const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
-  const Mat3 stress = engine.contact_stress();
-  CHECK(engine.contact_count() == 12 * 108 / 2);
+  const Mat3 stress = contact_stress(engine);
+  CHECK(contact_count(engine) == 12 * 108 / 2);
   for (int a = 0; a < 3; ++a) {
     CHECK_THAT(stress.m[a][a], WithinRel(pressure, 1e-12));
     for (int b = 0; b < 3; ++b) {
       if (a != b) CHECK_THAT(stress.m[a][b], WithinAbs(0.0, 1e-12 * pressure));
     }
   }
-  CHECK(engine.balance().ratio() < 1e-9);  // rounding of positions ~1e-3 m against overlaps ~1e-7 m
+  CHECK(balance(engine).ratio() < 1e-9);  // rounding of positions ~1e-3 m against overlaps ~1e-7 m
 }
 
 TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][virial]") {
@@ -228,7 +228,7 @@ TEST_CASE("contact stress equals the virial of an isolated cluster", "[dem][viri
     virial = virial + outer(engine.forces()[i], engine.particles().position[i]);
   }
   virial = (1.0 / engine.scene().cell.volume()) * virial;
-  const Mat3 stress = engine.contact_stress();
+  const Mat3 stress = contact_stress(engine);
   const double scale = std::abs(stress.trace());
   REQUIRE(scale > 0);
   for (int a = 0; a < 3; ++a)
@@ -330,7 +330,7 @@ TEST_CASE("results are bitwise identical for one, two, three and eight threads, 
   EngineOptions one;
   Engine<HertzMindlinCoulomb> reference(scene, one);
   for (int s = 0; s < 200; ++s) reference.step(1e-8);
-  REQUIRE(reference.contact_count() > scene.particles.size());
+  REQUIRE(contact_count(reference) > scene.particles.size());
   auto check_same = [&](const Engine<HertzMindlinCoulomb>& engine) {
     CHECK(same_bits(reference.particles().position, engine.particles().position));
     CHECK(same_bits(reference.particles().velocity, engine.particles().velocity));

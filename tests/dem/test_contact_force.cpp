@@ -130,7 +130,7 @@ TEST_CASE("the engine's contact loop gives every contact the scalar laws' force"
     scene.particles.angular_velocity[i] = {10 * unit(engine), 10 * unit(engine), 10 * unit(engine)};
   }
   const dem::Engine<dem::HertzMindlinCoulomb> probe(scene, {});
-  for (const auto& c : probe.contacts()) {
+  for (const auto& c : contacts(probe)) {
     // A spring partly out of the tangent plane, some above the cap.
     const double size = (c.first + c.second) % 3 == 0 ? 1.0 : 1e-4;
     scene.history.push_back({c.first, c.second, Vec3{size * unit(engine), size * unit(engine), size * unit(engine)}});
@@ -141,7 +141,7 @@ TEST_CASE("the engine's contact loop gives every contact the scalar laws' force"
   REQUIRE(p.id[5] == 5);  // not reordered
   const auto pair = theory::identical_spheres(scene.material.elastic);
   std::size_t checked = 0;
-  for (const auto& c : run.contacts()) {
+  for (const auto& c : contacts(run)) {
     ContactState<double> s{};
     s.branch = c.branch;
     s.radius_first = p.radius[c.first];

@@ -81,9 +81,9 @@ TEST_CASE("the packing file round-trips positions, springs and measures", "[dem]
     CHECK(data.scene.particles.radius[i] == written.particles.radius[i]);
     CHECK(data.scene.particles.id[i] == written.particles.id[i]);
   }
-  CHECK(data.scene.history.size() == original.contact_count());
+  CHECK(data.scene.history.size() == contact_count(original));
   const Engine<HertzMindlinCoulomb> reloaded(data.scene, {});
-  const Mat3 a = original.contact_stress(), b = reloaded.contact_stress();
+  const Mat3 a = contact_stress(original), b = contact_stress(reloaded);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) CHECK_THAT(b.m[r][c], WithinAbs(a.m[r][c], 1e-12 * a.trace()));
   // Springs are projected on the tangent plane again when loaded: the last bits may move.

@@ -50,14 +50,14 @@ void shear_fcc(Engine<FrictionlessHertz>& engine) {
   shear.m[0][1] = shear.m[1][0] = 3e-4;
   shear.m[1][2] = shear.m[2][1] = -2e-4;
   engine.deform(shear);
-  REQUIRE(deviatoric_ratio(engine.contact_stress()) > 0.05);
+  REQUIRE(deviatoric_ratio(contact_stress(engine)) > 0.05);
 }
 
 // Relaxed under `target`: its stress, and the 3 x 3 x 3 FCC cube of nearest-neighbour distance
 // l = 2R - overlap up to a rotation (the metric H^T H of the lattice is (3 a)^2 I, a = sqrt(2) l),
 // every contact at `overlap`.
 void check_fcc_cube(const Engine<FrictionlessHertz>& engine, double target, double overlap) {
-  const Mat3 stress = engine.contact_stress();
+  const Mat3 stress = contact_stress(engine);
   CHECK_THAT(stress.trace() / 3, WithinRel(target, 2e-7));
   CHECK(deviatoric_ratio(stress) <= 2e-7);
   const double spacing = 2 * paper_radius - overlap;
@@ -69,7 +69,7 @@ void check_fcc_cube(const Engine<FrictionlessHertz>& engine, double target, doub
       for (int k = 0; k < 3; ++k) metric += h.m[k][a] * h.m[k][b];
       CHECK_THAT(metric / side_squared, WithinAbs(a == b ? 1.0 : 0.0, 1e-6));
     }
-  for (const auto& c : engine.contacts()) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
+  for (const auto& c : contacts(engine)) CHECK_THAT(c.overlap, WithinRel(overlap, 1e-4));
 }
 }  // namespace
 
@@ -87,7 +87,7 @@ TEST_CASE("an affine strain kept from the neighbour list still brings in the con
       scene.particles.position[1].x = edge + 0.5 * paper_radius - start;
     }
     Engine<FrictionlessHertz> engine(scene, {});
-    REQUIRE(engine.contact_count() == 0);
+    REQUIRE(contact_count(engine) == 0);
     const int increments = 75;
     const double step = std::pow(end / start, 1.0 / increments) - 1;
     for (int k = 0; k < increments; ++k) {
@@ -95,8 +95,8 @@ TEST_CASE("an affine strain kept from the neighbour list still brings in the con
       engine.compute_forces(0.0);
     }
     INFO((across ? "across the boundary" : "inside the cell"));
-    REQUIRE(engine.contact_count() == 1);
-    const auto contact = engine.contacts().front();
+    REQUIRE(contact_count(engine) == 1);
+    const auto contact = contacts(engine).front();
     CHECK_THAT(contact.overlap, WithinRel(2 * paper_radius - end, 1e-9));
     CHECK_THAT(contact.normal_force, WithinRel(hertz_force(2 * paper_radius - end), 1e-8));
     CHECK(engine.neighbour_builds() > 1);
@@ -197,12 +197,12 @@ TEST_CASE("the enthalpy minimiser brings a sheared, jittered FCC lattice to the 
   const EnthalpyMinimiserResult result = minimise_enthalpy(engine, options);
   REQUIRE(result.converged);
   check_fcc_cube(engine, target, overlap);
-  REQUIRE(engine.contact_count() == 6 * engine.particles().size());
+  REQUIRE(contact_count(engine) == 6 * engine.particles().size());
   // The energy the minimiser reads: 12/2 contacts a sphere, each (2/5) P(delta) delta (SPEC 1).
   const double lattice_energy =
       6.0 * static_cast<double>(engine.particles().size()) * 0.4 * hertz_force(overlap) * overlap;
-  CHECK_THAT(engine.normal_spring_energy(), WithinRel(lattice_energy, 3e-4));
-  CHECK_THAT(engine.normal_spring_energy(), WithinRel(engine.elastic_energy(), 1e-12));
+  CHECK_THAT(normal_spring_energy(engine), WithinRel(lattice_energy, 3e-4));
+  CHECK_THAT(normal_spring_energy(engine), WithinRel(elastic_energy(engine), 1e-12));
 }
 
 TEST_CASE("a frictionless packing at the largest p0 reaches every tolerance without a blow-up", "[dem][stress][pack]") {

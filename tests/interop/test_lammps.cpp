@@ -83,10 +83,10 @@ TEST_CASE("a LAMMPS dump and its contacts give LAMMPS's stress, particle forces 
   CHECK(report.largest_normal_force_difference < 1e-10);
 
   const dem::Engine<dem::HertzMindlinCoulomb> engine(scene, {});
-  CHECK(engine.contact_count() == report.touching);
+  CHECK(contact_count(engine) == report.touching);
   const auto thermo = lammps_thermo();
   const double p = thermo[2];
-  const dem::Mat3 stress = engine.contact_stress();
+  const dem::Mat3 stress = contact_stress(engine);
   CHECK_THAT(stress.trace() / 3, Catch::Matchers::WithinRel(p, 1e-10));
   // LAMMPS's box is the cell as it is (restricted triclinic), so the components compare as they
   // are: its virial (compute pressure NULL virial) xx yy zz xy xz yz, each sum del_a f_b over the

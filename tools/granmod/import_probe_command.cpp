@@ -113,10 +113,10 @@ LammpsState read_state(const std::string& folder, const std::string& stage, cons
     interop::set_springs(s.scene, contacts);
   });
   const Engine<HertzMindlinNoSlip> engine(s.scene, {});
-  s.stress = engine.contact_stress();
+  s.stress = contact_stress(engine);
   s.measurement = measure(engine);
   const auto& id = engine.particles().id;
-  for (const auto& c : engine.contacts()) {
+  for (const auto& c : dem::contacts(engine)) {
     // One orientation per pair (by id), so that the three states compare like with like.
     const bool flip = id[c.first] > id[c.second];
     const Vec3 l = flip ? -1.0 * c.branch : c.branch, f = flip ? -1.0 * c.force : c.force;

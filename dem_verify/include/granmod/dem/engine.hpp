@@ -88,17 +88,7 @@ class Engine {
   void strain_affinely(const Mat3& displacement_gradient);
   void zero_velocities();
 
-  // --- measures --------------------------------------------------------------------------
-  Mat3 contact_stress() const;  // (1/V) sum f (x) l, compression positive, Pa
-  Mat3 kinetic_stress() const;  // (1/V) sum m v (x) v, Pa
-  BalanceMeasures balance() const;
-  double kinetic_energy() const;  // translational + rotational, J
-  double elastic_energy() const;  // Hertz + tangential springs, J
-  /// The normal springs' Hertz energy from the last force evaluation's elastic forces and
-  /// overlaps, 2/5 P delta summed (J): elastic_energy's normal part without a square root.
-  double normal_spring_energy() const;
-  std::size_t contact_count() const;  // pairs in contact
-  std::vector<ContactRecord> contacts() const;
+  // --- what the measures read (state_measures.hpp: free functions) ---------------------------
   /// visit(first, second, normal_force) for each pair in contact, in pair order (the order of
   /// contacts()): what the balance and coordination measures read, without building records.
   template <class Visit>
@@ -107,8 +97,9 @@ class Engine {
       if (store_.overlap[q] > 0.0) visit(store_.pairs.first[q], store_.pairs.second[q], store_.normal[q]);
     }
   }
-  double solid_fraction() const;
   double max_overlap_ratio() const { return max_overlap_ratio_; }
+  const ContactStore& contact_store() const { return store_; }
+  const theory::HertzMindlinPair<double>& material_pair() const { return material_pair_; }  // E*, G*
 
   // --- state -----------------------------------------------------------------------------
   const Scene& scene() const { return scene_; }
@@ -129,6 +120,7 @@ class Engine {
   std::span<const Vec3> forces() const { return {force_.data(), scene_.particles.size()}; }
   std::span<const Vec3> torques() const { return {torque_.data(), scene_.particles.size()}; }
   const std::vector<double>& inverse_mass() const { return inverse_mass_; }
+  const std::vector<double>& masses() const { return mass_; }
   const std::vector<double>& inverse_inertia() const { return inverse_inertia_; }
   std::uint64_t force_evaluations() const { return force_evaluations_; }
   /// Rotation of each particle since the engine was made, the sum of omega dt (rad): small

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/state_measures.hpp"
 
 namespace granmod::dem {
 
@@ -97,7 +98,7 @@ FireResult fire_relax(Engine<Model>& engine, const FireOptions& options,
     const double volume = engine.scene().cell.volume();
     // The symmetric part: a strain rate without spin (with friction, sigma of an unbalanced
     // state need not be symmetric).
-    const Mat3 stress = engine.contact_stress();
+    const Mat3 stress = contact_stress(engine);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
         cell_force.m[a][b] = volume * (0.5 * (stress.m[a][b] + stress.m[b][a]) - (a == b ? cell->pressure : 0.0));

@@ -6,6 +6,7 @@
 
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/measurement.hpp"
+#include "granmod/dem/state_measures.hpp"
 #include "granmod/stats/coordination.hpp"
 
 namespace granmod::dem {
@@ -17,7 +18,7 @@ template <class Model>
 double affine_bulk_modulus(const Engine<Model>& engine) {
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
   double sum = 0.0;
-  for (const auto& c : engine.contacts()) {
+  for (const auto& c : contacts(engine)) {
     const auto& radius = engine.particles().radius;
     sum += theory::normal_stiffness(theory::with_radii(pair, radius[c.first], radius[c.second]), c.overlap) *
            norm_squared(c.branch);
@@ -28,7 +29,7 @@ double affine_bulk_modulus(const Engine<Model>& engine) {
 /// The engine's state and its contacts, as a packing file records them.
 template <class Model>
 MeasuredScene measured(const Engine<Model>& engine) {
-  return {engine.snapshot(), engine.contacts()};
+  return {engine.snapshot(), contacts(engine)};
 }
 
 /// A scene as an engine under the law its friction implies holds it (contact_model.hpp:
@@ -38,11 +39,11 @@ MeasuredScene measure_scene(const Scene& scene);
 template <class Model>
 Measurement measure(const Engine<Model>& engine) {
   Measurement m{};
-  m.contact_stress = engine.contact_stress();
-  m.kinetic_stress = engine.kinetic_stress();
+  m.contact_stress = contact_stress(engine);
+  m.kinetic_stress = kinetic_stress(engine);
   m.pressure = m.contact_stress.trace() / 3;
   m.deviatoric_over_p = deviatoric_ratio(m.contact_stress);
-  m.solid_fraction = engine.solid_fraction();
+  m.solid_fraction = solid_fraction(engine);
   // Called every few steps near balance (relax.hpp): only what the measures read, no records.
   std::vector<stats::ContactPair> pairs;
   double total = 0.0;

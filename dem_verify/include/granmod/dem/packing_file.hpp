@@ -18,7 +18,7 @@ struct PackingData {
 };
 
 /// Writes atomically (granmod/io/atomic_file.hpp). `contacts` are the measured contacts of the
-/// state, indexed like `scene` (engine.contacts() with engine.snapshot(): use the overload
+/// state, indexed like `scene` (contacts(engine) with engine.snapshot(): use the overload
 /// below); `provenance_json` must be a JSON object (or empty).
 /// Throws std::runtime_error when the file cannot be written.
 void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,

@@ -29,7 +29,7 @@ inline constexpr double cell_inertia_share = 0.1;
 /// tolerance.
 template <class Model>
 bool forces_balanced(const Engine<Model>& engine, double tolerance) {
-  const double mean_force = engine.balance().mean_normal_force;
+  const double mean_force = balance(engine).mean_normal_force;
   double worst = 0.0;
   for (std::size_t i = 0; i < engine.forces().size(); ++i) {
     worst = std::max(worst, norm(engine.forces()[i]));
@@ -80,11 +80,11 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
       engine, fire,
       [&](const Engine<Model>& e) {
         if (stress_controlled) {
-          return stress_within(e.contact_stress(), *options.target_pressure, options.tolerances) &&
+          return stress_within(contact_stress(e), *options.target_pressure, options.tolerances) &&
                  forces_balanced(e, tolerance);
         }
-        if (e.contact_count() == 0) return true;
-        if (options.unjammed_pressure > 0 && e.contact_stress().trace() / 3 < options.unjammed_pressure) return true;
+        if (contact_count(e) == 0) return true;
+        if (options.unjammed_pressure > 0 && contact_stress(e).trace() / 3 < options.unjammed_pressure) return true;
         return forces_balanced(e, tolerance);
       },
       stress_controlled ? &cell : nullptr);

@@ -23,6 +23,7 @@
 #include "granmod/interop/text_table.hpp"
 #include "granmod/io/writable.hpp"
 #include "granmod/workflows/make_packing.hpp"
+#include "granmod/workflows/relax_imported.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -89,27 +90,6 @@ ImportedParticles read_particles(const ImportArguments& a, ParticleFormat format
   return imported;
 }
 
-struct Moved {
-  double largest = 0.0;  // m
-  double rms = 0.0;      // m
-};
-
-// Displacements between two states of the same particles, less the cell's affine change.
-Moved moved(const Scene& before, const Scene& after) {
-  std::unordered_map<std::uint64_t, std::size_t> at;
-  for (std::size_t k = 0; k < after.particles.size(); ++k) at[after.particles.id[k]] = k;
-  const Mat3 affine = after.cell.lattice() * before.cell.inverse_lattice();
-  Moved m;
-  for (std::size_t k = 0; k < before.particles.size(); ++k) {
-    const Vec3 x = after.particles.position[at.at(before.particles.id[k])];
-    const double u = norm(after.cell.minimum_image(x - affine * before.particles.position[k]));
-    m.largest = std::max(m.largest, u);
-    m.rms += u * u;
-  }
-  m.rms = std::sqrt(m.rms / static_cast<double>(before.particles.size()));
-  return m;
-}
-
 // What setting springs from a contact dump found (spring_report_json), for people.
 void print_contacts(const ordered_json& c, std::size_t found) {
   std::cout << "  contacts from " << c["file"].get<std::string>() << ": " << c["entries"].get<std::size_t>()
@@ -127,17 +107,6 @@ void print_contacts(const ordered_json& c, std::size_t found) {
   std::cout << "\n";
 }
 
-// The grains' material as spheres of the packing's mean diameter: the enthalpy minimiser's
-// step limit is theirs.
-template <class Model>
-theory::Material mean_sphere(const Engine<Model>& engine) {
-  double mean_radius = 0.0;
-  for (double r : engine.particles().radius) mean_radius += r;
-  mean_radius /= static_cast<double>(engine.particles().size());
-  const theory::Material& grains = engine.scene().material.elastic;
-  return theory::Material(grains.shear_modulus(), grains.poisson_ratio(), 2 * mean_radius);
-}
-
 // One state's line of the table: phi, Z, Z*, rattlers, p, q/p and the balance.
 void print_state(const char* label, const Measurement& m) {
   std::cout << "  " << label << ": phi = " << rounded(m.solid_fraction, 6) << ", Z = " << rounded(m.coordination.z, 5)
@@ -149,71 +118,27 @@ void print_state(const char* label, const Measurement& m) {
 }
 
 // The relaxation's line: its kind, steps, seconds and how far it moved the spheres (mean diameter d).
-void print_relaxation(const ordered_json& r, double d) {
-  std::cout << "  relaxed (" << r["kind"].get<std::string>() << "): " << r["steps"].get<std::uint64_t>() << " steps, "
-            << rounded(r["wall_seconds"].get<double>(), 3) << " s, "
-            << (r["converged"].get<bool>() ? "balanced" : "NOT balanced within --max-steps") << "; moved at most "
-            << rounded(r["largest_displacement"].get<double>() / d, 3) << " d (rms "
-            << rounded(r["rms_displacement"].get<double>() / d, 3) << " d) besides the cell's change, volume x "
-            << rounded(r["volume_ratio"].get<double>(), 6) << "\n";
+void print_relaxation(const workflows::Relaxation& r, double d) {
+  std::cout << "  relaxed (" << r.kind << "): " << r.steps << " steps, " << rounded(r.wall_seconds, 3) << " s, "
+            << (r.converged ? "balanced" : "NOT balanced within --max-steps") << "; moved at most "
+            << rounded(r.largest_displacement / d, 3) << " d (rms " << rounded(r.rms_displacement / d, 3)
+            << " d) besides the cell's change, volume x " << rounded(r.volume_ratio, 6) << "\n";
 }
 
-// --relax or --p0: the relaxation `pack` uses too (relax_to_equilibrium: frictionless under a
-// pressure the enthalpy minimised, else FIRE).
-template <class Model>
-FireResult relax_imported(Engine<Model>& engine, const RelaxOptions& options) {
-  try {
-    const double step_limit =
-        options.target_pressure ? minimiser_step_limit(mean_sphere(engine), *options.target_pressure) : 0.0;
-    return relax_to_equilibrium(engine, options, step_limit);
-  } catch (const BlowUp& error) {
-    throw std::runtime_error(std::string("blow-up while relaxing: ") + error.what() + "; nothing written");
-  }
-}
-
-template <class Model>
-int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& source, double tolerance,
-                    const std::optional<double>& pressure, std::uint64_t max_steps, int threads,
-                    const std::string& format) {
-  EngineOptions engine_options;
-  engine_options.threads = threads;
-  // scene_from has checked that the engine can start from this state.
-  std::optional<Engine<Model>> engine;
-  engine.emplace(scene, engine_options);
-  const Measurement as_read = measure(*engine);
-  const bool balanced = backbone_balanced(as_read, tolerance);
+// Measured as read, relaxed if asked (workflows::relax_imported), written, reported.
+int import_scene(const ImportArguments& a, const Scene& scene, const ordered_json& source,
+                 const workflows::RelaxRequest& request, const std::string& format) {
+  const workflows::RelaxedImport result = workflows::relax_imported(scene, request);
   ordered_json out = source;
-  out["contact_law"] = Model::name;
-  out["as_read"] = workflows::measurement_json(as_read);
-  out["as_read"]["balanced"] = balanced;
-  const bool relax = a.relax || pressure.has_value();
-  std::optional<Measurement> relaxed;
-  if (relax) {
-    RelaxOptions options;
-    options.tolerances.unbalanced = tolerance;
-    options.max_steps = max_steps;
-    options.target_pressure = pressure;
-    const auto start = std::chrono::steady_clock::now();
-    const FireResult result = relax_imported(*engine, options);
-    relaxed = measure(*engine);
-    const Scene after = engine->snapshot();
-    const Moved m = moved(scene, after);
-    const char* kind = !pressure           ? "fixed cell"
-                       : Model::tangential ? "stress-controlled, to p0"
-                                           : "enthalpy minimised under p0";
-    out["relaxation"] = {{"kind", kind},
-                         {"p0", pressure ? ordered_json(*pressure) : ordered_json(nullptr)},
-                         {"tolerance", tolerance},
-                         {"steps", result.steps},
-                         {"converged", result.converged},
-                         {"wall_seconds", seconds_since(start)},
-                         {"largest_displacement", m.largest},
-                         {"rms_displacement", m.rms},
-                         {"volume_ratio", after.cell.volume() / scene.cell.volume()}};
-    out["relaxed"] = workflows::measurement_json(*relaxed);
+  out["contact_law"] = to_string(result.law);
+  out["as_read"] = workflows::measurement_json(result.as_read);
+  out["as_read"]["balanced"] = result.balanced_as_read;
+  if (result.relaxation) {
+    out["relaxation"] = workflows::to_json(*result.relaxation);
+    out["relaxed"] = workflows::measurement_json(*result.relaxed);
   }
   try {
-    write_packing(a.out, measured(*engine), ordered_json{{"command", "import"}, {"result", out}}.dump());
+    write_packing(a.out, result.state, ordered_json{{"command", "import"}, {"result", out}}.dump());
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }
@@ -222,22 +147,24 @@ int import_with_law(const ImportArguments& a, Scene scene, const ordered_json& s
   } else {
     std::cout << "imported " << scene.particles.size() << " spheres from " << a.file << " ("
               << source["format"].get<std::string>() << ", units " << source["units"].get<std::string>() << "), law "
-              << Model::name << "\n";
-    if (source.contains("contacts")) print_contacts(source["contacts"], as_read.contacts);
-    print_state("as read", as_read);
-    if (!balanced) {
-      std::cout << "  NOT in static balance under granmod's law (tolerance " << exact(tolerance) << ")"
-                << (relax ? "" : ": --relax brings it to balance at this cell, --p0 P to a pressure P") << "\n";
+              << to_string(result.law) << "\n";
+    if (source.contains("contacts")) print_contacts(source["contacts"], result.as_read.contacts);
+    print_state("as read", result.as_read);
+    const std::string balance = " under granmod's law (tolerance " + exact(request.tolerance) + ")";
+    if (!result.balanced_as_read) {
+      std::cout << "  NOT in static balance" << balance
+                << (result.relaxation ? "" : ": --relax brings it to balance at this cell, --p0 P to a pressure P")
+                << "\n";
     } else {
-      std::cout << "  in static balance under granmod's law (tolerance " << exact(tolerance) << ")\n";
+      std::cout << "  in static balance" << balance << "\n";
     }
-    if (relaxed) {
-      print_relaxation(out["relaxation"], scene.material.elastic.diameter());
-      print_state("relaxed", *relaxed);
+    if (result.relaxation) {
+      print_relaxation(*result.relaxation, scene.material.elastic.diameter());
+      print_state("relaxed", *result.relaxed);
     }
     std::cout << "written to " << a.out << "\n";
   }
-  if (relaxed && !out["relaxation"]["converged"].get<bool>()) {
+  if (result.relaxation && !result.relaxation->converged) {
     std::cerr << "granmod import: the relaxation did not balance within --max-steps; the state reached is in " << a.out
               << '\n';
     return 1;
@@ -338,9 +265,7 @@ int run_import(const ImportArguments& a) {
     // A dump local of the same run: its snapshot at the particles' timestep where they have one.
     source["contacts"] = add_contact_springs(a, scene, units, timestep ? timestep : imported.timestep);
   }
-  return with_law(law_for_friction(choices.friction), [&](auto model) {
-    return import_with_law<decltype(model)>(a, scene, source, tolerance, pressure, max_steps, threads, format);
-  });
+  return import_scene(a, scene, source, {a.relax, pressure, tolerance, max_steps, threads}, format);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/measure.hpp"
 #include "granmod/stats/force_laws.hpp"
 #include "granmod/stats/goodness.hpp"
 #include "stopwatch.hpp"

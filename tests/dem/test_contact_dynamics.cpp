@@ -10,6 +10,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/state_measures.hpp"
 #include "scenes.hpp"
 
 using namespace granmod::dem;

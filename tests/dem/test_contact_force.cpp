@@ -9,6 +9,7 @@
 
 #include "granmod/dem/contact_force.hpp"
 #include "granmod/dem/engine.hpp"
+#include "granmod/dem/state_measures.hpp"
 #include "scenes.hpp"
 
 using namespace granmod;

@@ -3,7 +3,6 @@
 // granmod's law, and brought to static balance when asked.
 #include <unistd.h>
 
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -12,11 +11,9 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
-#include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/preparation_options.hpp"
-#include "granmod/dem/relax.hpp"
 #include "granmod/interop/detect.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"

@@ -1,7 +1,7 @@
 // libFuzzer harness for the readers of files a user hands granmod: the packing file, the force
 // column reader of fit-forces, and the LAMMPS and table readers of import. Each input is
 // written to a file and read back by the reader the first byte picks. A refusal must be the
-// reader's own error (granmod::InvalidArgument, or the command line's UsageError), which the
+// reader's own error (granmod::InvalidArgument, or granmod::InputError), which the
 // tool turns into status 2 with one line; anything else escaping, a crash, a hang or a
 // sanitizer report is a finding. Built by bench/fuzz.sh (clang, -fsanitize=fuzzer,address,undefined).
 #include <unistd.h>

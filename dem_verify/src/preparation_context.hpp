@@ -179,8 +179,11 @@ class PreparationContext {
     relax_options.max_step_fraction = options_.fire_max_step_fraction;
     relax_options.time_scale_cap = time_scale_;
     relax_options.unjammed_pressure = unjammed_pressure();
-    const double step_limit = minimiser_step_limit(options_.material.elastic, target_pressure.value_or(p0()));
-    course_.steps += relax_to_equilibrium(engine_, relax_options, step_limit, minimiser_checkpoints()).steps;
+    // The minimiser's step limit and checkpoints, where it is the one to run.
+    const bool minimising = !Model::tangential && target_pressure.has_value();
+    const double step_limit = minimising ? minimiser_step_limit(options_.material.elastic, *target_pressure) : 0.0;
+    const MinimiserCheckpoints inside = minimising ? minimiser_checkpoints() : MinimiserCheckpoints{};
+    course_.steps += relax_to_equilibrium(engine_, relax_options, step_limit, inside).steps;
     course_.inside.reset();  // a minimisation resumed inside is finished
     engine_.snapshot(last_good_);
     m_ = measure(engine_);

@@ -131,7 +131,7 @@ std::string parse_choice(const std::string& option, const std::string& text, con
 }
 
 void with_option(const std::string& option, const std::function<void()>& action) {
-  as_usage_error(action, option + ": ");
+  as_input_error(action, option + ": ");
 }
 
 std::string exact(double value) { return granmod::format_number(value); }

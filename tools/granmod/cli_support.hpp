@@ -52,11 +52,9 @@ using io::read_input_file;
 
 /// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError prefixed by `option`.
 void with_option(const std::string& option, const std::function<void()>& action);
-/// Runs `action`; a granmod::InvalidArgument it throws becomes a UsageError with `prefix` and
-/// its message (no prefix for errors that already name their input, such as a packing file's path).
-inline void as_usage_error(const std::function<void()>& action, const std::string& prefix = "") {
-  as_input_error(action, prefix);
-}
+/// as_input_error (granmod/base/errors.hpp): a granmod::InvalidArgument becomes a UsageError with
+/// a prefix (none for errors that already name their input, such as a packing file's path).
+using granmod::as_input_error;
 
 /// Shortest text that reads back to the same double (for CSV and JSON-like exactness).
 std::string exact(double value);

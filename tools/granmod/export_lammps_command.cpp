@@ -58,7 +58,7 @@ int run_export(const ExportArguments& a) {
   if (steps < 1 || steps != std::floor(steps))
     throw UsageError("--steps: must be a whole number >= 1, got '" + a.steps + "'");
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   const Scene& scene = data.scene;
   double dt = 0.0;
   if (a.dt.empty()) {

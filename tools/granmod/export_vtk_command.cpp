@@ -21,12 +21,12 @@ struct ExportVtkArguments {
 
 int run_export_vtk(const ExportVtkArguments& a) {
   dem::PackingData data;
-  as_usage_error([&] { data = dem::read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = dem::read_packing(a.file); });  // its errors name the file
   const std::string name = a.name.empty() ? std::filesystem::path(a.file).stem().string() : a.name;
   if (name.find('/') != std::string::npos || name.empty()) throw UsageError("--name: a file stem, without '/'");
   io::require_writable_folder("--out", a.out_dir);
   dem::MeasuredScene state;
-  as_usage_error([&] { state = dem::measure_scene(data.scene); }, a.file + ": ");
+  as_input_error([&] { state = dem::measure_scene(data.scene); }, a.file + ": ");
   std::vector<std::string> files;
   try {
     io::FileSet set(a.out_dir);

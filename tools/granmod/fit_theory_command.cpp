@@ -177,7 +177,7 @@ FitOutcome fit_with_reports(const std::vector<CalibrationPoint>& points, RefitFo
   FitOutcome outcome;
   stats::TheoryFit& fit = outcome.fit;
   std::vector<ModelReport>& reports = outcome.reports;
-  as_usage_error(
+  as_input_error(
       [&] {
         fit = stats::fit_theory(points, options);
         const auto published = theory::paper_coefficients(points.front().stiffness_ratio, fit.theory.range);

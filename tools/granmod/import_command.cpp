@@ -83,7 +83,7 @@ ImportedParticles read_particles(const ImportArguments& a, ParticleFormat format
     throw UsageError("--timestep: a data file has one state; the option is for dumps");
   }
   ImportedParticles imported;
-  as_usage_error([&] { imported = interop::read_particles(a.file, request); });
+  as_input_error([&] { imported = interop::read_particles(a.file, request); });
   return imported;
 }
 
@@ -185,12 +185,12 @@ void require_pressure_within_bound(double pressure, const theory::Material& elas
 ordered_json add_contact_springs(const ImportArguments& a, Scene& scene, const UnitsChoice& units,
                                  std::optional<long long> timestep) {
   ImportedContacts contacts;
-  as_usage_error([&] {
+  as_input_error([&] {
     contacts = read_lammps_contacts(a.contacts, names(a.contact_columns), {units.given ? units.given : std::nullopt},
                                     timestep);
   });
   SpringReport report;
-  as_usage_error([&] { report = set_springs(scene, contacts); });
+  as_input_error([&] { report = set_springs(scene, contacts); });
   ordered_json used = ordered_json::array();
   for (const auto& c : contacts.columns) used.push_back(c);
   ordered_json described = {{"file", a.contacts}, {"columns", used}, {"has_forces", contacts.has_forces}};
@@ -223,7 +223,7 @@ int run_import(const ImportArguments& a) {
     if (!(*choices.density > 0)) throw UsageError("--density: must be > 0 kg/m^3, got '" + a.density + "'");
   }
   UnitsChoice units;
-  if (!a.units.empty()) as_usage_error([&] { units.given = parse_lammps_units(a.units, "--units"); });
+  if (!a.units.empty()) as_input_error([&] { units.given = parse_lammps_units(a.units, "--units"); });
   std::optional<long long> timestep;
   if (!a.timestep.empty()) timestep = static_cast<long long>(parse_whole_number("--timestep", a.timestep, 0, 9e15));
   const double tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
@@ -239,7 +239,7 @@ int run_import(const ImportArguments& a) {
   io::require_writable_file("--out", a.out);
 
   std::optional<ParticleFormat> file_format = parse_particle_format(from);
-  if (!file_format) as_usage_error([&] { file_format = detect_format(a.file); });
+  if (!file_format) as_input_error([&] { file_format = detect_format(a.file); });
   const ImportedParticles imported = read_particles(a, *file_format, units, timestep);
   double diameter_sum = 0.0;
   for (double r : imported.particles.radius) diameter_sum += 2 * r;

@@ -97,7 +97,7 @@ LammpsState read_state(const std::string& folder, const std::string& stage, cons
   LammpsState s;
   interop::ImportedParticles particles;
   interop::ImportedContacts contacts;
-  as_usage_error([&] {
+  as_input_error([&] {
     particles = interop::read_lammps_dump(folder + "/" + stage + "_atoms.dump");
     contacts = interop::read_lammps_contacts(folder + "/" + stage + "_contacts.dump");
   });
@@ -108,7 +108,7 @@ LammpsState read_state(const std::string& folder, const std::string& stage, cons
               [&] { choices.elastic = theory::Material(probe.shear_modulus, probe.poisson, diameter); });
   choices.density = probe.density;
   choices.friction = 100;  // springs kept; the engine below runs the probe's no-slip law
-  as_usage_error([&] {
+  as_input_error([&] {
     s.scene = interop::scene_from(particles, choices);
     interop::set_springs(s.scene, contacts);
   });

@@ -150,7 +150,7 @@ int run_pack(const PackArguments& a) {
   io::require_writable_file("--out", a.out);
   if (!a.from.empty()) {
     if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
-    as_usage_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
+    as_input_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
     options.particles = options.start->particles.size();
     options.start_source = a.from;
   }
@@ -277,7 +277,7 @@ int run_advance(const AdvanceArguments& a) {
   const std::string law = parse_choice("--law", a.law, {"file", "frictionless", "frictional", "no-slip"});
   if (!a.out.empty()) io::require_writable_file("--out", a.out);
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   // "file": the law the scene's own friction implies.
   const ContactLaw chosen = law == "file"           ? law_for_friction(data.scene.contact.friction)
                             : law == "frictionless" ? ContactLaw::frictionless_hertz

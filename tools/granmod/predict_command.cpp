@@ -37,8 +37,7 @@ struct PredictPoint {
   double coordination;
   double pressure;
   Prediction prediction;
-  std::optional<std::array<double, workflows::refit_columns.size()>>
-      refit;  // with --brackets, in workflows::refit_columns' order
+  std::optional<std::array<double, workflows::refit_columns.size()>> refit;  // with --brackets, in refit_columns' order
 };
 
 ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear", moduli.shear}}; }

@@ -84,7 +84,7 @@ int report_unconverged() {
 
 int run_linear_response(const ProbeArguments& a, const std::string& format) {
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   // The probe's contact law (SPEC 5: nothing slides): Mindlin springs and rotations, whatever
   // friction made the packing.
   const LinearResponseOptions options = linear_options(a);
@@ -136,7 +136,7 @@ ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
 int run_tensor_probe_command(const ProbeArguments& a, const std::string& format) {
   const ProbeOptions options = probe_options(a, "tensor");
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   TensorProbeResult t;
   with_option(a.file, [&] { t = strain_named([&] { return run_tensor_probe(data.scene, options); }, a.file); });
   if (format == "json") {
@@ -169,7 +169,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     options.on_rung = [](LadderModel model) { std::cerr << "ladder: " << to_string(model) << "...\n"; };
   }
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   Ladder ladder;
   with_option(a.file, [&] { ladder = run_ladder(data.scene, options); });
   const auto& m = ladder.theory.measurement;
@@ -240,7 +240,7 @@ int run_probe_command(const ProbeArguments& a) {
   ProbeOptions options = probe_options(a, mode);
   options.keep_states = !a.vtk.empty();
   PackingData data;
-  as_usage_error([&] { data = read_packing(a.file); });  // its errors name the file
+  as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   ProbeResult result;
   with_option(a.file, [&] { result = strain_named([&] { return run_probe(data.scene, options); }, a.file); });
   const auto& z = result.irreversibility;

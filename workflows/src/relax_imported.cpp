@@ -98,8 +98,10 @@ RelaxedImport relax_with_law(const Scene& scene, const RelaxRequest& request) {
 }  // namespace
 
 RelaxedImport relax_imported(const Scene& scene, const RelaxRequest& request) {
-  return with_law(law_for_friction(scene.contact.friction),
-                  [&](auto model) { return relax_with_law<decltype(model)>(scene, request); });
+  // The two laws a scene's friction can imply (law_for_friction); the probes' no-slip law is not one.
+  return law_for_friction(scene.contact.friction) == ContactLaw::frictionless_hertz
+             ? relax_with_law<FrictionlessHertz>(scene, request)
+             : relax_with_law<HertzMindlinCoulomb>(scene, request);
 }
 
 nlohmann::ordered_json to_json(const Relaxation& r) {

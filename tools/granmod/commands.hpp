@@ -57,5 +57,6 @@ Command export_vtk_command();
 Command import_probe_command();
 Command probe_command();
 Command sweep_command();
+Command modes_command();
 
 }  // namespace granmod::cli

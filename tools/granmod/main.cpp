@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   commands.push_back(import_command());
   commands.push_back(export_vtk_command());
   commands.push_back(import_probe_command());
+  commands.push_back(modes_command());
   std::vector<CLI::App*> parsers;
   for (const Command& command : commands) parsers.push_back(add_parser(app, command));
 

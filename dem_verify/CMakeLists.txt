@@ -6,6 +6,8 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
 find_library(SPQR_LIBRARY spqr REQUIRED)  # SuiteSparseQR: the rigidity matrix's rank
+# Spectra (Debian libspectra-dev, header-only over Eigen): the modes' shift-invert Lanczos.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
 granmod_library(granmod_dem dem
   src/cell.cpp
   src/scene.cpp
@@ -28,13 +30,14 @@ granmod_library(granmod_dem dem
   src/linear_response.cpp
   src/prestressed_solver.cpp
   src/rigidity.cpp
+  src/modes.cpp
   src/ladder.cpp)
 # The engine is a template over the contact law (compile-time policies), instantiated once per
 # law in the library (src/engine_*.cpp). The theory headers and OpenMP stay part of its public
 # interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
   PRIVATE granmod::io nlohmann_json::nlohmann_json Eigen3::Eigen ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
-target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 # In a unity build its sources compile in three batches, one per room: the engine, the
 # preparation with the packing file and the probes, the linear response (Eigen and CHOLMOD).
 set_target_properties(granmod_dem PROPERTIES UNITY_BUILD_MODE GROUP)
@@ -42,7 +45,7 @@ set_source_files_properties(src/cell.cpp src/scene.cpp src/thread_layout.cpp src
   src/engine_coulomb.cpp src/engine_no_slip.cpp src/pair_list.cpp src/measure.cpp PROPERTIES UNITY_GROUP engine)
 set_source_files_properties(src/prepare.cpp src/frictionless_course.cpp src/frictional_course.cpp src/random_gas.cpp src/enthalpy_minimiser.cpp src/preparation_checkpoint.cpp src/preparation_options.cpp
   src/packing_file.cpp src/probe.cpp src/ladder.cpp PROPERTIES UNITY_GROUP preparation)
-set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/prestressed_solver.cpp src/rigidity.cpp
+set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/prestressed_solver.cpp src/rigidity.cpp src/modes.cpp
   PROPERTIES UNITY_GROUP linear_response)
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).
 # No contraction into fused multiply-adds: the force kernel gives the same bits on every x86-64,

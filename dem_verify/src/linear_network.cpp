@@ -31,6 +31,8 @@ Network linearise(const Scene& scene) {
   for (int r = 0; r < 3; ++r)
     for (int s = 0; s < 3; ++s) network.stress(r, s) = m.contact_stress.m[r][s];
   const auto& radius = engine.particles().radius;
+  network.radius = radius;
+  network.id = engine.particles().id;
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
   for (const auto& record : contacts(engine)) {
     if (network.rattler[record.first] || network.rattler[record.second]) continue;

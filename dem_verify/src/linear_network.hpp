@@ -79,6 +79,8 @@ inline std::array<Matrix3, 6> unit_gradients() {
 struct Network {
   std::vector<LinearContact> contacts;
   std::vector<bool> rattler;
+  std::vector<double> radius;     // per particle, in the engine's (spatial) order, m
+  std::vector<std::uint64_t> id;  // the particles' ids in that order
   std::size_t rattlers = 0;
   bool rotations = true;
   double volume = 0.0;

@@ -59,27 +59,30 @@ Eigen::Matrix3d cross_matrix(const Vec3& n) {
 }
 
 // The rows of one contact on its two particles' columns: D = u_j - u_i + n x rho_i + n x rho_j;
-// the normal row n . D alone (frictionless, or sliding), which no rotation enters.
+// the normal row n . D alone (frictionless, or sliding), which no rotation enters. A particle
+// without columns in the map (held) adds no entries.
 void contact_rows(const RigidityContact& c, const ColumnMap& map, std::int64_t& row, std::vector<Entry>& entries) {
   const std::int64_t i = map.first[c.first], j = map.first[c.second];
+  auto add = [&](std::int64_t first, int k, double value) {
+    if (first >= 0 && value != 0.0) entries.push_back({row, first + k, value});
+  };
   const double n[3] = {c.normal.x, c.normal.y, c.normal.z};
   if (map.per_particle == 3 || c.sliding) {
     for (int k = 0; k < 3; ++k) {
-      entries.push_back({row, i + k, -n[k]});
-      entries.push_back({row, j + k, n[k]});
+      add(i, k, -n[k]);
+      add(j, k, n[k]);
     }
     ++row;
     return;
   }
   const Eigen::Matrix3d rolling = cross_matrix(c.normal);
   for (int k = 0; k < 3; ++k, ++row) {
-    entries.push_back({row, i + k, -1.0});
-    entries.push_back({row, j + k, 1.0});
-    for (int b = 0; b < 3; ++b)
-      if (rolling(k, b) != 0.0) {
-        entries.push_back({row, i + 3 + b, rolling(k, b)});
-        entries.push_back({row, j + 3 + b, rolling(k, b)});
-      }
+    add(i, k, -1.0);
+    add(j, k, 1.0);
+    for (int b = 0; b < 3; ++b) {
+      add(i, 3 + b, rolling(k, b));
+      add(j, 3 + b, rolling(k, b));
+    }
   }
 }
 
@@ -120,9 +123,10 @@ SparseRank sparse_rank(std::int64_t rows, std::int64_t columns, const std::vecto
   if (a == nullptr) throw InvalidArgument("rigidity: CHOLMOD could not build the rigidity matrix");
   cholmod_sparse* r = nullptr;
   SuiteSparse_long* permutation = nullptr;
-  const SuiteSparse_long rank =
-      SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, tolerance > 0 ? tolerance : SPQR_DEFAULT_TOL,
-                            static_cast<SuiteSparse_long>(columns), a, &r, &permutation, cc);
+  // METIS: 21 s for the two QRs of a 10,000-sphere packing's no-slip reading (the whole packing
+  // and its backbone) against 49-50 s with COLAMD, AMD and SuiteSparseQR's default; the same rank.
+  const SuiteSparse_long rank = SuiteSparseQR<double>(SPQR_ORDERING_METIS, tolerance > 0 ? tolerance : SPQR_DEFAULT_TOL,
+                                                      static_cast<SuiteSparse_long>(columns), a, &r, &permutation, cc);
   cholmod_l_free_sparse(&a, cc);
   if (rank < 0 || r == nullptr)
     throw InvalidArgument("rigidity: SuiteSparseQR failed (status " + std::to_string(cc->status) + ")");
@@ -141,23 +145,37 @@ SparseRank sparse_rank(std::int64_t rows, std::int64_t columns, const std::vecto
   return result;
 }
 
-// The network restricted to the particles taken: its rigidity matrix, rank and counts.
-RigidityCounts counts_of(const ContactGeometry& geometry, const std::vector<bool>& taken,
-                         const RigidityOptions& options) {
-  const ColumnMap map = column_map(taken, options.law);
-  RigidityCounts counts;
-  counts.particles = static_cast<std::size_t>(std::count(taken.begin(), taken.end(), true));
+// The rows of the contacts among the particles `rows_of` (both ends), on the columns of the
+// particles `columns_of`, and their counts (sliding: under the no-slip law).
+struct RigidityMatrix {
   std::vector<Entry> entries;
-  std::int64_t rows = 0;
+  std::int64_t rows = 0, columns = 0;
+  std::size_t contacts = 0, sliding = 0;
+};
+
+RigidityMatrix rigidity_matrix(const ContactGeometry& geometry, const std::vector<bool>& rows_of,
+                               const std::vector<bool>& columns_of, const RigidityOptions& options,
+                               bool only_touching_columns = false) {
+  const ColumnMap map = column_map(columns_of, options.law);
+  RigidityMatrix m;
+  m.columns = map.count;
   for (const auto& c : geometry.contacts) {
-    if (!taken[c.first] || !taken[c.second]) continue;
-    ++counts.contacts;
-    if (c.sliding && options.law == ConstraintLaw::no_slip) ++counts.sliding_contacts;
-    contact_rows(c, map, rows, entries);
+    if (!rows_of[c.first] || !rows_of[c.second]) continue;
+    if (only_touching_columns && !columns_of[c.first] && !columns_of[c.second]) continue;
+    ++m.contacts;
+    if (c.sliding && options.law == ConstraintLaw::no_slip) ++m.sliding;
+    contact_rows(c, map, m.rows, m.entries);
   }
-  const SparseRank rank = sparse_rank(rows, map.count, entries, options.rank_tolerance);
-  counts.degrees_of_freedom = static_cast<std::size_t>(map.count);
-  counts.constraints = static_cast<std::size_t>(rows);
+  return m;
+}
+
+RigidityCounts counts_from(const RigidityMatrix& m, std::size_t particles, const SparseRank& rank) {
+  RigidityCounts counts;
+  counts.particles = particles;
+  counts.contacts = m.contacts;
+  counts.sliding_contacts = m.sliding;
+  counts.degrees_of_freedom = static_cast<std::size_t>(m.columns);
+  counts.constraints = static_cast<std::size_t>(m.rows);
   counts.rank = rank.rank;
   counts.tolerance_used = rank.tolerance;
   counts.smallest_pivot = rank.smallest_pivot;
@@ -169,6 +187,34 @@ RigidityCounts counts_of(const ContactGeometry& geometry, const std::vector<bool
   counts.z =
       counts.particles > 0 ? 2.0 * static_cast<double>(counts.contacts) / static_cast<double>(counts.particles) : 0.0;
   return counts;
+}
+
+std::size_t count_true(const std::vector<bool>& v) {
+  return static_cast<std::size_t>(std::count(v.begin(), v.end(), true));
+}
+
+// The whole packing from its backbone's rank: with C = [C_bb 0; C_rb C_rr] (backbone rows and
+// columns first, then the contacts that touch a rattler), rank C = rank C_bb + rows of C_rr
+// when C_rr (those rows on the rattlers' columns alone) has full row rank, as a rattler's few
+// contacts almost always do; else the whole matrix's own QR.
+RigidityCounts whole_counts(const ContactGeometry& geometry, const std::vector<bool>& backbone,
+                            const RigidityCounts& backbone_counts, const RigidityOptions& options) {
+  const std::vector<bool> all(geometry.particles, true);
+  std::vector<bool> rattlers(geometry.particles);
+  for (std::size_t p = 0; p < geometry.particles; ++p) rattlers[p] = !backbone[p];
+  const RigidityMatrix whole = rigidity_matrix(geometry, all, all, options);
+  const RigidityMatrix rattler_rows = rigidity_matrix(geometry, all, rattlers, options, true);
+  const SparseRank rattler_rank =
+      sparse_rank(rattler_rows.rows, rattler_rows.columns, rattler_rows.entries, options.rank_tolerance);
+  if (rattler_rank.rank == static_cast<std::size_t>(rattler_rows.rows) && backbone_counts.particles > 0) {
+    SparseRank rank;
+    rank.rank = backbone_counts.rank + rattler_rank.rank;
+    rank.tolerance = backbone_counts.tolerance_used;
+    rank.smallest_pivot = std::min(backbone_counts.smallest_pivot, rattler_rank.smallest_pivot);
+    return counts_from(whole, geometry.particles, rank);
+  }
+  return counts_from(whole, geometry.particles,
+                     sparse_rank(whole.rows, whole.columns, whole.entries, options.rank_tolerance));
 }
 
 // Mechanisms on one particle alone (its neighbours held): the null space of its own columns,
@@ -246,9 +292,6 @@ RigidityReport rigidity(const ContactGeometry& geometry, const RigidityOptions& 
   RigidityReport report{};
   report.law = options.law;
   report.sliding_rule = "as given";
-  const std::vector<bool> all(geometry.particles, true);
-  report.whole = counts_of(geometry, all, options);
-
   std::vector<stats::ContactPair> pairs;
   for (const auto& c : geometry.contacts) pairs.push_back({c.first, c.second, 1.0});
   stats::CoordinationOptions coordination;
@@ -257,7 +300,11 @@ RigidityReport rigidity(const ContactGeometry& geometry, const RigidityOptions& 
   const auto stats = stats::coordination(geometry.particles, pairs, coordination);
   std::vector<bool> backbone(geometry.particles);
   for (std::size_t p = 0; p < geometry.particles; ++p) backbone[p] = !stats.is_rattler[p];
-  report.backbone = counts_of(geometry, backbone, options);
+  const RigidityMatrix backbone_matrix = rigidity_matrix(geometry, backbone, backbone, options);
+  report.backbone = counts_from(
+      backbone_matrix, count_true(backbone),
+      sparse_rank(backbone_matrix.rows, backbone_matrix.columns, backbone_matrix.entries, options.rank_tolerance));
+  report.whole = whole_counts(geometry, backbone, report.backbone, options);
 
   MechanismClasses& classes = report.mechanism_classes;
   classes.on_rattlers = report.whole.mechanisms - std::min(report.whole.mechanisms, report.backbone.mechanisms);

@@ -2,7 +2,9 @@
 # granmod modes from the outside: on small made packings (frictional and frictionless) its
 # counts equal an independent dense reference written here from SPEC 10 (numpy's SVD rank of
 # the rigidity matrix read from the packing file, the backbone by iterative removal, sliding at
-# the Coulomb limit); the csv and table formats carry the same counts; bad options exit 2.
+# the Coulomb limit), and its lowest modes (by Lanczos) numpy's eigenvalues of the dynamical
+# matrix assembled here from SPEC 1, 9 and 10; the csv and table formats carry the same counts;
+# bad options exit 2.
 # Usage: test_modes_cli.sh PATH/TO/granmod
 set -u
 granmod=$1
@@ -11,7 +13,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 "$granmod" pack --n 120 --p0 1e5 --mu-prep 0.3 --seed 2 --out "$work/frictional.json" >/dev/null || fail "pack mu 0.3"
 "$granmod" pack --n 120 --p0 1e5 --mu-prep 0 --seed 2 --out "$work/frictionless.json" >/dev/null || fail "pack mu 0"
 for name in frictional frictionless; do
-  "$granmod" modes "$work/$name.json" --format json >"$work/$name.modes.json" || fail "modes $name"
+  "$granmod" modes "$work/$name.json" --format json --count 12 --solver lanczos --modes-csv "$work/$name.modes_list.csv" \
+    >"$work/$name.modes.json" || fail "modes $name"
   "$granmod" modes "$work/$name.json" --format csv >"$work/$name.modes.csv" || fail "modes csv $name"
 done
 "$granmod" modes "$work/frictional.json" >"$work/table.txt" || fail "modes table"
@@ -91,10 +94,85 @@ for name in ("frictional", "frictionless"):
     print(f"{name}: no-slip backbone {got[1]['backbone']['rank']} of {got[1]['backbone']['degrees_of_freedom']}, "
           f"{mechanisms} mechanisms")
 print(f"{checked} counts equal numpy's")
+
+
+def dynamical_spectrum(packing):
+    """omega^2 of M^-1/2 (K0 - G) M^-1/2 on the no-slip backbone, the translations lifted away."""
+    d = json.load(open(packing))
+    mat, c, p = d["material"], d["contacts"], d["particles"]
+    mu, nu, rho = mat["shear_modulus"], mat["poisson"], mat["density"]
+    radius = np.array(p["radius"])
+    n = len(radius)
+    pairs = [k for k in range(len(c["first"])) if c["normal_force"][k] > 0]
+    alive = np.ones(n, bool)
+    while True:
+        count = np.zeros(n, int)
+        for k in pairs:
+            i, j = c["first"][k], c["second"][k]
+            if alive[i] and alive[j]:
+                count[i] += 1
+                count[j] += 1
+        drop = alive & (count < 2)
+        if not drop.any():
+            break
+        alive &= ~drop
+    index = -np.ones(n, int)
+    index[alive] = np.arange(alive.sum())
+    size = 6 * alive.sum()
+    h = np.zeros((size, size))
+    for k in pairs:
+        i, j = c["first"][k], c["second"][k]
+        if not (alive[i] and alive[j]):
+            continue
+        b = np.array([c["branch_x"][k], c["branch_y"][k], c["branch_z"][k]])
+        length, delta = np.linalg.norm(b), c["overlap"][k]
+        nrm = b / length
+        r_eff = radius[i] * radius[j] / (radius[i] + radius[j])
+        a = np.sqrt(r_eff * delta)
+        e_star = mu / (1 - nu)
+        kn, kt = 2 * e_star * a, 4 * mu * a / (2 - nu)
+        force = 4 / 3 * e_star * np.sqrt(r_eff) * delta ** 1.5
+        nn = np.outer(nrm, nrm)
+        s = kn * nn + kt * (np.eye(3) - nn)
+        g = force / length * (np.eye(3) - nn)
+        cross = np.array([[0, -nrm[2], nrm[1]], [nrm[2], 0, -nrm[0]], [-nrm[1], nrm[0], 0]])
+        # D = -u_i + arm_i n x theta_i + u_j + arm_j n x theta_j; centres: u_j - u_i.
+        bd = np.zeros((3, size))
+        cd = np.zeros((3, size))
+        for sign, q in ((-1, i), (1, j)):
+            at = 6 * index[q]
+            bd[:, at:at + 3] = sign * np.eye(3)
+            bd[:, at + 3:at + 6] = (radius[q] - delta / 2) * cross
+            cd[:, at:at + 3] = sign * np.eye(3)
+        h += bd.T @ s @ bd - cd.T @ g @ cd
+    mass = rho * 4 / 3 * np.pi * radius[alive] ** 3
+    m = np.repeat(np.stack([mass, mass, mass, 0.4 * mass * radius[alive] ** 2,
+                            0.4 * mass * radius[alive] ** 2, 0.4 * mass * radius[alive] ** 2], 1), 1, 0).ravel()
+    dyn = h / np.sqrt(np.outer(m, m))
+    t = np.zeros((size, 3))
+    for a in range(3):
+        t[a::6, a] = np.sqrt(mass)
+    t /= np.sqrt(mass.sum())
+    values = np.linalg.eigvalsh(dyn + 10 * np.abs(dyn).sum(1).max() * t @ t.T)
+    return values, np.mean(np.diag(dyn))
+
+
+for name in ("frictional", "frictionless"):
+    got = json.load(open(f"{work}/{name}.modes.json"))["rigidity"][1]["modes"]
+    listed = [r for r in csv.DictReader(open(f"{work}/{name}.modes_list.csv")) if r["law"] == "no-slip"]
+    values, mean = dynamical_spectrum(f"{work}/{name}.json")
+    assert abs(got["mean_diagonal_rad2_per_s2"] - mean) < 1e-9 * mean, (got["mean_diagonal_rad2_per_s2"], mean)
+    assert got["negative"] == int((values[:12] < -1e-9 * mean).sum()), (name, got["negative"], values[:12])
+    for k, mode in enumerate(got["modes"]):
+        assert abs(mode["omega2_rad2_per_s2"] - values[k]) < 1e-8 * mean, (name, k, mode, values[k])
+        assert float(listed[k]["omega2_rad2_per_s2"]) == mode["omega2_rad2_per_s2"], (listed[k], mode)
+    print(f"{name}: the 12 lowest omega^2 equal numpy's ({got['negative']} negative)")
 PY
 
 expect_usage_error "--law" modes "$work/frictional.json" --law sliding
 expect_usage_error "--rank-tolerance" modes "$work/frictional.json" --rank-tolerance 2
 expect_usage_error "--mobilised-tolerance" modes "$work/frictional.json" --mobilised-tolerance 0
 expect_usage_error "missing.json" modes "$work/missing.json"
+expect_usage_error "--solver" modes "$work/frictional.json" --solver arpack
+expect_usage_error "--modes-csv" modes "$work/frictional.json" --modes-csv "$work/no/such/folder/m.csv"
 finish modes

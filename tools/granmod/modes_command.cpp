@@ -1,15 +1,21 @@
 // granmod modes: the kinematic condition of a packing (SPEC 10): the rank of its rigidity matrix
-// under the frictionless and the no-slip reading, and what it counts.
+// under the frictionless and the no-slip reading, what it counts, and the lowest modes of the
+// dynamical matrix under each.
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/dem/measure.hpp"
+#include "granmod/dem/modes.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/rigidity.hpp"
-#include "granmod/workflows/rigidity_report.hpp"
+#include "granmod/io/atomic_file.hpp"
+#include "granmod/io/writable.hpp"
+#include "granmod/workflows/modes_report.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -22,7 +28,42 @@ struct ModesArguments {
   std::string format = "table";
   std::string rank_tolerance = "0";
   std::string mobilised_tolerance = "1e-6";
+  std::string count = "20";
+  std::string solver = "automatic";
+  std::string threads = "1";
+  std::string modes_csv;
 };
+
+struct LawResult {
+  RigidityReport rigidity;
+  std::optional<ModesReport> modes;
+};
+
+Table modes_table(const std::vector<LawResult>& results) {
+  Table table({"law", "mode", "omega2_rad2_per_s2", "omega_rad_per_s", "participation_ratio", "largest_particle_id",
+               "largest_share", "largest_particle_contacts"});
+  for (const auto& r : results) {
+    if (!r.modes) continue;
+    for (std::size_t k = 0; k < r.modes->modes.size(); ++k) {
+      const Mode& m = r.modes->modes[k];
+      table.add_row({to_string(r.modes->law), std::to_string(k + 1), exact(m.eigenvalue), rounded(m.frequency, 6),
+                     rounded(m.participation_ratio, 4), std::to_string(m.largest_particle), rounded(m.largest_share, 4),
+                     std::to_string(m.largest_particle_contacts)});
+    }
+  }
+  return table;
+}
+
+void print_modes_summary(const ModesReport& r) {
+  std::cout << to_string(r.law) << " modes: " << r.modes.size() << " lowest of " << r.degrees_of_freedom
+            << " degrees of freedom (" << r.particles << " particles, " << r.rattlers << " rattlers left out, the 3 "
+            << "translations projected out), " << r.negative << " negative (unstable), " << r.zero
+            << " zero; mean omega^2 scale " << rounded(r.mean_diagonal, 4) << " rad^2/s^2; " << r.solver;
+  if (r.operator_applications > 0)
+    std::cout << ", shift " << rounded(r.shift, 4) << " rad^2/s^2 (" << r.factorisations << " factorisations), "
+              << r.operator_applications << " solves, factor non-zeros " << rounded(r.factor_nonzeros, 3);
+  std::cout << "; " << rounded(r.seconds_assemble + r.seconds_factor + r.seconds_eigen, 3) << " s\n";
+}
 
 void add_rows(Table& table, const RigidityReport& r) {
   for (const auto* part : {&r.whole, &r.backbone}) {
@@ -43,9 +84,7 @@ void print_classes(const RigidityReport& r) {
             << "; sliding: " << r.sliding_rule << "; " << rounded(r.seconds, 3) << " s\n";
 }
 
-int run_modes(const ModesArguments& a) {
-  const std::string law = parse_choice("--law", a.law, {"both", "frictionless", "no-slip"});
-  const std::string format = parse_choice("--format", a.format, {"table", "csv", "json"});
+RigidityOptions rigidity_options(const ModesArguments& a) {
   RigidityOptions options;
   options.rank_tolerance = parse_number("--rank-tolerance", a.rank_tolerance);
   if (!(options.rank_tolerance >= 0 && options.rank_tolerance < 1))
@@ -53,35 +92,87 @@ int run_modes(const ModesArguments& a) {
                      "'");
   options.mobilised_tolerance =
       parse_in_open_interval("--mobilised-tolerance", a.mobilised_tolerance, 0.0, 1.0, "(0, 1)");
+  return options;
+}
+
+ModesOptions modes_options(const ModesArguments& a) {
+  ModesOptions options;
+  options.count = parse_whole_number("--count", a.count, 0, 1e6);
+  const std::string solver = parse_choice("--solver", a.solver, {"automatic", "dense", "lanczos"});
+  options.solver = solver == "dense"     ? ModeSolver::dense
+                   : solver == "lanczos" ? ModeSolver::lanczos
+                                         : ModeSolver::automatic;
+  options.threads = parse_thread_count("--threads", a.threads);
+  return options;
+}
+
+void print_table(const std::string& file, const std::vector<LawResult>& results) {
+  Table table({"law", "part", "particles", "contacts", "sliding", "Z", "dofs", "constraints", "rank", "mechanisms",
+               "self_stresses", "maxwell_count", "smallest_pivot", "rank_tolerance"});
+  for (const auto& r : results) add_rows(table, r.rigidity);
+  std::cout << "rigidity of " << file << " (mechanisms = dofs - rank - 3 rigid translations; self-stresses = "
+            << "constraints - rank; Maxwell's count = dofs - constraints)\n";
+  table.write_aligned(std::cout);
+  for (const auto& r : results) print_classes(r.rigidity);
+  for (const auto& r : results)
+    if (r.modes) print_modes_summary(*r.modes);
+  bool any = false;
+  for (const auto& r : results) any = any || (r.modes && !r.modes->modes.empty());
+  if (any) modes_table(results).write_aligned(std::cout);
+}
+
+int run_modes(const ModesArguments& a) {
+  const std::string law = parse_choice("--law", a.law, {"both", "frictionless", "no-slip"});
+  const std::string format = parse_choice("--format", a.format, {"table", "csv", "json"});
+  RigidityOptions options = rigidity_options(a);
+  ModesOptions mode_options = modes_options(a);
+  if (!a.modes_csv.empty()) {
+    if (mode_options.count == 0) throw UsageError("--modes-csv: needs modes (--count 0 asks for none)");
+    io::require_writable_file("--modes-csv", a.modes_csv);
+  }
   PackingData data;
   as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   MeasuredScene state;
   as_input_error([&] { state = measure_scene(data.scene); }, a.file + ": ");
-  std::vector<RigidityReport> reports;
+  std::vector<LawResult> results;
   for (const auto each : {ConstraintLaw::frictionless, ConstraintLaw::no_slip}) {
     if (law != "both" && law != to_string(each)) continue;
-    options.law = each;
-    with_option(a.file, [&] { reports.push_back(rigidity(state, options)); });
+    options.law = mode_options.law = each;
+    LawResult r;
+    with_option(a.file, [&] { r.rigidity = rigidity(state, options); });
+    // A reading under which every particle rattles (a frictional packing read frictionless) has
+    // no backbone and no modes to report; its counts say so.
+    if (mode_options.count > 0 && r.rigidity.backbone.contacts > 0)
+      with_option(a.file, [&] { r.modes = soft_modes(data.scene, mode_options); });
+    results.push_back(std::move(r));
+  }
+  if (!a.modes_csv.empty()) {
+    std::ostringstream csv;
+    modes_table(results).write_csv(csv);
+    try {
+      io::write_file_atomically(a.modes_csv, csv.str());
+    } catch (const std::runtime_error& error) {
+      throw UsageError(std::string("--modes-csv: ") + error.what());
+    }
   }
   if (format == "json") {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
-    for (const auto& r : reports) out.push_back(workflows::rigidity_json(r));
+    for (const auto& r : results) {
+      nlohmann::ordered_json one = workflows::rigidity_json(r.rigidity);
+      one["modes"] = r.modes ? workflows::modes_json(*r.modes) : nlohmann::ordered_json(nullptr);
+      out.push_back(one);
+    }
     nlohmann::ordered_json document = {{"rigidity", out},
                                        {"parameters", {{"file", a.file}, {"granmod_version", GRANMOD_VERSION}}}};
     std::cout << document.dump(2) << '\n';
-    return 0;
-  }
-  Table table({"law", "part", "particles", "contacts", "sliding", "Z", "dofs", "constraints", "rank", "mechanisms",
-               "self_stresses", "maxwell_count", "smallest_pivot", "rank_tolerance"});
-  for (const auto& r : reports) add_rows(table, r);
-  if (format == "csv") {
+  } else if (format == "csv") {
+    Table table({"law", "part", "particles", "contacts", "sliding", "Z", "dofs", "constraints", "rank", "mechanisms",
+                 "self_stresses", "maxwell_count", "smallest_pivot", "rank_tolerance"});
+    for (const auto& r : results) add_rows(table, r.rigidity);
     table.write_csv(std::cout);
-    return 0;
+  } else {
+    print_table(a.file, results);
   }
-  std::cout << "rigidity of " << a.file << " (mechanisms = dofs - rank - 3 rigid translations; self-stresses = "
-            << "constraints - rank; Maxwell's count = dofs - constraints)\n";
-  table.write_aligned(std::cout);
-  for (const auto& r : reports) print_classes(r);
   return 0;
 }
 
@@ -114,6 +205,14 @@ Command modes_command() {
       .option("--mobilised-tolerance", a->mobilised_tolerance,
               "A contact with |T| >= (1 - this) mu P is at the Coulomb limit (no-slip reading)")
       .show_default();
+  command.option("--count", a->count, "Lowest modes per reading; 0 for the rigidity counts alone").show_default();
+  command
+      .option("--solver", a->solver,
+              "automatic (dense to 300 degrees of freedom, else shift-invert Lanczos on a CHOLMOD factor,\n"
+              "dense to 4,000 where Lanczos refuses), dense or lanczos")
+      .show_default();
+  command.option("--threads", a->threads, "OpenBLAS threads for the Lanczos solver's factor").show_default();
+  command.option("--modes-csv", a->modes_csv, "Write the modes as CSV (one row per mode and reading)");
   command.run = [a] { return run_modes(*a); };
   return command;
 }

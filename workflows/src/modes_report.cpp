@@ -1,4 +1,4 @@
-#include "granmod/workflows/rigidity_report.hpp"
+#include "granmod/workflows/modes_report.hpp"
 
 #include <cmath>
 
@@ -35,6 +35,32 @@ ordered_json rigidity_json(const dem::RigidityReport& r) {
             {"extended", m.extended}}},
           {"isostatic_z", r.isostatic_z},
           {"seconds", r.seconds}};
+}
+
+ordered_json modes_json(const dem::ModesReport& r) {
+  ordered_json modes = ordered_json::array();
+  for (const auto& m : r.modes)
+    modes.push_back({{"omega2_rad2_per_s2", m.eigenvalue},
+                     {"omega_rad_per_s", m.frequency},
+                     {"participation_ratio", m.participation_ratio},
+                     {"largest_particle_id", m.largest_particle},
+                     {"largest_share", m.largest_share},
+                     {"largest_particle_contacts", m.largest_particle_contacts}});
+  return {{"law", to_string(r.law)},
+          {"solver", r.solver},
+          {"particles", r.particles},
+          {"rattlers", r.rattlers},
+          {"contacts", r.contacts},
+          {"degrees_of_freedom", r.degrees_of_freedom},
+          {"mean_diagonal_rad2_per_s2", r.mean_diagonal},
+          {"shift_rad2_per_s2", r.shift},
+          {"negative", r.negative},
+          {"zero", r.zero},
+          {"operator_applications", r.operator_applications},
+          {"factorisations", r.factorisations},
+          {"factor_nonzeros", r.factor_nonzeros},
+          {"seconds", {{"assemble", r.seconds_assemble}, {"factor", r.seconds_factor}, {"eigen", r.seconds_eigen}}},
+          {"modes", modes}};
 }
 
 }  // namespace granmod::workflows

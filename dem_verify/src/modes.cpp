@@ -1,0 +1,354 @@
+#include "granmod/dem/modes.hpp"
+
+#include <Spectra/SymEigsShiftSolver.h>
+#include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <unordered_map>
+
+#include "granmod/base/errors.hpp"
+#include "linear_network.hpp"
+#include "prestressed_solver.hpp"
+#include "stopwatch.hpp"
+
+namespace granmod::dem {
+
+std::string to_string(ModeSolver solver) {
+  switch (solver) {
+    case ModeSolver::automatic:
+      return "automatic";
+    case ModeSolver::dense:
+      return "dense";
+    case ModeSolver::lanczos:
+      return "lanczos";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using detail::Network;
+
+// The automatic choice: dense up to this many degrees of freedom (Lanczos was 60x faster at
+// 1,140), and where Lanczos refuses up to the second (about a minute dense).
+constexpr std::size_t dense_automatic = 300, dense_fallback = 4000;
+
+// The backbone's degrees of freedom, every one kept (the translations are projected out of
+// the eigenproblem, not held), with M^(-1/2) for each.
+struct MassWeighting {
+  std::vector<std::int64_t> first;  // per particle: its u_x, or -1 for a rattler
+  int per_particle = 6;
+  Eigen::VectorXd inverse_sqrt_mass;
+  Eigen::MatrixXd translations;  // n x 3, orthonormal: the cell's rigid translations, mass-weighted
+};
+
+MassWeighting mass_weighting(const Network& network, double density) {
+  MassWeighting w;
+  w.per_particle = network.rotations ? 6 : 3;
+  w.first.assign(network.particles(), -1);
+  std::int64_t count = 0;
+  for (std::size_t p = 0; p < network.particles(); ++p)
+    if (!network.rattler[p]) {
+      w.first[p] = count;
+      count += w.per_particle;
+    }
+  w.inverse_sqrt_mass.resize(count);
+  w.translations = Eigen::MatrixXd::Zero(count, 3);
+  double total = 0.0;
+  for (std::size_t p = 0; p < network.particles(); ++p) {
+    if (w.first[p] < 0) continue;
+    const double r = network.radius[p];
+    const double mass = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double inertia = 0.4 * mass * r * r;  // a solid sphere's, about any axis
+    for (int k = 0; k < w.per_particle; ++k)
+      w.inverse_sqrt_mass[w.first[p] + k] = 1 / std::sqrt(k < 3 ? mass : inertia);
+    for (int a = 0; a < 3; ++a) w.translations(w.first[p] + a, a) = std::sqrt(mass);
+    total += mass;
+  }
+  w.translations /= std::sqrt(total);
+  return w;
+}
+
+// The dynamical matrix M^(-1/2) (K0 - G) M^(-1/2), and a Gershgorin bound on its prestress
+// part: D >= -G' >= -bound, so D - sigma I is positive definite for any sigma below -bound.
+struct DynamicalMatrix {
+  Eigen::SparseMatrix<double> d;
+  double prestress_bound = 0.0;
+};
+
+DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w) {
+  const auto n = w.inverse_sqrt_mass.size();
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::VectorXd prestress_rows = Eigen::VectorXd::Zero(n);
+  const int blocks = network.rotations ? 4 : 2;
+  for (const auto& c : network.contacts)
+    for (int ai = 0; ai < blocks; ++ai)
+      for (int bi = 0; bi < blocks; ++bi) {
+        const int a = network.rotations ? ai : 2 * ai, b = network.rotations ? bi : 2 * bi;
+        const std::int64_t row0 = w.first[a < 2 ? c.i : c.j] + 3 * (a % 2);
+        const std::int64_t col0 = w.first[b < 2 ? c.i : c.j] + 3 * (b % 2);
+        const detail::Matrix3 k = c.block(a, b), g = c.prestress_block(a, b);
+        for (int r = 0; r < 3; ++r)
+          for (int s = 0; s < 3; ++s) {
+            const double scale = w.inverse_sqrt_mass[row0 + r] * w.inverse_sqrt_mass[col0 + s];
+            if (k(r, s) != 0.0)
+              entries.emplace_back(static_cast<int>(row0 + r), static_cast<int>(col0 + s), scale * k(r, s));
+            prestress_rows[row0 + r] += scale * std::abs(g(r, s));
+          }
+      }
+  DynamicalMatrix m;
+  m.d.resize(n, n);
+  m.d.setFromTriplets(entries.begin(), entries.end());
+  m.prestress_bound = prestress_rows.maxCoeff();
+  return m;
+}
+
+// (D - sigma I)^-1 with the translations projected out, for Spectra: they are exact
+// eigenvectors of D (eigenvalue 0), so the projection commutes with the inverse and leaves
+// them at 0, the one value shift-invert Lanczos never selects. Two factor slots: a shift is
+// tried in the spare one, so a failed try (sigma above the lowest eigenvalue: D - sigma I is
+// not positive definite) leaves the last good factor in place.
+class ProjectedShiftInverse {
+ public:
+  using Scalar = double;
+  ProjectedShiftInverse(const Eigen::SparseMatrix<double>& d, const Eigen::MatrixXd& translations)
+      : d_(d), translations_(translations) {
+    for (auto& f : factors_) {
+      f.cholmod().print = 0;
+      // Nested dissection, as the linear response's factor (prestressed_solver.cpp says why).
+      f.cholmod().nmethods = 1;
+      f.cholmod().method[0].ordering = CHOLMOD_NESDIS;
+      f.analyzePattern(d_);
+    }
+  }
+  Eigen::Index rows() const { return d_.rows(); }
+  Eigen::Index cols() const { return d_.cols(); }
+  // Factorises D - sigma I; false (the current factor kept) where it is not positive definite.
+  bool try_shift(double sigma) {
+    Factor& spare = factors_[1 - current_];
+    spare.setShift(-sigma);
+    spare.factorize(d_);
+    ++factorisations_;
+    if (spare.info() != Eigen::Success) return false;
+    current_ = 1 - current_;
+    shift_ = sigma;
+    return true;
+  }
+  // Spectra's call: the shift chosen beforehand is already factorised.
+  void set_shift(double sigma) {
+    if (sigma != shift_ && !try_shift(sigma))
+      throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
+  }
+  void perform_op(const double* x, double* y) const {
+    Eigen::Map<const Eigen::VectorXd> in(x, rows());
+    Eigen::Map<Eigen::VectorXd> out(y, rows());
+    out = factors_[current_].solve(project(in));
+    out = project(out);
+    ++applications_;
+  }
+  Eigen::VectorXd project(const Eigen::VectorXd& v) const {
+    return v - translations_ * (translations_.transpose() * v);
+  }
+  std::size_t applications() const { return applications_; }
+  std::size_t factorisations() const { return factorisations_; }
+  double factor_nonzeros() { return static_cast<double>(factors_[current_].cholmod().lnz); }
+
+ private:
+  using Factor = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+  const Eigen::SparseMatrix<double>& d_;
+  const Eigen::MatrixXd& translations_;
+  std::array<Factor, 2> factors_;
+  int current_ = 0;
+  double shift_ = std::numeric_limits<double>::quiet_NaN();
+  std::size_t factorisations_ = 0;
+  mutable std::size_t applications_ = 0;
+};
+
+// A shift just below the lowest eigenvalue: Lanczos converges as fast as the wanted eigenvalues
+// stand apart in 1/(lambda - sigma), which a far shift crowds together (the Gershgorin bound on
+// the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves
+// for 20 modes there, 133 at a shift within 2 of it with twice the Krylov space). Steps of 8 from
+// bound / 64: up while the factor fails, down while it succeeds; the bound itself always does.
+double choose_shift(ProjectedShiftInverse& op, double safe) {
+  double sigma = safe / 64;
+  if (!op.try_shift(sigma)) {
+    for (const double up : {safe / 8, safe})
+      if (op.try_shift(up)) return up;
+    throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
+  }
+  for (int step = 0; step < 4 && op.try_shift(sigma / 8); ++step) sigma /= 8;
+  return sigma;
+}
+
+struct Eigenpairs {
+  Eigen::VectorXd values;
+  Eigen::MatrixXd vectors;  // mass-weighted, unit columns
+};
+
+Eigenpairs dense_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, std::size_t count) {
+  // The translations moved far above the band (they are eigenvectors of D at 0), so the lowest
+  // eigenpairs are the others'.
+  const Eigen::MatrixXd d = Eigen::MatrixXd(m.d);
+  const double lift = 10.0 * (d.cwiseAbs().rowwise().sum().maxCoeff() + 1.0);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(d + lift * w.translations * w.translations.transpose());
+  if (solver.info() != Eigen::Success) throw InvalidArgument("modes: the dense eigensolver failed");
+  const auto k = static_cast<Eigen::Index>(count);
+  return {solver.eigenvalues().head(k), solver.eigenvectors().leftCols(k)};
+}
+
+// The largest residual |D x - lambda x| of the pairs, relative to max(|lambda|, 1e-3 of the
+// mean diagonal): Lanczos's own test trusts its recurrence; this one trusts nothing.
+double worst_residual(const Eigen::SparseMatrix<double>& d, const Eigenpairs& pairs, double mean_diagonal) {
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < pairs.values.size(); ++k) {
+    const double scale = std::max(std::abs(pairs.values[k]), 1e-3 * std::abs(mean_diagonal));
+    worst = std::max(worst, (d * pairs.vectors.col(k) - pairs.values[k] * pairs.vectors.col(k)).norm() / scale);
+  }
+  return worst;
+}
+
+Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, const ModesOptions& options,
+                              ModesReport& report) {
+  auto start = Clock::now();
+  // On the scale of the mean diagonal, so that the shifted-inverted eigenvalues are O(1):
+  // Spectra's convergence test floors them at eps^(2/3), which in rad^2/s^2 (1e13 and up) would
+  // accept any Ritz pair.
+  const double unit = report.mean_diagonal;
+  const Eigen::SparseMatrix<double> scaled = m.d / unit;
+  ProjectedShiftInverse op(scaled, w.translations);
+  const double sigma = choose_shift(op, -(1.05 * m.prestress_bound / unit + 1e-6));
+  report.shift = sigma * unit;
+  const auto nev = static_cast<Eigen::Index>(options.count);
+  const Eigen::Index ncv = std::min<Eigen::Index>(m.d.rows() - 3, std::max<Eigen::Index>(4 * nev + 1, nev + 20));
+  Spectra::SymEigsShiftSolver<ProjectedShiftInverse> eigs(op, nev, ncv, sigma);  // factorises
+  report.seconds_factor = seconds_since(start);
+  report.factor_nonzeros = op.factor_nonzeros();
+  report.factorisations = op.factorisations();
+  start = Clock::now();
+  // A seeded start, orthogonal to the translations: the same modes, bit for bit, every run.
+  std::mt19937_64 random(1);
+  std::uniform_real_distribution<double> uniform(-0.5, 0.5);
+  Eigen::VectorXd residual(m.d.rows());
+  for (auto& x : residual) x = uniform(random);
+  residual = op.project(residual);
+  eigs.init(residual.data());
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, options.lanczos_tolerance, Spectra::SortRule::SmallestAlge);
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw InvalidArgument("modes: shift-invert Lanczos did not converge in 1000 restarts; --solver dense is exact");
+  report.seconds_eigen = seconds_since(start);
+  report.operator_applications = op.applications();
+  Eigenpairs pairs{unit * eigs.eigenvalues(), eigs.eigenvectors()};
+  const double worst = worst_residual(m.d, pairs, report.mean_diagonal);
+  if (!(worst <= 1e-6))
+    throw InvalidArgument("modes: shift-invert Lanczos returned pairs with a relative residual of " +
+                          format_number(worst) + ", not eigenpairs; --solver dense is exact");
+  return pairs;
+}
+
+Mode mode_of(const Network& network, const MassWeighting& w, double value, const Eigen::VectorXd& e,
+             const std::vector<std::size_t>& contacts_of,
+             const std::unordered_map<std::uint64_t, std::size_t>& index_of, std::size_t scene_particles) {
+  Mode mode;
+  mode.eigenvalue = value;
+  mode.frequency = value < 0 ? -std::sqrt(-value) : std::sqrt(value);
+  mode.translation.assign(scene_particles, {});
+  mode.rotation.assign(scene_particles, {});
+  double sum = 0.0, fourth = 0.0, largest_translation = 0.0;
+  std::size_t backbone = 0;
+  for (std::size_t p = 0; p < network.particles(); ++p) {
+    if (w.first[p] < 0) continue;
+    ++backbone;
+    const auto at = w.first[p];
+    const double share = e.segment(at, w.per_particle).squaredNorm();
+    sum += share;
+    fourth += share * share;
+    if (share > mode.largest_share) {
+      mode.largest_share = share;
+      mode.largest_particle = network.id[p];
+      mode.largest_particle_contacts = contacts_of[p];
+    }
+    const std::size_t s = index_of.at(network.id[p]);
+    auto vec = [&](int k) {
+      return Vec3{e[at + k] * w.inverse_sqrt_mass[at + k], e[at + k + 1] * w.inverse_sqrt_mass[at + k + 1],
+                  e[at + k + 2] * w.inverse_sqrt_mass[at + k + 2]};
+    };
+    mode.translation[s] = vec(0);
+    if (w.per_particle == 6) mode.rotation[s] = vec(3);
+    largest_translation = std::max(largest_translation, norm(mode.translation[s]));
+  }
+  mode.largest_share /= sum;
+  mode.participation_ratio = sum * sum / (static_cast<double>(backbone) * fourth);
+  if (largest_translation > 0)
+    for (std::size_t s = 0; s < scene_particles; ++s) {
+      mode.translation[s] = (1 / largest_translation) * mode.translation[s];
+      mode.rotation[s] = (1 / largest_translation) * mode.rotation[s];
+    }
+  return mode;
+}
+
+}  // namespace
+
+ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
+  auto start = Clock::now();
+  const Network network = detail::linearise(scene, options.law == ConstraintLaw::no_slip);
+  const MassWeighting w = mass_weighting(network, scene.material.density);
+  const DynamicalMatrix m = dynamical_matrix(network, w);
+  ModesReport report{};
+  report.law = options.law;
+  report.degrees_of_freedom = static_cast<std::size_t>(m.d.rows());
+  report.particles = network.particles() - network.rattlers;
+  report.rattlers = network.rattlers;
+  report.contacts = network.contacts.size();
+  report.mean_diagonal = m.d.diagonal().mean();
+  if (options.count == 0 || options.count + 3 >= report.degrees_of_freedom)
+    throw InvalidArgument("modes: the count must be in [1, " + std::to_string(report.degrees_of_freedom - 4) +
+                          "] (the degrees of freedom less the three translations, less one), got " +
+                          std::to_string(options.count));
+  report.seconds_assemble = seconds_since(start);
+  const bool dense = options.solver == ModeSolver::dense ||
+                     (options.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic ||
+                                                                  2 * (options.count + 3) > report.degrees_of_freedom));
+  Eigenpairs pairs;
+  if (!dense) {
+    detail::set_blas_threads(options.threads);
+    try {
+      pairs = lanczos_eigenpairs(m, w, options, report);
+      report.solver = "shift-invert Lanczos (Spectra) on a CHOLMOD supernodal factor of D - sigma I";
+    } catch (const InvalidArgument&) {
+      if (options.solver == ModeSolver::lanczos || report.degrees_of_freedom > dense_fallback) throw;
+    }
+  }
+  if (report.solver.empty()) {
+    start = Clock::now();
+    pairs = dense_eigenpairs(m, w, options.count);
+    report.seconds_eigen = seconds_since(start);
+    report.solver = "dense (Eigen SelfAdjointEigenSolver)";
+  }
+  std::vector<std::size_t> contacts_of(network.particles(), 0);
+  for (const auto& c : network.contacts) {
+    ++contacts_of[c.i];
+    ++contacts_of[c.j];
+  }
+  std::unordered_map<std::uint64_t, std::size_t> index_of;
+  const auto& ids = scene.particles.id;  // empty in a scene built by hand: ids 0..n-1, as the engine's
+  for (std::size_t s = 0; s < scene.particles.size(); ++s) index_of[ids.empty() ? s : ids[s]] = s;
+  const double zero = options.zero_tolerance * std::abs(report.mean_diagonal);
+  for (Eigen::Index k = 0; k < pairs.values.size(); ++k) {
+    const double value = pairs.values[k];
+    report.modes.push_back(
+        mode_of(network, w, value, pairs.vectors.col(k), contacts_of, index_of, scene.particles.size()));
+    if (value < -zero)
+      ++report.negative;
+    else if (value <= zero)
+      ++report.zero;
+  }
+  return report;
+}
+
+}  // namespace granmod::dem

@@ -101,6 +101,11 @@ std::string particles_file(const VtkState& s) {
   vtp.integers("rattler", n, [&](std::size_t i) { return coordination.is_rattler[i] ? 1 : 0; });
   if (!s.displacement.empty()) vtp.vectors("displacement", s.displacement);
   if (!s.non_affine_displacement.empty()) vtp.vectors("non_affine_displacement", s.non_affine_displacement);
+  for (const auto& more : s.more) {
+    if (more.values.size() != n)
+      throw std::invalid_argument("vtk: point vectors '" + more.name + "' of the wrong length");
+    vtp.vectors(more.name, more.values);
+  }
   vtp.end("PointData");
   return vtp.finish();
 }

@@ -17,7 +17,7 @@ for name in frictional frictionless; do
     >"$work/$name.modes.json" || fail "modes $name"
   "$granmod" modes "$work/$name.json" --format csv >"$work/$name.modes.csv" || fail "modes csv $name"
 done
-"$granmod" modes "$work/frictional.json" >"$work/table.txt" || fail "modes table"
+"$granmod" modes "$work/frictional.json" --count 3 --vtk "$work/vtk" >"$work/table.txt" || fail "modes table"
 grep -q "rollers" "$work/table.txt" || fail "table names no mechanism classes: $(cat "$work/table.txt")"
 
 /usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
@@ -167,6 +167,29 @@ for name in ("frictional", "frictionless"):
         assert abs(mode["omega2_rad2_per_s2"] - values[k]) < 1e-8 * mean, (name, k, mode, values[k])
         assert float(listed[k]["omega2_rad2_per_s2"]) == mode["omega2_rad2_per_s2"], (listed[k], mode)
     print(f"{name}: the 12 lowest omega^2 equal numpy's ({got['negative']} negative)")
+PY
+
+# The VTK file: each mode's shape as point vectors, the largest translation 1 m on the particle
+# the table names, the ids in the file's own order.
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, subprocess, sys
+import xml.etree.ElementTree as ET
+import numpy as np
+work = sys.argv[1]
+root = ET.parse(f"{work}/vtk/frictional_modes_particles.vtp").getroot()
+arrays = {a.get("Name"): np.array(a.text.split(), float) for a in root.iter("DataArray")}
+assert "no_slip_mode_03_theta" in arrays and "frictionless_mode_01_u" not in arrays, sorted(arrays)
+modes = json.load(open(f"{work}/frictional.modes.json"))["rigidity"][1]["modes"]["modes"]
+ids = arrays["id"].astype(int)
+for k in range(3):
+    u = arrays[f"no_slip_mode_{k + 1:02d}_u"].reshape(-1, 3)
+    size = np.linalg.norm(u, axis=1)
+    assert abs(size.max() - 1) < 1e-12, size.max()
+    # The largest translation sits where the largest share of the mass-weighted mode does for
+    # a mode on one sphere.
+    if modes[k]["largest_share"] > 0.9:
+        assert ids[size.argmax()] == modes[k]["largest_particle_id"], (k, ids[size.argmax()], modes[k])
+print("vtk: 3 modes' shapes, largest where the table says")
 PY
 
 expect_usage_error "--law" modes "$work/frictional.json" --law sliding

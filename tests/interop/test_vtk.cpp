@@ -50,7 +50,7 @@ TEST_CASE("a particle file holds the state's numbers exactly, with one vertex pe
   const auto folder = std::filesystem::temp_directory_path() / ("granmod-vtk-" + std::to_string(getpid()));
   std::filesystem::create_directories(folder);
   granmod::io::FileSet set(folder.string());
-  const auto files = add_vtk_state(set, {"two", &state, {}, {}});
+  const auto files = add_vtk_state(set, {"two", &state, {}, {}, {}});
   set.commit();
   REQUIRE(files.size() == 3);
   std::ifstream in(folder / files[0]);

@@ -30,7 +30,7 @@ int run_export_vtk(const ExportVtkArguments& a) {
   std::vector<std::string> files;
   try {
     io::FileSet set(a.out_dir);
-    files = interop::add_vtk_state(set, {name, &state, {}, {}});
+    files = interop::add_vtk_state(set, {name, &state, {}, {}, {}});
     interop::add_vtk_collection(set, name + ".pvd", {files});
     set.commit();
   } catch (const std::runtime_error& error) {

@@ -1,6 +1,8 @@
 // granmod modes: the kinematic condition of a packing (SPEC 10): the rank of its rigidity matrix
 // under the frictionless and the no-slip reading, what it counts, and the lowest modes of the
 // dynamical matrix under each.
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -13,7 +15,9 @@
 #include "granmod/dem/modes.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/rigidity.hpp"
+#include "granmod/interop/vtk.hpp"
 #include "granmod/io/atomic_file.hpp"
+#include "granmod/io/file_set.hpp"
 #include "granmod/io/writable.hpp"
 #include "granmod/workflows/modes_report.hpp"
 
@@ -32,6 +36,7 @@ struct ModesArguments {
   std::string solver = "automatic";
   std::string threads = "1";
   std::string modes_csv;
+  std::string vtk;
 };
 
 struct LawResult {
@@ -121,6 +126,32 @@ void print_table(const std::string& file, const std::vector<LawResult>& results)
   if (any) modes_table(results).write_aligned(std::cout);
 }
 
+// The packing with each mode's shape as point vectors: LAW_mode_KK_u (translation, scaled so
+// that the largest is 1 m) and, no-slip, LAW_mode_KK_theta (rad, on the same scale).
+void write_vtk(const std::string& folder, const std::string& file, const MeasuredScene& state,
+               const std::vector<LawResult>& results) {
+  interop::VtkState vtk{std::filesystem::path(file).stem().string() + "_modes", &state, {}, {}, {}};
+  for (const auto& r : results) {
+    if (!r.modes) continue;
+    std::string law = to_string(r.modes->law);
+    std::replace(law.begin(), law.end(), '-', '_');
+    for (std::size_t k = 0; k < r.modes->modes.size(); ++k) {
+      const std::string index = (k + 1 < 10 ? "0" : "") + std::to_string(k + 1);
+      const Mode& m = r.modes->modes[k];
+      vtk.more.push_back({law + "_mode_" + index + "_u", m.translation});
+      if (r.modes->law == ConstraintLaw::no_slip) vtk.more.push_back({law + "_mode_" + index + "_theta", m.rotation});
+    }
+  }
+  try {
+    io::FileSet set(folder);
+    const auto files = interop::add_vtk_state(set, vtk);
+    interop::add_vtk_collection(set, vtk.name + ".pvd", {files});
+    set.commit();
+  } catch (const std::runtime_error& error) {
+    throw UsageError(std::string("--vtk: ") + error.what());
+  }
+}
+
 int run_modes(const ModesArguments& a) {
   const std::string law = parse_choice("--law", a.law, {"both", "frictionless", "no-slip"});
   const std::string format = parse_choice("--format", a.format, {"table", "csv", "json"});
@@ -129,6 +160,10 @@ int run_modes(const ModesArguments& a) {
   if (!a.modes_csv.empty()) {
     if (mode_options.count == 0) throw UsageError("--modes-csv: needs modes (--count 0 asks for none)");
     io::require_writable_file("--modes-csv", a.modes_csv);
+  }
+  if (!a.vtk.empty()) {
+    if (mode_options.count == 0) throw UsageError("--vtk: needs modes (--count 0 asks for none)");
+    io::require_writable_folder("--vtk", a.vtk);
   }
   PackingData data;
   as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
@@ -143,7 +178,7 @@ int run_modes(const ModesArguments& a) {
     // A reading under which every particle rattles (a frictional packing read frictionless) has
     // no backbone and no modes to report; its counts say so.
     if (mode_options.count > 0 && r.rigidity.backbone.contacts > 0)
-      with_option(a.file, [&] { r.modes = soft_modes(data.scene, mode_options); });
+      with_option(a.file, [&] { r.modes = soft_modes(state.scene, mode_options); });
     results.push_back(std::move(r));
   }
   if (!a.modes_csv.empty()) {
@@ -155,6 +190,7 @@ int run_modes(const ModesArguments& a) {
       throw UsageError(std::string("--modes-csv: ") + error.what());
     }
   }
+  if (!a.vtk.empty()) write_vtk(a.vtk, a.file, state, results);
   if (format == "json") {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (const auto& r : results) {
@@ -213,6 +249,9 @@ Command modes_command() {
       .show_default();
   command.option("--threads", a->threads, "OpenBLAS threads for the Lanczos solver's factor").show_default();
   command.option("--modes-csv", a->modes_csv, "Write the modes as CSV (one row per mode and reading)");
+  command.option("--vtk", a->vtk,
+                 "Write DIR/STEM_modes.pvd (ParaView): the packing with each mode's shape as point vectors\n"
+                 "LAW_mode_KK_u (translation, the largest 1 m) and LAW_mode_KK_theta (rotation, rad, no-slip)");
   command.run = [a] { return run_modes(*a); };
   return command;
 }

@@ -213,9 +213,10 @@ std::string write_probe_vtk(const std::string& folder, const std::string& file, 
   std::vector<std::vector<std::string>> steps;
   try {
     io::FileSet set(folder);
-    steps.push_back(interop::add_vtk_state(set, {stem + "_R", &states.reference, {}, {}}));
-    steps.push_back(interop::add_vtk_state(set, {stem + "_F", &states.forward, forward.total, forward.non_affine}));
-    steps.push_back(interop::add_vtk_state(set, {stem + "_B", &states.backward, backward.total, backward.non_affine}));
+    steps.push_back(interop::add_vtk_state(set, {stem + "_R", &states.reference, {}, {}, {}}));
+    steps.push_back(interop::add_vtk_state(set, {stem + "_F", &states.forward, forward.total, forward.non_affine, {}}));
+    steps.push_back(
+        interop::add_vtk_state(set, {stem + "_B", &states.backward, backward.total, backward.non_affine, {}}));
     interop::add_vtk_collection(set, stem + "_probe.pvd", steps);
     set.commit();
   } catch (const std::runtime_error& error) {

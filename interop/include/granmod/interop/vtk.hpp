@@ -9,20 +9,27 @@
 
 namespace granmod::interop {
 
+/// A vector per particle, indexed like the scene, written as point data under `name`.
+struct NamedVectors {
+  std::string name;
+  std::vector<dem::Vec3> values;
+};
+
 /// One state to draw. `displacement` and `non_affine_displacement`, when not empty, are per
-/// particle (m), indexed like the scene.
+/// particle (m), indexed like the scene; `more` are further point vectors (a mode's shape).
 struct VtkState {
   std::string name;  // file stem: NAME_particles.vtp, NAME_contacts.vtp, NAME_cell.vtp
   const dem::MeasuredScene* state = nullptr;
   std::vector<dem::Vec3> displacement;
   std::vector<dem::Vec3> non_affine_displacement;
+  std::vector<NamedVectors> more;
 };
 
 /// The file names added to `set` (written when the caller commits it), particles first.
 ///   particles: points at the wrapped centres, one vertex cell each; point data id, radius,
 ///     velocity, angular_velocity, force (net contact force), coordination (force-carrying
 ///     contacts), rattler (1 for a rattler: fewer than 2 such contacts with friction, 4 without,
-///     removed iteratively), and the displacements when given;
+///     removed iteratively), the displacements when given and the further vectors;
 ///   contacts: a line from each first particle's centre along the branch vector (so no line
 ///     spans the cell), cell data normal_force, tangential_force, tangential_force_magnitude,
 ///     force, overlap, first_id, second_id;

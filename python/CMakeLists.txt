@@ -1,7 +1,7 @@
 # The Python module `granmod` (pybind11), for Debian's /usr/bin/python3. From the build tree:
 #   PYTHONPATH=build/release/python /usr/bin/python3 -c "import granmod"
 pybind11_add_module(granmod_python NO_EXTRAS granmod_module.cpp theory_bindings.cpp packing_bindings.cpp analysis_bindings.cpp
-  interop_bindings.cpp)  # no LTO: a long serial link for nothing measurable
+  interop_bindings.cpp modes_bindings.cpp)  # no LTO: a long serial link for nothing measurable
 set_target_properties(granmod_python PROPERTIES OUTPUT_NAME granmod
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod::workflows)

@@ -13,4 +13,5 @@ PYBIND11_MODULE(granmod, m) {
   granmod::python::bind_packing_files(m);
   granmod::python::bind_import(m);
   granmod::python::bind_analyses(m);
+  granmod::python::bind_modes(m);
 }

@@ -288,6 +288,31 @@ def test_linear_response_probe_and_ladder_equal_the_cli(packing):
     assert granmod.linear_response(granmod.read_packing(packing))["bulk"] == lin["bulk"]
 
 
+def test_modes_equal_the_cli_and_give_numpy_shapes(packing):
+    got = granmod.modes(packing, count=6)["rigidity"]
+    ref = cli("modes", packing, "--count", "6", "--format", "json")["rigidity"]
+    assert [r["law"] for r in got] == ["frictionless", "no-slip"]
+    for g, r in zip(got, ref):
+        for part in ("whole", "backbone"):
+            assert g[part] == r[part]
+        assert g["mechanisms_by_class"] == r["mechanisms_by_class"]
+    m, want = got[1]["modes"], ref[1]["modes"]
+    assert list(m["omega2"]) == [x["omega2_rad2_per_s2"] for x in want["modes"]]
+    assert m["negative"] == want["negative"]
+    n = len(granmod.read_packing(packing))
+    assert m["shapes_u"].shape == (6, n, 3) and m["shapes_theta"].shape == (6, n, 3)
+    sizes = np.linalg.norm(m["shapes_u"], axis=2)
+    assert np.allclose(sizes.max(axis=1), 1.0)
+    # A mode on one sphere: its largest translation is there, the particle the report names.
+    for k, mode in enumerate(want["modes"]):
+        if mode["largest_share"] > 0.9:
+            assert m["particle_id"][sizes[k].argmax()] == mode["largest_particle_id"]
+    with pytest.raises(ValueError, match="law: must be"):
+        granmod.modes(packing, law="sliding")
+    with pytest.raises(ValueError, match="solver: must be"):
+        granmod.modes(packing, solver="arpack")
+
+
 def test_a_progress_callback_that_raises_stops_the_ladder(packing):
     def stop(report):
         if report["rung"] == "linear_response":

@@ -1,0 +1,112 @@
+// The Python module's kinematic analysis of a packing: `granmod modes FILE --format json`, with
+// the modes' frequencies and shapes as numpy arrays.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "granmod/dem/measure.hpp"
+#include "granmod/dem/modes.hpp"
+#include "granmod/dem/rigidity.hpp"
+#include "granmod/workflows/modes_report.hpp"
+
+#include "module_support.hpp"
+
+namespace granmod::python {
+
+namespace {
+
+dem::ModeSolver mode_solver(const std::string& name) {
+  if (name == "auto") return dem::ModeSolver::automatic;
+  if (name == "dense") return dem::ModeSolver::dense;
+  if (name == "lanczos") return dem::ModeSolver::lanczos;
+  throw py::value_error("solver: must be auto, dense or lanczos, got '" + name + "'");
+}
+
+// (modes, particles, 3) from each mode's per-particle vectors.
+py::array_t<double> shapes(const dem::ModesReport& r, bool rotation) {
+  const std::size_t n = r.modes.empty() ? 0 : r.modes.front().translation.size();
+  py::array_t<double> out({r.modes.size(), n, std::size_t{3}});
+  auto view = out.mutable_unchecked<3>();
+  for (std::size_t k = 0; k < r.modes.size(); ++k) {
+    const auto& v = rotation ? r.modes[k].rotation : r.modes[k].translation;
+    for (std::size_t i = 0; i < n; ++i) {
+      view(k, i, 0) = v[i].x;
+      view(k, i, 1) = v[i].y;
+      view(k, i, 2) = v[i].z;
+    }
+  }
+  return out;
+}
+
+struct LawResult {
+  dem::RigidityReport rigidity;
+  std::optional<dem::ModesReport> modes;
+};
+
+py::object modes(const py::object& packing, const std::string& law, std::size_t count, const std::string& solver,
+                 int threads, double rank_tolerance, double mobilised_tolerance) {
+  if (law != "both" && law != "frictionless" && law != "no-slip")
+    throw py::value_error("law: must be both, frictionless or no-slip, got '" + law + "'");
+  if (!(rank_tolerance >= 0 && rank_tolerance < 1))
+    throw py::value_error("rank_tolerance: must be in [0, 1), got " + format_number(rank_tolerance));
+  dem::RigidityOptions rigidity_options;
+  rigidity_options.rank_tolerance = rank_tolerance;
+  rigidity_options.mobilised_tolerance = in_open_interval("mobilised_tolerance", mobilised_tolerance, 0, 1);
+  dem::ModesOptions options;
+  options.count = count;
+  options.solver = mode_solver(solver);
+  options.threads = thread_count(threads);
+  const SceneToAnalyse input = scene_to_analyse(packing);
+  std::vector<LawResult> results;
+  dem::MeasuredScene state;
+  {
+    py::gil_scoped_release release;
+    state = with_name(input.name(), [&] { return dem::measure_scene(input.scene); });
+    for (const auto each : {dem::ConstraintLaw::frictionless, dem::ConstraintLaw::no_slip}) {
+      if (law != "both" && law != to_string(each)) continue;
+      rigidity_options.law = options.law = each;
+      LawResult r;
+      r.rigidity = with_name(input.name(), [&] { return dem::rigidity(state, rigidity_options); });
+      if (count > 0 && r.rigidity.backbone.contacts > 0)
+        r.modes = with_name(input.name(), [&] { return dem::soft_modes(state.scene, options); });
+      results.push_back(std::move(r));
+    }
+  }
+  py::list out;
+  for (const auto& r : results) {
+    nlohmann::ordered_json one = workflows::rigidity_json(r.rigidity);
+    one["modes"] = r.modes ? workflows::modes_json(*r.modes) : nlohmann::ordered_json(nullptr);
+    py::dict entry = to_python(one);
+    if (r.modes) {
+      py::dict m = entry["modes"];
+      std::vector<double> omega2;
+      for (const auto& mode : r.modes->modes) omega2.push_back(mode.eigenvalue);
+      m["omega2"] = py::array_t<double>(static_cast<py::ssize_t>(omega2.size()), omega2.data());
+      m["shapes_u"] = shapes(*r.modes, false);
+      if (r.modes->law == dem::ConstraintLaw::no_slip) m["shapes_theta"] = shapes(*r.modes, true);
+      std::vector<std::int64_t> ids;
+      for (const auto id : state.scene.particles.id) ids.push_back(static_cast<std::int64_t>(id));
+      m["particle_id"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(ids.size()), ids.data());
+    }
+    out.append(entry);
+  }
+  return py::dict(py::arg("rigidity") = out,
+                  py::arg("parameters") = to_python({{"file", input.file()}, {"granmod_version", GRANMOD_VERSION}}));
+}
+
+}  // namespace
+
+void bind_modes(py::module_& m) {
+  m.def("modes", &modes, py::arg("packing"), py::kw_only(), py::arg("law") = "both", py::arg("count") = 20,
+        py::arg("solver") = "auto", py::arg("threads") = 1, py::arg("rank_tolerance") = 0.0,
+        py::arg("mobilised_tolerance") = 1e-6,
+        "The rigidity counts and the lowest modes of a Packing or packing file: `granmod modes FILE --format\n"
+        "json` (docs/modes.md), each reading's modes with numpy arrays omega2 (rad^2/s^2), shapes_u\n"
+        "(modes, particles, 3; the largest translation 1 m), shapes_theta (no-slip, rad) and particle_id\n"
+        "(the shapes' particle order).");
+}
+
+}  // namespace granmod::python

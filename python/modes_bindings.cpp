@@ -1,5 +1,5 @@
 // The Python module's kinematic analysis of a packing: `granmod modes FILE --format json`, with
-// the modes' frequencies and shapes as numpy arrays.
+// the modes' frequencies and shapes as numpy arrays (workflows/modes_analysis.hpp).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -7,10 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "granmod/dem/measure.hpp"
-#include "granmod/dem/modes.hpp"
-#include "granmod/dem/rigidity.hpp"
-#include "granmod/workflows/modes_report.hpp"
+#include "granmod/workflows/modes_analysis.hpp"
 
 #include "module_support.hpp"
 
@@ -41,60 +38,47 @@ py::array_t<double> shapes(const dem::ModesReport& r, bool rotation) {
   return out;
 }
 
-struct LawResult {
-  dem::RigidityReport rigidity;
-  std::optional<dem::ModesReport> modes;
-};
-
 py::object modes(const py::object& packing, const std::string& law, std::size_t count, const std::string& solver,
-                 int threads, double rank_tolerance, double mobilised_tolerance) {
-  if (law != "both" && law != "frictionless" && law != "no-slip")
+                 int threads, double rank_tolerance, double mobilised_tolerance, bool density) {
+  workflows::ModesRequest request;
+  if (law == "frictionless" || law == "no-slip")
+    request.laws = {law == "no-slip" ? dem::ConstraintLaw::no_slip : dem::ConstraintLaw::frictionless};
+  else if (law != "both")
     throw py::value_error("law: must be both, frictionless or no-slip, got '" + law + "'");
   if (!(rank_tolerance >= 0 && rank_tolerance < 1))
     throw py::value_error("rank_tolerance: must be in [0, 1), got " + format_number(rank_tolerance));
-  dem::RigidityOptions rigidity_options;
-  rigidity_options.rank_tolerance = rank_tolerance;
-  rigidity_options.mobilised_tolerance = in_open_interval("mobilised_tolerance", mobilised_tolerance, 0, 1);
-  dem::ModesOptions options;
-  options.count = count;
-  options.solver = mode_solver(solver);
-  options.threads = thread_count(threads);
+  request.rigidity.rank_tolerance = rank_tolerance;
+  request.rigidity.mobilised_tolerance = in_open_interval("mobilised_tolerance", mobilised_tolerance, 0, 1);
+  request.modes.count = count;
+  request.modes.solver = mode_solver(solver);
+  request.modes.threads = thread_count(threads);
+  if (density) {
+    request.density = dem::DensityOfStatesOptions{};
+    request.density->threads = request.modes.threads;
+  }
   const SceneToAnalyse input = scene_to_analyse(packing);
-  std::vector<LawResult> results;
-  dem::MeasuredScene state;
+  workflows::ModesAnalysis analysis;
   {
     py::gil_scoped_release release;
-    state = with_name(input.name(), [&] { return dem::measure_scene(input.scene); });
-    for (const auto each : {dem::ConstraintLaw::frictionless, dem::ConstraintLaw::no_slip}) {
-      if (law != "both" && law != to_string(each)) continue;
-      rigidity_options.law = options.law = each;
-      LawResult r;
-      r.rigidity = with_name(input.name(), [&] { return dem::rigidity(state, rigidity_options); });
-      if (count > 0 && r.rigidity.backbone.contacts > 0)
-        r.modes = with_name(input.name(), [&] { return dem::soft_modes(state.scene, options); });
-      results.push_back(std::move(r));
-    }
+    analysis = with_name(input.name(), [&] { return workflows::analyse_modes(input.scene, request); });
   }
-  py::list out;
-  for (const auto& r : results) {
-    nlohmann::ordered_json one = workflows::rigidity_json(r.rigidity);
-    one["modes"] = r.modes ? workflows::modes_json(*r.modes) : nlohmann::ordered_json(nullptr);
-    py::dict entry = to_python(one);
-    if (r.modes) {
-      py::dict m = entry["modes"];
-      std::vector<double> omega2;
-      for (const auto& mode : r.modes->modes) omega2.push_back(mode.eigenvalue);
-      m["omega2"] = py::array_t<double>(static_cast<py::ssize_t>(omega2.size()), omega2.data());
-      m["shapes_u"] = shapes(*r.modes, false);
-      if (r.modes->law == dem::ConstraintLaw::no_slip) m["shapes_theta"] = shapes(*r.modes, true);
-      std::vector<std::int64_t> ids;
-      for (const auto id : state.scene.particles.id) ids.push_back(static_cast<std::int64_t>(id));
-      m["particle_id"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(ids.size()), ids.data());
-    }
-    out.append(entry);
+  py::dict document = to_python(workflows::modes_analysis_json(analysis));
+  std::vector<std::int64_t> ids;
+  for (const auto id : analysis.state.scene.particles.id) ids.push_back(static_cast<std::int64_t>(id));
+  py::list readings = document["readings"];
+  for (std::size_t k = 0; k < analysis.readings.size(); ++k) {
+    const auto& modes = analysis.readings[k].modes;
+    if (!modes) continue;
+    py::dict m = py::dict(readings[k])["modes"];
+    std::vector<double> omega2;
+    for (const auto& mode : modes->modes) omega2.push_back(mode.eigenvalue);
+    m["omega2"] = py::array_t<double>(static_cast<py::ssize_t>(omega2.size()), omega2.data());
+    m["shapes_u"] = shapes(*modes, false);
+    if (modes->law == dem::ConstraintLaw::no_slip) m["shapes_theta"] = shapes(*modes, true);
+    m["particle_id"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(ids.size()), ids.data());
   }
-  return py::dict(py::arg("rigidity") = out,
-                  py::arg("parameters") = to_python({{"file", input.file()}, {"granmod_version", GRANMOD_VERSION}}));
+  document["parameters"] = to_python({{"file", input.file()}, {"granmod_version", GRANMOD_VERSION}});
+  return document;
 }
 
 }  // namespace
@@ -102,11 +86,11 @@ py::object modes(const py::object& packing, const std::string& law, std::size_t 
 void bind_modes(py::module_& m) {
   m.def("modes", &modes, py::arg("packing"), py::kw_only(), py::arg("law") = "both", py::arg("count") = 20,
         py::arg("solver") = "auto", py::arg("threads") = 1, py::arg("rank_tolerance") = 0.0,
-        py::arg("mobilised_tolerance") = 1e-6,
+        py::arg("mobilised_tolerance") = 1e-6, py::arg("density_of_states") = false,
         "The rigidity counts and the lowest modes of a Packing or packing file: `granmod modes FILE --format\n"
         "json` (docs/modes.md), each reading's modes with numpy arrays omega2 (rad^2/s^2), shapes_u\n"
         "(modes, particles, 3; the largest translation 1 m), shapes_theta (no-slip, rad) and particle_id\n"
-        "(the shapes' particle order).");
+        "(the shapes' particle order); with density_of_states=True each reading's D(omega) and omega*.");
 }
 
 }  // namespace granmod::python

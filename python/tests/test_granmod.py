@@ -289,8 +289,8 @@ def test_linear_response_probe_and_ladder_equal_the_cli(packing):
 
 
 def test_modes_equal_the_cli_and_give_numpy_shapes(packing):
-    got = granmod.modes(packing, count=6)["rigidity"]
-    ref = cli("modes", packing, "--count", "6", "--format", "json")["rigidity"]
+    got = granmod.modes(packing, count=6)["readings"]
+    ref = cli("modes", packing, "--count", "6", "--format", "json")["readings"]
     assert [r["law"] for r in got] == ["frictionless", "no-slip"]
     for g, r in zip(got, ref):
         for part in ("whole", "backbone"):

@@ -76,7 +76,7 @@ def reference(packing, law, mobilised=1e-6):
 
 checked = 0
 for name in ("frictional", "frictionless"):
-    got = json.load(open(f"{work}/{name}.modes.json"))["rigidity"]
+    got = json.load(open(f"{work}/{name}.modes.json"))["readings"]
     rows = list(csv.DictReader(open(f"{work}/{name}.modes.csv")))
     assert [r["law"] for r in got] == ["frictionless", "no-slip"], got
     for report in got:
@@ -158,7 +158,7 @@ def dynamical_spectrum(packing):
 
 
 for name in ("frictional", "frictionless"):
-    got = json.load(open(f"{work}/{name}.modes.json"))["rigidity"][1]["modes"]
+    got = json.load(open(f"{work}/{name}.modes.json"))["readings"][1]["modes"]
     listed = [r for r in csv.DictReader(open(f"{work}/{name}.modes_list.csv")) if r["law"] == "no-slip"]
     values, mean = dynamical_spectrum(f"{work}/{name}.json")
     assert abs(got["mean_diagonal_rad2_per_s2"] - mean) < 1e-9 * mean, (got["mean_diagonal_rad2_per_s2"], mean)
@@ -179,7 +179,7 @@ work = sys.argv[1]
 root = ET.parse(f"{work}/vtk/frictional_modes_particles.vtp").getroot()
 arrays = {a.get("Name"): np.array(a.text.split(), float) for a in root.iter("DataArray")}
 assert "no_slip_mode_03_theta" in arrays and "frictionless_mode_01_u" not in arrays, sorted(arrays)
-modes = json.load(open(f"{work}/frictional.modes.json"))["rigidity"][1]["modes"]["modes"]
+modes = json.load(open(f"{work}/frictional.modes.json"))["readings"][1]["modes"]["modes"]
 ids = arrays["id"].astype(int)
 for k in range(3):
     u = arrays[f"no_slip_mode_{k + 1:02d}_u"].reshape(-1, 3)

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/density_of_states.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/modes.hpp"
 #include "granmod/dem/prepare.hpp"
@@ -179,4 +180,61 @@ TEST_CASE("modes refuses a count outside the degrees of freedom", "[dem][modes]"
   CHECK_THROWS_AS(soft_modes(crystal, options), InvalidArgument);
   options.count = 9;  // 12 degrees of freedom, 3 of them translations
   CHECK_THROWS_AS(soft_modes(crystal, options), InvalidArgument);
+}
+
+TEST_CASE("the FCC crystal's density of states bins its dispersion, dense", "[dem][modes]") {
+  const int n = 2;
+  const double spacing = 2 * modes_radius - modes_overlap;
+  const Scene crystal = test::fcc(n, modes_radius, spacing);
+  const std::vector<double> expected = fcc_spectrum(crystal, n, spacing);
+  DensityOfStatesOptions options;
+  options.law = ConstraintLaw::frictionless;
+  options.method = DensityMethod::dense;
+  options.bins = 20;
+  const DensityOfStates dos = density_of_states(crystal, options);
+  REQUIRE(dos.omega.size() == 20);
+  const double width = dos.omega_max / 20;
+  CHECK(std::sqrt(expected.back()) <= dos.omega_max);  // the bound holds
+  std::vector<double> want(20, 0.0);
+  for (const double value : expected)
+    want[std::min<std::size_t>(19, static_cast<std::size_t>(std::sqrt(std::max(value, 0.0)) / width))] +=
+        1.0 / static_cast<double>(expected.size());
+  for (std::size_t b = 0; b < 20; ++b) CHECK(dos.density[b] * width == Approx(want[b]).margin(1e-12));
+  CHECK(dos.negative_fraction == 0.0);
+}
+
+TEST_CASE("the kernel polynomial method's density of states follows the dense one's", "[dem][modes]") {
+  PreparationOptions prep;
+  prep.particles = 100;
+  prep.pressure = 1e5;
+  prep.preparation_friction = 0.3;
+  prep.seed = 5;
+  const Scene packing = prepare_packing(prep).scene;
+  DensityOfStatesOptions options;
+  options.bins = 40;
+  options.method = DensityMethod::dense;
+  const DensityOfStates dense = density_of_states(packing, options);
+  options.method = DensityMethod::kernel_polynomial;
+  options.moments = 400;
+  options.vectors = 64;
+  const DensityOfStates kpm = density_of_states(packing, options);
+  CHECK(kpm.matrix_products == 200);
+  CHECK(kpm.negative_fraction == -1.0);
+  // The cumulative distributions in omega agree to the stochastic trace's error (about
+  // 1 / sqrt(vectors x dofs) = 0.005) and the kernel's smoothing over a bin or two.
+  double cumulative_dense = 0, cumulative_kpm = 0, worst = 0;
+  const double width = dense.omega_max / 40;
+  for (std::size_t b = 0; b < 40; ++b) {
+    cumulative_dense += dense.density[b] * width;
+    cumulative_kpm += kpm.density[b] * width;
+    worst = std::max(worst, std::abs(cumulative_dense - cumulative_kpm));
+  }
+  CHECK(worst < 0.02);
+  CHECK(cumulative_dense + dense.negative_fraction == Approx(1.0).margin(1e-12));
+  CHECK(cumulative_kpm == Approx(1.0).margin(0.02));
+  // This frictional packing's D / omega^2 rises to the lowest frequencies either resolves (its soft
+  // modes): omega* is unresolved, not a number, in both.
+  CHECK(std::isnan(dense.omega_star));
+  CHECK(std::isnan(kpm.omega_star));
+  CHECK(kpm.omega_resolution > dense.omega_resolution);
 }

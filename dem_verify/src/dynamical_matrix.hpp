@@ -1,0 +1,34 @@
+#pragma once
+// The dynamical matrix of a linearised network (SPEC 10): M^(-1/2) (K0 - G) M^(-1/2) on the
+// backbone's degrees of freedom, every one kept, for the modes and the density of states.
+// Private to dem_verify.
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <cstdint>
+#include <vector>
+
+#include "linear_network.hpp"
+
+namespace granmod::dem::detail {
+
+// The backbone's degrees of freedom, every one kept (the translations are projected out of
+// the eigenproblem, not held), with M^(-1/2) for each: m for u, (2/5) m R^2 for theta.
+struct MassWeighting {
+  std::vector<std::int64_t> first;  // per particle: its u_x, or -1 for a rattler
+  int per_particle = 6;
+  Eigen::VectorXd inverse_sqrt_mass;
+  Eigen::MatrixXd translations;  // n x 3, orthonormal: the cell's rigid translations, mass-weighted
+};
+
+MassWeighting mass_weighting(const Network& network, double density);
+
+// The dynamical matrix, and a Gershgorin bound on its prestress part: D >= -G' >= -bound, so
+// D - sigma I is positive definite for any sigma below -bound.
+struct DynamicalMatrix {
+  Eigen::SparseMatrix<double> d;
+  double prestress_bound = 0.0;
+};
+
+DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w);
+
+}  // namespace granmod::dem::detail

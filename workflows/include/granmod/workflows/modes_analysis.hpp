@@ -1,0 +1,44 @@
+#pragma once
+// The use case behind `granmod modes` and granmod.modes(): a packing's kinematic condition under
+// each reading asked for (the rigidity counts, the lowest modes, the density of states), and the
+// one JSON document both front ends give.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "granmod/dem/contact_record.hpp"
+#include "granmod/dem/density_of_states.hpp"
+#include "granmod/dem/modes.hpp"
+#include "granmod/dem/rigidity.hpp"
+
+namespace granmod::workflows {
+
+struct ModesRequest {
+  std::vector<dem::ConstraintLaw> laws = {dem::ConstraintLaw::frictionless, dem::ConstraintLaw::no_slip};
+  dem::RigidityOptions rigidity;
+  dem::ModesOptions modes;  // count 0: no modes
+  std::optional<dem::DensityOfStatesOptions> density;
+};
+
+struct ReadingAnalysis {
+  dem::RigidityReport rigidity;
+  /// Absent where modes were not asked for, or where the reading leaves no backbone (a frictional
+  /// packing read frictionless: every particle rattles).
+  std::optional<dem::ModesReport> modes;
+  std::optional<dem::DensityOfStates> density;
+};
+
+struct ModesAnalysis {
+  dem::MeasuredScene state;  // the scene as measured: the modes' shapes follow its particles
+  std::vector<ReadingAnalysis> readings;
+};
+
+/// The laws in the request's `modes.law` and `rigidity.law` are set per reading. Throws
+/// granmod::InvalidArgument as the dem/ functions do.
+ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request);
+
+/// {"readings": [{law, sliding_rule, whole, backbone, mechanisms_by_class, isostatic_z, seconds,
+/// modes, density_of_states}, ...]}; the callers add their own "parameters".
+nlohmann::ordered_json modes_analysis_json(const ModesAnalysis& analysis);
+
+}  // namespace granmod::workflows

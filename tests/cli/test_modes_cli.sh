@@ -192,10 +192,29 @@ for k in range(3):
 print("vtk: 3 modes' shapes, largest where the table says")
 PY
 
+# D(omega): dense on these small packings; its bins sum to the non-negative modes' fraction.
+"$granmod" modes "$work/frictionless.json" --law no-slip --count 0 --dos-csv "$work/dos.csv" --dos-bins 50 \
+  --format json >"$work/dos.json" || fail "modes --dos-csv"
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+import pandas as pd
+work = sys.argv[1]
+d = pd.read_csv(f"{work}/dos.csv")
+assert list(d.columns) == ["law", "omega_rad_per_s", "density_s_per_rad", "density_over_omega2_s3_per_rad3"], d.columns
+dos = json.load(open(f"{work}/dos.json"))["readings"][0]["density_of_states"]
+width = dos["omega_max_rad_per_s"] / 50
+assert len(d) == 50 and abs(d["omega_rad_per_s"][0] - width / 2) < 1e-9 * width
+total = d["density_s_per_rad"].sum() * width + dos["negative_fraction"]
+assert abs(total - 1) < 1e-12, total
+print(f"D(omega): 50 bins, negative fraction {dos['negative_fraction']:.3g}, the rest in the bins")
+PY
+
 expect_usage_error "--law" modes "$work/frictional.json" --law sliding
 expect_usage_error "--rank-tolerance" modes "$work/frictional.json" --rank-tolerance 2
 expect_usage_error "--mobilised-tolerance" modes "$work/frictional.json" --mobilised-tolerance 0
 expect_usage_error "missing.json" modes "$work/missing.json"
 expect_usage_error "--solver" modes "$work/frictional.json" --solver arpack
+expect_usage_error "--dos-bins" modes "$work/frictional.json" --density-of-states --dos-bins 1
+expect_usage_error "--dos-method" modes "$work/frictional.json" --density-of-states --dos-method slq
 expect_usage_error "--modes-csv" modes "$work/frictional.json" --modes-csv "$work/no/such/folder/m.csv"
 finish modes

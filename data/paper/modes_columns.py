@@ -1,0 +1,55 @@
+"""The kinematic columns of data/paper (issue 42): `granmod modes` on each of the sweep's kept
+packings, one row per packing beside its irreversibility, and the rank correlations that test
+the paper's hypothesis (claim (e): irreversibility comes with mechanisms and soft modes).
+
+    /usr/bin/python3 data/paper/modes_columns.py GRANMOD SWEEP_DIR data/paper/modes.csv
+
+SWEEP_DIR is `granmod sweep --scale paper --keep-packings --out SWEEP_DIR` (its packings are
+data/paper's, bit for bit: the sweep is seeded). Prints the correlations as the paragraph that
+data/paper/README.md quotes.
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+from scipy.stats import spearmanr
+
+granmod, sweep, out = sys.argv[1:4]
+rows = []
+for name in sorted(os.listdir(f"{sweep}/points")):
+    point = json.load(open(f"{sweep}/points/{name}"))["row"]
+    packing = f"{sweep}/packings/{name}"
+    document = json.loads(subprocess.run([granmod, "modes", packing, "--count", "20", "--format", "json"],
+                                         check=True, capture_output=True, text=True).stdout)
+    readings = {r["law"]: r for r in document["readings"]}
+    no_slip, frictionless = readings["no-slip"], readings["frictionless"]
+    b, modes = no_slip["backbone"], no_slip["modes"]
+    lowest = modes["modes"][0]["omega2_rad2_per_s2"] / modes["mean_diagonal_rad2_per_s2"]
+    rows.append({
+        "mu_prep": point["mu_prep"], "p0_Pa": point["p0"], "seed": point["seed"], "Z_star": point["Z_star"],
+        "zeta_shear": point["zeta_shear"], "zeta_volume": point["zeta_volume"],
+        "backbone_particles": b["particles"], "mechanisms": b["mechanisms"],
+        "mechanisms_per_particle": b["mechanisms"] / b["particles"],
+        "rollers": no_slip["mechanisms_by_class"]["rollers"], "extended": no_slip["mechanisms_by_class"]["extended"],
+        "self_stresses_per_particle": b["self_stresses"] / b["particles"],
+        "sliding_contacts": b["sliding_contacts"], "isostatic_z": no_slip["isostatic_z"],
+        "z_above_isostatic": b["z"] - no_slip["isostatic_z"],
+        "negative_modes_of_20": modes["negative"], "lowest_omega2_over_mean_diagonal": lowest,
+        "frictionless_backbone_mechanisms": (frictionless["backbone"]["mechanisms"]
+                                             if frictionless["backbone"]["particles"] else ""),
+    })
+with open(out, "w", newline="") as f:
+    writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+
+zeta = [r["zeta_shear"] for r in rows]
+for key, words in (("mechanisms_per_particle", "no-slip mechanisms per backbone sphere"),
+                   ("z_above_isostatic", "Z* above the generalised isostatic Z"),
+                   ("negative_modes_of_20", "negative modes among the 20 lowest"),
+                   ("self_stresses_per_particle", "states of self-stress per sphere")):
+    rho, p = spearmanr(zeta, [r[key] for r in rows])
+    values = [r[key] for r in rows]
+    print(f"zeta_shear against {words} ({min(values):.3g}-{max(values):.3g}): Spearman rho {rho:.2f} (p {p:.1e})")

@@ -239,27 +239,32 @@ ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
   report.rattlers = network.rattlers;
   report.contacts = network.contacts.size();
   report.mean_diagonal = m.d.diagonal().mean();
-  if (options.count == 0 || options.count + 3 >= report.degrees_of_freedom)
-    throw InvalidArgument("modes: the count must be in [1, " + std::to_string(report.degrees_of_freedom - 4) +
-                          "] (the degrees of freedom less the three translations, less one), got " +
-                          std::to_string(options.count));
+  if (options.count == 0) throw InvalidArgument("modes: the count must be at least 1");
+  // A small backbone has fewer modes than asked for: all of them, the translations left out.
+  ModesOptions wanted = options;
+  wanted.count =
+      std::min(options.count, report.degrees_of_freedom - std::min<std::size_t>(3, report.degrees_of_freedom));
+  if (wanted.count == 0) throw InvalidArgument("modes: the backbone has no modes beyond its translations");
+  if (wanted.solver == ModeSolver::lanczos && 2 * (wanted.count + 3) > report.degrees_of_freedom)
+    throw InvalidArgument("modes: Lanczos needs at least twice count + 3 degrees of freedom (" +
+                          std::to_string(report.degrees_of_freedom) + " here); the dense solver takes any count");
   report.seconds_assemble = seconds_since(start);
-  const bool dense = options.solver == ModeSolver::dense ||
-                     (options.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic ||
-                                                                  2 * (options.count + 3) > report.degrees_of_freedom));
+  const bool dense = wanted.solver == ModeSolver::dense ||
+                     (wanted.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic ||
+                                                                 2 * (wanted.count + 3) > report.degrees_of_freedom));
   Eigenpairs pairs;
   if (!dense) {
-    detail::set_blas_threads(options.threads);
+    detail::set_blas_threads(wanted.threads);
     try {
-      pairs = lanczos_eigenpairs(m, w, options, report);
+      pairs = lanczos_eigenpairs(m, w, wanted, report);
       report.solver = "shift-invert Lanczos (Spectra) on a CHOLMOD supernodal factor of D - sigma I";
     } catch (const InvalidArgument&) {
-      if (options.solver == ModeSolver::lanczos || report.degrees_of_freedom > dense_fallback) throw;
+      if (wanted.solver == ModeSolver::lanczos || report.degrees_of_freedom > dense_fallback) throw;
     }
   }
   if (report.solver.empty()) {
     start = Clock::now();
-    pairs = dense_eigenpairs(m, w, options.count);
+    pairs = dense_eigenpairs(m, w, wanted.count);
     report.seconds_eigen = seconds_since(start);
     report.solver = "dense (Eigen SelfAdjointEigenSolver)";
   }

@@ -172,13 +172,15 @@ TEST_CASE("the dense and the Lanczos solvers give the same lowest modes of a mad
   }
 }
 
-TEST_CASE("modes refuses a count outside the degrees of freedom", "[dem][modes]") {
-  const Scene crystal = test::fcc(1, modes_radius, 2 * modes_radius - modes_overlap);
+TEST_CASE("modes gives every mode of a small backbone, and refuses a count of 0", "[dem][modes]") {
+  const Scene crystal = test::fcc(2, modes_radius, 2 * modes_radius - modes_overlap);
   ModesOptions options;
   options.law = ConstraintLaw::frictionless;
   options.count = 0;
   CHECK_THROWS_AS(soft_modes(crystal, options), InvalidArgument);
-  options.count = 9;  // 12 degrees of freedom, 3 of them translations
+  options.count = 200;  // 96 degrees of freedom, 3 of them translations: all 93 others
+  CHECK(soft_modes(crystal, options).modes.size() == 93);
+  options.solver = ModeSolver::lanczos;
   CHECK_THROWS_AS(soft_modes(crystal, options), InvalidArgument);
 }
 

@@ -30,7 +30,7 @@ struct ModesOptions {
   /// frictionless: normal springs only, translations (K_T = 0); no_slip: the probe's law, with
   /// rotations (the linear response's two readings).
   ConstraintLaw law = ConstraintLaw::no_slip;
-  std::size_t count = 20;  // the lowest modes wanted, the three rigid translations left out
+  std::size_t count = 20;  // the lowest modes wanted, the three rigid translations left out (all, if fewer)
   ModeSolver solver = ModeSolver::automatic;
   /// |omega^2| at or below this times the mean diagonal of the dynamical matrix is a zero mode.
   double zero_tolerance = 1e-9;
@@ -69,8 +69,8 @@ struct ModesReport {
   double seconds_assemble = 0.0, seconds_factor = 0.0, seconds_eigen = 0.0;
 };
 
-/// Throws granmod::InvalidArgument when no contact joins two non-rattlers, when count is 0 or
-/// not below the degrees of freedom less the translations, or when Lanczos does not converge.
+/// Throws granmod::InvalidArgument when no contact joins two non-rattlers, when count is 0, when
+/// Lanczos is asked for more than about half the modes, or when it does not converge.
 ModesReport soft_modes(const Scene& scene, const ModesOptions& options = {});
 
 }  // namespace granmod::dem

@@ -144,9 +144,7 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
   DensityOfStates dos;
   dos.law = options.law;
   dos.degrees_of_freedom = static_cast<std::size_t>(m.d.rows());
-  // Gershgorin's bounds on the spectrum: below by the prestress part, above by the row sums.
-  const double lowest = -m.prestress_bound;
-  const double highest = Eigen::VectorXd(m.d.cwiseAbs() * Eigen::VectorXd::Ones(m.d.cols())).maxCoeff();
+  const double lowest = -m.prestress_bound, highest = m.row_sum_bound;  // Gershgorin's bounds
   dos.omega_max = std::sqrt(highest);
   const double width = dos.omega_max / static_cast<double>(options.bins);
   std::vector<double> edges(options.bins + 1);

@@ -56,6 +56,7 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
   m.d.resize(n, n);
   m.d.setFromTriplets(entries.begin(), entries.end());
   m.prestress_bound = prestress_rows.maxCoeff();
+  m.row_sum_bound = Eigen::VectorXd(m.d.cwiseAbs() * Eigen::VectorXd::Ones(m.d.cols())).maxCoeff();
   return m;
 }
 

@@ -22,11 +22,13 @@ struct MassWeighting {
 
 MassWeighting mass_weighting(const Network& network, double density);
 
-// The dynamical matrix, and a Gershgorin bound on its prestress part: D >= -G' >= -bound, so
-// D - sigma I is positive definite for any sigma below -bound.
+// The dynamical matrix and Gershgorin's bounds on its spectrum: below by its prestress part
+// (D >= -G' >= -prestress_bound, so D - sigma I is positive definite for any sigma below it),
+// above by its largest absolute row sum.
 struct DynamicalMatrix {
   Eigen::SparseMatrix<double> d;
   double prestress_bound = 0.0;
+  double row_sum_bound = 0.0;
 };
 
 DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w);

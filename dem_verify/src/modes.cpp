@@ -128,7 +128,7 @@ Eigenpairs dense_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, st
   // The translations moved far above the band (they are eigenvectors of D at 0), so the lowest
   // eigenpairs are the others'.
   const Eigen::MatrixXd d = Eigen::MatrixXd(m.d);
-  const double lift = 10.0 * (d.cwiseAbs().rowwise().sum().maxCoeff() + 1.0);
+  const double lift = 10.0 * (m.row_sum_bound + 1.0);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(d + lift * w.translations * w.translations.transpose());
   if (solver.info() != Eigen::Success) throw InvalidArgument("modes: the dense eigensolver failed");
   const auto k = static_cast<Eigen::Index>(count);
@@ -245,13 +245,16 @@ ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
   wanted.count =
       std::min(options.count, report.degrees_of_freedom - std::min<std::size_t>(3, report.degrees_of_freedom));
   if (wanted.count == 0) throw InvalidArgument("modes: the backbone has no modes beyond its translations");
-  if (wanted.solver == ModeSolver::lanczos && 2 * (wanted.count + 3) > report.degrees_of_freedom)
+  // Lanczos's Krylov space (4 count + 1, at most the degrees of freedom less the translations)
+  // needs room beyond the modes wanted.
+  const bool lanczos_fits = 2 * (wanted.count + 3) <= report.degrees_of_freedom;
+  if (wanted.solver == ModeSolver::lanczos && !lanczos_fits)
     throw InvalidArgument("modes: Lanczos needs at least twice count + 3 degrees of freedom (" +
                           std::to_string(report.degrees_of_freedom) + " here); the dense solver takes any count");
   report.seconds_assemble = seconds_since(start);
-  const bool dense = wanted.solver == ModeSolver::dense ||
-                     (wanted.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic ||
-                                                                 2 * (wanted.count + 3) > report.degrees_of_freedom));
+  const bool dense =
+      wanted.solver == ModeSolver::dense ||
+      (wanted.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic || !lanczos_fits));
   Eigenpairs pairs;
   if (!dense) {
     detail::set_blas_threads(wanted.threads);

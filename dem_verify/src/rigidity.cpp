@@ -2,10 +2,8 @@
 
 #include <SuiteSparseQR.hpp>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
-#include <memory>
 
 #include <Eigen/Dense>
 
@@ -58,16 +56,16 @@ Eigen::Matrix3d cross_matrix(const Vec3& n) {
   return m;
 }
 
-// The rows of one contact on its two particles' columns: D = u_j - u_i + n x rho_i + n x rho_j;
-// the normal row n . D alone (frictionless, or sliding), which no rotation enters. A particle
-// without columns in the map (held) adds no entries.
-void contact_rows(const RigidityContact& c, const ColumnMap& map, std::int64_t& row, std::vector<Entry>& entries) {
-  const std::int64_t i = map.first[c.first], j = map.first[c.second];
+// The rows of one contact on its two particles' columns (first u column of each, -1 for a
+// particle left out, which adds no entries; per_particle 3 or 6): D = u_j - u_i + n x rho_i +
+// n x rho_j; the normal row n . D alone (frictionless, or sliding), which no rotation enters.
+void contact_rows(const RigidityContact& c, std::int64_t i, std::int64_t j, int per_particle, std::int64_t& row,
+                  std::vector<Entry>& entries) {
   auto add = [&](std::int64_t first, int k, double value) {
     if (first >= 0 && value != 0.0) entries.push_back({row, first + k, value});
   };
   const double n[3] = {c.normal.x, c.normal.y, c.normal.z};
-  if (map.per_particle == 3 || c.sliding) {
+  if (per_particle == 3 || c.sliding) {
     for (int k = 0; k < 3; ++k) {
       add(i, k, -n[k]);
       add(j, k, n[k]);
@@ -164,7 +162,7 @@ RigidityMatrix rigidity_matrix(const ContactGeometry& geometry, const std::vecto
     if (only_touching_columns && !columns_of[c.first] && !columns_of[c.second]) continue;
     ++m.contacts;
     if (c.sliding && options.law == ConstraintLaw::no_slip) ++m.sliding;
-    contact_rows(c, map, m.rows, m.entries);
+    contact_rows(c, map.first[c.first], map.first[c.second], map.per_particle, m.rows, m.entries);
   }
   return m;
 }
@@ -232,23 +230,18 @@ void count_single_particle(const ContactGeometry& geometry, const std::vector<bo
   }
   for (std::size_t p = 0; p < geometry.particles; ++p) {
     if (!backbone[p]) continue;
-    Eigen::MatrixXd block = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(touching[p].size()), columns);
-    Eigen::Index row = 0;
+    // The rows of p's contacts on p's columns alone, as the rigidity matrix has them.
+    std::vector<Entry> entries;
+    std::int64_t row = 0;
     std::size_t sticking = 0;
     for (const std::size_t c : touching[p]) {
       const auto& contact = geometry.contacts[c];
-      const double sign = contact.first == p ? -1.0 : 1.0;
-      const Eigen::Vector3d n(contact.normal.x, contact.normal.y, contact.normal.z);
-      if (!rotations || contact.sliding) {
-        block.block<1, 3>(row++, 0) = sign * n.transpose();
-        continue;
-      }
-      ++sticking;
-      block.block<3, 3>(row, 0) = sign * Eigen::Matrix3d::Identity();
-      block.block<3, 3>(row, 3) = cross_matrix(contact.normal);
-      row += 3;
+      if (rotations && !contact.sliding) ++sticking;
+      contact_rows(contact, contact.first == p ? 0 : -1, contact.second == p ? 0 : -1, columns, row, entries);
     }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(block.topRows(row));
+    Eigen::MatrixXd block = Eigen::MatrixXd::Zero(row, columns);
+    for (const auto& e : entries) block(e.row, e.column) += e.value;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(block);
     svd.setThreshold(1e-9);
     const auto nullity = static_cast<std::size_t>(columns - svd.rank());
     if (nullity == 0) continue;

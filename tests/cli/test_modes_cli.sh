@@ -26,6 +26,21 @@ import numpy as np
 
 work = sys.argv[1]
 
+def backbone(n_particles, pairs, need):
+    """Particles left after removing those with fewer than `need` contacts, until none."""
+    alive = np.ones(n_particles, bool)
+    while True:
+        count = np.zeros(n_particles, int)
+        for i, j in pairs:
+            if alive[i] and alive[j]:
+                count[i] += 1
+                count[j] += 1
+        drop = alive & (count < need)
+        if not drop.any():
+            return alive
+        alive &= ~drop
+
+
 def reference(packing, law, mobilised=1e-6):
     d = json.load(open(packing))
     c = d["contacts"]
@@ -37,18 +52,7 @@ def reference(packing, law, mobilised=1e-6):
     force = np.array(c["normal_force"])
     pairs = [(i, j, normal[k], law == "no-slip" and mu > 0 and tangential[k] >= (1 - mobilised) * mu * force[k])
              for k, (i, j) in enumerate(zip(c["first"], c["second"])) if force[k] > 0]
-    need = 2 if law == "no-slip" else 4
-    alive = np.ones(n_particles, bool)
-    while True:  # the backbone: remove particles with fewer than `need` contacts, until none
-        count = np.zeros(n_particles, int)
-        for i, j, _, _ in pairs:
-            if alive[i] and alive[j]:
-                count[i] += 1
-                count[j] += 1
-        drop = alive & (count < need)
-        if not drop.any():
-            break
-        alive &= ~drop
+    alive = backbone(n_particles, [(i, j) for i, j, _, _ in pairs], 2 if law == "no-slip" else 4)
     out = {}
     for part, taken in (("whole", np.ones(n_particles, bool)), ("backbone", alive)):
         per = 6 if law == "no-slip" else 3
@@ -104,18 +108,7 @@ def dynamical_spectrum(packing):
     radius = np.array(p["radius"])
     n = len(radius)
     pairs = [k for k in range(len(c["first"])) if c["normal_force"][k] > 0]
-    alive = np.ones(n, bool)
-    while True:
-        count = np.zeros(n, int)
-        for k in pairs:
-            i, j = c["first"][k], c["second"][k]
-            if alive[i] and alive[j]:
-                count[i] += 1
-                count[j] += 1
-        drop = alive & (count < 2)
-        if not drop.any():
-            break
-        alive &= ~drop
+    alive = backbone(n, [(c["first"][k], c["second"][k]) for k in pairs], 2)
     index = -np.ones(n, int)
     index[alive] = np.arange(alive.sum())
     size = 6 * alive.sum()

@@ -33,6 +33,16 @@ HertzPair hertz(const Scene& scene, double r1, double r2, double overlap) {
   return {4.0 / 3.0 * e_star * std::sqrt(r_eff) * std::pow(overlap, 1.5), 2 * e_star * std::sqrt(r_eff * overlap)};
 }
 
+// A packing made at 100 kPa with mu_prep 0.3.
+Scene frictional_packing(std::size_t particles, std::uint64_t seed) {
+  PreparationOptions prep;
+  prep.particles = particles;
+  prep.pressure = 1e5;
+  prep.preparation_friction = 0.3;
+  prep.seed = seed;
+  return prepare_packing(prep).scene;
+}
+
 double sphere_mass(const Scene& scene, double r) {
   return scene.material.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }
@@ -146,12 +156,7 @@ TEST_CASE("a sphere on two contacts off a diameter rolls unstably, as its prestr
 }
 
 TEST_CASE("the dense and the Lanczos solvers give the same lowest modes of a made packing", "[dem][modes]") {
-  PreparationOptions prep;
-  prep.particles = 60;
-  prep.pressure = 1e5;
-  prep.preparation_friction = 0.3;
-  prep.seed = 4;
-  const Scene packing = prepare_packing(prep).scene;
+  const Scene packing = frictional_packing(60, 4);
   for (const auto law : {ConstraintLaw::frictionless, ConstraintLaw::no_slip}) {
     ModesOptions options;
     options.law = law;
@@ -206,12 +211,7 @@ TEST_CASE("the FCC crystal's density of states bins its dispersion, dense", "[de
 }
 
 TEST_CASE("the kernel polynomial method's density of states follows the dense one's", "[dem][modes]") {
-  PreparationOptions prep;
-  prep.particles = 100;
-  prep.pressure = 1e5;
-  prep.preparation_friction = 0.3;
-  prep.seed = 5;
-  const Scene packing = prepare_packing(prep).scene;
+  const Scene packing = frictional_packing(100, 5);
   DensityOfStatesOptions options;
   options.bins = 40;
   options.method = DensityMethod::dense;

@@ -1,7 +1,5 @@
 #include "granmod/workflows/modes_analysis.hpp"
 
-#include <cmath>
-
 #include "granmod/dem/measure.hpp"
 #include "granmod/workflows/modes_report.hpp"
 
@@ -25,20 +23,6 @@ ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request) {
     analysis.readings.push_back(std::move(reading));
   }
   return analysis;
-}
-
-ordered_json density_of_states_json(const dem::DensityOfStates& d) {
-  return {{"method", d.method},
-          {"degrees_of_freedom", d.degrees_of_freedom},
-          {"omega_max_rad_per_s", d.omega_max},
-          {"omega_resolution_rad_per_s", d.omega_resolution},
-          {"omega_star_rad_per_s", std::isfinite(d.omega_star) ? ordered_json(d.omega_star) : ordered_json(nullptr)},
-          {"negative_fraction", d.negative_fraction >= 0 ? ordered_json(d.negative_fraction) : ordered_json(nullptr)},
-          {"matrix_products", d.matrix_products},
-          {"seconds", d.seconds},
-          {"omega_rad_per_s", d.omega},
-          {"density_s_per_rad", d.density},
-          {"density_over_omega2_s3_per_rad3", d.density_over_omega2}};
 }
 
 ordered_json modes_analysis_json(const ModesAnalysis& analysis) {

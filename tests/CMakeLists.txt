@@ -1,6 +1,7 @@
 add_subdirectory(theory)
 add_subdirectory(stats)
 add_subdirectory(dem)
+add_subdirectory(io)
 add_subdirectory(interop)
 add_subdirectory(cli)
 add_subdirectory(sweep)

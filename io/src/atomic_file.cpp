@@ -30,26 +30,56 @@ void sync_path(const std::string& path, int flags) {
 }
 
 // The temporary name write_file_atomically uses for `path` in this process.
-std::string temporary_name(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+std::string temporary_name(const std::string& path) { return path + ".tmp." + writer_tag(); }
 
-// Temporaries of `path` that a killed writer left behind (`path.tmp.<pid>` of a process that no
-// longer runs): never a result, so the next writer of `path` removes them.
+std::string host_name() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0) return "localhost";
+  return name;
+}
+
+// Whether `tag` ("<pid>@<host>" or "<pid>") names a process of this host that no longer runs;
+// another host's processes only that host can judge.
+bool gone_writer_here(std::string tag, const std::string& this_host) {
+  if (const auto at = tag.find('@'); at != std::string::npos) {
+    if (tag.substr(at + 1) != this_host) return false;
+    tag.resize(at);
+  }
+  if (tag.empty() || tag.size() > 9 || tag.find_first_not_of("0123456789") != std::string::npos) return false;
+  const auto pid = static_cast<pid_t>(std::stol(tag));
+  return pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH;
+}
+
+// Temporaries of `path` that a killed writer of this host left behind (`path.tmp.<pid>@<host>` of
+// a process that no longer runs): never a result, so the next writer of `path` removes them.
 void remove_orphaned_temporaries(const std::string& path) {
   remove_left_by_gone_writers(detail::folder_of(path), std::filesystem::path(path).filename().string() + ".tmp.");
 }
 
 }  // namespace
 
+std::string writer_tag() { return std::to_string(::getpid()) + "@" + host_name(); }
+
 void remove_left_by_gone_writers(const std::string& folder, const std::string& prefix) {
   std::error_code error;
+  const std::string this_host = host_name();
   for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const auto pid = static_cast<pid_t>(std::stol(digits));
-    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
-    std::filesystem::remove_all(entry.path(), error);
+    if (name.rfind(prefix, 0) == 0 && gone_writer_here(name.substr(prefix.size()), this_host)) {
+      std::filesystem::remove_all(entry.path(), error);
+    }
+  }
+}
+
+void remove_temporaries_of_gone_writers(const std::string& folder) {
+  std::error_code error;
+  const std::string this_host = host_name();
+  for (const auto& entry : std::filesystem::directory_iterator(folder, error)) {
+    const std::string name = entry.path().filename().string();
+    const auto mark = name.rfind(".tmp.");
+    if (mark != std::string::npos && gone_writer_here(name.substr(mark + 5), this_host)) {
+      std::filesystem::remove(entry.path(), error);
+    }
   }
 }
 

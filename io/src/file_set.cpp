@@ -1,7 +1,5 @@
 #include "granmod/io/file_set.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -38,7 +36,7 @@ void FileSet::commit() {
   fs::create_directories(folder, error);
   if (error) fail("cannot create the folder", folder_, error);
   remove_left_by_gone_writers(folder_, ".granmod-staging.");
-  const fs::path staging = folder / (".granmod-staging." + std::to_string(::getpid()));
+  const fs::path staging = folder / (".granmod-staging." + writer_tag());
   fs::remove_all(staging, error);
   fs::create_directory(staging, error);
   if (error) fail("cannot create", staging.string(), error);

@@ -12,6 +12,7 @@
 #include "folder_of.hpp"
 
 #include "granmod/base/errors.hpp"
+#include "granmod/io/atomic_file.hpp"
 
 namespace granmod::io {
 namespace {
@@ -22,8 +23,7 @@ std::string folder_problem(const std::string& folder) {
   std::error_code error;
   if (!std::filesystem::exists(folder, error)) return "no folder " + folder;
   if (!std::filesystem::is_directory(folder, error)) return folder + " is not a folder";
-  const std::string probe =
-      (std::filesystem::path(folder) / (".granmod-write-check." + std::to_string(::getpid()))).string();
+  const std::string probe = (std::filesystem::path(folder) / (".granmod-write-check." + writer_tag())).string();
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
   if (fd < 0) return "cannot make files in " + folder + " (" + std::strerror(errno) + ")";
   ::close(fd);

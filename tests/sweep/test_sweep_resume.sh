@@ -28,7 +28,7 @@ before=$(stat -c '%i %Y' "$first"; md5sum <"$first")
 rm "$(ls "$work"/s/points/*p0_1e+06*.json)"
 echo "half" >"$first.tmp.999"
 "$granmod" sweep "${grid[@]}" --out "$work/s" >"$work/out" || fail "resumed sweep failed"
-grep -q "2 points (1 already done)" "$work/out" || fail "resume did not reuse the finished point: $(cat "$work/out")"
+grep -q "2 points (1 already done, 1 computed here)" "$work/out" || fail "resume did not reuse the finished point: $(cat "$work/out")"
 [ "$(stat -c '%i %Y' "$first"; md5sum <"$first")" = "$before" ] || fail "the finished point was rewritten"
 [ ! -e "$first.tmp.999" ] || fail "the stale temporary file was not removed"
 [ "$(tail -n +2 "$work/s/sweep.csv" | wc -l)" -eq 2 ] || fail "sweep.csv does not list both points"

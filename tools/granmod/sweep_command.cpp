@@ -1,31 +1,31 @@
 // granmod sweep: packings over mu_prep x p0 x seed, each probed in volume and shear and set
 // against the theory (issue 6). Every finished point is one file written atomically, so a killed
 // sweep restarts where it stopped; the tables are rebuilt from the point files after each point.
-#include <unistd.h>
-
+// The grid splits into shards for a cluster's job array, whose tasks claim their units of work in
+// the shared folder, and --submit slurm submits that array (issue 40).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
-#include "granmod/dem/probe.hpp"
 #include "granmod/io/atomic_file.hpp"
-#include "granmod/io/writable.hpp"
-#include "granmod/workflows/preparation_flags.hpp"
+#include "granmod/io/file_claim.hpp"
+#include "sweep_folder.hpp"
+#include "sweep_plan.hpp"
 #include "sweep_point.hpp"
+#include "sweep_slurm.hpp"
 #include "sweep_tables.hpp"
 
 namespace granmod::cli {
@@ -35,191 +35,11 @@ using nlohmann::ordered_json;
 using namespace granmod::dem;
 namespace fs = std::filesystem;
 
-struct SweepArguments {
-  std::string scale = "small";
-  std::string particles;
-  std::string frictions;
-  std::string pressures;
-  std::string seeds;
-  std::string threads = "1";
-  std::string jobs = "1";
-  std::string tolerance = exact(ProbeOptions{}.unbalanced_tolerance);
-  std::string out;
-  bool no_ladder = false;
-  bool keep_packings = false;
-  bool quiet = false;
-  std::string protocol;  // gas or load (default: the scale's)
-};
-
-// The two presets of the issue: small (a few minutes, what CI runs) and paper (N = 10,000).
-struct Grid {
-  std::size_t particles;
-  std::vector<double> frictions;
-  std::vector<double> pressures;
-  std::vector<double> seeds;
-  std::string protocol;
-};
-
-Grid preset(const std::string& scale) {
-  if (scale == "paper") return {10'000, {0.0, 0.1, 0.3, 1.0}, {5e4, 1e6, 1e7}, {1, 2, 3}, "load"};
-  return {1000, {0.0, 0.1, 0.3, 1.0}, {1e5, 1e6}, {1, 2}, "gas"};
-}
-
-// What makes two points comparable: a finished point made with other settings is not reused.
-// (Points from the gas carry no protocol, as before there was a choice.)
-ordered_json settings_json(std::size_t particles, double tolerance, bool ladder, bool load) {
-  ordered_json settings = {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
-  if (load) settings["protocol"] = "load";
-  return settings;
-}
-
-// A finished point file, checked against this sweep's settings (never mixed with others).
-ordered_json read_point(const fs::path& file, const ordered_json& settings) {
-  ordered_json point = ordered_json::parse(read_input_file(file.string()), nullptr, false);
-  if (point.is_discarded() || !point.contains("settings") || !point.contains("row")) {
-    throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
-  }
-  if (point["settings"] != settings) {
-    throw UsageError(file.string() + ": made with other settings (" + point["settings"].dump() + ", now " +
-                     settings.dump() + "); choose another --out");
-  }
-  return point;
-}
-
-std::vector<ordered_json> folder_points(const fs::path& points_dir, const ordered_json& settings) {
-  std::vector<ordered_json> points;
-  for (const auto& entry : fs::directory_iterator(points_dir)) {
-    if (entry.path().extension() == ".json") points.push_back(read_point(entry.path(), settings));
-  }
-  return points;
-}
-
-// The option's values (or the preset's); a value given twice would name one point twice.
-std::vector<double> values_or(const std::string& option, const std::string& text, const std::vector<double>& fallback) {
-  const std::vector<double> values = text.empty() ? fallback : parse_value_list(option, text);
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    for (std::size_t j = 0; j < k; ++j) {
-      if (values[j] == values[k]) throw UsageError(option + ": " + exact(values[k]) + " given twice");
-    }
-  }
-  return values;
-}
-
-// What a sweep is asked for, read and checked before any work.
-struct SweepPlan {
-  std::string scale;
-  std::size_t particles;
-  std::vector<double> frictions, pressures, seeds;
-  int jobs, threads;
-  double tolerance;
-  bool with_ladder, load, keep_packings, show_progress;
-  std::filesystem::path out;
-};
-
-SweepPlan plan_sweep(const SweepArguments& a) {
-  SweepPlan plan;
-  plan.scale = parse_choice("--scale", a.scale, {"small", "paper"});
-  const Grid grid = preset(plan.scale);
-  plan.particles = a.particles.empty() ? grid.particles : parse_count("--n", a.particles);
-  plan.frictions = values_or("--mu-prep", a.frictions, grid.frictions);
-  plan.pressures = values_or("--p0", a.pressures, grid.pressures);
-  plan.seeds = values_or("--seeds", a.seeds, grid.seeds);
-  for (double s : plan.seeds)
-    if (s < 0 || s != std::floor(s) || s > largest_exact_whole)
-      throw UsageError("--seeds: whole numbers >= 0, got " + exact(s));
-  plan.jobs = parse_thread_count("--jobs", a.jobs);
-  plan.threads = parse_thread_count("--threads", a.threads);
-  if (const int processors = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-      plan.jobs * plan.threads > processors) {
-    plan.threads = std::max(1, processors / plan.jobs);
-    std::cerr << "granmod sweep: --jobs " << plan.jobs << " x --threads would oversubscribe this machine's "
-              << processors << " processors: " << plan.threads << " thread" << (plan.threads > 1 ? "s" : "")
-              << " per point\n";
-  }
-  // Every point's preparation checked before any work, as `pack` checks its own.
-  for (double mu : plan.frictions)
-    for (double p : plan.pressures) {
-      workflows::validate_preparation(
-          point_preparation({mu, p, 0}, plan.particles, plan.threads), [](const std::string& option) {
-            return option == "seed" ? std::string("--seeds") : workflows::preparation_flag(option);
-          });
-    }
-  plan.tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
-  if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
-  plan.out = a.out;
-  plan.with_ladder = !a.no_ladder;
-  plan.load = parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";
-  // Loading further needs the packing below each point, after a kill too.
-  plan.keep_packings = a.keep_packings || plan.load;
-  plan.show_progress = !a.quiet && isatty(STDERR_FILENO);
-  return plan;
-}
-
-// The units of work over `keys`: one point each, or with --protocol load one chain per mu_prep
-// and seed, in rising p0, each point loaded from the packing of the one before it.
-std::vector<std::vector<std::size_t>> work_units(const std::vector<PointKey>& keys, const SweepPlan& plan) {
-  std::vector<std::vector<std::size_t>> units;
-  if (!plan.load) {
-    for (std::size_t k = 0; k < keys.size(); ++k) units.push_back({k});
-    return units;
-  }
-  for (double mu : plan.frictions)
-    for (double s : plan.seeds) {
-      std::vector<std::size_t> chain;
-      for (std::size_t k = 0; k < keys.size(); ++k)
-        if (keys[k].friction == mu && keys[k].seed == static_cast<std::uint64_t>(s)) chain.push_back(k);
-      std::sort(chain.begin(), chain.end(),
-                [&](std::size_t x, std::size_t y) { return keys[x].pressure < keys[y].pressure; });
-      units.push_back(chain);
-    }
-  return units;
-}
-
-// The folder's points: the tables rebuilt from all of them, the manifest told which, and the
-// summary line; status 1 if any point missed its tolerances.
-int finish_sweep(const SweepPlan& plan, const fs::path& points_dir, const ordered_json& settings,
-                 ordered_json& manifest, std::size_t grid_points, std::size_t reused) {
-  // The tables hold every point of the folder, this call's grid and any other (several calls on
-  // parts of a grid, side by side, make one table).
-  const std::vector<ordered_json> points = folder_points(points_dir, settings);
-  write_tables(plan.out, points);
-  ordered_json names = ordered_json::array();
-  for (const auto& p : points) {
-    const auto& r = p["row"];
-    names.push_back(PointKey{r["mu_prep"].get<double>(), r["p0"].get<double>(), r["seed"].get<std::uint64_t>()}.name());
-  }
-  std::sort(names.begin(), names.end());
-  manifest["points_in_tables"] = names;
-  io::write_file_atomically((plan.out / "sweep.json").string(), manifest.dump(2) + "\n");
-  std::cout << "sweep: " << grid_points << " points (" << reused << " already done); the tables in "
-            << plan.out.string() << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold " << points.size()
-            << " points\n";
-  bool converged = true;
-  for (const auto& p : points) converged = converged && p["row"]["converged"].get<bool>();
-  if (!converged) {
-    std::cerr << "granmod sweep: some points did not reach the tolerances (column 'converged')\n";
-    return 1;
-  }
-  return 0;
-}
-
-// OUT/points (and OUT/packings where they are kept), without what a killed sweep left half
-// written.
-fs::path make_folders(const SweepPlan& plan) {
-  const fs::path points_dir = plan.out / "points";
-  std::error_code error;
-  fs::create_directories(points_dir, error);
-  if (error) throw UsageError("--out: cannot create " + points_dir.string() + ": " + error.message());
-  if (plan.keep_packings) fs::create_directories(plan.out / "packings");
-  // The tables are written after the work: a name that cannot take them is refused before it.
-  for (const char* table : {"sweep.json", "sweep.csv", "sweep.md", "ladder.csv", "theory_curve.csv"}) {
-    io::require_writable_file("--out", (plan.out / table).string());
-  }
-  // A killed sweep may leave a temporary point file behind; it was never a point.
-  for (const auto& entry : fs::directory_iterator(points_dir)) {
-    if (entry.path().filename().string().find(".json.tmp.") != std::string::npos) fs::remove(entry.path());
-  }
-  return points_dir;
+// OUT/sweep.json: the grid and the settings every point file must share.
+ordered_json manifest_json(const SweepPlan& plan, const ordered_json& settings) {
+  return {{"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
+          {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
+          {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
 }
 
 // A point's line on stderr: its time, the count done and the time left at the pace so far.
@@ -238,72 +58,140 @@ void run_on_workers(int jobs, const std::function<void()>& work) {
   for (auto& w : workers) w.join();
 }
 
-// OUT/sweep.json: the grid and the settings every point file must share.
-ordered_json write_manifest(const SweepPlan& plan, const ordered_json& settings) {
-  const ordered_json manifest = {
-      {"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
-      {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
-      {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
-  io::write_file_atomically((plan.out / "sweep.json").string(), manifest.dump(2) + "\n");
-  return manifest;
+// Status 1 (with a line saying so) if a point of the tables missed its tolerances.
+int convergence_status(const std::vector<ordered_json>& points) {
+  for (const auto& p : points) {
+    if (!p["row"]["converged"].get<bool>()) {
+      std::cerr << "granmod sweep: some points did not reach the tolerances (column 'converged')\n";
+      return 1;
+    }
+  }
+  return 0;
 }
 
-// Every point of the grid, mu_prep slowest, then p0, then the seed.
-std::vector<PointKey> sweep_keys(const SweepPlan& plan) {
-  std::vector<PointKey> keys;
-  for (double mu : plan.frictions)
-    for (double p : plan.pressures)
-      for (double s : plan.seeds) keys.push_back({mu, p, static_cast<std::uint64_t>(s)});
-  return keys;
+// `granmod sweep --merge OUT`: the tables rebuilt from the folder's point files, and the grid's
+// points that are not there yet named; status 1 if any is missing or missed its tolerances.
+int run_merge(const SweepArguments& a) {
+  SweepArguments only_merge;
+  only_merge.merge = a.merge;
+  only_merge.quiet = a.quiet;
+  if (!(a == only_merge)) throw UsageError("--merge: takes no other option but --quiet (the grid is the folder's)");
+  const SweepFolder folder = SweepFolder::existing(a.merge);
+  const ordered_json manifest = ordered_json::parse(read_input_file((folder.out() / "sweep.json").string()));
+  const std::vector<ordered_json> points = folder.rebuild_tables();
+  write_theory_curve(folder.out());
+  std::set<std::string> present;
+  for (const auto& p : points) present.insert(point_key(p).name());
+  std::vector<std::string> missing;
+  std::size_t grid_points = 0;
+  for (double mu : manifest.value("mu_prep", std::vector<double>{}))
+    for (double p : manifest.value("p0", std::vector<double>{}))
+      for (double s : manifest.value("seeds", std::vector<double>{})) {
+        ++grid_points;
+        const std::string name = PointKey{mu, p, static_cast<std::uint64_t>(s)}.name();
+        if (!present.count(name)) missing.push_back(name);
+      }
+  std::cout << "sweep --merge: the tables in " << folder.out().string() << " hold " << points.size() << " points";
+  if (missing.empty()) {
+    std::cout << ", the whole grid of " << grid_points << "\n";
+    return convergence_status(points);
+  }
+  std::cout << "; " << missing.size() << " of the grid's " << grid_points << " are missing:";
+  for (const auto& name : missing) std::cout << ' ' << name;
+  std::cout << " (rerun the sweep or resubmit the array: finished points are kept)\n";
+  convergence_status(points);
+  return 1;
 }
 
-int run_sweep(const SweepArguments& a) {
-  const SweepPlan plan = plan_sweep(a);
-  const fs::path& out = plan.out;
-  const fs::path points_dir = make_folders(plan);
-  const ordered_json settings = settings_json(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
-  ordered_json manifest = write_manifest(plan, settings);
-  write_theory_curve(out);
+// --submit slurm|script: the batch script of the array (one task per shard), submitted with a
+// merge job after it unless only the script is asked for.
+int run_submission(const SweepPlan& plan, const std::vector<WorkUnit>& units) {
+  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
+  const SweepFolder folder(fs::absolute(plan.out), settings, plan.keep_packings);
+  folder.write_manifest(manifest_json(plan, settings));
+  const std::size_t tasks = plan.tasks ? plan.tasks : units.size();
+  if (tasks > units.size()) {
+    throw UsageError("--tasks: at most the grid's " + std::to_string(units.size()) + " units of work (points, or " +
+                     "chains of one mu_prep and seed with --protocol load), got " + std::to_string(tasks));
+  }
+  // The slowest task's share of the estimated work sets every task's limit.
+  const Shard split{0, tasks};
+  std::vector<double> task_seconds(tasks, 0.0);
+  for (std::size_t u = 0; u < units.size(); ++u)
+    for (std::size_t i = 0; i < units[u].points.size(); ++i)
+      task_seconds[u % split.count] += estimated_point_seconds(plan.particles, plan.load && i > 0);
+  SlurmArray array;
+  array.granmod = fs::read_symlink("/proc/self/exe").string();
+  array.task_arguments = task_arguments(plan);
+  array.out = folder.out();
+  array.tasks = tasks;
+  array.cpus_per_task = plan.jobs * plan.threads;
+  array.minutes_per_task = plan.minutes_per_task
+                               ? plan.minutes_per_task
+                               : time_limit_minutes(*std::max_element(task_seconds.begin(), task_seconds.end()));
+  array.sbatch_options = plan.sbatch_options;
+  const fs::path script = write_sbatch_script(array);
+  const std::string shape = std::to_string(tasks) + " tasks of " + std::to_string(array.cpus_per_task) + " cpu" +
+                            (array.cpus_per_task > 1 ? "s" : "") + " and " + std::to_string(array.minutes_per_task) +
+                            " minutes";
+  if (plan.submit == "script") {
+    std::cout << "sweep: wrote " << script.string() << " (an array of " << shape << "); submit it with `sbatch "
+              << script.string() << "`, then `granmod sweep --merge " << folder.out().string() << "`\n";
+    return 0;
+  }
+  const auto [array_job, merge_job] = submit_to_slurm(script, array);
+  std::cout << "sweep: submitted array job " << array_job << " (" << shape << ") and merge job " << merge_job
+            << " after it; logs in " << (folder.out() / "slurm").string() << "/, the tables in "
+            << folder.out().string() << " once the merge job ends\n";
+  return 0;
+}
 
-  const std::vector<PointKey> keys = sweep_keys(plan);
-  const auto units = work_units(keys, plan);
-  auto point_file = [&](std::size_t k) { return points_dir / (keys[k].name() + ".json"); };
-  auto packing_file = [&](std::size_t k) { return out / "packings" / (keys[k].name() + ".json"); };
+// What one call did with its shard's points.
+struct Tally {
+  std::size_t points = 0, reused = 0, computed = 0, held_elsewhere = 0;  // held: units, by another task
+};
+
+// This call's shard of the grid, --jobs units at a time, each claimed in the folder first.
+Tally compute_shard(const SweepPlan& plan, const SweepFolder& folder, const std::vector<PointKey>& keys,
+                    const std::vector<WorkUnit>& units) {
   // A finished point is reused; loading further also needs its packing (else it is made again).
   auto finished = [&](std::size_t k) {
-    return fs::exists(point_file(k)) && (!plan.load || fs::exists(packing_file(k)));
+    return fs::exists(folder.point_file(keys[k])) && (!plan.load || fs::exists(folder.packing_file(keys[k])));
   };
-  std::size_t reused = 0;
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    if (!finished(k)) continue;
-    read_point(point_file(k), settings);  // refuses a point of other settings
-    ++reused;
-  }
-  const std::size_t pending = keys.size() - reused;
-  // Units are independent and each is deterministic, so J workers give the same point files
-  // as one; they share the tables (rebuilt after each point) and the progress lines.
+  std::vector<std::size_t> own;
+  for (std::size_t u = 0; u < units.size(); ++u)
+    if (plan.shard.owns(u)) own.push_back(u);
+  Tally tally;
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    if (finished(k)) folder.read_point(folder.point_file(keys[k]));  // refuses a point of other settings
+  for (const std::size_t u : own)
+    for (const std::size_t k : units[u].points) {
+      ++tally.points;
+      tally.reused += finished(k);
+    }
+  const std::size_t pending = tally.points - tally.reused;
+  // Units are independent and each is deterministic, so J workers (or N tasks) give the same
+  // point files as one; a unit is claimed in the folder first, so that two never compute it.
   std::mutex shared;
-  std::atomic<std::size_t> next{0};
-  std::size_t done = 0;
+  std::atomic<std::size_t> next{0}, held_elsewhere{0};
   std::exception_ptr failure;
   const auto sweep_start = std::chrono::steady_clock::now();
-  const bool point_progress = plan.show_progress && plan.jobs == 1;  // one preparation's progress line at a time
   auto compute = [&](std::size_t k, const PointStart& from) {
     const PointKey& key = keys[k];
-    if (point_progress) {
+    if (plan.point_lines) {
       std::cerr << "[" << k + 1 << "/" << keys.size() << "] mu_prep " << exact(key.friction) << ", p0 "
                 << exact(key.pressure) << " Pa, seed " << key.seed << (from.packing ? ", " + from.name() : "") << '\n';
     }
-    const std::string packing_path = plan.keep_packings ? packing_file(k).string() : "";
+    const std::string packing_path = plan.keep_packings ? folder.packing_file(key).string() : "";
     ordered_json point = compute_point(key, plan.particles, plan.tolerance, plan.with_ladder, plan.threads,
-                                       packing_path, point_progress, from);
-    point["settings"] = settings;
+                                       packing_path, plan.live_progress, from);
+    point["settings"] = folder.settings();
     point["granmod_version"] = GRANMOD_VERSION;
-    io::write_file_atomically(point_file(k).string(), point.dump(1) + "\n");
+    io::write_file_atomically(folder.point_file(key).string(), point.dump(1) + "\n");
     const std::lock_guard<std::mutex> lock(shared);
-    write_tables(out, folder_points(points_dir, settings));
-    ++done;
-    if (plan.show_progress) print_point_done(key, point, done, pending, seconds_since(sweep_start));
+    folder.rebuild_tables();
+    ++tally.computed;
+    if (plan.point_lines) print_point_done(key, point, tally.computed, pending, seconds_since(sweep_start));
   };
   auto work = [&] {
     while (true) {
@@ -311,20 +199,27 @@ int run_sweep(const SweepArguments& a) {
         const std::lock_guard<std::mutex> lock(shared);
         if (failure) return;
       }
-      const std::size_t u = next++;
-      if (u >= units.size()) return;
+      const std::size_t next_own = next++;
+      if (next_own >= own.size()) return;
+      const WorkUnit& unit = units[own[next_own]];
       try {
+        auto claim = io::FileClaim::try_claim(folder.claim_file(unit.name).string());
+        if (!claim) {  // another task computes it now
+          ++held_elsewhere;
+          continue;
+        }
         // The packing of the chain's previous point, always as read from its file, so that a
         // resumed chain loads what an uninterrupted one does (as `pack --from` would).
         Scene below;
         PointStart from;
-        for (const std::size_t k : units[u]) {
+        for (const std::size_t k : unit.points) {
           if (!finished(k)) compute(k, from);
           if (plan.load) {
-            below = read_packing(packing_file(k).string()).scene;
-            from = {&below, keys[k].pressure, packing_file(k).string()};
+            below = read_packing(folder.packing_file(keys[k]).string()).scene;
+            from = {&below, keys[k].pressure, folder.packing_file(keys[k]).string()};
           }
         }
+        claim->remove_and_release();
       } catch (...) {
         const std::lock_guard<std::mutex> lock(shared);
         if (!failure) failure = std::current_exception();
@@ -334,7 +229,31 @@ int run_sweep(const SweepArguments& a) {
   };
   run_on_workers(plan.jobs, work);
   if (failure) std::rethrow_exception(failure);
-  return finish_sweep(plan, points_dir, settings, manifest, keys.size(), reused);
+  tally.held_elsewhere = held_elsewhere;
+  return tally;
+}
+
+int run_sweep(const SweepArguments& a) {
+  if (!a.merge.empty()) return run_merge(a);
+  const SweepPlan plan = plan_sweep(a);
+  const std::vector<PointKey> keys = sweep_keys(plan);
+  const std::vector<WorkUnit> units = work_units(keys, plan);
+  if (!plan.submit.empty()) return run_submission(plan, units);
+  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
+  const SweepFolder folder(plan.out, settings, plan.keep_packings);
+  folder.write_manifest(manifest_json(plan, settings));
+  write_theory_curve(plan.out);
+  const Tally tally = compute_shard(plan, folder, keys, units);
+  // The tables hold every point of the folder, this call's grid and any other (several calls on
+  // parts of a grid, or the tasks of an array, make one table).
+  const std::vector<ordered_json> points = folder.rebuild_tables();
+  std::cout << "sweep: ";
+  if (plan.shard.count > 1) std::cout << "shard " << plan.shard.index << "/" << plan.shard.count << ": ";
+  std::cout << tally.points << " points (" << tally.reused << " already done, " << tally.computed << " computed here";
+  if (tally.held_elsewhere) std::cout << ", " << tally.held_elsewhere << " units held by another task";
+  std::cout << "); the tables in " << plan.out.string() << " (sweep.csv, sweep.md, ladder.csv, theory_curve.csv) hold "
+            << points.size() << " points\n";
+  return convergence_status(points);
 }
 
 }  // namespace
@@ -350,7 +269,8 @@ Command sweep_command() {
                   "theory_curve.csv are rebuilt after every point. Presets: --scale small (N 1000, mu_prep\n"
                   "0,0.1,0.3,1, p0 1e5,1e6 Pa, seeds 1,2, each packing from the gas: a few minutes) and --scale\n"
                   "paper (N 10000, mu_prep 0,0.1,0.3,1, p0 5e4,1e6,1e7 Pa, seeds 1,2,3, --protocol load);\n"
-                  "--n, --mu-prep, --p0, --seeds and --protocol override them.");
+                  "--n, --mu-prep, --p0, --seeds and --protocol override them. On a cluster: --submit slurm\n"
+                  "(a job array, one --shard per task, and a merge job after it); --merge OUT rebuilds the tables.");
   command.option("--scale", a->scale, "small or paper").show_default();
   command.option("--n", a->particles, "Particles per packing (default: the scale's)");
   command.option("--mu-prep", a->frictions, "Preparation frictions, a list or A:B:STEP ranges (default: the scale's)");
@@ -371,6 +291,22 @@ Command sweep_command() {
                  "gas: every packing from a random gas; load: for each mu_prep and seed the lowest p0 from the\n"
                  "gas and each higher one from the packing below it (granmod pack --from; kept in\n"
                  "OUT/packings/), as a laboratory loads a sample (default: the scale's)");
+  command.option("--shard", a->shard,
+                 "I/N: compute only the units of work u with u mod N = I (a unit is a point, or with\n"
+                 "--protocol load a chain of one mu_prep and seed), 0 <= I < N, e.g.\n"
+                 "\"$SLURM_ARRAY_TASK_ID/N\"; each unit is claimed in OUT first, so tasks never compute one twice");
+  command.option("--submit", a->submit,
+                 "slurm: write OUT/slurm/sweep.sbatch, a job array of one task per shard, and submit it with a\n"
+                 "merge job after it; script: write the script only");
+  command.option("--tasks", a->tasks, "With --submit: array tasks (default: one per unit of work)");
+  command.option("--time-limit", a->time_limit,
+                 "With --submit: minutes per task (default: 3x an estimate from N and the task's points, +2)");
+  command.option("--sbatch-options", a->sbatch_options,
+                 "With --submit: more sbatch options, space-separated, e.g. \"--partition=short --account=X\"");
+  command.option("--merge", a->merge,
+                 "Rebuild the tables of the sweep in this folder from its point files and name the grid's\n"
+                 "points still missing (status 1 if any); no other option");
+  command.flag("--progress", a->progress, "A line per point on stderr even when it is not a terminal (batch logs)");
   command.flag("--quiet", a->quiet, "No progress on stderr");
   command.run = [a] { return run_sweep(*a); };
   return command;

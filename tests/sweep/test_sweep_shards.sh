@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# A sweep in shards by hand (issue 40): three shards at once into one folder, and two whole runs
+# at once, write the same point files and tables as one run, each point computed once; --merge
+# rebuilds the tables and names what is missing; --submit script writes the array's batch script;
+# bad values of the cluster options are refused.
+set -uo pipefail
+granmod=$1
+source "$(dirname "$0")/../cli/common.sh"
+grid=(--n 64 --mu-prep 0.3,1 --p0 1e5,1e6 --seeds 1,2 --quiet)
+same_tables() {
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import csv, glob, json, os, sys
+def strip(d):  # what depends on the machine: wall times
+    if isinstance(d, dict): return {k: strip(v) for k, v in d.items() if "second" not in k}
+    if isinstance(d, list): return [strip(v) for v in d]
+    return d
+a, b = sys.argv[1:3]
+names = sorted(os.path.basename(f) for f in glob.glob(f"{a}/points/*.json"))
+assert names == sorted(os.path.basename(f) for f in glob.glob(f"{b}/points/*.json")) and len(names) == 8, names
+for n in names:
+    assert strip(json.load(open(f"{a}/points/{n}"))) == strip(json.load(open(f"{b}/points/{n}"))), n
+for table in ("sweep.csv", "ladder.csv"):
+    x, y = ([{k: v for k, v in r.items() if "seconds" not in k} for r in csv.DictReader(open(f"{d}/{table}"))] for d in (a, b))
+    assert x == y and len(x) > 0, table
+PY
+}
+"$granmod" sweep "${grid[@]}" --out "$work/one" >/dev/null || fail "the one-run sweep failed"
+for i in 0 1 2; do "$granmod" sweep "${grid[@]}" --shard "$i/3" --out "$work/shards" >"$work/shard_$i" & done
+wait
+same_tables "$work/one" "$work/shards" || fail "three shards gave other points or tables than one run"
+grep -q "shard 1/3: 3 points" "$work/shard_1" || fail "shard 1/3 output: $(cat "$work/shard_1")"
+# Two whole runs at once: each unit claimed by one of them.
+for i in 0 1; do "$granmod" sweep "${grid[@]}" --out "$work/twice" >"$work/twice_$i" & done
+wait
+same_tables "$work/one" "$work/twice" || fail "two runs at once gave other points or tables than one run"
+computed=$(($(cat "$work"/twice_* | sed -n 's/.*, \([0-9]*\) computed here.*/\1/p' | paste -sd+)))
+[ "$computed" = 8 ] || fail "two runs at once computed $computed points, not each of the 8 once: $(cat "$work"/twice_*)"
+[ -z "$(ls "$work"/twice/points | grep -v '\.json$')" ] || fail "claims or temporaries left: $(ls "$work"/twice/points)"
+# --merge: the whole grid, then with a point lost (status 1, the point named).
+"$granmod" sweep --merge "$work/shards" >"$work/out" || fail "merge: $(cat "$work/out")"
+grep -q "hold 8 points, the whole grid of 8" "$work/out" || fail "merge output: $(cat "$work/out")"
+rm "$work/shards/points/mu_1_p0_1e+06_seed_2.json"
+"$granmod" sweep --merge "$work/shards" >"$work/out"
+[ $? -eq 1 ] || fail "merge with a missing point: not status 1"
+grep -q "1 of the grid's 8 are missing: mu_1_p0_1e+06_seed_2" "$work/out" || fail "merge output: $(cat "$work/out")"
+[ "$(tail -n +2 "$work/shards/sweep.csv" | wc -l)" -eq 7 ] || fail "merge did not rebuild sweep.csv from 7 points"
+# --submit script: the array's batch script, one task per unit (chains with --protocol load).
+"$granmod" sweep "${grid[@]}" --protocol load --submit script --sbatch-options "--partition=short --qos=x" \
+  --out "$work/array" >"$work/out" || fail "--submit script failed: $(cat "$work/out")"
+script="$work/array/slurm/sweep.sbatch"
+grep -q "^#SBATCH --array=0-3$" "$script" || fail "not an array of 4 chains: $(cat "$script")"
+grep -q "^#SBATCH --partition=short$" "$script" && grep -q "^#SBATCH --qos=x$" "$script" || fail "sbatch options lost"
+grep -q -- '--shard "${SLURM_ARRAY_TASK_ID}/4"' "$script" || fail "no --shard in: $(cat "$script")"
+bash -n "$script" || fail "the batch script is not valid bash"
+# Each task's command, run by hand for every index, makes the whole grid.
+for i in 0 1 2 3; do SLURM_ARRAY_TASK_ID=$i bash "$script" >/dev/null 2>&1 || fail "task $i of the script failed"; done
+"$granmod" sweep --merge "$work/array" >"$work/out" || fail "merge of the script's tasks: $(cat "$work/out")"
+# Refused before any work.
+expect_usage_error --shard sweep "${grid[@]}" --shard 3/3 --out "$work/bad"
+expect_usage_error --shard sweep "${grid[@]}" --shard 1 --out "$work/bad"
+expect_usage_error --shard sweep "${grid[@]}" --shard -1/2 --out "$work/bad"
+expect_usage_error --tasks sweep "${grid[@]}" --tasks 4 --out "$work/bad"
+expect_usage_error --tasks sweep "${grid[@]}" --submit script --tasks 9 --out "$work/bad"
+expect_usage_error --submit sweep "${grid[@]}" --submit pbs --out "$work/bad"
+expect_usage_error --shard sweep "${grid[@]}" --submit script --shard 0/2 --out "$work/bad"
+expect_usage_error --time-limit sweep "${grid[@]}" --submit script --time-limit 0 --out "$work/bad"
+expect_usage_error --merge sweep --merge "$work/shards" --n 10
+expect_usage_error --merge sweep --merge "$work/nothing"
+finish "sweep shards"

@@ -2,11 +2,12 @@
 packings, one row per packing beside its irreversibility, and the rank correlations that test
 the paper's hypothesis (claim (e): irreversibility comes with mechanisms and soft modes).
 
-    /usr/bin/python3 data/paper/modes_columns.py GRANMOD SWEEP_DIR data/paper/modes.csv
+    /usr/bin/python3 data/paper/modes_columns.py GRANMOD SWEEP_DIR [OUT_CSV]
 
-SWEEP_DIR is `granmod sweep --scale paper --keep-packings --out SWEEP_DIR` (its packings are
-data/paper's, bit for bit: the sweep is seeded). Prints the correlations as the paragraph that
-data/paper/README.md quotes.
+SWEEP_DIR is a sweep run with --keep-packings (for data/paper, `granmod sweep --scale paper
+--keep-packings --out SWEEP_DIR`: its packings are data/paper's, bit for bit, the sweep being
+seeded); OUT_CSV defaults to SWEEP_DIR/modes.csv, where notebooks/figures.ipynb looks for it
+(claim (e) and its figure). Prints the correlations.
 """
 import csv
 import json
@@ -16,7 +17,8 @@ import sys
 
 from scipy.stats import spearmanr
 
-granmod, sweep, out = sys.argv[1:4]
+granmod, sweep = sys.argv[1:3]
+out = sys.argv[3] if len(sys.argv) > 3 else os.path.join(sweep, "modes.csv")
 rows = []
 for name in sorted(os.listdir(f"{sweep}/points")):
     point = json.load(open(f"{sweep}/points/{name}"))["row"]

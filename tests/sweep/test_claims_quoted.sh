@@ -12,5 +12,5 @@ while IFS= read -r line; do
   rows=$((rows + 1))
   grep -qxF -- "$line" "$quoted" || fail "data/paper/README.md does not quote claims.md's row: $line"
 done < <(grep '^| (.) ' "$claims")
-[ "$rows" -eq 4 ] || fail "claims.md has $rows claim rows, not 4"
+[ "$rows" -eq 5 ] || fail "claims.md has $rows claim rows, not 5"
 finish "claims quoted"

@@ -6,7 +6,7 @@ granmod=$1
 out=$2
 source "$(dirname "$0")/../cli/common.sh"
 rm -rf "$out"
-"$granmod" sweep --scale small --threads 2 --out "$out" --quiet >"$work/stdout" || fail "sweep --scale small failed"
+"$granmod" sweep --scale small --threads 2 --keep-packings --out "$out" --quiet >"$work/stdout" || fail "sweep --scale small failed"
 for f in sweep.csv sweep.md ladder.csv theory_curve.csv sweep.json; do
   [ -s "$out/$f" ] || fail "$f missing or empty"
 done
@@ -39,4 +39,20 @@ assert len(ladder) == 16 * 7, len(ladder)
 assert all(float(r["bulk_error"]) == 0 for r in ladder if r["model"] == "nonlinear")
 PY
 grep -q "^| mu_prep" "$out/sweep.md" || fail "sweep.md has no table header"
+# The kinematic columns of each packing (claim (e) of the notebook): modes.csv beside sweep.csv,
+# one row per packing, its classes within the backbone's mechanisms and its generalised isostatic
+# Z the formula 4 + (4/3) N_sliding / N of its own counts.
+/usr/bin/python3 "$(dirname "$0")/../../data/paper/modes_columns.py" "$granmod" "$out" >"$work/modes" \
+  || fail "modes_columns.py failed: $(cat "$work/modes")"
+/usr/bin/python3 - "$out" <<'PY' || failures=$((failures + 1))
+import csv, sys
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/modes.csv")))
+assert len(rows) == 16, len(rows)
+for r in rows:
+    n = int(r["backbone_particles"])
+    assert 0 < n <= 1000, r
+    assert int(r["mechanisms"]) >= int(r["rollers"]) + int(r["extended"]) >= 0, r
+    assert 0 <= int(r["negative_modes_of_20"]) <= 20, r
+    assert abs(float(r["isostatic_z"]) - (4 + 4 / 3 * int(r["sliding_contacts"]) / n)) < 1e-9, r
+PY
 finish "sweep small"

@@ -28,10 +28,11 @@ dem::LinearSolver linear_solver(const std::string& name) {
 }
 
 // `granmod probe FILE --linear --format json`.
-py::object linear_response(const py::object& packing, const std::string& solver, int threads) {
+py::object linear_response(const py::object& packing, const std::string& solver, int threads, bool tangential_turning) {
   dem::LinearResponseOptions options;
   options.solver = linear_solver(solver);
   options.threads = thread_count(threads);
+  options.tangential_turning = tangential_turning;
   const SceneToAnalyse input = scene_to_analyse(packing);
   dem::LinearResponse r;
   {
@@ -40,6 +41,7 @@ py::object linear_response(const py::object& packing, const std::string& solver,
   }
   nlohmann::ordered_json document = workflows::linear_response_json(r);
   document["rotations"] = options.rotations;
+  document["tangential_turning"] = options.tangential_turning;
   document["parameters"] = {{"file", input.file()}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
   return to_python(document);
 }
@@ -134,8 +136,9 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
 // The analyses of a packing.
 void bind_analyses(py::module_& m) {
   m.def("linear_response", &linear_response, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto",
-        py::arg("threads") = 1,
-        "The exact linear response of a Packing or packing file: `granmod probe FILE --linear --format json`.");
+        py::arg("threads") = 1, py::arg("tangential_turning") = false,
+        "The exact linear response of a Packing or packing file: `granmod probe FILE --linear --format json`\n"
+        "(tangential_turning=True: `--tangential-turning`, the tangential forces turning with their contacts).");
   m.def("probe", &probe, py::arg("packing"), py::kw_only(), py::arg("mode") = "volume", py::arg("strain") = py::none(),
         py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
         py::arg("central") = false, py::arg("max_steps") = 2e6,

@@ -39,7 +39,8 @@ py::array_t<double> shapes(const dem::ModesReport& r, bool rotation) {
 }
 
 py::object modes(const py::object& packing, const std::string& law, std::size_t count, const std::string& solver,
-                 int threads, double rank_tolerance, double mobilised_tolerance, bool density) {
+                 int threads, double rank_tolerance, double mobilised_tolerance, bool density,
+                 bool tangential_turning) {
   workflows::ModesRequest request;
   if (law == "frictionless" || law == "no-slip")
     request.laws = {law == "no-slip" ? dem::ConstraintLaw::no_slip : dem::ConstraintLaw::frictionless};
@@ -52,6 +53,7 @@ py::object modes(const py::object& packing, const std::string& law, std::size_t 
   request.modes.count = count;
   request.modes.solver = mode_solver(solver);
   request.modes.threads = thread_count(threads);
+  request.modes.tangential_turning = tangential_turning;
   if (density) {
     request.density = dem::DensityOfStatesOptions{};
     request.density->threads = request.modes.threads;
@@ -77,7 +79,8 @@ py::object modes(const py::object& packing, const std::string& law, std::size_t 
     if (modes->law == dem::ConstraintLaw::no_slip) m["shapes_theta"] = shapes(*modes, true);
     m["particle_id"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(ids.size()), ids.data());
   }
-  document["parameters"] = to_python({{"file", input.file()}, {"granmod_version", GRANMOD_VERSION}});
+  document["parameters"] = to_python(
+      {{"file", input.file()}, {"tangential_turning", tangential_turning}, {"granmod_version", GRANMOD_VERSION}});
   return document;
 }
 
@@ -87,10 +90,12 @@ void bind_modes(py::module_& m) {
   m.def("modes", &modes, py::arg("packing"), py::kw_only(), py::arg("law") = "both", py::arg("count") = 20,
         py::arg("solver") = "auto", py::arg("threads") = 1, py::arg("rank_tolerance") = 0.0,
         py::arg("mobilised_tolerance") = 1e-6, py::arg("density_of_states") = false,
+        py::arg("tangential_turning") = false,
         "The rigidity counts and the lowest modes of a Packing or packing file: `granmod modes FILE --format\n"
         "json` (docs/modes.md), each reading's modes with numpy arrays omega2 (rad^2/s^2), shapes_u\n"
         "(modes, particles, 3; the largest translation 1 m), shapes_theta (no-slip, rad) and particle_id\n"
-        "(the shapes' particle order); with density_of_states=True each reading's D(omega) and omega*.");
+        "(the shapes' particle order); with density_of_states=True each reading's D(omega) and omega*;\n"
+        "tangential_turning=True: `--tangential-turning` (the no-slip stiffness's symmetric part with it).");
 }
 
 }  // namespace granmod::python

@@ -43,7 +43,11 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
         const int a = network.rotations ? ai : 2 * ai, b = network.rotations ? bi : 2 * bi;
         const std::int64_t row0 = w.first[a < 2 ? c.i : c.j] + 3 * (a % 2);
         const std::int64_t col0 = w.first[b < 2 ? c.i : c.j] + 3 * (b % 2);
-        const detail::Matrix3 k = c.block(a, b), g = c.prestress_block(a, b);
+        // With the tangential turning K is not symmetric: its symmetric part, which sets each
+        // simple eigenvalue to first order in the turning (the left and right eigenvectors of a
+        // symmetric matrix being one).
+        const detail::Matrix3 k = network.turning ? c.symmetric_block(a, b) : c.block(a, b);
+        const detail::Matrix3 g = c.prestress_block(a, b);
         for (int r = 0; r < 3; ++r)
           for (int s = 0; s < 3; ++s) {
             const double scale = w.inverse_sqrt_mass[row0 + r] * w.inverse_sqrt_mass[col0 + s];

@@ -19,14 +19,44 @@ ElasticTensor ElasticTensor::from_stiffness(const std::array<std::array<double, 
 
 namespace detail {
 
+LinearContact linear_contact(const ContactRecord& record, const theory::HertzMindlinPair<double>& pair, double radius_i,
+                             double radius_j, bool tangential, bool turning) {
+  LinearContact c{};
+  c.i = record.first;
+  c.j = record.second;
+  c.branch = eigen(record.branch);
+  c.force = eigen(record.force);
+  const double length = c.branch.norm();
+  const Vector3 normal = c.branch / length;
+  const double kn = theory::normal_stiffness(pair, record.overlap);
+  const double kt = tangential ? theory::tangential_stiffness(pair, record.overlap) : 0.0;
+  const Matrix3 nn = normal * normal.transpose();
+  const Matrix3 perpendicular = Matrix3::Identity() - nn;
+  c.stiffness = kn * nn + kt * perpendicular;
+  c.prestress = record.normal_force / length * perpendicular;
+  const double arm_i = radius_i - 0.5 * record.overlap, arm_j = radius_j - 0.5 * record.overlap;
+  c.b = {Matrix3(-Matrix3::Identity()), cross_matrix(normal, arm_i), Matrix3::Identity(), cross_matrix(normal, arm_j)};
+  if (tangential && turning) {
+    const Vector3 t = perpendicular * c.force;  // the tangential force on j
+    const Matrix3 force_turn = -(normal * t.transpose()) / length;
+    const Vector3 lever_torque = -normal.cross(t);  // per unit lever
+    auto torque_turn = [&](double arm) {
+      return Matrix3(0.5 * lever_torque * normal.transpose() + arm / length * cross_matrix(t, 1.0) * perpendicular);
+    };
+    c.turning = {Matrix3(-force_turn), torque_turn(arm_i), force_turn, torque_turn(arm_j)};
+  }
+  return c;
+}
+
 template <class Model>
-Network linearise(const Scene& scene) {
+Network linearise(const Scene& scene, bool turning) {
   const Engine<Model> engine(scene, {});
   const Measurement m = measure(engine);
   Network network;
   network.rattler = m.coordination.is_rattler;
   network.rattlers = m.coordination.rattlers;
   network.rotations = Model::tangential;
+  network.turning = Model::tangential && turning;
   network.volume = engine.scene().cell.volume();
   for (int r = 0; r < 3; ++r)
     for (int s = 0; s < 3; ++s) network.stress(r, s) = m.contact_stress.m[r][s];
@@ -36,31 +66,16 @@ Network linearise(const Scene& scene) {
   const auto pair = theory::identical_spheres(engine.scene().material.elastic);
   for (const auto& record : contacts(engine)) {
     if (network.rattler[record.first] || network.rattler[record.second]) continue;
-    LinearContact c{};
-    c.i = record.first;
-    c.j = record.second;
-    c.branch = eigen(record.branch);
-    c.force = eigen(record.force);
-    const double length = c.branch.norm();
-    const Vector3 normal = c.branch / length;
-    const auto p = theory::with_radii(pair, radius[c.i], radius[c.j]);
-    const double kn = theory::normal_stiffness(p, record.overlap);
-    const double kt = Model::tangential ? theory::tangential_stiffness(p, record.overlap) : 0.0;
-    const Matrix3 nn = normal * normal.transpose();
-    const Matrix3 perpendicular = Matrix3::Identity() - nn;
-    c.stiffness = kn * nn + kt * perpendicular;
-    c.prestress = record.normal_force / length * perpendicular;
-    const double arm_i = radius[c.i] - 0.5 * record.overlap, arm_j = radius[c.j] - 0.5 * record.overlap;
-    c.b = {Matrix3(-Matrix3::Identity()), cross_matrix(normal, arm_i), Matrix3::Identity(),
-           cross_matrix(normal, arm_j)};
-    network.contacts.push_back(c);
+    const double ri = radius[record.first], rj = radius[record.second];
+    network.contacts.push_back(
+        linear_contact(record, theory::with_radii(pair, ri, rj), ri, rj, Model::tangential, network.turning));
   }
   if (network.contacts.empty()) throw InvalidArgument("linear response: no contacts between non-rattlers");
   return network;
 }
 
-Network linearise(const Scene& scene, bool rotations) {
-  return rotations ? linearise<HertzMindlinNoSlip>(scene) : linearise<FrictionlessHertz>(scene);
+Network linearise(const Scene& scene, bool rotations, bool turning) {
+  return rotations ? linearise<HertzMindlinNoSlip>(scene, turning) : linearise<FrictionlessHertz>(scene, false);
 }
 
 // Solves a small symmetric block exactly where it is stiff: a pseudo-inverse that leaves a

@@ -6,8 +6,10 @@
 #include <array>
 #include <vector>
 
+#include "granmod/dem/contact_record.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/voigt.hpp"
+#include "granmod/theory/hertz_mindlin.hpp"
 
 namespace granmod::dem::detail {
 
@@ -34,21 +36,32 @@ struct LinearContact {
   Matrix3 stiffness;  // S = K_N nn + K_T (I - nn), on the contact-point displacement
   Matrix3 prestress;  // G = (P / l) (I - nn), on the centre displacement
   std::array<Matrix3, 4> b;
+  // The tangential force T turning with the contact (SPEC 10's completion; zero unless asked
+  // for): R_a is block a's generalised force per centre displacement dl. The DEM projects its
+  // spring into the turned tangent plane, dT = -n (T.dn) with dn = (I - nn) dl / l, so the force
+  // on j gains R_2 = -n T^T / l (R_0 = -R_2); each sphere's torque a (-n x T) gains
+  // R_1, R_3 = (-n x T) n^T / 2 + (a / l) [T]x (I - nn), its lever a = R - delta/2 and the turned
+  // normal. Not a gradient (the spring has a history), so these blocks are not symmetric.
+  std::array<Matrix3, 4> turning{Matrix3::Zero(), Matrix3::Zero(), Matrix3::Zero(), Matrix3::Zero()};
 
   Matrix3 c(int block) const {
     if (block % 2 == 1) return Matrix3::Zero();
     return block == 0 ? Matrix3(-Matrix3::Identity()) : Matrix3(Matrix3::Identity());
   }
-  // The 3x3 blocks of this contact's stiffness K_ab = B_a^T S B_b - C_a^T G C_b: the springs'
-  // part and the prestress part (both positive semi-definite), and K itself.
+  // The 3x3 blocks of this contact's stiffness K_ab = B_a^T S B_b - C_a^T G C_b - R_a C_b: the
+  // springs' part and the prestress part (both positive semi-definite), the tangential force's
+  // turning, and K itself.
   Matrix3 spring_block(int a, int b_) const { return b[a].transpose() * stiffness * b[b_]; }
   Matrix3 prestress_block(int a, int b_) const { return c(a).transpose() * prestress * c(b_); }
-  Matrix3 block(int a, int b_) const { return spring_block(a, b_) - prestress_block(a, b_); }
+  Matrix3 turning_block(int a, int b_) const { return -(turning[a] * c(b_)); }
+  Matrix3 block(int a, int b_) const { return spring_block(a, b_) - prestress_block(a, b_) + turning_block(a, b_); }
+  // K's symmetric part, (K_ab + K_ba^T) / 2: K itself unless the turning is included.
+  Matrix3 symmetric_block(int a, int b_) const { return 0.5 * (block(a, b_) + block(b_, a).transpose()); }
   // The force on block a when every contact follows the displacement gradient `grad`:
-  // f_a = -B_a^T S g + C_a^T G g, g = grad l.
+  // f_a = -B_a^T S g + C_a^T G g + R_a g, g = grad l.
   Vector3 affine_load(int a, const Matrix3& grad) const {
     const Vector3 g = grad * branch;
-    return -(b[a].transpose() * (stiffness * g)) + c(a).transpose() * (prestress * g);
+    return -(b[a].transpose() * (stiffness * g)) + c(a).transpose() * (prestress * g) + turning[a] * g;
   }
   // This contact's part of V dsigma for the fluctuations q_i, q_j (6 each) on top of `grad`:
   // the force change times the branch vector plus the force times the branch vector's change.
@@ -56,10 +69,16 @@ struct LinearContact {
     const Vector3 g = grad * branch;
     const Vector3 points = g + b[0] * qi.head<3>() + b[1] * qi.tail<3>() + b[2] * qj.head<3>() + b[3] * qj.tail<3>();
     const Vector3 centres = g - qi.head<3>() + qj.head<3>();
-    const Vector3 force_change = -(stiffness * points) + prestress * centres;
+    const Vector3 force_change = -(stiffness * points) + prestress * centres + turning[2] * centres;
     return force_change * branch.transpose() + force * centres.transpose();
   }
 };
+
+/// One contact linearised: `record` between spheres of radii `radius_i`, `radius_j` under the
+/// Hertz-Mindlin pair `pair` (its radii set), with the tangential spring (`tangential`: the
+/// no-slip law) and, with `turning`, the tangential force turning with the contact.
+LinearContact linear_contact(const ContactRecord& record, const theory::HertzMindlinPair<double>& pair, double radius_i,
+                             double radius_j, bool tangential, bool turning);
 
 // The six unit compression-positive strains in Voigt order with engineering shears, as
 // displacement gradients (grad = -eps).
@@ -83,6 +102,7 @@ struct Network {
   std::vector<std::uint64_t> id;  // the particles' ids in that order
   std::size_t rattlers = 0;
   bool rotations = true;
+  bool turning = false;  // the tangential force's turning included: K not symmetric
   double volume = 0.0;
   Matrix3 stress;  // contact stress of the state, Pa
   std::array<Matrix3, 6> grads = unit_gradients();
@@ -143,9 +163,10 @@ struct Network {
   }
 };
 
-/// The network of `scene` under the no-slip law (rotations) or frictionless Hertz (without).
+/// The network of `scene` under the no-slip law (rotations) or frictionless Hertz (without),
+/// with the tangential force's turning where `turning` (no-slip only).
 /// Throws InvalidArgument when no contact joins two non-rattlers.
-Network linearise(const Scene& scene, bool rotations);
+Network linearise(const Scene& scene, bool rotations, bool turning = false);
 
 // The network rungs (SPEC 5; linear_response.hpp): the affine field, each particle relaxed
 // alone, each contact's pair relaxed alone.

@@ -134,6 +134,25 @@ Eigen::VectorXd diagonal_scale(const Network& network, const DofMap& map) {
   return scale;
 }
 
+// The directions of each particle's own degrees of freedom that the scaled K0 + G does not
+// resist (eigenvalues of its diagonal block below 1e-10 of the block's largest): a sphere
+// spinning about the axis of its only contacts, which no contact of its neighbours sees either.
+std::vector<detail::PrestressedSystem::LocalVector> unresisted_directions(const Eigen::SparseMatrix<double>& resisting,
+                                                                          const DofMap& map, std::size_t particles) {
+  std::vector<detail::PrestressedSystem::LocalVector> found;
+  for (std::uint32_t p = 0; p < particles; ++p) {
+    const int dofs = particle_dofs(map, p);
+    if (dofs == 0) continue;
+    const Eigen::Index first = map.first[p];
+    const Eigen::MatrixXd block = Eigen::MatrixXd(resisting.block(first, first, dofs, dofs));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(block);
+    const double largest = eigen.eigenvalues().cwiseAbs().maxCoeff();
+    for (int k = 0; k < dofs; ++k)
+      if (eigen.eigenvalues()[k] <= 1e-10 * largest) found.push_back({first, eigen.eigenvectors().col(k)});
+  }
+  return found;
+}
+
 // K0 and G in one pass, straight into the scaled S K S and S (K0 + G) S of the MINRES solver.
 // Both share one block pattern: every degree of freedom of a particle has as rows the degrees
 // of freedom of that particle and its contact neighbours, in order; no triplets to sort.
@@ -194,6 +213,7 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
         const int block_offset = offsets[column_particle][static_cast<std::size_t>(slot)];
         const int held_shift = static_cast<std::int64_t>(row_particle) == map.held ? 3 : 0;
         const Matrix3 springs = c.spring_block(a, b), prestress = c.prestress_block(a, b);
+        const Matrix3 turning = network.turning ? c.turning_block(a, b) : Matrix3::Zero();
         for (int s = 0; s < 3; ++s) {
           const std::int64_t column = map.index(column_particle, 3 * (b % 2) + s);
           if (column < 0) continue;
@@ -203,13 +223,15 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
             const std::size_t at = static_cast<std::size_t>(outer[static_cast<std::size_t>(column)] + block_offset +
                                                             3 * (a % 2) + r - held_shift);
             const double both = scale[row] * scale[column];
-            k_values[at] += both * (springs(r, s) - prestress(r, s));
+            k_values[at] += both * (springs(r, s) - prestress(r, s) + turning(r, s));
             m_values[at] += both * (springs(r, s) + prestress(r, s));
           }
         }
       }
     }
-  return {std::move(stiffness), std::move(resisting), std::move(scale)};
+  detail::PrestressedSystem system{std::move(stiffness), std::move(resisting), std::move(scale), !network.turning, {}};
+  if (network.turning) system.unresisted = unresisted_directions(system.resisting, map, particles);
+  return system;
 }
 
 // The six affine loads as the columns of one matrix.
@@ -263,6 +285,10 @@ Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, 
   result.preconditioner_shift = s.shift;
   result.ordering = s.ordering;
   result.solver = "MINRES preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering + " ordering)";
+  if (network.turning) {
+    result.solver = "GMRES(300) preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering +
+                    " ordering; K not symmetric with the tangential turning, negative modes not counted)";
+  }
   if (s.negative_modes_excited > 0) {
     result.unstable = true;
     result.warnings.push_back("the strain loads excite " + std::to_string(s.negative_modes_excited) +
@@ -366,7 +392,16 @@ Eigen::MatrixXd solve_conjugate_gradient(const Network& network, const DofMap& m
 
 LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& options) {
   auto start = Clock::now();
-  const Network network = linearise(scene, options.rotations);
+  if (options.tangential_turning && !options.rotations) {
+    throw InvalidArgument("linear response: the tangential forces' turning needs the no-slip law (rotations)");
+  }
+  if (options.tangential_turning &&
+      (options.solver == LinearSolver::ldlt || options.solver == LinearSolver::conjugate_gradient)) {
+    throw InvalidArgument(
+        "linear response: with the tangential forces' turning K is not symmetric; only the "
+        "cholmod-minres solver takes it");
+  }
+  const Network network = linearise(scene, options.rotations, options.tangential_turning);
   const DofMap map = dof_map(network);
   const Eigen::MatrixXd loads = global_loads(network, map);
   const double linearise_seconds = seconds_since(start);

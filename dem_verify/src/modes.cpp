@@ -229,7 +229,7 @@ Mode mode_of(const Network& network, const MassWeighting& w, double value, const
 
 ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
   auto start = Clock::now();
-  const Network network = detail::linearise(scene, options.law == ConstraintLaw::no_slip);
+  const Network network = detail::linearise(scene, options.law == ConstraintLaw::no_slip, options.tangential_turning);
   const MassWeighting w = detail::mass_weighting(network, scene.material.density);
   const DynamicalMatrix m = detail::dynamical_matrix(network, w);
   ModesReport report{};

@@ -216,6 +216,118 @@ Eigen::MatrixXd minres(const Apply& apply, const Precondition& precondition, con
   return x;
 }
 
+// One column's restart cycle of GMRES: its Arnoldi basis, the Hessenberg matrix reduced by
+// Givens rotations as it grows, and the rotated right-hand side (its last entry the residual).
+struct GmresColumn {
+  Eigen::MatrixXd v;
+  Eigen::MatrixXd h;
+  Eigen::VectorXd g, cs, sn;
+  Eigen::Index used = 0;
+  bool active = false;
+
+  // A cycle from the residual r, with room for `restart` steps.
+  void start(const Eigen::VectorXd& r, Eigen::Index restart) {
+    v.resize(r.size(), restart + 1);
+    h = Eigen::MatrixXd::Zero(restart + 1, restart);
+    g = Eigen::VectorXd::Zero(restart + 1);
+    cs.resize(restart);
+    sn.resize(restart);
+    g[0] = r.norm();
+    v.col(0) = r / g[0];
+    used = 0;
+    active = true;
+  }
+
+  // Step j of Arnoldi with the preconditioned operator's image `w` of v_j: h's column j, reduced
+  // by the rotations so far and a new one; true if the Krylov space is invariant (x is exact).
+  bool extend(Eigen::VectorXd w, Eigen::Index j) {
+    for (int pass = 0; pass < 2; ++pass)  // Gram-Schmidt twice: orthogonal to rounding
+      for (Eigen::Index i = 0; i <= j; ++i) {
+        const double d = v.col(i).dot(w);
+        h(i, j) += d;
+        w -= d * v.col(i);
+      }
+    const double next = w.norm();
+    h(j + 1, j) = next;
+    if (next > 0) v.col(j + 1) = w / next;
+    for (Eigen::Index i = 0; i < j; ++i) {
+      const double t = cs[i] * h(i, j) + sn[i] * h(i + 1, j);
+      h(i + 1, j) = -sn[i] * h(i, j) + cs[i] * h(i + 1, j);
+      h(i, j) = t;
+    }
+    const double rho = std::hypot(h(j, j), next);
+    cs[j] = rho > 0 ? h(j, j) / rho : 1.0;
+    sn[j] = rho > 0 ? next / rho : 0.0;
+    h(j, j) = rho;
+    h(j + 1, j) = 0.0;
+    g[j + 1] = -sn[j] * g[j];
+    g[j] *= cs[j];
+    used = j + 1;
+    return next == 0.0 || rho == 0.0;
+  }
+};
+
+// Restarted GMRES with right preconditioning (Saad and Schultz 1986) on a x = b for a K that is
+// not symmetric: it minimises the true residual of the scaled system, and with the factor of
+// K0 + G as the preconditioner the Krylov space stays small. The columns advance in lockstep, as
+// MINRES's do, sharing each multi-column preconditioner solve; each runs until its residual is
+// below its `targets` entry (absolute), or a restart gains less than a tenth (rounding's floor).
+// Returns x; each column's iterations in `iterations`.
+template <class Apply, class Precondition>
+Eigen::MatrixXd gmres(const Apply& apply, const Precondition& precondition, const Eigen::MatrixXd& b,
+                      const Eigen::VectorXd& targets, std::size_t max_iterations,
+                      std::vector<std::size_t>& iterations) {
+  constexpr Eigen::Index restart = 300;
+  const Eigen::Index n = b.rows(), m = b.cols();
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(n, m), r = b;
+  iterations.assign(static_cast<std::size_t>(m), 0);
+  std::vector<GmresColumn> columns(static_cast<std::size_t>(m));
+  Eigen::VectorXd before = Eigen::VectorXd::Constant(m, INFINITY);
+  while (true) {
+    std::vector<Eigen::Index> cycle;
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const double norm = r.col(c).norm();
+      if (norm <= targets[c] || norm >= 0.9 * before[c] || iterations[static_cast<std::size_t>(c)] >= max_iterations)
+        continue;
+      before[c] = norm;
+      columns[static_cast<std::size_t>(c)].start(r.col(c), restart);
+      cycle.push_back(c);
+    }
+    if (cycle.empty()) break;
+    for (Eigen::Index j = 0; j < restart; ++j) {
+      std::vector<Eigen::Index> active;
+      for (const Eigen::Index c : cycle)
+        if (columns[static_cast<std::size_t>(c)].active) active.push_back(c);
+      if (active.empty()) break;
+      Eigen::MatrixXd basis(n, static_cast<Eigen::Index>(active.size()));
+      for (std::size_t a = 0; a < active.size(); ++a)
+        basis.col(static_cast<Eigen::Index>(a)) = columns[static_cast<std::size_t>(active[a])].v.col(j);
+      const Eigen::MatrixXd applied = apply(precondition(basis));
+      for (std::size_t a = 0; a < active.size(); ++a) {
+        const Eigen::Index c = active[a];
+        GmresColumn& col = columns[static_cast<std::size_t>(c)];
+        const bool invariant = col.extend(applied.col(static_cast<Eigen::Index>(a)), j);
+        std::size_t& count = iterations[static_cast<std::size_t>(c)];
+        ++count;
+        if (std::abs(col.g[j + 1]) <= targets[c] || invariant || count >= max_iterations) col.active = false;
+      }
+    }
+    // x += M^-1 V y for each column of the cycle, in one preconditioner solve.
+    Eigen::MatrixXd combined = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(cycle.size()));
+    for (std::size_t a = 0; a < cycle.size(); ++a) {
+      const GmresColumn& col = columns[static_cast<std::size_t>(cycle[a])];
+      const Eigen::VectorXd y =
+          col.h.topLeftCorner(col.used, col.used).triangularView<Eigen::Upper>().solve(col.g.head(col.used));
+      combined.col(static_cast<Eigen::Index>(a)) = col.v.leftCols(col.used) * y;
+    }
+    const Eigen::MatrixXd step = precondition(combined);
+    for (std::size_t a = 0; a < cycle.size(); ++a) x.col(cycle[a]) += step.col(static_cast<Eigen::Index>(a));
+    const Eigen::MatrixXd updated = b(Eigen::all, cycle) - apply(x(Eigen::all, cycle));
+    for (std::size_t a = 0; a < cycle.size(); ++a) r.col(cycle[a]) = updated.col(static_cast<Eigen::Index>(a));
+  }
+  return x;
+}
+
 }  // namespace
 
 void set_blas_threads(int threads) {
@@ -301,14 +413,28 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   factorise(factor, m, options, result);
   auto start = Clock::now();
   const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
+  const bool symmetric = system.symmetric;
   const auto apply = [&](const Eigen::MatrixXd& v) -> Eigen::MatrixXd { return k * v; };
-  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };
+  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd {
+    Eigen::MatrixXd z = factor.solve(r);
+    for (const auto& e : system.unresisted) {
+      auto part = z.middleRows(e.first, e.values.size());
+      part -= e.values * (e.values.transpose() * part);
+    }
+    return z;
+  };
   // The inner tolerance is tighter than the target: MINRES's estimate is a preconditioned norm,
   // and each refinement pass starts again from the true residual of the unscaled system.
   const double inner = options.residual;
   std::vector<MinresColumn> columns;
-  Eigen::MatrixXd y = minres(apply, precondition, scaled_loads, inner, options.max_iterations, columns);
-  std::vector<std::size_t> iterations(columns.size()), refinements(columns.size(), 0);
+  std::vector<std::size_t> iterations(static_cast<std::size_t>(loads.cols()), 0), refinements(iterations.size(), 0);
+  // (K not symmetric: GMRES, whose Hessenberg matrix gives no Ritz values of a symmetric K.)
+  // GMRES works to a hundredth of the target on the scaled loads, so that the unscaled residual
+  // meets it without a pass more.
+  const Eigen::VectorXd gmres_targets = 0.01 * options.residual * scaled_loads.colwise().norm().transpose();
+  Eigen::MatrixXd y = symmetric
+                          ? minres(apply, precondition, scaled_loads, inner, options.max_iterations, columns)
+                          : gmres(apply, precondition, scaled_loads, gmres_targets, options.max_iterations, iterations);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     iterations[c] = columns[c].iterations;
     const NegativeModes modes =
@@ -330,12 +456,14 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
       if (relative[c] > options.residual) unmet.push_back(c);
     const Eigen::MatrixXd remaining = scaled_loads(Eigen::all, unmet) - k * y(Eigen::all, unmet);
     std::vector<MinresColumn> refinement;
+    std::vector<std::size_t> more(unmet.size(), 0);
     const Eigen::MatrixXd correction =
-        minres(apply, precondition, remaining, inner, options.max_iterations, refinement);
+        symmetric ? minres(apply, precondition, remaining, inner, options.max_iterations, refinement)
+                  : gmres(apply, precondition, remaining, gmres_targets(unmet), options.max_iterations, more);
     for (std::size_t a = 0; a < unmet.size(); ++a) {
       const auto c = static_cast<std::size_t>(unmet[a]);
       y.col(unmet[a]) += correction.col(static_cast<Eigen::Index>(a));
-      iterations[c] += refinement[a].iterations;
+      iterations[c] += symmetric ? refinement[a].iterations : more[a];
       ++refinements[c];
     }
     relative = residuals();
@@ -345,9 +473,10 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   result.iterations = *std::max_element(iterations.begin(), iterations.end());
   result.refinements = *std::max_element(refinements.begin(), refinements.end());
   if (!(result.residual <= options.residual)) {
-    throw InvalidArgument("linear response: MINRES reached relative residual " + format_number(result.residual) +
-                          " (target " + format_number(options.residual) + ") after " +
-                          std::to_string(result.iterations) + " iterations");
+    throw InvalidArgument(std::string("linear response: ") + (symmetric ? "MINRES" : "GMRES") +
+                          " reached relative residual " + format_number(result.residual) + " (target " +
+                          format_number(options.residual) + ") after " + std::to_string(result.iterations) +
+                          " iterations");
   }
   result.solution = scale.asDiagonal() * y;
   return result;

@@ -10,21 +10,35 @@
 #include <Eigen/Sparse>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace granmod::dem::detail {
 
 /// The system on the unit-diagonal scale: with S = diag(K0 + G)^-1/2, the matrices S K S and
 /// S (K0 + G) S (full symmetric storage) and S itself; the loads and answers stay unscaled.
+/// With the tangential forces' turning K is not symmetric: restarted GMRES then takes MINRES's
+/// place, with the same preconditioner, and the negative modes are not counted.
 struct PrestressedSystem {
-  Eigen::SparseMatrix<double> stiffness;  // S (K0 - G) S
+  Eigen::SparseMatrix<double> stiffness;  // S (K0 - G) S, or S K S with the turning
   Eigen::SparseMatrix<double> resisting;  // S (K0 + G) S
   Eigen::VectorXd scale;                  // S
+  bool symmetric = true;                  // false with the turning: GMRES
+  /// Where K is not symmetric: unit vectors (in the scaled coordinates, each on one particle's
+  /// degrees of freedom from `first`) that K0 + G does not resist, a sphere spinning about the
+  /// axis of its only contacts. K moves them nowhere, but the turned tangential forces load them,
+  /// so GMRES's preconditioned directions are kept clear of them (the shifted factor would
+  /// magnify them by 1 / shift).
+  struct LocalVector {
+    Eigen::Index first;
+    Eigen::VectorXd values;
+  };
+  std::vector<LocalVector> unresisted;
 };
 
 struct PrestressedSolveOptions {
   double residual = 1e-10;             // |f - K q| / |f| per load, on the unscaled, unshifted system
-  std::size_t max_iterations = 2'000;  // MINRES iterations per pass and load
-  std::size_t max_refinements = 4;     // passes of MINRES on the remaining residual
+  std::size_t max_iterations = 2'000;  // MINRES (GMRES) iterations per pass and load
+  std::size_t max_refinements = 4;     // passes of MINRES (GMRES) on the remaining residual
   /// A pivot of the scaled K0 + G (unit diagonal) below this is a floppy mode: neither the springs
   /// nor the prestress resist it.
   double floppy_pivot = 1e-8;

@@ -286,6 +286,11 @@ def test_linear_response_probe_and_ladder_equal_the_cli(packing):
     assert [r["index"] for r in reports] == list(range(len(rungs))) and reports[0]["count"] == len(rungs)
     # A Packing and its file give the same numbers.
     assert granmod.linear_response(granmod.read_packing(packing))["bulk"] == lin["bulk"]
+    # The tangential forces' turning: the CLI's numbers, and a small change on this mu_prep 0.3 packing.
+    turned = granmod.linear_response(packing, tangential_turning=True)
+    ref = cli("probe", packing, "--linear", "--tangential-turning", "--format", "json")
+    assert turned["bulk"] == ref["bulk"] and turned["tangential_turning"] is True
+    assert turned["residual"] <= 1e-10 and 0 < abs(turned["shear"] / lin["shear"] - 1) < 1e-3
 
 
 def test_modes_equal_the_cli_and_give_numpy_shapes(packing):

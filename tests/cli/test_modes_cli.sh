@@ -207,6 +207,9 @@ expect_usage_error "--rank-tolerance" modes "$work/frictional.json" --rank-toler
 expect_usage_error "--mobilised-tolerance" modes "$work/frictional.json" --mobilised-tolerance 0
 expect_usage_error "missing.json" modes "$work/missing.json"
 expect_usage_error "--solver" modes "$work/frictional.json" --solver arpack
+# The turning is a term of the linear response, which only the MINRES path (GMRES there) solves.
+expect_usage_error "--tangential-turning" probe "$work/frictional.json" --tangential-turning
+expect_usage_error "--tangential-turning" probe "$work/frictional.json" --linear --tangential-turning --solver ldlt
 expect_usage_error "--dos-bins" modes "$work/frictional.json" --density-of-states --dos-bins 1
 expect_usage_error "--dos-method" modes "$work/frictional.json" --density-of-states --dos-method slq
 expect_usage_error "--modes-csv" modes "$work/frictional.json" --modes-csv "$work/no/such/folder/m.csv"

@@ -129,3 +129,37 @@ TEST_CASE("a frictionless simple cubic lattice: its line slides are negative mod
   CHECK(varied_ldlt.negative_modes.value() == std::size_t(3 * lattice * lattice - 3));
   CHECK_THAT(unstable.elastic.shear, WithinRel(varied_ldlt.elastic.shear, 1e-8));
 }
+
+TEST_CASE("the tangential forces' turning: nothing without tangential forces, a small change with them",
+          "[dem][linear]") {
+  LinearResponseOptions turning = with_solver(LinearSolver::cholmod_minres);
+  turning.tangential_turning = true;
+  for (const double friction : {0.0, 0.3}) {
+    PreparationOptions preparation;
+    preparation.particles = 200;
+    preparation.preparation_friction = friction;
+    preparation.seed = 3;
+    const PreparationResult packing = prepare_packing(preparation);
+    REQUIRE(packing.converged);
+    const LinearResponse plain = linear_response(packing.scene, with_solver(LinearSolver::cholmod_minres));
+    const LinearResponse turned = linear_response(packing.scene, turning);
+    CHECK(turned.residual <= 1e-10);  // of the true, non-symmetric K
+    CHECK(turned.solver.find("GMRES") != std::string::npos);
+    const double change = std::abs(turned.elastic.shear / plain.elastic.shear - 1);
+    INFO("mu_prep " << friction << ": shear changes by " << change);
+    if (friction == 0.0) {
+      // A frictionless preparation leaves no tangential force to turn (T = 0 on every contact).
+      CHECK(change < 1e-9);
+    } else {
+      // Terms of order |T| / (K_T l) against the springs' 1: a change, but a small one.
+      CHECK(change > 1e-9);
+      CHECK(change < 1e-3);
+    }
+  }
+  // Only the MINRES path (GMRES in its place) takes a K that is not symmetric.
+  turning.solver = LinearSolver::ldlt;
+  PreparationOptions preparation;
+  preparation.particles = 60;
+  preparation.preparation_friction = 0.3;
+  CHECK_THROWS_AS(linear_response(prepare_packing(preparation).scene, turning), InvalidArgument);
+}

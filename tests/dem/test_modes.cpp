@@ -240,3 +240,26 @@ TEST_CASE("the kernel polynomial method's density of states follows the dense on
   CHECK(std::isnan(kpm.omega_star));
   CHECK(kpm.omega_resolution > dense.omega_resolution);
 }
+
+TEST_CASE("with the tangential forces turning, a frictional packing's rollers are neutral, not unstable",
+          "[dem][modes]") {
+  // A sphere in equilibrium on two contacts carries two equal and opposite forces along the chord
+  // between its contact points; rolling keeps that chord's length, so those forces do no work to
+  // second order and the rolling mode has omega^2 = 0 (to the packing's unbalanced residue). The
+  // prestress term alone, which turns the normal forces but not the tangential ones, makes it
+  // negative.
+  const Scene packing = frictional_packing(60, 4);
+  ModesOptions options;
+  options.count = 6;
+  options.solver = ModeSolver::dense;
+  const ModesReport without = soft_modes(packing, options);
+  options.tangential_turning = true;
+  const ModesReport with = soft_modes(packing, options);
+  REQUIRE(without.negative >= 1);
+  const double unstable = without.modes.front().eigenvalue;
+  CHECK(std::abs(with.modes.front().eigenvalue) < 1e-2 * std::abs(unstable));
+  // The stable modes above move by the turning's small order only.
+  const Mode& top_without = without.modes.back();
+  const Mode& top_with = with.modes.back();
+  if (top_without.eigenvalue > 0) CHECK(top_with.eigenvalue == Approx(top_without.eigenvalue).epsilon(0.05));
+}

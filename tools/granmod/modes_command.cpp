@@ -36,6 +36,7 @@ struct ModesArguments {
   std::string modes_csv;
   std::string vtk;
   bool density = false;
+  bool tangential_turning = false;
   std::string dos_csv;
   std::string dos_method = "automatic";
   std::string dos_bins = "100";
@@ -129,6 +130,7 @@ workflows::ModesRequest request_of(const ModesArguments& a) {
                          : solver == "lanczos" ? ModeSolver::lanczos
                                                : ModeSolver::automatic;
   request.modes.threads = parse_thread_count("--threads", a.threads);
+  request.modes.tangential_turning = a.tangential_turning;
   if (a.density || !a.dos_csv.empty()) {
     DensityOfStatesOptions d;
     const std::string method = parse_choice("--dos-method", a.dos_method, {"automatic", "dense", "kpm"});
@@ -199,7 +201,8 @@ int run_modes(const ModesArguments& a) {
   if (!a.vtk.empty()) write_vtk(a.vtk, a.file, analysis);
   if (format == "json") {
     nlohmann::ordered_json document = workflows::modes_analysis_json(analysis);
-    document["parameters"] = {{"file", a.file}, {"granmod_version", GRANMOD_VERSION}};
+    document["parameters"] = {
+        {"file", a.file}, {"tangential_turning", a.tangential_turning}, {"granmod_version", GRANMOD_VERSION}};
     std::cout << document.dump(2) << '\n';
   } else if (format == "csv") {
     rigidity_table(analysis).write_csv(std::cout);
@@ -238,6 +241,9 @@ void add_options(Command& command, ModesArguments& a) {
   command.option("--vtk", a.vtk,
                  "Write DIR/STEM_modes.pvd (ParaView): the packing with each mode's shape as point vectors\n"
                  "LAW_mode_KK_u (translation, the largest 1 m) and LAW_mode_KK_theta (rotation, rad, no-slip)");
+  command.flag("--tangential-turning", a.tangential_turning,
+               "No-slip reading: include the tangential forces turning with their contacts (as probe --linear\n"
+               "--tangential-turning); the stiffness is then not symmetric and its symmetric part is used");
   command.flag("--density-of-states", a.density, "Also D(omega) over the whole band and omega* (the boson peak)");
   command.option("--dos-csv", a.dos_csv, "Write D(omega) as CSV (implies --density-of-states)");
   command.option("--dos-method", a.dos_method, "automatic (dense to 3,000 degrees of freedom), dense or kpm")

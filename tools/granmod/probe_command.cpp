@@ -36,6 +36,7 @@ struct ProbeArguments {
   std::string max_steps = "2e6";
   bool central = false;
   bool linear = false;
+  bool tangential_turning = false;
   bool ladder = false;
   std::string brackets;  // a refit file, for the ladder's theory_refit rung
   bool quiet = false;
@@ -52,6 +53,10 @@ LinearResponseOptions linear_options(const ProbeArguments& a) {
                    : solver == "cholmod-minres" ? LinearSolver::cholmod_minres
                                                 : LinearSolver::automatic;
   options.threads = parse_thread_count("--threads", a.threads);
+  options.tangential_turning = a.tangential_turning;
+  if (a.tangential_turning &&
+      (options.solver == LinearSolver::ldlt || options.solver == LinearSolver::conjugate_gradient))
+    throw UsageError("--tangential-turning: K is then not symmetric; only --solver cholmod-minres (or auto) takes it");
   return options;
 }
 
@@ -94,6 +99,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   const double seconds = seconds_since(start);
   ordered_json out = workflows::linear_response_json(r);
   out["rotations"] = options.rotations;
+  out["tangential_turning"] = options.tangential_turning;
   out["seconds"] = seconds;
   out["parameters"] = {{"file", a.file}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
   if (format == "json") {
@@ -229,6 +235,8 @@ int run_probe_command(const ProbeArguments& a) {
   const std::string mode = parse_choice("--mode", a.mode, {"volume", "shear", "tensor"});
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.linear && a.ladder) throw UsageError("--linear and --ladder: choose one");
+  if (a.tangential_turning && !a.linear)
+    throw UsageError("--tangential-turning: a term of the linear response; give --linear");
   if (!a.brackets.empty() && !a.ladder)
     throw UsageError("--brackets: adds the ladder's theory_refit rung; give --ladder");
   if (!a.vtk.empty() && (a.linear || a.ladder || mode == "tensor")) {
@@ -305,6 +313,10 @@ Command probe_command() {
                "Instead of the nonlinear probe: the linear response of the contact network as it stands "
                "(6x6 elastic tensor, isotropic bulk and shear moduli; floppy and negative modes, residual, "
                "iterations, factor size, peak memory, seconds per stage)");
+  command.flag("--tangential-turning", a->tangential_turning,
+               "With --linear: include the tangential forces turning with their contacts (the DEM projects its "
+               "springs into the turned tangent plane; terms of order |T| / (K_T l), beside the prestress "
+               "term's): K is then not symmetric; for comparison with the default, which leaves them out");
   command.flag("--ladder", a->ladder,
                "The ladder of models on this packing, each with its wall time and its error against the "
                "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "

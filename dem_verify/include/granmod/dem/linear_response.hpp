@@ -36,6 +36,11 @@ enum class LinearSolver {
 
 struct LinearResponseOptions {
   bool rotations = true;  // false: frictionless contacts (K_T = 0), translations only
+  /// The tangential forces turning with their contacts (the DEM projects its springs into the
+  /// turned tangent plane), terms of order |T| / (K_T l) beside the prestress term's P / (K l):
+  /// K is then not symmetric, and cholmod_minres (the only solver that takes it) runs restarted
+  /// GMRES in MINRES's place, with the same preconditioner. No-slip (rotations) only.
+  bool tangential_turning = false;
   LinearSolver solver = LinearSolver::automatic;
   /// A pivot of the unit-diagonal (scaled) matrix below this in magnitude is a floppy mode
   /// (cholmod_minres: of K0 + G; ldlt: of K, where a pivot below -floppy_pivot is negative).

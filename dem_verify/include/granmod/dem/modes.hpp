@@ -36,6 +36,9 @@ struct ModesOptions {
   double zero_tolerance = 1e-9;
   double lanczos_tolerance = 1e-10;  // Spectra's relative tolerance on the shifted-inverted eigenvalues
   int threads = 0;                   // OpenBLAS threads for the factor (0: OpenBLAS's default)
+  /// no_slip: the tangential forces turning with their contacts (LinearResponseOptions), whose
+  /// non-symmetric stiffness enters by its symmetric part.
+  bool tangential_turning = false;
 };
 
 /// One eigenpair. The shape is the mode's displacement per particle (u, m; theta, rad), scaled

@@ -256,20 +256,26 @@ ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
       wanted.solver == ModeSolver::dense ||
       (wanted.solver == ModeSolver::automatic && (report.degrees_of_freedom <= dense_automatic || !lanczos_fits));
   Eigenpairs pairs;
+  bool solved = false;
   if (!dense) {
     detail::set_blas_threads(wanted.threads);
     try {
       pairs = lanczos_eigenpairs(m, w, wanted, report);
       report.solver = "shift-invert Lanczos (Spectra) on a CHOLMOD supernodal factor of D - sigma I";
-    } catch (const InvalidArgument&) {
+      solved = true;
+    } catch (const InvalidArgument& failed) {
       if (wanted.solver == ModeSolver::lanczos || report.degrees_of_freedom > dense_fallback) throw;
+      // The dense solver answers instead; the shift, factorisations and solves in the report are
+      // what the failed Lanczos spent, and the solver's name says so.
+      report.solver = std::string("dense (Eigen SelfAdjointEigenSolver), after shift-invert Lanczos failed (") +
+                      failed.what() + ")";
     }
   }
-  if (report.solver.empty()) {
+  if (!solved) {
     start = Clock::now();
     pairs = dense_eigenpairs(m, w, wanted.count);
-    report.seconds_eigen = seconds_since(start);
-    report.solver = "dense (Eigen SelfAdjointEigenSolver)";
+    report.seconds_eigen += seconds_since(start);
+    if (dense) report.solver = "dense (Eigen SelfAdjointEigenSolver)";
   }
   std::vector<std::size_t> contacts_of(network.particles(), 0);
   for (const auto& c : network.contacts) {

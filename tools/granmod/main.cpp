@@ -4,6 +4,7 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "cli_support.hpp"
@@ -33,6 +34,19 @@ CLI::App* add_parser(CLI::App& app, const Command& command) {
   return parser;
 }
 
+// A first word that names no command (a typo, a command of another tool), named back with the
+// commands there are; empty when it is an option or a command.
+std::string unknown_command(int argc, char** argv, const std::vector<Command>& commands) {
+  if (argc < 2 || argv[1][0] == '-') return {};
+  const std::string word = argv[1];
+  std::string names;
+  for (const Command& command : commands) {
+    if (command.name == word) return {};
+    names += (names.empty() ? "" : ", ") + command.name;
+  }
+  return "unknown command '" + word + "'; the commands are " + names + " (see --help)";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,7 +55,7 @@ int main(int argc, char** argv) {
                ": elasticity of granular sphere packings (theory, statistics, verification DEM).\n"
                "Units are SI throughout: Pa, m, N, N/m.",
                "granmod"};
-  app.set_version_flag("--version", std::string("granmod ") + GRANMOD_VERSION);
+  app.set_version_flag("-V,--version", std::string("granmod ") + GRANMOD_VERSION);
   app.require_subcommand(1);
   std::vector<Command> commands;
   commands.push_back(predict_command());
@@ -56,6 +70,10 @@ int main(int argc, char** argv) {
   commands.push_back(export_vtk_command());
   commands.push_back(import_probe_command());
   commands.push_back(modes_command());
+  if (const std::string unknown = unknown_command(argc, argv, commands); !unknown.empty()) {
+    std::cerr << "granmod: " << unknown << '\n';
+    return 2;
+  }
   std::vector<CLI::App*> parsers;
   for (const Command& command : commands) parsers.push_back(add_parser(app, command));
 

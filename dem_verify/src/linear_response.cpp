@@ -134,25 +134,6 @@ Eigen::VectorXd diagonal_scale(const Network& network, const DofMap& map) {
   return scale;
 }
 
-// The directions of each particle's own degrees of freedom that the scaled K0 + G does not
-// resist (eigenvalues of its diagonal block below 1e-10 of the block's largest): a sphere
-// spinning about the axis of its only contacts, which no contact of its neighbours sees either.
-std::vector<detail::PrestressedSystem::LocalVector> unresisted_directions(const Eigen::SparseMatrix<double>& resisting,
-                                                                          const DofMap& map, std::size_t particles) {
-  std::vector<detail::PrestressedSystem::LocalVector> found;
-  for (std::uint32_t p = 0; p < particles; ++p) {
-    const int dofs = particle_dofs(map, p);
-    if (dofs == 0) continue;
-    const Eigen::Index first = map.first[p];
-    const Eigen::MatrixXd block = Eigen::MatrixXd(resisting.block(first, first, dofs, dofs));
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(block);
-    const double largest = eigen.eigenvalues().cwiseAbs().maxCoeff();
-    for (int k = 0; k < dofs; ++k)
-      if (eigen.eigenvalues()[k] <= 1e-10 * largest) found.push_back({first, eigen.eigenvectors().col(k)});
-  }
-  return found;
-}
-
 // K0 and G in one pass, straight into the scaled S K S and S (K0 + G) S of the MINRES solver.
 // Both share one block pattern: every degree of freedom of a particle has as rows the degrees
 // of freedom of that particle and its contact neighbours, in order; no triplets to sort.
@@ -229,9 +210,7 @@ detail::PrestressedSystem assemble_prestressed(const Network& network, const Dof
         }
       }
     }
-  detail::PrestressedSystem system{std::move(stiffness), std::move(resisting), std::move(scale), !network.turning, {}};
-  if (network.turning) system.unresisted = unresisted_directions(system.resisting, map, particles);
-  return system;
+  return {std::move(stiffness), std::move(resisting), std::move(scale), !network.turning};
 }
 
 // The six affine loads as the columns of one matrix.
@@ -284,11 +263,11 @@ Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, 
   result.factor_peak_bytes = s.factor_peak_bytes;
   result.preconditioner_shift = s.shift;
   result.ordering = s.ordering;
-  result.solver = "MINRES preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering + " ordering)";
-  if (network.turning) {
-    result.solver = "GMRES(300) preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering +
-                    " ordering; K not symmetric with the tangential turning, negative modes not counted)";
-  }
+  result.solver = network.turning
+                      ? "GMRES(300) preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering +
+                            " ordering; K not symmetric with the tangential turning, negative modes not "
+                            "counted)"
+                      : "MINRES preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering + " ordering)";
   if (s.negative_modes_excited > 0) {
     result.unstable = true;
     result.warnings.push_back("the strain loads excite " + std::to_string(s.negative_modes_excited) +

@@ -415,14 +415,7 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
   const bool symmetric = system.symmetric;
   const auto apply = [&](const Eigen::MatrixXd& v) -> Eigen::MatrixXd { return k * v; };
-  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd {
-    Eigen::MatrixXd z = factor.solve(r);
-    for (const auto& e : system.unresisted) {
-      auto part = z.middleRows(e.first, e.values.size());
-      part -= e.values * (e.values.transpose() * part);
-    }
-    return z;
-  };
+  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };
   // The inner tolerance is tighter than the target: MINRES's estimate is a preconditioned norm,
   // and each refinement pass starts again from the true residual of the unscaled system.
   const double inner = options.residual;

@@ -10,7 +10,6 @@
 #include <Eigen/Sparse>
 #include <cstddef>
 #include <string>
-#include <vector>
 
 namespace granmod::dem::detail {
 
@@ -23,16 +22,6 @@ struct PrestressedSystem {
   Eigen::SparseMatrix<double> resisting;  // S (K0 + G) S
   Eigen::VectorXd scale;                  // S
   bool symmetric = true;                  // false with the turning: GMRES
-  /// Where K is not symmetric: unit vectors (in the scaled coordinates, each on one particle's
-  /// degrees of freedom from `first`) that K0 + G does not resist, a sphere spinning about the
-  /// axis of its only contacts. K moves them nowhere, but the turned tangential forces load them,
-  /// so GMRES's preconditioned directions are kept clear of them (the shifted factor would
-  /// magnify them by 1 / shift).
-  struct LocalVector {
-    Eigen::Index first;
-    Eigen::VectorXd values;
-  };
-  std::vector<LocalVector> unresisted;
 };
 
 struct PrestressedSolveOptions {

@@ -77,8 +77,8 @@ int run_merge(const SweepArguments& a) {
   only_merge.quiet = a.quiet;
   if (!(a == only_merge)) throw UsageError("--merge: takes no other option but --quiet (the grid is the folder's)");
   const SweepFolder folder = SweepFolder::existing(a.merge);
-  const ordered_json manifest = ordered_json::parse(read_input_file((folder.out() / "sweep.json").string()));
   const std::vector<ordered_json> points = folder.rebuild_tables();
+  const ordered_json manifest = folder.manifest();
   write_theory_curve(folder.out());
   std::set<std::string> present;
   for (const auto& p : points) present.insert(point_key(p).name());
@@ -115,11 +115,10 @@ int run_submission(const SweepPlan& plan, const std::vector<WorkUnit>& units) {
                      "chains of one mu_prep and seed with --protocol load), got " + std::to_string(tasks));
   }
   // The slowest task's share of the estimated work sets every task's limit.
-  const Shard split{0, tasks};
   std::vector<double> task_seconds(tasks, 0.0);
   for (std::size_t u = 0; u < units.size(); ++u)
     for (std::size_t i = 0; i < units[u].points.size(); ++i)
-      task_seconds[u % split.count] += estimated_point_seconds(plan.particles, plan.load && i > 0);
+      task_seconds[u % tasks] += estimated_point_seconds(plan.particles, plan.load && i > 0);
   SlurmArray array;
   array.granmod = fs::read_symlink("/proc/self/exe").string();
   array.task_arguments = task_arguments(plan);

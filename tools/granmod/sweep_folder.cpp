@@ -18,6 +18,15 @@ namespace {
 // Held while the tables or the manifest are rewritten: the tasks of an array finish at any time.
 constexpr const char* folder_lock_name = ".sweep.lock";
 
+// OUT/sweep.json as an object, or a UsageError "PREFIXFILE: not a sweep's manifest".
+ordered_json read_manifest(const fs::path& file, const std::string& prefix = "") {
+  ordered_json manifest = ordered_json::parse(read_input_file(file.string()), nullptr, false);
+  if (manifest.is_discarded() || !manifest.is_object()) {
+    throw UsageError(prefix + file.string() + ": not a sweep's manifest");
+  }
+  return manifest;
+}
+
 }  // namespace
 
 // (Points from the gas carry no protocol, as before there was a choice.)
@@ -48,12 +57,14 @@ SweepFolder SweepFolder::existing(const fs::path& out) {
   if (!fs::exists(manifest_file)) {
     throw UsageError("--merge: " + manifest_file.string() + ": no such file (not a sweep's folder)");
   }
-  const ordered_json manifest = ordered_json::parse(read_input_file(manifest_file.string()), nullptr, false);
-  if (manifest.is_discarded() || !manifest.contains("settings")) {
+  const ordered_json manifest = read_manifest(manifest_file, "--merge: ");
+  if (!manifest.contains("settings")) {
     throw UsageError("--merge: " + manifest_file.string() + ": not a sweep's manifest");
   }
   return SweepFolder(out, manifest["settings"], false);
 }
+
+ordered_json SweepFolder::manifest() const { return read_manifest(out_ / "sweep.json"); }
 
 fs::path SweepFolder::point_file(const PointKey& key) const { return out_ / "points" / (key.name() + ".json"); }
 fs::path SweepFolder::packing_file(const PointKey& key) const { return out_ / "packings" / (key.name() + ".json"); }
@@ -99,11 +110,9 @@ std::vector<ordered_json> SweepFolder::rebuild_tables() const {
   ordered_json names = ordered_json::array();
   for (const auto& p : found) names.push_back(point_key(p).name());
   std::sort(names.begin(), names.end());
-  const fs::path file = out_ / "sweep.json";
-  ordered_json manifest = ordered_json::parse(read_input_file(file.string()), nullptr, false);
-  if (manifest.is_discarded()) throw UsageError(file.string() + ": not a sweep's manifest");
+  ordered_json manifest = this->manifest();
   manifest["points_in_tables"] = names;
-  io::write_file_atomically(file.string(), manifest.dump(2) + "\n");
+  io::write_file_atomically((out_ / "sweep.json").string(), manifest.dump(2) + "\n");
   return found;
 }
 

@@ -36,6 +36,8 @@ class SweepFolder {
   /// Every point file of the folder.
   std::vector<nlohmann::ordered_json> points() const;
 
+  /// OUT/sweep.json as it is (a UsageError if it is not a manifest).
+  nlohmann::ordered_json manifest() const;
   /// OUT/sweep.json: `manifest` with the points the tables hold kept from the file there.
   void write_manifest(nlohmann::ordered_json manifest) const;
   /// sweep.csv, sweep.md and ladder.csv from every point file, and the manifest's list of them,

@@ -29,8 +29,6 @@ class FileClaim {
   /// leads to it, and claims afresh.
   void remove_and_release();
 
-  const std::string& path() const { return path_; }
-
  private:
   FileClaim(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
   int fd_ = -1;

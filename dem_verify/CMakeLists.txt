@@ -21,6 +21,8 @@ granmod_library(granmod_dem dem
   src/frictionless_course.cpp
   src/frictional_course.cpp
   src/random_gas.cpp
+  src/sizes.cpp
+  src/materials.cpp
   src/enthalpy_minimiser.cpp
   src/preparation_checkpoint.cpp
   src/preparation_options.cpp
@@ -45,7 +47,7 @@ target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_
 set_target_properties(granmod_dem PROPERTIES UNITY_BUILD_MODE GROUP)
 set_source_files_properties(src/cell.cpp src/scene.cpp src/thread_layout.cpp src/engine_frictionless.cpp
   src/engine_coulomb.cpp src/engine_no_slip.cpp src/pair_list.cpp src/measure.cpp PROPERTIES UNITY_GROUP engine)
-set_source_files_properties(src/prepare.cpp src/frictionless_course.cpp src/frictional_course.cpp src/random_gas.cpp src/enthalpy_minimiser.cpp src/preparation_checkpoint.cpp src/preparation_options.cpp
+set_source_files_properties(src/prepare.cpp src/frictionless_course.cpp src/frictional_course.cpp src/random_gas.cpp src/sizes.cpp src/materials.cpp src/enthalpy_minimiser.cpp src/preparation_checkpoint.cpp src/preparation_options.cpp
   src/packing_file.cpp src/probe.cpp src/ladder.cpp PROPERTIES UNITY_GROUP preparation)
 set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/prestressed_solver.cpp src/rigidity.cpp src/modes.cpp src/dynamical_matrix.cpp
   src/density_of_states.cpp

@@ -24,6 +24,7 @@
 #include "granmod/workflows/make_packing.hpp"
 #include "granmod/workflows/prediction_columns.hpp"
 #include "granmod/workflows/refit_file.hpp"
+#include "granmod/workflows/scene_request.hpp"
 #include "module_support.hpp"
 
 namespace granmod::python {
@@ -174,11 +175,17 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
 
 // `granmod pack --out OUT --format json`: the same checks, the same file, the same summary.
 // `progress`, if given, is called with a dict at each of the preparation's progress reports.
-py::object pack(const std::string& out, std::size_t n, double p0, double mu_prep, std::uint64_t seed, int threads,
-                double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
-                double max_steps, const py::object& progress) {
+py::object pack(const std::string& out, std::optional<std::size_t> n, double p0, double mu_prep, std::uint64_t seed,
+                int threads, double phi0, double pressure_tolerance, double deviatoric_tolerance,
+                double unbalanced_tolerance, double max_steps, const py::object& progress,
+                const workflows::SceneRequest& scene) {
   dem::PreparationOptions options;
-  options.particles = n;
+  options.particles = n.value_or(options.particles);
+  try {
+    workflows::apply_scene_request(scene, options, n.has_value());  // its messages name the keyword
+  } catch (const dem::PreparationOptionError& error) {
+    throw py::value_error(error.what());
+  }
   options.pressure = p0;
   options.preparation_friction = mu_prep;
   options.seed = seed;
@@ -235,17 +242,39 @@ void bind_theory_and_pack(py::module_& m) {
         "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_refit_Pa and their normalised\n"
         "values, refused outside its data unless extrapolate. Raises ValueError on bad input.");
   const dem::PreparationOptions defaults;
-  m.def("pack", &pack, py::arg("out"), py::kw_only(), py::arg("n") = defaults.particles,
-        py::arg("p0") = defaults.pressure, py::arg("mu_prep"), py::arg("seed") = defaults.seed,
-        py::arg("threads") = defaults.threads, py::arg("phi0") = defaults.initial_solid_fraction,
-        py::arg("pressure_tolerance") = defaults.tolerances.pressure,
-        py::arg("deviatoric_tolerance") = defaults.tolerances.deviatoric,
-        py::arg("unbalanced_tolerance") = defaults.tolerances.unbalanced,
-        py::arg("max_steps") = static_cast<double>(defaults.max_steps), py::arg("progress") = py::none(),
-        "Makes a packing (`granmod pack`): n spheres of the paper's glass compressed to p0 (Pa) with\n"
-        "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
-        "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"
-        "(stage, steps, pressure, coordination, ...) at each progress report.");
+  m.def(
+      "pack",
+      [](const std::string& out, std::optional<std::size_t> n, double p0, double mu_prep, std::uint64_t seed,
+         int threads, double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
+         double max_steps, const py::object& progress, const std::string& material, std::optional<double> shear_modulus,
+         std::optional<double> poisson, std::optional<double> density, const std::string& sizes,
+         std::optional<double> diameter, std::optional<double> size_ratio, std::optional<double> large_fraction,
+         std::optional<double> size_width, std::optional<double> size_truncation,
+         std::optional<std::vector<double>> radii) {
+        const workflows::SceneRequest scene{material,   shear_modulus,   poisson,         density,
+                                            sizes,      diameter,        size_ratio,      large_fraction,
+                                            size_width, size_truncation, std::move(radii)};
+        return pack(out, n, p0, mu_prep, seed, threads, phi0, pressure_tolerance, deviatoric_tolerance,
+                    unbalanced_tolerance, max_steps, progress, scene);
+      },
+      py::arg("out"), py::kw_only(), py::arg("n") = py::none(), py::arg("p0") = defaults.pressure, py::arg("mu_prep"),
+      py::arg("seed") = defaults.seed, py::arg("threads") = defaults.threads,
+      py::arg("phi0") = defaults.initial_solid_fraction, py::arg("pressure_tolerance") = defaults.tolerances.pressure,
+      py::arg("deviatoric_tolerance") = defaults.tolerances.deviatoric,
+      py::arg("unbalanced_tolerance") = defaults.tolerances.unbalanced,
+      py::arg("max_steps") = static_cast<double>(defaults.max_steps), py::arg("progress") = py::none(),
+      py::arg("material") = "glass", py::arg("shear_modulus") = py::none(), py::arg("poisson") = py::none(),
+      py::arg("density") = py::none(), py::arg("sizes") = "identical", py::arg("diameter") = py::none(),
+      py::arg("size_ratio") = py::none(), py::arg("large_fraction") = py::none(), py::arg("size_width") = py::none(),
+      py::arg("size_truncation") = py::none(), py::arg("radii") = py::none(),
+      "Makes a packing (`granmod pack`): n spheres (default 1000) compressed to p0 (Pa) with\n"
+      "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
+      "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"
+      "(stage, steps, pressure, coordination, ...) at each progress report. The grains as `pack`'s flags\n"
+      "(docs/scenes.md): material 'glass' (the paper's, default), 'steel' or 'quartz', its shear_modulus\n"
+      "(Pa), poisson and density (kg/m^3) overridden where given; sizes 'identical' (default), 'two'\n"
+      "(size_ratio, large_fraction), 'uniform' or 'lognormal' (size_width, size_truncation) about the\n"
+      "number-mean diameter (m, default 2e-4), or radii (m, one per sphere; n defaults to their count).");
   m.def("fit_forces", &fit_forces, py::arg("forces"), py::kw_only(),
         py::arg("models") = std::vector<std::string>{"exponential", "gamma", "weibull", "lognormal", "mueth"},
         py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,

@@ -11,7 +11,8 @@ granmod_library(granmod_workflows workflows
   src/prediction_columns.cpp
   src/relax_imported.cpp
   src/modes_report.cpp
-  src/modes_analysis.cpp)
+  src/modes_analysis.cpp
+  src/scene_request.cpp)
 target_link_libraries(granmod_workflows PUBLIC granmod::dem granmod::interop granmod::io nlohmann_json::nlohmann_json)
 target_compile_definitions(granmod_workflows PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")
 granmod_front_end(granmod_workflows)  # JSON assembly: -O1 compiles its templates faster, nothing hot here

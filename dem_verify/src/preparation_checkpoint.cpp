@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstring>
+#include <numeric>
 #include <string_view>
 #include <vector>
 
@@ -11,7 +12,7 @@ namespace granmod::dem {
 namespace {
 
 constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
-constexpr std::uint32_t checkpoint_version = 3;
+constexpr std::uint32_t checkpoint_version = 4;  // 4: the sizes
 
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t hash = 14695981039346656037ull;
@@ -33,7 +34,13 @@ std::vector<OptionValue> recorded_options(const PreparationOptions& o) {
           {"grain shear modulus (Pa)", o.material.elastic.shear_modulus()},
           {"grain Poisson ratio", o.material.elastic.poisson_ratio()},
           {"grain density (kg/m^3)", o.material.density},
-          {"radius (m)", o.radius},
+          {"size distribution", static_cast<double>(o.sizes.kind)},
+          {"mean diameter (m)", o.sizes.mean_diameter},
+          {"size ratio", o.sizes.size_ratio},
+          {"large fraction", o.sizes.large_fraction},
+          {"size width", o.sizes.width},
+          {"size truncation", o.sizes.truncation},
+          {"listed radii's sum (m)", std::accumulate(o.sizes.listed_radii.begin(), o.sizes.listed_radii.end(), 0.0)},
           {"pressure tolerance", o.tolerances.pressure},
           {"deviatoric tolerance", o.tolerances.deviatoric},
           {"unbalanced tolerance", o.tolerances.unbalanced},

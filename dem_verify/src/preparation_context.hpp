@@ -74,8 +74,9 @@ class PreparationContext {
   }
 
   static Scene gas(const PreparationOptions& options) {
-    Scene scene = random_gas(options.particles, options.radius, options.initial_solid_fraction, options.seed);
-    scene.material = options.material;
+    Scene scene = random_gas(draw_radii(options.sizes, options.particles, options.seed), options.initial_solid_fraction,
+                             options.seed);
+    scene.material = {mean_sphere(options), options.material.density};
     scene.contact.friction = options.preparation_friction;
     return scene;
   }
@@ -181,7 +182,7 @@ class PreparationContext {
     relax_options.unjammed_pressure = unjammed_pressure();
     // The minimiser's step limit and checkpoints, where it is the one to run.
     const bool minimising = !Model::tangential && target_pressure.has_value();
-    const double step_limit = minimising ? minimiser_step_limit(options_.material.elastic, *target_pressure) : 0.0;
+    const double step_limit = minimising ? minimiser_step_limit(mean_sphere(options_), *target_pressure) : 0.0;
     const MinimiserCheckpoints inside = minimising ? minimiser_checkpoints() : MinimiserCheckpoints{};
     course_.steps += relax_to_equilibrium(engine_, relax_options, step_limit, inside).steps;
     course_.inside.reset();  // a minimisation resumed inside is finished

@@ -1,7 +1,9 @@
 #include "granmod/dem/preparation_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "granmod/base/limits.hpp"
 #include "granmod/dem/engine.hpp"
@@ -25,15 +27,36 @@ double minimiser_step_limit(const theory::Material& material, double pressure) {
          theory::overlap_for_normal_force(pair, theory::mean_normal_force(packing, material.diameter(), pressure));
 }
 
+std::size_t smallest_packing_of(const SizeDistribution& sizes) {
+  const double reach = largest_diameter(sizes) + EngineOptions{}.skin_fraction * mean_diameter(sizes);
+  const double sphere_volume = std::numbers::pi / 6 * mean_cubed_diameter(sizes);
+  const double fewest = 0.74 * std::pow(2 * reach, 3) / sphere_volume;
+  return std::max(smallest_packing, static_cast<std::size_t>(std::floor(fewest)) + 1);
+}
+
+SizeDistribution sizes_in_use(const PreparationOptions& options) {
+  if (!options.start) return options.sizes;
+  SizeDistribution listed;
+  listed.kind = SizeKind::listed;
+  listed.listed_radii = options.start->particles.radius;
+  return listed;
+}
+
+theory::Material mean_sphere(const PreparationOptions& options) {
+  const theory::Material& elastic = options.material.elastic;
+  return theory::Material(elastic.shear_modulus(), elastic.poisson_ratio(), mean_diameter(sizes_in_use(options)));
+}
+
 double largest_preparation_pressure(const PreparationOptions& options) {
-  require_positive("radius (m)", options.radius);
+  const SizeDistribution sizes = sizes_in_use(options);
+  const double small = smallest_diameter(sizes) / 2;  // radius, m
+  require_positive("radius (m)", small);
   const EngineOptions engine;
-  const auto pair =
-      theory::with_radii(theory::identical_spheres(options.material.elastic), options.radius, options.radius);
+  const auto pair = theory::with_radii(theory::identical_spheres(options.material.elastic), small, small);
   const double force =
-      theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * options.radius);
+      theory::normal_force(pair, largest_mean_overlap_share * engine.overlap_limit_fraction * 2 * small);
   const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
-  return force / theory::mean_normal_force(packing, 2 * options.radius, 1.0);  // Pbar is linear in p0
+  return force / theory::mean_normal_force(packing, mean_diameter(sizes), 1.0);  // Pbar is linear in p0
 }
 
 std::string preparation_pressure_range(const PreparationOptions& options) {
@@ -66,7 +89,24 @@ void require_open(const char* option, double value, double low, double high) {
 void validate_preparation_options(const PreparationOptions& o) {
   require_whole("n", static_cast<double>(o.particles), static_cast<double>(smallest_packing),
                 static_cast<double>(largest_packing));
-  require_positive("radius (m)", o.radius);
+  if (o.start) {
+    validate_scene(*o.start);
+    if (o.start->particles.size() != o.particles) {
+      throw InvalidArgument("the packing to start from has " + std::to_string(o.start->particles.size()) +
+                            " particles, not " + std::to_string(o.particles));
+    }
+  }
+  if (!o.start) {
+    if (const auto error = size_field_error(o.sizes, o.particles))
+      throw PreparationOptionError(error->field, error->requirement, error->value);
+    if (const std::size_t fewest = smallest_packing_of(o.sizes); o.particles < fewest) {
+      throw PreparationOptionError("n",
+                                   "must be at least " + std::to_string(fewest) +
+                                       " for these sizes (fewer do not fill a periodic cell twice the largest "
+                                       "pair's reach)",
+                                   std::to_string(o.particles));
+    }
+  }
   require_positive("grain density (kg/m^3)", o.material.density);
   if (const double largest = largest_preparation_pressure(o); !(o.pressure > 0 && o.pressure <= largest)) {
     throw PreparationOptionError("p0",
@@ -97,13 +137,6 @@ void validate_preparation_options(const PreparationOptions& o) {
   }
   require_whole("max_servo_iterations", o.max_servo_iterations, 1, 1e9);
   require_whole("stress_controlled_stretch", static_cast<double>(o.stress_controlled_stretch), 1, 1e15);
-  if (o.start) {
-    validate_scene(*o.start);
-    if (o.start->particles.size() != o.particles) {
-      throw InvalidArgument("the packing to start from has " + std::to_string(o.start->particles.size()) +
-                            " particles, not " + std::to_string(o.particles));
-    }
-  }
 }
 
 }  // namespace granmod::dem

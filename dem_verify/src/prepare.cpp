@@ -17,16 +17,18 @@
 namespace granmod::dem {
 
 // The contact time scale sqrt(m* / K_N) (m* = m/2 for identical spheres) of a Z = 6,
-// phi = 0.64 packing at p0 with uniform forces (SPEC 3): FIRE's time step before there are
-// contacts to take it from.
+// phi = 0.64 packing at p0 with uniform forces (SPEC 3), of the smallest spheres: FIRE's time
+// step before there are contacts to take it from.
 double preparation_time_scale(const PreparationOptions& options) {
-  const theory::Material& material = options.material.elastic;
+  const double diameter = smallest_diameter(sizes_in_use(options));
+  const theory::Material& elastic = options.material.elastic;
+  const theory::Material material(elastic.shear_modulus(), elastic.poisson_ratio(), diameter);
   const auto packing = theory::PackingState::counting_every_particle(6.0, 0.64);
   const auto pair = theory::identical_spheres(material);
   const double mean_force = theory::mean_normal_force(packing, material.diameter(), options.pressure);
   const double stiffness = theory::ForceAverage::uniform().stiffness_factor *
                            theory::normal_stiffness(pair, theory::overlap_for_normal_force(pair, mean_force));
-  const double mass = options.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(options.radius, 3);
+  const double mass = options.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(diameter / 2, 3);
   return std::sqrt(0.5 * mass / stiffness);
 }
 

@@ -393,12 +393,32 @@ def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
     (dict(mu_prep=0.3, threads=0), "threads"),
     (dict(mu_prep=0.3, unbalanced_tolerance=1.0), "unbalanced_tolerance: must be in (0, 1)"),
     (dict(mu_prep=0.3, max_steps=0.5), "max_steps"),
+    (dict(mu_prep=0, material="wood"), "material: must be one of glass, steel, quartz"),
+    (dict(mu_prep=0, size_ratio=2.0), "size_ratio: only with sizes two"),
+    (dict(mu_prep=0, sizes="two", size_ratio=20.0), "size_ratio: must be in [1, 10]"),
+    (dict(mu_prep=0, n=100, radii=[1e-4] * 50), "n: must equal the count of radii (50)"),
+    (dict(mu_prep=0, poisson=0.5), "poisson: must be in (-1, 0.5)"),
 ])
 def test_pack_refuses_bad_keywords(tmp_path, keywords, message):
     with pytest.raises(ValueError) as error:
         granmod.pack(str(tmp_path / "p.json"), **keywords)
     assert message in str(error.value)
     assert not (tmp_path / "p.json").exists()
+
+
+def test_pack_takes_the_cli_s_scene_keywords(tmp_path):
+    ours, theirs = tmp_path / "ours.json", tmp_path / "theirs.json"
+    granmod.pack(str(ours), n=120, mu_prep=0, seed=2, material="quartz", sizes="two", size_ratio=2.0,
+                 large_fraction=0.25)
+    cli("pack", "--n", "120", "--mu-prep", "0", "--seed", "2", "--material", "quartz", "--sizes", "two",
+        "--size-ratio", "2", "--large-fraction", "0.25", "--out", str(theirs), "--format", "json")
+    a, b = json.load(open(ours)), json.load(open(theirs))
+    assert a["particles"] == b["particles"] and a["material"] == b["material"]
+    # 30 large spheres of twice the small diameter, whose number mean is 0.2 mm: d_s = 0.2 mm / 1.25.
+    radii = sorted(a["particles"]["radius"])
+    assert radii[:90] == [pytest.approx(0.8e-4, rel=1e-14)] * 90 and radii[90:] == [pytest.approx(1.6e-4, rel=1e-14)] * 30
+    listed = granmod.pack(str(tmp_path / "listed.json"), mu_prep=0, radii=[1e-4] * 40 + [1.4e-4] * 40)
+    assert listed["parameters"]["n"] == 80 and listed["parameters"]["sizes"]["kind"] == "listed"
 
 
 def test_pack_refuses_an_unwritable_output_before_any_work():

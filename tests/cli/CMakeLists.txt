@@ -6,3 +6,4 @@ add_test(NAME cli/bad_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_i
 add_test(NAME cli/pack_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pack_resume.sh $<TARGET_FILE:granmod>)
 add_test(NAME cli/fit_theory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_theory_cli.sh $<TARGET_FILE:granmod>)
 add_test(NAME cli/modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_modes_cli.sh $<TARGET_FILE:granmod>)
+add_test(NAME cli/scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_cli.sh $<TARGET_FILE:granmod>)

@@ -143,7 +143,7 @@ TEST_CASE("a preparation's options are checked in one place, each refusal naming
   CHECK(refused_option([](PreparationOptions& o) { o.fire_max_step_fraction = 0; }) == "fire_max_step_fraction");
   // A packing to start from takes the place of the gas: phi0 is not its business.
   PreparationOptions loaded;
-  loaded.start = random_gas(20, loaded.radius, 0.2, 1);
+  loaded.start = random_gas(20, loaded.sizes.mean_diameter / 2, 0.2, 1);
   loaded.particles = 20;
   loaded.initial_solid_fraction = 0.9;
   CHECK_NOTHROW(validate_preparation_options(loaded));

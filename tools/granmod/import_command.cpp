@@ -173,7 +173,7 @@ int import_scene(const ImportArguments& a, const Scene& scene, const ordered_jso
 void require_pressure_within_bound(double pressure, const theory::Material& elastic) {
   PreparationOptions bound;
   bound.material.elastic = elastic;
-  bound.radius = elastic.diameter() / 2;
+  bound.sizes.mean_diameter = elastic.diameter();
   const double largest = largest_preparation_pressure(bound);
   if (pressure > largest) {
     throw UsageError("--p0: " + exact(pressure) + " Pa is above " + exact(largest) +

@@ -15,6 +15,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/materials.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
@@ -25,6 +26,7 @@
 #include "granmod/workflows/make_packing.hpp"
 #include "granmod/workflows/preparation_flags.hpp"
 #include "preparation_progress.hpp"
+#include "scene_flags.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -52,6 +54,7 @@ struct PackArguments {
   bool resume = false;
   bool quiet = false;
   std::string from;  // a packing to start from instead of the gas
+  SceneArguments scene;
 };
 
 // The checkpoint beside OUT, or nothing when there is none. One that is there but cannot be
@@ -113,6 +116,26 @@ PreparationCheckpoints pack_checkpoints(const PackArguments& a, const Preparatio
   return checkpoints;
 }
 
+// The grains as the table shows them: "glass (mu 29 GPa, nu 0.2, 2500 kg/m^3), d 0.2 mm" or
+// "..., d 0.14 to 0.28 mm, mean 0.2 mm".
+std::string scene_summary(const Scene& scene) {
+  const GrainMaterial& m = scene.material;
+  const auto name = preset_name_of(m);
+  double smallest = scene.particles.radius.front(), largest = smallest, sum = 0.0;
+  for (const double r : scene.particles.radius) {
+    smallest = std::min(smallest, r);
+    largest = std::max(largest, r);
+    sum += r;
+  }
+  const double mean = 2 * sum / static_cast<double>(scene.particles.size());
+  std::string text = (name ? *name : std::string("custom")) + " (mu " + rounded(m.elastic.shear_modulus() / 1e9, 4) +
+                     " GPa, nu " + rounded(m.elastic.poisson_ratio(), 4) + ", " + rounded(m.density, 5) +
+                     " kg/m^3), d ";
+  if (smallest == largest) return text + rounded(2e3 * smallest, 5) + " mm";
+  return text + rounded(2e3 * smallest, 4) + " to " + rounded(2e3 * largest, 4) + " mm, mean " +
+         rounded(1e3 * mean, 5) + " mm";
+}
+
 // pack's summary as a table (--format table).
 void print_pack_table(const PreparationResult& result, const PackArguments& a, const PreparationOptions& options) {
   const Measurement& m = result.measurement;
@@ -120,6 +143,7 @@ void print_pack_table(const PreparationResult& result, const PackArguments& a, c
             << "  n = " << options.particles << ", mu_prep = " << exact(options.preparation_friction)
             << (options.start ? ", from " + a.from : ", seed " + std::to_string(options.seed)) << ", law "
             << to_string(result.contact_law) << "\n"
+            << "  " << scene_summary(result.scene) << "\n"
             << "  p = " << rounded(m.pressure, 7) << " Pa (target " << exact(options.pressure)
             << "), q/p = " << rounded(m.deviatoric_over_p, 3) << ", unbalanced force ratio "
             << rounded(m.unbalanced_force_ratio, 3) << " (torque " << rounded(m.unbalanced_torque_ratio, 3) << ")\n"
@@ -145,11 +169,15 @@ int run_pack(const PackArguments& a) {
   options.tolerances.deviatoric = parse_number("--deviatoric-tolerance", a.deviatoric_tolerance);
   options.tolerances.unbalanced = parse_number("--unbalanced-tolerance", a.unbalanced_tolerance);
   options.max_steps = parse_count("--max-steps", a.max_steps);
+  apply_scene_flags(a.scene, options, a.particles != std::to_string(a.defaults.particles));
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   io::require_writable_file("--out", a.out);
   if (!a.from.empty()) {
     if (a.resume) throw UsageError("--resume: a preparation --from a packing takes no checkpoints");
+    if (a.scene.sizes != "identical" || !a.scene.radii.empty() || !a.scene.diameter.empty()) {
+      throw UsageError("--from: the packing's own sizes are used; --sizes, --diameter and --radii do not go with it");
+    }
     as_input_error([&] { options.start = read_packing(a.from).scene; });  // its errors name the file
     options.particles = options.start->particles.size();
     options.start_source = a.from;
@@ -291,8 +319,9 @@ int run_advance(const AdvanceArguments& a) {
 Command pack_command() {
   auto a = std::make_shared<PackArguments>();
   Command command("pack",
-                  "Make an isotropic packing of N identical glass spheres (d = 0.2 mm, mu = 29 GPa, nu = 0.2,\n"
-                  "rho = 2500 kg/m^3) in a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
+                  "Make an isotropic packing of N spheres (by default the paper's identical glass spheres,\n"
+                  "d = 0.2 mm, mu = 29 GPa, nu = 0.2, rho = 2500 kg/m^3; --material and --sizes for others) in\n"
+                  "a periodic cube: a random gas at phi0 brought to p0 (SPEC 5, 8) with\n"
                   "Coulomb friction mu_prep (0: frictionless Hertz): frictionless by minimising the enthalpy\n"
                   "U + p0 V over the particles and the cell (L-BFGS), the gas under 8.26 MPa, then in steps of\n"
                   "at most a factor 20 to 10 p0, then under p0; with\n"
@@ -344,6 +373,7 @@ Command pack_command() {
                  "Start from this packing file instead of a gas, as a laboratory loads a sample further: its "
                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the enthalpy minimised "
                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
+  add_scene_flags(command, a->scene);
   command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   command.run = [a] { return run_pack(*a); };
   return command;

@@ -106,7 +106,7 @@ int run_merge(const SweepArguments& a) {
 // --submit slurm|script: the batch script of the array (one task per shard), submitted with a
 // merge job after it unless only the script is asked for.
 int run_submission(const SweepPlan& plan, const std::vector<WorkUnit>& units) {
-  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
+  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load, plan.scene);
   const SweepFolder folder(fs::absolute(plan.out), settings, plan.keep_packings);
   folder.write_manifest(manifest_json(plan, settings));
   const std::size_t tasks = plan.tasks ? plan.tasks : units.size();
@@ -182,7 +182,7 @@ Tally compute_shard(const SweepPlan& plan, const SweepFolder& folder, const std:
                 << exact(key.pressure) << " Pa, seed " << key.seed << (from.packing ? ", " + from.name() : "") << '\n';
     }
     const std::string packing_path = plan.keep_packings ? folder.packing_file(key).string() : "";
-    ordered_json point = compute_point(key, plan.particles, plan.tolerance, plan.with_ladder, plan.threads,
+    ordered_json point = compute_point(key, plan.particles, plan.scene, plan.tolerance, plan.with_ladder, plan.threads,
                                        packing_path, plan.live_progress, from);
     point["settings"] = folder.settings();
     point["granmod_version"] = GRANMOD_VERSION;
@@ -238,7 +238,7 @@ int run_sweep(const SweepArguments& a) {
   const std::vector<PointKey> keys = sweep_keys(plan);
   const std::vector<WorkUnit> units = work_units(keys, plan);
   if (!plan.submit.empty()) return run_submission(plan, units);
-  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load);
+  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load, plan.scene);
   const SweepFolder folder(plan.out, settings, plan.keep_packings);
   folder.write_manifest(manifest_json(plan, settings));
   write_theory_curve(plan.out);
@@ -305,6 +305,7 @@ Command sweep_command() {
   command.option("--merge", a->merge,
                  "Rebuild the tables of the sweep in this folder from its point files and name the grid's\n"
                  "points still missing (status 1 if any); no other option");
+  add_scene_flags(command, a->scene);
   command.flag("--progress", a->progress, "A line per point on stderr even when it is not a terminal (batch logs)");
   command.flag("--quiet", a->quiet, "No progress on stderr");
   command.run = [a] { return run_sweep(*a); };

@@ -30,9 +30,10 @@ ordered_json read_manifest(const fs::path& file, const std::string& prefix = "")
 }  // namespace
 
 // (Points from the gas carry no protocol, as before there was a choice.)
-ordered_json sweep_settings(std::size_t particles, double tolerance, bool ladder, bool load) {
+ordered_json sweep_settings(std::size_t particles, double tolerance, bool ladder, bool load, const SweepScene& scene) {
   ordered_json settings = {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
   if (load) settings["protocol"] = "load";
+  if (!scene.is_default()) settings["scene"] = scene.to_json();  // absent: the paper's spheres
   return settings;
 }
 

@@ -83,6 +83,14 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   plan.scale = parse_choice("--scale", a.scale, {"small", "paper"});
   const Grid grid = preset(plan.scale);
   plan.particles = a.particles.empty() ? grid.particles : parse_count("--n", a.particles);
+  {
+    dem::PreparationOptions grains;
+    grains.particles = plan.particles;
+    apply_scene_flags(a.scene, grains, !a.particles.empty());
+    plan.particles = grains.particles;  // --radii's count
+    plan.scene = {grains.material, grains.sizes};
+    plan.scene_flags = a.scene;
+  }
   plan.frictions = values_or("--mu-prep", a.frictions, grid.frictions);
   plan.pressures = values_or("--p0", a.pressures, grid.pressures);
   plan.seeds = values_or("--seeds", a.seeds, grid.seeds);
@@ -104,7 +112,7 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   for (double mu : plan.frictions)
     for (double p : plan.pressures) {
       workflows::validate_preparation(
-          point_preparation({mu, p, 0}, plan.particles, plan.threads), [](const std::string& option) {
+          point_preparation({mu, p, 0}, plan.particles, plan.threads, plan.scene), [](const std::string& option) {
             return option == "seed" ? std::string("--seeds") : workflows::preparation_flag(option);
           });
     }
@@ -165,6 +173,7 @@ std::vector<std::string> task_arguments(const SweepPlan& plan) {
                                         "--threads",   std::to_string(plan.threads),
                                         "--jobs",      std::to_string(plan.jobs),
                                         "--progress"};
+  for (auto& flag : scene_flag_arguments(plan.scene_flags)) arguments.push_back(std::move(flag));
   if (!plan.with_ladder) arguments.push_back("--no-ladder");
   if (plan.keep_packings) arguments.push_back("--keep-packings");
   return arguments;

@@ -9,6 +9,7 @@
 
 #include "cli_support.hpp"
 #include "granmod/dem/probe.hpp"
+#include "scene_flags.hpp"
 #include "sweep_point.hpp"
 
 namespace granmod::cli {
@@ -34,6 +35,7 @@ struct SweepArguments {
   std::string tasks;     // array tasks for --submit
   std::string time_limit;
   std::string sbatch_options;
+  SceneArguments scene;
   bool operator==(const SweepArguments&) const = default;
 };
 
@@ -54,6 +56,8 @@ struct WorkUnit {
 struct SweepPlan {
   std::string scale;
   std::size_t particles = 0;
+  SweepScene scene;            // the grains of every point
+  SceneArguments scene_flags;  // as given, for the array's tasks
   std::vector<double> frictions, pressures, seeds;
   int jobs = 1, threads = 1;
   double tolerance = 0.0;

@@ -19,8 +19,22 @@ namespace granmod::cli {
 using nlohmann::ordered_json;
 using namespace granmod::dem;
 
-PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads) {
+bool SweepScene::is_default() const {
+  const GrainMaterial glass;
+  const SizeDistribution identical;
+  return material.elastic.shear_modulus() == glass.elastic.shear_modulus() &&
+         material.elastic.poisson_ratio() == glass.elastic.poisson_ratio() && material.density == glass.density &&
+         sizes.kind == SizeKind::identical && sizes.mean_diameter == identical.mean_diameter;
+}
+
+ordered_json SweepScene::to_json() const {
+  return {{"material", workflows::material_json(material)}, {"sizes", workflows::sizes_json(sizes)}};
+}
+
+PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads, const SweepScene& scene) {
   PreparationOptions preparation;
+  preparation.material = scene.material;
+  preparation.sizes = scene.sizes;
   preparation.particles = particles;
   preparation.pressure = key.pressure;
   preparation.preparation_friction = key.friction;
@@ -119,10 +133,11 @@ ordered_json ladder_rungs(const Scene& scene, double tolerance, int threads, ord
 
 }  // namespace
 
-ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder, int threads,
-                           const std::string& packing_path, bool show_progress, const PointStart& from) {
+ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene, double tolerance,
+                           bool with_ladder, int threads, const std::string& packing_path, bool show_progress,
+                           const PointStart& from) {
   const auto start = std::chrono::steady_clock::now();
-  PreparationOptions preparation = point_preparation(key, particles, threads);
+  PreparationOptions preparation = point_preparation(key, particles, threads, scene);
   if (from.packing) {
     preparation.start = *from.packing;
     preparation.start_source = from.file;

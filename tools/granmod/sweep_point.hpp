@@ -29,13 +29,24 @@ struct PointStart {
   std::string name() const { return packing ? "from p0 " + exact(pressure) + " Pa" : "gas"; }
 };
 
-/// A point's preparation: the library's defaults but for what the grid sets.
-dem::PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads);
+/// The grains every point of a sweep is made of (--material, --sizes: scene_flags.hpp).
+struct SweepScene {
+  dem::GrainMaterial material;
+  dem::SizeDistribution sizes;
+  /// The paper's glass spheres of 0.2 mm: the settings of such a sweep do not name them.
+  bool is_default() const;
+  /// {"material": ..., "sizes": ...} as the packing files' provenance writes them.
+  nlohmann::ordered_json to_json() const;
+};
+
+/// A point's preparation: the library's defaults but for what the grid and the scene set.
+dem::PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads,
+                                          const SweepScene& scene);
 
 /// The point as its file keeps it: {"row": the row of sweep.csv, "ladder": the rungs}. Writes
 /// the packing to `packing_path` unless it is empty.
-nlohmann::ordered_json compute_point(const PointKey& key, std::size_t particles, double tolerance, bool with_ladder,
-                                     int threads, const std::string& packing_path, bool show_progress,
-                                     const PointStart& from);
+nlohmann::ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene,
+                                     double tolerance, bool with_ladder, int threads, const std::string& packing_path,
+                                     bool show_progress, const PointStart& from);
 
 }  // namespace granmod::cli

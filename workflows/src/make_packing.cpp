@@ -4,6 +4,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
+#include "granmod/dem/materials.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/relax.hpp"
 
@@ -36,6 +37,38 @@ ordered_json spring_report_json(const interop::SpringReport& report) {
           {"largest_normal_force_difference", report.largest_normal_force_difference}};
 }
 
+ordered_json sizes_json(const SizeDistribution& sizes) {
+  ordered_json out = {{"kind", to_string(sizes.kind)}, {"mean_diameter", mean_diameter(sizes)}};
+  switch (sizes.kind) {
+    case SizeKind::two:
+      out["size_ratio"] = sizes.size_ratio;
+      out["large_fraction"] = sizes.large_fraction;
+      out["small_diameter"] = small_diameter(sizes);
+      break;
+    case SizeKind::uniform:
+      out["width"] = sizes.width;
+      break;
+    case SizeKind::lognormal:
+      out["width"] = sizes.width;
+      out["truncation"] = sizes.truncation;
+      break;
+    case SizeKind::identical:
+    case SizeKind::listed:
+      break;
+  }
+  out["smallest_diameter"] = smallest_diameter(sizes);
+  out["largest_diameter"] = largest_diameter(sizes);
+  return out;
+}
+
+ordered_json material_json(const GrainMaterial& material) {
+  const auto preset = preset_name_of(material);
+  return {{"name", preset ? *preset : "custom"},
+          {"shear_modulus", material.elastic.shear_modulus()},
+          {"poisson", material.elastic.poisson_ratio()},
+          {"density", material.density}};
+}
+
 ordered_json preparation_parameters_json(const PreparationOptions& options) {
   const bool frictionless = options.preparation_friction == 0.0;
   const std::string fire_relaxation =
@@ -52,10 +85,8 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
       {"phi0", options.initial_solid_fraction},
       {"seed", options.seed},
       {"threads", options.threads},
-      {"radius", options.radius},
-      {"shear_modulus", options.material.elastic.shear_modulus()},
-      {"poisson", options.material.elastic.poisson_ratio()},
-      {"density", options.material.density},
+      {"material", material_json(options.material)},
+      {"sizes", sizes_json(options.sizes)},
       {"pressure_tolerance", options.tolerances.pressure},
       {"deviatoric_tolerance", options.tolerances.deviatoric},
       {"unbalanced_tolerance", options.tolerances.unbalanced},
@@ -75,6 +106,7 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
     // n, phi0 and seed are then the start's, not the gas's.
     parameters.erase("phi0");
     parameters.erase("seed");
+    parameters.erase("sizes");  // the start's
     parameters["from"] = options.start_source;
   }
   return parameters;

@@ -9,6 +9,7 @@
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/equilibrium.hpp"
 #include "granmod/dem/scene.hpp"
+#include "granmod/dem/sizes.hpp"
 
 namespace granmod::dem {
 
@@ -16,6 +17,10 @@ namespace granmod::dem {
 /// as spheres can be (phi = 0.74) is narrower than twice the neighbour cutoff 2R + skin.
 inline constexpr std::size_t smallest_packing = 14;
 inline constexpr std::size_t largest_packing = 100'000'000;
+/// The fewest spheres of these sizes whose densest cube (phi = 0.74) is wider than twice the
+/// largest pair's neighbour cutoff (d_max + skin, the skin 0.05 of the mean diameter):
+/// smallest_packing for identical spheres.
+std::size_t smallest_packing_of(const SizeDistribution& sizes);
 
 struct PreparationOptions {
   std::size_t particles = 1000;
@@ -24,8 +29,10 @@ struct PreparationOptions {
   double initial_solid_fraction = 0.3;  // of the random gas
   std::uint64_t seed = 1;
   int threads = 1;
+  /// The grains' elastic constants and density (materials.hpp); the diameter in it is not
+  /// used: the sizes set the spheres' (the scene's material carries their mean diameter).
   GrainMaterial material;
-  double radius = 1e-4;  // m (d = 0.2 mm)
+  SizeDistribution sizes;  // the paper's: identical, d = 0.2 mm
   EquilibriumTolerances tolerances;
   std::uint64_t max_steps = 20'000'000;  // over the whole preparation
   /// FIRE's largest time step as a fraction of the stiffest contact's sqrt(m*/K_N), taken
@@ -60,13 +67,20 @@ inline constexpr double minimiser_step_in_overlaps = 10;
 /// this material (its diameter) under `pressure` (SPEC 3), m: the minimiser's step limit.
 double minimiser_step_limit(const theory::Material& material, double pressure);
 
+/// The sizes a preparation makes: options.sizes, or the start's radii as listed ones.
+SizeDistribution sizes_in_use(const PreparationOptions& options);
+/// The preparation's grains as the theory's material: their elastic constants with the
+/// number-mean diameter of sizes_in_use.
+theory::Material mean_sphere(const PreparationOptions& options);
+
 /// The largest p0 prepare_packing accepts: where Hertz contacts carrying the mean force of a
 /// Z = 6, phi = 0.64 packing (SPEC 3) overlap by this share of the blow-up limit
 /// (EngineOptions' overlap_limit_fraction of R_i + R_j). A packing's largest contact forces are
 /// several times its mean: a frictionless 10,000-sphere packing blew up on its way to p0 at
 /// a share of 0.4 (its largest overlap 3.1 times the mean). Glass, d = 0.2 mm: 4.128e7 Pa.
 /// (Hertz contacts are a poor model of glass long before; that is a physical choice, this a
-/// numerical limit.)
+/// numerical limit.) Unequal spheres: the overlap limit of a pair of the smallest, the mean
+/// force of the number-mean diameter.
 inline constexpr double largest_mean_overlap_share = 0.25;
 double largest_preparation_pressure(const PreparationOptions& options);
 /// The p0 accepted, as the errors and the command line's help show it: "(0, 4.128e+07]".

@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/preparation_options.hpp"
@@ -70,8 +71,11 @@ struct PreparationResult {
   std::uint64_t resumed_at_step = 0;  // the checkpoint's step when resumed from one, else 0
 };
 
-/// A random non-overlapping gas of identical spheres in a cube (random sequential addition,
-/// seeded). Throws granmod::InvalidArgument above solid fraction 0.45 (addition jams there).
+/// A random non-overlapping gas of spheres with these radii (m) in a cube (random sequential
+/// addition in their order, seeded). Throws granmod::InvalidArgument above solid fraction 0.45
+/// (addition jams there).
+Scene random_gas(const std::vector<double>& radii, double solid_fraction, std::uint64_t seed);
+/// The same of identical spheres.
 Scene random_gas(std::size_t particles, double radius, double solid_fraction, std::uint64_t seed);
 
 /// Throws granmod::InvalidArgument for bad options (validate_preparation_options, and a start

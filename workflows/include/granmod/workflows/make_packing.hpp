@@ -20,6 +20,12 @@ nlohmann::ordered_json measurement_json(const dem::Measurement& m);
 /// What setting springs from a contact dump found, as `import` and the Python module report it.
 nlohmann::ordered_json spring_report_json(const interop::SpringReport& report);
 
+/// A size distribution as the provenance records it: its kind, its parameters and its range (m).
+nlohmann::ordered_json sizes_json(const dem::SizeDistribution& sizes);
+/// A grain material: its preset's name ("custom" for none), shear modulus (Pa), Poisson ratio,
+/// density (kg/m^3).
+nlohmann::ordered_json material_json(const dem::GrainMaterial& material);
+
 /// The options of a preparation as the provenance of its packing file records them (`pack`'s
 /// "parameters"; `sweep` writes the same).
 nlohmann::ordered_json preparation_parameters_json(const dem::PreparationOptions& options);

@@ -255,7 +255,8 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   std::unordered_map<std::uint64_t, ReferenceContact> geometry;
   const auto states_r = contact_states(engine, geometry, true);
   const Scene at_reference = engine.snapshot();
-  const Mat3 forward = displacement_gradient(options.mode, strain);
+  if (options.gradient && !options.strain) throw InvalidArgument("probe: a given gradient needs its strain");
+  const Mat3 forward = options.gradient ? *options.gradient : displacement_gradient(options.mode, strain);
   if (options.keep_states) result.states = ProbeStates{{at_reference, contacts(engine)}, {}, {}, forward};
   const double suggestion =
       default_strain(engine, r, options.mode == ProbeMode::volume ? StrainKind::volume : StrainKind::shear);
@@ -281,8 +282,8 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   if (options.central_difference) {
     // -strain from R, on a fresh engine at the reference state (its springs included).
     Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
-    result.reverse = relaxed_stage(reverse_engine, displacement_gradient(options.mode, -strain), relax,
-                                   StrainCheck{-strain, suggestion, true});
+    const Mat3 reverse = options.gradient ? (-1.0) * *options.gradient : displacement_gradient(options.mode, -strain);
+    result.reverse = relaxed_stage(reverse_engine, reverse, relax, StrainCheck{-strain, suggestion, true});
     result.central_modulus =
         modulus_of(options.mode, difference(result.forward.stress, result.reverse->stress), 2 * strain);
   }

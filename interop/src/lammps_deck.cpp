@@ -127,15 +127,17 @@ struct DeckConstants {
 };
 DeckConstants deck_constants(const Scene& scene) {
   const double mu = scene.material.elastic.shear_modulus(), nu = scene.material.elastic.poisson_ratio();
-  // Identical spheres: E* = mu/(1-nu), G* = mu/(2(2-nu)) (SPEC 1), the same constants LAMMPS
+  // One material: E* = mu/(1-nu), G* = mu/(2(2-nu)) (SPEC 1, 9), the same constants LAMMPS
   // derives from (E, nu) in hertz/material + mindlin; gran/hertz/history takes Kn = (4/3) E*
-  // and Kt = 8 G* directly.
+  // and Kt = 8 G* directly. The skin is the engine's: a share of the mean diameter.
+  double diameter_sum = 0.0;
+  for (const double r : scene.particles.radius) diameter_sum += 2 * r;
   return {mu,
           nu,
           2 * mu * (1 + nu),
           4.0 / 3.0 * mu / (1 - nu),
           8 * mu / (2 * (2 - nu)),
-          EngineOptions{}.skin_fraction * 2 * scene.particles.radius[0]};
+          EngineOptions{}.skin_fraction * diameter_sum / static_cast<double>(scene.particles.size())};
 }
 
 }  // namespace
@@ -190,8 +192,11 @@ std::string lammps_probe_deck(const Scene& scene, const LammpsFrame& frame, cons
       << "pair_coeff * * hertz/material " << c.young << " 0.2 " << c.nu
       << " tangential mindlin/force NULL 1.0 10 damping tsuji\n"
       << "fix integrate all nve/sphere\n"
-      << "timestep " << dt << "\n"
-      << "compute ids all property/local patom1 patom2\n"
+      << "timestep " << dt
+      << "\n"
+      // Both with `cutoff radius`: for unequal spheres the pair style's type cutoff (the largest
+      // pair's) lists non-touching pairs, and the two computes' rows must match one for one.
+      << "compute ids all property/local patom1 patom2 cutoff radius\n"
       << "compute forces all pair/local force p1 p2 p3 cutoff radius\n"
       << "compute mean_force all reduce ave c_forces[1]\n"
       << "variable force atom sqrt(fx*fx+fy*fy+fz*fz)\n"

@@ -49,6 +49,24 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
                  WithinAbs(linear.elastic.stiffness[b][a], 1e-12 * linear.elastic.bulk));
 }
 
+TEST_CASE("a given increment is the one applied: the mode's own gives the mode's probe to the bit", "[dem][probe]") {
+  // (LAMMPS's simple shear against it: tests/interop/test_lammps_probe.sh.)
+  Scene lattice = granmod::test::fcc(3, paper_radius, 2 * paper_radius * (1 - 1e-3));
+  ProbeOptions options;
+  options.mode = ProbeMode::shear;
+  options.strain = 1e-6;
+  const ProbeResult symmetric = run_probe(lattice, options);
+  Mat3 gradient;  // eps_12 = eps_21 = -g/2 (compression positive g)
+  gradient.m[0][1] = gradient.m[1][0] = -0.5e-6;
+  options.gradient = gradient;
+  CHECK(run_probe(lattice, options).modulus == symmetric.modulus);
+  gradient.m[1][0] = 0;  // x -> x - g y: the same strain and a rotation by g/2
+  options.gradient = gradient;
+  CHECK(run_probe(lattice, options).modulus != symmetric.modulus);
+  options.strain.reset();
+  CHECK_THROWS_WITH(run_probe(lattice, options), Catch::Contains("needs its strain"));
+}
+
 TEST_CASE("random packing: volume and shear probes, reversible volume increments", "[dem][probe]") {
   PreparationOptions preparation;
   preparation.particles = 500;

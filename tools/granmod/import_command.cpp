@@ -274,7 +274,8 @@ Command import_command() {
                   "LIGGGHTS) data file of atom_style sphere, a LAMMPS dump custom snapshot (id, x y z or xs ys zs\n"
                   "or xu yu zu, radius or diameter; vx vy vz, omegax omegay omegaz and mass where present), or a\n"
                   "plain x y z r table (YADE's export.text) with --cell. With --contacts, a LAMMPS dump local of\n"
-                  "the contacts (compute property/local patom1 patom2 and compute pair/local force p1 p2 p3):\n"
+                  "the contacts (compute property/local patom1 patom2 and compute pair/local force p1 p2 p3, both\n"
+                  "with cutoff radius):\n"
                   "each contact's tangential spring is set to carry the force it lists. Reports phi, Z, Z*,\n"
                   "rattlers, p, q/p and the largest unbalanced force under granmod's Hertz-Mindlin law, and with\n"
                   "--relax (fixed cell) or --p0 (stress-controlled) brings the state to static balance first.");

@@ -128,10 +128,13 @@ LammpsState read_state(const std::string& folder, const std::string& stage, cons
   return s;
 }
 
-// The strain LAMMPS applied, from the cells (compression positive): volume -tr(grad u),
-// shear -(du_x/dy + du_y/dx), grad u = H_F H_R^-1 - I.
-double applied_strain(const std::string& mode, const Cell& from, const Cell& to) {
-  const Mat3 gradient = to.lattice() * from.inverse_lattice() + (-1.0) * Mat3::identity();
+// The increment LAMMPS applied, from the cells: grad u = H_F H_R^-1 - I.
+Mat3 applied_gradient(const Cell& from, const Cell& to) {
+  return to.lattice() * from.inverse_lattice() + (-1.0) * Mat3::identity();
+}
+
+// Its strain (compression positive): volume -tr(grad u), shear -(du_x/dy + du_y/dx).
+double applied_strain(const std::string& mode, const Mat3& gradient) {
   return mode == "volume" ? -gradient.trace() : -(gradient.m[0][1] + gradient.m[1][0]);
 }
 
@@ -168,7 +171,8 @@ int run_import_probe(const ImportProbeArguments& a) {
   read_stage_steps(a.folder, r, f, b);
   stats::Irreversibility z;
   with_option(a.folder, [&] { z = stats::irreversibility(r.contacts, f.contacts, b.contacts); });
-  const double applied = applied_strain(mode, r.scene.cell, f.scene.cell);
+  const Mat3 gradient = applied_gradient(r.scene.cell, f.scene.cell);
+  const double applied = applied_strain(mode, gradient);
   if (!(std::abs(applied - strain) <= 1e-6 * std::abs(strain))) {
     throw UsageError(a.folder + ": the boxes of R and F differ by a strain of " + exact(applied) +
                      ", probe.json says " + exact(strain) + ": are the dumps from this deck?");
@@ -196,10 +200,13 @@ int run_import_probe(const ImportProbeArguments& a) {
       {"R", workflows::measurement_json(r.measurement)}};
   std::optional<ProbeResult> own;
   if (a.compare) {
-    // granmod's own probe of the same R (LAMMPS's relaxed state, springs included), same strain.
+    // granmod's own probe of the same R (LAMMPS's relaxed state, springs included), with the
+    // increment LAMMPS applied (its shear is simple: a rotation beside the symmetric shear,
+    // which changes the modulus by O(p / G)).
     ProbeOptions options;
     options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
-    options.strain = strain;
+    options.strain = applied;
+    options.gradient = gradient;
     options.threads = threads;
     options.unbalanced_tolerance = probe.tolerance;
     with_option(a.folder, [&] { own = run_probe(r.scene, options); });

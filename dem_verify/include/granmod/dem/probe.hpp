@@ -24,6 +24,11 @@ struct ProbeOptions {
   /// (eps_12 = eps_21 = g/2). Unset: the size that changes the stress by about 1 % of p,
   /// estimated from the affine moduli of the contact network.
   std::optional<double> strain;
+  /// The forward increment itself, as a displacement gradient (x -> (I + gradient) x), in place
+  /// of the mode's for `strain` (which must then be given: the modulus is the mode's stress
+  /// component over it). What another code applied, e.g. LAMMPS's simple shear
+  /// (import-probe --compare); run_tensor_probe ignores it.
+  std::optional<Mat3> gradient;
   /// Relaxation: backbone force and torque / mean force. 1e-5 because zeta and chi are
   /// relaxation residue at 1e-4 (3-5 times their value at 1e-6, within a few % at 1e-5) while
   /// the moduli are settled to 0.1 % at either (bench/README.md, "The probe's own convergence").

@@ -124,6 +124,14 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
         theory.measure_seconds + seconds_since(start));
   }
 
+  // The network rungs and the probe follow the probe's law; the theory's are the paper's no-slip
+  // closed form whatever it is.
+  const bool rotations = options.probe.law == ProbeLaw::no_slip;
+  if (!rotations) {
+    ladder.theory.warnings.push_back(
+        "the theory rungs are the paper's no-slip closed form (Mindlin K_T); the network rungs and the probe ran "
+        "frictionless (K_T = 0, no rotations)");
+  }
   // Each rung linearises the packing itself, so its time is what a user choosing it would pay.
   const std::pair<LadderModel, NetworkApproximation> approximations[] = {
       {LadderModel::affine, NetworkApproximation::affine},
@@ -132,14 +140,14 @@ Ladder run_ladder(const Scene& scene, const LadderOptions& options) {
   for (const auto& [model, approximation] : approximations) {
     announce(model);
     const auto start = Clock::now();
-    const ElasticTensor t = network_approximation(scene, approximation, true);
+    const ElasticTensor t = network_approximation(scene, approximation, rotations);
     add(model, t.bulk, t.shear, seconds_since(start));
   }
 
   announce(LadderModel::linear_response);
   const auto start = Clock::now();
   LinearResponseOptions linear = options.linear;
-  linear.rotations = true;
+  linear.rotations = rotations;
   try {
     ladder.linear = linear_response(scene, linear);
     add(LadderModel::linear_response, ladder.linear.elastic.bulk, ladder.linear.elastic.shear, seconds_since(start));

@@ -85,7 +85,10 @@ double checked_strain(double strain) {
 template <class Model>
 double default_strain(const Engine<Model>& engine, const Measurement& r, StrainKind kind) {
   const double theta = affine_bulk_modulus(engine);
-  const double ratio = theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio());
+  // Without tangential springs the average-strain shear modulus is 0.6 Theta (K_T = 0).
+  const double ratio =
+      Model::tangential ? theory::tangential_to_normal_stiffness_ratio(engine.scene().material.elastic.poisson_ratio())
+                        : 0.0;
   const double shear = theta * (0.6 + 0.9 * ratio);
   const double modulus = kind == StrainKind::volume  ? theta
                          : kind == StrainKind::shear ? shear
@@ -210,7 +213,21 @@ ProbeStage relaxed_stage(Engine<Model>& engine, const Mat3& gradient, const Rela
 // Voigt component k of a compression-positive strain of size e as a displacement gradient.
 Mat3 voigt_gradient(int component, double strain) { return (-strain) * voigt_unit_strain(component); }
 
-constexpr const char* no_slip_model = "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
+// What each law probes with, as the results name it.
+template <class Model>
+const char* probe_model() {
+  if constexpr (Model::tangential) {
+    return "no sliding: Hertz-Mindlin without the Coulomb cap (infinite friction)";
+  } else {
+    return "frictionless: normal Hertz forces only (no tangential springs, no rotations)";
+  }
+}
+
+// Runs `probe` with the engine of the law asked for.
+template <class Probe>
+auto with_probe_law(ProbeLaw law, const Probe& probe) {
+  return law == ProbeLaw::frictionless ? probe(FrictionlessHertz{}) : probe(HertzMindlinNoSlip{});
+}
 
 }  // namespace
 
@@ -230,11 +247,17 @@ double smallest_probe_strain(const Scene& scene, ProbeMode mode) {
   return typical * 1000 * round_off_imbalance(engine) / 0.01;
 }
 
-ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options) {
+const char* to_string(ProbeLaw law) { return law == ProbeLaw::frictionless ? "frictionless" : "no-slip"; }
+
+namespace {
+
+template <class Model>
+ProbeResult probe_with(const Scene& reference_scene, const ProbeOptions& options) {
   EngineOptions engine_options;
   engine_options.threads = options.threads;
-  // SPEC 5: friction high enough that nothing slides. The no-slip law drops the Coulomb check.
-  Engine<HertzMindlinNoSlip> engine(reference_scene, engine_options);
+  // SPEC 5: friction high enough that nothing slides. The no-slip law drops the Coulomb check;
+  // the frictionless one has no springs to slide.
+  Engine<Model> engine(reference_scene, engine_options);
   engine.zero_velocities();
   const Measurement r = measure(engine);
   if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
@@ -250,7 +273,7 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   result.mode = options.mode;
   result.strain = strain;
   result.reference_measurement = r;
-  result.friction_model = no_slip_model;
+  result.friction_model = probe_model<Model>();
   result.reference = {r.contact_stress, 0, 0.0, true};
   std::unordered_map<std::uint64_t, ReferenceContact> geometry;
   const auto states_r = contact_states(engine, geometry, true);
@@ -281,7 +304,7 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
 
   if (options.central_difference) {
     // -strain from R, on a fresh engine at the reference state (its springs included).
-    Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
+    Engine<Model> reverse_engine(at_reference, engine_options);
     const Mat3 reverse = options.gradient ? (-1.0) * *options.gradient : displacement_gradient(options.mode, -strain);
     result.reverse = relaxed_stage(reverse_engine, reverse, relax, StrainCheck{-strain, suggestion, true});
     result.central_modulus =
@@ -290,22 +313,23 @@ ProbeResult run_probe(const Scene& reference_scene, const ProbeOptions& options)
   return result;
 }
 
-TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOptions& options) {
+template <class Model>
+TensorProbeResult tensor_probe_with(const Scene& reference_scene, const ProbeOptions& options) {
   const auto start = Clock::now();
   const RelaxOptions relax = relax_options(options);
   EngineOptions engine_options;
   engine_options.threads = options.threads;
   Scene at_reference = [&] {
-    Engine<HertzMindlinNoSlip> engine(reference_scene, engine_options);
+    Engine<Model> engine(reference_scene, engine_options);
     engine.zero_velocities();
     return engine.snapshot();
   }();
   TensorProbeResult result{};
-  result.friction_model = no_slip_model;
+  result.friction_model = probe_model<Model>();
   result.converged = true;
   std::array<std::array<double, 6>, 6> columns{};
   for (int k = 0; k < 6; ++k) {
-    Engine<HertzMindlinNoSlip> engine(at_reference, engine_options);
+    Engine<Model> engine(at_reference, engine_options);
     const Measurement r = measure(engine);
     if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
     if (k == 0) result.reference_measurement = r;
@@ -318,7 +342,7 @@ TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOpti
     auto column = voigt_components(difference(result.forward[uk].stress, r.contact_stress));
     double span = strain;
     if (options.central_difference) {
-      Engine<HertzMindlinNoSlip> reverse_engine(at_reference, engine_options);
+      Engine<Model> reverse_engine(at_reference, engine_options);
       result.reverse[uk] =
           relaxed_stage(reverse_engine, voigt_gradient(k, -strain), relax, StrainCheck{-strain, suggestion, true});
       column = voigt_components(difference(result.forward[uk].stress, result.reverse[uk]->stress));
@@ -331,6 +355,17 @@ TensorProbeResult run_tensor_probe(const Scene& reference_scene, const ProbeOpti
   result.elastic = ElasticTensor::from_stiffness(columns);
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
+}
+
+}  // namespace
+
+ProbeResult run_probe(const Scene& reference, const ProbeOptions& options) {
+  return with_probe_law(options.law, [&](auto model) { return probe_with<decltype(model)>(reference, options); });
+}
+
+TensorProbeResult run_tensor_probe(const Scene& reference, const ProbeOptions& options) {
+  return with_probe_law(options.law,
+                        [&](auto model) { return tensor_probe_with<decltype(model)>(reference, options); });
 }
 
 }  // namespace granmod::dem

@@ -64,6 +64,26 @@ assert max(z) > 1.5 and min(z) < -1.5, (min(z), max(z))  # the spread is there
 assert abs(sum(d) / len(d) / 3e-4 - 1) < 0.05
 PY
 
+# The frictionless probe: translations only (3 per non-rattler, less the 3 held), normal forces only.
+expect_usage_error "--law" probe "$work/listed.json" --law sticky
+expect_usage_error "--tangential-turning: a frictionless probe" probe "$work/listed.json" --linear --law frictionless \
+  --tangential-turning
+"$granmod" probe "$work/listed.json" --linear --law frictionless --format json >"$work/linear.json" \
+  || fail "probe --linear --law frictionless failed"
+"$granmod" probe "$work/listed.json" --mode shear --law frictionless --format json >"$work/shear.json" \
+  || fail "probe --law frictionless failed"
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+work = sys.argv[1]
+linear = json.load(open(f"{work}/linear.json"))
+assert linear["rotations"] is False
+assert linear["degrees_of_freedom"] == 3 * (150 - linear["rattlers_removed"]) - 3, linear["degrees_of_freedom"]
+shear = json.load(open(f"{work}/shear.json"))
+assert shear["parameters"]["law"] == "frictionless" and shear["parameters"]["friction"].startswith("frictionless")
+# Near isostaticity the frictionless shear modulus is a small part of the bulk modulus.
+assert 0 < shear["modulus"] < 0.2 * linear["bulk"], (shear["modulus"], linear["bulk"])
+PY
+
 # sweep: the scene in the folder's settings and passed on to an array's tasks.
 "$granmod" sweep --n 120 --mu-prep 0 --p0 1e5 --seeds 1 --sizes two --size-ratio 2 --no-ladder --quiet \
   --out "$work/sweep" >/dev/null || fail "sweep --sizes two failed"

@@ -49,6 +49,38 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
                  WithinAbs(linear.elastic.stiffness[b][a], 1e-12 * linear.elastic.bulk));
 }
 
+TEST_CASE("frictionless probe of an FCC crystal: the central-force moduli with their prestress terms", "[dem][probe]") {
+  const double spacing = 2 * paper_radius * (1 - 1e-3);
+  const Scene lattice = granmod::test::fcc(3, paper_radius, spacing);
+  const double overlap = 2 * paper_radius - spacing;
+  const double kn = 29e9 * std::sqrt(2 * paper_radius * overlap) / 0.8;
+  const double p_contact = 2.0 / 3.0 * 29e9 * std::sqrt(2 * paper_radius) * std::pow(overlap, 1.5) / 0.8;
+  const double pressure = 2 * std::sqrt(2.0) * p_contact / (spacing * spacing);
+  // sigma = (1/V) sum P l n n; under eps_12 = eps_21 = -g/2: dsigma_12/dg = (1/V) sum [K_N l^2 n1^2 n2^2
+  // - (P l / 2)(n1^2 + n2^2 - 2 n1^2 n2^2)]; per sphere the six bonds give 1/2 and 3, and
+  // N/V = sqrt 2 / l^3, p = 2 N P l / V: C66 = K_N / (sqrt 2 l) - (3/4) p.
+  const double c66 = kn / (std::sqrt(2.0) * spacing) - 0.75 * pressure;
+  const double bulk = 2 * std::sqrt(2.0) / 3 * kn / spacing + 2.0 / 3.0 * pressure;  // sum K_N l^2 / 9V + 2p/3
+  ProbeOptions options;
+  options.law = ProbeLaw::frictionless;
+  options.mode = ProbeMode::shear;
+  options.strain = 1e-6;
+  options.central_difference = true;
+  const ProbeResult shear = run_probe(lattice, options);
+  CHECK(shear.friction_model.find("frictionless") == 0);
+  REQUIRE(shear.central_modulus);
+  CHECK_THAT(*shear.central_modulus, WithinRel(c66, 1e-5));
+  options.mode = ProbeMode::volume;
+  CHECK_THAT(*run_probe(lattice, options).central_modulus, WithinRel(bulk, 1e-5));
+  // The linear response on translations only: the same to round-off, and 3N - 3 degrees of freedom.
+  LinearResponseOptions linear;
+  linear.rotations = false;
+  const LinearResponse response = linear_response(lattice, linear);
+  CHECK_THAT(response.elastic.shear_12, WithinRel(c66, 1e-9));
+  CHECK_THAT(response.elastic.bulk, WithinRel(bulk, 1e-9));
+  CHECK(response.degrees_of_freedom == 3 * 108 - 3);
+}
+
 TEST_CASE("a given increment is the one applied: the mode's own gives the mode's probe to the bit", "[dem][probe]") {
   // (LAMMPS's simple shear against it: tests/interop/test_lammps_probe.sh.)
   Scene lattice = granmod::test::fcc(3, paper_radius, 2 * paper_radius * (1 - 1e-3));

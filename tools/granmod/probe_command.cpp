@@ -30,6 +30,7 @@ using namespace granmod::dem;
 struct ProbeArguments {
   std::string file;
   std::string mode = "volume";
+  std::string law = "no-slip";
   std::string strain;
   std::string tolerance = exact(ProbeOptions{}.unbalanced_tolerance);
   std::string threads = "1";
@@ -53,7 +54,10 @@ LinearResponseOptions linear_options(const ProbeArguments& a) {
                    : solver == "cholmod-minres" ? LinearSolver::cholmod_minres
                                                 : LinearSolver::automatic;
   options.threads = parse_thread_count("--threads", a.threads);
+  options.rotations = parse_choice("--law", a.law, {"no-slip", "frictionless"}) == "no-slip";
   options.tangential_turning = a.tangential_turning;
+  if (a.tangential_turning && !options.rotations)
+    throw UsageError("--tangential-turning: a frictionless probe has no tangential forces to turn");
   if (a.tangential_turning &&
       (options.solver == LinearSolver::ldlt || options.solver == LinearSolver::conjugate_gradient))
     throw UsageError("--tangential-turning: K is then not symmetric; only --solver cholmod-minres (or auto) takes it");
@@ -101,7 +105,10 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   out["rotations"] = options.rotations;
   out["tangential_turning"] = options.tangential_turning;
   out["seconds"] = seconds;
-  out["parameters"] = {{"file", a.file}, {"threads", options.threads}, {"granmod_version", GRANMOD_VERSION}};
+  out["parameters"] = {{"file", a.file},
+                       {"law", options.rotations ? "no-slip" : "frictionless"},
+                       {"threads", options.threads},
+                       {"granmod_version", GRANMOD_VERSION}};
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
     for (const auto& w : r.warnings) std::cerr << "granmod probe: warning: " << w << '\n';
@@ -126,6 +133,8 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
 ProbeOptions probe_options(const ProbeArguments& a, const std::string& mode) {
   ProbeOptions options;
   options.mode = mode == "shear" ? ProbeMode::shear : ProbeMode::volume;
+  options.law = parse_choice("--law", a.law, {"no-slip", "frictionless"}) == "no-slip" ? ProbeLaw::no_slip
+                                                                                       : ProbeLaw::frictionless;
   if (!a.strain.empty()) {
     options.strain = parse_number("--strain", a.strain);
     if (*options.strain == 0 || std::abs(*options.strain) >= 0.1) {
@@ -149,6 +158,7 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
     ordered_json out = workflows::tensor_probe_json(t);
     out["mode"] = "tensor";
     out["parameters"] = {{"file", a.file},
+                         {"law", to_string(options.law)},
                          {"tolerance", options.unbalanced_tolerance},
                          {"threads", options.threads},
                          {"central_difference", options.central_difference},
@@ -183,6 +193,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   if (format == "json") {
     ordered_json out = workflows::ladder_json(ladder, data.scene.particles.size());
     out["parameters"] = {{"file", a.file},
+                         {"law", to_string(options.probe.law)},
                          {"tolerance", options.probe.unbalanced_tolerance},
                          {"threads", options.probe.threads},
                          {"granmod_version", GRANMOD_VERSION}};
@@ -257,6 +268,7 @@ int run_probe_command(const ProbeArguments& a) {
       result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
   ordered_json out = workflows::probe_json(result);
   out["parameters"] = {{"file", a.file},
+                       {"law", to_string(options.law)},
                        {"tolerance", options.unbalanced_tolerance},
                        {"threads", options.threads},
                        {"friction", result.friction_model},
@@ -292,7 +304,8 @@ Command probe_command() {
                   "Strain probe of a packing (SPEC 5): from the file's state R, a homogeneous strain\n"
                   "increment to the cell and every particle, relaxation at fixed cell (F), the opposite\n"
                   "increment, relaxation again (B). Nothing slides: the probe uses Hertz-Mindlin without the\n"
-                  "Coulomb cap (infinite friction). Reports the modulus from R -> F (bulk (dsigma_kk/3)/de\n"
+                  "Coulomb cap (infinite friction), or with --law frictionless normal forces only. Reports the modulus "
+                  "from R -> F (bulk (dsigma_kk/3)/de\n"
                   "or shear dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
                   "and chi (contact forces), as mean of ratios and ratio of sums.");
   command.option("FILE", a->file, "Packing file (granmod pack)").required();
@@ -300,6 +313,12 @@ Command probe_command() {
       .option("--mode", a->mode,
               "volume (eps = (e/3) I), shear (eps_12 = eps_21 = g/2) or tensor (six probes, one per Voigt "
               "component, each from R: the full stiffness tensor and its isotropic moduli)")
+      .show_default();
+  command
+      .option("--law", a->law,
+              "The probe's contact law: no-slip (the paper's: Hertz-Mindlin springs and rotations, nothing "
+              "slides) or frictionless (normal Hertz forces only: no tangential springs, no rotational degrees "
+              "of freedom; the jamming literature's, isostatic at Z = 6), for every probe, --linear and --ladder")
       .show_default();
   command.option("--strain", a->strain,
                  "Compression-positive strain e or g; default: the size that changes the stress by "

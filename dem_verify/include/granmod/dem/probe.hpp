@@ -18,8 +18,16 @@ namespace granmod::dem {
 
 enum class ProbeMode { volume, shear };
 
+/// The probe's contact law (issue 43): no_slip is the paper's (SPEC 5: Hertz-Mindlin springs and
+/// rotations, nothing slides); frictionless is the jamming literature's (normal Hertz forces
+/// only: no tangential springs, no rotational degrees of freedom, isostatic at Z = 6).
+enum class ProbeLaw { no_slip, frictionless };
+/// "no-slip" or "frictionless".
+const char* to_string(ProbeLaw law);
+
 struct ProbeOptions {
   ProbeMode mode = ProbeMode::volume;
+  ProbeLaw law = ProbeLaw::no_slip;
   /// Compression-positive strain: volume e (eps = (e/3) I) or engineering shear g
   /// (eps_12 = eps_21 = g/2). Unset: the size that changes the stress by about 1 % of p,
   /// estimated from the affine moduli of the contact network.

@@ -106,11 +106,16 @@ void Engine<Model>::set_up() {
   inverse_mass_.resize(n);
   inverse_inertia_.resize(n);
   mass_.resize(n);
-  double diameter_sum = 0.0;
+  double diameter_sum = 0.0, mass_sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     require_positive("particle radius (m)", p.radius[i]);
     const double r = p.radius[i];
     mass_[i] = scene_.material.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    mass_sum += mass_[i];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = p.radius[i];
+    if (options_.equal_masses) mass_[i] = mass_sum / static_cast<double>(n);
     inverse_mass_[i] = 1.0 / mass_[i];
     inverse_inertia_[i] = 1.0 / (0.4 * mass_[i] * r * r);  // solid sphere, I = (2/5) m R^2
     diameter_sum += 2 * r;

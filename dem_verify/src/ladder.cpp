@@ -1,5 +1,6 @@
 #include "granmod/dem/ladder.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -11,6 +12,24 @@
 
 namespace granmod::dem {
 
+namespace {
+
+// Sum of the rattlers' r^3 over everyone's; the number share where the radii are all one.
+double rattler_volume_share(const std::vector<double>& radius, const std::vector<bool>& is_rattler,
+                            double number_share) {
+  const auto [low, high] = std::minmax_element(radius.begin(), radius.end());
+  if (*low == *high) return number_share;
+  double rattlers = 0.0, all = 0.0;
+  for (std::size_t i = 0; i < radius.size(); ++i) {
+    const double volume = radius[i] * radius[i] * radius[i];
+    all += volume;
+    if (is_rattler[i]) rattlers += volume;
+  }
+  return rattlers / all;
+}
+
+}  // namespace
+
 PackingTheory packing_theory(const Scene& scene) {
   auto start = Clock::now();
   const Engine<HertzMindlinNoSlip> engine(scene, {});
@@ -20,6 +39,8 @@ PackingTheory packing_theory(const Scene& scene) {
   const Measurement& m = result.measurement;
   if (m.contacts == 0 || !(m.pressure > 0)) throw InvalidArgument("theory of a packing: the packing carries no stress");
   result.pressure = m.pressure;
+  result.rattler_volume_fraction =
+      rattler_volume_share(engine.particles().radius, m.coordination.is_rattler, m.coordination.rattler_fraction);
 
   // The backbone's normal forces: the contacts that Z* counts.
   std::vector<double> forces;
@@ -48,8 +69,8 @@ PackingTheory packing_theory(const Scene& scene) {
 
   theory::PredictionRequest request;
   request.material = scene.material.elastic;
-  request.packing = theory::PackingState::excluding_rattlers(m.coordination.z_star, m.solid_fraction,
-                                                             m.coordination.rattler_fraction);
+  request.packing =
+      theory::PackingState::excluding_rattlers(m.coordination.z_star, m.solid_fraction, result.rattler_volume_fraction);
   request.pressure = m.pressure;
   request.extrapolation = theory::Extrapolation::allow;
   request.forces = theory::ForceAverage::exponential();

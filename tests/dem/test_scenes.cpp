@@ -8,6 +8,8 @@
 #include <numeric>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/dem/engine.hpp"
+#include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/materials.hpp"
 #include "granmod/dem/prepare.hpp"
@@ -156,6 +158,18 @@ TEST_CASE("a frictionless packing of two sizes (ratio 3) reaches every tolerance
   std::sort(radii.begin(), radii.end(), std::greater<>());
   CHECK(radii == draw_radii(options.sizes, 400, 2));
   CHECK(result.scene.material.elastic.diameter() == 2e-4);  // the number mean
+  // The theory's backbone share is by volume: the rattlers here are mostly small spheres.
+  const PackingTheory theory = packing_theory(result.scene);
+  const Engine<HertzMindlinNoSlip> engine(result.scene, {});  // its particles in the theory's order
+  const auto& rattler = theory.measurement.coordination.is_rattler;
+  double rattlers = 0.0, all = 0.0;
+  for (std::size_t i = 0; i < rattler.size(); ++i) {
+    const double r = engine.particles().radius[i];
+    all += r * r * r;
+    if (rattler[i]) rattlers += r * r * r;
+  }
+  CHECK_THAT(theory.rattler_volume_fraction, WithinRel(rattlers / all, 1e-12));
+  CHECK(theory.rattler_volume_fraction < 0.2 * theory.measurement.coordination.rattler_fraction);
 }
 
 TEST_CASE("frictionless packings depend on the material and p0 only through E* / p0", "[dem][scene][pack]") {

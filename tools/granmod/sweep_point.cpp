@@ -57,7 +57,7 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
   const auto& fl_measured = theory.measured.fluctuation;
   // The paper's normalisation, phi K_N / (pi d), with the exponential <K_N> and the phi that
   // goes with Z* (SPEC 3): the theory curves are then functions of Z alone.
-  const double scale = m.solid_fraction * (1 - m.coordination.rattler_fraction) * theory.exponential.normal_stiffness /
+  const double scale = m.solid_fraction * (1 - theory.rattler_volume_fraction) * theory.exponential.normal_stiffness /
                        (std::numbers::pi * diameter);
   ordered_json row = {
       {"mu_prep", key.friction},
@@ -70,6 +70,7 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
       {"Z", m.coordination.z},
       {"Z_star", m.coordination.z_star},
       {"rattler_fraction", m.coordination.rattler_fraction},
+      {"rattler_volume_fraction", theory.rattler_volume_fraction},
       {"pressure", m.pressure},
       {"theta", theta},
       {"g", g},

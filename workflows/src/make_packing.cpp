@@ -95,6 +95,9 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
       {"stress_controlled_stretch", options.stress_controlled_stretch},
       {"relaxation", frictionless ? frictionless_relaxation : fire_relaxation},
       {"mass_scaling", 1.0},
+      {"relaxation_masses", smallest_diameter(sizes_in_use(options)) != largest_diameter(sizes_in_use(options))
+                                ? "equal: every sphere the mean sphere's mass in the relaxations (unequal sizes)"
+                                : "the spheres' own"},
       {"time_scaling",
        frictionless ? "none: frictionless, the enthalpy minimised with the cell under 8.26 MPa, then in steps of at "
                       "most a factor 20 to 10 p0, then under p0"

@@ -41,6 +41,10 @@ struct EngineOptions {
   /// different speeds) and re-partition once the unevenness has cost more than a new layout;
   /// 0 keeps equal pair counts. The results do not depend on the partition.
   int rebalance_interval = 50;
+  /// Every particle given the mean particle's mass (its inertia (2/5) m R^2 with that mass): a
+  /// relaxation's device, not physics. Quasi-static relaxations end in static balance, which
+  /// no mass enters, and unequal spheres then share one time scale instead of the smallest's.
+  bool equal_masses = false;
 };
 
 struct BalanceMeasures {

@@ -20,8 +20,12 @@ namespace granmod::dem {
 /// whatever mu_prep made it: rattlers by the frictional rule, Z* and phi (1 - x0) counted
 /// without them (SPEC 3), the measured contact pressure as p0.
 struct PackingTheory {
-  Measurement measurement;                     // the no-slip network's measures
-  double pressure;                             // Pa
+  Measurement measurement;  // the no-slip network's measures
+  double pressure;          // Pa
+  /// The rattlers' share of the solid volume: the theory's phi (1 - x0) is the backbone's solid
+  /// fraction, which for unequal spheres is not the rattlers' share by number (at size ratio 3,
+  /// 43 % of the spheres but 3 % of the volume: data/scenes). Identical spheres: by number.
+  double rattler_volume_fraction;
   theory::Prediction exponential;              // exponential forces, Gamma(4/3)
   theory::Prediction fitted;                   // the best (lowest AIC) of the stats/ families
   theory::Prediction measured;                 // the forces themselves: <f^(1/3)> of the sample

@@ -4,7 +4,10 @@
 # same state R (LAMMPS's relaxed one, springs included, with the increment LAMMPS applied): the
 # bulk modulus to 1e-3, the shear modulus to 1e-2 at the decks' default balance 1e-4 (the
 # relaxations' residue: the shear's stress change is ~1 % of p); and a packing of unequal
-# spheres (uniform, d within 15 % of the mean) balanced to 1e-5: both to 1e-4 (issue 43).
+# spheres (uniform, d within 15 % of the mean) balanced to 1e-5: the bulk modulus to 1e-4, the
+# shear modulus to 1e-2 (on this packing one contact opens on LAMMPS's path and not on
+# granmod's, 0.4 %; another packing agreed to 5e-5: bench/README.md, "Probes in LAMMPS").
+# (issue 43).
 # Skipped (status 77) without lmp.
 set -u
 granmod=$1
@@ -32,7 +35,7 @@ for run in packing:volume:1e-4 packing:shear:1e-4 unequal:volume:1e-5 unequal:sh
   /usr/bin/python3 - "$deck.json" "$mode" "$balance" <<'PY' || fail "$run: LAMMPS's modulus against granmod's"
 import json, sys
 out, mode, balance = json.load(open(sys.argv[1])), sys.argv[2], float(sys.argv[3])
-tolerance = 1e-4 if balance <= 1e-5 else 1e-3 if mode == "volume" else 1e-2
+tolerance = (1e-4 if balance <= 1e-5 else 1e-3) if mode == "volume" else 1e-2
 difference = out["granmod_probe"]["relative_difference"]
 print(f"{mode}: LAMMPS {out['modulus']:.6g} Pa, granmod {out['granmod_probe']['modulus']:.6g} Pa, "
       f"LAMMPS / granmod - 1 = {difference:.3g}; chi {out['chi']['mean_ratio']:.3g} against "

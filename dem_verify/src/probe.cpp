@@ -1,5 +1,6 @@
 #include "granmod/dem/probe.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -223,6 +224,26 @@ const char* probe_model() {
   }
 }
 
+// A frictional packing probed without friction is not a state of balance: its tangential
+// forces held it, and the probe's relaxations would rearrange it instead of measuring it.
+template <class Model>
+void require_balanced_under_law(const Measurement& r, double tolerance) {
+  if constexpr (!Model::tangential) {
+    // Over every particle: read frictionless, most of a frictional packing's spheres have too
+    // few contacts to count as its backbone.
+    const double largest = std::max(1e-3, 100 * tolerance);
+    const double unbalanced = std::max(r.unbalanced_force_ratio, r.rattler_unbalanced_ratio);
+    if (unbalanced > largest) {
+      throw InvalidArgument(
+          "probe --law frictionless: the packing is not balanced without its tangential forces "
+          "(largest unbalanced force " +
+          format_number(unbalanced) +
+          " of the mean contact force): a packing made with friction needs the no-slip law, or "
+          "relax it frictionless first (import --friction 0 --p0 P)");
+    }
+  }
+}
+
 // Runs `probe` with the engine of the law asked for.
 template <class Probe>
 auto with_probe_law(ProbeLaw law, const Probe& probe) {
@@ -261,6 +282,7 @@ ProbeResult probe_with(const Scene& reference_scene, const ProbeOptions& options
   engine.zero_velocities();
   const Measurement r = measure(engine);
   if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+  require_balanced_under_law<Model>(r, options.unbalanced_tolerance);
 
   const double strain =
       options.strain
@@ -332,6 +354,7 @@ TensorProbeResult tensor_probe_with(const Scene& reference_scene, const ProbeOpt
     Engine<Model> engine(at_reference, engine_options);
     const Measurement r = measure(engine);
     if (r.contacts == 0 || !(r.pressure > 0)) throw InvalidArgument("probe: the packing carries no stress");
+    if (k == 0) require_balanced_under_law<Model>(r, options.unbalanced_tolerance);
     if (k == 0) result.reference_measurement = r;
     const auto uk = static_cast<std::size_t>(k);
     const double suggestion = default_strain(engine, r, k < 3 ? StrainKind::normal : StrainKind::shear);

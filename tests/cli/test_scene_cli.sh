@@ -99,4 +99,56 @@ point = json.load(open(f"{work}/sweep/points/mu_0_p0_1e+05_seed_1.json"))
 assert point["settings"] == settings
 PY
 
+# A scene file: its keys are the flags' names, the flags given override it, paths are relative to it.
+mkdir -p "$work/scenes"
+cp "$work/radii.txt" "$work/scenes/radii.txt"
+cat >"$work/scenes/steel.toml" <<'TOML'
+[material]
+preset = "steel"
+density = 7800
+
+[sizes]
+kind = "two"
+size_ratio = 1.4
+
+[preparation]
+n = 300
+p0 = 2e5
+mu_prep = 0
+seed = 4
+
+[probe]
+law = "frictionless"
+
+[sweep]
+seeds = [1, 2]
+TOML
+"$granmod" pack --scene "$work/scenes/steel.toml" --n 160 --out "$work/scene.json" --format json >"$work/scene_summary.json" \
+  || fail "pack --scene failed"
+"$granmod" probe "$work/scene.json" --scene "$work/scenes/steel.toml" --linear --format json >"$work/scene_linear.json" \
+  || fail "probe --scene failed"
+printf '[sizes]\nradii = "radii.txt"\n[preparation]\nmu_prep = 0\n' >"$work/scenes/listed.toml"
+"$granmod" pack --scene "$work/scenes/listed.toml" --out "$work/scene_listed.json" >/dev/null \
+  || fail "pack --scene with a radii file beside it failed"
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+work = sys.argv[1]
+summary = json.load(open(f"{work}/scene_summary.json"))
+parameters = summary["parameters"]
+assert parameters["n"] == 160 and parameters["p0"] == 2e5 and parameters["seed"] == 4, parameters  # --n wins
+assert parameters["material"]["name"] == "custom" and parameters["material"]["density"] == 7800, parameters
+assert parameters["material"]["shear_modulus"] == 210e9 / 2.6 and parameters["sizes"]["size_ratio"] == 1.4
+assert json.load(open(f"{work}/scene_linear.json"))["parameters"]["law"] == "frictionless"
+assert len(json.load(open(f"{work}/scene_listed.json"))["particles"]["radius"]) == 150
+PY
+printf '[sizes]\nsize_ration = 2\n' >"$work/scenes/typo.toml"
+expect_usage_error "typo.toml:2: key 'sizes.size_ration'" pack --scene "$work/scenes/typo.toml" --out "$work/x.json"
+printf '[sizes\n' >"$work/scenes/broken.toml"
+expect_usage_error "broken.toml:1" pack --scene "$work/scenes/broken.toml" --out "$work/x.json"
+printf '[preparation]\nn = true\n' >"$work/scenes/flag.toml"
+expect_usage_error "takes a value, not true or false" pack --scene "$work/scenes/flag.toml" --out "$work/x.json"
+expect_usage_error "--scene: needs a file" pack --scene
+expect_usage_error "cannot read" pack --scene "$work/scenes/missing.toml" --out "$work/x.json"
+[ ! -e "$work/x.json" ] || fail "a refused scene wrote its output"
+
 finish "scene CLI"

@@ -1,8 +1,11 @@
 # The command line: option parsing, tables for people, and the commands' glue over
 # granmod::workflows (what the Python module calls too).
 add_executable(granmod main.cpp cli_support.cpp predict_command.cpp fit_forces_command.cpp
-  pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp sweep_plan.cpp sweep_folder.cpp sweep_slurm.cpp sweep_point.cpp sweep_tables.cpp scene_flags.cpp import_command.cpp
+  pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp sweep_plan.cpp sweep_folder.cpp sweep_slurm.cpp sweep_point.cpp sweep_tables.cpp scene_flags.cpp scene_file.cpp import_command.cpp
   export_vtk_command.cpp import_probe_command.cpp fit_theory_command.cpp modes_command.cpp)
+# toml++ (Debian libtomlplusplus-dev), header-only here: the scene files (scene_file.cpp).
+find_path(TOMLPLUSPLUS_INCLUDE_DIR toml++/toml.h REQUIRED)
+target_include_directories(granmod PRIVATE ${TOMLPLUSPLUS_INCLUDE_DIR})
 target_link_libraries(granmod PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod::workflows CLI11::CLI11
   nlohmann_json::nlohmann_json)
 target_compile_definitions(granmod PRIVATE GRANMOD_VERSION="${PROJECT_VERSION}")

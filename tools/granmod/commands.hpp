@@ -4,6 +4,7 @@
 // (CLI11 is header-only: it cost each command file about 7 s of its 14-16 s of compilation,
 // bench/README.md), and the commands know nothing of the parser.
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,10 +41,20 @@ struct Command {
     return options.emplace_back(CommandOption{std::move(flag_name), nullptr, &target, std::move(help)});
   }
 
+  /// Adds --scene FILE: a TOML file of this command's options (scene_file.hpp), which main
+  /// reads before the command line so that the flags given override it.
+  void takes_scene_file() {
+    scene_file = std::make_shared<std::string>();
+    option("--scene", *scene_file,
+           "A TOML file of options ([material], [sizes], [preparation], [probe], [sweep]; keys named as the "
+           "flags with _ for -; docs/scenes.md); flags given on the command line override it");
+  }
+
   std::string name;
   std::string description;
   std::vector<CommandOption> options;
-  std::function<int()> run;  // exit status; throws UsageError for bad input
+  std::shared_ptr<std::string> scene_file;  // with takes_scene_file
+  std::function<int()> run;                 // exit status; throws UsageError for bad input
 };
 
 Command predict_command();

@@ -10,6 +10,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
+#include "scene_file.hpp"
 
 namespace {
 
@@ -79,6 +80,14 @@ int main(int argc, char** argv) {
 
   std::string command_name = "granmod";
   try {
+    // A scene file sets the command's options first; the flags parsed after it override it.
+    for (Command& command : commands) {
+      if (argc >= 2 && command.name == argv[1] && command.scene_file) {
+        command_name = "granmod " + command.name;
+        if (const std::string scene = scene_file_argument(argc, argv); !scene.empty())
+          apply_scene_file(scene, command, commands);
+      }
+    }
     app.parse(argc, argv);
     for (std::size_t c = 0; c < commands.size(); ++c) {
       if (parsers[c]->parsed()) {

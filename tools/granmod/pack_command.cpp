@@ -374,6 +374,7 @@ Command pack_command() {
                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the enthalpy minimised "
                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
   add_scene_flags(command, a->scene);
+  command.takes_scene_file();
   command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
   command.run = [a] { return run_pack(*a); };
   return command;

@@ -357,6 +357,7 @@ Command probe_command() {
                  "Write the states R, F and B as ParaView files into this folder (as export-vtk, plus each\n"
                  "particle's displacement from R and its non-affine part, x - (I + grad u) x_R), with\n"
                  "NAME_probe.pvd stepping through them");
+  command.takes_scene_file();
   command.run = [a] { return run_probe_command(*a); };
   return command;
 }

@@ -141,6 +141,21 @@ assert parameters["material"]["shear_modulus"] == 210e9 / 2.6 and parameters["si
 assert json.load(open(f"{work}/scene_linear.json"))["parameters"]["law"] == "frictionless"
 assert len(json.load(open(f"{work}/scene_listed.json"))["particles"]["radius"]) == 150
 PY
+# predict takes the material too (its constants, by name or from a scene file).
+"$granmod" predict --z 6 --material steel --format json >"$work/predict_steel.json" || fail "predict --material failed"
+"$granmod" predict --z 6 --shear-modulus 80769230769.23077 --poisson 0.3 --format json >"$work/predict_numbers.json" \
+  || fail "predict --shear-modulus failed"
+"$granmod" predict --z 6 --scene "$work/scenes/steel.toml" --format json >"$work/predict_scene.json" \
+  || fail "predict --scene failed"
+expect_usage_error "--material: must be one of" predict --material granite
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+work = sys.argv[1]
+named, numbers, scene = (json.load(open(f"{work}/predict_{k}.json")) for k in ("steel", "numbers", "scene"))
+strip = lambda d: {k: v for k, v in d.items() if k != "inputs"}
+assert strip(named) == strip(numbers), "--material steel is its constants"
+assert scene["inputs"]["p0"] == 2e5 and scene["inputs"]["shear_modulus"] == 210e9 / 2.6, scene["inputs"]
+PY
 printf '[sizes]\nsize_ration = 2\n' >"$work/scenes/typo.toml"
 expect_usage_error "typo.toml:2: key 'sizes.size_ration'" pack --scene "$work/scenes/typo.toml" --out "$work/x.json"
 printf '[sizes\n' >"$work/scenes/broken.toml"

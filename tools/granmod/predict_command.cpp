@@ -7,6 +7,7 @@
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "granmod/base/limits.hpp"
+#include "granmod/dem/materials.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
 #include "granmod/workflows/prediction_columns.hpp"
@@ -22,8 +23,9 @@ struct PredictArguments {
   std::string coordination = "4:7:0.5,22/3";
   std::string solid_fraction = "0.64";
   std::string pressure = "1e5";
-  std::string shear_modulus = "29e9";
-  std::string poisson_ratio = "0.2";
+  std::string material = "glass";
+  std::string shear_modulus;  // empty: the material's
+  std::string poisson_ratio;
   std::string diameter = "2e-4";
   std::string rattler_fraction;
   std::string forces = "exponential";
@@ -185,8 +187,15 @@ int run_predict(const PredictArguments& arguments) {
   const std::string bracket_name = parse_choice("--bulk-bracket", arguments.bulk_bracket, {"corrected", "printed"});
 
   PredictionRequest request;
-  const double mu = parse_number("--shear-modulus", arguments.shear_modulus);
-  const double nu = parse_number("--poisson", arguments.poisson_ratio);
+  const auto preset = dem::material_preset(arguments.material);
+  if (!preset) {
+    throw UsageError("--material: must be one of " + dem::material_preset_names() + ", got '" + arguments.material +
+                     "'");
+  }
+  const double mu = arguments.shear_modulus.empty() ? preset->material.elastic.shear_modulus()
+                                                    : parse_number("--shear-modulus", arguments.shear_modulus);
+  const double nu = arguments.poisson_ratio.empty() ? preset->material.elastic.poisson_ratio()
+                                                    : parse_number("--poisson", arguments.poisson_ratio);
   const double d = parse_number("--diameter", arguments.diameter);
   with_option("--shear-modulus", [&] { Material(mu, 0.2, 1.0); });
   with_option("--poisson", [&] { Material(1.0, nu, 1.0); });
@@ -261,8 +270,14 @@ Command predict_command() {
               "Confining pressure p0 in Pa, in [1e-6, mu): a number, list or range like --z (at most 1e6 points\n"
               "of Z x p0 in all)")
       .show_default();
-  command.option("--shear-modulus", arguments->shear_modulus, "Grain shear modulus mu in Pa, > 0").show_default();
-  command.option("--poisson", arguments->poisson_ratio, "Grain Poisson ratio nu, in (-1, 0.5)").show_default();
+  command
+      .option("--material", arguments->material,
+              "Grain material: " + dem::material_preset_names() + " (docs/scenes.md); the two flags below override it")
+      .show_default();
+  command.option("--shear-modulus", arguments->shear_modulus,
+                 "Grain shear modulus mu in Pa, > 0 (default: the material's; glass 29e9)");
+  command.option("--poisson", arguments->poisson_ratio,
+                 "Grain Poisson ratio nu, in (-1, 0.5) (default: the material's; glass 0.2)");
   command.option("--diameter", arguments->diameter, "Grain diameter d in m, > 0").show_default();
   command.option("--rattler-fraction", arguments->rattler_fraction,
                  "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
@@ -290,6 +305,7 @@ Command predict_command() {
               "table (for people), csv (header + rows, full precision) or json (one object "
               "per point; an array for several)")
       .show_default();
+  command.takes_scene_file();
   command.run = [arguments] { return run_predict(*arguments); };
   return command;
 }

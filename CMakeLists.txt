@@ -102,3 +102,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersio
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/granmodConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)
+# The license notice and how to cite, beside the documentation of an installed copy.
+install(FILES LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})

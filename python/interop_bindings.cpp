@@ -19,22 +19,24 @@ namespace {
 
 std::string path_text(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
 
-std::shared_ptr<Packing> import_packing(const py::object& path_object, double friction, const std::string& format,
-                                        const std::optional<py::object>& contacts_object,
-                                        const std::vector<std::string>& contact_columns,
-                                        const std::optional<std::string>& units_name,
-                                        const std::optional<long long>& timestep,
-                                        const std::optional<std::vector<double>>& cell,
-                                        const std::vector<double>& origin, double shear_modulus, double poisson,
-                                        const std::optional<double>& density) {
+std::shared_ptr<Packing> import_packing(
+    const py::object& path_object, double friction, const std::string& format,
+    const std::optional<py::object>& contacts_object, const std::vector<std::string>& contact_columns,
+    const std::optional<std::string>& units_name, const std::optional<long long>& timestep,
+    const std::optional<std::vector<double>>& cell, const std::vector<double>& origin, double shear_modulus,
+    double poisson, const std::optional<double>& density, const std::optional<double>& dump_diameter) {
   const std::string path = path_text(path_object);
   require_existing_path("path", path);
   try {
     interop::UnitsChoice units;
     if (units_name) units.given = interop::parse_lammps_units(*units_name, "units");
     if (origin.size() != 3) throw InvalidArgument("origin: 3 numbers");
-    const interop::ImportedParticles imported = interop::read_particles(
-        path, {interop::parse_particle_format(format), units, timestep, cell, {origin[0], origin[1], origin[2]}});
+    const interop::ImportedParticles imported = interop::read_particles(path, {interop::parse_particle_format(format),
+                                                                               units,
+                                                                               timestep,
+                                                                               cell,
+                                                                               {origin[0], origin[1], origin[2]},
+                                                                               dump_diameter});
     double diameter = 0.0;
     for (double r : imported.particles.radius) diameter += 2 * r / static_cast<double>(imported.particles.size());
     interop::SceneChoices choices;
@@ -72,7 +74,7 @@ void bind_import(py::module_& m) {
         py::arg("contact_columns") = std::vector<std::string>{}, py::arg("units") = py::none(),
         py::arg("timestep") = py::none(), py::arg("cell") = py::none(),
         py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2,
-        py::arg("density") = py::none(),
+        py::arg("density") = py::none(), py::arg("diameter") = py::none(),
         "A packing another code wrote, as a Packing (what `granmod import` reads, without its relaxation):\n"
         "a LAMMPS data file (atom_style sphere) or dump custom snapshot (format 'lammps-data',\n"
         "'lammps-dump', or 'auto' from the first lines), or an x y z r table ('table', with cell = 3 edge\n"
@@ -80,7 +82,8 @@ void bind_import(py::module_& m) {
         "(patom1 patom2 [force p1 p2 p3], or name them with contact_columns); with forces each spring\n"
         "carries the tangential force it lists. units: the LAMMPS unit style (si, cgs, micro, nano; default\n"
         "what the file says, else si). friction (required) is the Coulomb mu_f of the run that made it;\n"
-        "the material is the paper's glass unless given. The packing's provenance says what was read\n"
+        "the material is the paper's glass unless given. diameter: every sphere's, for a dump without a\n"
+        "radius or diameter column (in the file's length unit). The packing's provenance says what was read\n"
         "(json.loads(p.provenance)['contacts']). Raises ValueError naming the file, line and field.");
 }
 

@@ -67,11 +67,13 @@ ImportedParticles read_particles(const std::string& path, const ReadRequest& req
     return imported;
   }
   if (request.cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
+  if (request.diameter && format != ParticleFormat::lammps_dump)
+    throw InvalidArgument("diameter: only for a LAMMPS dump without a radius column (this file has its radii)");
   if (format == ParticleFormat::lammps_data) {
     if (request.timestep) throw InvalidArgument("timestep: a data file has one state");
     return read_lammps_data(path, request.units);
   }
-  return read_lammps_dump(path, request.units, request.timestep);
+  return read_lammps_dump(path, request.units, request.timestep, request.diameter);
 }
 
 }  // namespace granmod::interop

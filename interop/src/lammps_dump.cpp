@@ -206,7 +206,8 @@ PositionColumns position_columns(const TextFile& f, const std::vector<std::strin
 
 }  // namespace
 
-ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, std::optional<long long> timestep) {
+ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, std::optional<long long> timestep,
+                                   std::optional<double> given_diameter) {
   const TextFile f = TextFile::read(path);
   const auto frames = scan_frames(f, "NUMBER OF ATOMS", "ATOMS", "dump custom");
   const Frame& frame = choose_frame(f, frames, timestep);
@@ -222,8 +223,17 @@ ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, s
   const int* position = positions.index;
   const bool scaled = positions.scaled;
   const int radius = column(cols, "radius"), diameter = column(cols, "diameter");
-  if (radius < 0 && diameter < 0)
-    f.fail(header, "no 'radius' or 'diameter' column (the columns are: " + listed(cols) + ")");
+  if (radius < 0 && diameter < 0 && !given_diameter) {
+    f.fail(header, "no 'radius' or 'diameter' column (the columns are: " + listed(cols) +
+                       "); give every sphere's diameter (import --diameter D)");
+  }
+  if ((radius >= 0 || diameter >= 0) && given_diameter) {
+    f.fail(header, std::string("has a '") + (radius >= 0 ? "radius" : "diameter") +
+                       "' column: a diameter given beside it is refused");
+  }
+  if (given_diameter && !(*given_diameter > 0 && std::isfinite(*given_diameter))) {
+    throw InvalidArgument("diameter: must be > 0, got " + format_number(*given_diameter));
+  }
   const int velocity[3] = {column(cols, "vx"), column(cols, "vy"), column(cols, "vz")};
   const int omega[3] = {column(cols, "omegax"), column(cols, "omegay"), column(cols, "omegaz")};
   const int mass = column(cols, "mass"), type = column(cols, "type");
@@ -255,7 +265,9 @@ ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, s
     dem::Vec3 x{};
     for (int d = 0; d < 3; ++d) x[d] = f.real(line, w[position[d]], cols[position[d]]);
     p.position[k] = scaled ? box.lattice * x + box.origin : scale.length * x;
-    const double r = radius >= 0 ? f.real(line, w[radius], "radius") : f.real(line, w[diameter], "diameter") / 2;
+    const double r = given_diameter ? *given_diameter / 2
+                     : radius >= 0  ? f.real(line, w[radius], "radius")
+                                    : f.real(line, w[diameter], "diameter") / 2;
     if (!(r > 0))
       f.fail(line, (radius >= 0 ? "radius" : "diameter") + std::string(": must be > 0, got ") +
                        w[radius >= 0 ? radius : diameter]);

@@ -66,3 +66,23 @@ def test_bad_input_names_the_file_and_line(tmp_path):
         granmod.import_packing(table, friction=0)
     p = granmod.import_packing(table, friction=0, cell=[1, 1, 1])
     assert p.radius[0] == 0.1
+
+
+def test_a_dump_without_radii_takes_the_diameter_given(tmp_path):
+    lines, atoms = [], False
+    for line in open(fixture("lammps_scaled.dump")):
+        if line.startswith("ITEM: ATOMS"):
+            lines.append("ITEM: ATOMS id type xs ys zs\n")
+            atoms = True
+        elif line.startswith("ITEM:"):
+            atoms = False
+            lines.append(line)
+        else:
+            lines.append(" ".join(line.split()[:5]) + "\n" if atoms else line)
+    path = tmp_path / "atom.dump"
+    path.write_text("".join(lines))
+    with pytest.raises(ValueError, match="diameter"):
+        granmod.import_packing(path, friction=0.3)
+    packing = granmod.import_packing(path, friction=0.3, diameter=2e-4)
+    reference = granmod.import_packing(fixture("lammps_scaled.dump"), friction=0.3)
+    assert (packing.radius == 1e-4).all() and (packing.position == reference.position).all()

@@ -151,5 +151,12 @@ if command -v lmp >/dev/null 2>&1; then
 else
   echo "note: lmp not installed, LAMMPS cross-check skipped"
 fi
+# Progress in a batch log: lines with --progress when stderr is a file, nothing without it.
+"$granmod" pack --n 100 --p0 1e5 --mu-prep 0.3 --out "$work/log.json" --progress >/dev/null 2>"$work/progress.log" \
+  || fail "pack --progress failed"
+grep -q "steps/s$" "$work/progress.log" || fail "pack --progress wrote no whole progress line: $(cat "$work/progress.log")"
+grep -q $'\r' "$work/progress.log" && fail "pack --progress rewrote a line in a log"
+"$granmod" pack --n 100 --p0 1e5 --mu-prep 0.3 --out "$work/log.json" >/dev/null 2>"$work/quiet.log" || fail "pack failed"
+[ ! -s "$work/quiet.log" ] || fail "pack without --progress wrote to a log: $(cat "$work/quiet.log")"
 echo "pack CLI checks: $failures failed"
 [ "$failures" -eq 0 ]

@@ -95,4 +95,23 @@ expect_usage_error --probe export-lammps "$work/relaxed.json" --out "$work/deck"
 expect_usage_error --strain export-lammps "$work/relaxed.json" --out "$work/deck" --probe shear --strain 0.5
 expect_usage_error probe.json import-probe "$work/nonexistent"
 expect_usage_error nonexistent export-vtk "$work/nonexistent.json" --out "$work/vtk2"
+# A dump with no radius column (dump atom: id type xs ys zs): the diameter given apart.
+awk '/^ITEM: ATOMS/ {print "ITEM: ATOMS id type xs ys zs"; atoms = 1; next}
+     /^ITEM:/ {atoms = 0} atoms {print $1, $2, $3, $4, $5; next} {print}' "$data/lammps_scaled.dump" >"$work/atom.dump"
+expect_usage_error "--diameter D" import "$work/atom.dump" --friction 0.3 --out "$work/atom.json"
+expect_usage_error "a diameter given beside it is refused" import "$data/lammps_scaled.dump" --friction 0.3 \
+  --diameter 2e-4 --out "$work/atom.json"
+expect_usage_error "diameter: only for a LAMMPS dump" import "$data/lammps_packing.data" --friction 0.3 \
+  --diameter 2e-4 --out "$work/atom.json"
+"$granmod" import "$work/atom.dump" --friction 0.3 --diameter 2e-4 --out "$work/atom.json" >/dev/null \
+  || fail "import of a dump without radii: status $?"
+"$granmod" import "$data/lammps_scaled.dump" --friction 0.3 --out "$work/scaled.json" >/dev/null \
+  || fail "import of the scaled dump: status $?"
+/usr/bin/python3 - "$work" <<'PY' || fail "a dump without radii and --diameter: not the dump with its diameters"
+import json, sys
+work = sys.argv[1]
+a, b = (json.load(open(f"{work}/{name}.json")) for name in ("atom", "scaled"))
+assert a["particles"]["radius"] == b["particles"]["radius"] and a["particles"]["x"] == b["particles"]["x"]
+assert a["cell"] == b["cell"]
+PY
 finish import

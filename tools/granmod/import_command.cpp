@@ -39,6 +39,7 @@ struct ImportArguments {
   std::string timestep;
   std::string cell;
   std::string origin = "0,0,0";
+  std::string diameter;  // a dump without radii: every sphere's
   std::string shear_modulus = "29e9";
   std::string poisson = "0.2";
   std::string density;
@@ -68,7 +69,8 @@ std::vector<std::string> names(const std::string& text) {
 // The command's options checked against the format, then the library's reading.
 ImportedParticles read_particles(const ImportArguments& a, ParticleFormat format, UnitsChoice units,
                                  std::optional<long long> timestep) {
-  ReadRequest request{format, units, timestep, std::nullopt, {}};
+  ReadRequest request{format, units, timestep, std::nullopt, {}, std::nullopt};
+  if (!a.diameter.empty()) request.diameter = parse_number("--diameter", a.diameter);
   if (format == ParticleFormat::table) {
     if (a.cell.empty())
       throw UsageError("--cell: required for a text table (LX,LY,LZ or the 9 numbers ax,ay,az,bx,...)");
@@ -290,6 +292,9 @@ Command import_command() {
   command.option("--units", a->units,
                  "LAMMPS unit style of the numbers: si, cgs, micro or nano; default what the file says, else si");
   command.option("--timestep", a->timestep, "The dump's snapshot at this timestep; default its last");
+  command.option("--diameter", a->diameter,
+                 "For a LAMMPS dump without a radius or diameter column (dump atom, or custom without one): every "
+                 "sphere's diameter, in m or the --units' length");
   command.option("--cell", a->cell, "For a table: the periodic cell, LX,LY,LZ or ax,ay,az,bx,by,bz,cx,cy,cz (m)");
   command.option("--origin", a->origin, "For a table: the cell's corner (m)").show_default();
   command.option("--shear-modulus", a->shear_modulus, "Grains' shear modulus mu in Pa (the paper's glass)")

@@ -53,7 +53,8 @@ struct PackArguments {
   std::string checkpoint_seconds = "300";
   bool resume = false;
   bool quiet = false;
-  std::string from;  // a packing to start from instead of the gas
+  bool progress = false;  // progress lines even when stderr is not a terminal
+  std::string from;       // a packing to start from instead of the gas
   SceneArguments scene;
 };
 
@@ -187,17 +188,19 @@ int run_pack(const PackArguments& a) {
   const PreparationCheckpoints checkpoints = pack_checkpoints(a, options, checkpoint_is_ours);
   const std::string checkpoint_path = a.out + ".checkpoint";
 
-  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
-  const auto progress = preparation_progress(show_progress);
+  const bool terminal = isatty(STDERR_FILENO);
+  const bool show_progress = !a.quiet && (terminal || a.progress);
+  const auto progress = preparation_progress(show_progress, "", !terminal);
+  const bool end_line = show_progress && terminal;  // the rewritten line is left open
 
   workflows::MadePacking made;
   try {
     made = workflows::make_packing(options, a.out, progress, checkpoints);
   } catch (...) {
-    if (show_progress) std::cerr << '\n';
+    if (end_line) std::cerr << '\n';
     throw;
   }
-  if (show_progress) std::cerr << '\n';
+  if (end_line) std::cerr << '\n';
   if (checkpoint_is_ours) std::remove(checkpoint_path.c_str());  // the run ended: nothing left to resume
   if (format == "json") {
     std::cout << workflows::to_json(made).dump(2) << '\n';
@@ -375,7 +378,10 @@ Command pack_command() {
                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
   add_scene_flags(command, a->scene);
   command.takes_scene_file();
-  command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal anyway)");
+  command.flag("--progress", a->progress,
+               "Progress on stderr even when it is not a terminal (batch logs): a line at the first report, then "
+               "at most one every 10 s");
+  command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal, or with --progress)");
   command.run = [a] { return run_pack(*a); };
   return command;
 }

@@ -28,6 +28,7 @@ struct ReadRequest {
   std::optional<long long> timestep;        // dumps only
   std::optional<std::vector<double>> cell;  // tables only: 3 edge lengths or 9 numbers (a, b, c)
   dem::Vec3 origin{};                       // tables only: the cell's corner
+  std::optional<double> diameter;           // dumps without a radius column: every sphere's (the file's length unit)
 };
 
 /// The particles of `path` read as `request.format` says (auto: detect_format). Throws

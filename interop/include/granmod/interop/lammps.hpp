@@ -19,8 +19,11 @@ ImportedParticles read_lammps_data(const std::string& path, UnitsChoice units = 
 /// A `dump custom` file (text): `id`, a position (x y z, xu yu zu, xs ys zs or xsu ysu zsu),
 /// `radius` or `diameter`, and where present vx vy vz, omegax omegay omegaz and mass. The
 /// snapshot at `timestep`, or the last one. The box must be periodic (pp) in x, y and z.
+/// `diameter` (> 0, in the file's length unit) is every sphere's for a dump without a radius
+/// or diameter column (`dump atom`, or custom without one); refused for a dump that has one.
 ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units = {},
-                                   std::optional<long long> timestep = std::nullopt);
+                                   std::optional<long long> timestep = std::nullopt,
+                                   std::optional<double> diameter = std::nullopt);
 
 /// A `dump local` file of contacts. `columns` names the dump's columns in role order: patom1,
 /// patom2 and optionally force, p1, p2, p3 (2 or 6 names). Empty: by position, after an

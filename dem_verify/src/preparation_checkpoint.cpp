@@ -7,18 +7,13 @@
 #include <vector>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/fnv1a.hpp"
 
 namespace granmod::dem {
 namespace {
 
 constexpr std::string_view checkpoint_magic = "granmod preparation checkpoint";
 constexpr std::uint32_t checkpoint_version = 4;  // 4: the sizes
-
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t hash = 14695981039346656037ull;
-  for (const char c : bytes) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return hash;
-}
 
 // What the run's bits depend on, by name; threads are not among them (engine.hpp).
 struct OptionValue {

@@ -147,8 +147,10 @@ double mean_diameter(const SizeDistribution& s) {
   if (s.listed_radii.empty()) return 0.0;
   const auto [low, high] = std::minmax_element(s.listed_radii.begin(), s.listed_radii.end());
   if (*low == *high) return 2 * *low;  // identical spheres: exactly their diameter
-  return 2 * std::accumulate(s.listed_radii.begin(), s.listed_radii.end(), 0.0) /
-         static_cast<double>(s.listed_radii.size());
+  // Summed largest first, as the gas places them: the same bits for the same radii in any order.
+  std::vector<double> sorted = s.listed_radii;
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
+  return 2 * std::accumulate(sorted.begin(), sorted.end(), 0.0) / static_cast<double>(sorted.size());
 }
 
 double mean_cubed_diameter(const SizeDistribution& s) {

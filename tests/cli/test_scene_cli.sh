@@ -99,6 +99,17 @@ point = json.load(open(f"{work}/sweep/points/mu_0_p0_1e+05_seed_1.json"))
 assert point["settings"] == settings
 PY
 
+# Two files of radii are two scenes: one sweep folder does not mix them (the same radii in
+# another order are the same scene: the gas places them largest first).
+/usr/bin/python3 -c "
+for i in range(150): print([0.8e-4, 1e-4, 1.3e-4][(i + 1) % 3])" >"$work/shuffled.txt"
+/usr/bin/python3 -c "
+for i in range(150): print(1.0001e-4 if i == 1 else [0.8e-4, 1e-4, 1.3e-4][i % 3])" >"$work/other.txt"
+"$granmod" sweep --radii "$work/radii.txt" --mu-prep 0 --p0 1e5 --seeds 1 --no-ladder --quiet --out "$work/listed_sweep" \
+  >/dev/null || fail "sweep --radii failed"
+expect_usage_error "made with other settings" sweep --radii "$work/other.txt" --mu-prep 0 --p0 1e5 --seeds 1 \
+  --no-ladder --quiet --out "$work/listed_sweep"
+
 # A scene file: its keys are the flags' names, the flags given override it, paths are relative to it.
 mkdir -p "$work/scenes"
 cp "$work/radii.txt" "$work/scenes/radii.txt"

@@ -1,8 +1,14 @@
 #include "granmod/workflows/make_packing.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <functional>
 #include <stdexcept>
+#include <string_view>
+#include <vector>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/fnv1a.hpp"
 #include "granmod/dem/enthalpy_minimiser.hpp"
 #include "granmod/dem/materials.hpp"
 #include "granmod/dem/packing_file.hpp"
@@ -52,8 +58,20 @@ ordered_json sizes_json(const SizeDistribution& sizes) {
       out["width"] = sizes.width;
       out["truncation"] = sizes.truncation;
       break;
+    case SizeKind::listed: {
+      // Which radii, so that a sweep's settings tell two files of radii apart (in any order: the
+      // gas takes them largest first).
+      std::vector<double> r = sizes.listed_radii;
+      std::sort(r.begin(), r.end(), std::greater<>());
+      out["radii"] = r.size();
+      char checksum[17];
+      std::snprintf(checksum, sizeof checksum, "%016llx",
+                    static_cast<unsigned long long>(
+                        fnv1a(std::string_view(reinterpret_cast<const char*>(r.data()), r.size() * sizeof(double)))));
+      out["radii_fnv1a"] = checksum;
+      break;
+    }
     case SizeKind::identical:
-    case SizeKind::listed:
       break;
   }
   out["smallest_diameter"] = smallest_diameter(sizes);

@@ -204,6 +204,22 @@ PositionColumns position_columns(const TextFile& f, const std::vector<std::strin
   f.fail(header, "no position columns (x y z, xu yu zu, xs ys zs or xsu ysu zsu)");
 }
 
+// A dump gives its spheres' sizes in a radius or diameter column (`named`, empty for none), or
+// the caller gives one diameter for all: exactly one of the two.
+void check_size_columns(const TextFile& f, std::size_t header, const std::vector<std::string>& cols,
+                        const std::string& named, const std::optional<double>& given_diameter) {
+  if (named.empty() && !given_diameter) {
+    f.fail(header, "no 'radius' or 'diameter' column (the columns are: " + listed(cols) +
+                       "); give every sphere's diameter (import --diameter D)");
+  }
+  if (!named.empty() && given_diameter) {
+    f.fail(header, "has a '" + named + "' column: a diameter given beside it is refused");
+  }
+  if (given_diameter && !(*given_diameter > 0 && std::isfinite(*given_diameter))) {
+    throw InvalidArgument("diameter: must be > 0, got " + format_number(*given_diameter));
+  }
+}
+
 }  // namespace
 
 ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, std::optional<long long> timestep,
@@ -223,17 +239,7 @@ ImportedParticles read_lammps_dump(const std::string& path, UnitsChoice units, s
   const int* position = positions.index;
   const bool scaled = positions.scaled;
   const int radius = column(cols, "radius"), diameter = column(cols, "diameter");
-  if (radius < 0 && diameter < 0 && !given_diameter) {
-    f.fail(header, "no 'radius' or 'diameter' column (the columns are: " + listed(cols) +
-                       "); give every sphere's diameter (import --diameter D)");
-  }
-  if ((radius >= 0 || diameter >= 0) && given_diameter) {
-    f.fail(header, std::string("has a '") + (radius >= 0 ? "radius" : "diameter") +
-                       "' column: a diameter given beside it is refused");
-  }
-  if (given_diameter && !(*given_diameter > 0 && std::isfinite(*given_diameter))) {
-    throw InvalidArgument("diameter: must be > 0, got " + format_number(*given_diameter));
-  }
+  check_size_columns(f, header, cols, radius >= 0 ? "radius" : diameter >= 0 ? "diameter" : "", given_diameter);
   const int velocity[3] = {column(cols, "vx"), column(cols, "vy"), column(cols, "vz")};
   const int omega[3] = {column(cols, "omegax"), column(cols, "omegay"), column(cols, "omegaz")};
   const int mass = column(cols, "mass"), type = column(cols, "type");

@@ -13,6 +13,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/base/limits.hpp"
+#include "granmod/dem/materials.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/io/writable.hpp"
 #include "granmod/stats/force_laws.hpp"
@@ -64,9 +65,23 @@ double checked_pressure(double p0, double shear_modulus) {
 
 // SPEC 2-4 over broadcast arrays of Z, phi, p0 (and x0): the columns of `granmod predict
 // --format csv`, each an array of the broadcast shape, and the warnings per point.
-py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, double shear_modulus, double poisson,
-                 double diameter, const py::object& rattler_fraction, const py::object& forces,
-                 const std::string& bulk_bracket, bool extrapolate, const py::object& brackets) {
+// The grains' constants: the preset's where not given (dem/materials.hpp).
+theory::Material grain_material(const std::string& material, std::optional<double> shear_modulus,
+                                std::optional<double> poisson, double diameter) {
+  const auto preset = dem::material_preset(material);
+  if (!preset) throw py::value_error("material: must be one of " + dem::material_preset_names() + ", got " + material);
+  const double mu = shear_modulus.value_or(preset->material.elastic.shear_modulus());
+  const double nu = poisson.value_or(preset->material.elastic.poisson_ratio());
+  with_name("shear_modulus", [&] { return theory::Material(mu, 0.2, 1.0); });
+  with_name("poisson", [&] { return theory::Material(1.0, nu, 1.0); });
+  with_name("diameter", [&] { return theory::Material(1.0, 0.2, diameter); });
+  return theory::Material(mu, nu, diameter);
+}
+
+py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, const std::string& material,
+                 std::optional<double> shear_modulus, std::optional<double> poisson, double diameter,
+                 const py::object& rattler_fraction, const py::object& forces, const std::string& bulk_bracket,
+                 bool extrapolate, const py::object& brackets) {
   const py::module_ numpy = py::module_::import("numpy");
   const bool excludes_rattlers = !rattler_fraction.is_none();
   const py::tuple broadcast = numpy.attr("broadcast_arrays")(
@@ -80,10 +95,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
     throw py::value_error("bulk_bracket: must be corrected or printed, got '" + bulk_bracket + "'");
   }
   theory::PredictionRequest request;
-  with_name("shear_modulus", [&] { return theory::Material(shear_modulus, 0.2, 1.0); });
-  with_name("poisson", [&] { return theory::Material(1.0, poisson, 1.0); });
-  with_name("diameter", [&] { return theory::Material(1.0, 0.2, diameter); });
-  request.material = theory::Material(shear_modulus, poisson, diameter);
+  request.material = grain_material(material, shear_modulus, poisson, diameter);
   request.forces = force_average(forces);
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
@@ -112,7 +124,7 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
       return excludes_rattlers ? theory::PackingState::excluding_rattlers(zi, phis[i], rattlers[i])
                                : theory::PackingState::counting_every_particle(zi, phis[i]);
     });
-    request.pressure = checked_pressure(pressures[i], shear_modulus);
+    request.pressure = checked_pressure(pressures[i], request.material.shear_modulus());
     theory::Prediction p = with_name("p0", [&] { return theory::predict(request); });
     const auto values = workflows::prediction_values(zi, phis[i], pressures[i], p);
     for (std::size_t c = 0; c < values.size(); ++c) data[c][i] = values[c];
@@ -231,10 +243,11 @@ py::object pack(const std::string& out, std::optional<std::size_t> n, double p0,
 // predict, fit_forces and pack: the theory, the force fits and the preparation.
 void bind_theory_and_pack(py::module_& m) {
   m.def("predict", &predict, py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(),
-        py::arg("shear_modulus") = 29e9, py::arg("poisson") = 0.2, py::arg("diameter") = 2e-4,
-        py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
+        py::arg("material") = "glass", py::arg("shear_modulus") = py::none(), py::arg("poisson") = py::none(),
+        py::arg("diameter") = 2e-4, py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
         py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false, py::arg("brackets") = py::none(),
         "Predicted moduli (SPEC 2-4) for Z, phi, p0 (Pa): scalars or arrays, broadcast like numpy.\n"
+        "material: 'glass' (the paper's), 'steel' or 'quartz'; shear_modulus (Pa) and poisson override it.\n"
         "Returns a dict of arrays named like the columns of `granmod predict --format csv`, plus\n"
         "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
         "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"

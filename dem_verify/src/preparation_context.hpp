@@ -90,11 +90,7 @@ class PreparationContext {
   static EngineOptions engine_options(const PreparationOptions& options) {
     EngineOptions engine;
     engine.threads = options.threads;
-    // Unequal spheres relax on one time scale (the mean sphere's mass for all): FIRE's steps
-    // are set by the stiffest contact's sqrt(m*/K_N), the smallest spheres'. Identical spheres
-    // have one mass anyway (and keep their bits).
-    const SizeDistribution sizes = sizes_in_use(options);
-    engine.equal_masses = smallest_diameter(sizes) != largest_diameter(sizes);
+    engine.equal_masses = relaxes_with_equal_masses(options);
     return engine;
   }
   // Wall time of the whole preparation, before a resume included.

@@ -42,6 +42,11 @@ SizeDistribution sizes_in_use(const PreparationOptions& options) {
   return listed;
 }
 
+bool relaxes_with_equal_masses(const PreparationOptions& options) {
+  const SizeDistribution sizes = sizes_in_use(options);
+  return smallest_diameter(sizes) != largest_diameter(sizes);
+}
+
 theory::Material mean_sphere(const PreparationOptions& options) {
   const theory::Material& elastic = options.material.elastic;
   return theory::Material(elastic.shear_modulus(), elastic.poisson_ratio(), mean_diameter(sizes_in_use(options)));
@@ -95,8 +100,7 @@ void validate_preparation_options(const PreparationOptions& o) {
       throw InvalidArgument("the packing to start from has " + std::to_string(o.start->particles.size()) +
                             " particles, not " + std::to_string(o.particles));
     }
-  }
-  if (!o.start) {
+  } else {
     if (const auto error = size_field_error(o.sizes, o.particles))
       throw PreparationOptionError(error->field, error->requirement, error->value);
     if (const std::size_t fewest = smallest_packing_of(o.sizes); o.particles < fewest) {

@@ -274,6 +274,7 @@ namespace {
 
 template <class Model>
 ProbeResult probe_with(const Scene& reference_scene, const ProbeOptions& options) {
+  if (options.gradient && !options.strain) throw InvalidArgument("probe: a given gradient needs its strain");
   EngineOptions engine_options;
   engine_options.threads = options.threads;
   // SPEC 5: friction high enough that nothing slides. The no-slip law drops the Coulomb check;
@@ -300,7 +301,6 @@ ProbeResult probe_with(const Scene& reference_scene, const ProbeOptions& options
   std::unordered_map<std::uint64_t, ReferenceContact> geometry;
   const auto states_r = contact_states(engine, geometry, true);
   const Scene at_reference = engine.snapshot();
-  if (options.gradient && !options.strain) throw InvalidArgument("probe: a given gradient needs its strain");
   const Mat3 forward = options.gradient ? *options.gradient : displacement_gradient(options.mode, strain);
   if (options.keep_states) result.states = ProbeStates{{at_reference, contacts(engine)}, {}, {}, forward};
   const double suggestion =

@@ -119,8 +119,7 @@ void apply_scene_flags(const SceneArguments& a, PreparationOptions& options, boo
   try {
     workflows::apply_scene_request(request, options, particles_given);
   } catch (const PreparationOptionError& error) {
-    const std::string flag = error.option == "radii" ? "--radii" : workflows::preparation_flag(error.option);
-    throw UsageError(flag + ": " + error.requirement + ", got " + error.value);
+    throw UsageError(workflows::preparation_flag(error.option) + ": " + error.requirement + ", got " + error.value);
   }
 }
 

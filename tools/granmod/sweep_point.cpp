@@ -6,6 +6,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/ladder.hpp"
+#include "granmod/dem/materials.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/prepare.hpp"
@@ -20,11 +21,8 @@ using nlohmann::ordered_json;
 using namespace granmod::dem;
 
 bool SweepScene::is_default() const {
-  const GrainMaterial glass;
-  const SizeDistribution identical;
-  return material.elastic.shear_modulus() == glass.elastic.shear_modulus() &&
-         material.elastic.poisson_ratio() == glass.elastic.poisson_ratio() && material.density == glass.density &&
-         sizes.kind == SizeKind::identical && sizes.mean_diameter == identical.mean_diameter;
+  return preset_name_of(material) == "glass" && sizes.kind == SizeKind::identical &&
+         sizes.mean_diameter == SizeDistribution{}.mean_diameter;
 }
 
 ordered_json SweepScene::to_json() const {

@@ -113,7 +113,7 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
       {"stress_controlled_stretch", options.stress_controlled_stretch},
       {"relaxation", frictionless ? frictionless_relaxation : fire_relaxation},
       {"mass_scaling", 1.0},
-      {"relaxation_masses", smallest_diameter(sizes_in_use(options)) != largest_diameter(sizes_in_use(options))
+      {"relaxation_masses", relaxes_with_equal_masses(options)
                                 ? "equal: every sphere the mean sphere's mass in the relaxations (unequal sizes)"
                                 : "the spheres' own"},
       {"time_scaling",

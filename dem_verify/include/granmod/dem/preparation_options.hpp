@@ -69,6 +69,10 @@ double minimiser_step_limit(const theory::Material& material, double pressure);
 
 /// The sizes a preparation makes: options.sizes, or the start's radii as listed ones.
 SizeDistribution sizes_in_use(const PreparationOptions& options);
+/// Whether its relaxations give every sphere the mean sphere's mass (EngineOptions::
+/// equal_masses): where the sizes are unequal, so that FIRE's step is not the smallest spheres'
+/// alone. Identical spheres have one mass anyway.
+bool relaxes_with_equal_masses(const PreparationOptions& options);
 /// The preparation's grains as the theory's material: their elastic constants with the
 /// number-mean diameter of sizes_in_use.
 theory::Material mean_sphere(const PreparationOptions& options);

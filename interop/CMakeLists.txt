@@ -1,4 +1,5 @@
-# Other codes' files: LAMMPS (and LIGGGHTS) data files and dumps, plain sphere tables, and
+# Other codes' files: LAMMPS (and LIGGGHTS) data files and dumps, plain sphere tables, extended
+# XYZ (ASE, OVITO), and
 # ParaView's VTK files. Above the DEM (it builds scenes), below the tools.
 granmod_library(granmod_interop interop
   src/text_lines.cpp
@@ -7,6 +8,7 @@ granmod_library(granmod_interop interop
   src/lammps_data.cpp
   src/lammps_dump.cpp
   src/text_table.cpp
+  src/extxyz.cpp
   src/force_column.cpp
   src/import.cpp
   src/lammps_deck.cpp

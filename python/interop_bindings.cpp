@@ -1,5 +1,6 @@
 // granmod.import_packing: a packing another code wrote (LAMMPS data file or dump, a dump local
-// of its contacts, an x y z r table), as a Packing, the same reading `granmod import` does.
+// of its contacts, an x y z r table, extended XYZ), as a Packing, the same reading `granmod
+// import` does; export_xyz: a Packing as extended XYZ, as `granmod export-xyz` writes it.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -8,9 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "granmod/dem/measure.hpp"
 #include "granmod/interop/detect.hpp"
+#include "granmod/interop/extxyz.hpp"
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
+#include "granmod/io/atomic_file.hpp"
+#include "granmod/io/writable.hpp"
 #include "granmod/workflows/make_packing.hpp"
 #include "module_support.hpp"
 
@@ -66,9 +71,27 @@ std::shared_ptr<Packing> import_packing(
   }
 }
 
+void export_xyz(const Packing& packing, const py::object& path_object) {
+  const std::string path = path_text(path_object);
+  try {
+    io::require_writable_file("path", path);
+  } catch (const granmod::InputError& error) {
+    throw py::value_error(error.what());
+  }
+  const dem::Scene scene = validated_copy(packing);
+  const auto state =
+      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return dem::measure_scene(scene); });
+  io::write_file_atomically(path, interop::extxyz_text(scene, state));
+}
+
 }  // namespace
 
 void bind_import(py::module_& m) {
+  m.def("export_xyz", &export_xyz, py::arg("packing"), py::arg("path"),
+        "Writes a Packing as an extended XYZ frame (`granmod export-xyz`): Lattice (the cell vectors as\n"
+        "rows), pbc, the material and friction as keys; species X, pos, radius, id, velo,\n"
+        "angular_velocity, coordination per particle. ase.io.read and OVITO read it; import_packing\n"
+        "reads it back (the springs are not in it).");
   m.def("import_packing", &import_packing, py::arg("path"), py::kw_only(), py::arg("friction"),
         py::arg("format") = "auto", py::arg("contacts") = py::none(),
         py::arg("contact_columns") = std::vector<std::string>{}, py::arg("units") = py::none(),
@@ -77,13 +100,14 @@ void bind_import(py::module_& m) {
         py::arg("density") = py::none(), py::arg("diameter") = py::none(),
         "A packing another code wrote, as a Packing (what `granmod import` reads, without its relaxation):\n"
         "a LAMMPS data file (atom_style sphere) or dump custom snapshot (format 'lammps-data',\n"
-        "'lammps-dump', or 'auto' from the first lines), or an x y z r table ('table', with cell = 3 edge\n"
-        "lengths or the 9 numbers a, b, c in m, and origin). contacts: a LAMMPS dump local of the contacts\n"
+        "'lammps-dump', or 'auto' from the first lines), extended XYZ ('extxyz': ASE, OVITO; its last\n"
+        "frame), or an x y z r table ('table', with cell = 3 edge lengths or the 9 numbers a, b, c in m,\n"
+        "and origin). contacts: a LAMMPS dump local of the contacts\n"
         "(patom1 patom2 [force p1 p2 p3], or name them with contact_columns); with forces each spring\n"
         "carries the tangential force it lists. units: the LAMMPS unit style (si, cgs, micro, nano; default\n"
         "what the file says, else si). friction (required) is the Coulomb mu_f of the run that made it;\n"
         "the material is the paper's glass unless given. diameter: every sphere's, for a dump without a\n"
-        "radius or diameter column (in the file's length unit). The packing's provenance says what was read\n"
+        "radius column (in the file's length unit). The packing's provenance says what was read\n"
         "(json.loads(p.provenance)['contacts']). Raises ValueError naming the file, line and field.");
 }
 

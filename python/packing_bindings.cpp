@@ -155,14 +155,22 @@ void assign_column(const char* name, std::vector<T>& into, const py::object& val
   std::copy(values.begin(), values.end(), into.begin());
 }
 
+// ASE's Cell (atoms.cell) holds the cell vectors as rows, and says so by its type: it is taken
+// transposed, where a plain array is the columns' convention.
+bool is_ase_cell(const py::object& lattice) {
+  const std::string module = py::str(py::type::of(lattice).attr("__module__"));
+  return module == "ase.cell" || module.rfind("ase.", 0) == 0;
+}
+
 dem::Cell cell_from(const py::object& lattice) {
   const auto a = DoubleArray::ensure(lattice);
   if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3) {
     throw py::value_error("lattice: must be a 3x3 array whose columns are the cell vectors (m)");
   }
+  const bool rows_are_vectors = is_ase_cell(lattice);
   dem::Mat3 m;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m.m[r][c] = a.at(r, c);
+    for (int c = 0; c < 3; ++c) m.m[r][c] = rows_are_vectors ? a.at(c, r) : a.at(r, c);
   return with_name("lattice", [&] { return dem::Cell(m); });
 }
 
@@ -268,6 +276,7 @@ using PackingClass = py::class_<Packing, std::shared_ptr<Packing>>;
 
 // The Packing's cell, material, contact parameters, springs, contacts and what it can do.
 void bind_packing_state(PackingClass& packing);
+void bind_pickling(PackingClass& packing);
 
 }  // namespace
 
@@ -279,7 +288,7 @@ void bind_packing(py::module_& m) {
 Packing(position, radius, lattice, *, velocity=None, angular_velocity=None, id=None,
         shear_modulus=29e9, poisson=0.2, density=2500.0, friction=0.0, springs=None, provenance=None)
 builds one from arrays: position (N, 3) m, radius (N,) m, lattice 3x3 m whose columns are the cell
-vectors; velocity, angular_velocity (N, 3) (zero if None); id (N,) distinct integers (0..N-1 if None);
+vectors (an ase.cell.Cell, whose rows are, is taken as ASE means it); velocity, angular_velocity (N, 3) (zero if None); id (N,) distinct integers (0..N-1 if None);
 springs: None (no tangential springs) or a dict of 'first', 'second' (particle indices) and
 'tangential_force' (M, 3) N. read_packing(path) reads one from a file.
 
@@ -329,9 +338,34 @@ copies into that storage (views taken before stay valid); the particle count is 
           [](Packing& p, const py::object& v) { assign_column<std::uint64_t>("id", p.data.scene.particles.id, v); },
           "(N,) uint64 view: each particle's stable identity");
   bind_packing_state(packing);
+  bind_pickling(packing);
 }
 
 namespace {
+
+// Pickling: the packing file's text and the source (pickle, multiprocessing, joblib). Its
+// contacts are the springs as held (the file's measured columns zero), so that every number,
+// the springs' included, comes back exact.
+void bind_pickling(PackingClass& packing) {
+  packing.def(py::pickle(
+      [](const Packing& p) {
+        const dem::Scene scene = validated_copy(p);
+        std::vector<dem::ContactRecord> springs;
+        for (const auto& h : scene.history)
+          springs.push_back({h.first, h.second, {}, 0.0, 0.0, {}, h.tangential_force});
+        return py::make_tuple(dem::packing_text(scene, springs, p.data.provenance_json), p.source);
+      },
+      [](const py::tuple& state) {
+        auto restored = std::make_shared<Packing>();
+        restored->source = state[1].cast<std::string>();
+        try {
+          restored->data = dem::parse_packing(state[0].cast<std::string>(), "pickled packing");
+        } catch (const InvalidArgument& error) {
+          throw py::value_error(error.what());
+        }
+        return restored;
+      }));
+}
 
 void bind_packing_state(PackingClass& packing) {
   packing

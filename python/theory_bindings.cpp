@@ -14,6 +14,7 @@
 #include "granmod/base/errors.hpp"
 #include "granmod/base/limits.hpp"
 #include "granmod/dem/materials.hpp"
+#include "granmod/dem/measure.hpp"
 #include "granmod/dem/prepare.hpp"
 #include "granmod/io/writable.hpp"
 #include "granmod/stats/force_laws.hpp"
@@ -185,12 +186,27 @@ py::object fit_forces(const DoubleArray& forces, const std::vector<std::string>&
   return to_python(document);
 }
 
-// `granmod pack --out OUT --format json`: the same checks, the same file, the same summary.
-// `progress`, if given, is called with a dict at each of the preparation's progress reports.
-py::object pack(const std::string& out, std::optional<std::size_t> n, double p0, double mu_prep, std::uint64_t seed,
-                int threads, double phi0, double pressure_tolerance, double deviatoric_tolerance,
-                double unbalanced_tolerance, double max_steps, const py::object& progress,
-                const workflows::SceneRequest& scene) {
+// The preparation's progress reports, given to `progress` as dicts; at each, Ctrl-C (a pending
+// KeyboardInterrupt) stops the preparation, which then writes nothing.
+std::function<void(const dem::PreparationProgress&)> progress_reports(const py::object& progress) {
+  return [progress](const dem::PreparationProgress& p) {
+    const py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (progress.is_none()) return;
+    progress(py::dict(py::arg("stage") = dem::to_string(p.stage), py::arg("outer_iteration") = p.outer_iteration,
+                      py::arg("pressure") = p.pressure, py::arg("solid_fraction") = p.solid_fraction,
+                      py::arg("coordination") = p.coordination,
+                      py::arg("unbalanced_force_ratio") = p.unbalanced_force_ratio, py::arg("steps") = p.steps,
+                      py::arg("steps_per_second") = p.steps_per_second));
+  };
+}
+
+// `granmod pack`: the same checks and, where `out` is given, the same file. Returns the Packing,
+// its provenance the file's (the summary of `pack --format json` under "result").
+std::shared_ptr<Packing> pack(const std::optional<std::string>& out, std::optional<std::size_t> n, double p0,
+                              double mu_prep, std::uint64_t seed, int threads, double phi0, double pressure_tolerance,
+                              double deviatoric_tolerance, double unbalanced_tolerance, double max_steps,
+                              const py::object& progress, const workflows::SceneRequest& scene) {
   dem::PreparationOptions options;
   options.particles = n.value_or(options.particles);
   try {
@@ -211,31 +227,23 @@ py::object pack(const std::string& out, std::optional<std::size_t> n, double p0,
   options.max_steps = static_cast<std::uint64_t>(max_steps);
   try {
     dem::validate_preparation_options(options);  // its messages name the keyword
+    if (out) io::require_writable_file("out", *out);
   } catch (const dem::PreparationOptionError& error) {
     throw py::value_error(error.what());
-  }
-  try {
-    io::require_writable_file("out", out);
   } catch (const granmod::InputError& error) {
     throw py::value_error(error.what());
   }
-  std::function<void(const dem::PreparationProgress&)> report;
-  if (!progress.is_none()) {
-    report = [&progress](const dem::PreparationProgress& p) {
-      const py::gil_scoped_acquire acquire;
-      progress(py::dict(py::arg("stage") = dem::to_string(p.stage), py::arg("outer_iteration") = p.outer_iteration,
-                        py::arg("pressure") = p.pressure, py::arg("solid_fraction") = p.solid_fraction,
-                        py::arg("coordination") = p.coordination,
-                        py::arg("unbalanced_force_ratio") = p.unbalanced_force_ratio, py::arg("steps") = p.steps,
-                        py::arg("steps_per_second") = p.steps_per_second));
-    };
-  }
-  nlohmann::ordered_json summary;
+  const auto report = progress_reports(progress);
+  auto packing = std::make_shared<Packing>();
   {
     py::gil_scoped_release release;
-    summary = workflows::to_json(with_name("pack", [&] { return workflows::make_packing(options, out, report); }));
+    const auto made = with_name("pack", [&] { return workflows::make_packing(options, out.value_or(""), report); });
+    // Through the file's text, so that the Packing holds the file's numbers and order.
+    packing->data = dem::parse_packing(
+        dem::packing_text(dem::measure_scene(made.result.scene), workflows::provenance_json(made)), "pack");
   }
-  return to_python(summary);
+  packing->source = out.value_or("");
+  return packing;
 }
 
 }  // namespace
@@ -257,12 +265,12 @@ void bind_theory_and_pack(py::module_& m) {
   const dem::PreparationOptions defaults;
   m.def(
       "pack",
-      [](const std::string& out, std::optional<std::size_t> n, double p0, double mu_prep, std::uint64_t seed,
-         int threads, double phi0, double pressure_tolerance, double deviatoric_tolerance, double unbalanced_tolerance,
-         double max_steps, const py::object& progress, const std::string& material, std::optional<double> shear_modulus,
-         std::optional<double> poisson, std::optional<double> density, const std::string& sizes,
-         std::optional<double> diameter, std::optional<double> size_ratio, std::optional<double> large_fraction,
-         std::optional<double> size_width, std::optional<double> size_truncation,
+      [](const std::optional<std::string>& out, std::optional<std::size_t> n, double p0, double mu_prep,
+         std::uint64_t seed, int threads, double phi0, double pressure_tolerance, double deviatoric_tolerance,
+         double unbalanced_tolerance, double max_steps, const py::object& progress, const std::string& material,
+         std::optional<double> shear_modulus, std::optional<double> poisson, std::optional<double> density,
+         const std::string& sizes, std::optional<double> diameter, std::optional<double> size_ratio,
+         std::optional<double> large_fraction, std::optional<double> size_width, std::optional<double> size_truncation,
          std::optional<std::vector<double>> radii) {
         const workflows::SceneRequest scene{material,   shear_modulus,   poisson,         density,
                                             sizes,      diameter,        size_ratio,      large_fraction,
@@ -270,8 +278,8 @@ void bind_theory_and_pack(py::module_& m) {
         return pack(out, n, p0, mu_prep, seed, threads, phi0, pressure_tolerance, deviatoric_tolerance,
                     unbalanced_tolerance, max_steps, progress, scene);
       },
-      py::arg("out"), py::kw_only(), py::arg("n") = py::none(), py::arg("p0") = defaults.pressure, py::arg("mu_prep"),
-      py::arg("seed") = defaults.seed, py::arg("threads") = defaults.threads,
+      py::arg("out") = py::none(), py::kw_only(), py::arg("n") = py::none(), py::arg("p0") = defaults.pressure,
+      py::arg("mu_prep"), py::arg("seed") = defaults.seed, py::arg("threads") = defaults.threads,
       py::arg("phi0") = defaults.initial_solid_fraction, py::arg("pressure_tolerance") = defaults.tolerances.pressure,
       py::arg("deviatoric_tolerance") = defaults.tolerances.deviatoric,
       py::arg("unbalanced_tolerance") = defaults.tolerances.unbalanced,
@@ -281,9 +289,11 @@ void bind_theory_and_pack(py::module_& m) {
       py::arg("size_ratio") = py::none(), py::arg("large_fraction") = py::none(), py::arg("size_width") = py::none(),
       py::arg("size_truncation") = py::none(), py::arg("radii") = py::none(),
       "Makes a packing (`granmod pack`): n spheres (default 1000) compressed to p0 (Pa) with\n"
-      "preparation friction mu_prep, written to `out`; returns the summary of `granmod pack --format json`\n"
-      "(summary['converged'] says whether every tolerance was met). progress: a callable taking a dict\n"
-      "(stage, steps, pressure, coordination, ...) at each progress report. The grains as `pack`'s flags\n"
+      "preparation friction mu_prep, written to `out` if given; returns it as a Packing, whose\n"
+      "provenance['result'] is the summary of `granmod pack --format json` (['converged'] says whether\n"
+      "every tolerance was met). progress: a callable taking a dict (stage, steps, pressure,\n"
+      "coordination, ...) at each progress report; Ctrl-C stops it there (KeyboardInterrupt). The grains as `pack`'s "
+      "flags\n"
       "(docs/scenes.md): material 'glass' (the paper's, default), 'steel' or 'quartz', its shear_modulus\n"
       "(Pa), poisson and density (kg/m^3) overridden where given; sizes 'identical' (default), 'two'\n"
       "(size_ratio, large_fraction), 'uniform' or 'lognormal' (size_width, size_truncation) about the\n"

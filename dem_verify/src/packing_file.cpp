@@ -25,8 +25,8 @@ std::vector<double> component(const std::vector<Vec3>& values, int k) {
 
 }  // namespace
 
-void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
-                   const std::string& provenance_json) {
+std::string packing_text(const Scene& scene, const std::vector<ContactRecord>& contacts,
+                         const std::string& provenance_json) {
   const auto& p = scene.particles;
   ordered_json lattice = ordered_json::array();
   for (const auto& row : scene.cell.lattice().m) lattice.push_back({row[0], row[1], row[2]});
@@ -35,7 +35,11 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
       {"format", "granmod-packing"},
       {"version", packing_format_version},
       {"units", "SI: m, m/s, rad/s, N, Pa, kg/m^3"},
-      {"cell", {{"lattice_rows", lattice}, {"volume", scene.cell.volume()}}},
+      {"cell",
+       {{"lattice_rows", lattice},
+        {"volume", scene.cell.volume()},
+        {"convention",
+         "the cell vectors a, b, c are the columns of lattice_rows (ASE's atoms.cell is its transpose)"}}},
       {"material",
        {{"shear_modulus", scene.material.elastic.shear_modulus()},
         {"poisson", scene.material.elastic.poisson_ratio()},
@@ -72,7 +76,12 @@ void write_packing(const std::string& path, const Scene& scene, const std::vecto
         {"tangential_y", component(c.tangential_force, 1)},
         {"tangential_z", component(c.tangential_force, 2)}}},
       {"provenance", provenance_json.empty() ? ordered_json::object() : ordered_json::parse(provenance_json)}};
-  io::write_file_atomically(path, document.dump(1) + "\n");
+  return document.dump(1) + "\n";
+}
+
+void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
+                   const std::string& provenance_json) {
+  io::write_file_atomically(path, packing_text(scene, contacts, provenance_json));
 }
 
 void require_simulable(const Scene& scene) {
@@ -85,14 +94,8 @@ void require_simulable(const Scene& scene) {
 
 namespace {
 
-// The file's JSON document, once it is known to be a packing of this format version.
-ordered_json packing_document(const std::string& path) {
-  std::string text;
-  try {
-    text = io::read_text_file(path);
-  } catch (const std::runtime_error& error) {
-    throw InvalidArgument(std::string(error.what()) + " (reading the packing file)");
-  }
+// The text's JSON document, once it is known to be a packing of this format version.
+ordered_json packing_document(const std::string& text, const std::string& path) {
   ordered_json document;
   try {
     document = ordered_json::parse(text);
@@ -113,7 +116,17 @@ ordered_json packing_document(const std::string& path) {
 }  // namespace
 
 PackingData read_packing(const std::string& path) {
-  const ordered_json document = packing_document(path);
+  std::string text;
+  try {
+    text = io::read_text_file(path);
+  } catch (const std::runtime_error& error) {
+    throw InvalidArgument(std::string(error.what()) + " (reading the packing file)");
+  }
+  return parse_packing(text, path);
+}
+
+PackingData parse_packing(const std::string& text, const std::string& path) {
+  const ordered_json document = packing_document(text, path);
   try {
     PackingData data;
     Scene& scene = data.scene;

@@ -1,10 +1,12 @@
 #include "granmod/interop/detect.hpp"
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/interop/extxyz.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
 #include "granmod/io/read_file.hpp"
@@ -17,6 +19,8 @@ std::string to_string(ParticleFormat format) {
       return "lammps-data";
     case ParticleFormat::lammps_dump:
       return "lammps-dump";
+    case ParticleFormat::extxyz:
+      return "extxyz";
     case ParticleFormat::table:
       break;
   }
@@ -25,11 +29,28 @@ std::string to_string(ParticleFormat format) {
 
 std::optional<ParticleFormat> parse_particle_format(const std::string& name) {
   if (name == "auto") return std::nullopt;
-  for (auto format : {ParticleFormat::lammps_data, ParticleFormat::lammps_dump, ParticleFormat::table}) {
+  for (auto format :
+       {ParticleFormat::lammps_data, ParticleFormat::lammps_dump, ParticleFormat::table, ParticleFormat::extxyz}) {
     if (name == to_string(format)) return format;
   }
-  throw InvalidArgument("format: auto, lammps-data, lammps-dump or table, got '" + name + "'");
+  throw InvalidArgument("format: auto, lammps-data, lammps-dump, table or extxyz, got '" + name + "'");
 }
+
+namespace {
+
+// A count alone on the first line, then a comment line naming the cell or the columns.
+bool is_extxyz(const std::string& head) {
+  std::istringstream in(head);
+  std::string count, comment, rest;
+  if (!std::getline(in, count) || !std::getline(in, comment)) return false;
+  std::istringstream words(count);
+  long long n = 0;
+  if (!(words >> n) || (words >> rest) || n < 1) return false;
+  for (auto& c : comment) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return comment.find("lattice=") != std::string::npos || comment.find("properties=") != std::string::npos;
+}
+
+}  // namespace
 
 ParticleFormat detect_format(const std::string& path) {
   std::string head;
@@ -39,6 +60,7 @@ ParticleFormat detect_format(const std::string& path) {
     throw InvalidArgument(error.what());
   }
   if (head.find_first_not_of(" \t\r\n") == std::string::npos) throw InvalidArgument(path + ": the file is empty");
+  if (is_extxyz(head)) return ParticleFormat::extxyz;
   std::istringstream in(head);
   std::string line;
   for (int k = 0; k < 50 && std::getline(in, line); ++k) {
@@ -67,8 +89,14 @@ ImportedParticles read_particles(const std::string& path, const ReadRequest& req
     return imported;
   }
   if (request.cell) throw InvalidArgument("cell: only for a table (LAMMPS files carry their box)");
+  if (format == ParticleFormat::extxyz) {
+    if (request.timestep)
+      throw InvalidArgument("timestep: only for a LAMMPS dump (an extended XYZ file's last frame is read)");
+    return read_extxyz(path, request.units, request.diameter);
+  }
   if (request.diameter && format != ParticleFormat::lammps_dump)
-    throw InvalidArgument("diameter: only for a LAMMPS dump without a radius column (this file has its radii)");
+    throw InvalidArgument(
+        "diameter: only for a LAMMPS dump or an extended XYZ file without a radius column (this file has its radii)");
   if (format == ParticleFormat::lammps_data) {
     if (request.timestep) throw InvalidArgument("timestep: a data file has one state");
     return read_lammps_data(path, request.units);

@@ -109,7 +109,13 @@ ImportedParticles finish_import(const TextFile& file, ImportedParticles imported
     file.fail("box: " + format_number(thinnest) + " m across, thinner than two diameters of its largest particle (" +
               format_number(2 * largest_diameter) + " m): a periodic packing needs more");
   }
-  for (auto& x : p.position) x = imported.cell.wrap(x - box.origin);
+  // Positions already inside the cell are kept to the bit (a round trip through a file is exact).
+  for (auto& x : p.position) {
+    const dem::Vec3 shifted = x - box.origin;
+    const dem::Vec3 s = imported.cell.to_fractional(shifted);
+    const bool inside = s.x >= 0 && s.x < 1 && s.y >= 0 && s.y < 1 && s.z >= 0 && s.z < 1;
+    x = inside ? shifted : imported.cell.wrap(shifted);
+  }
   return imported;
 }
 

@@ -26,7 +26,7 @@ Box general_box(const dem::Vec3& a, const dem::Vec3& b, const dem::Vec3& c, cons
 LammpsUnits resolve_units(const TextFile& file, std::size_t line_index, const UnitsChoice& choice,
                           const std::string& file_says);
 
-/// Wraps the positions into the cell (origin at 0), checks that the box is at least two
+/// Wraps the positions into the cell (origin at 0; those inside kept as they are), checks that the box is at least two
 /// diameters across, and returns the finished import.
 ImportedParticles finish_import(const TextFile& file, ImportedParticles imported, const Box& box);
 

@@ -1,8 +1,12 @@
 #include "granmod/interop/vtk.hpp"
 
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "granmod/base/errors.hpp"
 #include "granmod/io/atomic_file.hpp"
@@ -14,11 +18,31 @@ namespace {
 // Shortest text that reads back to the same double, so a file read back gives the same numbers.
 std::string exact(double value) { return format_number(value); }
 
+// Base64 (RFC 4648, padded): what a VTK XML DataArray of format "binary" holds.
+std::string base64(const std::string& bytes) {
+  static const char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t k = 0; k < bytes.size(); k += 3) {
+    const std::size_t left = bytes.size() - k;
+    std::uint32_t word = std::uint32_t(static_cast<unsigned char>(bytes[k])) << 16;
+    if (left > 1) word |= std::uint32_t(static_cast<unsigned char>(bytes[k + 1])) << 8;
+    if (left > 2) word |= std::uint32_t(static_cast<unsigned char>(bytes[k + 2]));
+    out += alphabet[(word >> 18) & 63];
+    out += alphabet[(word >> 12) & 63];
+    out += left > 1 ? alphabet[(word >> 6) & 63] : '=';
+    out += left > 2 ? alphabet[word & 63] : '=';
+  }
+  return out;
+}
+
 class PolyData {
  public:
-  explicit PolyData(std::size_t points, std::size_t vertices, std::size_t lines) {
+  PolyData(std::size_t points, std::size_t vertices, std::size_t lines, VtkEncoding encoding) : encoding_(encoding) {
     out_ << "<?xml version=\"1.0\"?>\n"
-         << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+         << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\""
+         << (std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian")
+         << "\" header_type=\"UInt64\">\n"
          << "<PolyData>\n<Piece NumberOfPoints=\"" << points << "\" NumberOfVerts=\"" << vertices
          << "\" NumberOfLines=\"" << lines << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
   }
@@ -29,28 +53,31 @@ class PolyData {
   }
   // Cells of `size` consecutive points each (1: vertices, 2: lines), or the given connectivity.
   void cells(const char* kind, const std::vector<std::size_t>& connectivity, std::size_t size) {
-    out_ << "<" << kind << ">\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (std::size_t k = 0; k < connectivity.size(); ++k) out_ << connectivity[k] << (k % 16 == 15 ? "\n" : " ");
-    out_ << "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (std::size_t k = 1; k <= connectivity.size() / size; ++k) out_ << k * size << (k % 16 == 0 ? "\n" : " ");
-    out_ << "\n</DataArray>\n</" << kind << ">\n";
+    out_ << "<" << kind << ">\n";
+    array("Int64", "connectivity", 1, std::vector<std::int64_t>(connectivity.begin(), connectivity.end()), 16);
+    std::vector<std::int64_t> offsets;
+    for (std::size_t k = 1; k <= connectivity.size() / size; ++k)
+      offsets.push_back(static_cast<std::int64_t>(k * size));
+    array("Int64", "offsets", 1, offsets, 16);
+    out_ << "</" << kind << ">\n";
   }
   void begin(const char* data) { out_ << "<" << data << ">\n"; }
   void end(const char* data) { out_ << "</" << data << ">\n"; }
   void scalars(const std::string& name, std::size_t count, const std::function<double(std::size_t)>& value) {
-    out_ << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-    for (std::size_t k = 0; k < count; ++k) out_ << exact(value(k)) << (k % 8 == 7 ? "\n" : " ");
-    out_ << "\n</DataArray>\n";
+    std::vector<double> values(count);
+    for (std::size_t k = 0; k < count; ++k) values[k] = value(k);
+    array("Float64", name, 1, values, 8);
   }
   void integers(const std::string& name, std::size_t count, const std::function<long long(std::size_t)>& value) {
-    out_ << "<DataArray type=\"Int64\" Name=\"" << name << "\" format=\"ascii\">\n";
-    for (std::size_t k = 0; k < count; ++k) out_ << value(k) << (k % 16 == 15 ? "\n" : " ");
-    out_ << "\n</DataArray>\n";
+    std::vector<std::int64_t> values(count);
+    for (std::size_t k = 0; k < count; ++k) values[k] = value(k);
+    array("Int64", name, 1, values, 16);
   }
   void vectors(const std::string& name, const std::vector<dem::Vec3>& v) {
-    out_ << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (const auto& x : v) out_ << exact(x.x) << ' ' << exact(x.y) << ' ' << exact(x.z) << '\n';
-    out_ << "</DataArray>\n";
+    std::vector<double> values;
+    values.reserve(3 * v.size());
+    for (const auto& x : v) values.insert(values.end(), {x.x, x.y, x.z});
+    array("Float64", name, 3, values, 3);
   }
   std::string finish() {
     out_ << "</Piece>\n</PolyData>\n</VTKFile>\n";
@@ -58,6 +85,35 @@ class PolyData {
   }
 
  private:
+  // One DataArray: ASCII (`per_line` values a line, doubles exact), or base64 of the byte count
+  // (UInt64, the header_type) followed by the values' bytes.
+  template <class T>
+  void array(const char* type, const std::string& name, int components, const std::vector<T>& values,
+             std::size_t per_line) {
+    out_ << "<DataArray type=\"" << type << "\" Name=\"" << name << "\"";
+    if (components > 1) out_ << " NumberOfComponents=\"" << components << "\"";
+    if (encoding_ == VtkEncoding::binary) {
+      const std::uint64_t size = values.size() * sizeof(T);
+      std::string bytes(sizeof size + size, '\0');
+      std::memcpy(bytes.data(), &size, sizeof size);
+      if (size > 0) std::memcpy(bytes.data() + sizeof size, values.data(), size);
+      out_ << " format=\"binary\">\n" << base64(bytes) << "\n</DataArray>\n";
+      return;
+    }
+    out_ << " format=\"ascii\">\n";
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if constexpr (std::is_floating_point_v<T>) {
+        out_ << exact(values[k]);
+      } else {
+        out_ << values[k];
+      }
+      out_ << ((k + 1) % per_line == 0 ? '\n' : ' ');
+    }
+    if (values.size() % per_line != 0 || values.empty()) out_ << '\n';
+    out_ << "</DataArray>\n";
+  }
+
+  VtkEncoding encoding_;
   std::ostringstream out_;
 };
 
@@ -88,7 +144,7 @@ std::string particles_file(const VtkState& s) {
   for (const auto& c : contacts) {
     if (c.normal_force > 0) ++carrying[c.first], ++carrying[c.second];
   }
-  PolyData vtp(n, n, 0);
+  PolyData vtp(n, n, 0, s.encoding);
   vtp.points(centre);
   vtp.cells("Verts", consecutive(n), 1);
   vtp.begin("PointData Scalars=\"radius\" Vectors=\"force\"");
@@ -123,7 +179,7 @@ std::string contacts_file(const VtkState& s) {
   }
   std::vector<dem::Vec3> tangential(m), force(m);
   for (std::size_t k = 0; k < m; ++k) tangential[k] = contacts[k].tangential_force, force[k] = contacts[k].force;
-  PolyData vtp(2 * m, 0, m);
+  PolyData vtp(2 * m, 0, m, s.encoding);
   vtp.points(ends);
   vtp.cells("Lines", consecutive(2 * m), 2);
   vtp.begin("CellData Scalars=\"normal_force\"");
@@ -139,7 +195,7 @@ std::string contacts_file(const VtkState& s) {
   return vtp.finish();
 }
 
-std::string cell_file(const dem::Cell& cell) {
+std::string cell_file(const dem::Cell& cell, VtkEncoding encoding) {
   std::vector<dem::Vec3> corners;
   for (int k = 0; k < 8; ++k)
     corners.push_back(cell.to_cartesian({double(k & 1), double((k >> 1) & 1), double(k >> 2)}));
@@ -150,7 +206,7 @@ std::string cell_file(const dem::Cell& cell) {
       if (!(k & bit)) edges.insert(edges.end(), {k, k | bit});
     }
   }
-  PolyData vtp(8, 0, 12);
+  PolyData vtp(8, 0, 12, encoding);
   vtp.points(corners);
   vtp.cells("Lines", edges, 2);
   return vtp.finish();
@@ -162,7 +218,7 @@ std::vector<std::string> add_vtk_state(io::FileSet& set, const VtkState& s) {
   const std::vector<std::string> names{s.name + "_particles.vtp", s.name + "_contacts.vtp", s.name + "_cell.vtp"};
   set.add(names[0], particles_file(s));
   set.add(names[1], contacts_file(s));
-  set.add(names[2], cell_file(s.state->scene.cell));
+  set.add(names[2], cell_file(s.state->scene.cell, s.encoding));
   return names;
 }
 

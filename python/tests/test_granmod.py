@@ -268,8 +268,11 @@ def test_bad_arrays_and_parameters_of_a_packing():
 def test_linear_response_probe_and_ladder_equal_the_cli(packing):
     lin = granmod.linear_response(packing)
     ref = cli("probe", packing, "--linear", "--format", "json")
-    for key in ("bulk", "shear", "stiffness_voigt", "degrees_of_freedom", "floppy_modes", "iterations", "residual"):
+    for key in ("bulk", "shear", "degrees_of_freedom", "floppy_modes", "iterations", "residual"):
         assert lin[key] == ref[key], key
+    # The matrix as a numpy array, its numbers the CLI's.
+    assert isinstance(lin["stiffness_voigt"], np.ndarray) and lin["stiffness_voigt"].shape == (6, 6)
+    assert lin["stiffness_voigt"].tolist() == ref["stiffness_voigt"]
     assert lin["residual"] <= 1e-10
     vol = granmod.probe(packing, mode="volume")
     ref = cli("probe", packing, "--mode", "volume", "--format", "json")
@@ -372,7 +375,8 @@ def test_bad_keywords_of_the_packing_calls(packing):
 def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
     ours, theirs = tmp_path / "ours.json", tmp_path / "theirs.json"
     reports = []
-    summary = granmod.pack(str(ours), n=100, p0=1e5, mu_prep=0.3, seed=4, progress=reports.append)
+    made = granmod.pack(str(ours), n=100, p0=1e5, mu_prep=0.3, seed=4, progress=reports.append)
+    summary = made.provenance["result"]
     reference = cli("pack", "--n", "100", "--p0", "1e5", "--mu-prep", "0.3", "--seed", "4", "--out", str(theirs),
                     "--format", "json")
     a, b = json.load(open(ours)), json.load(open(theirs))
@@ -381,8 +385,18 @@ def test_pack_writes_the_cli_s_file_and_reports_progress(tmp_path):
         assert summary[key] == reference[key], key
     assert summary["converged"]
     assert reports and all({"stage", "steps", "pressure", "coordination"} <= set(r) for r in reports)
-    # The packing it wrote is one every other call reads.
-    assert granmod.read_packing(ours).radius.shape == (100,)
+    # The Packing it returns is the file it wrote, which every other call reads.
+    written = granmod.read_packing(ours)
+    assert np.array_equal(made.position, written.position) and np.array_equal(made.id, written.id)
+    assert made.source == str(ours) and made.provenance == written.provenance
+
+
+def test_pack_without_a_file_returns_the_packing_it_would_write(tmp_path):
+    in_memory = granmod.pack(n=60, mu_prep=0, seed=3)
+    written = granmod.pack(str(tmp_path / "p.json"), n=60, mu_prep=0, seed=3)
+    assert in_memory.source is None
+    assert np.array_equal(in_memory.position, written.position) and np.array_equal(in_memory.radius, written.radius)
+    assert in_memory.provenance["result"]["steps"] == written.provenance["result"]["steps"]
 
 
 @pytest.mark.parametrize("keywords, message", [
@@ -418,7 +432,8 @@ def test_pack_takes_the_cli_s_scene_keywords(tmp_path):
     radii = sorted(a["particles"]["radius"])
     assert radii[:90] == [pytest.approx(0.8e-4, rel=1e-14)] * 90 and radii[90:] == [pytest.approx(1.6e-4, rel=1e-14)] * 30
     listed = granmod.pack(str(tmp_path / "listed.json"), mu_prep=0, radii=[1e-4] * 40 + [1.4e-4] * 40)
-    assert listed["parameters"]["n"] == 80 and listed["parameters"]["sizes"]["kind"] == "listed"
+    parameters = listed.provenance["result"]["parameters"]
+    assert parameters["n"] == 80 and parameters["sizes"]["kind"] == "listed"
 
 
 def test_pack_refuses_an_unwritable_output_before_any_work():

@@ -1,4 +1,4 @@
-add_executable(test_interop test_lammps.cpp test_readers.cpp test_vtk.cpp)
+add_executable(test_interop test_lammps.cpp test_readers.cpp test_vtk.cpp test_extxyz.cpp)
 target_link_libraries(test_interop PRIVATE granmod::interop granmod::dem Catch2::Catch2WithMain)
 target_compile_definitions(test_interop PRIVATE GRANMOD_INTEROP_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 granmod_warnings(test_interop)

@@ -114,4 +114,24 @@ a, b = (json.load(open(f"{work}/{name}.json")) for name in ("atom", "scaled"))
 assert a["particles"]["radius"] == b["particles"]["radius"] and a["particles"]["x"] == b["particles"]["x"]
 assert a["cell"] == b["cell"]
 PY
+# export-xyz then import: the same particles and cell; --timestep and a bad format refused.
+"$granmod" export-xyz "$work/relaxed.json" --out "$work/relaxed.xyz" >/dev/null || fail "export-xyz: status $?"
+"$granmod" import "$work/relaxed.xyz" --friction 0.3 --out "$work/from_xyz.json" >/dev/null \
+  || fail "import of an extended XYZ file: status $?"
+/usr/bin/python3 - "$work" <<'PY' || fail "export-xyz then import: not the same particles"
+import json, sys
+work = sys.argv[1]
+a, b = (json.load(open(f"{work}/{name}.json")) for name in ("relaxed", "from_xyz"))
+for key in ("id", "radius", "vx", "wz"):
+    assert a["particles"][key] == b["particles"][key], key
+assert a["cell"]["lattice_rows"] == b["cell"]["lattice_rows"]
+# Positions: the file's, or (one just outside the cell) its image inside, to round-off.
+edge = a["cell"]["lattice_rows"][0][0]
+for key in ("x", "y", "z"):
+    for u, v in zip(a["particles"][key], b["particles"][key]):
+        assert abs(u - v) < 1e-15 * edge or abs(abs(u - v) - edge) < 1e-12 * edge, (key, u, v)
+PY
+expect_usage_error "--timestep: for LAMMPS dumps" import "$work/relaxed.xyz" --friction 0.3 --timestep 5 \
+  --out "$work/bad.json"
+expect_usage_error "--out: " export-xyz "$work/relaxed.json" --out /nonexistent/folder/p.xyz
 finish import

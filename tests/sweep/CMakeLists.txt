@@ -19,7 +19,7 @@ if(NOT GRANMOD_SANITIZE)
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebooks.sh ${PROJECT_SOURCE_DIR}/notebooks ${small_sweep}
               ${CMAKE_BINARY_DIR}/notebook-figures)
     set_tests_properties(notebooks/figures PROPERTIES FIXTURES_REQUIRED small_sweep
-      ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:granmod_python>")
+      ENVIRONMENT "PYTHONPATH=${GRANMOD_PYTHON_BUILD_DIR}")
   else()
     message(STATUS "no Python module: the notebook test is not run")
   endif()

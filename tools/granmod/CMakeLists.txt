@@ -2,7 +2,7 @@
 # granmod::workflows (what the Python module calls too).
 add_executable(granmod main.cpp cli_support.cpp predict_command.cpp fit_forces_command.cpp
   pack_command.cpp export_lammps_command.cpp probe_command.cpp sweep_command.cpp sweep_plan.cpp sweep_folder.cpp sweep_slurm.cpp sweep_point.cpp sweep_tables.cpp scene_flags.cpp scene_file.cpp import_command.cpp
-  export_vtk_command.cpp import_probe_command.cpp fit_theory_command.cpp modes_command.cpp)
+  export_vtk_command.cpp export_xyz_command.cpp import_probe_command.cpp fit_theory_command.cpp modes_command.cpp)
 # toml++ (Debian libtomlplusplus-dev), header-only here: the scene files (scene_file.cpp).
 find_path(TOMLPLUSPLUS_INCLUDE_DIR toml++/toml.h REQUIRED)
 target_include_directories(granmod PRIVATE ${TOMLPLUSPLUS_INCLUDE_DIR})

@@ -65,6 +65,7 @@ Command advance_command();
 Command export_lammps_command();
 Command import_command();
 Command export_vtk_command();
+Command export_xyz_command();
 Command import_probe_command();
 Command probe_command();
 Command sweep_command();

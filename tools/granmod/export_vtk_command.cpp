@@ -17,6 +17,7 @@ struct ExportVtkArguments {
   std::string file;
   std::string out_dir;
   std::string name;
+  std::string encoding = "ascii";
 };
 
 int run_export_vtk(const ExportVtkArguments& a) {
@@ -24,13 +25,15 @@ int run_export_vtk(const ExportVtkArguments& a) {
   as_input_error([&] { data = dem::read_packing(a.file); });  // its errors name the file
   const std::string name = a.name.empty() ? std::filesystem::path(a.file).stem().string() : a.name;
   if (name.find('/') != std::string::npos || name.empty()) throw UsageError("--name: a file stem, without '/'");
+  const bool binary = parse_choice("--encoding", a.encoding, {"ascii", "binary"}) == "binary";
   io::require_writable_folder("--out", a.out_dir);
   dem::MeasuredScene state;
   as_input_error([&] { state = dem::measure_scene(data.scene); }, a.file + ": ");
   std::vector<std::string> files;
   try {
     io::FileSet set(a.out_dir);
-    files = interop::add_vtk_state(set, {name, &state, {}, {}, {}});
+    files = interop::add_vtk_state(
+        set, {name, &state, {}, {}, {}, binary ? interop::VtkEncoding::binary : interop::VtkEncoding::ascii});
     interop::add_vtk_collection(set, name + ".pvd", {files});
     set.commit();
   } catch (const std::runtime_error& error) {
@@ -46,16 +49,22 @@ int run_export_vtk(const ExportVtkArguments& a) {
 
 Command export_vtk_command() {
   auto a = std::make_shared<ExportVtkArguments>();
-  Command command("export-vtk",
-                  "Write a packing as ParaView files (VTK XML PolyData, ASCII, full precision): NAME_particles.vtp\n"
-                  "(centres with id, radius, velocity, angular_velocity, force = net contact force, coordination,\n"
-                  "rattler), NAME_contacts.vtp (one line per contact along its branch vector, with normal_force,\n"
-                  "tangential_force, force, overlap, the two ids), NAME_cell.vtp (the periodic cell's edges) and\n"
-                  "NAME.pvd, which opens all three. In ParaView, Glyph the particles with Sphere scaled by radius,\n"
-                  "and Tube the contacts scaled by normal_force for the force network. Units SI.");
+  Command command(
+      "export-vtk",
+      "Write a packing as ParaView files (VTK XML PolyData, ASCII or binary, full precision): NAME_particles.vtp\n"
+      "(centres with id, radius, velocity, angular_velocity, force = net contact force, coordination,\n"
+      "rattler), NAME_contacts.vtp (one line per contact along its branch vector, with normal_force,\n"
+      "tangential_force, force, overlap, the two ids), NAME_cell.vtp (the periodic cell's edges) and\n"
+      "NAME.pvd, which opens all three. In ParaView, Glyph the particles with Sphere scaled by radius,\n"
+      "and Tube the contacts scaled by normal_force for the force network. Units SI.");
   command.option("FILE", a->file, "Packing file").required();
   command.option("--out", a->out_dir, "Directory to write into (created if need be)").required();
   command.option("--name", a->name, "File stem; default the packing file's");
+  command
+      .option("--encoding", a->encoding,
+              "ascii (text, exact digits) or binary (base64 of the raw values, exact: about 0.6 of ASCII's bytes for "
+              "contacts)")
+      .show_default();
   command.run = [a] { return run_export_vtk(*a); };
   return command;
 }

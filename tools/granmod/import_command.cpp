@@ -83,6 +83,8 @@ ImportedParticles read_particles(const ImportArguments& a, ParticleFormat format
     throw UsageError("--cell: only for a text table (LAMMPS files carry their box)");
   } else if (format == ParticleFormat::lammps_data && timestep) {
     throw UsageError("--timestep: a data file has one state; the option is for dumps");
+  } else if (format == ParticleFormat::extxyz && timestep) {
+    throw UsageError("--timestep: for LAMMPS dumps; an extended XYZ file's last frame is read");
   }
   ImportedParticles imported;
   as_input_error([&] { imported = interop::read_particles(a.file, request); });
@@ -201,7 +203,7 @@ ordered_json add_contact_springs(const ImportArguments& a, Scene& scene, const U
 }
 
 int run_import(const ImportArguments& a) {
-  const std::string from = parse_choice("--from", a.from, {"auto", "lammps-data", "lammps-dump", "table"});
+  const std::string from = parse_choice("--from", a.from, {"auto", "lammps-data", "lammps-dump", "table", "extxyz"});
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   if (a.out.empty()) throw UsageError("--out: required (the packing file to write)");
   if (a.friction.empty()) {
@@ -283,7 +285,8 @@ Command import_command() {
                   "--relax (fixed cell) or --p0 (stress-controlled) brings the state to static balance first.");
   command.option("FILE", a->file, "The packing to read").required();
   command.option("--out", a->out, "Packing file to write (required)");
-  command.option("--from", a->from, "auto, lammps-data, lammps-dump or table").show_default();
+  command.option("--from", a->from, "auto, lammps-data, lammps-dump, table or extxyz (extended XYZ: ASE, OVITO)")
+      .show_default();
   command.option("--contacts", a->contacts,
                  "A LAMMPS dump local of the contacts (its last snapshot, or the one at the particles' timestep)");
   command.option("--contact-columns", a->contact_columns,
@@ -293,8 +296,8 @@ Command import_command() {
                  "LAMMPS unit style of the numbers: si, cgs, micro or nano; default what the file says, else si");
   command.option("--timestep", a->timestep, "The dump's snapshot at this timestep; default its last");
   command.option("--diameter", a->diameter,
-                 "For a LAMMPS dump without a radius or diameter column (dump atom, or custom without one): every "
-                 "sphere's diameter, in m or the --units' length");
+                 "For a LAMMPS dump without a radius or diameter column (dump atom, or custom without one), or an "
+                 "extended XYZ file without radius: every sphere's diameter, in m or the --units' length");
   command.option("--cell", a->cell, "For a table: the periodic cell, LX,LY,LZ or ax,ay,az,bx,by,bz,cx,cy,cz (m)");
   command.option("--origin", a->origin, "For a table: the cell's corner (m)").show_default();
   command.option("--shear-modulus", a->shear_modulus, "Grains' shear modulus mu in Pa (the paper's glass)")

@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   commands.push_back(sweep_command());
   commands.push_back(import_command());
   commands.push_back(export_vtk_command());
+  commands.push_back(export_xyz_command());
   commands.push_back(import_probe_command());
   commands.push_back(modes_command());
   if (const std::string unknown = unknown_command(argc, argv, commands); !unknown.empty()) {

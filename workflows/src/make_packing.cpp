@@ -148,6 +148,10 @@ ordered_json to_json(const MadePacking& made) {
   return summary;
 }
 
+std::string provenance_json(const MadePacking& made) {
+  return ordered_json{{"command", "pack"}, {"result", to_json(made)}}.dump();
+}
+
 MadePacking make_packing(const PreparationOptions& options, const std::string& out,
                          const std::function<void(const PreparationProgress&)>& progress,
                          const PreparationCheckpoints& checkpoints) {
@@ -157,13 +161,13 @@ MadePacking make_packing(const PreparationOptions& options, const std::string& o
   try {
     made.result = prepare_packing(options, progress, checkpoints);
   } catch (const PreparationBlowUp& error) {
+    if (out.empty()) throw std::runtime_error(std::string("blow-up: ") + error.what());
     const std::string saved = out + ".last-good.json";
     write_packing(saved, measure_scene(error.last_good_state),
                   ordered_json{{"command", "pack"}, {"parameters", made.parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
-  write_packing(out, measure_scene(made.result.scene),
-                ordered_json{{"command", "pack"}, {"result", to_json(made)}}.dump());
+  if (!out.empty()) write_packing(out, measure_scene(made.result.scene), provenance_json(made));
   return made;
 }
 

@@ -24,6 +24,12 @@ struct PackingData {
 void write_packing(const std::string& path, const Scene& scene, const std::vector<ContactRecord>& contacts,
                    const std::string& provenance_json);
 
+/// The document write_packing writes, as text.
+std::string packing_text(const Scene& scene, const std::vector<ContactRecord>& contacts,
+                         const std::string& provenance_json);
+inline std::string packing_text(const MeasuredScene& state, const std::string& provenance_json) {
+  return packing_text(state.scene, state.contacts, provenance_json);
+}
 /// The same for a scene as measured (engine.hpp: measure_scene(scene), measured(engine)).
 inline void write_packing(const std::string& path, const MeasuredScene& state, const std::string& provenance_json) {
   write_packing(path, state.scene, state.contacts, provenance_json);
@@ -36,5 +42,7 @@ void require_simulable(const Scene& scene);
 /// Throws granmod::InvalidArgument naming the file and the problem (missing, not JSON, another
 /// format or version, inconsistent arrays, bad values, a state the engine cannot start from).
 PackingData read_packing(const std::string& path);
+/// A packing document already in memory; `path` names it in the messages.
+PackingData parse_packing(const std::string& text, const std::string& path);
 
 }  // namespace granmod::dem

@@ -9,16 +9,19 @@
 
 namespace granmod::interop {
 
-/// The files of particles interop reads: a LAMMPS data file, a LAMMPS dump custom, a table.
-enum class ParticleFormat { lammps_data, lammps_dump, table };
-/// "lammps-data", "lammps-dump" or "table", as the command line and Python name them.
+/// The files of particles interop reads: a LAMMPS data file, a LAMMPS dump custom, a table,
+/// extended XYZ.
+enum class ParticleFormat { lammps_data, lammps_dump, table, extxyz };
+/// "lammps-data", "lammps-dump", "table" or "extxyz", as the command line and Python name them.
 std::string to_string(ParticleFormat format);
 /// "auto" gives none (the file tells: detect_format), the three names their format; anything
-/// else throws granmod::InvalidArgument "format: auto, lammps-data, lammps-dump or table, got 'X'".
+/// else throws granmod::InvalidArgument "format: auto, lammps-data, lammps-dump, table or extxyz,
+/// got 'X'".
 std::optional<ParticleFormat> parse_particle_format(const std::string& name);
 
-/// lammps_dump (a line starting with ITEM:), lammps_data (a LAMMPS or LIGGGHTS title, an
-/// "N atoms" or "xlo xhi" header line among the first 50) or table. Throws
+/// lammps_dump (a line starting with ITEM:), extxyz (a count line, then a line with Lattice= or
+/// Properties=), lammps_data (a LAMMPS or LIGGGHTS title, an "N atoms" or "xlo xhi" header line
+/// among the first 50) or table. Throws
 /// granmod::InvalidArgument when the file cannot be read.
 ParticleFormat detect_format(const std::string& path);
 
@@ -28,7 +31,8 @@ struct ReadRequest {
   std::optional<long long> timestep;        // dumps only
   std::optional<std::vector<double>> cell;  // tables only: 3 edge lengths or 9 numbers (a, b, c)
   dem::Vec3 origin{};                       // tables only: the cell's corner
-  std::optional<double> diameter;           // dumps without a radius column: every sphere's (the file's length unit)
+  std::optional<double>
+      diameter;  // dumps, extended XYZ without a radius column: every sphere's (the file's length unit)
 };
 
 /// The particles of `path` read as `request.format` says (auto: detect_format). Throws

@@ -1,5 +1,5 @@
 #pragma once
-// ParaView's files: VTK XML PolyData (.vtp, ASCII) for a packing's particles, its contacts as
+// ParaView's files: VTK XML PolyData (.vtp, ASCII or base64 binary) for a packing's particles, its contacts as
 // line cells and its periodic cell as a box, and a .pvd collection for a sequence of states.
 #include <string>
 #include <vector>
@@ -15,6 +15,11 @@ struct NamedVectors {
   std::vector<dem::Vec3> values;
 };
 
+/// How the arrays are written: ASCII text (the shortest exact digits), or "binary": base64 of
+/// the raw values after a UInt64 byte count (byte_order native; about 0.6 of ASCII's bytes for
+/// contacts, VTK reads both exactly).
+enum class VtkEncoding { ascii, binary };
+
 /// One state to draw. `displacement` and `non_affine_displacement`, when not empty, are per
 /// particle (m), indexed like the scene; `more` are further point vectors (a mode's shape).
 struct VtkState {
@@ -23,6 +28,7 @@ struct VtkState {
   std::vector<dem::Vec3> displacement;
   std::vector<dem::Vec3> non_affine_displacement;
   std::vector<NamedVectors> more;
+  VtkEncoding encoding = VtkEncoding::ascii;
 };
 
 /// The file names added to `set` (written when the caller commits it), particles first.

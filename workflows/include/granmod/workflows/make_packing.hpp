@@ -42,10 +42,13 @@ struct MadePacking {
 /// measures, converged, the counts, the seconds, the seed, the law and the parameters.
 nlohmann::ordered_json to_json(const MadePacking& made);
 
-/// Prepares the packing and writes it to `out` (atomically) with to_json(made) as its
-/// provenance. On a blow-up the last good state is saved to OUT.last-good.json and
-/// std::runtime_error says so. `checkpoints` (prepare.hpp): where its checkpoints go, and the one
-/// it resumes from.
+/// The packing file's provenance: the command and to_json(made).
+std::string provenance_json(const MadePacking& made);
+
+/// Prepares the packing and writes it to `out` (atomically; not written when `out` is empty)
+/// with provenance_json(made). On a blow-up the last good state is saved to
+/// OUT.last-good.json and std::runtime_error says so. `checkpoints` (prepare.hpp): where its checkpoints go, and the
+/// one it resumes from.
 MadePacking make_packing(const dem::PreparationOptions& options, const std::string& out,
                          const std::function<void(const dem::PreparationProgress&)>& progress = {},
                          const dem::PreparationCheckpoints& checkpoints = {});

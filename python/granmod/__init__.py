@@ -1,0 +1,115 @@
+"""granmod: elasticity of granular sphere packings (theory, force fits, packings, analyses). SI units.
+
+The functions are granmod._core's (C++ through pybind11; python/README.md). This layer returns
+their documents as `Result` dicts whose matrices (stiffness_voigt, stress, ...) are numpy arrays,
+with `to_frame()` for pandas, and repeats the warnings a result carries as Python warnings of the
+category `GranmodWarning` (the result's "warnings" keep them too).
+"""
+from __future__ import annotations
+
+import functools
+import numbers
+import warnings as _warnings
+
+import numpy as np
+
+from . import _core
+from ._core import Packing, __version__, read_packing, write_packing  # noqa: F401
+
+__all__ = [
+    "GranmodWarning", "Result", "Packing", "predict", "fit_forces", "pack", "read_packing", "write_packing",
+    "import_packing", "export_xyz", "linear_response", "probe", "ladder", "modes", "__version__",
+]
+
+
+class GranmodWarning(UserWarning):
+    """What a result's "warnings" say (an extrapolation, an unconverged probe, a theory rung's limit)."""
+
+
+def _is_number(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _is_matrix(value):
+    """A list of equally long lists of numbers: a matrix the JSON document could only spell so."""
+    return (isinstance(value, list) and len(value) > 0 and all(isinstance(row, list) for row in value)
+            and len({len(row) for row in value}) == 1 and len(value[0]) > 0
+            and all(_is_number(x) for row in value for x in row))
+
+
+def _with_arrays(value):
+    if isinstance(value, dict):
+        return {key: _with_arrays(item) for key, item in value.items()}
+    if _is_matrix(value):
+        return np.array(value, dtype=float)
+    if isinstance(value, list):
+        return [_with_arrays(item) for item in value]
+    return value
+
+
+def _scalars(document, prefix=""):
+    """The document's scalar fields, nested names joined by '.', for a one-row table."""
+    row = {}
+    for key, value in document.items():
+        if isinstance(value, dict):
+            row.update(_scalars(value, prefix + key + "."))
+        elif value is None or isinstance(value, (str, bool)) or _is_number(value):
+            row[prefix + key] = value
+    return row
+
+
+class Result(dict):
+    """A granmod document (the JSON the command line prints) as a dict, matrices as numpy arrays."""
+
+    def to_frame(self):
+        """A pandas DataFrame: for predict one row per point, for a ladder one row per rung, for
+        modes one row per reading (frictionless, no-slip), else one row of the scalar fields;
+        nested names joined by '.' (whole.z)."""
+        import pandas
+
+        for rows in ("ladder", "readings"):  # a ladder's rungs, the modes' readings
+            if isinstance(self.get(rows), list):
+                return pandas.DataFrame([_scalars(row) for row in self[rows]])
+        if self.get("warnings") is not None and any(isinstance(v, np.ndarray) for v in self.values()) \
+                and all(isinstance(v, np.ndarray) or _is_number(v) for k, v in self.items() if k != "warnings"):
+            return _points_frame(self)  # predict: every column one array of the broadcast shape
+        return pandas.DataFrame([_scalars(self)])
+
+
+def _points_frame(document):
+    import pandas
+
+    arrays = {key: np.asarray(value) for key, value in document.items() if key != "warnings"}
+    shape = np.broadcast_shapes(*(value.shape for value in arrays.values()))
+    columns: dict = {key: np.broadcast_to(value, shape).ravel() for key, value in arrays.items()}
+    columns["warnings"] = [list(point) for point in document["warnings"]]
+    return pandas.DataFrame(columns)
+
+
+def _warn(document):
+    said = document.get("warnings", [])
+    flat = [w for point in said for w in (point if isinstance(point, list) else [point])]
+    for message in dict.fromkeys(flat):  # once each, in order
+        _warnings.warn(str(message), GranmodWarning, stacklevel=3)
+
+
+def _returning_result(function):
+    @functools.wraps(function)
+    def call(*args, **kwargs):
+        document = function(*args, **kwargs)
+        result = Result(_with_arrays(document))
+        _warn(result)
+        return result
+
+    return call
+
+
+predict = _returning_result(_core.predict)
+fit_forces = _returning_result(_core.fit_forces)
+linear_response = _returning_result(_core.linear_response)
+probe = _returning_result(_core.probe)
+ladder = _returning_result(_core.ladder)
+modes = _returning_result(_core.modes)
+pack = _core.pack
+import_packing = _core.import_packing
+export_xyz = _core.export_xyz

@@ -1,0 +1,95 @@
+"""The package layer: pickling, numpy matrices, to_frame(), Python warnings, ASE's cell, Ctrl-C.
+
+The expected values come from the documents themselves (the same numbers in another shape), from
+numpy and pickle, and from ASE's convention (atoms.cell's rows are the cell vectors).
+"""
+import multiprocessing
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+
+import granmod
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return granmod.pack(n=80, mu_prep=0.3, seed=5)
+
+
+def bulk_of(p):
+    return granmod.linear_response(p)["bulk"]
+
+
+def test_a_packing_pickles_to_the_same_numbers_and_springs(packing):
+    copy = pickle.loads(pickle.dumps(packing))
+    for name in ("position", "velocity", "angular_velocity", "radius", "id", "lattice"):
+        assert np.array_equal(getattr(copy, name), getattr(packing, name)), name
+    for key, value in packing.springs.items():
+        assert np.array_equal(copy.springs[key], value), key
+    assert copy.friction == packing.friction and copy.material == packing.material
+    assert copy.provenance == packing.provenance
+    # Through a process pool, as joblib and multiprocessing send it.
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        assert pool.map(bulk_of, [packing]) == [bulk_of(packing)]
+
+
+def test_predict_to_frame_has_a_row_per_point_in_numpy_s_order():
+    z, phi = np.array([[4.5], [6.0]]), np.array([0.6, 0.62, 0.64])
+    result = granmod.predict(z, phi)
+    frame = result.to_frame()
+    assert len(frame) == 6
+    assert frame["Z"].tolist() == np.broadcast_to(z, (2, 3)).ravel().tolist()
+    assert frame["phi"].tolist() == np.broadcast_to(phi, (2, 3)).ravel().tolist()
+    assert frame["bulk_fluctuation_Pa"].tolist() == result["bulk_fluctuation_Pa"].ravel().tolist()
+
+
+def test_ladder_and_modes_frames_have_a_row_per_rung_and_reading(packing):
+    ladder = granmod.ladder(packing)
+    frame = ladder.to_frame()
+    assert frame["model"].tolist() == [rung["model"] for rung in ladder["ladder"]]
+    assert frame["bulk"].tolist() == [rung["bulk"] for rung in ladder["ladder"]]
+    modes = granmod.modes(packing, count=2).to_frame()
+    assert modes["law"].tolist() == ["frictionless", "no-slip"]
+    assert modes["whole.particles"].tolist() == [80, 80]
+
+
+def test_matrices_come_back_as_numpy_arrays(packing):
+    linear = granmod.linear_response(packing)
+    tensor = granmod.probe(packing, mode="tensor")
+    for result in (linear, tensor):
+        c = result["stiffness_voigt"]
+        assert isinstance(c, np.ndarray) and c.shape == (6, 6) and c.dtype == np.float64
+    c = linear["stiffness_voigt"]
+    assert np.allclose(c, c.T, rtol=0, atol=1e-6 * abs(c).max())  # symmetric to the solve's tolerance
+    stress = granmod.probe(packing, mode="shear")["stress"]["R"]
+    assert stress.shape == (3, 3) and np.trace(stress) / 3 == pytest.approx(1e5, rel=2e-3)
+
+
+def test_a_result_s_warnings_are_python_warnings():
+    with pytest.warns(granmod.GranmodWarning, match="Z = 3 is outside"):
+        result = granmod.predict(np.array([3.0, 3.0, 6.0]), extrapolate=True)
+    assert result["warnings"][0], "the document keeps them too"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        granmod.predict(6.0)  # no warning for a point inside every range
+
+
+def test_ase_s_cell_is_taken_by_rows():
+    ase_cell = pytest.importorskip("ase.cell")
+    rows = np.array([[1e-3, 0, 0], [4e-4, 1e-3, 0], [0, 0, 1e-3]])  # a sheared cell, ASE's rows
+    p = granmod.Packing(np.full((1, 3), 5e-4), [1e-4], ase_cell.Cell(rows))
+    assert np.array_equal(p.lattice, rows.T)
+    assert np.array_equal(granmod.Packing(np.full((1, 3), 5e-4), [1e-4], rows.T).lattice, rows.T)
+
+
+def test_ctrl_c_stops_pack_and_writes_nothing(tmp_path):
+    out = tmp_path / "p.json"
+
+    def interrupt(report):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        granmod.pack(str(out), n=200, mu_prep=0.3, progress=interrupt)
+    assert not out.exists()

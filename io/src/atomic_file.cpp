@@ -91,6 +91,16 @@ void publish_file(const std::string& temporary, const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
+  if (path == "-") {  // standard output, written whole
+    std::size_t written = 0;
+    while (written < contents.size()) {
+      const ssize_t n = ::write(STDOUT_FILENO, contents.data() + written, contents.size() - written);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw std::runtime_error(std::string("cannot write to standard output: ") + std::strerror(errno));
+      written += static_cast<std::size_t>(n);
+    }
+    return;
+  }
   // A rename over a device, a pipe or a socket would replace it (as root, /dev/full itself)
   // and report success: a file written whole can only take the place of a file.
   std::error_code error;

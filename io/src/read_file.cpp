@@ -14,11 +14,31 @@ namespace granmod::io {
 
 namespace {
 
-// Reads `path` until its end or past `stop` bytes; past `limit` it refuses.
+// Reads from `fd` until its end or past `stop` bytes; past `limit` it refuses. Closes it.
+std::string read_descriptor(int fd, const std::string& path, std::uintmax_t stop, std::uintmax_t limit, bool text);
+
+// Standard input, read whole the first time it is asked for and kept: a pipe can be read once,
+// and a reader may look at a file's head (its format) before reading it.
+const std::string& standard_input(std::uintmax_t limit, bool text) {
+  static const std::string contents = read_descriptor(::dup(STDIN_FILENO), "-", limit, limit, text);
+  return contents;
+}
+
+// Reads `path` ("-": standard input) until its end or past `stop` bytes; past `limit` it refuses.
 std::string read_checked(const std::string& path, std::uintmax_t stop, std::uintmax_t limit, bool text) {
+  if (path == "-") {
+    const std::string& all = standard_input(largest_input_bytes, text);
+    if (all.size() > limit) throw std::runtime_error("-: larger than " + std::to_string(limit) + " bytes");
+    return all;
+  }
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw std::runtime_error(path + ": a folder, not a file");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
+  return read_descriptor(fd, path, stop, limit, text);
+}
+
+std::string read_descriptor(int fd, const std::string& path, std::uintmax_t stop, std::uintmax_t limit, bool text) {
   if (fd < 0) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
   std::string contents;
   constexpr std::size_t chunk = std::size_t{1} << 20;

@@ -35,6 +35,7 @@ std::string folder_problem(const std::string& folder) {
 
 void require_writable_file(const std::string& option, const std::string& path) {
   if (path.empty()) throw InputError(option + ": no file name given");
+  if (path == "-") return;  // standard output
   std::error_code error;
   const auto status = std::filesystem::symlink_status(path, error);
   const std::string problem = std::filesystem::is_directory(status) ? "it is a folder; give a file name"
@@ -47,6 +48,7 @@ void require_writable_file(const std::string& option, const std::string& path) {
 }
 
 void require_writable_folder(const std::string& option, const std::string& path) {
+  if (path == "-") throw InputError(option + ": a folder of several files, not standard output ('-')");
   // Checked where it stands, made only when the files are written: a refused run leaves no
   // empty folder behind.
   std::filesystem::path existing = std::filesystem::absolute(path);

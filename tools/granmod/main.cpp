@@ -48,6 +48,22 @@ std::string unknown_command(int argc, char** argv, const std::vector<Command>& c
   return "unknown command '" + word + "'; the commands are " + names + " (see --help)";
 }
 
+// Whether a file the command writes goes to standard output ("--out -", "--histogram -",
+// "--dos-csv -"); the command's messages then go to standard error, so that the file is all
+// standard output holds. Two files there are refused.
+std::string standard_output_option(int argc, char** argv) {
+  std::string taken;
+  for (int k = 1; k + 1 < argc; ++k) {
+    const std::string option = argv[k];
+    if ((option == "--out" || option == "--histogram" || option == "--dos-csv") && std::string(argv[k + 1]) == "-") {
+      if (!taken.empty())
+        throw granmod::cli::UsageError(option + ": " + taken + " already writes to standard output ('-')");
+      taken = option;
+    }
+  }
+  return taken;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,6 +106,7 @@ int main(int argc, char** argv) {
       }
     }
     app.parse(argc, argv);
+    if (!standard_output_option(argc, argv).empty()) std::cout.rdbuf(std::cerr.rdbuf());
     for (std::size_t c = 0; c < commands.size(); ++c) {
       if (parsers[c]->parsed()) {
         command_name = "granmod " + commands[c].name;

@@ -84,6 +84,11 @@ PreparationCheckpoints pack_checkpoints(const PackArguments& a, const Preparatio
                      "'");
   }
   const std::string checkpoint_path = a.out + ".checkpoint";
+  if (a.out == "-") {  // standard output: no OUT.checkpoint beside it
+    if (checkpoints.every_steps > 0 || a.resume)
+      throw UsageError("--out -: standard output has no checkpoints; name a file to checkpoint or resume");
+    checkpoints.every_seconds = 0;
+  }
   if (a.from.empty() && (checkpoints.every_steps > 0 || checkpoints.every_seconds > 0)) {
     io::require_writable_file("--out (its checkpoint)", checkpoint_path);
     checkpoints.save = [checkpoint_path](const std::string& state) {

@@ -39,6 +39,7 @@ ordered_json sweep_settings(std::size_t particles, double tolerance, bool ladder
 
 SweepFolder::SweepFolder(fs::path out, ordered_json settings, bool keep_packings)
     : out_(std::move(out)), settings_(std::move(settings)) {
+  if (out_ == "-") throw UsageError("--out: a folder of point files and tables, not standard output ('-')");
   std::error_code error;
   fs::create_directories(out_ / "points", error);
   if (error) throw UsageError("--out: cannot create " + (out_ / "points").string() + ": " + error.message());

@@ -14,7 +14,7 @@ std::string writer_tag();
 /// std::runtime_error naming the path and the system's reason on failure, and removes the
 /// temporary file then. Temporaries of `path` left by writers of this host that were killed
 /// (`path.tmp.<pid>@<host>`, or `path.tmp.<pid>`, of a process that no longer runs) are removed
-/// first; another host's are its own to judge.
+/// first; another host's are its own to judge. "-" writes to standard output.
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 /// Removes the entries of `folder` named PREFIX<pid>@<this host> or PREFIX<pid> (files or

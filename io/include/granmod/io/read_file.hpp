@@ -11,7 +11,8 @@ namespace granmod::io {
 /// simulate (about 10^7 spheres, 3 GB of granmod's JSON or LAMMPS's dump text).
 inline constexpr std::uintmax_t largest_input_bytes = std::uintmax_t{4} << 30;
 
-/// The whole of `path`: a file, or anything readable such as a pipe. granmod's inputs are text:
+/// The whole of `path`: a file, or anything readable such as a pipe; "-" is standard input (read
+/// whole once, then the same text each time it is asked for). granmod's inputs are text:
 /// a NUL byte means another kind of file. Throws std::runtime_error beginning with the path:
 /// "PATH: a folder, not a file", "PATH: cannot read: REASON",
 /// "PATH: holds a NUL byte at byte N: not a text file", "PATH: larger than LIMIT bytes ...".

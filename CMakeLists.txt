@@ -101,6 +101,10 @@ configure_package_config_file(cmake/granmodConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/granmodConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/granmodConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)
+  cmake/GranmodSuiteSparse.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/granmod)
+# pkg-config: granmod.pc, its prefix relative to its own folder (relocatable).
+file(RELATIVE_PATH GRANMOD_PC_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
+configure_file(cmake/granmod.pc.in ${CMAKE_CURRENT_BINARY_DIR}/granmod.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/granmod.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The license notice and how to cite, beside the documentation of an installed copy.
 install(FILES LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})

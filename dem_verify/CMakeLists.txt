@@ -1,11 +1,9 @@
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# CHOLMOD (Debian libsuitesparse-dev) for the linear response's supernodal Cholesky; it calls
-# whichever BLAS the system provides (Debian's alternatives: OpenBLAS once libopenblas-dev is in).
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
-find_library(SPQR_LIBRARY spqr REQUIRED)  # SuiteSparseQR: the rigidity matrix's rank
+# CHOLMOD (Debian libsuitesparse-dev) for the linear response's supernodal Cholesky, SuiteSparseQR
+# for the rigidity matrix's rank; they call whichever BLAS the system provides (Debian's
+# alternatives: OpenBLAS once libopenblas-dev is in).
+include(${PROJECT_SOURCE_DIR}/cmake/GranmodSuiteSparse.cmake)
 # Spectra (Debian libspectra-dev, header-only over Eigen): the modes' shift-invert Lanczos.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
 granmod_library(granmod_dem dem
@@ -40,8 +38,8 @@ granmod_library(granmod_dem dem
 # law in the library (src/engine_*.cpp). The theory headers and OpenMP stay part of its public
 # interface.
 target_link_libraries(granmod_dem PUBLIC granmod::theory granmod::stats OpenMP::OpenMP_CXX
-  PRIVATE granmod::io nlohmann_json::nlohmann_json Eigen3::Eigen ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
-target_include_directories(granmod_dem PRIVATE ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
+  PRIVATE granmod::io nlohmann_json::nlohmann_json Eigen3::Eigen GranmodDeps::SuiteSparse)
+target_include_directories(granmod_dem PRIVATE ${SPECTRA_INCLUDE_DIR})
 # In a unity build its sources compile in three batches, one per room: the engine, the
 # preparation with the packing file and the probes, the linear response (Eigen and CHOLMOD).
 set_target_properties(granmod_dem PROPERTIES UNITY_BUILD_MODE GROUP)

@@ -7,3 +7,7 @@ add_test(NAME cli/pack_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pack
 add_test(NAME cli/fit_theory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_theory_cli.sh $<TARGET_FILE:granmod>)
 add_test(NAME cli/modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_modes_cli.sh $<TARGET_FILE:granmod>)
 add_test(NAME cli/scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_cli.sh $<TARGET_FILE:granmod>)
+if(TARGET granmod_man)
+  add_test(NAME cli/man_completion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_man_completion.sh $<TARGET_FILE:granmod>
+    ${GRANMOD_MAN_DIR} ${PROJECT_SOURCE_DIR}/tools/granmod/share/granmod-completion.bash)
+endif()

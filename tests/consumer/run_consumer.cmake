@@ -1,13 +1,34 @@
-# Installs the build tree into a scratch prefix, then configures, builds and runs the consumer.
+# Installs the build tree into a scratch prefix, moves the prefix (the package must not name
+# where it was installed), then builds and runs the consumer twice: with find_package(granmod)
+# and with pkg-config's flags. The exported targets must name no library by its path.
 # Called by CTest with -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=...
 file(REMOVE_RECURSE ${WORK_DIR})
-foreach(step
-    "${CMAKE_COMMAND};--install;${BUILD_DIR};--prefix;${WORK_DIR}/prefix"
-    "${CMAKE_COMMAND};-S;${SOURCE_DIR};-B;${WORK_DIR}/build;-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix"
-    "${CMAKE_COMMAND};--build;${WORK_DIR}/build"
-    "${WORK_DIR}/build/consumer")
-  execute_process(COMMAND ${step} RESULT_VARIABLE status)
+function(run_step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE status)
   if(NOT status EQUAL 0)
-    message(FATAL_ERROR "consumer step failed (${status}): ${step}")
+    message(FATAL_ERROR "consumer step failed (${status}): ${ARGN}")
   endif()
-endforeach()
+endfunction()
+run_step(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/installed)
+file(RENAME ${WORK_DIR}/installed ${WORK_DIR}/moved)
+file(GLOB_RECURSE targets ${WORK_DIR}/moved/*/granmodTargets.cmake)
+file(READ "${targets}" exported)
+if(exported MATCHES "[^\"]*/lib[^\";]*\\.(so|a)")
+  message(FATAL_ERROR "the exported targets name a library by its path: ${CMAKE_MATCH_0}")
+endif()
+run_step(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${WORK_DIR}/moved)
+run_step(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run_step(${WORK_DIR}/build/consumer)
+# pkg-config, the way a Makefile would use it.
+find_program(PKG_CONFIG pkg-config REQUIRED)
+file(GLOB_RECURSE pc ${WORK_DIR}/moved/*/granmod.pc)
+get_filename_component(pc_dir "${pc}" DIRECTORY)
+set(ENV{PKG_CONFIG_PATH} "${pc_dir}")
+execute_process(COMMAND ${PKG_CONFIG} --cflags --libs granmod OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE
+  RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "pkg-config --cflags --libs granmod failed")
+endif()
+separate_arguments(flags UNIX_COMMAND "${flags}")
+run_step(c++ ${SOURCE_DIR}/main.cpp -o ${WORK_DIR}/pkg-config-consumer ${flags})
+run_step(${WORK_DIR}/pkg-config-consumer)

@@ -14,3 +14,20 @@ granmod_front_end(granmod)
 # The tool sits at the top of the build tree so scripts find it at build/<dir>/granmod.
 set_target_properties(granmod PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 install(TARGETS granmod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Man pages made from --help by help2man (Debian help2man), and the bash completion, installed
+# with the tool.
+find_program(HELP2MAN help2man)
+set(GRANMOD_MAN_DIR ${CMAKE_BINARY_DIR}/man CACHE INTERNAL "The build tree's man pages")
+if(HELP2MAN)
+  add_custom_command(OUTPUT ${GRANMOD_MAN_DIR}/granmod.1
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/share/make_man_pages.sh $<TARGET_FILE:granmod> ${PROJECT_VERSION}
+            ${GRANMOD_MAN_DIR}
+    DEPENDS granmod ${CMAKE_CURRENT_SOURCE_DIR}/share/make_man_pages.sh VERBATIM)
+  add_custom_target(granmod_man ALL DEPENDS ${GRANMOD_MAN_DIR}/granmod.1)
+  install(DIRECTORY ${GRANMOD_MAN_DIR}/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 FILES_MATCHING PATTERN "*.1")
+else()
+  message(STATUS "help2man not found: no man pages (Debian: help2man)")
+endif()
+install(FILES share/granmod-completion.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+  RENAME granmod)

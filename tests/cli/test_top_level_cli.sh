@@ -32,4 +32,20 @@ PY
 expect_usage_error "--out: a folder of several files, not standard output" export-vtk "$work/named.json" --out -
 expect_usage_error "--out: a folder of point files and tables, not standard output" sweep --out - --n 100
 expect_usage_error "--out -: standard output has no checkpoints" pack --out - --checkpoint-steps 100 --mu-prep 0
+
+# --config FILE for any command: its keys set the options, the command line overrides them, and
+# a key another command takes is left for it.
+/usr/bin/python3 -c "import random; r = random.Random(2); print('\n'.join(str(r.expovariate(1)) for _ in range(300)))" \
+  >"$work/forces.txt"
+printf '[fit-forces]\nbootstrap = 20\nseed = 3\nformat = "json"\n[pack]\nmu_prep = 0.3\n' >"$work/config.toml"
+"$granmod" fit-forces "$work/forces.txt" --config "$work/config.toml" >"$work/fit.json" || fail "fit-forces --config: status $?"
+"$granmod" fit-forces "$work/forces.txt" --config "$work/config.toml" --bootstrap 30 >"$work/fit30.json" \
+  || fail "fit-forces --config --bootstrap: status $?"
+/usr/bin/python3 - "$work" <<'PY' || fail "fit-forces --config: its keys, or the command line over them"
+import json, sys
+a, b = (json.load(open(f"{sys.argv[1]}/{name}.json"))["parameters"] for name in ("fit", "fit30"))
+assert a["bootstrap"] == 20 and a["seed"] == 3 and b["bootstrap"] == 30, (a, b)
+PY
+printf 'nosuch = 1\n' >"$work/bad.toml"
+expect_usage_error "--config: $work/bad.toml:1: key 'nosuch'" export-vtk "$work/named.json" --out "$work/v" --config "$work/bad.toml"
 finish "top level"

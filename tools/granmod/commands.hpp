@@ -50,6 +50,16 @@ struct Command {
            "flags with _ for -; docs/scenes.md); flags given on the command line override it");
   }
 
+  /// Adds --config FILE, which every command takes: the scene file's reader for any of this
+  /// command's options (keys named as the flags, with _ for -, in any table; a key that is
+  /// another command's option is left for it, so one file can serve several commands).
+  void takes_config_file() {
+    if (!scene_file) scene_file = std::make_shared<std::string>();
+    option("--config", *scene_file,
+           "A TOML file of this command's options (keys named as the flags without -- and with _ for -, in any "
+           "table: docs/scenes.md); flags given on the command line override it");
+  }
+
   std::string name;
   std::string description;
   std::vector<CommandOption> options;

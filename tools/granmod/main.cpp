@@ -93,16 +93,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<CLI::App*> parsers;
+  for (Command& command : commands) command.takes_config_file();
   for (const Command& command : commands) parsers.push_back(add_parser(app, command));
 
   std::string command_name = "granmod";
   try {
-    // A scene file sets the command's options first; the flags parsed after it override it.
+    // A scene or config file sets the command's options first; the flags parsed after it override it.
     for (Command& command : commands) {
       if (argc >= 2 && command.name == argv[1] && command.scene_file) {
         command_name = "granmod " + command.name;
-        if (const std::string scene = scene_file_argument(argc, argv); !scene.empty())
-          apply_scene_file(scene, command, commands);
+        if (const SceneFileArgument file = scene_file_argument(argc, argv); !file.option.empty())
+          apply_scene_file(file, command, commands);
       }
     }
     app.parse(argc, argv);

@@ -54,7 +54,8 @@ void apply_entry(const std::string& option_name, const toml::node& node, const s
                  const std::filesystem::path& folder, Command& command, const std::vector<Command>& commands) {
   CommandOption* option = find_option(command, option_name);
   if (!option) {
-    if (option_name == "--scene" || known_elsewhere(commands, option_name)) return;  // another command's
+    if (option_name == "--scene" || option_name == "--config" || known_elsewhere(commands, option_name))
+      return;  // another command's
     throw UsageError(where + ": names no option of granmod's commands (" + option_name + ")");
   }
   if (option->flag) {
@@ -72,30 +73,33 @@ void apply_entry(const std::string& option_name, const toml::node& node, const s
 
 }  // namespace
 
-std::string scene_file_argument(int argc, char** argv) {
+SceneFileArgument scene_file_argument(int argc, char** argv) {
   for (int k = 2; k < argc; ++k) {
     const std::string word = argv[k];
-    if (word == "--scene") {
-      if (k + 1 >= argc) throw UsageError("--scene: needs a file");
-      return argv[k + 1];
+    for (const std::string option : {"--scene", "--config"}) {
+      if (word == option) {
+        if (k + 1 >= argc) throw UsageError(option + ": needs a file");
+        return {option, argv[k + 1]};
+      }
+      if (word.rfind(option + "=", 0) == 0) return {option, word.substr(option.size() + 1)};
     }
-    if (word.rfind("--scene=", 0) == 0) return word.substr(8);
   }
   return {};
 }
 
-void apply_scene_file(const std::string& path, Command& command, const std::vector<Command>& commands) {
-  const std::string text = read_input_file(path, "--scene: ");
+void apply_scene_file(const SceneFileArgument& file, Command& command, const std::vector<Command>& commands) {
+  const std::string& path = file.path;
+  const std::string text = read_input_file(path, file.option + ": ");
   toml::table document;
   try {
     document = toml::parse(text, path);
   } catch (const toml::parse_error& error) {
-    throw UsageError("--scene: " + path + ":" + std::to_string(error.source().begin.line) + ": " +
+    throw UsageError(file.option + ": " + path + ":" + std::to_string(error.source().begin.line) + ": " +
                      std::string(error.description()));
   }
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   auto where = [&](const toml::node& node, const std::string& key) {
-    return "--scene: " + path + ":" + std::to_string(node.source().begin.line) + ": key '" + key + "'";
+    return file.option + ": " + path + ":" + std::to_string(node.source().begin.line) + ": key '" + key + "'";
   };
   for (const auto& [key, node] : document) {
     const std::string name(key.str());

@@ -12,14 +12,19 @@
 
 namespace granmod::cli {
 
-/// Where --scene FILE sits on the command line after the command's name: its value, or empty.
-/// Throws UsageError for a --scene with no value.
-std::string scene_file_argument(int argc, char** argv);
+/// --scene FILE or --config FILE (the same reader, the name every command takes) as given.
+struct SceneFileArgument {
+  std::string option;  // "--scene" or "--config"; empty when neither is given
+  std::string path;
+};
+/// Where --scene FILE or --config FILE sits on the command line after the command's name.
+/// Throws UsageError for one with no value.
+SceneFileArgument scene_file_argument(int argc, char** argv);
 
 /// Sets the options of `command` that `path` gives (before the command line is parsed, so
 /// that its flags win). A key that names an option of some other command is left for it; a key
 /// that names none, a value of the wrong kind, or a file TOML cannot read is a UsageError
 /// naming FILE:LINE and the key.
-void apply_scene_file(const std::string& path, Command& command, const std::vector<Command>& commands);
+void apply_scene_file(const SceneFileArgument& file, Command& command, const std::vector<Command>& commands);
 
 }  // namespace granmod::cli

@@ -4,7 +4,7 @@
 #   PYTHONPATH=build/release/python /usr/bin/python3 -c "import granmod"
 set(GRANMOD_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "The build tree's folder for PYTHONPATH")
 pybind11_add_module(granmod_python NO_EXTRAS granmod_module.cpp theory_bindings.cpp packing_bindings.cpp analysis_bindings.cpp
-  interop_bindings.cpp modes_bindings.cpp)  # no LTO: a long serial link for nothing measurable
+  interop_bindings.cpp modes_bindings.cpp relax_export_bindings.cpp)  # no LTO: a long serial link for nothing measurable
 set_target_properties(granmod_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${GRANMOD_PYTHON_BUILD_DIR}/granmod)
 target_link_libraries(granmod_python PRIVATE granmod::theory granmod::stats granmod::dem granmod::interop granmod::workflows)

@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   granmod::python::bind_import(m);
   granmod::python::bind_analyses(m);
   granmod::python::bind_modes(m);
+  granmod::python::bind_relax_and_export(m);
 }

@@ -84,12 +84,13 @@ struct SceneToAnalyse {
 SceneToAnalyse scene_to_analyse(const py::object& packing);
 
 // Each adds its part of the module: theory_bindings.cpp, packing_bindings.cpp,
-// analysis_bindings.cpp, interop_bindings.cpp, modes_bindings.cpp.
+// analysis_bindings.cpp, interop_bindings.cpp, modes_bindings.cpp, relax_export_bindings.cpp.
 void bind_theory_and_pack(py::module_& m);
 void bind_packing(py::module_& m);
 void bind_packing_files(py::module_& m);
 void bind_analyses(py::module_& m);
 void bind_import(py::module_& m);
 void bind_modes(py::module_& m);
+void bind_relax_and_export(py::module_& m);
 
 }  // namespace granmod::python

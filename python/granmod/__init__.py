@@ -18,7 +18,7 @@ from ._core import Packing, __version__, read_packing, write_packing  # noqa: F4
 
 __all__ = [
     "GranmodWarning", "Result", "Packing", "predict", "fit_forces", "pack", "read_packing", "write_packing",
-    "import_packing", "export_xyz", "linear_response", "probe", "ladder", "modes", "__version__",
+    "import_packing", "export_xyz", "export_vtk", "relax", "linear_response", "probe", "ladder", "modes", "__version__",
 ]
 
 
@@ -113,3 +113,5 @@ modes = _returning_result(_core.modes)
 pack = _core.pack
 import_packing = _core.import_packing
 export_xyz = _core.export_xyz
+export_vtk = _core.export_vtk
+relax = _core.relax

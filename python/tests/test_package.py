@@ -93,3 +93,37 @@ def test_ctrl_c_stops_pack_and_writes_nothing(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         granmod.pack(str(out), n=200, mu_prep=0.3, progress=interrupt)
     assert not out.exists()
+
+
+def test_relax_brings_a_disturbed_packing_back_to_balance(packing):
+    disturbed = packing.copy()
+    # A hundredth of a typical overlap (about 3e-8 m at 100 kPa): every contact still touches.
+    disturbed.position += np.random.default_rng(3).normal(scale=3e-10, size=disturbed.position.shape)
+    relaxed = granmod.relax(disturbed, tolerance=1e-5)
+    report = relaxed.provenance
+    assert report["command"] == "relax" and report["relaxation"]["converged"]
+    assert report["as_read"]["unbalanced_force_ratio"] > 1e-5, "the disturbance put it out of balance"
+    assert report["relaxed"]["unbalanced_force_ratio"] <= 1e-5
+    # Back near the state it was disturbed from: the same stiffness to the disturbance's order.
+    assert granmod.linear_response(relaxed)["bulk"] == pytest.approx(granmod.linear_response(packing)["bulk"], rel=0.02)
+    assert report["before"] == packing.provenance
+
+
+def test_relax_under_a_pressure_reaches_it():
+    frictionless = granmod.pack(n=80, mu_prep=0, seed=2)
+    squeezed = granmod.relax(frictionless, p0=2e5, tolerance=1e-5)
+    assert squeezed.provenance["relaxed"]["pressure"] == pytest.approx(2e5, rel=2e-3)
+    assert squeezed.volume < frictionless.volume
+    with pytest.raises(ValueError, match="p0: must be in"):
+        granmod.relax(frictionless, p0=-1.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        granmod.relax(frictionless, tolerance=2.0)
+
+
+def test_export_vtk_writes_the_four_files(packing, tmp_path):
+    files = granmod.export_vtk(packing, tmp_path / "vtk", name="p", encoding="binary")
+    assert files == ["p_particles.vtp", "p_contacts.vtp", "p_cell.vtp", "p.pvd"]
+    assert all((tmp_path / "vtk" / f).exists() for f in files)
+    assert 'format="binary"' in (tmp_path / "vtk" / "p_contacts.vtp").read_text()
+    with pytest.raises(ValueError, match="encoding"):
+        granmod.export_vtk(packing, tmp_path / "other", encoding="raw")

@@ -24,7 +24,10 @@ def main(folder: Path) -> dict[str, float]:
     packing = granmod.read_packing(folder / "p.json")
     granmod.write_packing(packing, folder / "copy.json")
     packing.write(folder / "again.json")
-    imported = granmod.import_packing(folder / "p.xyz", friction=0.3) if (folder / "p.xyz").exists() else packing
+    granmod.export_xyz(packing, folder / "p.xyz")
+    imported = granmod.import_packing(folder / "p.xyz", friction=0.3)
+    files: list[str] = granmod.export_vtk(packing, folder / "vtk", encoding="binary")
+    relaxed: granmod.Packing = granmod.relax(imported, tolerance=1e-4)
     linear = granmod.linear_response(packing, threads=1)
     probed = granmod.probe(packing, mode="shear", tolerance=1e-5)
     rungs = granmod.ladder(packing, progress=lambda report: None).to_frame()
@@ -40,6 +43,8 @@ def main(folder: Path) -> dict[str, float]:
         "rungs": float(len(rungs)),
         "readings": float(len(readings["readings"])),
         "spheres": float(len(copy) + len(imported)),
+        "vtk_files": float(len(files)),
+        "relaxed_steps": float(relaxed.provenance["relaxation"]["steps"]),
         "volume": packing.volume,
     }
 

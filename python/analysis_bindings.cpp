@@ -110,14 +110,15 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
   constexpr int rung_count = 7;  // theory x2, the three networks, linear response, nonlinear
   int rung_index = 0;
   const auto start = std::chrono::steady_clock::now();
-  if (!progress.is_none()) {
-    options.on_rung = [&](dem::LadderModel model) {
-      const py::gil_scoped_acquire acquire;
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress(py::dict(py::arg("rung") = dem::to_string(model), py::arg("index") = rung_index++,
-                        py::arg("count") = rung_count, py::arg("elapsed_seconds") = elapsed));
-    };
-  }
+  // Before each rung: Ctrl-C (a pending KeyboardInterrupt) stops the ladder, then the report.
+  options.on_rung = [&](dem::LadderModel model) {
+    const py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (progress.is_none()) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress(py::dict(py::arg("rung") = dem::to_string(model), py::arg("index") = rung_index++,
+                      py::arg("count") = rung_count, py::arg("elapsed_seconds") = elapsed));
+  };
   dem::Ladder result;
   {
     py::gil_scoped_release release;

@@ -108,7 +108,7 @@ void bind_import(py::module_& m) {
         "what the file says, else si). friction (required) is the Coulomb mu_f of the run that made it;\n"
         "the material is the paper's glass unless given. diameter: every sphere's, for a dump without a\n"
         "radius column (in the file's length unit). The packing's provenance says what was read\n"
-        "(json.loads(p.provenance)['contacts']). Raises ValueError naming the file, line and field.");
+        "(p.provenance['contacts']). Raises ValueError naming the file, line and field.");
 }
 
 }  // namespace granmod::python

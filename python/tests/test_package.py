@@ -127,3 +127,19 @@ def test_export_vtk_writes_the_four_files(packing, tmp_path):
     assert 'format="binary"' in (tmp_path / "vtk" / "p_contacts.vtp").read_text()
     with pytest.raises(ValueError, match="encoding"):
         granmod.export_vtk(packing, tmp_path / "other", encoding="raw")
+
+
+def test_ctrl_c_stops_the_ladder_between_rungs(packing):
+    import os
+    import signal
+
+    reports = []
+
+    def report(r):
+        reports.append(r["rung"])
+        if len(reports) == 2:
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C in a notebook
+
+    with pytest.raises(KeyboardInterrupt):
+        granmod.ladder(packing, progress=report)
+    assert len(reports) == 2, "stopped at the next check, not after the remaining rungs"

@@ -15,7 +15,6 @@
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/io/atomic_file.hpp"
-#include "granmod/io/writable.hpp"
 #include "granmod/workflows/make_packing.hpp"
 #include "module_support.hpp"
 
@@ -72,15 +71,9 @@ std::shared_ptr<Packing> import_packing(
 }
 
 void export_xyz(const Packing& packing, const py::object& path_object) {
-  const std::string path = path_text(path_object);
-  try {
-    io::require_writable_file("path", path);
-  } catch (const granmod::InputError& error) {
-    throw py::value_error(error.what());
-  }
+  const std::string path = writable_path("path", path_object);
   const dem::Scene scene = validated_copy(packing);
-  const auto state =
-      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return dem::measure_scene(scene); });
+  const auto state = with_name(packing.name(), [&] { return dem::measure_scene(scene); });
   io::write_file_atomically(path, interop::extxyz_text(scene, state));
 }
 

@@ -66,7 +66,12 @@ inline double in_open_interval(const char* name, double value, double low, doubl
 struct Packing {
   dem::PackingData data;
   std::string source;  // the file it was read from; empty when built from arrays
+  std::string name() const { return source.empty() ? "packing" : source; }  // for messages
 };
+
+// A path argument (str or path-like) to write to, checked before any work (io::writable.hpp):
+// ValueError naming `name` otherwise. `folder`: a folder to write files into.
+std::string writable_path(const std::string& name, const py::object& path, bool folder = false);
 
 // The packing's scene, checked (validate_scene); ValueError naming the packing's file otherwise.
 dem::Scene validated_copy(const Packing& packing);

@@ -24,8 +24,18 @@
 namespace granmod::python {
 
 // Library errors named after the thing they concern (a file or an argument).
+std::string writable_path(const std::string& name, const py::object& path, bool folder) {
+  const std::string text = py::str(py::module_::import("os").attr("fspath")(path));
+  try {
+    folder ? io::require_writable_folder(name, text) : io::require_writable_file(name, text);
+  } catch (const granmod::InputError& error) {
+    throw py::value_error(error.what());
+  }
+  return text;
+}
+
 dem::Scene validated_copy(const Packing& packing) {
-  const std::string name = packing.source.empty() ? std::string("packing") : packing.source;
+  const std::string name = packing.name();
   try {
     dem::validate_scene(packing.data.scene);
     dem::require_simulable(packing.data.scene);
@@ -254,21 +264,14 @@ py::dict contact_arrays(const std::vector<dem::ContactRecord>& contacts) {
 
 py::dict contacts_of(const Packing& packing) {
   const dem::Scene scene = validated_copy(packing);
-  return contact_arrays(
-      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); }));
+  return contact_arrays(with_name(packing.name(), [&] { return measured_contacts(scene); }));
 }
 
 // write_packing(packing, path): the file `granmod` reads, in the packing's own particle order.
 void write_packing(const Packing& packing, const py::object& path) {
-  const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
-  try {
-    io::require_writable_file("path", file);
-  } catch (const granmod::InputError& error) {
-    throw py::value_error(error.what());
-  }
+  const std::string file = writable_path("path", path);
   const dem::Scene scene = validated_copy(packing);
-  const auto contacts =
-      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return measured_contacts(scene); });
+  const auto contacts = with_name(packing.name(), [&] { return measured_contacts(scene); });
   dem::write_packing(file, scene, contacts, packing.data.provenance_json);
 }
 

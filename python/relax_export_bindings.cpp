@@ -13,7 +13,6 @@
 #include "granmod/dem/prepare.hpp"
 #include "granmod/interop/vtk.hpp"
 #include "granmod/io/file_set.hpp"
-#include "granmod/io/writable.hpp"
 #include "granmod/workflows/make_packing.hpp"
 #include "granmod/workflows/relax_imported.hpp"
 #include "module_support.hpp"
@@ -48,8 +47,7 @@ std::shared_ptr<Packing> relax(const Packing& packing, std::optional<double> p0,
   workflows::RelaxedImport result;
   {
     py::gil_scoped_release release;
-    result = with_name(packing.source.empty() ? "packing" : packing.source,
-                       [&] { return workflows::relax_imported(scene, request); });
+    result = with_name(packing.name(), [&] { return workflows::relax_imported(scene, request); });
   }
   nlohmann::ordered_json provenance = {
       {"command", "relax"},
@@ -67,18 +65,12 @@ std::shared_ptr<Packing> relax(const Packing& packing, std::optional<double> p0,
 // export_vtk(packing, folder, *, name="packing", encoding="ascii"): the files written.
 std::vector<std::string> export_vtk(const Packing& packing, const py::object& folder_object, const std::string& name,
                                     const std::string& encoding) {
-  const std::string folder = py::str(py::module_::import("os").attr("fspath")(folder_object));
   if (name.empty() || name.find('/') != std::string::npos) throw py::value_error("name: a file stem, without '/'");
   if (encoding != "ascii" && encoding != "binary")
     throw py::value_error("encoding: must be ascii or binary, got '" + encoding + "'");
-  try {
-    io::require_writable_folder("folder", folder);
-  } catch (const granmod::InputError& error) {
-    throw py::value_error(error.what());
-  }
+  const std::string folder = writable_path("folder", folder_object, true);
   const dem::Scene scene = validated_copy(packing);
-  const auto state =
-      with_name(packing.source.empty() ? "packing" : packing.source, [&] { return dem::measure_scene(scene); });
+  const auto state = with_name(packing.name(), [&] { return dem::measure_scene(scene); });
   io::FileSet set(folder);
   auto files = interop::add_vtk_state(
       set,

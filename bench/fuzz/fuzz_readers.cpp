@@ -1,5 +1,5 @@
 // libFuzzer harness for the readers of files a user hands granmod: the packing file, the force
-// column reader of fit-forces, and the LAMMPS and table readers of import. Each input is
+// column reader of fit-forces, and the LAMMPS, table and extended XYZ readers of import. Each input is
 // written to a file and read back by the reader the first byte picks. A refusal must be the
 // reader's own error (granmod::InvalidArgument, or granmod::InputError), which the
 // tool turns into status 2 with one line; anything else escaping, a crash, a hang or a
@@ -15,6 +15,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/interop/extxyz.hpp"
 #include "granmod/interop/force_column.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
@@ -28,7 +29,7 @@ std::string scratch_path() {
 
 void read_with(std::uint8_t reader, const std::string& path) {
   using namespace granmod;
-  switch (reader % 6) {
+  switch (reader % 7) {
     case 0:
       dem::read_packing(path);
       break;
@@ -43,6 +44,9 @@ void read_with(std::uint8_t reader, const std::string& path) {
       break;
     case 4:
       interop::read_lammps_contacts(path);
+      break;
+    case 6:
+      interop::read_extxyz(path, {});
       break;
     default: {
       dem::Mat3 cell{};
@@ -66,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const granmod::InvalidArgument&) {
   } catch (const granmod::InputError&) {
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "fuzz_readers: reader %d let through: %s\n", data[0] % 6, error.what());
+    std::fprintf(stderr, "fuzz_readers: reader %d let through: %s\n", data[0] % 7, error.what());
     std::abort();
   }
   return 0;

@@ -131,8 +131,14 @@ detail::Box frame_box(const detail::TextFile& f, std::size_t line, const std::ma
   const auto lattice = pairs.find("lattice");
   if (lattice == pairs.end())
     f.fail(line, "no Lattice=\"ax ay az bx by bz cx cy cz\": granmod needs the periodic cell");
-  if (const auto pbc = pairs.find("pbc"); pbc != pairs.end() && lower(pbc->second) != "t t t") {
-    f.fail(line, "pbc=\"" + pbc->second + "\": granmod's cells are periodic in all three directions (pbc=\"T T T\")");
+  if (const auto pbc = pairs.find("pbc"); pbc != pairs.end()) {
+    // "T T T" as ASE writes it; "True", "1" as others do.
+    const auto flags = blank_separated(lower(pbc->second));
+    const bool periodic = flags.size() == 3 && std::all_of(flags.begin(), flags.end(), [](const std::string& flag) {
+                            return flag == "t" || flag == "true" || flag == "1";
+                          });
+    if (!periodic)
+      f.fail(line, "pbc=\"" + pbc->second + "\": granmod's cells are periodic in all three directions (pbc=\"T T T\")");
   }
   const auto numbers = blank_separated(lattice->second);
   if (numbers.size() != 9) f.fail(line, "Lattice: 9 numbers (a, b, c as rows), got " + std::to_string(numbers.size()));

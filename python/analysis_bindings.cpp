@@ -63,6 +63,7 @@ dem::ProbeOptions probe_options(const std::optional<double>& strain, double tole
   options.threads = thread_count(threads);
   options.central_difference = central;
   options.max_steps_per_stage = static_cast<std::uint64_t>(max_steps);
+  options.check_interrupt = interrupt_check();  // Ctrl-C stops a relaxation
   return options;
 }
 

@@ -5,7 +5,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -41,6 +43,20 @@ inline int thread_count(int threads) {
                           std::to_string(threads));
   }
   return threads;
+}
+
+// For a long computation run with the GIL released: at most every 0.1 s it takes the GIL and
+// raises a pending KeyboardInterrupt (Ctrl-C) as py::error_already_set, which stops the
+// computation and reaches Python.
+inline std::function<void()> interrupt_check() {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [last] {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last < std::chrono::milliseconds(100)) return;
+    *last = now;
+    const py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  };
 }
 
 // A path argument that names nothing raises FileNotFoundError, as open() would.

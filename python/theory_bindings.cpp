@@ -206,13 +206,26 @@ std::function<void(const dem::PreparationProgress&)> progress_reports(const py::
 std::shared_ptr<Packing> pack(const std::optional<std::string>& out, std::optional<std::size_t> n, double p0,
                               double mu_prep, std::uint64_t seed, int threads, double phi0, double pressure_tolerance,
                               double deviatoric_tolerance, double unbalanced_tolerance, double max_steps,
-                              const py::object& progress, const workflows::SceneRequest& scene) {
+                              const py::object& progress, const workflows::SceneRequest& scene,
+                              const py::object& start) {
   dem::PreparationOptions options;
   options.particles = n.value_or(options.particles);
   try {
     workflows::apply_scene_request(scene, options, n.has_value());  // its messages name the keyword
   } catch (const dem::PreparationOptionError& error) {
     throw py::value_error(error.what());
+  }
+  if (!start.is_none()) {  // `pack --from`: the start's particles, sizes and springs
+    if (!py::isinstance<Packing>(start))
+      throw py::value_error("start: must be a Packing (read_packing(path) for a file)");
+    if (scene.sizes != "identical" || scene.radii || scene.diameter)
+      throw py::value_error("start: the packing's own sizes are used; sizes, diameter and radii do not go with it");
+    const Packing& from = start.cast<const Packing&>();
+    options.start = validated_copy(from);
+    if (n && *n != options.start->particles.size())
+      throw py::value_error("n: the start has " + std::to_string(options.start->particles.size()) + " spheres");
+    options.particles = options.start->particles.size();
+    options.start_source = from.source.empty() ? "a Packing (Python)" : from.source;
   }
   options.pressure = p0;
   options.preparation_friction = mu_prep;
@@ -271,12 +284,12 @@ void bind_theory_and_pack(py::module_& m) {
          std::optional<double> shear_modulus, std::optional<double> poisson, std::optional<double> density,
          const std::string& sizes, std::optional<double> diameter, std::optional<double> size_ratio,
          std::optional<double> large_fraction, std::optional<double> size_width, std::optional<double> size_truncation,
-         std::optional<std::vector<double>> radii) {
+         std::optional<std::vector<double>> radii, const py::object& start) {
         const workflows::SceneRequest scene{material,   shear_modulus,   poisson,         density,
                                             sizes,      diameter,        size_ratio,      large_fraction,
                                             size_width, size_truncation, std::move(radii)};
         return pack(out, n, p0, mu_prep, seed, threads, phi0, pressure_tolerance, deviatoric_tolerance,
-                    unbalanced_tolerance, max_steps, progress, scene);
+                    unbalanced_tolerance, max_steps, progress, scene, start);
       },
       py::arg("out") = py::none(), py::kw_only(), py::arg("n") = py::none(), py::arg("p0") = defaults.pressure,
       py::arg("mu_prep"), py::arg("seed") = defaults.seed, py::arg("threads") = defaults.threads,
@@ -287,17 +300,18 @@ void bind_theory_and_pack(py::module_& m) {
       py::arg("material") = "glass", py::arg("shear_modulus") = py::none(), py::arg("poisson") = py::none(),
       py::arg("density") = py::none(), py::arg("sizes") = "identical", py::arg("diameter") = py::none(),
       py::arg("size_ratio") = py::none(), py::arg("large_fraction") = py::none(), py::arg("size_width") = py::none(),
-      py::arg("size_truncation") = py::none(), py::arg("radii") = py::none(),
+      py::arg("size_truncation") = py::none(), py::arg("radii") = py::none(), py::arg("start") = py::none(),
       "Makes a packing (`granmod pack`): n spheres (default 1000) compressed to p0 (Pa) with\n"
       "preparation friction mu_prep, written to `out` if given; returns it as a Packing, whose\n"
       "provenance['result'] is the summary of `granmod pack --format json` (['converged'] says whether\n"
       "every tolerance was met). progress: a callable taking a dict (stage, steps, pressure,\n"
-      "coordination, ...) at each progress report; Ctrl-C stops it there (KeyboardInterrupt). The grains as `pack`'s "
-      "flags\n"
-      "(docs/scenes.md): material 'glass' (the paper's, default), 'steel' or 'quartz', its shear_modulus\n"
+      "coordination, ...) at each progress report; Ctrl-C stops it there (KeyboardInterrupt).\n"
+      "The grains as `pack`'s flags (docs/scenes.md): material 'glass' (the paper's, default), 'steel' or 'quartz', "
+      "its shear_modulus\n"
       "(Pa), poisson and density (kg/m^3) overridden where given; sizes 'identical' (default), 'two'\n"
       "(size_ratio, large_fraction), 'uniform' or 'lognormal' (size_width, size_truncation) about the\n"
-      "number-mean diameter (m, default 2e-4), or radii (m, one per sphere; n defaults to their count).");
+      "number-mean diameter (m, default 2e-4), or radii (m, one per sphere; n defaults to their count).\n"
+      "start: a Packing to bring to p0 instead of a gas (`granmod pack --from`: its spheres and springs).");
   m.def("fit_forces", &fit_forces, py::arg("forces"), py::kw_only(),
         py::arg("models") = std::vector<std::string>{"exponential", "gamma", "weibull", "lognormal", "mueth"},
         py::arg("tail_min") = 1.0, py::arg("bootstrap") = 100, py::arg("seed") = 1,

@@ -102,6 +102,7 @@ RelaxOptions relax_options(const ProbeOptions& options) {
   RelaxOptions relax;
   relax.tolerances.unbalanced = options.unbalanced_tolerance;
   relax.max_steps = options.max_steps_per_stage;
+  relax.check_interrupt = options.check_interrupt;
   return relax;
 }
 

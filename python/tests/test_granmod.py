@@ -464,3 +464,18 @@ def test_predict_takes_a_material_by_name():
                           granmod.predict(6.0, shear_modulus=210e9 / 2.6, poisson=0.2)["K_N_N_per_m"])
     with pytest.raises(ValueError, match="material: must be one of glass, steel, quartz"):
         granmod.predict(6.0, material="wood")
+
+
+def test_pack_from_a_start_is_the_cli_s_pack_from(tmp_path):
+    start = granmod.pack(str(tmp_path / "start.json"), n=80, mu_prep=0.3, seed=6)
+    loaded = granmod.pack(start=start, p0=1e6, mu_prep=0.3)
+    cli("pack", "--from", str(tmp_path / "start.json"), "--p0", "1e6", "--mu-prep", "0.3",
+        "--out", str(tmp_path / "loaded.json"), "--format", "json")
+    theirs = json.load(open(tmp_path / "loaded.json"))
+    assert loaded.position[:, 0].tolist() == theirs["particles"]["x"]
+    assert loaded.springs["tangential_force"][:, 1].tolist() == theirs["contacts"]["tangential_y"]
+    assert loaded.provenance["result"]["pressure"] == pytest.approx(1e6, rel=2e-3)
+    with pytest.raises(ValueError, match="start: the packing's own sizes are used"):
+        granmod.pack(start=start, mu_prep=0.3, sizes="two")
+    with pytest.raises(ValueError, match="n: the start has 80 spheres"):
+        granmod.pack(start=start, mu_prep=0.3, n=90)

@@ -143,3 +143,23 @@ def test_ctrl_c_stops_the_ladder_between_rungs(packing):
     with pytest.raises(KeyboardInterrupt):
         granmod.ladder(packing, progress=report)
     assert len(reports) == 2, "stopped at the next check, not after the remaining rungs"
+
+
+def test_ctrl_c_stops_a_probe_in_its_relaxation():
+    import os
+    import signal
+    import threading
+    import time
+
+    big = granmod.pack(n=1000, mu_prep=0.3, seed=1)
+    start = time.perf_counter()
+    granmod.probe(big, mode="shear", tolerance=1e-7)
+    whole = time.perf_counter() - start
+    if whole < 0.4:
+        pytest.skip(f"the probe takes {whole:.2f} s here, too short to interrupt in its course")
+    timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        granmod.probe(big, mode="shear", tolerance=1e-7)
+    assert time.perf_counter() - start < 0.6 * whole, "stopped in the relaxation, not after it"

@@ -4,6 +4,7 @@
 // that nothing slides: the probe runs the no-slip Hertz-Mindlin law (no Coulomb check at all).
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -43,9 +44,10 @@ struct ProbeOptions {
   double unbalanced_tolerance = 1e-5;
   std::uint64_t max_steps_per_stage = 2'000'000;
   int threads = 1;
-  bool central_difference = false;  // also relax -strain from R: removes the Hertz curvature
-  double relative_floor = 1e-3;     // for zeta and chi (stats::IrreversibilityOptions)
-  bool keep_states = false;         // return R, F and B themselves (ProbeResult::states)
+  bool central_difference = false;        // also relax -strain from R: removes the Hertz curvature
+  double relative_floor = 1e-3;           // for zeta and chi (stats::IrreversibilityOptions)
+  bool keep_states = false;               // return R, F and B themselves (ProbeResult::states)
+  std::function<void()> check_interrupt;  // RelaxOptions::check_interrupt of every relaxation
 };
 
 struct ProbeStage {

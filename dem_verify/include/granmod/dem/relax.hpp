@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "granmod/base/errors.hpp"
@@ -58,6 +59,9 @@ struct RelaxOptions {
   /// once its stress is also within the tolerances. unjammed_pressure is then not used.
   /// Empty: the cell stays fixed.
   std::optional<double> target_pressure;  // Pa, > 0
+  /// Called at each balance check (every few steps): a caller's way to stop a long relaxation
+  /// (Python's Ctrl-C) by throwing; empty: none.
+  std::function<void()> check_interrupt;
 };
 
 /// Relaxes, then zeroes the velocities. Returns the steps taken and whether it balanced.
@@ -79,6 +83,7 @@ FireResult relax_to_balance(Engine<Model>& engine, const RelaxOptions& options) 
   const auto result = fire_relax<Model>(
       engine, fire,
       [&](const Engine<Model>& e) {
+        if (options.check_interrupt) options.check_interrupt();
         if (stress_controlled) {
           return stress_within(contact_stress(e), *options.target_pressure, options.tolerances) &&
                  forces_balanced(e, tolerance);

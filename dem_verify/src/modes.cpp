@@ -14,6 +14,7 @@
 
 #include "dynamical_matrix.hpp"
 #include "granmod/base/errors.hpp"
+#include "granmod/base/portable_random.hpp"
 #include "linear_network.hpp"
 #include "prestressed_solver.hpp"
 #include "stopwatch.hpp"
@@ -166,9 +167,8 @@ Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, 
   start = Clock::now();
   // A seeded start, orthogonal to the translations: the same modes, bit for bit, every run.
   std::mt19937_64 random(1);
-  std::uniform_real_distribution<double> uniform(-0.5, 0.5);
   Eigen::VectorXd residual(m.d.rows());
-  for (auto& x : residual) x = uniform(random);
+  for (auto& x : residual) x = granmod::random::uniform(random, -0.5, 0.5);
   residual = op.project(residual);
   eigs.init(residual.data());
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, options.lanczos_tolerance, Spectra::SortRule::SmallestAlge);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/portable_random.hpp"
 #include "granmod/dem/prepare.hpp"
 
 namespace granmod::dem {
@@ -40,14 +41,15 @@ Scene random_gas(const std::vector<double>& radii, double solid_fraction, std::u
   const int bins = std::max(1, static_cast<int>(std::floor(edge / (2 * largest))));
   std::vector<std::vector<std::size_t>> grid(static_cast<std::size_t>(bins) * bins * bins);
   std::mt19937_64 engine(seed);
-  std::uniform_real_distribution<double> uniform(0.0, edge);
   auto bin_of = [&](double c) { return std::min(bins - 1, static_cast<int>(c / edge * bins)); };
   for (std::size_t placed = 0; placed < particles;) {
     const double r = radii[placed];
     std::uint64_t attempts = 0;
     while (true) {
       if (++attempts > 100000) throw InvalidArgument("random gas: no room left for particle " + std::to_string(placed));
-      const Vec3 x{uniform(engine), uniform(engine), uniform(engine)};
+      const double x0 = random::uniform(engine, 0.0, edge);
+      const double x1 = random::uniform(engine, 0.0, edge);
+      const Vec3 x{x0, x1, random::uniform(engine, 0.0, edge)};
       const int b[3] = {bin_of(x.x), bin_of(x.y), bin_of(x.z)};
       bool free = true;
       for (int d0 = -1; d0 <= 1 && free; ++d0)

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/portable_random.hpp"
 #include "granmod/dem/scene.hpp"
 
 namespace granmod::dem {
@@ -211,14 +212,14 @@ std::vector<double> draw_radii(const SizeDistribution& s, std::size_t particles,
       break;
     }
     case SizeKind::uniform:
-      for (double& r : radii) r = s.mean_diameter * (1 + s.width * (2 * unit_interval(engine()) - 1)) / 2;
+      for (double& r : radii) r = s.mean_diameter * (1 + s.width * (2 * random::unit_interval(engine()) - 1)) / 2;
       break;
     case SizeKind::lognormal: {
       // Inverse transform over the kept part of the normal law: exactly truncated, one draw each.
       const Lognormal law = lognormal_of(s);
       const double low = standard_normal_cdf(-s.truncation), high = standard_normal_cdf(s.truncation);
       for (double& r : radii) {
-        const double u = low + (high - low) * unit_interval(engine());
+        const double u = low + (high - low) * random::unit_interval(engine());
         const double z = -std::sqrt(2.0) * boost::math::erfc_inv(2 * u);
         r = std::exp(law.mu + law.sigma * std::clamp(z, -s.truncation, s.truncation)) / 2;
       }

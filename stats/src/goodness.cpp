@@ -5,6 +5,7 @@
 #include <random>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/portable_random.hpp"
 #include "granmod/theory/compensated_sum.hpp"
 
 namespace granmod::stats {
@@ -75,11 +76,10 @@ std::vector<ModelFit> fit_models(const ForceSample& sample, std::span<const Fami
   // replicate_parameters[model][parameter][replica]
   std::vector<std::vector<std::vector<double>>> replicate_parameters(fits.size());
   std::mt19937_64 engine(bootstrap.seed);
-  std::uniform_int_distribution<std::size_t> pick(0, sample.size() - 1);
   const auto forces = sample.sorted();
   std::vector<double> resample(forces.size());
   for (std::size_t replica = 0; replica < bootstrap.replicas; ++replica) {
-    for (double& value : resample) value = forces[pick(engine)];
+    for (double& value : resample) value = forces[random::below(engine, forces.size())];
     const ForceSample replicate(resample);
     if (!replicate.degenerate()) {
       for (std::size_t m = 0; m < fits.size(); ++m) {

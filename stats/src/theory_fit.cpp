@@ -10,6 +10,7 @@
 #include <set>
 
 #include "granmod/base/errors.hpp"
+#include "granmod/base/portable_random.hpp"
 
 namespace granmod::stats {
 
@@ -214,12 +215,11 @@ TheoryFit fit_theory(const std::vector<CalibrationPoint>& points, const TheoryFi
   fit.residuals = relative_residuals(fit.theory, points);
   fit.in_sample = summarise(fit.residuals);
   std::mt19937_64 random(options.seed);
-  std::uniform_int_distribution<std::size_t> pick(0, points.size() - 1);
   std::vector<std::vector<double>> bulk, shear;
   const std::size_t needed = free_coefficients(options.form, options.constrained);
   for (int b = 0; b < options.bootstrap_replicas; ++b) {
     std::vector<std::size_t> sample(points.size());
-    for (auto& i : sample) i = pick(random);
+    for (auto& i : sample) i = granmod::random::below(random, points.size());
     if (distinct_z(points, sample) < needed) continue;  // drawn too few packings to fit at all
     const RefitTheory replica = fit_sample(points, sample, options.form, options.constrained);
     bulk.push_back(replica.bulk);

@@ -61,7 +61,4 @@ std::optional<SizeFieldError> size_field_error(const SizeDistribution& sizes, st
 /// spheres. Throws granmod::InvalidArgument where size_field_error finds a field out of range.
 std::vector<double> draw_radii(const SizeDistribution& sizes, std::size_t particles, std::uint64_t seed);
 
-/// A uniform double in [0, 1) from the raw 64-bit output of a generator: the top 53 bits.
-inline double unit_interval(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
-
 }  // namespace granmod::dem

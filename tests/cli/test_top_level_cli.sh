@@ -46,6 +46,11 @@ import json, sys
 a, b = (json.load(open(f"{sys.argv[1]}/{name}.json"))["parameters"] for name in ("fit", "fit30"))
 assert a["bootstrap"] == 20 and a["seed"] == 3 and b["bootstrap"] == 30, (a, b)
 PY
+# Progress in a batch log (stderr not a terminal) only when asked.
+"$granmod" fit-forces "$work/forces.txt" --bootstrap 20 --progress 2>"$work/progress.err" >/dev/null
+grep -q "^bootstrap 20/20$" "$work/progress.err" || fail "fit-forces --progress: no progress lines in a log"
+"$granmod" fit-forces "$work/forces.txt" --bootstrap 20 2>"$work/quiet.err" >/dev/null
+[ ! -s "$work/quiet.err" ] || fail "fit-forces: progress in a log without --progress"
 printf 'nosuch = 1\n' >"$work/bad.toml"
 expect_usage_error "--config: $work/bad.toml:1: key 'nosuch'" export-vtk "$work/named.json" --out "$work/v" --config "$work/bad.toml"
 finish "top level"

@@ -37,6 +37,7 @@ struct FitForcesArguments {
   std::string bins = "40";
   std::string format = "table";
   bool quiet = false;
+  bool progress = false;
 };
 
 std::vector<Family> parse_models(const std::string& text) {
@@ -123,11 +124,15 @@ int run_fit_forces(const FitForcesArguments& arguments) {
     throw UsageError(arguments.file + ": column '" + data.column + "' has " + std::to_string(sample->size()) +
                      " positive force(s), all equal; fitting needs at least two different forces");
   }
-  const bool show_progress = !arguments.quiet && isatty(STDERR_FILENO) && bootstrap.replicas > 0;
+  const bool terminal = isatty(STDERR_FILENO);
+  const bool show_progress = !arguments.quiet && (terminal || arguments.progress) && bootstrap.replicas > 0;
   if (show_progress) {
-    bootstrap.progress = [](std::size_t done, std::size_t total) {
-      if (done % 5 == 0 || done == total) {
+    // On a terminal one line rewritten; in a batch log a line each tenth.
+    bootstrap.progress = [terminal](std::size_t done, std::size_t total) {
+      if (terminal && (done % 5 == 0 || done == total)) {
         std::cerr << "\rbootstrap " << done << "/" << total << (done == total ? "\n" : "") << std::flush;
+      } else if (!terminal && (done * 10 / total != (done - 1) * 10 / total || done == total)) {
+        std::cerr << "bootstrap " << done << "/" << total << "\n";
       }
     };
   }
@@ -210,7 +215,9 @@ Command fit_forces_command() {
                  "density at the bin centres (columns binning,left,right,center,count,density,pdf_*)");
   command.option("--bins", arguments->bins, "Bins per histogram").show_default();
   command.option("--format", arguments->format, "table or json").show_default();
-  command.flag("--quiet", arguments->quiet, "No progress on stderr");
+  command.flag("--quiet", arguments->quiet, "No progress on stderr (it shows on a terminal, or with --progress)");
+  command.flag("--progress", arguments->progress,
+               "Bootstrap progress on stderr even when it is not a terminal: a line each tenth (batch logs)");
   command.run = [arguments] { return run_fit_forces(*arguments); };
   return command;
 }

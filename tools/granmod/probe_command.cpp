@@ -41,6 +41,7 @@ struct ProbeArguments {
   bool ladder = false;
   std::string brackets;  // a refit file, for the ladder's theory_refit rung
   bool quiet = false;
+  bool progress = false;
   std::string solver = "auto";
   std::string format = "table";
   std::string vtk;
@@ -181,7 +182,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   options.probe = probe_options(a, "tensor");
   options.linear = linear_options(a);
   if (!a.brackets.empty()) options.refit = workflows::read_refit_file("--brackets", a.brackets);
-  if (!a.quiet && isatty(STDERR_FILENO)) {
+  if (!a.quiet && (a.progress || isatty(STDERR_FILENO))) {
     options.on_rung = [](LadderModel model) { std::cerr << "ladder: " << to_string(model) << "...\n"; };
   }
   PackingData data;
@@ -344,6 +345,8 @@ Command probe_command() {
                  "With --ladder: a refit file of granmod fit-theory, for a theory_refit rung after theory_fitted "
                  "(warned outside the refit's data)");
   command.flag("--quiet", a->quiet, "No progress on stderr");
+  command.flag("--progress", a->progress,
+               "With --ladder: a line per rung on stderr even when it is not a terminal (batch logs)");
   command
       .option("--solver", a->solver,
               "Linear response solver: cholmod-minres (MINRES on the exact matrix, preconditioned by a "

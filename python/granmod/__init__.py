@@ -7,14 +7,16 @@ category `GranmodWarning` (the result's "warnings" keep them too).
 """
 from __future__ import annotations
 
+import ast
 import functools
+import inspect
 import numbers
 import warnings as _warnings
 
 import numpy as np
 
 from . import _core
-from ._core import Packing, __version__, read_packing, write_packing  # noqa: F401
+from ._core import Packing, __version__  # noqa: F401
 
 __all__ = [
     "GranmodWarning", "Result", "Packing", "predict", "fit_forces", "pack", "read_packing", "write_packing",
@@ -93,25 +95,55 @@ def _warn(document):
         _warnings.warn(str(message), GranmodWarning, stacklevel=3)
 
 
-def _returning_result(function):
+def _signature(builtin, skip_self=False):
+    """inspect.Signature from the signature line pybind11 writes first in a docstring (names,
+    kinds and defaults; the types are the stubs')."""
+    head = builtin.__doc__.splitlines()[0].split(" -> ")[0]
+    arguments = ast.parse("def " + head + ": ...").body[0].args
+    parameters = []
+
+    def add(names, defaults, kind):
+        defaults = [inspect.Parameter.empty] * (len(names) - len(defaults)) + list(defaults)
+        for argument, default in zip(names, defaults):
+            if skip_self and argument.arg == "self":
+                continue
+            value = default if default is inspect.Parameter.empty or default is None else ast.literal_eval(default)
+            parameters.append(inspect.Parameter(argument.arg, kind, default=value))
+
+    add(arguments.args, arguments.defaults, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    add(arguments.kwonlyargs, [inspect.Parameter.empty if d is None else d for d in arguments.kw_defaults],
+        inspect.Parameter.KEYWORD_ONLY)
+    return inspect.Signature(parameters)
+
+
+def _python_function(function, result=None):
+    """`function` as a Python function with its signature (inspect.signature, help(), editors),
+    its documents as Results (with `result`), and their warnings raised."""
     @functools.wraps(function)
     def call(*args, **kwargs):
-        document = function(*args, **kwargs)
-        result = Result(_with_arrays(document))
-        _warn(result)
-        return result
+        value = function(*args, **kwargs)
+        if result is None:
+            return value
+        document = result(_with_arrays(value))
+        _warn(document)
+        return document
 
+    del call.__wrapped__  # inspect would look through to the builtin, which has no signature
+    call.__signature__ = _signature(function)
     return call
 
 
-predict = _returning_result(_core.predict)
-fit_forces = _returning_result(_core.fit_forces)
-linear_response = _returning_result(_core.linear_response)
-probe = _returning_result(_core.probe)
-ladder = _returning_result(_core.ladder)
-modes = _returning_result(_core.modes)
-pack = _core.pack
-import_packing = _core.import_packing
-export_xyz = _core.export_xyz
-export_vtk = _core.export_vtk
-relax = _core.relax
+predict = _python_function(_core.predict, Result)
+fit_forces = _python_function(_core.fit_forces, Result)
+linear_response = _python_function(_core.linear_response, Result)
+probe = _python_function(_core.probe, Result)
+ladder = _python_function(_core.ladder, Result)
+modes = _python_function(_core.modes, Result)
+pack = _python_function(_core.pack)
+import_packing = _python_function(_core.import_packing)
+export_xyz = _python_function(_core.export_xyz)
+export_vtk = _python_function(_core.export_vtk)
+relax = _python_function(_core.relax)
+read_packing = _python_function(_core.read_packing)
+write_packing = _python_function(_core.write_packing)
+Packing.__signature__ = _signature(Packing.__init__, skip_self=True)

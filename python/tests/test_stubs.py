@@ -80,3 +80,15 @@ def test_the_packing_s_constructor_and_members_are_the_module_s():
 def test_the_typed_user_script_runs(tmp_path):
     result = runpy.run_path(str(USER_SCRIPT))["main"](tmp_path)
     assert result["spheres"] == 120 and result["bulk"] > 0 and math.isfinite(result["c11"])
+
+
+def test_inspect_signature_gives_each_function_s_parameters():
+    import inspect
+
+    functions, _ = stub_definitions()
+    for name, definition in functions.items():
+        signature = inspect.signature(getattr(granmod, name))
+        assert [(p.name, p.kind == p.KEYWORD_ONLY) for p in signature.parameters.values()] == \
+            [(n, kw) for n, kw, _ in parameters(definition)], name
+    assert "lattice" in inspect.signature(granmod.Packing).parameters
+    assert inspect.signature(granmod.predict).parameters["phi"].default == 0.64

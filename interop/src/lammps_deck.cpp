@@ -1,8 +1,10 @@
 #include "granmod/interop/lammps_deck.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "granmod/dem/engine.hpp"
@@ -115,6 +117,34 @@ std::string lammps_data_file(const Scene& scene, const LammpsFrame& frame, const
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3 v = frame.rotation * p.velocity[i], w = frame.rotation * p.angular_velocity[i];
     out << i + 1 << " " << v.x << " " << v.y << " " << v.z << " " << w.x << " " << w.y << " " << w.z << "\n";
+  }
+  return out.str();
+}
+
+std::string lammps_dump_file(const Scene& scene, const LammpsFrame& frame) {
+  const auto& p = scene.particles;
+  std::ostringstream out;
+  out << std::setprecision(17);
+  out << "ITEM: UNITS\nsi\nITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n" << p.size() << "\n";
+  if (frame.triclinic()) {
+    // LAMMPS's bounds of a tilted box: the extent of its corners along x and y.
+    const double x_low = std::min({0.0, frame.xy, frame.xz, frame.xy + frame.xz});
+    const double x_high = std::max({0.0, frame.xy, frame.xz, frame.xy + frame.xz});
+    out << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n"
+        << x_low << " " << frame.lx + x_high << " " << frame.xy << "\n"
+        << std::min(0.0, frame.yz) << " " << frame.ly + std::max(0.0, frame.yz) << " " << frame.xz << "\n"
+        << 0.0 << " " << frame.lz << " " << frame.yz << "\n";
+  } else {
+    out << "ITEM: BOX BOUNDS pp pp pp\n0 " << frame.lx << "\n0 " << frame.ly << "\n0 " << frame.lz << "\n";
+  }
+  out << "ITEM: ATOMS id type x y z radius mass vx vy vz omegax omegay omegaz\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = frame.rotation * scene.cell.wrap(p.position[i]);
+    const Vec3 v = frame.rotation * p.velocity[i], w = frame.rotation * p.angular_velocity[i];
+    const double r = p.radius[i];
+    const double mass = scene.material.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    out << i + 1 << " 1 " << x.x << " " << x.y << " " << x.z << " " << r << " " << mass << " " << v.x << " " << v.y
+        << " " << v.z << " " << w.x << " " << w.y << " " << w.z << "\n";
   }
   return out.str();
 }

@@ -139,12 +139,27 @@ expect_usage_error --solver probe "$work/p.json" --linear --solver qr
 [ "$(awk '/^Atoms/{a=1; next} /^Velocities/{a=0} a && NF==7' "$work/lammps/packing.data" | wc -l)" -eq 200 ] \
   || fail "packing.data does not list 200 atoms"
 grep -q "^pair_style granular" "$work/lammps/in.granmod" || fail "in.granmod has no pair_style granular"
+# packing.dump, imported back: the state's pressure to round-off (the same spheres, rotated into LAMMPS's frame).
+"$granmod" import "$work/lammps/packing.dump" --friction 0.3 --out "$work/from_dump.json" --format json \
+  >"$work/from_dump.out" || fail "import of export-lammps's packing.dump: status $?"
+/usr/bin/python3 - "$work" <<'PY' || fail "packing.dump: not the packing's state"
+import json, sys
+work = sys.argv[1]
+back, made = json.load(open(f"{work}/from_dump.out")), json.load(open(f"{work}/pack.json"))
+assert back["format"] == "LAMMPS dump" and back["units"] == "si", back
+assert abs(back["as_read"]["pressure"] / made["pressure"] - 1) < 1e-9, (back["as_read"]["pressure"], made["pressure"])
+assert back["as_read"]["Z"] == made["Z"], (back["as_read"]["Z"], made["Z"])
+PY
 expect_usage_error --style export-lammps "$work/p.json" --out "$work/l2" --style hooke
 expect_usage_error "cannot create the folder" export-lammps "$work/p.json" --out "$work/p.json"
 expect_usage_error "no folder $work/missing" advance "$work/p.json" --steps 10 --out "$work/missing/q.json"
 if command -v lmp >/dev/null 2>&1; then
   lammps_p=$(cd "$work/lammps" && lmp -in in.granmod -log none 2>/dev/null | awk '$1 == "0" && NF == 4 {print $4}')
   echo "LAMMPS pressure at step 0: $lammps_p Pa"
+  # LAMMPS reads the dump export-lammps wrote of the same state: every atom, in the box.
+  printf 'units si\natom_style sphere\nboundary p p p\nread_data packing.data\nread_dump packing.dump 0 x y z vx vy vz box yes replace yes\nprint "read back $(atoms)"\n' \
+    >"$work/lammps/in.read_dump"
+  (cd "$work/lammps" && lmp -in in.read_dump -log none 2>&1) | grep -q "^read back 200$" || fail "LAMMPS's read_dump of packing.dump"
   ours=$(/usr/bin/python3 -c "import json; print(json.load(open('$work/pack.json'))['pressure'])")
   /usr/bin/python3 -c "import sys; a, b = float('$lammps_p'), float('$ours'); sys.exit(0 if abs(a / b - 1) < 1e-6 else 1)" \
     || fail "LAMMPS pressure at step 0 ($lammps_p) differs from granmod's ($ours)"

@@ -87,8 +87,9 @@ int run_export(const ExportArguments& a) {
   try {
     // One set: a deck without --probe removes an earlier run's probe files, so that in.probe
     // and probe.json never describe another packing than packing.data.
-    io::FileSet set(a.out_dir, {"packing.data", "in.granmod", "in.probe", "probe.json"});
+    io::FileSet set(a.out_dir, {"packing.data", "packing.dump", "in.granmod", "in.probe", "probe.json"});
     set.add("packing.data", interop::lammps_data_file(scene, frame, provenance));
+    set.add("packing.dump", interop::lammps_dump_file(scene, frame));
     set.add("in.granmod", interop::lammps_run_deck(scene, style, dt, static_cast<long long>(steps), provenance));
     if (probe) {
       set.add("in.probe", interop::lammps_probe_deck(scene, frame, *probe, dt, provenance));
@@ -98,7 +99,7 @@ int run_export(const ExportArguments& a) {
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());
   }
-  std::cout << "wrote " << a.out_dir << "/packing.data and " << a.out_dir << "/in.granmod ("
+  std::cout << "wrote " << a.out_dir << "/packing.data, packing.dump (the same state as a dump custom) and in.granmod ("
             << interop::to_string(style) << ", dt = " << exact(dt) << " s, " << static_cast<long long>(steps)
             << " steps" << (frame.triclinic() ? ", triclinic cell" : "") << ")\n"
             << "run: cd " << a.out_dir << " && lmp -in in.granmod\n";
@@ -116,10 +117,11 @@ Command export_lammps_command() {
   auto a = std::make_shared<ExportArguments>();
   Command command("export-lammps",
                   "Write a packing as a LAMMPS data file (atom_style sphere, full precision; a triclinic box\n"
-                  "when the cell is sheared) and an input script for the same scene, contact law, material\n"
+                  "when the cell is sheared), the same state as a dump custom snapshot (packing.dump: OVITO,\n"
+                  "read_dump, granmod import) and an input script for the same scene, contact law, material\n"
                   "and time step. The tangential spring history is not carried over.");
   command.option("FILE", a->file, "Packing file").required();
-  command.option("--out", a->out_dir, "Directory to write packing.data and in.granmod into").required();
+  command.option("--out", a->out_dir, "Directory to write packing.data, packing.dump and in.granmod into").required();
   command.option("--dt", a->dt, "Time step in s; default 0.2 sqrt(m*/K_N) of the stiffest contact");
   command.option("--steps", a->steps, "Steps in the input script's run").show_default();
   command.option("--style", a->style, "granular (hertz/material + mindlin/force) or gran/hertz/history").show_default();

@@ -48,6 +48,11 @@ struct LammpsProvenance {
 /// packing.data: the scene's particles (wrapped, rotated into `frame`), diameters, density and
 /// velocities, full precision.
 std::string lammps_data_file(const dem::Scene& scene, const LammpsFrame& frame, const LammpsProvenance& provenance);
+/// packing.dump: the same state as a LAMMPS `dump custom` snapshot (timestep 0, ITEM: UNITS si,
+/// a triclinic box's bounds as LAMMPS writes them; id, type, x y z, radius, mass, vx vy vz,
+/// omegax omegay omegaz), for OVITO, `read_dump` and `granmod import`; ids as packing.data's
+/// (a particle's place in the packing file, from 1), so `read_dump ... replace yes` matches them.
+std::string lammps_dump_file(const dem::Scene& scene, const LammpsFrame& frame);
 /// in.granmod: plain dynamics of the same scene for `steps` steps of `dt` seconds.
 std::string lammps_run_deck(const dem::Scene& scene, LammpsPairStyle style, double dt, long long steps,
                             const LammpsProvenance& provenance);

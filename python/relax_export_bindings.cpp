@@ -1,5 +1,6 @@
-// granmod.relax and granmod.export_vtk: a Packing brought to static balance (what `import
-// --relax` and `--p0` do), and a Packing as ParaView files (what `export-vtk` writes).
+// granmod.relax, export_vtk and export_lammps: a Packing brought to static balance (what `import
+// --relax` and `--p0` do), and a Packing as ParaView files and as LAMMPS's (what `export-vtk`
+// and `export-lammps` write).
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -9,8 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "granmod/dem/engine.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/prepare.hpp"
+#include "granmod/interop/lammps_deck.hpp"
 #include "granmod/interop/vtk.hpp"
 #include "granmod/io/file_set.hpp"
 #include "granmod/workflows/make_packing.hpp"
@@ -81,9 +84,39 @@ std::vector<std::string> export_vtk(const Packing& packing, const py::object& fo
   return files;
 }
 
+// export_lammps(packing, folder, *, dt=None, steps=1000, style="granular"): the files written.
+std::vector<std::string> export_lammps(const Packing& packing, const py::object& folder_object,
+                                       std::optional<double> dt, double steps, const std::string& style_name) {
+  if (style_name != "granular" && style_name != "gran/hertz/history")
+    throw py::value_error("style: must be granular or gran/hertz/history, got '" + style_name + "'");
+  if (!(steps >= 1 && steps <= 1e15 && steps == std::floor(steps)))
+    throw py::value_error("steps: must be a whole number in [1, 1e15], got " + format_number(steps));
+  const std::string folder = writable_path("folder", folder_object, true);
+  const dem::Scene scene = validated_copy(packing);
+  const double step = dt.value_or(0.2 * dem::Engine<dem::FrictionlessHertz>(scene, {}).critical_time_step());
+  if (!(step > 0 && std::isfinite(step)))
+    throw py::value_error("dt: must be > 0 s (a packing without contacts needs it given), got " + format_number(step));
+  const auto style =
+      style_name == "granular" ? interop::LammpsPairStyle::granular : interop::LammpsPairStyle::gran_hertz_history;
+  const interop::LammpsFrame frame = interop::lammps_frame(scene.cell);
+  const interop::LammpsProvenance provenance{GRANMOD_VERSION, packing.source.empty() ? "Python" : packing.source};
+  io::FileSet set(folder, {"packing.data", "packing.dump", "in.granmod", "in.probe", "probe.json"});
+  set.add("packing.data", interop::lammps_data_file(scene, frame, provenance));
+  set.add("packing.dump", interop::lammps_dump_file(scene, frame));
+  set.add("in.granmod", interop::lammps_run_deck(scene, style, step, static_cast<long long>(steps), provenance));
+  set.commit();
+  return {"packing.data", "packing.dump", "in.granmod"};
+}
+
 }  // namespace
 
 void bind_relax_and_export(py::module_& m) {
+  m.def("export_lammps", &export_lammps, py::arg("packing"), py::arg("folder"), py::kw_only(),
+        py::arg("dt") = py::none(), py::arg("steps") = 1000.0, py::arg("style") = "granular",
+        "Writes a Packing for LAMMPS into `folder` (`granmod export-lammps`, without its probe deck):\n"
+        "packing.data, packing.dump (the same state as a dump custom snapshot) and in.granmod (plain\n"
+        "dynamics, `steps` steps of dt s, default 0.2 sqrt(m*/K_N) of the stiffest contact, pair style\n"
+        "'granular' or 'gran/hertz/history'). Returns the file names.");
   m.def("relax", &relax, py::arg("packing"), py::kw_only(), py::arg("p0") = py::none(), py::arg("tolerance") = 1e-4,
         py::arg("max_steps") = 2e6, py::arg("threads") = 1,
         "A new Packing brought to static balance under its own law (`granmod import --relax`): at its\n"

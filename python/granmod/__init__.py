@@ -20,7 +20,7 @@ from ._core import Packing, __version__  # noqa: F401
 
 __all__ = [
     "GranmodWarning", "Result", "Packing", "predict", "fit_forces", "pack", "read_packing", "write_packing",
-    "import_packing", "export_xyz", "export_vtk", "relax", "linear_response", "probe", "ladder", "modes", "__version__",
+    "import_packing", "export_xyz", "export_vtk", "export_lammps", "relax", "linear_response", "probe", "ladder", "modes", "__version__",
 ]
 
 
@@ -143,6 +143,7 @@ pack = _python_function(_core.pack)
 import_packing = _python_function(_core.import_packing)
 export_xyz = _python_function(_core.export_xyz)
 export_vtk = _python_function(_core.export_vtk)
+export_lammps = _python_function(_core.export_lammps)
 relax = _python_function(_core.relax)
 read_packing = _python_function(_core.read_packing)
 write_packing = _python_function(_core.write_packing)

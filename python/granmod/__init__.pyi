@@ -132,6 +132,14 @@ def export_xyz(packing: Packing, path: PathLike) -> None: ...
 def export_vtk(
     packing: Packing, folder: PathLike, *, name: str = "packing", encoding: Literal["ascii", "binary"] = "ascii"
 ) -> list[str]: ...
+def export_lammps(
+    packing: Packing,
+    folder: PathLike,
+    *,
+    dt: Optional[float] = None,
+    steps: float = 1000.0,
+    style: Literal["granular", "gran/hertz/history"] = "granular",
+) -> list[str]: ...
 def relax(
     packing: Packing, *, p0: Optional[float] = None, tolerance: float = 1e-4, max_steps: float = 2e6, threads: int = 1
 ) -> Packing: ...

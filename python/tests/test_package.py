@@ -163,3 +163,19 @@ def test_ctrl_c_stops_a_probe_in_its_relaxation():
     with pytest.raises(KeyboardInterrupt):
         granmod.probe(big, mode="shear", tolerance=1e-7)
     assert time.perf_counter() - start < 0.6 * whole, "stopped in the relaxation, not after it"
+
+
+def test_export_lammps_writes_what_the_cli_writes(packing, tmp_path):
+    import os
+    import subprocess
+
+    path = tmp_path / "p.json"
+    packing.write(path)
+    files = granmod.export_lammps(granmod.read_packing(path), tmp_path / "py", dt=1e-8, steps=5)
+    subprocess.run([os.environ.get("GRANMOD", "granmod"), "export-lammps", str(path), "--out", str(tmp_path / "cli"),
+                    "--dt", "1e-8", "--steps", "5"], check=True, capture_output=True)
+    assert files == ["packing.data", "packing.dump", "in.granmod"]
+    for name in files:
+        assert (tmp_path / "py" / name).read_text() == (tmp_path / "cli" / name).read_text(), name
+    back = granmod.import_packing(tmp_path / "py" / "packing.dump", friction=packing.friction)
+    assert back.provenance["format"] == "LAMMPS dump" and np.array_equal(np.sort(back.radius), np.sort(packing.radius))

@@ -27,6 +27,7 @@ def main(folder: Path) -> dict[str, float]:
     granmod.export_xyz(packing, folder / "p.xyz")
     imported = granmod.import_packing(folder / "p.xyz", friction=0.3)
     files: list[str] = granmod.export_vtk(packing, folder / "vtk", encoding="binary")
+    files += granmod.export_lammps(packing, folder / "lammps", steps=10)
     relaxed: granmod.Packing = granmod.relax(imported, tolerance=1e-4)
     linear = granmod.linear_response(packing, threads=1)
     probed = granmod.probe(packing, mode="shear", tolerance=1e-5)

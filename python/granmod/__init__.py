@@ -20,7 +20,8 @@ from ._core import Packing, __version__  # noqa: F401
 
 __all__ = [
     "GranmodWarning", "Result", "Packing", "predict", "fit_forces", "pack", "read_packing", "write_packing",
-    "import_packing", "export_xyz", "export_vtk", "export_lammps", "relax", "linear_response", "probe", "ladder", "modes", "__version__",
+    "import_packing", "export_xyz", "export_vtk", "export_lammps", "relax", "linear_response", "probe", "ladder",
+    "modes", "__version__",
 ]
 
 

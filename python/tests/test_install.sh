@@ -34,8 +34,8 @@ case "$where" in "$work/cmake-env/lib/python3."*/site-packages/granmod/__init__.
 [ -f "$(dirname "$where")/py.typed" ] && [ -f "$(dirname "$where")/__init__.pyi" ]
 
 /usr/bin/python3 -m venv --system-site-packages "$work/pip-env"
-cp -r "$source_dir" "$work/source"  # pip builds in the tree; the clone stays clean
-rm -rf "$work/source/build"
+mkdir "$work/source"  # pip builds in the tree: a copy without the build folders, so the clone stays clean
+tar -C "$source_dir" --exclude=./build -cf - . | tar -C "$work/source" -xf -
 GRANMOD_CMAKE_BUILD_DIR=$build "$work/pip-env/bin/pip" install --quiet --no-build-isolation --no-index --no-deps \
   "$work/source" >"$work/pip.log" 2>&1 || { cat "$work/pip.log" >&2; exit 1; }
 where=$(smoke "$work/pip-env/bin/python")

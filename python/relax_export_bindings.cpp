@@ -98,12 +98,9 @@ std::vector<std::string> export_lammps(const Packing& packing, const py::object&
     throw py::value_error("dt: must be > 0 s (a packing without contacts needs it given), got " + format_number(step));
   const auto style =
       style_name == "granular" ? interop::LammpsPairStyle::granular : interop::LammpsPairStyle::gran_hertz_history;
-  const interop::LammpsFrame frame = interop::lammps_frame(scene.cell);
   const interop::LammpsProvenance provenance{GRANMOD_VERSION, packing.source.empty() ? "Python" : packing.source};
-  io::FileSet set(folder, {"packing.data", "packing.dump", "in.granmod", "in.probe", "probe.json"});
-  set.add("packing.data", interop::lammps_data_file(scene, frame, provenance));
-  set.add("packing.dump", interop::lammps_dump_file(scene, frame));
-  set.add("in.granmod", interop::lammps_run_deck(scene, style, step, static_cast<long long>(steps), provenance));
+  io::FileSet set(folder, interop::lammps_files);
+  interop::add_lammps_files(set, scene, style, step, static_cast<long long>(steps), std::nullopt, provenance);
   set.commit();
   return {"packing.data", "packing.dump", "in.granmod"};
 }

@@ -121,6 +121,18 @@ std::string lammps_data_file(const Scene& scene, const LammpsFrame& frame, const
   return out.str();
 }
 
+void add_lammps_files(io::FileSet& set, const Scene& scene, LammpsPairStyle style, double dt, long long steps,
+                      const std::optional<LammpsProbeDeck>& probe, const LammpsProvenance& provenance) {
+  const LammpsFrame frame = lammps_frame(scene.cell);
+  set.add("packing.data", lammps_data_file(scene, frame, provenance));
+  set.add("packing.dump", lammps_dump_file(scene, frame));
+  set.add("in.granmod", lammps_run_deck(scene, style, dt, steps, provenance));
+  if (probe) {
+    set.add("in.probe", lammps_probe_deck(scene, frame, *probe, dt, provenance));
+    set.add("probe.json", lammps_probe_json(scene, *probe, provenance));
+  }
+}
+
 std::string lammps_dump_file(const Scene& scene, const LammpsFrame& frame) {
   const auto& p = scene.particles;
   std::ostringstream out;

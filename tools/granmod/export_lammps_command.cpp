@@ -87,14 +87,8 @@ int run_export(const ExportArguments& a) {
   try {
     // One set: a deck without --probe removes an earlier run's probe files, so that in.probe
     // and probe.json never describe another packing than packing.data.
-    io::FileSet set(a.out_dir, {"packing.data", "packing.dump", "in.granmod", "in.probe", "probe.json"});
-    set.add("packing.data", interop::lammps_data_file(scene, frame, provenance));
-    set.add("packing.dump", interop::lammps_dump_file(scene, frame));
-    set.add("in.granmod", interop::lammps_run_deck(scene, style, dt, static_cast<long long>(steps), provenance));
-    if (probe) {
-      set.add("in.probe", interop::lammps_probe_deck(scene, frame, *probe, dt, provenance));
-      set.add("probe.json", interop::lammps_probe_json(scene, *probe, provenance));
-    }
+    io::FileSet set(a.out_dir, interop::lammps_files);
+    interop::add_lammps_files(set, scene, style, dt, static_cast<long long>(steps), probe, provenance);
     set.commit();
   } catch (const std::runtime_error& error) {
     throw UsageError(std::string("--out: ") + error.what());

@@ -3,11 +3,14 @@
 // LAMMPS's box needs), an input script of plain dynamics with the same contact law, material
 // and time step, and the strain probe (SPEC 5) as a deck whose dumps `granmod import-probe`
 // reads back. The readers of what LAMMPS writes are lammps.hpp.
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "granmod/dem/cell.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/dem/scene.hpp"
+#include "granmod/io/file_set.hpp"
 
 namespace granmod::interop {
 
@@ -62,5 +65,14 @@ std::string lammps_probe_deck(const dem::Scene& scene, const LammpsFrame& frame,
 /// probe.json: what `granmod import-probe` needs to read the probe's dumps back.
 std::string lammps_probe_json(const dem::Scene& scene, const LammpsProbeDeck& probe,
                               const LammpsProvenance& provenance);
+
+/// The files of `export-lammps`, every one a set for them may hold (a set without the probe
+/// deck removes an earlier one's, so that in.probe never describes another packing).
+inline const std::vector<std::string> lammps_files{"packing.data", "packing.dump", "in.granmod", "in.probe",
+                                                   "probe.json"};
+/// Adds packing.data, packing.dump and in.granmod of `scene` to `set` (a FileSet over
+/// lammps_files), and with `probe` in.probe and probe.json.
+void add_lammps_files(io::FileSet& set, const dem::Scene& scene, LammpsPairStyle style, double dt, long long steps,
+                      const std::optional<LammpsProbeDeck>& probe, const LammpsProvenance& provenance);
 
 }  // namespace granmod::interop

@@ -21,8 +21,6 @@
 namespace granmod::python {
 namespace {
 
-std::string path_text(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
-
 std::shared_ptr<Packing> import_packing(
     const py::object& path_object, double friction, const std::string& format,
     const std::optional<py::object>& contacts_object, const std::vector<std::string>& contact_columns,

@@ -85,6 +85,9 @@ struct Packing {
   std::string name() const { return source.empty() ? "packing" : source; }  // for messages
 };
 
+// A path argument (str or path-like) as text: os.fspath.
+inline std::string path_text(const py::object& path) { return py::str(py::module_::import("os").attr("fspath")(path)); }
+
 // A path argument (str or path-like) to write to, checked before any work (io::writable.hpp):
 // ValueError naming `name` otherwise. `folder`: a folder to write files into.
 std::string writable_path(const std::string& name, const py::object& path, bool folder = false);

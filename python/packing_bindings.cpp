@@ -25,7 +25,7 @@ namespace granmod::python {
 
 // Library errors named after the thing they concern (a file or an argument).
 std::string writable_path(const std::string& name, const py::object& path, bool folder) {
-  const std::string text = py::str(py::module_::import("os").attr("fspath")(path));
+  const std::string text = path_text(path);
   try {
     folder ? io::require_writable_folder(name, text) : io::require_writable_file(name, text);
   } catch (const granmod::InputError& error) {
@@ -49,7 +49,7 @@ namespace {
 
 std::shared_ptr<Packing> read_packing(const py::object& path) {
   auto packing = std::make_shared<Packing>();
-  packing->source = py::str(py::module_::import("os").attr("fspath")(path));
+  packing->source = path_text(path);
   require_existing_path("path", packing->source);
   try {
     packing->data = dem::read_packing(packing->source);  // its messages name the file

@@ -12,7 +12,6 @@
 
 #include "granmod/dem/engine.hpp"
 #include "granmod/dem/measure.hpp"
-#include "granmod/dem/prepare.hpp"
 #include "granmod/interop/lammps_deck.hpp"
 #include "granmod/interop/vtk.hpp"
 #include "granmod/io/file_set.hpp"
@@ -36,12 +35,11 @@ std::shared_ptr<Packing> relax(const Packing& packing, std::optional<double> p0,
   request.max_steps = static_cast<std::uint64_t>(max_steps);
   request.threads = thread_count(threads);
   if (p0) {
-    dem::PreparationOptions bound;
-    bound.material.elastic = scene.material.elastic;
     double diameter = 0.0;
     for (double r : scene.particles.radius) diameter += 2 * r / static_cast<double>(scene.particles.size());
-    bound.sizes.mean_diameter = diameter;
-    const double largest = dem::largest_preparation_pressure(bound);
+    const theory::Material& grains = scene.material.elastic;
+    const double largest = workflows::largest_relaxation_pressure(
+        theory::Material(grains.shear_modulus(), grains.poisson_ratio(), diameter));
     if (!(*p0 > 0 && *p0 <= largest))
       throw py::value_error("p0: must be in (0, " + format_number(largest) + "] Pa for these spheres, got " +
                             format_number(*p0));

@@ -251,9 +251,8 @@ std::shared_ptr<Packing> pack(const std::optional<std::string>& out, std::option
   {
     py::gil_scoped_release release;
     const auto made = with_name("pack", [&] { return workflows::make_packing(options, out.value_or(""), report); });
-    // Through the file's text, so that the Packing holds the file's numbers and order.
-    packing->data = dem::parse_packing(
-        dem::packing_text(dem::measure_scene(made.result.scene), workflows::provenance_json(made)), "pack");
+    // The file's text, so that the Packing holds the file's numbers and order.
+    packing->data = dem::parse_packing(made.file_text, "pack");
   }
   packing->source = out.value_or("");
   return packing;

@@ -14,9 +14,6 @@
 namespace granmod::interop {
 namespace {
 
-// The shortest text that reads back as the same double.
-std::string shortest(double value) { return format_number(value); }
-
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
   return text;
@@ -102,9 +99,14 @@ Columns property_columns(const detail::TextFile& f, std::size_t line, const std:
   return columns;
 }
 
-// The first line of the last frame: frames are a count line, a comment line, count lines.
-std::size_t last_frame(const detail::TextFile& f) {
-  std::optional<std::size_t> last;
+// The last frame: frames are a count line, a comment line, count lines.
+struct XyzFrame {
+  std::size_t first_line;  // its count line
+  std::size_t particles;
+};
+
+XyzFrame last_frame(const detail::TextFile& f) {
+  std::optional<XyzFrame> last;
   std::size_t i = 0;
   while (i < f.lines.size()) {
     const auto w = blank_separated(f.lines[i]);
@@ -119,8 +121,8 @@ std::size_t last_frame(const detail::TextFile& f) {
       f.fail(i, "the frame announces " + w[0] + " particles; the file ends after " +
                     std::to_string(f.lines.size() > i + 2 ? f.lines.size() - i - 2 : 0));
     }
-    last = i;
-    i += 2 + static_cast<std::size_t>(n);
+    last = XyzFrame{i, static_cast<std::size_t>(n)};
+    i += 2 + last->particles;
   }
   if (!last) f.fail("no frame: an extended XYZ file starts with a particle count");
   return *last;
@@ -162,19 +164,23 @@ detail::Box frame_box(const detail::TextFile& f, std::size_t line, const std::ma
 std::string extxyz_text(const dem::Scene& scene, const std::vector<int>& coordination) {
   const auto& p = scene.particles;
   const dem::Mat3& h = scene.cell.lattice();
+  // format_number: the shortest text that reads back as the same double.
   std::string out = std::to_string(p.size()) + "\nLattice=\"";
   for (int v = 0; v < 3; ++v)
-    for (int k = 0; k < 3; ++k) out += shortest(h.m[k][v]) + (v == 2 && k == 2 ? "\"" : " ");
+    for (int k = 0; k < 3; ++k) out += format_number(h.m[k][v]) + (v == 2 && k == 2 ? "\"" : " ");
   out += " Properties=species:S:1:pos:R:3:radius:R:1:id:I:1:velo:R:3:angular_velocity:R:3";
   if (!coordination.empty()) out += ":coordination:I:1";
-  out += " Origin=\"0 0 0\" pbc=\"T T T\" units=si shear_modulus=" + shortest(scene.material.elastic.shear_modulus()) +
-         " poisson=" + shortest(scene.material.elastic.poisson_ratio()) +
-         " density=" + shortest(scene.material.density) + " friction=" + shortest(scene.contact.friction) + "\n";
+  out += " Origin=\"0 0 0\" pbc=\"T T T\" units=si shear_modulus=" +
+         format_number(scene.material.elastic.shear_modulus()) +
+         " poisson=" + format_number(scene.material.elastic.poisson_ratio()) +
+         " density=" + format_number(scene.material.density) + " friction=" + format_number(scene.contact.friction) +
+         "\n";
   for (std::size_t i = 0; i < p.size(); ++i) {
     const dem::Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
-    out += "X " + shortest(x.x) + " " + shortest(x.y) + " " + shortest(x.z) + " " + shortest(p.radius[i]) + " " +
-           std::to_string(p.id[i]) + " " + shortest(v.x) + " " + shortest(v.y) + " " + shortest(v.z) + " " +
-           shortest(w.x) + " " + shortest(w.y) + " " + shortest(w.z);
+    out += "X " + format_number(x.x) + " " + format_number(x.y) + " " + format_number(x.z) + " " +
+           format_number(p.radius[i]) + " " + std::to_string(p.id[i]) + " " + format_number(v.x) + " " +
+           format_number(v.y) + " " + format_number(v.z) + " " + format_number(w.x) + " " + format_number(w.y) + " " +
+           format_number(w.z);
     if (!coordination.empty()) out += " " + std::to_string(coordination[i]);
     out += "\n";
   }
@@ -195,9 +201,8 @@ std::string extxyz_text(const dem::Scene& scene, const dem::MeasuredScene& state
 ImportedParticles read_extxyz(const std::string& path, const UnitsChoice& units,
                               const std::optional<double>& diameter) {
   const auto f = detail::TextFile::read(path);
-  const std::size_t first = last_frame(f);
-  const std::size_t n = static_cast<std::size_t>(f.whole(first, blank_separated(f.lines[first])[0], "count"));
-  const std::size_t comment = first + 1;
+  const XyzFrame frame = last_frame(f);
+  const std::size_t first = frame.first_line, n = frame.particles, comment = first + 1;
   const auto pairs = comment_pairs(f, comment);
   ImportedParticles out;
   out.format = "extended XYZ";

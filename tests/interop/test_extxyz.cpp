@@ -1,15 +1,12 @@
 // Extended XYZ: granmod's frames read back to the bit in a sheared triclinic cell, a frame
 // written as ASE writes it (rows of Lattice, an Origin, unit style, extra columns), the last of
 // several frames, and every kind of bad input refused with the file and line named.
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
-#include <filesystem>
-#include <fstream>
 
 #include "granmod/base/errors.hpp"
 #include "granmod/interop/detect.hpp"
 #include "granmod/interop/extxyz.hpp"
+#include "scratch_file.hpp"
 
 using namespace granmod;
 using namespace granmod::interop;
@@ -17,16 +14,8 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::string write_frame_file(const std::string& name, const std::string& text) {
-  const auto folder = std::filesystem::temp_directory_path() / ("granmod-extxyz-" + std::to_string(getpid()));
-  std::filesystem::create_directories(folder);
-  const std::string path = (folder / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
-
 std::string frame_refusal(const std::string& text) {
-  const std::string path = write_frame_file("bad.xyz", text);
+  const std::string path = write_temporary("bad.xyz", text);
   try {
     read_extxyz(path, {});
   } catch (const InvalidArgument& error) {
@@ -61,7 +50,7 @@ TEST_CASE("extxyz: a frame granmod writes reads back to the bit, the cell's vect
   // ASE's row convention: the first three numbers of Lattice are a, the next three b.
   CHECK_THAT(text, Contains("Lattice=\"0.001 0 0 5e-04 0.001 0 0 0 0.001\""));
   CHECK_THAT(text, Contains("pbc=\"T T T\"") && Contains("friction=0.3") && Contains(":coordination:I:1"));
-  const std::string path = write_frame_file("pair.xyz", text);
+  const std::string path = write_temporary("pair.xyz", text);
   CHECK(detect_format(path) == ParticleFormat::extxyz);
   const ImportedParticles back = read_extxyz(path, {});
   CHECK(back.format == "extended XYZ");
@@ -80,13 +69,13 @@ TEST_CASE("extxyz: a frame granmod writes reads back to the bit, the cell's vect
 
 TEST_CASE("extxyz: ASE's frame, with an origin, a unit style and columns granmod leaves out", "[interop][extxyz]") {
   // As ase.io.write writes it: species first, fixed-point numbers, an info key of its own.
-  const std::string path = write_frame_file("ase.xyz",
-                                            "2\n"
-                                            "Lattice=\"1000.0 0.0 0.0 0.0 1000.0 0.0 0.0 0.0 1000.0\" "
-                                            "Properties=species:S:1:pos:R:3:radius:R:1:charge:R:1 Origin=\"-500 0 0\" "
-                                            "units=micro energy=1.5 pbc=\"T T T\"\n"
-                                            "Si   -400.00000000  100.00000000  100.00000000  100.00000000 0.0\n"
-                                            "Si    400.00000000  500.00000000  900.00000000   50.00000000 0.0\n");
+  const std::string path = write_temporary("ase.xyz",
+                                           "2\n"
+                                           "Lattice=\"1000.0 0.0 0.0 0.0 1000.0 0.0 0.0 0.0 1000.0\" "
+                                           "Properties=species:S:1:pos:R:3:radius:R:1:charge:R:1 Origin=\"-500 0 0\" "
+                                           "units=micro energy=1.5 pbc=\"T T T\"\n"
+                                           "Si   -400.00000000  100.00000000  100.00000000  100.00000000 0.0\n"
+                                           "Si    400.00000000  500.00000000  900.00000000   50.00000000 0.0\n");
   CHECK(detect_format(path) == ParticleFormat::extxyz);
   const ImportedParticles p = read_extxyz(path, {});
   CHECK(p.units == "micro");
@@ -103,7 +92,7 @@ TEST_CASE("extxyz: ASE's frame, with an origin, a unit style and columns granmod
 TEST_CASE("extxyz: the last frame of a trajectory, and a diameter for a file without radii", "[interop][extxyz]") {
   const std::string frame = "1\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3\nX 0.1 0.2 0.3\n";
   const std::string moved = "1\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3\nX 0.5 0.2 0.3\n";
-  const std::string path = write_frame_file("trajectory.xyz", frame + moved);
+  const std::string path = write_temporary("trajectory.xyz", frame + moved);
   CHECK_THAT(frame_refusal(frame + moved),
              Contains("bad.xyz:5: Properties: no radius:R:1 column; give every sphere's diameter"));
   const ImportedParticles p = read_extxyz(path, {}, 0.2);

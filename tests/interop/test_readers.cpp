@@ -11,6 +11,7 @@
 #include "granmod/interop/import.hpp"
 #include "granmod/interop/lammps.hpp"
 #include "granmod/interop/text_table.hpp"
+#include "scratch_file.hpp"
 
 using namespace granmod;
 using namespace granmod::interop;
@@ -18,14 +19,6 @@ using Catch::Matchers::Contains;
 using Catch::Matchers::WithinRel;
 
 namespace {
-
-std::string write_temporary(const std::string& name, const std::string& text) {
-  const auto folder = std::filesystem::temp_directory_path() / ("granmod-interop-" + std::to_string(getpid()));
-  std::filesystem::create_directories(folder);
-  const std::string path = (folder / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
 
 // Eight spheres of diameter D on a simple cubic lattice of spacing 2D in a cube of edge 4D.
 std::string cube_atoms(double diameter, double density, const std::string& style = "# sphere") {

@@ -175,10 +175,7 @@ int import_scene(const ImportArguments& a, const Scene& scene, const ordered_jso
 
 // pack's bound on p0 for these spheres: above it the mean overlap nears the engine's blow-up limit.
 void require_pressure_within_bound(double pressure, const theory::Material& elastic) {
-  PreparationOptions bound;
-  bound.material.elastic = elastic;
-  bound.sizes.mean_diameter = elastic.diameter();
-  const double largest = largest_preparation_pressure(bound);
+  const double largest = workflows::largest_relaxation_pressure(elastic);
   if (pressure > largest) {
     throw UsageError("--p0: " + exact(pressure) + " Pa is above " + exact(largest) +
                      " Pa, the most these spheres' Hertz contacts take (pack's bound for them)");

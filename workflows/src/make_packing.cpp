@@ -13,6 +13,7 @@
 #include "granmod/dem/materials.hpp"
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/relax.hpp"
+#include "granmod/io/atomic_file.hpp"
 
 namespace granmod::workflows {
 
@@ -167,7 +168,8 @@ MadePacking make_packing(const PreparationOptions& options, const std::string& o
                   ordered_json{{"command", "pack"}, {"parameters", made.parameters}, {"blow_up", error.what()}}.dump());
     throw std::runtime_error(std::string("blow-up: ") + error.what() + "; last good state saved to " + saved);
   }
-  if (!out.empty()) write_packing(out, measure_scene(made.result.scene), provenance_json(made));
+  made.file_text = packing_text(measure_scene(made.result.scene), provenance_json(made));
+  if (!out.empty()) io::write_file_atomically(out, made.file_text);
   return made;
 }
 

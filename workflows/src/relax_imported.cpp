@@ -116,4 +116,11 @@ nlohmann::ordered_json to_json(const Relaxation& r) {
           {"volume_ratio", r.volume_ratio}};
 }
 
+double largest_relaxation_pressure(const theory::Material& mean_sphere) {
+  PreparationOptions bound;
+  bound.material.elastic = mean_sphere;
+  bound.sizes.mean_diameter = mean_sphere.diameter();
+  return largest_preparation_pressure(bound);
+}
+
 }  // namespace granmod::workflows

@@ -36,6 +36,7 @@ struct MadePacking {
   dem::PreparationResult result;
   nlohmann::ordered_json parameters;  // preparation_parameters_json of the options
   std::optional<std::uint64_t> seed;
+  std::string file_text;  // the packing file (dem::packing_text), written to `out` where given
 };
 
 /// The summary `pack --format json` prints and the packing file's provenance holds: the

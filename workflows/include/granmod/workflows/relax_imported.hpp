@@ -44,6 +44,11 @@ struct RelaxedImport {
   dem::MeasuredScene state;  // the state to write: the relaxed one where relaxed
 };
 
+/// The most a relaxation under a pressure may ask of these spheres (`mean_sphere`: the grains'
+/// material with the packing's mean diameter): pack's bound, above which the mean overlap nears
+/// the engine's blow-up limit (dem::largest_preparation_pressure).
+double largest_relaxation_pressure(const theory::Material& mean_sphere);
+
 /// Throws std::runtime_error "blow-up while relaxing: ..." when the relaxation blows up.
 RelaxedImport relax_imported(const dem::Scene& scene, const RelaxRequest& request);
 

@@ -50,6 +50,25 @@ def probe(granmod, path, *options):
     return status, (json.loads(stdout) if status == 0 else None), err[0], seconds
 
 
+# Columns of the previous release (no units; "shear" was the shear probe's C66), renamed when a
+# CSV that has them is read, its values unchanged.
+RENAMED = {"modulus": "modulus_Pa", "central_modulus": "central_modulus_Pa", "linear_modulus": "linear_modulus_Pa",
+           "bulk": "bulk_Pa", "shear": "shear_12_Pa", "bulk_linear": "bulk_linear_Pa",
+           "shear_linear": "shear_12_linear_Pa"}
+
+
+def read_rows(path):
+    """The rows of one scan's CSV, its header brought to this release's names (rewritten in place)."""
+    with open(path, newline="") as f:
+        table = list(csv.reader(f))
+    if table and any(c in RENAMED for c in table[0]):
+        table[0] = [RENAMED.get(c, c) for c in table[0]]
+        with open(path + ".tmp", "w", newline="") as f:
+            csv.writer(f).writerows(table)
+        os.replace(path + ".tmp", path)
+    return [dict(zip(table[0], row)) for row in table[1:]]
+
+
 class Rows:
     """A CSV that grows row by row; `done(key)` says whether a row with these key columns is in."""
 
@@ -57,7 +76,7 @@ class Rows:
         self.path, self.columns, self.key = path, columns, key
         self.seen = set()
         if os.path.exists(path):
-            for row in csv.DictReader(open(path)):
+            for row in read_rows(path):
                 self.seen.add(tuple(row[k] for k in key))
         else:
             with open(path, "w", newline="") as f:
@@ -75,7 +94,7 @@ class Rows:
 
 def strain_scan(a):
     rows = Rows(f"{a.out}/strain.csv",
-                ["n", "mu_prep", "seed", "mode", "strain", "status", "modulus", "central_modulus", "linear_modulus",
+                ["n", "mu_prep", "seed", "mode", "strain", "status", "modulus_Pa", "central_modulus_Pa", "linear_modulus_Pa",
                  "steps", "seconds", "message"], ["n", "mu_prep", "seed", "mode", "strain"])
     strains = [10 ** (e / 2) for e in range(-16, -3)]  # 1e-8 to 1e-2, half decades
     for mu in a.mu.split(","):
@@ -89,9 +108,9 @@ def strain_scan(a):
                 status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--strain",
                                                          f"{strain:.3g}", "--central")
                 row = {"n": a.n, "mu_prep": mu, "seed": a.seed, "mode": mode, "strain": f"{strain:.3g}",
-                       "status": status, "linear_modulus": reference, "seconds": round(seconds, 3)}
+                       "status": status, "linear_modulus_Pa": reference, "seconds": round(seconds, 3)}
                 if result:
-                    row.update(modulus=result["modulus"], central_modulus=result["central_modulus"],
+                    row.update(modulus_Pa=result["modulus"], central_modulus_Pa=result["central_modulus"],
                                steps=steps_of(result))
                 else:
                     row["message"] = message
@@ -100,7 +119,7 @@ def strain_scan(a):
 
 def tolerance_scan(a):
     rows = Rows(f"{a.out}/tolerance.csv",
-                ["n", "mu_prep", "seed", "which", "tolerance", "mode", "modulus", "zeta", "chi", "Z_star",
+                ["n", "mu_prep", "seed", "which", "tolerance", "mode", "modulus_Pa", "zeta", "chi", "Z_star",
                  "preparation_steps", "preparation_seconds", "probe_steps", "probe_seconds", "status"],
                 ["n", "mu_prep", "seed", "which", "tolerance", "mode"])
     tolerances = ["1e-2", "1e-3", "1e-4", "1e-5", "1e-6"]
@@ -120,7 +139,7 @@ def tolerance_scan(a):
                            "preparation_seconds": summary["wall_seconds"], "probe_seconds": round(seconds, 3),
                            "status": status}
                     if result:
-                        row.update(modulus=result["modulus"], zeta=result["zeta"]["mean_ratio"],
+                        row.update(modulus_Pa=result["modulus"], zeta=result["zeta"]["mean_ratio"],
                                    chi=result["chi"]["mean_ratio"], probe_steps=steps_of(result))
                     rows.add(row)
 
@@ -132,8 +151,8 @@ def steps_of(result):
 
 def size_scan(a):
     rows = Rows(f"{a.out}/size.csv",
-                ["n", "mu_prep", "seed", "Z_star", "phi", "rattler_fraction", "bulk", "shear", "bulk_linear",
-                 "shear_linear", "zeta_volume", "chi_volume", "zeta_shear", "chi_shear", "preparation_steps",
+                ["n", "mu_prep", "seed", "Z_star", "phi", "rattler_fraction", "bulk_Pa", "shear_12_Pa",
+                 "bulk_linear_Pa", "shear_12_linear_Pa", "zeta_volume", "chi_volume", "zeta_shear", "chi_shear", "preparation_steps",
                  "preparation_seconds", "probe_seconds", "linear_seconds", "probe_tolerance"], ["n", "mu_prep", "seed"])
     for n in a.sizes.split(","):
         for mu in a.mu.split(","):
@@ -145,7 +164,7 @@ def size_scan(a):
                        "rattler_fraction": summary["rattler_fraction"], "preparation_steps": summary["steps"],
                        "preparation_seconds": summary["wall_seconds"], "probe_tolerance": a.probe_tolerance}
                 probe_seconds = 0.0
-                for mode, key in (("volume", "bulk"), ("shear", "shear")):
+                for mode, key in (("volume", "bulk_Pa"), ("shear", "shear_12_Pa")):
                     status, result, message, seconds = probe(a.granmod, path, "--mode", mode, "--threads", a.threads,
                                                              "--tolerance", a.probe_tolerance)
                     if status != 0:
@@ -156,7 +175,8 @@ def size_scan(a):
                     row[f"chi_{mode}"] = result["chi"]["mean_ratio"]
                 status, linear, message, seconds = probe(a.granmod, path, "--linear", "--threads", a.threads)
                 if status == 0:
-                    row.update(bulk_linear=linear["bulk"], shear_linear=linear["shear_12"], linear_seconds=round(seconds, 3))
+                    row.update(bulk_linear_Pa=linear["bulk"], shear_12_linear_Pa=linear["shear_12"],
+                               linear_seconds=round(seconds, 3))
                 row["probe_seconds"] = round(probe_seconds, 3)
                 rows.add(row)
 
@@ -169,14 +189,14 @@ def plot(a):
 
     out = a.out
     if os.path.exists(f"{out}/strain.csv"):
-        rows = list(csv.DictReader(open(f"{out}/strain.csv")))
+        rows = read_rows(f"{out}/strain.csv")
         figure, axes = plt.subplots(1, 2, figsize=(10, 4))
         for axis, mode in zip(axes, ("volume", "shear")):
             for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
                 sel = [r for r in rows if r["mode"] == mode and r["mu_prep"] == mu and r["status"] == "0"]
                 x = [float(r["strain"]) for r in sel]
-                for column, style in (("modulus", "o-"), ("central_modulus", "s--")):
-                    y = [abs(float(r[column]) / float(r["linear_modulus"]) - 1) for r in sel]
+                for column, style in (("modulus_Pa", "o-"), ("central_modulus_Pa", "s--")):
+                    y = [abs(float(r[column]) / float(r["linear_modulus_Pa"]) - 1) for r in sel]
                     axis.loglog(x, y, style, color=colour, label=f"mu_prep {mu}, {column.replace('_', ' ')}")
                 # The floor: refused strains below the smallest measured one (large strains can fail too).
                 smallest = min(x) if x else math.inf
@@ -191,18 +211,18 @@ def plot(a):
         figure.tight_layout()
         figure.savefig(f"{out}/strain.png", dpi=110)
     if os.path.exists(f"{out}/tolerance.csv"):
-        rows = list(csv.DictReader(open(f"{out}/tolerance.csv")))
+        rows = read_rows(f"{out}/tolerance.csv")
         figure, axes = plt.subplots(2, 2, figsize=(10, 7.5))
         for column, which in enumerate(("preparation", "probe")):
             for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
                 for mode, style in (("volume", "o-"), ("shear", "s--")):
-                    sel = [r for r in rows if r["which"] == which and r["mu_prep"] == mu and r["mode"] == mode and r["modulus"]]
+                    sel = [r for r in rows if r["which"] == which and r["mu_prep"] == mu and r["mode"] == mode and r["modulus_Pa"]]
                     if not sel:
                         continue
                     x = [float(r["tolerance"]) for r in sel]
-                    tightest = float(min(sel, key=lambda r: float(r["tolerance"]))["modulus"])
+                    tightest = float(min(sel, key=lambda r: float(r["tolerance"]))["modulus_Pa"])
                     label = f"mu_prep {mu}, {mode}"
-                    axes[0][column].semilogx(x, [float(r["modulus"]) / tightest for r in sel], style, color=colour, label=label)
+                    axes[0][column].semilogx(x, [float(r["modulus_Pa"]) / tightest for r in sel], style, color=colour, label=label)
                     axes[1][column].loglog(x, [float(r["zeta"]) for r in sel], style, color=colour, label=label)
             axes[0][column].set_ylabel("modulus / modulus at the tightest")
             axes[0][column].set_title(f"{which} balance tolerance")
@@ -212,9 +232,9 @@ def plot(a):
         figure.tight_layout()
         figure.savefig(f"{out}/tolerance.png", dpi=110)
     if os.path.exists(f"{out}/size.csv"):
-        rows = list(csv.DictReader(open(f"{out}/size.csv")))
+        rows = read_rows(f"{out}/size.csv")
         figure, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for axis, key in zip(axes, ("bulk", "shear")):
+        for axis, key in zip(axes, ("bulk_Pa", "shear_12_Pa")):
             for mu, colour in zip(sorted({r["mu_prep"] for r in rows}), ("tab:blue", "tab:red")):
                 stats = size_statistics(rows, mu, key)
                 m_inf, _, slope = approach(stats)
@@ -225,8 +245,9 @@ def plot(a):
                 axis.plot(n_line, [(m_inf + slope / n) / m_inf for n in n_line], ":", color=colour)
             axis.set_xscale("log")
             axis.set_xlabel("N")
-            axis.set_ylabel(f"{key} modulus / fitted large-N value")
-            axis.set_title(f"{key}: mean over seeds, approach M_inf + a / N (dotted)")
+            name = key.removesuffix("_Pa")
+            axis.set_ylabel(f"{name} modulus / fitted large-N value")
+            axis.set_title(f"{name}: mean over seeds, approach M_inf + a / N (dotted)")
         axes[0].legend(fontsize=7)
         figure.tight_layout()
         figure.savefig(f"{out}/size.png", dpi=110)
@@ -258,7 +279,7 @@ def size_table(rows):
     sizes = sorted({int(r["n"]) for r in rows})
     print("|---|---|---|" + "---|" * len(sizes))
     for mu in sorted({r["mu_prep"] for r in rows}):
-        for key in ("bulk", "shear", "bulk_linear", "shear_linear", "Z_star", "zeta_volume", "zeta_shear",
+        for key in ("bulk_Pa", "shear_12_Pa", "bulk_linear_Pa", "shear_12_linear_Pa", "Z_star", "zeta_volume", "zeta_shear",
                     "chi_volume", "chi_shear"):
             stats = size_statistics(rows, mu, key)
             if len(stats) < 2:

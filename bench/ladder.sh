@@ -26,7 +26,7 @@ median = {}
 for k, rung in enumerate(runs[0]["ladder"]):
     median[rung["model"]] = statistics.median(run["ladder"][k]["seconds"] for run in runs)
     print(f"{rung['model']:>18} {rung['bulk'] / 1e6:10.5g} {rung['shear'] / 1e6:10.5g} {median[rung['model']]:10.3g} "
-          f"{rung['relative_error']['bulk']:9.3f} {rung['relative_error']['shear']:9.3f}")
+          f"{rung['relative_error']['bulk']:9.3f} {rung['relative_error']['shear_iso']:9.3f}")
 print(f"linear_response / nonlinear time: {median['linear_response'] / median['nonlinear']:.3g}")
 lr = runs[0]["linear_response"]
 stages = {k: statistics.median(run["linear_response"]["stage_seconds"][k] for run in runs) for k in lr["stage_seconds"]}

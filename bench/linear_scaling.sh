@@ -51,7 +51,7 @@ for n, solver, d in rows:
     flops = d.get("factor_flops")
     print(f"{n:>6} {solver:>15} {d['degrees_of_freedom']:>7} {d['seconds']:8.2f} {s['assemble']:8.2f} {s['order']:6.2f} "
           f"{s['factor']:7.2f} {s['solve']:7.2f} {d['iterations']:>6} {(nnz or 0):10.3g} {(flops or 0) / 1e9:7.1f} "
-          f"{d['peak_memory_bytes'] / 1e9:7.2f} {d['bulk'] / 1e6:9.5g} {d['shear'] / 1e6:9.5g}")
+          f"{d['peak_memory_bytes'] / 1e9:7.2f} {d['bulk'] / 1e6:9.5g} {d['shear_iso'] / 1e6:9.5g}")
 
 def exponent(xs, ys):
     return np.polyfit(np.log(xs), np.log(ys), 1)

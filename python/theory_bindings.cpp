@@ -272,7 +272,7 @@ void bind_theory_and_pack(py::module_& m) {
         "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
         "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
         "such as fit_forces(...)['stiffness_factor']['sample']). brackets: a refit file of\n"
-        "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_refit_Pa and their normalised\n"
+        "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_iso_refit_Pa and their normalised\n"
         "values, refused outside its data unless extrapolate. Raises ValueError on bad input.");
   const dem::PreparationOptions defaults;
   m.def(

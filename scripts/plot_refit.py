@@ -31,7 +31,7 @@ def main(argv):
     figure, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     colours = ["tab:red", "tab:green", "tab:purple"]
     for axis, (modulus, measured, theory_as, theory_fl) in zip(
-        axes, [("bulk", "theta", "theta_as", "theta_fl"), ("shear", "g", "g_as", "g_fl")]
+        axes, [("bulk", "bulk_Pa", "bulk_as", "bulk_fl"), ("shear", "shear_12_Pa", "shear_iso_as", "shear_iso_fl")]
     ):
         z_curve = [float(c["Z"]) for c in curve]
         axis.plot(z_curve, [float(c[theory_as]) for c in curve], "k:", label="average strain")
@@ -50,7 +50,7 @@ def main(argv):
             points = [r for r in rows if r["mu_prep"] == mu]
             axis.plot(
                 [float(r["Z_star"]) for r in points],
-                [float(r[measured]) / float(r["modulus_scale"]) for r in points],
+                [float(r[measured]) / float(r["modulus_scale_Pa"]) for r in points],
                 marker,
                 color="tab:blue",
                 markerfacecolor="none",

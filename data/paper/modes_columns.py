@@ -30,7 +30,7 @@ for name in sorted(os.listdir(f"{sweep}/points")):
     b, modes = no_slip["backbone"], no_slip["modes"]
     lowest = modes["modes"][0]["omega2_rad2_per_s2"] / modes["mean_diagonal_rad2_per_s2"]
     rows.append({
-        "mu_prep": point["mu_prep"], "p0_Pa": point["p0"], "seed": point["seed"], "Z_star": point["Z_star"],
+        "mu_prep": point["mu_prep"], "p0_Pa": point["p0_Pa"], "seed": point["seed"], "Z_star": point["Z_star"],
         "zeta_shear": point["zeta_shear"], "zeta_volume": point["zeta_volume"],
         "backbone_particles": b["particles"], "mechanisms": b["mechanisms"],
         "mechanisms_per_particle": b["mechanisms"] / b["particles"],

@@ -41,13 +41,13 @@ def table(sweep: pd.DataFrame, ladder: pd.DataFrame) -> pd.DataFrame:
     out["Z_star"] = sweep["Z_star"]
     out["rattler_fraction"] = sweep["rattler_fraction"]
     out["rattler_volume_fraction"] = sweep["rattler_volume_fraction"]
-    out["pressure_Pa"] = sweep["pressure"]
+    out["pressure_Pa"] = sweep["pressure_Pa"]
     out["preparation_steps"] = sweep["preparation_steps"]
-    out["bulk_probe_Pa"] = sweep["theta"]          # volume probe, (dsigma_kk/3)/de
-    out["shear_12_probe_Pa"] = sweep["g"]         # shear probe, dsigma_12/dgamma_12 (C66)
-    wide = ladder.pivot_table(index=keys, columns="model", values=["bulk", "shear"])
+    out["bulk_probe_Pa"] = sweep["bulk_Pa"]         # volume probe, (dsigma_kk/3)/de
+    out["shear_12_probe_Pa"] = sweep["shear_12_Pa"]        # shear probe, dsigma_12/dgamma_12 (C66)
+    wide = ladder.pivot_table(index=keys, columns="model", values=["bulk_Pa", "shear_iso_Pa"])
     for model in ["nonlinear", "linear_response", "theory_exponential", "theory_fitted", "affine"]:
-        for quantity, name in [("bulk", "bulk"), ("shear", "shear_iso")]:
+        for quantity, name in [("bulk_Pa", "bulk"), ("shear_iso_Pa", "shear_iso")]:
             out[f"{name}_{model}_Pa"] = wide[(quantity, model)].reindex(pd.MultiIndex.from_frame(out[keys])).values
     for quantity in ["bulk", "shear_iso"]:
         measured = out[f"{quantity}_nonlinear_Pa"]

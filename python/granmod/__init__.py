@@ -61,8 +61,28 @@ def _scalars(document, prefix=""):
     return row
 
 
+# Names of the previous release, still read (with a FutureWarning) for one release: the shear
+# moduli now say which they are (shear_12 = C66, shear_iso = the isotropic average).
+_RENAMED = {"shear": "shear_iso",
+            "shear_average_strain_Pa": "shear_iso_average_strain_Pa",
+            "shear_fluctuation_Pa": "shear_iso_fluctuation_Pa",
+            "shear_average_strain_normalised": "shear_iso_average_strain_normalised",
+            "shear_fluctuation_normalised": "shear_iso_fluctuation_normalised",
+            "shear_fluctuation_over_average_strain": "shear_iso_fluctuation_over_average_strain",
+            "shear_refit_Pa": "shear_iso_refit_Pa",
+            "shear_refit_normalised": "shear_iso_refit_normalised"}
+
+
 class Result(dict):
     """A granmod document (the JSON the command line prints) as a dict, matrices as numpy arrays."""
+
+    def __missing__(self, key):
+        new = _RENAMED.get(key)
+        if new is None or new not in self:
+            raise KeyError(key)
+        _warnings.warn(f"granmod: '{key}' is now '{new}'; the old name goes in the next release",
+                       FutureWarning, stacklevel=2)
+        return self[new]
 
     def to_frame(self):
         """A pandas DataFrame: for predict one row per point, for a ladder one row per rung, for

@@ -54,7 +54,7 @@ def test_granmod_reads_back_its_own_xyz_to_the_bit_and_the_same_stiffness(sheare
         assert np.array_equal(getattr(back, name), getattr(packing, name)), name
     # The sheared description of the cell is the same packing: its stiffness is unchanged.
     assert granmod.linear_response(back)["bulk"] == pytest.approx(reference["bulk"], rel=1e-9)
-    assert granmod.linear_response(back)["shear"] == pytest.approx(reference["shear"], rel=1e-9)
+    assert granmod.linear_response(back)["shear_iso"] == pytest.approx(reference["shear_iso"], rel=1e-9)
 
 
 def test_granmod_reads_what_ase_writes(sheared, tmp_path):

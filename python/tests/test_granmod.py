@@ -32,9 +32,19 @@ def test_predict_reproduces_spec6_in_one_vectorised_call():
         assert out["K_N_N_per_m"][k] == pytest.approx(kn, rel=5e-5)
         assert out["K_T_N_per_m"][k] == pytest.approx(kt, rel=5e-5)
         assert out["bulk_fluctuation_Pa"][k] / 1e6 == pytest.approx(bulk, rel=1e-3)
-        assert out["shear_fluctuation_Pa"][k] / 1e6 == pytest.approx(shear, rel=1e-3)
+        assert out["shear_iso_fluctuation_Pa"][k] / 1e6 == pytest.approx(shear, rel=1e-3)
     # SPEC 3: p0 = Z phi Pbar / (pi d^2).
     assert np.allclose(z * 0.64 * out["P_mean_N"] / (math.pi * 2e-4**2), p0, rtol=1e-14)
+
+
+def test_the_previous_releases_names_still_answer_with_a_future_warning():
+    out = granmod.predict(6.0, 0.64, 1e6)
+    with pytest.warns(FutureWarning, match="'shear_fluctuation_Pa' is now 'shear_iso_fluctuation_Pa'"):
+        old = out["shear_fluctuation_Pa"]
+    assert old == out["shear_iso_fluctuation_Pa"] and old / 1e6 == pytest.approx(SPEC6[0][5], rel=1e-3)
+    assert "shear_fluctuation_Pa" not in out  # the new names only, in iteration and in CSV
+    with pytest.raises(KeyError):
+        out["no_such_name"]
 
 
 def test_predict_broadcasts_like_numpy_and_keeps_the_csv_names():
@@ -68,14 +78,14 @@ def test_predict_with_a_refit_file_gives_its_curve_and_refuses_outside_it(tmp_pa
     z = np.array([4.5, 5.5, 6.5])
     out = granmod.predict(z, 0.64, 1e6, brackets=str(path))
     assert np.allclose(out["bulk_refit_normalised"], z / 3 * (0.9 + 0.05 * (z - 4)), rtol=1e-14)
-    assert np.allclose(out["shear_refit_normalised"], z * (2 + 3 * r) / 10 * (0.15 + 0.3 * (z - 4)), rtol=1e-14)
+    assert np.allclose(out["shear_iso_refit_normalised"], z * (2 + 3 * r) / 10 * (0.15 + 0.3 * (z - 4)), rtol=1e-14)
     scale = out["bulk_average_strain_Pa"] / out["bulk_average_strain_normalised"]
     assert np.allclose(out["bulk_refit_Pa"], out["bulk_refit_normalised"] * scale, rtol=1e-14)
     # The same numbers as predict --brackets.
     row = subprocess.run([GRANMOD, "predict", "--z", "5.5", "--p0", "1e6", "--brackets", str(path), "--format", "csv"],
                          check=True, capture_output=True, text=True).stdout.splitlines()
     cells = dict(zip(row[0].split(","), row[1].split(",")))
-    assert float(cells["shear_refit_Pa"]) == float(out["shear_refit_Pa"][1])
+    assert float(cells["shear_iso_refit_Pa"]) == float(out["shear_iso_refit_Pa"][1])
     with pytest.raises(ValueError, match="outside the refit's data"):
         granmod.predict(4.2, brackets=str(path))
     assert "refit: Z* = 4.2" in granmod.predict(4.2, brackets=str(path), extrapolate=True)["warnings"][0][0]
@@ -268,7 +278,7 @@ def test_bad_arrays_and_parameters_of_a_packing():
 def test_linear_response_probe_and_ladder_equal_the_cli(packing):
     lin = granmod.linear_response(packing)
     ref = cli("probe", packing, "--linear", "--format", "json")
-    for key in ("bulk", "shear", "degrees_of_freedom", "floppy_modes", "iterations", "residual"):
+    for key in ("bulk", "shear_iso", "degrees_of_freedom", "floppy_modes", "iterations", "residual"):
         assert lin[key] == ref[key], key
     # The matrix as a numpy array, its numbers the CLI's.
     assert isinstance(lin["stiffness_voigt"], np.ndarray) and lin["stiffness_voigt"].shape == (6, 6)
@@ -293,7 +303,7 @@ def test_linear_response_probe_and_ladder_equal_the_cli(packing):
     turned = granmod.linear_response(packing, tangential_turning=True)
     ref = cli("probe", packing, "--linear", "--tangential-turning", "--format", "json")
     assert turned["bulk"] == ref["bulk"] and turned["tangential_turning"] is True
-    assert turned["residual"] <= 1e-10 and 0 < abs(turned["shear"] / lin["shear"] - 1) < 1e-3
+    assert turned["residual"] <= 1e-10 and 0 < abs(turned["shear_iso"] / lin["shear_iso"] - 1) < 1e-3
 
 
 def test_modes_equal_the_cli_and_give_numpy_shapes(packing):

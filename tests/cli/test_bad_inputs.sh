@@ -81,10 +81,10 @@ deck("probe_strain_0", dict(probe, strain=0))
 deck("probe_strain_text", dict(probe, strain="1e-5"))
 deck("probe_no_modulus", {k: v for k, v in probe.items() if k != "shear_modulus"})
 deck("probe_mode_twist", dict(probe, mode="twist"))
-row = {"modulus_scale": 1e6, "Z_star": 5.5, "theta": 3e7, "g": 1e7, "stiffness_ratio": 0.89, "p0": 1e5,
+row = {"modulus_scale_Pa": 1e6, "Z_star": 5.5, "bulk_Pa": 3e7, "shear_12_Pa": 1e7, "stiffness_ratio": 0.89, "p0_Pa": 1e5,
        "mu_prep": 0.3, "seed": 1}
 for name, edit in (("seed_minus", {"seed": -1}), ("seed_fraction", {"seed": 1.5}), ("seed_huge", {"seed": 1e300}),
-                   ("p0_minus", {"p0": -1}), ("mu_minus", {"mu_prep": -1})):
+                   ("p0_minus", {"p0_Pa": -1}), ("mu_minus", {"mu_prep": -1})):
     os.makedirs(f"{w}/sweep_{name}/points", exist_ok=True)
     json.dump({"row": dict(row, **edit)}, open(f"{w}/sweep_{name}/points/a.json", "w"))
 PY
@@ -204,7 +204,7 @@ huge_tangential.dump:11: tangential force	import $data/lammps_atoms.dump --conta
 'seed'	fit-theory $w/sweep_seed_minus
 'seed'	fit-theory $w/sweep_seed_fraction
 'seed'	fit-theory $w/sweep_seed_huge
-'p0'	fit-theory $w/sweep_p0_minus
+'p0_Pa'	fit-theory $w/sweep_p0_minus
 'mu_prep'	fit-theory $w/sweep_mu_minus
 not a probe file	import-probe $w/probe_array
 not a probe file	import-probe $w/probe_string

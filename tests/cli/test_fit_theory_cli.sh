@@ -22,8 +22,11 @@ for k in range(24):
     scale = 7e7 * (1 + 0.1 * k)
     bulk = z / 3 * (1.1 - 0.05 * (z - 4))
     shear = z * (2 + 3 * r) / 10 * (0.3 + 0.2 * (z - 4))
-    row = {"mu_prep": mu, "p0": p0, "seed": seed, "converged": True, "Z_star": z, "theta": bulk * scale,
-           "g": shear * scale, "modulus_scale": scale, "stiffness_ratio": r}
+    row = {"mu_prep": mu, "p0_Pa": p0, "seed": seed, "converged": True, "Z_star": z, "bulk_Pa": bulk * scale,
+           "shear_12_Pa": shear * scale, "modulus_scale_Pa": scale, "stiffness_ratio": r}
+    if k % 3 == 0:  # the previous release's names (theta, g, p0, modulus_scale) are still read
+        row = {{"p0_Pa": "p0", "bulk_Pa": "theta", "shear_12_Pa": "g", "modulus_scale_Pa": "modulus_scale"}.get(key, key): value
+               for key, value in row.items()}
     json.dump({"row": row}, open(f"{out}/points/point_{k:02d}.json", "w"))
 row["converged"] = False
 json.dump({"row": row}, open(f"{out}/points/point_99.json", "w"))
@@ -69,14 +72,14 @@ for row in rows:
     z = float(row["Z"])
     bulk, shear = z / 3 * (k0 + k1 * (z - 4)), z * (2 + 3 * r) / 10 * (g0 + g1 * (z - 4))
     assert abs(float(row["bulk_refit_normalised"]) / bulk - 1) < 1e-12, row
-    assert abs(float(row["shear_refit_normalised"]) / shear - 1) < 1e-12, row
+    assert abs(float(row["shear_iso_refit_normalised"]) / shear - 1) < 1e-12, row
     scale = float(row["bulk_average_strain_Pa"]) / float(row["bulk_average_strain_normalised"])
     assert abs(float(row["bulk_refit_Pa"]) / (bulk * scale) - 1) < 1e-12, row
 # Constrained: the average-strain moduli at Z = 22/3, Z/3 and Z (2 + 3 r) / 10.
 row = list(csv.DictReader(open(f"{work}/paper.csv")))[0]
 z = 22 / 3
 assert abs(float(row["bulk_refit_normalised"]) / (z / 3) - 1) < 1e-12, row
-assert abs(float(row["shear_refit_normalised"]) / (z * (2 + 3 * r) / 10) - 1) < 1e-12, row
+assert abs(float(row["shear_iso_refit_normalised"]) / (z * (2 + 3 * r) / 10) - 1) < 1e-12, row
 PY
 
 # Outside the refit's data: refused, or with --extrapolate a warning.
@@ -110,7 +113,7 @@ mkdir -p "$work/empty/points"
 expect_usage_error "holds no converged point" fit-theory "$work/empty"
 expect_usage_error "has no points/ folder" fit-theory "$work"
 mkdir -p "$work/broken/points" && echo '{"row": {"Z_star": 5}}' >"$work/broken/points/a.json"
-expect_usage_error "has no number 'modulus_scale'" fit-theory "$work/broken"
+expect_usage_error "has no number 'modulus_scale_Pa'" fit-theory "$work/broken"
 expect_usage_error "--form" fit-theory "$work/sweep" --form cubic
 expect_usage_error "--bootstrap" fit-theory "$work/sweep" --bootstrap -3
 [ -e "$work/out.json" ] && fail "a refused fit-theory wrote its output"

@@ -102,8 +102,8 @@ done
 /usr/bin/python3 - "$work/linear.json" "$work/linear_ldlt.json" "$work/linear_cg.json" <<'PY' || failures=$((failures + 1))
 import json, sys
 fast, ldlt, cg = (json.load(open(f)) for f in sys.argv[1:4])
-assert abs(fast["bulk"] / ldlt["bulk"] - 1) < 1e-9 and abs(fast["shear"] / ldlt["shear"] - 1) < 1e-9
-assert abs(fast["bulk"] / cg["bulk"] - 1) < 1e-6 and abs(fast["shear"] / cg["shear"] - 1) < 1e-6
+assert abs(fast["bulk"] / ldlt["bulk"] - 1) < 1e-9 and abs(fast["shear_iso"] / ldlt["shear_iso"] - 1) < 1e-9
+assert abs(fast["bulk"] / cg["bulk"] - 1) < 1e-6 and abs(fast["shear_iso"] / cg["shear_iso"] - 1) < 1e-6
 assert ldlt["negative_modes"] is not None and fast["negative_modes"] is None
 assert cg["floppy_modes"] is None and cg["factor_nonzeros"] is None
 PY
@@ -117,11 +117,11 @@ names = [r["model"] for r in ladder["ladder"]]
 assert names == ["theory_exponential", "theory_fitted", "affine", "local_particle", "local_pair",
                  "linear_response", "nonlinear"], names
 for r in ladder["ladder"]:
-    assert set(r) == {"model", "bulk", "shear", "seconds", "relative_error"}, r
-    assert set(r["relative_error"]) == {"bulk", "shear"}
+    assert set(r) == {"model", "bulk", "shear_iso", "seconds", "relative_error"}, r
+    assert set(r["relative_error"]) == {"bulk", "shear_iso"}
     # Each error is this rung against the last one, recomputed from the printed moduli.
     ref = ladder["ladder"][-1]
-    for k in ("bulk", "shear"):
+    for k in ("bulk", "shear_iso"):
         assert abs((r[k] / ref[k] - 1) - r["relative_error"][k]) < 1e-12
 # The ladder's linear rung is the linear response of the same file.
 assert abs(ladder["ladder"][5]["bulk"] / linear["bulk"] - 1) < 1e-6

@@ -45,7 +45,7 @@ assert one["inputs"]["shear_modulus"] == 29e9 and one["inputs"]["poisson"] == 0.
 # SPEC 6, row Z = 6, p0 = 1 MPa.
 assert abs(one["contact"]["K_N"] / 2.0943e5 - 1) < 5e-5, one["contact"]
 assert abs(one["fluctuation"]["bulk"] / 371.7e6 - 1) < 1e-3
-assert abs(one["fluctuation"]["shear"] / 444.4e6 - 1) < 1e-3
+assert abs(one["fluctuation"]["shear_iso"] / 444.4e6 - 1) < 1e-3
 many = json.loads(run("--z", "4:5:0.5", "--p0", "5e4,1e7", "--format", "json"))
 assert isinstance(many, list) and len(many) == 6, len(many)
 # A measured stiffness factor scales K_N and every modulus by itself over Gamma(4/3).

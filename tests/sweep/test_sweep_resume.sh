@@ -63,7 +63,7 @@ rm "$(ls "$work"/load/points/mu_0_p0_1e+06*.json)" "$(ls "$work"/load/packings/m
 same_points "$work/load_whole" "$work/load" 6 || fail "a resumed load chain gave other points"
 /usr/bin/python3 - "$work/load" <<'PY' || fail "the load sweep's protocols are not what was run"
 import csv, glob, json, os, sys
-rows = {(float(r["mu_prep"]), float(r["p0"])): r["protocol"] for r in csv.DictReader(open(os.path.join(sys.argv[1], "sweep.csv")))}
+rows = {(float(r["mu_prep"]), float(r["p0_Pa"])): r["protocol"] for r in csv.DictReader(open(os.path.join(sys.argv[1], "sweep.csv")))}
 for mu in (0.0, 0.3):
     assert rows[(mu, 1e4)] == "gas", rows
     for p, below in ((1e5, 1e4), (1e6, 1e5)):

@@ -39,6 +39,24 @@ computed=$(($(cat "$work"/twice_* | sed -n 's/.*, \([0-9]*\) computed here.*/\1/
 # --merge: the whole grid, then with a point lost (status 1, the point named).
 "$granmod" sweep --merge "$work/shards" >"$work/out" || fail "merge: $(cat "$work/out")"
 grep -q "hold 8 points, the whole grid of 8" "$work/out" || fail "merge output: $(cat "$work/out")"
+# A folder of the previous release (theta, g, p0, ...; rungs' shear): merged under the new names,
+# its point files rewritten with the same numbers, the tables those of this release's run.
+cp -r "$work/one" "$work/old"
+/usr/bin/python3 - "$work/old" <<'PY' || fail "could not write the old-named points"
+import glob, json, sys
+old = {"p0_Pa": "p0", "pressure_Pa": "pressure", "bulk_Pa": "theta", "shear_12_Pa": "g", "bulk_as_Pa": "theta_as",
+       "shear_iso_as_Pa": "g_as", "bulk_over_as": "theta_over_as", "shear_12_over_as": "g_over_as",
+       "modulus_scale_Pa": "modulus_scale"}
+for f in glob.glob(f"{sys.argv[1]}/points/*.json"):
+    d = json.load(open(f))
+    d["row"] = {old.get(k, k): v for k, v in d["row"].items()}
+    d["ladder"] = [{{"shear_iso": "shear", "shear_iso_error": "shear_error"}.get(k, k): v for k, v in r.items()}
+                   for r in d["ladder"]]
+    json.dump(d, open(f, "w"))
+PY
+"$granmod" sweep --merge "$work/old" >"$work/out" || fail "merge of an old folder: $(cat "$work/out")"
+same_tables "$work/one" "$work/old" || fail "an old folder merged gave other points or tables"
+grep -lq '"theta"\|"g_as"\|"shear_error"' "$work"/old/points/*.json && fail "old names left in the point files"
 rm "$work/shards/points/mu_1_p0_1e+06_seed_2.json"
 "$granmod" sweep --merge "$work/shards" >"$work/out"
 [ $? -eq 1 ] || fail "merge with a missing point: not status 1"

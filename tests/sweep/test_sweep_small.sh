@@ -19,20 +19,20 @@ assert {float(r["mu_prep"]) for r in rows} == {0, 0.1, 0.3, 1} and {r["seed"] fo
 mu, nu = 29e9, 0.2
 for r in rows:
     assert r["converged"] == "true", r
-    z, phi, x0, p = (float(r[k]) for k in ("Z_star", "phi", "rattler_fraction", "pressure"))
+    z, phi, x0, p = (float(r[k]) for k in ("Z_star", "phi", "rattler_fraction", "pressure_Pa"))
     phi_c = phi * (1 - x0)
     # SPEC 2: Theta = [Z^2 phi^2 mu^2 p / (18 pi^2 (1-nu)^2)]^(1/3) for uniform forces; the
     # exponential law multiplies K_N (so Theta) by Gamma(4/3) (SPEC 3).
     theta = math.gamma(4 / 3) * (z * z * phi_c * phi_c * mu * mu * p / (18 * math.pi ** 2 * (1 - nu) ** 2)) ** (1 / 3)
-    assert abs(float(r["theta_as"]) / theta - 1) < 1e-9, (r["theta_as"], theta)
+    assert abs(float(r["bulk_as_Pa"]) / theta - 1) < 1e-9, (r["bulk_as_Pa"], theta)
     g = math.gamma(4 / 3) * (5 - 4 * nu) / (5 * (2 - nu)) * (3 * z * z * phi_c * phi_c * mu * mu * p / (2 * math.pi ** 2 * (1 - nu) ** 2)) ** (1 / 3)
-    assert abs(float(r["g_as"]) / g - 1) < 1e-9, (r["g_as"], g)
-    assert abs(float(r["theta_over_fl_exp"]) - float(r["theta"]) / float(r["theta_fl_exp"])) < 1e-12
+    assert abs(float(r["shear_iso_as_Pa"]) / g - 1) < 1e-9, (r["shear_iso_as_Pa"], g)
+    assert abs(float(r["bulk_over_fl_exp"]) - float(r["bulk_Pa"]) / float(r["bulk_fl_exp_Pa"])) < 1e-12
     # Volume increments are nearly reversible (the paper's claim a), and stay below shear's.
     assert 0 <= float(r["zeta_volume"]) < 0.2, r["zeta_volume"]
 # Friction lowers the coordination (SPEC 5): mean Z* falls with mu_prep at each p0.
-for p0 in {r["p0"] for r in rows}:
-    zs = [sum(float(r["Z_star"]) for r in rows if r["p0"] == p0 and float(r["mu_prep"]) == m) / 2 for m in (0, 0.1, 0.3, 1)]
+for p0 in {r["p0_Pa"] for r in rows}:
+    zs = [sum(float(r["Z_star"]) for r in rows if r["p0_Pa"] == p0 and float(r["mu_prep"]) == m) / 2 for m in (0, 0.1, 0.3, 1)]
     assert all(a > b for a, b in zip(zs, zs[1:])), (p0, zs)
 ladder = list(csv.DictReader(open(f"{out}/ladder.csv")))
 assert len(ladder) == 16 * 7, len(ladder)

@@ -13,6 +13,7 @@
 #include "granmod/io/writable.hpp"
 #include "granmod/stats/theory_fit.hpp"
 #include "granmod/workflows/refit_file.hpp"
+#include "sweep_point.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -79,7 +80,7 @@ SweepData read_sweep(const std::string& folder) {
     const std::string text = read_input_file(path.string(), "SWEEP_DIR: ");
     ordered_json document;
     try {
-      document = ordered_json::parse(text);
+      document = with_current_names(ordered_json::parse(text));
     } catch (const nlohmann::json::exception&) {
       throw UsageError("SWEEP_DIR: " + path.string() + " is not JSON");
     }
@@ -92,14 +93,14 @@ SweepData read_sweep(const std::string& folder) {
       data.excluded.push_back(path.stem().string());
       continue;
     }
-    const double scale = row_number(row, "modulus_scale", file);
-    if (!(scale > 0)) throw UsageError("SWEEP_DIR: " + file + ": modulus_scale must be > 0");
+    const double scale = row_number(row, "modulus_scale_Pa", file);
+    if (!(scale > 0)) throw UsageError("SWEEP_DIR: " + file + ": modulus_scale_Pa must be > 0");
     CalibrationPoint point;
     point.z_star = row_number(row, "Z_star", file);
-    point.bulk = row_number(row, "theta", file) / scale;
-    point.shear = row_number(row, "g", file) / scale;
+    point.bulk = row_number(row, "bulk_Pa", file) / scale;
+    point.shear = row_number(row, "shear_12_Pa", file) / scale;
     point.stiffness_ratio = row_number_in(row, "stiffness_ratio", file, 0, 1, true);
-    point.pressure = row_number_in(row, "p0", file, 0, INFINITY, true);
+    point.pressure = row_number_in(row, "p0_Pa", file, 0, INFINITY, true);
     point.friction = row_number_in(row, "mu_prep", file, 0, INFINITY, false);
     const double seed = row_number_in(row, "seed", file, 0, largest_exact_whole, false);
     if (seed != std::floor(seed)) throw UsageError("SWEEP_DIR: " + file + ": 'seed' is " + exact(seed) + ", not whole");

@@ -160,6 +160,22 @@ void read_stage_steps(const std::string& folder, LammpsState& r, LammpsState& f,
   }
 }
 
+// granmod's own probe of the same R (LAMMPS's relaxed state, springs included), with the
+// increment LAMMPS applied (its shear is simple: a rotation beside the symmetric shear, which
+// changes the modulus by O(p / G)).
+ProbeResult own_probe_of(const std::string& folder, const LammpsState& r, const std::string& mode, double strain,
+                         const Mat3& gradient, int threads, double tolerance) {
+  ProbeOptions options;
+  options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
+  options.strain = strain;
+  options.gradient = gradient;
+  options.threads = threads;
+  options.unbalanced_tolerance = tolerance;
+  std::optional<ProbeResult> own;
+  with_option(folder, [&] { own = run_probe(r.scene, options); });
+  return *own;
+}
+
 int run_import_probe(const ImportProbeArguments& a) {
   const std::string format = parse_choice("--format", a.format, {"table", "json"});
   const int threads = parse_thread_count("--threads", a.threads);
@@ -182,6 +198,7 @@ int run_import_probe(const ImportProbeArguments& a) {
       {"folder", a.folder},
       {"mode", mode},
       {"strain", strain},
+      {mode == "volume" ? "bulk" : "shear_12", lammps_modulus},
       {"modulus", lammps_modulus},
       {"modulus_kind", mode == "volume" ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma (simple shear)"},
       {"chi", {{"mean_ratio", z.chi.mean_ratio}, {"ratio_of_sums", z.chi.ratio_of_sums}}},
@@ -200,17 +217,9 @@ int run_import_probe(const ImportProbeArguments& a) {
       {"R", workflows::measurement_json(r.measurement)}};
   std::optional<ProbeResult> own;
   if (a.compare) {
-    // granmod's own probe of the same R (LAMMPS's relaxed state, springs included), with the
-    // increment LAMMPS applied (its shear is simple: a rotation beside the symmetric shear,
-    // which changes the modulus by O(p / G)).
-    ProbeOptions options;
-    options.mode = mode == "volume" ? ProbeMode::volume : ProbeMode::shear;
-    options.strain = applied;
-    options.gradient = gradient;
-    options.threads = threads;
-    options.unbalanced_tolerance = probe.tolerance;
-    with_option(a.folder, [&] { own = run_probe(r.scene, options); });
-    out["granmod_probe"] = {{"modulus", own->modulus},
+    own = own_probe_of(a.folder, r, mode, applied, gradient, threads, probe.tolerance);
+    out["granmod_probe"] = {{mode == "volume" ? "bulk" : "shear_12", own->modulus},
+                            {"modulus", own->modulus},
                             {"relative_difference", lammps_modulus / own->modulus - 1},
                             {"chi", own->irreversibility.chi.mean_ratio},
                             {"zeta", own->irreversibility.zeta.mean_ratio}};
@@ -219,7 +228,7 @@ int run_import_probe(const ImportProbeArguments& a) {
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << mode << " probe run by LAMMPS in " << a.folder << ": strain " << rounded(strain, 4) << ", "
-              << (mode == "volume" ? "bulk" : "shear") << " modulus " << rounded(lammps_modulus, 6) << " Pa\n"
+              << (mode == "volume" ? "bulk modulus" : "shear_12 (C66)") << " " << rounded(lammps_modulus, 6) << " Pa\n"
               << "  chi " << rounded(z.chi.mean_ratio, 4) << " (ratio of sums " << rounded(z.chi.ratio_of_sums, 4)
               << "), zeta from the centres only " << rounded(z.zeta.mean_ratio, 4)
               << " (LAMMPS's dumps have no rotations)\n"

@@ -42,7 +42,7 @@ struct PredictPoint {
   std::optional<std::array<double, workflows::refit_columns.size()>> refit;  // with --brackets, in refit_columns' order
 };
 
-ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear", moduli.shear}}; }
+ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear_iso", moduli.shear}}; }
 
 ordered_json point_json(const PredictPoint& point, const PredictionRequest& request,
                         const PredictArguments& arguments) {
@@ -153,9 +153,10 @@ void check_grid(const std::vector<double>& coordinations, const std::vector<doub
 
 // The table format: one aligned row a point, moduli in Pa.
 void write_predict_table(const std::vector<PredictPoint>& points, bool with_refit) {
-  std::vector<std::string> columns{"Z",        "p0_Pa",   "P_mean_N", "K_N_N/m",    "K_T_N/m",    "bulk_AS",
-                                   "shear_AS", "bulk_PF", "shear_PF", "bulk_PF/AS", "shear_PF/AS"};
-  if (with_refit) columns.insert(columns.end(), {"bulk_refit", "shear_refit"});
+  std::vector<std::string> columns{
+      "Z",       "p0_Pa",        "P_mean_N",   "K_N_N/m",        "K_T_N/m", "bulk_AS", "shear_iso_AS",
+      "bulk_PF", "shear_iso_PF", "bulk_PF/AS", "shear_iso_PF/AS"};
+  if (with_refit) columns.insert(columns.end(), {"bulk_refit", "shear_iso_refit"});
   Table table(columns);
   for (const auto& point : points) {
     const Prediction& p = point.prediction;
@@ -257,8 +258,9 @@ Command predict_command() {
                   "Predicted bulk and shear moduli of a packing from Z, phi and p0: average strain\n"
                   "(Digby/Walton, SPEC 2) and pair fluctuation (the paper's eqs. 5-6, SPEC 4), with the\n"
                   "normal stiffness averaged over a contact-force law (SPEC 3). Output in SI units:\n"
-                  "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear =\n"
-                  "dsigma_12/dgamma_12 with the engineering shear strain.");
+                  "forces N, stiffnesses N/m, moduli Pa. Bulk = (dsigma_kk/3)/deps_kk; shear_iso is\n"
+                  "the isotropic medium's shear modulus, dsigma_12/dgamma_12 with the engineering shear\n"
+                  "strain (for an isotropic packing its C66, the simple-shear probe's shear_12).");
   command
       .option("--z", arguments->coordination,
               "Mean coordination number Z: a number, a list A,B,C, or a range A:B:STEP "
@@ -298,7 +300,7 @@ Command predict_command() {
                "Allow Z outside [4, 22/3] (and, with --brackets, outside the refit's data); each such row carries a "
                "warning");
   command.option("--brackets", arguments->brackets,
-                 "Refit file of granmod fit-theory: adds its moduli (bulk_refit, shear_refit), refused outside the "
+                 "Refit file of granmod fit-theory: adds its moduli (bulk_refit, shear_iso_refit), refused outside the "
                  "Z*, p0 and K_T/K_N of its data");
   command
       .option("--format", arguments->format,

@@ -76,8 +76,8 @@ auto strain_named(const Run& run, const std::string& file) {
 }
 
 void print_tensor(const ElasticTensor& t) {
-  std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear " << rounded(t.shear, 6)
-            << " Pa (isotropic averages), dsigma_12/dgamma_12 " << rounded(t.shear_12, 6)
+  std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear_iso " << rounded(t.shear, 6)
+            << " Pa (isotropic averages), shear_12 (C66, dsigma_12/dgamma_12) " << rounded(t.shear_12, 6)
             << " Pa\n  C (Pa, Voigt 11 22 33 23 13 12):\n";
   for (const auto& row : t.stiffness) {
     std::cout << "   ";
@@ -205,7 +205,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
               << rounded(m.coordination.z_star, 4) << ", rattlers " << rounded(m.coordination.rattler_fraction, 3)
               << "; fitted forces: "
               << (ladder.theory.fitted_family ? stats::to_string(*ladder.theory.fitted_family) : "none") << "\n";
-    Table table({"model", "bulk_MPa", "shear_MPa", "seconds", "bulk_error", "shear_error"});
+    Table table({"model", "bulk_MPa", "shear_iso_MPa", "seconds", "bulk_error", "shear_iso_error"});
     for (const auto& r : ladder.rungs) {
       table.add_row({to_string(r.model), rounded(r.bulk / 1e6, 5), rounded(r.shear / 1e6, 5), rounded(r.seconds, 3),
                      rounded(r.bulk_error, 3), rounded(r.shear_error, 3)});
@@ -280,8 +280,8 @@ int run_probe_command(const ProbeArguments& a) {
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << mode << " probe of " << a.file << ": strain " << rounded(result.strain, 4) << ", "
-              << (result.mode == ProbeMode::volume ? "bulk" : "shear") << " modulus " << rounded(result.modulus, 6)
-              << " Pa";
+              << (result.mode == ProbeMode::volume ? "bulk modulus" : "shear_12 (C66)") << " "
+              << rounded(result.modulus, 6) << " Pa";
     if (result.central_modulus) std::cout << " (central difference " << rounded(*result.central_modulus, 6) << " Pa)";
     std::cout << "\n  zeta " << rounded(z.zeta.mean_ratio, 4) << " (ratio of sums " << rounded(z.zeta.ratio_of_sums, 4)
               << "), chi " << rounded(z.chi.mean_ratio, 4) << " (ratio of sums " << rounded(z.chi.ratio_of_sums, 4)
@@ -307,7 +307,7 @@ Command probe_command() {
                   "increment, relaxation again (B). Nothing slides: the probe uses Hertz-Mindlin without the\n"
                   "Coulomb cap (infinite friction), or with --law frictionless normal forces only. Reports the modulus "
                   "from R -> F (bulk (dsigma_kk/3)/de\n"
-                  "or shear dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
+                  "or shear_12 = C66 = dsigma_12/dgamma_12, Pa) and the irreversibility zeta (contact displacements)\n"
                   "and chi (contact forces), as mean of ratios and ratio of sums.");
   command.option("FILE", a->file, "Packing file (granmod pack)").required();
   command
@@ -329,10 +329,11 @@ Command probe_command() {
   command.option("--threads", a->threads, "OpenMP threads").show_default();
   command.option("--max-steps", a->max_steps, "Time steps allowed per relaxation").show_default();
   command.flag("--central", a->central, "Also relax -strain from R and report the central-difference modulus");
-  command.flag("--linear", a->linear,
-               "Instead of the nonlinear probe: the linear response of the contact network as it stands "
-               "(6x6 elastic tensor, isotropic bulk and shear moduli; floppy and negative modes, residual, "
-               "iterations, factor size, peak memory, seconds per stage)");
+  command.flag(
+      "--linear", a->linear,
+      "Instead of the nonlinear probe: the linear response of the contact network as it stands "
+      "(6x6 elastic tensor, isotropic bulk and shear_iso moduli, shear_12; floppy and negative modes, residual, "
+      "iterations, factor size, peak memory, seconds per stage)");
   command.flag("--tangential-turning", a->tangential_turning,
                "With --linear: include the tangential forces turning with their contacts (the DEM projects its "
                "springs into the turned tangent plane; terms of order |T| / (K_T l), beside the prestress "

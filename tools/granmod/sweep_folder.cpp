@@ -72,8 +72,10 @@ fs::path SweepFolder::point_file(const PointKey& key) const { return out_ / "poi
 fs::path SweepFolder::packing_file(const PointKey& key) const { return out_ / "packings" / (key.name() + ".json"); }
 fs::path SweepFolder::claim_file(const std::string& unit) const { return out_ / "points" / (unit + ".claim"); }
 
-ordered_json SweepFolder::read_point(const fs::path& file) const {
-  ordered_json point = ordered_json::parse(read_input_file(file.string()), nullptr, false);
+ordered_json SweepFolder::read_point(const fs::path& file, bool* renamed) const {
+  const ordered_json as_written = ordered_json::parse(read_input_file(file.string()), nullptr, false);
+  ordered_json point = with_current_names(as_written);
+  if (renamed) *renamed = point != as_written;
   if (point.is_discarded() || !point.contains("settings") || !point.contains("row")) {
     throw UsageError(file.string() + ": not a sweep point file; remove it or choose another --out");
   }
@@ -87,7 +89,10 @@ ordered_json SweepFolder::read_point(const fs::path& file) const {
 std::vector<ordered_json> SweepFolder::points() const {
   std::vector<ordered_json> found;
   for (const auto& entry : fs::directory_iterator(out_ / "points")) {
-    if (entry.path().extension() == ".json") found.push_back(read_point(entry.path()));
+    if (entry.path().extension() != ".json") continue;
+    bool renamed = false;
+    found.push_back(read_point(entry.path(), &renamed));
+    if (renamed) io::write_file_atomically(entry.path().string(), found.back().dump(1) + "\n");
   }
   return found;
 }
@@ -120,7 +125,7 @@ std::vector<ordered_json> SweepFolder::rebuild_tables() const {
 
 PointKey point_key(const ordered_json& point) {
   const auto& r = point["row"];
-  return {r["mu_prep"].get<double>(), r["p0"].get<double>(), r["seed"].get<std::uint64_t>()};
+  return {r["mu_prep"].get<double>(), r["p0_Pa"].get<double>(), r["seed"].get<std::uint64_t>()};
 }
 
 }  // namespace granmod::cli

@@ -32,9 +32,11 @@ class SweepFolder {
   /// The file whose claim a task holds while it computes a unit of work named `unit`.
   std::filesystem::path claim_file(const std::string& unit) const;
 
-  /// A finished point file, checked against the settings (a UsageError otherwise).
-  nlohmann::ordered_json read_point(const std::filesystem::path& file) const;
-  /// Every point file of the folder.
+  /// A finished point file, checked against the settings (a UsageError otherwise), under this
+  /// release's names (with_current_names); `renamed` says whether the file had older ones.
+  nlohmann::ordered_json read_point(const std::filesystem::path& file, bool* renamed = nullptr) const;
+  /// Every point file of the folder; a file under older names is rewritten under the new ones
+  /// (its numbers unchanged), so the folder's points and tables name the same columns.
   std::vector<nlohmann::ordered_json> points() const;
 
   /// OUT/sweep.json as it is (a UsageError if it is not a manifest).

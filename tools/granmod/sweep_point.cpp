@@ -49,7 +49,7 @@ double ratio(double measured, double predicted) { return measured / predicted; }
 ordered_json point_row(const PointKey& key, std::size_t particles, double diameter, const PackingTheory& theory,
                        const ProbeResult& volume, const ProbeResult& shear) {
   const Measurement& m = theory.measurement;
-  const double theta = volume.modulus, g = shear.modulus;
+  const double bulk = volume.modulus, shear_12 = shear.modulus;  // C66: the simple-shear probe
   const auto& as = theory.exponential.average_strain;
   const auto& fl_exp = theory.exponential.fluctuation;
   const auto& fl_measured = theory.measured.fluctuation;
@@ -59,7 +59,7 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
                        (std::numbers::pi * diameter);
   ordered_json row = {
       {"mu_prep", key.friction},
-      {"p0", key.pressure},
+      {"p0_Pa", key.pressure},
       {"seed", key.seed},
       {"n", particles},
       {"converged",
@@ -69,22 +69,22 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
       {"Z_star", m.coordination.z_star},
       {"rattler_fraction", m.coordination.rattler_fraction},
       {"rattler_volume_fraction", theory.rattler_volume_fraction},
-      {"pressure", m.pressure},
-      {"theta", theta},
-      {"g", g},
-      {"theta_as", as.bulk},
-      {"g_as", as.shear},
-      {"theta_fl_exp", fl_exp.bulk},
-      {"g_fl_exp", fl_exp.shear},
-      {"theta_fl_measured", fl_measured.bulk},
-      {"g_fl_measured", fl_measured.shear},
-      {"theta_over_as", ratio(theta, as.bulk)},
-      {"g_over_as", ratio(g, as.shear)},
-      {"theta_over_fl_exp", ratio(theta, fl_exp.bulk)},
-      {"g_over_fl_exp", ratio(g, fl_exp.shear)},
-      {"theta_over_fl_measured", ratio(theta, fl_measured.bulk)},
-      {"g_over_fl_measured", ratio(g, fl_measured.shear)},
-      {"modulus_scale", scale},
+      {"pressure_Pa", m.pressure},
+      {"bulk_Pa", bulk},
+      {"shear_12_Pa", shear_12},
+      {"bulk_as_Pa", as.bulk},
+      {"shear_iso_as_Pa", as.shear},
+      {"bulk_fl_exp_Pa", fl_exp.bulk},
+      {"shear_iso_fl_exp_Pa", fl_exp.shear},
+      {"bulk_fl_measured_Pa", fl_measured.bulk},
+      {"shear_iso_fl_measured_Pa", fl_measured.shear},
+      {"bulk_over_as", ratio(bulk, as.bulk)},
+      {"shear_12_over_as", ratio(shear_12, as.shear)},
+      {"bulk_over_fl_exp", ratio(bulk, fl_exp.bulk)},
+      {"shear_12_over_fl_exp", ratio(shear_12, fl_exp.shear)},
+      {"bulk_over_fl_measured", ratio(bulk, fl_measured.bulk)},
+      {"shear_12_over_fl_measured", ratio(shear_12, fl_measured.shear)},
+      {"modulus_scale_Pa", scale},
       {"stiffness_ratio", theory.exponential.tangential_stiffness / theory.exponential.normal_stiffness},
       {"sample_stiffness_factor", theory.sample_stiffness_factor},
       {"fitted_family", workflows::fitted_family_name(theory)},
@@ -118,10 +118,10 @@ ordered_json ladder_rungs(const Scene& scene, double tolerance, int threads, ord
     for (const auto& r : ladder.rungs) {
       rungs.push_back({{"model", to_string(r.model)},
                        {"bulk", r.bulk},
-                       {"shear", r.shear},
+                       {"shear_iso", r.shear},
                        {"seconds", r.seconds},
                        {"bulk_error", r.bulk_error},
-                       {"shear_error", r.shear_error}});
+                       {"shear_iso_error", r.shear_error}});
       if (!r.failure.empty()) row["ladder_error"] = r.failure;
     }
   } catch (const granmod::InvalidArgument& error) {
@@ -130,7 +130,47 @@ ordered_json ladder_rungs(const Scene& scene, double tolerance, int threads, ord
   return rungs;
 }
 
+ordered_json renamed(const ordered_json& object, std::initializer_list<std::pair<const char*, const char*>> names) {
+  ordered_json out = ordered_json::object();
+  for (const auto& [key, value] : object.items()) {
+    std::string name = key;
+    for (const auto& [old_name, new_name] : names) {
+      if (key == old_name) name = new_name;
+    }
+    out[name] = value;
+  }
+  return out;
+}
+
 }  // namespace
+
+ordered_json with_current_names(ordered_json point) {
+  if (point.contains("row") && point["row"].is_object()) {
+    point["row"] = renamed(point["row"], {{"p0", "p0_Pa"},
+                                          {"pressure", "pressure_Pa"},
+                                          {"theta", "bulk_Pa"},
+                                          {"g", "shear_12_Pa"},
+                                          {"theta_as", "bulk_as_Pa"},
+                                          {"g_as", "shear_iso_as_Pa"},
+                                          {"theta_fl_exp", "bulk_fl_exp_Pa"},
+                                          {"g_fl_exp", "shear_iso_fl_exp_Pa"},
+                                          {"theta_fl_measured", "bulk_fl_measured_Pa"},
+                                          {"g_fl_measured", "shear_iso_fl_measured_Pa"},
+                                          {"theta_over_as", "bulk_over_as"},
+                                          {"g_over_as", "shear_12_over_as"},
+                                          {"theta_over_fl_exp", "bulk_over_fl_exp"},
+                                          {"g_over_fl_exp", "shear_12_over_fl_exp"},
+                                          {"theta_over_fl_measured", "bulk_over_fl_measured"},
+                                          {"g_over_fl_measured", "shear_12_over_fl_measured"},
+                                          {"modulus_scale", "modulus_scale_Pa"}});
+  }
+  if (point.contains("ladder") && point["ladder"].is_array()) {
+    for (auto& rung : point["ladder"]) {
+      if (rung.is_object()) rung = renamed(rung, {{"shear", "shear_iso"}, {"shear_error", "shear_iso_error"}});
+    }
+  }
+  return point;
+}
 
 ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene, double tolerance,
                            bool with_ladder, int threads, const std::string& packing_path, bool show_progress,

@@ -49,4 +49,10 @@ nlohmann::ordered_json compute_point(const PointKey& key, std::size_t particles,
                                      double tolerance, bool with_ladder, int threads, const std::string& packing_path,
                                      bool show_progress, const PointStart& from);
 
+/// A point file's contents under this release's names. Files written before the columns named
+/// their shear modulus and unit (theta, g, g_as, p0, ...; rungs' shear) are read with the names
+/// they have now (bulk_Pa, shear_12_Pa, shear_iso_as_Pa, p0_Pa, ...; shear_iso), order kept,
+/// so old sweep folders still merge and fit. Kept for one release.
+nlohmann::ordered_json with_current_names(nlohmann::ordered_json point);
+
 }  // namespace granmod::cli

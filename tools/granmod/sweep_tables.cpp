@@ -39,8 +39,8 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
   std::sort(sorted.begin(), sorted.end(), [](const ordered_json* a, const ordered_json* b) {
     const auto& x = (*a)["row"];
     const auto& y = (*b)["row"];
-    return std::make_tuple(x["mu_prep"].get<double>(), x["p0"].get<double>(), x["seed"].get<std::uint64_t>()) <
-           std::make_tuple(y["mu_prep"].get<double>(), y["p0"].get<double>(), y["seed"].get<std::uint64_t>());
+    return std::make_tuple(x["mu_prep"].get<double>(), x["p0_Pa"].get<double>(), x["seed"].get<std::uint64_t>()) <
+           std::make_tuple(y["mu_prep"].get<double>(), y["p0_Pa"].get<double>(), y["seed"].get<std::uint64_t>());
   });
   std::vector<std::string> columns;
   for (const auto& [name, value] : (*sorted.front())["row"].items()) {
@@ -58,35 +58,38 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
   io::write_file_atomically((out / "sweep.csv").string(), csv.str());
 
   std::ostringstream md;
-  md << "| mu_prep | p0 (Pa) | seed | phi | Z* | x0 | Theta (MPa) | Theta / AS | Theta / FL exp | Theta / FL meas "
-        "| G (MPa) | G / AS | G / FL exp | G / FL meas | zeta vol | chi vol | zeta shear | chi shear | s |\n"
+  md << "| mu_prep | p0 (Pa) | seed | phi | Z* | x0 | bulk (MPa) | bulk / AS | bulk / FL exp | bulk / FL meas "
+        "| shear_12 (MPa) | shear_12 / AS | shear_12 / FL exp | shear_12 / FL meas | zeta vol | chi vol | zeta shear "
+        "| chi shear | s |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto* p : sorted) {
     const auto& r = (*p)["row"];
     auto v = [&](const char* key, int digits) { return rounded(r[key].get<double>(), digits); };
-    md << "| " << v("mu_prep", 3) << " | " << v("p0", 3) << " | " << r["seed"].get<std::uint64_t>() << " | "
+    md << "| " << v("mu_prep", 3) << " | " << v("p0_Pa", 3) << " | " << r["seed"].get<std::uint64_t>() << " | "
        << v("phi", 4) << " | " << v("Z_star", 4) << " | " << v("rattler_fraction", 3) << " | "
-       << rounded(r["theta"].get<double>() / 1e6, 4) << " | " << v("theta_over_as", 3) << " | "
-       << v("theta_over_fl_exp", 3) << " | " << v("theta_over_fl_measured", 3) << " | "
-       << rounded(r["g"].get<double>() / 1e6, 4) << " | " << v("g_over_as", 3) << " | " << v("g_over_fl_exp", 3)
-       << " | " << v("g_over_fl_measured", 3) << " | " << v("zeta_volume", 3) << " | " << v("chi_volume", 3) << " | "
-       << v("zeta_shear", 3) << " | " << v("chi_shear", 3) << " | " << v("point_seconds", 3) << " |\n";
+       << rounded(r["bulk_Pa"].get<double>() / 1e6, 4) << " | " << v("bulk_over_as", 3) << " | "
+       << v("bulk_over_fl_exp", 3) << " | " << v("bulk_over_fl_measured", 3) << " | "
+       << rounded(r["shear_12_Pa"].get<double>() / 1e6, 4) << " | " << v("shear_12_over_as", 3) << " | "
+       << v("shear_12_over_fl_exp", 3) << " | " << v("shear_12_over_fl_measured", 3) << " | " << v("zeta_volume", 3)
+       << " | " << v("chi_volume", 3) << " | " << v("zeta_shear", 3) << " | " << v("chi_shear", 3) << " | "
+       << v("point_seconds", 3) << " |\n";
   }
   md << "\nAS: average strain, exponential forces (SPEC 2, 3). FL exp, FL meas: pair fluctuation (SPEC 4) with "
-        "exponential forces and with the packing's own forces. Measured Theta and G from the volume and shear "
-        "probes (SPEC 5); zeta and chi as mean of ratios; s: wall seconds for the point.\n";
+        "exponential forces and with the packing's own forces (an isotropic medium's shear). Measured bulk "
+        "modulus from the volume probe, shear_12 (C66, dsigma_12/dgamma_12) from the shear probe (SPEC 5); zeta "
+        "and chi as mean of ratios; s: wall seconds for the point.\n";
   io::write_file_atomically((out / "sweep.md").string(), md.str());
 
   std::ostringstream ladder;
-  ladder << "mu_prep,p0,seed,Z_star,model,bulk,shear,seconds,bulk_error,shear_error\n";
+  ladder << "mu_prep,p0_Pa,seed,Z_star,model,bulk_Pa,shear_iso_Pa,seconds,bulk_error,shear_iso_error\n";
   for (const auto* p : sorted) {
     const auto& r = (*p)["row"];
     for (const auto& rung : (*p)["ladder"]) {
-      ladder << exact(r["mu_prep"].get<double>()) << ',' << exact(r["p0"].get<double>()) << ','
+      ladder << exact(r["mu_prep"].get<double>()) << ',' << exact(r["p0_Pa"].get<double>()) << ','
              << r["seed"].get<std::uint64_t>() << ',' << exact(r["Z_star"].get<double>()) << ','
              << rung["model"].get<std::string>() << ',' << number_or_empty(rung["bulk"]) << ','
-             << number_or_empty(rung["shear"]) << ',' << number_or_empty(rung["seconds"]) << ','
-             << number_or_empty(rung["bulk_error"]) << ',' << number_or_empty(rung["shear_error"]) << '\n';
+             << number_or_empty(rung["shear_iso"]) << ',' << number_or_empty(rung["seconds"]) << ','
+             << number_or_empty(rung["bulk_error"]) << ',' << number_or_empty(rung["shear_iso_error"]) << '\n';
     }
   }
   io::write_file_atomically((out / "ladder.csv").string(), ladder.str());
@@ -95,7 +98,7 @@ void write_tables(const fs::path& out, const std::vector<ordered_json>& points) 
 // The theory's normalised moduli over Z in [4, 22/3] (SPEC 2, 4), for the figures' curves.
 void write_theory_curve(const fs::path& out) {
   std::ostringstream csv;
-  csv << "Z,theta_as,g_as,theta_fl,g_fl\n";
+  csv << "Z,bulk_as,shear_iso_as,bulk_fl,shear_iso_fl\n";
   for (int k = 0; k <= 100; ++k) {
     theory::PredictionRequest request;
     const double z = theory::fluctuation_z_min + (theory::fluctuation_z_max - theory::fluctuation_z_min) * k / 100.0;

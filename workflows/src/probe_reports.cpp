@@ -60,7 +60,7 @@ ordered_json linear_diagnostics_json(const LinearResponse& r) {
 
 ordered_json linear_response_json(const LinearResponse& r) {
   ordered_json out = {{"bulk", r.elastic.bulk},
-                      {"shear", r.elastic.shear},
+                      {"shear_iso", r.elastic.shear},
                       {"shear_12", r.elastic.shear_12},
                       {"stiffness_voigt", tensor_json(r.elastic)},
                       {"voigt_order", voigt_order}};
@@ -81,7 +81,7 @@ ordered_json tensor_probe_json(const TensorProbeResult& t) {
     stages.push_back(stage);
   }
   return {{"bulk", t.elastic.bulk},
-          {"shear", t.elastic.shear},
+          {"shear_iso", t.elastic.shear},
           {"shear_12", t.elastic.shear_12},
           {"stiffness_voigt", tensor_json(t.elastic)},
           {"voigt_order", voigt_order},
@@ -96,7 +96,8 @@ ordered_json probe_json(const ProbeResult& result) {
   const auto& z = result.irreversibility;
   const bool converged =
       result.forward.converged && result.backward.converged && (!result.reverse || result.reverse->converged);
-  return {{"modulus", result.modulus},
+  return {{result.mode == ProbeMode::volume ? "bulk" : "shear_12", result.modulus},
+          {"modulus", result.modulus},
           {"modulus_kind", result.mode == ProbeMode::volume ? "bulk (dsigma_kk/3)/de" : "shear dsigma_12/dgamma_12"},
           {"central_modulus", result.central_modulus ? ordered_json(*result.central_modulus) : ordered_json(nullptr)},
           {"mode", result.mode == ProbeMode::volume ? "volume" : "shear"},
@@ -139,9 +140,9 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
   for (const auto& r : ladder.rungs) {
     rungs.push_back({{"model", to_string(r.model)},
                      {"bulk", r.bulk},
-                     {"shear", r.shear},
+                     {"shear_iso", r.shear},
                      {"seconds", r.seconds},
-                     {"relative_error", {{"bulk", r.bulk_error}, {"shear", r.shear_error}}}});
+                     {"relative_error", {{"bulk", r.bulk_error}, {"shear_iso", r.shear_error}}}});
     if (!r.failure.empty()) rungs.back()["failure"] = r.failure;
   }
   return {{"ladder", rungs},

@@ -17,23 +17,23 @@ inline constexpr std::array<const char*, 16> prediction_columns{"Z",
                                                                 "K_N_N_per_m",
                                                                 "K_T_N_per_m",
                                                                 "bulk_average_strain_Pa",
-                                                                "shear_average_strain_Pa",
+                                                                "shear_iso_average_strain_Pa",
                                                                 "bulk_fluctuation_Pa",
-                                                                "shear_fluctuation_Pa",
+                                                                "shear_iso_fluctuation_Pa",
                                                                 "bulk_average_strain_normalised",
-                                                                "shear_average_strain_normalised",
+                                                                "shear_iso_average_strain_normalised",
                                                                 "bulk_fluctuation_normalised",
-                                                                "shear_fluctuation_normalised",
+                                                                "shear_iso_fluctuation_normalised",
                                                                 "bulk_fluctuation_over_average_strain",
-                                                                "shear_fluctuation_over_average_strain"};
+                                                                "shear_iso_fluctuation_over_average_strain"};
 
 /// One prediction's values in prediction_columns' order.
 std::array<double, prediction_columns.size()> prediction_values(double z, double phi, double pressure,
                                                                 const theory::Prediction& p);
 
 // The columns a refit of fit-theory adds (predict --brackets, predict(brackets=...)).
-inline constexpr std::array<const char*, 4> refit_columns{"bulk_refit_Pa", "shear_refit_Pa", "bulk_refit_normalised",
-                                                          "shear_refit_normalised"};
+inline constexpr std::array<const char*, 4> refit_columns{"bulk_refit_Pa", "shear_iso_refit_Pa",
+                                                          "bulk_refit_normalised", "shear_iso_refit_normalised"};
 
 // A refit's moduli of one prediction, in refit_columns' order; or, outside the refit's data
 // (Z*, p0, K_T/K_N) and not extrapolating, the first reason, for the caller to refuse with.

@@ -82,7 +82,7 @@ theory::Material grain_material(const std::string& material, std::optional<doubl
 py::dict predict(const py::object& z, const py::object& phi, const py::object& p0, const std::string& material,
                  std::optional<double> shear_modulus, std::optional<double> poisson, double diameter,
                  const py::object& rattler_fraction, const py::object& forces, const std::string& bulk_bracket,
-                 bool extrapolate, const py::object& brackets) {
+                 bool extrapolate, const py::object& brackets, workflows::SceneRequest sizes) {
   const py::module_ numpy = py::module_::import("numpy");
   const bool excludes_rattlers = !rattler_fraction.is_none();
   const py::tuple broadcast = numpy.attr("broadcast_arrays")(
@@ -97,6 +97,12 @@ py::dict predict(const py::object& z, const py::object& phi, const py::object& p
   }
   theory::PredictionRequest request;
   request.material = grain_material(material, shear_modulus, poisson, diameter);
+  if (!sizes.radii && sizes.sizes != "file") sizes.diameter = diameter;
+  try {
+    request.sizes = workflows::requested_sizes(sizes).moments;  // its messages name the keyword
+  } catch (const dem::PreparationOptionError& error) {
+    throw py::value_error(error.what());
+  }
   request.forces = force_average(forces);
   request.bulk_bracket = bulk_bracket == "printed" ? theory::BulkBracket::printed : theory::BulkBracket::corrected;
   request.extrapolation = extrapolate ? theory::Extrapolation::allow : theory::Extrapolation::refuse;
@@ -262,18 +268,41 @@ std::shared_ptr<Packing> pack(const std::optional<std::string>& out, std::option
 
 // predict, fit_forces and pack: the theory, the force fits and the preparation.
 void bind_theory_and_pack(py::module_& m) {
-  m.def("predict", &predict, py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(),
-        py::arg("material") = "glass", py::arg("shear_modulus") = py::none(), py::arg("poisson") = py::none(),
-        py::arg("diameter") = 2e-4, py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
-        py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false, py::arg("brackets") = py::none(),
-        "Predicted moduli (SPEC 2-4) for Z, phi, p0 (Pa): scalars or arrays, broadcast like numpy.\n"
-        "material: 'glass' (the paper's), 'steel' or 'quartz'; shear_modulus (Pa) and poisson override it.\n"
-        "Returns a dict of arrays named like the columns of `granmod predict --format csv`, plus\n"
-        "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
-        "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
-        "such as fit_forces(...)['stiffness_factor']['sample']). brackets: a refit file of\n"
-        "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_iso_refit_Pa and their normalised\n"
-        "values, refused outside its data unless extrapolate. Raises ValueError on bad input.");
+  m.def(
+      "predict",
+      [](const py::object& z, const py::object& phi, const py::object& p0, const std::string& material,
+         std::optional<double> shear_modulus, std::optional<double> poisson, double diameter,
+         const py::object& rattler_fraction, const py::object& forces, const std::string& bulk_bracket,
+         bool extrapolate, const py::object& brackets, const std::string& sizes, std::optional<double> size_ratio,
+         std::optional<double> large_fraction, std::optional<double> size_width, std::optional<double> size_truncation,
+         std::optional<std::vector<double>> radii) {
+        workflows::SceneRequest scene;
+        scene.sizes = sizes;
+        scene.size_ratio = size_ratio;
+        scene.large_fraction = large_fraction;
+        scene.size_width = size_width;
+        scene.size_truncation = size_truncation;
+        scene.radii = std::move(radii);
+        return predict(z, phi, p0, material, shear_modulus, poisson, diameter, rattler_fraction, forces, bulk_bracket,
+                       extrapolate, brackets, std::move(scene));
+      },
+      py::arg("z"), py::arg("phi") = 0.64, py::arg("p0") = 1e5, py::kw_only(), py::arg("material") = "glass",
+      py::arg("shear_modulus") = py::none(), py::arg("poisson") = py::none(), py::arg("diameter") = 2e-4,
+      py::arg("rattler_fraction") = py::none(), py::arg("forces") = "exponential",
+      py::arg("bulk_bracket") = "corrected", py::arg("extrapolate") = false, py::arg("brackets") = py::none(),
+      py::arg("sizes") = "identical", py::arg("size_ratio") = py::none(), py::arg("large_fraction") = py::none(),
+      py::arg("size_width") = py::none(), py::arg("size_truncation") = py::none(), py::arg("radii") = py::none(),
+      "Predicted moduli (SPEC 2-4) for Z, phi, p0 (Pa): scalars or arrays, broadcast like numpy.\n"
+      "material: 'glass' (the paper's), 'steel' or 'quartz'; shear_modulus (Pa) and poisson override it.\n"
+      "Returns a dict of arrays named like the columns of `granmod predict --format csv`, plus\n"
+      "'warnings' (a list per point). rattler_fraction (x0, scalar or array): z is then Z*.\n"
+      "forces: 'exponential', 'uniform', 'gamma:K', 'factor:S' or a stiffness factor S (a number,\n"
+      "such as fit_forces(...)['stiffness_factor']['sample']). brackets: a refit file of\n"
+      "`granmod fit-theory --out` (path): adds bulk_refit_Pa, shear_iso_refit_Pa and their normalised\n"
+      "values, refused outside its data unless extrapolate. sizes ('two', 'uniform', 'lognormal',\n"
+      "'file' with radii in m) with size_ratio, large_fraction, size_width, size_truncation as for\n"
+      "pack: unequal spheres, the identical spheres' moduli times 'size_factor' (diameter the\n"
+      "number mean). Raises ValueError on bad input.");
   const dem::PreparationOptions defaults;
   m.def(
       "pack",

@@ -42,10 +42,17 @@ PackingTheory packing_theory(const Scene& scene) {
   result.rattler_volume_fraction =
       rattler_volume_share(engine.particles().radius, m.coordination.is_rattler, m.coordination.rattler_fraction);
 
-  // The backbone's normal forces: the contacts that Z* counts.
+  // The backbone's normal forces and sizes: the contacts and particles that Z* counts.
+  const auto& radius = engine.particles().radius;
   std::vector<double> forces;
+  theory::ContactSizeSums sizes;
   for (const auto& c : contacts(engine)) {
-    if (!m.coordination.is_rattler[c.first] && !m.coordination.is_rattler[c.second]) forces.push_back(c.normal_force);
+    if (m.coordination.is_rattler[c.first] || m.coordination.is_rattler[c.second]) continue;
+    forces.push_back(c.normal_force);
+    sizes.add_contact(2 * radius[c.first], 2 * radius[c.second]);
+  }
+  for (std::size_t i = 0; i < radius.size(); ++i) {
+    if (!m.coordination.is_rattler[i]) sizes.add_particle(2 * radius[i]);
   }
   start = Clock::now();
   const stats::ForceSample sample(forces);
@@ -74,6 +81,9 @@ PackingTheory packing_theory(const Scene& scene) {
   request.pressure = m.pressure;
   request.extrapolation = theory::Extrapolation::allow;
   request.forces = theory::ForceAverage::exponential();
+  // Unequal spheres: the closed form with the packing's own size moments (size_moments.hpp).
+  const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
+  if (*smallest != *largest) request.sizes = sizes.moments();
   start = Clock::now();
   result.exponential = theory::predict(request);
   result.prediction_seconds = seconds_since(start);
@@ -83,7 +93,7 @@ PackingTheory packing_theory(const Scene& scene) {
     result.fitted = theory::predict(request);
   } else {
     const theory::Moduli<double> none{NAN, NAN};
-    result.fitted = {NAN, NAN, NAN, NAN, none, none, {none, none, none}, {}};
+    result.fitted = {NAN, NAN, NAN, NAN, NAN, none, none, {none, none, none}, {}};
   }
   request.forces = theory::ForceAverage::from_factor("measured", result.sample_stiffness_factor);
   result.measured = theory::predict(request);

@@ -26,6 +26,16 @@ Lognormal lognormal_of(const SizeDistribution& sizes) {
 
 double standard_normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
+// The diameter at cumulative probability u in [0, 1) of the uniform law, or of the lognormal
+// law over its kept part (the inverse transform: exactly truncated).
+double diameter_at(const SizeDistribution& s, double u) {
+  if (s.kind == SizeKind::uniform) return s.mean_diameter * (1 + s.width * (2 * u - 1));
+  const Lognormal law = lognormal_of(s);
+  const double low = standard_normal_cdf(-s.truncation), high = standard_normal_cdf(s.truncation);
+  const double z = -std::sqrt(2.0) * boost::math::erfc_inv(2 * (low + (high - low) * u));
+  return std::exp(law.mu + law.sigma * std::clamp(z, -s.truncation, s.truncation));
+}
+
 std::optional<SizeFieldError> outside(const char* field, double value, bool in_range, const std::string& range) {
   if (in_range) return std::nullopt;
   return SizeFieldError{field, "must be in " + range, format_number(value)};
@@ -212,25 +222,57 @@ std::vector<double> draw_radii(const SizeDistribution& s, std::size_t particles,
       break;
     }
     case SizeKind::uniform:
-      for (double& r : radii) r = s.mean_diameter * (1 + s.width * (2 * random::unit_interval(engine()) - 1)) / 2;
+    case SizeKind::lognormal:
+      for (double& r : radii) r = diameter_at(s, random::unit_interval(engine())) / 2;  // one draw each
       break;
-    case SizeKind::lognormal: {
-      // Inverse transform over the kept part of the normal law: exactly truncated, one draw each.
-      const Lognormal law = lognormal_of(s);
-      const double low = standard_normal_cdf(-s.truncation), high = standard_normal_cdf(s.truncation);
-      for (double& r : radii) {
-        const double u = low + (high - low) * random::unit_interval(engine());
-        const double z = -std::sqrt(2.0) * boost::math::erfc_inv(2 * u);
-        r = std::exp(law.mu + law.sigma * std::clamp(z, -s.truncation, s.truncation)) / 2;
-      }
-      break;
-    }
     case SizeKind::listed:
       radii = s.listed_radii;
       break;
   }
   std::sort(radii.begin(), radii.end(), std::greater<>());
   return radii;
+}
+
+std::vector<theory::SizeClass> size_classes(const SizeDistribution& s, std::size_t quantiles) {
+  if (const auto error = size_field_error(s, s.kind == SizeKind::listed ? s.listed_radii.size() : 1)) {
+    throw InvalidArgument(error->field + ": " + error->requirement + ", got " + error->value);
+  }
+  if (quantiles == 0) throw InvalidArgument("size classes: at least one quantile");
+  const auto count = static_cast<double>(quantiles);
+  std::vector<theory::SizeClass> classes;
+  switch (s.kind) {
+    case SizeKind::identical:
+      return {{s.mean_diameter, 1.0}};
+    case SizeKind::two:
+      return {{small_diameter(s), 1 - s.large_fraction}, {s.size_ratio * small_diameter(s), s.large_fraction}};
+    case SizeKind::uniform:
+      for (std::size_t k = 0; k < quantiles; ++k) {
+        classes.push_back({diameter_at(s, (static_cast<double>(k) + 0.5) / count), 1.0});
+      }
+      return classes;
+    case SizeKind::lognormal: {
+      // Midpoints in z = (ln d - mu) / sigma over the kept [-T, T], weighted by the normal
+      // density: smooth in z, where equal-probability bins of d are not near the cut.
+      const Lognormal law = lognormal_of(s);
+      for (std::size_t k = 0; k < quantiles; ++k) {
+        const double z = s.truncation * (2 * (static_cast<double>(k) + 0.5) / count - 1);
+        classes.push_back({std::exp(law.mu + law.sigma * z), std::exp(-z * z / 2)});
+      }
+      return classes;
+    }
+    case SizeKind::listed:
+      break;
+  }
+  // Sorted, in `quantiles` runs of (nearly) equal count, each at its mean diameter.
+  std::vector<double> sorted = s.listed_radii;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t runs = std::min(quantiles, sorted.size());
+  for (std::size_t k = 0; k < runs; ++k) {
+    const std::size_t begin = k * sorted.size() / runs, end = (k + 1) * sorted.size() / runs;
+    const double sum = std::accumulate(sorted.begin() + begin, sorted.begin() + end, 0.0);
+    classes.push_back({2 * sum / static_cast<double>(end - begin), static_cast<double>(end - begin)});
+  }
+  return classes;
 }
 
 }  // namespace granmod::dem

@@ -137,11 +137,19 @@ def _signature(builtin, skip_self=False):
     return inspect.Signature(parameters)
 
 
-def _python_function(function, result=None):
+def _python_function(function, result=None, scene=False):
     """`function` as a Python function with its signature (inspect.signature, help(), editors),
-    its documents as Results (with `result`), and their warnings raised."""
+    its documents as Results (with `result`), and their warnings raised; with `scene`, also a
+    keyword `scene` (a TOML scene file) whose keys give the keywords the call does not."""
+    signature = _signature(function)
+
     @functools.wraps(function)
     def call(*args, **kwargs):
+        if scene and kwargs.get("scene") is not None:
+            known = set().union(*(inspect.signature(globals()[name]).parameters for name in _SCENE_READERS))
+            given = _scene_keywords(kwargs.pop("scene"), function.__name__, set(signature.parameters), known)
+            kwargs = {**given, **kwargs}
+        kwargs.pop("scene", None)
         value = function(*args, **kwargs)
         if result is None:
             return value
@@ -150,17 +158,75 @@ def _python_function(function, result=None):
         return document
 
     del call.__wrapped__  # inspect would look through to the builtin, which has no signature
-    call.__signature__ = _signature(function)
+    if scene:
+        signature = signature.replace(parameters=[
+            *signature.parameters.values(), inspect.Parameter("scene", inspect.Parameter.KEYWORD_ONLY, default=None)])
+    call.__signature__ = signature
     return call
 
 
-predict = _python_function(_core.predict, Result)
+# The tables of a scene file (docs/scenes.md) the module reads; [sweep] and the commands' own
+# tables are the command line's. In them [material] preset is `material`, [sizes] kind is
+# `sizes`, `from` is pack's `start`; every other key is a keyword of the module's functions.
+_SCENE_TABLES = ("material", "sizes", "preparation", "probe")
+_SCENE_NAMES = {("material", "preset"): "material", ("sizes", "kind"): "sizes"}
+_SCENE_READERS = ("pack", "predict", "probe", "linear_response", "ladder", "modes", "relax")
+
+
+def _scene_keywords(path, function, takes, known):
+    """The keywords a scene file gives `function`: those of its keys that `takes` holds, paths
+    (radii, from) relative to the file's folder. A key no function of the module takes, or a
+    value that is a list, raises ValueError naming FILE:LINE and the key."""
+    import pathlib
+    import tomllib
+
+    file = pathlib.Path(path)
+    try:
+        text = file.read_text()
+        tables = tomllib.loads(text)
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"scene: {path}: cannot read it ({error})") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"scene: {path}: {error}") from None
+
+    def where(table, key):
+        in_table = None
+        for number, line in enumerate(text.splitlines(), 1):
+            stripped = line.strip()
+            if stripped.startswith("["):
+                in_table = stripped.strip("[] ").split("]")[0].strip()
+            elif in_table == table and stripped.split("=")[0].strip().strip('"') == key:
+                return f"{path}:{number}"
+        return str(path)
+
+    keywords = {}
+    for table in _SCENE_TABLES:
+        for key, value in tables.get(table, {}).items():
+            name = _SCENE_NAMES.get((table, key), "start" if key == "from" else key)
+            if name not in known:
+                raise ValueError(f"scene: {where(table, key)}: key '{table}.{key}' is no keyword of granmod's "
+                                 f"Python functions (docs/scenes.md)")
+            if isinstance(value, (list, dict)):
+                raise ValueError(f"scene: {where(table, key)}: key '{table}.{key}': {function} takes one value, "
+                                 f"not {value!r} (lists are for granmod sweep)")
+            if name not in takes:
+                continue
+            if name == "radii":
+                value = [float(line.split()[0]) for line in (file.parent / value).read_text().splitlines()
+                         if line.split("#")[0].strip()]
+            elif name == "start":
+                value = read_packing(str(file.parent / value))
+            keywords[name] = value
+    return keywords
+
+
+predict = _python_function(_core.predict, Result, scene=True)
 fit_forces = _python_function(_core.fit_forces, Result)
 linear_response = _python_function(_core.linear_response, Result)
 probe = _python_function(_core.probe, Result)
 ladder = _python_function(_core.ladder, Result)
 modes = _python_function(_core.modes, Result)
-pack = _python_function(_core.pack)
+pack = _python_function(_core.pack, scene=True)
 import_packing = _python_function(_core.import_packing)
 export_xyz = _python_function(_core.export_xyz)
 export_vtk = _python_function(_core.export_vtk)
@@ -169,3 +235,4 @@ relax = _python_function(_core.relax)
 read_packing = _python_function(_core.read_packing)
 write_packing = _python_function(_core.write_packing)
 Packing.__signature__ = _signature(Packing.__init__, skip_self=True)
+

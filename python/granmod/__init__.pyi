@@ -74,6 +74,13 @@ def predict(
     bulk_bracket: Literal["corrected", "printed"] = "corrected",
     extrapolate: bool = False,
     brackets: Optional[PathLike] = None,
+    sizes: Literal["identical", "two", "uniform", "lognormal", "file"] = "identical",
+    size_ratio: Optional[float] = None,
+    large_fraction: Optional[float] = None,
+    size_width: Optional[float] = None,
+    size_truncation: Optional[float] = None,
+    radii: Optional[Sequence[float]] = None,
+    scene: Optional[PathLike] = None,
 ) -> Result: ...
 def fit_forces(
     forces: ArrayLike,
@@ -109,6 +116,7 @@ def pack(
     size_truncation: Optional[float] = None,
     radii: Optional[Sequence[float]] = None,
     start: Optional[Packing] = None,
+    scene: Optional[PathLike] = None,
 ) -> Packing: ...
 def read_packing(path: PathLike) -> Packing: ...
 def write_packing(packing: Packing, path: PathLike) -> None: ...

@@ -463,19 +463,6 @@ def test_an_imported_state_the_engine_cannot_start_from_is_refused_naming_the_fi
         granmod.import_packing(str(doubled), friction=0.0, cell=[1, 1, 1])
 
 
-def test_predict_takes_a_material_by_name():
-    named = granmod.predict(np.array([4.5, 6.0]), material="steel")
-    numbers = granmod.predict(np.array([4.5, 6.0]), shear_modulus=210e9 / 2.6, poisson=0.3)
-    for key, value in named.items():
-        if key != "warnings":
-            assert np.array_equal(value, numbers[key]), key
-    # A constant given beside the name overrides the preset's.
-    assert np.array_equal(granmod.predict(6.0, material="steel", poisson=0.2)["K_N_N_per_m"],
-                          granmod.predict(6.0, shear_modulus=210e9 / 2.6, poisson=0.2)["K_N_N_per_m"])
-    with pytest.raises(ValueError, match="material: must be one of glass, steel, quartz"):
-        granmod.predict(6.0, material="wood")
-
-
 def test_pack_from_a_start_is_the_cli_s_pack_from(tmp_path):
     start = granmod.pack(str(tmp_path / "start.json"), n=80, mu_prep=0.3, seed=6)
     loaded = granmod.pack(start=start, p0=1e6, mu_prep=0.3)

@@ -59,6 +59,8 @@ def test_the_stubs_name_what_the_module_exports():
 def test_each_function_s_parameters_are_the_module_s(name):
     stub = parameters(stub_definitions()[0][name])
     runtime = runtime_parameters(getattr(_core, name))
+    if name in ("pack", "predict"):  # the module's own keyword, beside the compiled ones
+        runtime.append(("scene", True, None))
     assert [(n, kw) for n, kw, _ in stub] == [(n, kw) for n, kw, _ in runtime]
     for (n, _, a), (_, _, b) in zip(stub, runtime):
         assert same_default(a, b), f"{name}({n}=...): stub {a!r}, module {b!r}"

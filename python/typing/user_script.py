@@ -19,6 +19,8 @@ import granmod
 def main(folder: Path) -> dict[str, float]:
     theory: granmod.Result = granmod.predict(np.linspace(4.0, 6.0, 3), 0.64, 1e5, material="steel")
     bulk_theory: npt.NDArray[np.float64] = np.asarray(theory["bulk_fluctuation_Pa"], dtype=float)
+    two_sizes = granmod.predict(6.0, sizes="two", size_ratio=2.0, large_fraction=0.5)
+    assert float(two_sizes["size_factor"]) > 1
     fit = granmod.fit_forces(np.random.default_rng(1).exponential(size=400), bootstrap=10, seed=2)
     made: granmod.Packing = granmod.pack(str(folder / "p.json"), n=60, mu_prep=0.3, seed=1)
     packing = granmod.read_packing(folder / "p.json")

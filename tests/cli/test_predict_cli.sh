@@ -24,6 +24,35 @@ expect_usage_error --forces predict --forces factor:1.5
 expect_usage_error --format predict --format xml
 expect_usage_error --rattler-fraction predict --z 5 --rattler-fraction 1
 expect_usage_error bogus predict --bogus
+expect_usage_error --size-ratio predict --size-ratio 2
+expect_usage_error --size-ratio predict --sizes two --size-ratio 11
+expect_usage_error --sizes predict --sizes gravel
+expect_usage_error --size-width predict --sizes lognormal --size-width 0
+
+# Unequal spheres (SPEC 9): the identical spheres' moduli times the size factor of the pair
+# rule n_a n_b l^2, here written out for two sizes; the contact mean force carries p0.
+/usr/bin/python3 - "$granmod" <<'PY' || failures=$((failures + 1))
+import json, math, subprocess, sys
+granmod = sys.argv[1]
+def run(*args):
+    return json.loads(subprocess.run([granmod, "predict", "--z", "6", "--p0", "1e5", "--format", "json", *args],
+                                     check=True, capture_output=True, text=True).stdout)
+same, two = run(), run("--sizes", "two", "--size-ratio", "2", "--large-fraction", "0.3")
+small = 2e-4 / (0.7 + 0.3 * 2)
+d, n = (small, 2 * small), (0.7, 0.3)
+pairs = [(n[a] * n[b] * ((d[a] + d[b]) / 2) ** 2, d[a], d[b]) for a in (0, 1) for b in (0, 1)]
+total = sum(w for w, _, _ in pairs)
+lever = sum(w * (x * y / (2 * (x + y))) ** (1 / 3) * ((x + y) / 2) ** 2 for w, x, y in pairs) / total
+length = sum(w * (x + y) / 2 for w, x, y in pairs) / total
+cube = sum(k * x ** 3 for k, x in zip(n, d))
+s = 4 ** (1 / 3) * lever / (cube ** (2 / 3) * length ** (1 / 3))
+assert abs(two["size_factor"] / s - 1) < 1e-12, (two["size_factor"], s)
+for kind in ("average_strain", "fluctuation"):
+    for modulus in ("bulk", "shear_iso"):
+        assert abs(two[kind][modulus] / (s * same[kind][modulus]) - 1) < 1e-12, (kind, modulus)
+assert abs(two["contact"]["P_mean"] / (math.pi * cube * 1e5 / (6 * 0.64 * length)) - 1) < 1e-12
+assert two["inputs"]["sizes"]["kind"] == "two" and same["size_factor"] == 1
+PY
 
 "$granmod" predict --help | grep -q "Pa" || fail "--help does not state units"
 "$granmod" predict >/dev/null || fail "predict on defaults failed"

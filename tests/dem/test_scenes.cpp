@@ -170,6 +170,75 @@ TEST_CASE("a frictionless packing of two sizes (ratio 3) reaches every tolerance
   }
   CHECK_THAT(theory.rattler_volume_fraction, WithinRel(rattlers / all, 1e-12));
   CHECK(theory.rattler_volume_fraction < 0.2 * theory.measurement.coordination.rattler_fraction);
+  // The closed form takes the backbone's own sizes: its size factor from the backbone's
+  // contacts and particles, 4^(1/3) <R*^(1/3) l^2> / (<d^3>^(2/3) <l>^(1/3)) (SPEC 9).
+  double levers = 0, lengths = 0, cubes = 0;
+  std::size_t backbone_contacts = 0, backbone = 0;
+  for (const auto& c : contacts(engine)) {
+    if (rattler[c.first] || rattler[c.second]) continue;
+    const double ra = engine.particles().radius[c.first], rb = engine.particles().radius[c.second];
+    levers += std::cbrt(ra * rb / (ra + rb)) * (ra + rb) * (ra + rb);
+    lengths += ra + rb;
+    ++backbone_contacts;
+  }
+  for (std::size_t i = 0; i < rattler.size(); ++i) {
+    const double d = 2 * engine.particles().radius[i];
+    if (!rattler[i]) cubes += d * d * d, ++backbone;
+  }
+  const double n_c = static_cast<double>(backbone_contacts), n = static_cast<double>(backbone);
+  const double s = std::cbrt(4.0) * (levers / n_c) / (std::cbrt(cubes * cubes / (n * n)) * std::cbrt(lengths / n_c));
+  CHECK_THAT(theory.exponential.size_factor, WithinRel(s, 1e-12));
+  CHECK(std::abs(s - 1) > 1e-3);  // the backbone is mostly large spheres: s is near 1 here
+}
+
+TEST_CASE("size classes: two sizes exactly, uniform and lognormal by their quantiles", "[dem][scene]") {
+  SizeDistribution two;
+  two.kind = SizeKind::two;
+  two.size_ratio = 2;
+  two.large_fraction = 0.25;
+  const auto classes = size_classes(two);
+  REQUIRE(classes.size() == 2);
+  CHECK_THAT(0.75 * classes[0].diameter + 0.25 * classes[1].diameter, WithinRel(2e-4, 1e-14));
+  CHECK_THAT(classes[1].diameter / classes[0].diameter, WithinRel(2.0, 1e-14));
+  CHECK(classes[0].weight == 0.75);
+  // Uniform D (1 -+ W): <d> = D, <d^3> = (1 + W^2) D^3 (midpoints of equal-probability bins:
+  // exact for the mean, 1 / M^2 for the cube).
+  SizeDistribution uniform;
+  uniform.kind = SizeKind::uniform;
+  uniform.width = 0.3;
+  double mean = 0, cube = 0;
+  const auto u = size_classes(uniform, 256);
+  for (const auto& c : u) mean += c.diameter / 256, cube += c.diameter * c.diameter * c.diameter / 256;
+  CHECK_THAT(mean, WithinRel(2e-4, 1e-13));
+  CHECK_THAT(cube, WithinRel(1.09 * 8e-12, 1e-5));
+  // Lognormal (number mean D, width W) truncated at T standard deviations of ln d: the
+  // truncated law's moments <d^k> = exp(k mu + k^2 s^2 / 2) [Phi(T - k s) - Phi(-T - k s)] /
+  // [Phi(T) - Phi(-T)], with s^2 = ln(1 + W^2), mu = ln D - s^2 / 2.
+  SizeDistribution lognormal;
+  lognormal.kind = SizeKind::lognormal;
+  lognormal.width = 0.3;
+  lognormal.truncation = 2;
+  const double s2 = std::log1p(0.09), sd = std::sqrt(s2), mu = std::log(2e-4) - s2 / 2;
+  const auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  const auto moment = [&](double k) {
+    return std::exp(k * mu + k * k * s2 / 2) * (phi(2 - k * sd) - phi(-2 - k * sd)) / (phi(2) - phi(-2));
+  };
+  double weights = 0;
+  mean = cube = 0;
+  for (const auto& c : size_classes(lognormal)) {
+    weights += c.weight, mean += c.weight * c.diameter, cube += c.weight * std::pow(c.diameter, 3);
+  }
+  CHECK_THAT(mean / weights, WithinRel(moment(1), 1e-6));  // midpoints: O(1 / quantiles^2)
+  CHECK_THAT(cube / weights, WithinRel(moment(3), 2e-6));
+  // Listed radii: runs of equal count at their means.
+  SizeDistribution listed;
+  listed.kind = SizeKind::listed;
+  listed.listed_radii = {1e-4, 1e-4, 2e-4, 2e-4};
+  const auto runs = size_classes(listed, 2);
+  REQUIRE(runs.size() == 2);
+  CHECK(runs[0].diameter == 2e-4);
+  CHECK(runs[1].diameter == 4e-4);
+  CHECK(runs[1].weight == 2.0);
 }
 
 TEST_CASE("frictionless packings depend on the material and p0 only through E* / p0", "[dem][scene][pack]") {

@@ -73,6 +73,16 @@ bash -n "$script" || fail "the batch script is not valid bash"
 # Each task's command, run by hand for every index, makes the whole grid.
 for i in 0 1 2 3; do SLURM_ARRAY_TASK_ID=$i bash "$script" >/dev/null 2>&1 || fail "task $i of the script failed"; done
 "$granmod" sweep --merge "$work/array" >"$work/out" || fail "merge of the script's tasks: $(cat "$work/out")"
+# The time limit: 3 x the estimate + 2 min; one gas point of 10,000 spheres is 151 s, of two
+# sizes at ratio 2 1.5 x that, at ratio 3 1.6 x (capped): ceil((3 * 151 s * f + 120 s) / 60).
+for case in "1 10" "2 14" "3 15"; do
+  set -- $case
+  sizes=(); [ "$1" = 1 ] || sizes=(--sizes two --size-ratio "$1")
+  "$granmod" sweep --n 10000 --mu-prep 0 --p0 1e5 --seeds 1 "${sizes[@]}" --submit script --quiet \
+    --out "$work/limit_$1" >/dev/null || fail "--submit script at size ratio $1 failed"
+  grep -q "^#SBATCH --time=$2$" "$work/limit_$1/slurm/sweep.sbatch" \
+    || fail "size ratio $1: $(grep -- --time "$work/limit_$1/slurm/sweep.sbatch"), not $2 minutes"
+done
 # Refused before any work.
 expect_usage_error --shard sweep "${grid[@]}" --shard 3/3 --out "$work/bad"
 expect_usage_error --shard sweep "${grid[@]}" --shard 1 --out "$work/bad"

@@ -1,5 +1,6 @@
 #include "granmod/theory/prediction.hpp"
 
+#include <cmath>
 #include <numbers>
 
 #include "granmod/base/errors.hpp"
@@ -32,6 +33,31 @@ double mean_normal_force(const PackingState& packing, double diameter, double pr
          (packing.coordination() * packing.contact_solid_fraction());
 }
 
+namespace {
+
+// Unequal spheres (size_moments.hpp): every modulus, and the scale the normalised ones divide
+// by, times s; the contact means over the distribution's contacts, with one force law at all
+// of them. `factor` is the force law's <f^(1/3)>.
+void with_unequal_sizes(const ContactSizeMoments& sizes, const PredictionRequest& request, double factor,
+                        Prediction& result) {
+  const double s = sizes.size_factor();
+  result.size_factor = s;
+  for (auto* moduli : {&result.average_strain, &result.fluctuation}) {
+    moduli->bulk *= s;
+    moduli->shear *= s;
+  }
+  result.modulus_scale *= s;
+  const double stiffness_ratio = result.tangential_stiffness / result.normal_stiffness;
+  const double e_star = request.material.shear_modulus() / (1 - request.material.poisson_ratio());
+  result.mean_normal_force = sizes.mean_normal_force(request.packing.coordination(),
+                                                     request.packing.contact_solid_fraction(), request.pressure);
+  result.normal_stiffness =
+      factor * std::cbrt(6 * e_star * e_star * result.mean_normal_force) * sizes.mean_cbrt_reduced_radius;
+  result.tangential_stiffness = stiffness_ratio * result.normal_stiffness;
+}
+
+}  // namespace
+
 Prediction predict(const PredictionRequest& request) {
   const Material& material = request.material;
   const PackingState& packing = request.packing;
@@ -62,6 +88,8 @@ Prediction predict(const PredictionRequest& request) {
   result.normalised.fluctuation = {result.fluctuation.bulk / scale, result.fluctuation.shear / scale};
   result.normalised.fluctuation_over_average_strain = {result.fluctuation.bulk / result.average_strain.bulk,
                                                        result.fluctuation.shear / result.average_strain.shear};
+  result.size_factor = 1.0;
+  if (request.sizes) with_unequal_sizes(*request.sizes, request, factor, result);
   return result;
 }
 

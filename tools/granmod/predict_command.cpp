@@ -10,8 +10,10 @@
 #include "granmod/dem/materials.hpp"
 #include "granmod/theory/prediction.hpp"
 #include "granmod/theory/refit.hpp"
+#include "granmod/workflows/make_packing.hpp"
 #include "granmod/workflows/prediction_columns.hpp"
 #include "granmod/workflows/refit_file.hpp"
+#include "scene_flags.hpp"
 
 namespace granmod::cli {
 namespace {
@@ -27,6 +29,7 @@ struct PredictArguments {
   std::string shear_modulus;  // empty: the material's
   std::string poisson_ratio;
   std::string diameter = "2e-4";
+  SceneArguments sizes;  // the size flags alone
   std::string rattler_fraction;
   std::string forces = "exponential";
   std::string bulk_bracket = "corrected";
@@ -44,8 +47,8 @@ struct PredictPoint {
 
 ordered_json moduli_json(const Moduli<double>& moduli) { return {{"bulk", moduli.bulk}, {"shear_iso", moduli.shear}}; }
 
-ordered_json point_json(const PredictPoint& point, const PredictionRequest& request,
-                        const PredictArguments& arguments) {
+ordered_json point_json(const PredictPoint& point, const PredictionRequest& request, const PredictArguments& arguments,
+                        const dem::SizeDistribution& sizes) {
   const Prediction& p = point.prediction;
   const PackingState& packing = request.packing;
   ordered_json inputs = {{"Z", point.coordination},
@@ -57,6 +60,7 @@ ordered_json point_json(const PredictPoint& point, const PredictionRequest& requ
                          {"shear_modulus", request.material.shear_modulus()},
                          {"poisson", request.material.poisson_ratio()},
                          {"diameter", request.material.diameter()},
+                         {"sizes", workflows::sizes_json(sizes)},
                          {"forces", request.forces.name},
                          {"stiffness_factor", request.forces.stiffness_factor},
                          {"bulk_bracket", arguments.bulk_bracket},
@@ -65,6 +69,7 @@ ordered_json point_json(const PredictPoint& point, const PredictionRequest& requ
   ordered_json out = {
       {"inputs", inputs},
       {"contact", {{"P_mean", p.mean_normal_force}, {"K_N", p.normal_stiffness}, {"K_T", p.tangential_stiffness}}},
+      {"size_factor", p.size_factor},
       {"average_strain", moduli_json(p.average_strain)},
       {"fluctuation", moduli_json(p.fluctuation)},
       {"normalised",
@@ -202,6 +207,8 @@ int run_predict(const PredictArguments& arguments) {
   with_option("--poisson", [&] { Material(1.0, nu, 1.0); });
   with_option("--diameter", [&] { Material(1.0, 0.2, d); });
   request.material = Material(mu, nu, d);
+  const workflows::RequestedSizes sizes = requested_sizes(arguments.sizes, d);
+  request.sizes = sizes.moments;
   with_option("--forces", [&] { request.forces = parse_force_average(arguments.forces); });
   request.bulk_bracket = bracket_name == "printed" ? BulkBracket::printed : BulkBracket::corrected;
   request.extrapolation = arguments.extrapolate ? Extrapolation::allow : Extrapolation::refuse;
@@ -225,7 +232,7 @@ int run_predict(const PredictArguments& arguments) {
 
   if (format == "json") {
     ordered_json out = ordered_json::array();
-    for (const auto& point : points) out.push_back(point_json(point, request, arguments));
+    for (const auto& point : points) out.push_back(point_json(point, request, arguments, sizes.distribution));
     std::cout << (out.size() == 1 ? out[0] : out).dump(2) << '\n';
     return 0;
   }
@@ -241,8 +248,11 @@ int run_predict(const PredictArguments& arguments) {
   }
   std::cout << "# granmod predict: mu = " << exact(mu) << " Pa, nu = " << exact(nu) << ", d = " << exact(d)
             << " m, phi = " << exact(phi)
-            << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "") << ", forces "
-            << request.forces.name << " (<f^1/3> = " << rounded(request.forces.stiffness_factor, 6)
+            << (excludes_rattlers ? " (Z excludes rattlers, x0 = " + exact(rattlers) + ")" : "")
+            << (sizes.moments ? ", sizes " + std::string(dem::to_string(sizes.distribution.kind)) +
+                                    " (size factor s = " + rounded(sizes.moments->size_factor(), 6) + ")"
+                              : "")
+            << ", forces " << request.forces.name << " (<f^1/3> = " << rounded(request.forces.stiffness_factor, 6)
             << "), bulk bracket " << bracket_name << "\n# AS = average strain (SPEC 2), PF = pair fluctuation (SPEC 4)"
             << (arguments.brackets.empty() ? "" : ", refit = fit-theory's closed form from " + arguments.brackets)
             << "; moduli in Pa\n";
@@ -280,7 +290,9 @@ Command predict_command() {
                  "Grain shear modulus mu in Pa, > 0 (default: the material's; glass 29e9)");
   command.option("--poisson", arguments->poisson_ratio,
                  "Grain Poisson ratio nu, in (-1, 0.5) (default: the material's; glass 0.2)");
-  command.option("--diameter", arguments->diameter, "Grain diameter d in m, > 0").show_default();
+  command.option("--diameter", arguments->diameter, "Grain diameter d in m, > 0 (unequal spheres: the number mean)")
+      .show_default();
+  add_size_flags(command, arguments->sizes);
   command.option("--rattler-fraction", arguments->rattler_fraction,
                  "Say that --z counts only the non-rattlers (Z*), a fraction 1 - X0 of the "
                  "particles; phi is then used as phi (1 - X0) (SPEC 3). Default: Z counts every "

@@ -74,15 +74,20 @@ void add_scene_flags(Command& command, SceneArguments& a) {
   command.option("--shear-modulus", a.shear_modulus, "Grain shear modulus in Pa (default: the material's)");
   command.option("--poisson", a.poisson, "Grain Poisson ratio, in (-1, 0.5) (default: the material's)");
   command.option("--density", a.density, "Grain density in kg/m^3, in (0, 1e5] (default: the material's)");
+  command.option("--diameter", a.diameter,
+                 "Number-mean diameter D in m (default " + format_number(defaults.mean_diameter) +
+                     "; lognormal: before truncation)");
+  add_size_flags(command, a);
+}
+
+void add_size_flags(Command& command, SceneArguments& a) {
+  const SizeDistribution defaults;
   command
       .option("--sizes", a.sizes,
               "Sphere sizes: identical; two (--size-ratio, --large-fraction); uniform (d uniform in "
               "D (1 -+ W)); lognormal (standard deviation W D, ln d truncated at --size-truncation "
               "standard deviations); file (--radii)")
       .show_default();
-  command.option("--diameter", a.diameter,
-                 "Number-mean diameter D in m (default " + format_number(defaults.mean_diameter) +
-                     "; lognormal: before truncation)");
   command.option("--size-ratio", a.size_ratio,
                  "two: large over small diameter, in [1, " + format_number(largest_size_ratio) + "] (default " +
                      format_number(defaults.size_ratio) + ")");
@@ -100,7 +105,9 @@ void add_scene_flags(Command& command, SceneArguments& a) {
                  "A file of radii in m, one per line ('#' comments): --sizes file, and --n is their count");
 }
 
-void apply_scene_flags(const SceneArguments& a, PreparationOptions& options, bool particles_given) {
+namespace {
+
+workflows::SceneRequest scene_request(const SceneArguments& a) {
   workflows::SceneRequest request;
   request.material = a.material;
   request.shear_modulus = number_or_none("--shear-modulus", a.shear_modulus);
@@ -116,11 +123,29 @@ void apply_scene_flags(const SceneArguments& a, PreparationOptions& options, boo
     if (a.sizes != "identical" && a.sizes != "file") throw UsageError("--radii: only with --sizes file");
     request.radii = read_radii(a.radii);
   }
+  return request;
+}
+
+template <class Action>
+auto with_scene_flags(Action&& action) {
   try {
-    workflows::apply_scene_request(request, options, particles_given);
+    return action();
   } catch (const PreparationOptionError& error) {
     throw UsageError(workflows::preparation_flag(error.option) + ": " + error.requirement + ", got " + error.value);
   }
+}
+
+}  // namespace
+
+void apply_scene_flags(const SceneArguments& a, PreparationOptions& options, bool particles_given) {
+  const workflows::SceneRequest request = scene_request(a);
+  with_scene_flags([&] { workflows::apply_scene_request(request, options, particles_given); });
+}
+
+workflows::RequestedSizes requested_sizes(const SceneArguments& a, double diameter) {
+  workflows::SceneRequest request = scene_request(a);
+  if (!request.radii && request.sizes != "file") request.diameter = diameter;
+  return with_scene_flags([&] { return workflows::requested_sizes(request); });
 }
 
 }  // namespace granmod::cli

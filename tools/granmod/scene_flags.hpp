@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "granmod/dem/preparation_options.hpp"
+#include "granmod/workflows/scene_request.hpp"
 
 namespace granmod::cli {
 
@@ -31,6 +32,13 @@ std::vector<std::string> scene_flag_arguments(const SceneArguments& arguments);
 /// --material, --shear-modulus, --poisson, --density, --sizes, --diameter, --size-ratio,
 /// --large-fraction, --size-width, --size-truncation, --radii.
 void add_scene_flags(Command& command, SceneArguments& arguments);
+/// The sizes alone: --sizes, --size-ratio, --large-fraction, --size-width, --size-truncation,
+/// --radii (predict's, which has its own --diameter).
+void add_size_flags(Command& command, SceneArguments& arguments);
+
+/// The sizes those flags ask for, `diameter` (m) their number mean (unused with --radii), with
+/// their moments for the closed form. Throws UsageError naming the flag.
+workflows::RequestedSizes requested_sizes(const SceneArguments& arguments, double diameter);
 
 /// The grains and sizes the flags ask for, set on `options` (material and sizes; the count too
 /// when --radii gives it and `particles_given` is false). Throws UsageError naming the flag for

@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/dem/sizes.hpp"
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/file_claim.hpp"
 #include "sweep_folder.hpp"
@@ -116,9 +117,10 @@ int run_submission(const SweepPlan& plan, const std::vector<WorkUnit>& units) {
   }
   // The slowest task's share of the estimated work sets every task's limit.
   std::vector<double> task_seconds(tasks, 0.0);
+  const double size_ratio = dem::largest_diameter(plan.scene.sizes) / dem::smallest_diameter(plan.scene.sizes);
   for (std::size_t u = 0; u < units.size(); ++u)
     for (std::size_t i = 0; i < units[u].points.size(); ++i)
-      task_seconds[u % tasks] += estimated_point_seconds(plan.particles, plan.load && i > 0);
+      task_seconds[u % tasks] += estimated_point_seconds(plan.particles, plan.load && i > 0, size_ratio);
   SlurmArray array;
   array.granmod = fs::read_symlink("/proc/self/exe").string();
   array.task_arguments = task_arguments(plan);

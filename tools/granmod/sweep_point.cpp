@@ -46,7 +46,7 @@ namespace {
 double ratio(double measured, double predicted) { return measured / predicted; }
 
 // The point's row of sweep.csv: its packing, its probes and the theory for its own Z*, phi and p.
-ordered_json point_row(const PointKey& key, std::size_t particles, double diameter, const PackingTheory& theory,
+ordered_json point_row(const PointKey& key, std::size_t particles, const PackingTheory& theory,
                        const ProbeResult& volume, const ProbeResult& shear) {
   const Measurement& m = theory.measurement;
   const double bulk = volume.modulus, shear_12 = shear.modulus;  // C66: the simple-shear probe
@@ -54,9 +54,9 @@ ordered_json point_row(const PointKey& key, std::size_t particles, double diamet
   const auto& fl_exp = theory.exponential.fluctuation;
   const auto& fl_measured = theory.measured.fluctuation;
   // The paper's normalisation, phi K_N / (pi d), with the exponential <K_N> and the phi that
-  // goes with Z* (SPEC 3): the theory curves are then functions of Z alone.
-  const double scale = m.solid_fraction * (1 - theory.rattler_volume_fraction) * theory.exponential.normal_stiffness /
-                       (std::numbers::pi * diameter);
+  // goes with Z* (SPEC 3), times the size factor for unequal spheres: the theory curves are
+  // then functions of Z alone.
+  const double scale = theory.exponential.modulus_scale;
   ordered_json row = {
       {"mu_prep", key.friction},
       {"p0_Pa", key.pressure},
@@ -203,8 +203,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, const Swe
   const ProbeResult shear = run_probe(packing.scene, probe);
   const double probe_seconds = seconds_since(probe_start);
 
-  ordered_json row = point_row(key, particles, packing.scene.material.elastic.diameter(), packing_theory(packing.scene),
-                               volume, shear);
+  ordered_json row = point_row(key, particles, packing_theory(packing.scene), volume, shear);
   row["converged"] = packing.converged && row["converged"].get<bool>();
   row["protocol"] = from.name();
   row["preparation_steps"] = packing.steps;

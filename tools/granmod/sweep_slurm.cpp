@@ -13,9 +13,10 @@
 namespace granmod::cli {
 namespace fs = std::filesystem;
 
-double estimated_point_seconds(std::size_t particles, bool loaded) {
+double estimated_point_seconds(std::size_t particles, bool loaded, double size_ratio) {
   const double at_ten_thousand = loaded ? 27.0 : 151.0;
-  return at_ten_thousand * std::pow(static_cast<double>(particles) / 1e4, 1.3);
+  const double spread = std::min(1.6, 1.0 + (size_ratio - 1.0) / 2);
+  return spread * at_ten_thousand * std::pow(static_cast<double>(particles) / 1e4, 1.3);
 }
 
 int time_limit_minutes(double seconds) {

@@ -22,8 +22,12 @@ struct SlurmArray {
 
 /// A conservative wall time, in s on one thread, for one point of `particles` spheres: data/paper's
 /// slowest points at 10,000 spheres (151 s from the gas, 27 s loaded from the packing below,
-/// ladder included) scaled as N^1.3, the exact rung's growth (bench/README.md).
-double estimated_point_seconds(std::size_t particles, bool loaded);
+/// ladder included) scaled as N^1.3, the exact rung's growth (bench/README.md), and for unequal
+/// spheres by 1 + (ratio - 1) / 2, at most 1.6, with ratio the largest over the smallest
+/// diameter (data/scenes' points took 1.0-1.25x at 1.4, 1.4-1.6x at 2, 1.3-1.5x at 3). The
+/// material enters through E* / p0 alone (frictionless: exactly; bench/README.md "Scenes"),
+/// whose effect over the paper's 200-fold range of p0 is inside the 3x margin of the limit.
+double estimated_point_seconds(std::size_t particles, bool loaded, double size_ratio = 1.0);
 
 /// A task's time limit in minutes for `seconds` of estimated work: three times it, plus two
 /// minutes to start, at least 5.

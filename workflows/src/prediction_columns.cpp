@@ -23,7 +23,8 @@ std::array<double, prediction_columns.size()> prediction_values(double z, double
           p.normalised.fluctuation.bulk,
           p.normalised.fluctuation.shear,
           p.normalised.fluctuation_over_average_strain.bulk,
-          p.normalised.fluctuation_over_average_strain.shear};
+          p.normalised.fluctuation_over_average_strain.shear,
+          p.size_factor};
 }
 
 RefitRow refit_row(const theory::RefitTheory& refit, double z, double pressure, theory::Prediction& p,

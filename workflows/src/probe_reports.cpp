@@ -157,6 +157,7 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
            {{"fitted_family", fitted_family_name(ladder.theory)},
             {"fitted_stiffness_factor", ladder.theory.fitted_stiffness_factor},
             {"sample_stiffness_factor", ladder.theory.sample_stiffness_factor},
+            {"size_factor", ladder.theory.exponential.size_factor},
             {"warnings", ladder.theory.warnings}}},
           {"linear_response", linear_diagnostics_json(ladder.linear)},
           {"nonlinear", tensor_probe_json(ladder.nonlinear)}};

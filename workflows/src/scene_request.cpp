@@ -2,6 +2,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/materials.hpp"
+#include "granmod/dem/sizes.hpp"
 
 namespace granmod::workflows {
 namespace {
@@ -66,6 +67,20 @@ void apply_scene_request(const SceneRequest& r, PreparationOptions& options, boo
                                  "must equal the count of radii (" + std::to_string(sizes.listed_radii.size()) + ")",
                                  std::to_string(options.particles));
   }
+}
+
+RequestedSizes requested_sizes(const SceneRequest& request) {
+  PreparationOptions options;
+  apply_scene_request(request, options, false);
+  RequestedSizes out{options.sizes, std::nullopt};
+  const std::size_t count = out.distribution.kind == SizeKind::listed ? out.distribution.listed_radii.size() : 1;
+  if (const auto error = size_field_error(out.distribution, count)) {
+    throw PreparationOptionError(error->field, error->requirement, error->value);
+  }
+  if (out.distribution.kind != SizeKind::identical) {
+    out.moments = theory::contact_size_moments(size_classes(out.distribution));
+  }
+  return out;
 }
 
 }  // namespace granmod::workflows

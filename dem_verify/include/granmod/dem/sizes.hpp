@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "granmod/theory/size_moments.hpp"
+
 namespace granmod::dem {
 
 enum class SizeKind : std::uint8_t { identical, two, uniform, lognormal, listed };
@@ -60,5 +62,13 @@ std::optional<SizeFieldError> size_field_error(const SizeDistribution& sizes, st
 /// order). Identical and two sizes draw nothing; two sizes give round(large_fraction n) large
 /// spheres. Throws granmod::InvalidArgument where size_field_error finds a field out of range.
 std::vector<double> draw_radii(const SizeDistribution& sizes, std::size_t particles, std::uint64_t seed);
+
+/// The distribution as the theory's size classes (theory/size_moments.hpp), number-weighted:
+/// identical and two sizes exactly; uniform at the midpoints of `quantiles` equal-probability
+/// bins, lognormal (truncated, as drawn) at `quantiles` midpoints in ln d weighted by the
+/// normal density (either's moments to ~1e-6 at the default);
+/// listed radii sorted into at most `quantiles` runs of equal count, each at its mean. Throws
+/// granmod::InvalidArgument where size_field_error finds a field out of range.
+std::vector<theory::SizeClass> size_classes(const SizeDistribution& sizes, std::size_t quantiles = 256);
 
 }  // namespace granmod::dem

@@ -1,6 +1,7 @@
 #pragma once
 // From a packing's Z, phi and p0 to its predicted moduli (SPEC 2-4): mean force, averaged
 // contact stiffnesses, average-strain and pair-fluctuation moduli, and their normalised forms.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,7 @@
 #include "granmod/theory/fluctuation.hpp"
 #include "granmod/theory/force_average.hpp"
 #include "granmod/theory/material.hpp"
+#include "granmod/theory/size_moments.hpp"
 
 namespace granmod::theory {
 
@@ -51,6 +53,10 @@ struct PredictionRequest {
   ForceAverage forces = ForceAverage::exponential();
   BulkBracket bulk_bracket = BulkBracket::corrected;
   Extrapolation extrapolation = Extrapolation::refuse;
+  /// Unequal spheres (size_moments.hpp): the moduli of identical spheres times the size factor,
+  /// the contact means (force, stiffnesses) over these contacts. None: identical spheres of
+  /// the material's diameter, computed as SPEC 2-4 write them.
+  std::optional<ContactSizeMoments> sizes;
 };
 
 /// Moduli over phi K_N / (pi d), as the paper plots them, and over the average-strain values.
@@ -65,6 +71,8 @@ struct Prediction {
   double normal_stiffness;      // <K_N>, N/m, averaged over the force law
   double tangential_stiffness;  // <K_T>, N/m
   double modulus_scale;         // phi (1 - x0) <K_N> / (pi d), Pa: what `normalised` divides by
+                                // (for unequal spheres identical spheres' times size_factor)
+  double size_factor;           // s of size_moments.hpp; 1 for identical spheres
   Moduli<double> average_strain;
   Moduli<double> fluctuation;
   NormalisedModuli normalised;

@@ -10,7 +10,7 @@
 
 namespace granmod::workflows {
 
-inline constexpr std::array<const char*, 16> prediction_columns{"Z",
+inline constexpr std::array<const char*, 17> prediction_columns{"Z",
                                                                 "phi",
                                                                 "p0_Pa",
                                                                 "P_mean_N",
@@ -25,7 +25,8 @@ inline constexpr std::array<const char*, 16> prediction_columns{"Z",
                                                                 "bulk_fluctuation_normalised",
                                                                 "shear_iso_fluctuation_normalised",
                                                                 "bulk_fluctuation_over_average_strain",
-                                                                "shear_iso_fluctuation_over_average_strain"};
+                                                                "shear_iso_fluctuation_over_average_strain",
+                                                                "size_factor"};
 
 /// One prediction's values in prediction_columns' order.
 std::array<double, prediction_columns.size()> prediction_values(double z, double phi, double pressure,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "granmod/dem/preparation_options.hpp"
+#include "granmod/theory/size_moments.hpp"
 
 namespace granmod::workflows {
 
@@ -24,5 +25,14 @@ struct SceneRequest {
 /// of sizes does not use; the size fields' ranges are checked with the rest of the preparation
 /// (dem::validate_preparation_options).
 void apply_scene_request(const SceneRequest& request, dem::PreparationOptions& options, bool particles_given);
+
+/// The sizes a request names, for the closed form (`predict --sizes`, Python predict(sizes=)):
+/// the distribution (its fields' ranges checked) and its moments (theory/size_moments.hpp),
+/// none for identical spheres. Throws dem::PreparationOptionError as apply_scene_request does.
+struct RequestedSizes {
+  dem::SizeDistribution distribution;
+  std::optional<theory::ContactSizeMoments> moments;
+};
+RequestedSizes requested_sizes(const SceneRequest& request);
 
 }  // namespace granmod::workflows

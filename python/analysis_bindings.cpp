@@ -67,17 +67,39 @@ dem::ProbeOptions probe_options(const std::optional<double>& strain, double tole
   return options;
 }
 
+// Each contact's ratios (`probe --contact-ratios`) as numpy arrays: first_id, second_id, zeta,
+// chi (NaN below the floor).
+py::dict contact_ratio_arrays(const std::vector<stats::ContactRatio>& ratios) {
+  py::array_t<std::int64_t> first(static_cast<py::ssize_t>(ratios.size())), second(first.size());
+  py::array_t<double> zeta(first.size()), chi(first.size());
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    first.mutable_at(i) = static_cast<std::int64_t>(ratios[i].first);
+    second.mutable_at(i) = static_cast<std::int64_t>(ratios[i].second);
+    zeta.mutable_at(i) = ratios[i].zeta;
+    chi.mutable_at(i) = ratios[i].chi;
+  }
+  py::dict arrays;
+  arrays["first_id"] = first;
+  arrays["second_id"] = second;
+  arrays["zeta"] = zeta;
+  arrays["chi"] = chi;
+  return arrays;
+}
+
 // `granmod probe FILE --mode volume|shear|tensor --format json`.
 py::object probe(const py::object& packing, const std::string& mode, const std::optional<double>& strain,
-                 double tolerance, int threads, bool central, double max_steps) {
+                 double tolerance, int threads, bool central, double max_steps, bool per_contact) {
   if (mode != "volume" && mode != "shear" && mode != "tensor") {
     throw py::value_error("mode: must be volume, shear or tensor, got '" + mode + "'");
   }
   dem::ProbeOptions options = probe_options(strain, tolerance, threads, central, max_steps);
   options.mode = mode == "shear" ? dem::ProbeMode::shear : dem::ProbeMode::volume;
+  if (per_contact && mode == "tensor") throw py::value_error("per_contact: the contacts of a volume or shear probe");
+  options.per_contact = per_contact;
   const SceneToAnalyse input = scene_to_analyse(packing);
   nlohmann::ordered_json document;
   std::string friction;
+  std::vector<stats::ContactRatio> ratios;
   {
     py::gil_scoped_release release;
     if (mode == "tensor") {
@@ -88,6 +110,7 @@ py::object probe(const py::object& packing, const std::string& mode, const std::
       const auto result = with_name(input.name(), [&] { return dem::run_probe(input.scene, options); });
       document = workflows::probe_json(result);
       friction = result.friction_model;
+      ratios = result.irreversibility.contacts;
     }
   }
   document["parameters"] = {{"file", input.file()},
@@ -96,7 +119,9 @@ py::object probe(const py::object& packing, const std::string& mode, const std::
                             {"central_difference", options.central_difference},
                             {"granmod_version", GRANMOD_VERSION}};
   if (!friction.empty()) document["parameters"]["friction"] = friction;
-  return to_python(document);
+  py::object out = to_python(document);
+  if (per_contact) out["per_contact"] = contact_ratio_arrays(ratios);
+  return out;
 }
 
 // `granmod probe FILE --ladder --format json`. `progress`, if given, is called with a dict
@@ -143,8 +168,10 @@ void bind_analyses(py::module_& m) {
         "(tangential_turning=True: `--tangential-turning`, the tangential forces turning with their contacts).");
   m.def("probe", &probe, py::arg("packing"), py::kw_only(), py::arg("mode") = "volume", py::arg("strain") = py::none(),
         py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
-        py::arg("central") = false, py::arg("max_steps") = 2e6,
-        "A strain probe of a Packing or packing file: `granmod probe FILE --mode MODE --format json`.");
+        py::arg("central") = false, py::arg("max_steps") = 2e6, py::arg("per_contact") = false,
+        "A strain probe of a Packing or packing file: `granmod probe FILE --mode MODE --format json`.\n"
+        "per_contact: also 'per_contact', each matched contact's ratios as numpy arrays (first_id,\n"
+        "second_id, zeta, chi; NaN below the floor), as `probe --contact-ratios`.");
   m.def("ladder", &ladder, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto",
         py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
         py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),

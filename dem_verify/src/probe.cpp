@@ -317,6 +317,7 @@ ProbeResult probe_with(const Scene& reference_scene, const ProbeOptions& options
   if (options.keep_states) result.states->backward = measured(engine);
   stats::IrreversibilityOptions irreversibility_options;
   irreversibility_options.relative_floor = options.relative_floor;
+  irreversibility_options.per_contact = options.per_contact;
   try {
     result.irreversibility = stats::irreversibility(states_r, states_f, states_b, irreversibility_options);
   } catch (const stats::NoPersistentContact& error) {

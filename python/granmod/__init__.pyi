@@ -167,6 +167,7 @@ def probe(
     threads: int = 1,
     central: bool = False,
     max_steps: float = 2e6,
+    per_contact: bool = False,
 ) -> Result: ...
 def ladder(
     packing: PackingOrPath,

@@ -476,3 +476,15 @@ def test_pack_from_a_start_is_the_cli_s_pack_from(tmp_path):
         granmod.pack(start=start, mu_prep=0.3, sizes="two")
     with pytest.raises(ValueError, match="n: the start has 80 spheres"):
         granmod.pack(start=start, mu_prep=0.3, n=90)
+
+
+def test_probe_per_contact_ratios_are_the_cli_s(packing, tmp_path):
+    shear = granmod.probe(packing, mode="shear", per_contact=True)
+    subprocess.run([GRANMOD, "probe", packing, "--mode", "shear", "--contact-ratios", str(tmp_path / "r.csv")],
+                   check=True, capture_output=True)
+    rows = np.genfromtxt(tmp_path / "r.csv", delimiter=",", names=True)
+    ratios = shear["per_contact"]
+    assert np.array_equal(ratios["first_id"], rows["first_id"]) and np.array_equal(ratios["zeta"], rows["zeta_ratio"],
+                                                                                      equal_nan=True)
+    assert np.nanmean(ratios["zeta"]) == pytest.approx(shear["zeta"]["mean_ratio"], rel=1e-12)
+    assert "per_contact" not in granmod.probe(packing, mode="shear")

@@ -90,6 +90,7 @@ Irreversibility irreversibility(std::span<const ContactState> reference, std::sp
   Irreversibility result{};
   result.reference = reference.size();
   std::vector<double> forward_u, backward_u, forward_f, backward_f;
+  std::vector<PairKey> matched;
   for (const auto& contact : reference) {
     const auto in_f = f.find(key_of(contact));
     const auto in_b = b.find(key_of(contact));
@@ -97,6 +98,7 @@ Irreversibility irreversibility(std::span<const ContactState> reference, std::sp
       ++result.lost;
       continue;
     }
+    matched.push_back(key_of(contact));
     forward_u.push_back(distance(in_f->second->displacement, contact.displacement));
     backward_u.push_back(distance(in_b->second->displacement, contact.displacement));
     forward_f.push_back(distance(in_f->second->force, contact.force));
@@ -115,6 +117,17 @@ Irreversibility irreversibility(std::span<const ContactState> reference, std::sp
   }
   result.zeta = ratio_measure(forward_u, backward_u, options.relative_floor);
   result.chi = ratio_measure(forward_f, backward_f, options.relative_floor);
+  if (options.per_contact) {
+    // The same rule as the means: a change at or below the floor gives no ratio.
+    const auto ratio = [](double back, double forth, double floor) {
+      return forth > floor && forth != 0.0 ? back / forth : std::nan("");
+    };
+    for (std::size_t i = 0; i < matched.size(); ++i) {
+      result.contacts.push_back({matched[i].first, matched[i].second,
+                                 ratio(backward_u[i], forward_u[i], result.zeta.floor),
+                                 ratio(backward_f[i], forward_f[i], result.chi.floor)});
+    }
+  }
   return result;
 }
 

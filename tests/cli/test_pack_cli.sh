@@ -69,7 +69,24 @@ assert set(r["contacts"]) >= {"reference", "left_out", "gained", "lost"}
 # The modulus is the stress change over the strain, read back from the reported tensors.
 f, r0 = r["stress"]["F"], r["stress"]["R"]
 assert abs(sum(f[a][a] - r0[a][a] for a in range(3)) / 3 / r["strain"] / r["modulus"] - 1) < 1e-9
-assert r["modulus"] > 0 and r["converged"]
+assert r["modulus"] > 0 and r["converged"] and r["bulk"] == r["modulus"]
+PY
+# Each contact's ratios: their mean is the probe's zeta and chi (mean of ratios), the empty
+# cells are the contacts left out, every row a matched contact.
+"$granmod" probe "$work/p.json" --mode shear --contact-ratios "$work/ratios.csv" --format json >"$work/shear.json" \
+  || fail "probe --contact-ratios failed"
+expect_usage_error --contact-ratios probe "$work/p.json" --linear --contact-ratios "$work/no.csv"
+/usr/bin/python3 - "$work/shear.json" "$work/ratios.csv" <<'PY' || failures=$((failures + 1))
+import csv, json, math, sys
+r = json.load(open(sys.argv[1]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == r["contacts"]["matched"], (len(rows), r["contacts"])
+for measure, column in (("zeta", "zeta_ratio"), ("chi", "chi_ratio")):
+    values = [float(row[column]) for row in rows if row[column]]
+    assert len(rows) - len(values) == r[measure]["left_out"], measure
+    assert abs(math.fsum(values) / len(values) / r[measure]["mean_ratio"] - 1) < 1e-12, measure
+assert all(int(row["first_id"]) < int(row["second_id"]) for row in rows)
+assert r["shear_12"] == r["modulus"]
 PY
 
 "$granmod" probe "$work/p.json" --linear --format json >"$work/linear.json" || fail "probe --linear failed"

@@ -55,6 +55,25 @@ TEST_CASE("gained, lost and floored contacts are counted and left out", "[stats]
   CHECK_THAT(result.zeta.floor, WithinRel(1e-3 * 0.5, 1e-14));
 }
 
+TEST_CASE("each matched contact's own ratios, NaN below the floor, only when asked", "[stats][irreversibility]") {
+  const std::vector<ContactState> r{contact(0, 1, 0.0, 1.0), contact(2, 1, 0.0, 1.0), contact(2, 3, 0.0, 1.0)};
+  const std::vector<ContactState> f{contact(0, 1, 1.0, 2.0), contact(1, 2, 0.0, 1.0)};
+  const std::vector<ContactState> b{contact(0, 1, 0.2, 1.4), contact(1, 2, 0.0, 1.0), contact(2, 3, 0.0, 1.0)};
+  CHECK(irreversibility(r, f, b).contacts.empty());
+  IrreversibilityOptions options;
+  options.per_contact = true;
+  const auto result = irreversibility(r, f, b, options);
+  REQUIRE(result.contacts.size() == 2);  // (2, 3) is not in F
+  CHECK(result.contacts[0].first == 0);
+  CHECK(result.contacts[0].second == 1);
+  CHECK_THAT(result.contacts[0].zeta, WithinRel(0.2, 1e-14));  // |0.2 - 0| / |1 - 0|
+  CHECK_THAT(result.contacts[0].chi, WithinRel(0.4, 1e-14));   // |1.4 - 1| / |2 - 1|
+  CHECK(result.contacts[1].first == 1);                        // (2, 1) named low id first
+  CHECK(result.contacts[1].second == 2);
+  CHECK(std::isnan(result.contacts[1].zeta));  // did not move forward: below the floor
+  CHECK(std::isnan(result.contacts[1].chi));
+}
+
 TEST_CASE("bad states are refused", "[stats][irreversibility]") {
   const std::vector<ContactState> r{contact(0, 1, 0.0, 1.0), contact(1, 0, 0.0, 1.0)};
   const std::vector<ContactState> ok{contact(0, 1, 1.0, 1.0)};

@@ -49,13 +49,14 @@ std::string unknown_command(int argc, char** argv, const std::vector<Command>& c
 }
 
 // Whether a file the command writes goes to standard output ("--out -", "--histogram -",
-// "--dos-csv -"); the command's messages then go to standard error, so that the file is all
+// "--dos-csv -", "--contact-ratios -"); the command's messages then go to standard error, so that the file is all
 // standard output holds. Two files there are refused.
 std::string standard_output_option(int argc, char** argv) {
   std::string taken;
   for (int k = 1; k + 1 < argc; ++k) {
     const std::string option = argv[k];
-    if ((option == "--out" || option == "--histogram" || option == "--dos-csv") && std::string(argv[k + 1]) == "-") {
+    if ((option == "--out" || option == "--histogram" || option == "--dos-csv" || option == "--contact-ratios") &&
+        std::string(argv[k + 1]) == "-") {
       if (!taken.empty())
         throw granmod::cli::UsageError(option + ": " + taken + " already writes to standard output ('-')");
       taken = option;

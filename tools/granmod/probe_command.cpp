@@ -16,6 +16,7 @@
 #include "granmod/dem/packing_file.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/interop/vtk.hpp"
+#include "granmod/io/atomic_file.hpp"
 #include "granmod/io/file_set.hpp"
 #include "granmod/io/writable.hpp"
 #include "granmod/workflows/probe_reports.hpp"
@@ -45,6 +46,7 @@ struct ProbeArguments {
   std::string solver = "auto";
   std::string format = "table";
   std::string vtk;
+  std::string contact_ratios;  // a CSV file of each contact's zeta and chi
 };
 
 LinearResponseOptions linear_options(const ProbeArguments& a) {
@@ -255,11 +257,16 @@ int run_probe_command(const ProbeArguments& a) {
     throw UsageError("--vtk: the states R, F and B of a volume or shear probe (not with --linear, --ladder or tensor)");
   }
   if (!a.vtk.empty()) io::require_writable_folder("--vtk", a.vtk);
+  if (!a.contact_ratios.empty() && (a.linear || a.ladder || mode == "tensor"))
+    throw UsageError(
+        "--contact-ratios: the contacts of a volume or shear probe (not with --linear, --ladder or tensor)");
+  if (!a.contact_ratios.empty()) io::require_writable_file("--contact-ratios", a.contact_ratios);
   if (a.linear) return run_linear_response(a, format);
   if (a.ladder) return run_ladder_command(a, format);
   if (mode == "tensor") return run_tensor_probe_command(a, format);
   ProbeOptions options = probe_options(a, mode);
   options.keep_states = !a.vtk.empty();
+  options.per_contact = !a.contact_ratios.empty();
   PackingData data;
   as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   ProbeResult result;
@@ -276,6 +283,10 @@ int run_probe_command(const ProbeArguments& a) {
                        {"central_difference", options.central_difference},
                        {"granmod_version", GRANMOD_VERSION}};
   if (result.states) out["vtk"] = write_probe_vtk(a.vtk, a.file, *result.states);
+  if (options.per_contact) {
+    io::write_file_atomically(a.contact_ratios, workflows::contact_ratios_csv(z));
+    out["contact_ratios"] = a.contact_ratios;
+  }
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
   } else {
@@ -361,6 +372,9 @@ Command probe_command() {
                  "Write the states R, F and B as ParaView files into this folder (as export-vtk, plus each\n"
                  "particle's displacement from R and its non-affine part, x - (I + grad u) x_R), with\n"
                  "NAME_probe.pvd stepping through them");
+  command.option("--contact-ratios", a->contact_ratios,
+                 "Write each contact's |x(B) - x(R)| / |x(F) - x(R)| as CSV (first_id, second_id, zeta_ratio, "
+                 "chi_ratio; empty below the floor) to this file ('-': stdout, the report then on stderr)");
   command.takes_scene_file();
   command.run = [a] { return run_probe_command(*a); };
   return command;

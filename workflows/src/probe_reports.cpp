@@ -1,5 +1,9 @@
 #include "granmod/workflows/probe_reports.hpp"
 
+#include <cmath>
+
+#include "granmod/base/errors.hpp"
+
 namespace granmod::workflows {
 
 using nlohmann::ordered_json;
@@ -161,6 +165,15 @@ ordered_json ladder_json(const Ladder& ladder, std::size_t particles) {
             {"warnings", ladder.theory.warnings}}},
           {"linear_response", linear_diagnostics_json(ladder.linear)},
           {"nonlinear", tensor_probe_json(ladder.nonlinear)}};
+}
+
+std::string contact_ratios_csv(const stats::Irreversibility& irreversibility) {
+  std::string csv = "first_id,second_id,zeta_ratio,chi_ratio\n";
+  const auto cell = [](double value) { return std::isnan(value) ? std::string() : format_number(value); };
+  for (const auto& c : irreversibility.contacts) {
+    csv += std::to_string(c.first) + ',' + std::to_string(c.second) + ',' + cell(c.zeta) + ',' + cell(c.chi) + '\n';
+  }
+  return csv;
 }
 
 }  // namespace granmod::workflows

@@ -47,6 +47,7 @@ struct ProbeOptions {
   bool central_difference = false;        // also relax -strain from R: removes the Hertz curvature
   double relative_floor = 1e-3;           // for zeta and chi (stats::IrreversibilityOptions)
   bool keep_states = false;               // return R, F and B themselves (ProbeResult::states)
+  bool per_contact = false;               // each contact's zeta and chi (irreversibility.contacts)
   std::function<void()> check_interrupt;  // RelaxOptions::check_interrupt of every relaxation
 };
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "granmod/base/errors.hpp"
 
@@ -23,6 +24,18 @@ struct IrreversibilityOptions {
   /// A contact whose forward change |x(F) - x(R)| is below relative_floor times the mean forward
   /// change is left out of that measure (and counted): its ratio would be noise over nothing.
   double relative_floor = 1e-3;
+  /// Also each matched contact's own ratios (Irreversibility::contacts), for measures that
+  /// need them at the contacts (the soft modes' amplitude there: docs/modes.md).
+  bool per_contact = false;
+};
+
+/// One matched contact's ratios, |x(B) - x(R)| / |x(F) - x(R)| for the displacement (zeta) and
+/// the force (chi); NaN where its forward change is below that measure's floor.
+struct ContactRatio {
+  std::size_t first;  // as the states name the particles, first < second
+  std::size_t second;
+  double zeta;
+  double chi;
 };
 
 struct RatioMeasure {
@@ -34,12 +47,13 @@ struct RatioMeasure {
 };
 
 struct Irreversibility {
-  RatioMeasure zeta;      // displacements
-  RatioMeasure chi;       // forces
-  std::size_t reference;  // contacts in R
-  std::size_t matched;    // contacts of R present in F and in B
-  std::size_t lost;       // contacts of R missing from F or from B
-  std::size_t gained;     // distinct contacts of F or B that R does not have
+  RatioMeasure zeta;                   // displacements
+  RatioMeasure chi;                    // forces
+  std::size_t reference;               // contacts in R
+  std::size_t matched;                 // contacts of R present in F and in B
+  std::size_t lost;                    // contacts of R missing from F or from B
+  std::size_t gained;                  // distinct contacts of F or B that R does not have
+  std::vector<ContactRatio> contacts;  // with IrreversibilityOptions::per_contact, R's order
 };
 
 /// No contact of R is in both F and B: the increment changed the whole network (too large a strain).

@@ -25,6 +25,9 @@ nlohmann::ordered_json linear_diagnostics_json(const dem::LinearResponse& r);
 nlohmann::ordered_json linear_response_json(const dem::LinearResponse& r);
 nlohmann::ordered_json tensor_probe_json(const dem::TensorProbeResult& t);
 nlohmann::ordered_json probe_json(const dem::ProbeResult& result);
+/// Each matched contact's ratios as CSV (`probe --contact-ratios`): first_id, second_id (the
+/// particles' ids), zeta_ratio, chi_ratio; an empty cell below the measure's floor.
+std::string contact_ratios_csv(const stats::Irreversibility& irreversibility);
 /// The fitted family's name as the reports give it, "" when none fits.
 std::string fitted_family_name(const dem::PackingTheory& theory);
 nlohmann::ordered_json ladder_json(const dem::Ladder& ladder, std::size_t particles);

@@ -73,6 +73,23 @@ bash -n "$script" || fail "the batch script is not valid bash"
 # Each task's command, run by hand for every index, makes the whole grid.
 for i in 0 1 2 3; do SLURM_ARRAY_TASK_ID=$i bash "$script" >/dev/null 2>&1 || fail "task $i of the script failed"; done
 "$granmod" sweep --merge "$work/array" >"$work/out" || fail "merge of the script's tasks: $(cat "$work/out")"
+# --modes: the kinematic columns in sweep.csv are `granmod modes`' own on the kept packing.
+"$granmod" sweep --n 64 --mu-prep 0.3 --p0 1e5 --seeds 1 --no-ladder --modes --keep-packings --quiet \
+  --out "$work/modes" >/dev/null || fail "sweep --modes failed"
+"$granmod" modes "$work/modes/packings/mu_0.3_p0_1e+05_seed_1.json" --count 20 --format json >"$work/modes.json" \
+  || fail "modes of the kept packing failed"
+/usr/bin/python3 - "$work/modes/sweep.csv" "$work/modes.json" "$work/modes/sweep.json" <<'PY' || fail "sweep --modes columns"
+import csv, json, sys
+row = next(csv.DictReader(open(sys.argv[1])))
+readings = {r["law"]: r for r in json.load(open(sys.argv[2]))["readings"]}
+b = readings["no-slip"]["backbone"]
+assert int(row["mechanisms"]) == b["mechanisms"] and int(row["backbone_particles"]) == b["particles"]
+assert float(row["mechanisms_per_particle"]) == b["mechanisms"] / b["particles"]
+assert float(row["z_above_isostatic"]) == b["z"] - readings["no-slip"]["isostatic_z"]
+assert int(row["negative_modes_of_20"]) == readings["no-slip"]["modes"]["negative"]
+assert int(row["rollers"]) == readings["no-slip"]["mechanisms_by_class"]["rollers"]
+assert json.load(open(sys.argv[3]))["settings"]["modes"] is True
+PY
 # The time limit: 3 x the estimate + 2 min; one gas point of 10,000 spheres is 151 s, of two
 # sizes at ratio 2 1.5 x that, at ratio 3 1.6 x (capped): ceil((3 * 151 s * f + 120 s) / 60).
 for case in "1 10" "2 14" "3 15"; do

@@ -36,6 +36,10 @@ using nlohmann::ordered_json;
 using namespace granmod::dem;
 namespace fs = std::filesystem;
 
+PointMeasures point_measures(const SweepPlan& plan) {
+  return {plan.tolerance, plan.with_ladder, plan.with_modes, plan.threads};
+}
+
 // OUT/sweep.json: the grid and the settings every point file must share.
 ordered_json manifest_json(const SweepPlan& plan, const ordered_json& settings) {
   return {{"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
@@ -107,7 +111,7 @@ int run_merge(const SweepArguments& a) {
 // --submit slurm|script: the batch script of the array (one task per shard), submitted with a
 // merge job after it unless only the script is asked for.
 int run_submission(const SweepPlan& plan, const std::vector<WorkUnit>& units) {
-  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load, plan.scene);
+  const ordered_json settings = sweep_settings(plan.particles, point_measures(plan), plan.load, plan.scene);
   const SweepFolder folder(fs::absolute(plan.out), settings, plan.keep_packings);
   folder.write_manifest(manifest_json(plan, settings));
   const std::size_t tasks = plan.tasks ? plan.tasks : units.size();
@@ -184,8 +188,8 @@ Tally compute_shard(const SweepPlan& plan, const SweepFolder& folder, const std:
                 << exact(key.pressure) << " Pa, seed " << key.seed << (from.packing ? ", " + from.name() : "") << '\n';
     }
     const std::string packing_path = plan.keep_packings ? folder.packing_file(key).string() : "";
-    ordered_json point = compute_point(key, plan.particles, plan.scene, plan.tolerance, plan.with_ladder, plan.threads,
-                                       packing_path, plan.live_progress, from);
+    ordered_json point =
+        compute_point(key, plan.particles, plan.scene, point_measures(plan), packing_path, plan.live_progress, from);
     point["settings"] = folder.settings();
     point["granmod_version"] = GRANMOD_VERSION;
     io::write_file_atomically(folder.point_file(key).string(), point.dump(1) + "\n");
@@ -240,7 +244,7 @@ int run_sweep(const SweepArguments& a) {
   const std::vector<PointKey> keys = sweep_keys(plan);
   const std::vector<WorkUnit> units = work_units(keys, plan);
   if (!plan.submit.empty()) return run_submission(plan, units);
-  const ordered_json settings = sweep_settings(plan.particles, plan.tolerance, plan.with_ladder, plan.load, plan.scene);
+  const ordered_json settings = sweep_settings(plan.particles, point_measures(plan), plan.load, plan.scene);
   const SweepFolder folder(plan.out, settings, plan.keep_packings);
   folder.write_manifest(manifest_json(plan, settings));
   write_theory_curve(plan.out);
@@ -288,6 +292,10 @@ Command sweep_command() {
   command.option("--out", a->out, "Folder for the point files and the tables (created; reused to resume)");
   command.flag("--no-ladder", a->no_ladder, "Leave out the ladder of models (it costs a linear response per point)");
   command.flag("--keep-packings", a->keep_packings, "Also write each packing to OUT/packings/");
+  command.flag("--modes", a->modes,
+               "Also the kinematic columns of granmod modes (no-slip mechanisms, rollers, self-stresses, the "
+               "generalised isostatic Z, negative modes among the 20 lowest; docs/modes.md): about 3x the linear "
+               "response per point");
   command.option("--protocol", a->protocol,
                  "gas: every packing from a random gas; load: for each mu_prep and seed the lowest p0 from the\n"
                  "gas and each higher one from the packing below it (granmod pack --from; kept in\n"

@@ -30,8 +30,9 @@ ordered_json read_manifest(const fs::path& file, const std::string& prefix = "")
 }  // namespace
 
 // (Points from the gas carry no protocol, as before there was a choice.)
-ordered_json sweep_settings(std::size_t particles, double tolerance, bool ladder, bool load, const SweepScene& scene) {
-  ordered_json settings = {{"n", particles}, {"probe_tolerance", tolerance}, {"ladder", ladder}};
+ordered_json sweep_settings(std::size_t particles, const PointMeasures& measures, bool load, const SweepScene& scene) {
+  ordered_json settings = {{"n", particles}, {"probe_tolerance", measures.tolerance}, {"ladder", measures.ladder}};
+  if (measures.modes) settings["modes"] = true;  // absent: a folder made before --modes is the same
   if (load) settings["protocol"] = "load";
   if (!scene.is_default()) settings["scene"] = scene.to_json();  // absent: the paper's spheres
   return settings;

@@ -14,7 +14,7 @@
 namespace granmod::cli {
 
 /// What makes two points comparable: a finished point made with other settings is not reused.
-nlohmann::ordered_json sweep_settings(std::size_t particles, double tolerance, bool ladder, bool load,
+nlohmann::ordered_json sweep_settings(std::size_t particles, const PointMeasures& measures, bool load,
                                       const SweepScene& scene);
 
 class SweepFolder {

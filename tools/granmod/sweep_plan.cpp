@@ -120,6 +120,7 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   plan.out = a.out;
   plan.with_ladder = !a.no_ladder;
+  plan.with_modes = a.modes;
   plan.load = parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";
   // Loading further needs the packing below each point, after a kill too.
   plan.keep_packings = a.keep_packings || plan.load;
@@ -175,6 +176,7 @@ std::vector<std::string> task_arguments(const SweepPlan& plan) {
                                         "--progress"};
   for (auto& flag : scene_flag_arguments(plan.scene_flags)) arguments.push_back(std::move(flag));
   if (!plan.with_ladder) arguments.push_back("--no-ladder");
+  if (plan.with_modes) arguments.push_back("--modes");
   if (plan.keep_packings) arguments.push_back("--keep-packings");
   return arguments;
 }

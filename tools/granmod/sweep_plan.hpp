@@ -25,6 +25,7 @@ struct SweepArguments {
   std::string tolerance = exact(dem::ProbeOptions{}.unbalanced_tolerance);
   std::string out;
   bool no_ladder = false;
+  bool modes = false;
   bool keep_packings = false;
   bool quiet = false;
   bool progress = false;
@@ -61,7 +62,7 @@ struct SweepPlan {
   std::vector<double> frictions, pressures, seeds;
   int jobs = 1, threads = 1;
   double tolerance = 0.0;
-  bool with_ladder = true, load = false, keep_packings = false;
+  bool with_ladder = true, with_modes = false, load = false, keep_packings = false;
   bool point_lines = false;    // a line per point started and done (a terminal, or --progress)
   bool live_progress = false;  // the preparation's own line (a terminal only, one job)
   std::filesystem::path out;

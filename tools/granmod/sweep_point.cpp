@@ -12,6 +12,7 @@
 #include "granmod/dem/prepare.hpp"
 #include "granmod/dem/probe.hpp"
 #include "granmod/workflows/make_packing.hpp"
+#include "granmod/workflows/modes_analysis.hpp"
 #include "granmod/workflows/probe_reports.hpp"
 #include "preparation_progress.hpp"
 
@@ -142,6 +143,40 @@ ordered_json renamed(const ordered_json& object, std::initializer_list<std::pair
   return out;
 }
 
+// The columns data/paper/modes.csv holds (docs/modes.md): the no-slip reading's backbone
+// counts, its mechanisms by class, the generalised isostatic Z, the 20 lowest modes' negative
+// count and lowest omega^2 (over the mean diagonal), and the frictionless reading's mechanisms.
+ordered_json kinematic_columns(const Scene& scene, int threads) {
+  workflows::ModesRequest request;
+  request.modes.count = 20;
+  request.modes.threads = threads;
+  const workflows::ModesAnalysis analysis = workflows::analyse_modes(scene, request);
+  ordered_json columns;
+  for (const auto& reading : analysis.readings) {
+    const RigidityCounts& b = reading.rigidity.backbone;
+    if (reading.rigidity.law == ConstraintLaw::frictionless) {
+      columns["frictionless_backbone_mechanisms"] = b.particles ? ordered_json(b.mechanisms) : ordered_json(nullptr);
+      continue;
+    }
+    const double particles = static_cast<double>(b.particles);
+    columns["backbone_particles"] = b.particles;
+    columns["mechanisms"] = b.mechanisms;
+    columns["mechanisms_per_particle"] = static_cast<double>(b.mechanisms) / particles;
+    columns["rollers"] = reading.rigidity.mechanism_classes.rollers;
+    columns["extended"] = reading.rigidity.mechanism_classes.extended;
+    columns["self_stresses_per_particle"] = static_cast<double>(b.self_stresses) / particles;
+    columns["sliding_contacts"] = b.sliding_contacts;
+    columns["isostatic_z"] = reading.rigidity.isostatic_z;
+    columns["z_above_isostatic"] = b.z - reading.rigidity.isostatic_z;
+    const bool has_modes = reading.modes && !reading.modes->modes.empty();
+    columns["negative_modes_of_20"] = has_modes ? ordered_json(reading.modes->negative) : ordered_json(nullptr);
+    columns["lowest_omega2_over_mean_diagonal"] =
+        has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
+                  : ordered_json(nullptr);
+  }
+  return columns;
+}
+
 }  // namespace
 
 ordered_json with_current_names(ordered_json point) {
@@ -172,9 +207,11 @@ ordered_json with_current_names(ordered_json point) {
   return point;
 }
 
-ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene, double tolerance,
-                           bool with_ladder, int threads, const std::string& packing_path, bool show_progress,
+ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene,
+                           const PointMeasures& measures, const std::string& packing_path, bool show_progress,
                            const PointStart& from) {
+  const double tolerance = measures.tolerance;
+  const int threads = measures.threads;
   const auto start = std::chrono::steady_clock::now();
   PreparationOptions preparation = point_preparation(key, particles, threads, scene);
   if (from.packing) {
@@ -211,8 +248,13 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, const Swe
   row["probe_seconds"] = probe_seconds;
   ordered_json rungs = ordered_json::array();
   const auto ladder_start = std::chrono::steady_clock::now();
-  if (with_ladder) rungs = ladder_rungs(packing.scene, tolerance, threads, row);
-  row["ladder_seconds"] = with_ladder ? seconds_since(ladder_start) : 0.0;
+  if (measures.ladder) rungs = ladder_rungs(packing.scene, tolerance, threads, row);
+  row["ladder_seconds"] = measures.ladder ? seconds_since(ladder_start) : 0.0;
+  if (measures.modes) {
+    const auto modes_start = std::chrono::steady_clock::now();
+    row.update(kinematic_columns(packing.scene, threads));
+    row["modes_seconds"] = seconds_since(modes_start);
+  }
   row["point_seconds"] = seconds_since(start);
   return {{"row", row}, {"ladder", rungs}};
 }

@@ -39,6 +39,15 @@ struct SweepScene {
   nlohmann::ordered_json to_json() const;
 };
 
+/// What is measured at each point beside its probes: the probes' tolerance, the ladder of
+/// models, the kinematic columns of `granmod modes` (--modes), and the threads they use.
+struct PointMeasures {
+  double tolerance;
+  bool ladder;
+  bool modes;
+  int threads;
+};
+
 /// A point's preparation: the library's defaults but for what the grid and the scene set.
 dem::PreparationOptions point_preparation(const PointKey& key, std::size_t particles, int threads,
                                           const SweepScene& scene);
@@ -46,8 +55,8 @@ dem::PreparationOptions point_preparation(const PointKey& key, std::size_t parti
 /// The point as its file keeps it: {"row": the row of sweep.csv, "ladder": the rungs}. Writes
 /// the packing to `packing_path` unless it is empty.
 nlohmann::ordered_json compute_point(const PointKey& key, std::size_t particles, const SweepScene& scene,
-                                     double tolerance, bool with_ladder, int threads, const std::string& packing_path,
-                                     bool show_progress, const PointStart& from);
+                                     const PointMeasures& measures, const std::string& packing_path, bool show_progress,
+                                     const PointStart& from);
 
 /// A point file's contents under this release's names. Files written before the columns named
 /// their shear modulus and unit (theta, g, g_as, p0, ...; rungs' shear) are read with the names

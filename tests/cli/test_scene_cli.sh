@@ -150,6 +150,11 @@ assert parameters["n"] == 160 and parameters["p0"] == 2e5 and parameters["seed"]
 assert parameters["material"]["name"] == "custom" and parameters["material"]["density"] == 7800, parameters
 assert parameters["material"]["shear_modulus"] == 210e9 / 2.6 and parameters["sizes"]["size_ratio"] == 1.4
 assert json.load(open(f"{work}/scene_linear.json"))["parameters"]["law"] == "frictionless"
+# The scene file is named in every output's provenance.
+steel = f"{work}/scenes/steel.toml"
+assert parameters["scene_file"] == steel
+assert json.load(open(f"{work}/scene.json"))["provenance"]["result"]["parameters"]["scene_file"] == steel
+assert json.load(open(f"{work}/scene_linear.json"))["parameters"]["scene_file"] == steel
 assert len(json.load(open(f"{work}/scene_listed.json"))["particles"]["radius"]) == 150
 PY
 # predict takes the material too (its constants, by name or from a scene file).
@@ -166,6 +171,7 @@ named, numbers, scene = (json.load(open(f"{work}/predict_{k}.json")) for k in ("
 strip = lambda d: {k: v for k, v in d.items() if k != "inputs"}
 assert strip(named) == strip(numbers), "--material steel is its constants"
 assert scene["inputs"]["p0"] == 2e5 and scene["inputs"]["shear_modulus"] == 210e9 / 2.6, scene["inputs"]
+assert scene["inputs"]["scene_file"].endswith("scenes/steel.toml") and "scene_file" not in named["inputs"]
 PY
 printf '[sizes]\nsize_ration = 2\n' >"$work/scenes/typo.toml"
 expect_usage_error "typo.toml:2: key 'sizes.size_ration'" pack --scene "$work/scenes/typo.toml" --out "$work/x.json"

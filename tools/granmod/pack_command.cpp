@@ -37,6 +37,7 @@ using namespace granmod::dem;
 // Defaults as text, from the library's (preparation_options.hpp).
 struct PackArguments {
   const PreparationOptions defaults;
+  std::string scene_file;  // --scene or --config, for the provenance
   std::string particles = std::to_string(defaults.particles);
   std::string pressure = exact(defaults.pressure);
   std::string friction;
@@ -166,6 +167,7 @@ int run_pack(const PackArguments& a) {
   PreparationOptions options;
   options.particles = parse_count("--n", a.particles);
   options.pressure = parse_number("--p0", a.pressure);
+  options.scene_source = a.scene_file;
   if (a.friction.empty()) throw UsageError("--mu-prep: required (preparation friction, >= 0)");
   options.preparation_friction = parse_number("--mu-prep", a.friction);
   options.initial_solid_fraction = parse_number("--phi0", a.solid_fraction);
@@ -387,7 +389,10 @@ Command pack_command() {
                "Progress on stderr even when it is not a terminal (batch logs): a line at the first report, then "
                "at most one every 10 s");
   command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal, or with --progress)");
-  command.run = [a] { return run_pack(*a); };
+  command.run = [a, scene = command.scene_file] {
+    a->scene_file = *scene;
+    return run_pack(*a);
+  };
   return command;
 }
 

@@ -29,7 +29,8 @@ struct PredictArguments {
   std::string shear_modulus;  // empty: the material's
   std::string poisson_ratio;
   std::string diameter = "2e-4";
-  SceneArguments sizes;  // the size flags alone
+  SceneArguments sizes;    // the size flags alone
+  std::string scene_file;  // --scene or --config, for the provenance
   std::string rattler_fraction;
   std::string forces = "exponential";
   std::string bulk_bracket = "corrected";
@@ -66,6 +67,7 @@ ordered_json point_json(const PredictPoint& point, const PredictionRequest& requ
                          {"bulk_bracket", arguments.bulk_bracket},
                          {"extrapolate", arguments.extrapolate},
                          {"granmod_version", GRANMOD_VERSION}};
+  if (!arguments.scene_file.empty()) inputs["scene_file"] = arguments.scene_file;
   ordered_json out = {
       {"inputs", inputs},
       {"contact", {{"P_mean", p.mean_normal_force}, {"K_N", p.normal_stiffness}, {"K_T", p.tangential_stiffness}}},
@@ -320,7 +322,10 @@ Command predict_command() {
               "per point; an array for several)")
       .show_default();
   command.takes_scene_file();
-  command.run = [arguments] { return run_predict(*arguments); };
+  command.run = [arguments, scene = command.scene_file] {
+    arguments->scene_file = *scene;
+    return run_predict(*arguments);
+  };
   return command;
 }
 

@@ -29,6 +29,7 @@ using nlohmann::ordered_json;
 using namespace granmod::dem;
 
 struct ProbeArguments {
+  std::string scene_file;  // --scene or --config, for the provenance
   std::string file;
   std::string mode = "volume";
   std::string law = "no-slip";
@@ -77,6 +78,11 @@ auto strain_named(const Run& run, const std::string& file) {
   }
 }
 
+// The scene file the options came from, in the document's parameters (when there was one).
+void with_scene_file(ordered_json& parameters, const ProbeArguments& a) {
+  if (!a.scene_file.empty()) parameters["scene_file"] = a.scene_file;
+}
+
 void print_tensor(const ElasticTensor& t) {
   std::cout << "  bulk " << rounded(t.bulk, 6) << " Pa, shear_iso " << rounded(t.shear, 6)
             << " Pa (isotropic averages), shear_12 (C66, dsigma_12/dgamma_12) " << rounded(t.shear_12, 6)
@@ -112,6 +118,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
                        {"law", options.rotations ? "no-slip" : "frictionless"},
                        {"threads", options.threads},
                        {"granmod_version", GRANMOD_VERSION}};
+  with_scene_file(out["parameters"], a);
   if (format == "json") {
     std::cout << out.dump(2) << '\n';
     for (const auto& w : r.warnings) std::cerr << "granmod probe: warning: " << w << '\n';
@@ -166,6 +173,7 @@ int run_tensor_probe_command(const ProbeArguments& a, const std::string& format)
                          {"threads", options.threads},
                          {"central_difference", options.central_difference},
                          {"granmod_version", GRANMOD_VERSION}};
+    with_scene_file(out["parameters"], a);
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "six-component probe of " << a.file << " (" << rounded(t.seconds, 3) << " s, strains";
@@ -200,6 +208,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
                          {"tolerance", options.probe.unbalanced_tolerance},
                          {"threads", options.probe.threads},
                          {"granmod_version", GRANMOD_VERSION}};
+    with_scene_file(out["parameters"], a);
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
@@ -282,6 +291,7 @@ int run_probe_command(const ProbeArguments& a) {
                        {"friction", result.friction_model},
                        {"central_difference", options.central_difference},
                        {"granmod_version", GRANMOD_VERSION}};
+  with_scene_file(out["parameters"], a);
   if (result.states) out["vtk"] = write_probe_vtk(a.vtk, a.file, *result.states);
   if (options.per_contact) {
     io::write_file_atomically(a.contact_ratios, workflows::contact_ratios_csv(z));
@@ -376,7 +386,10 @@ Command probe_command() {
                  "Write each contact's |x(B) - x(R)| / |x(F) - x(R)| as CSV (first_id, second_id, zeta_ratio, "
                  "chi_ratio; empty below the floor) to this file ('-': stdout, the report then on stderr)");
   command.takes_scene_file();
-  command.run = [a] { return run_probe_command(*a); };
+  command.run = [a, scene = command.scene_file] {
+    a->scene_file = *scene;
+    return run_probe_command(*a);
+  };
   return command;
 }
 

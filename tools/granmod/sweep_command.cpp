@@ -42,9 +42,12 @@ PointMeasures point_measures(const SweepPlan& plan) {
 
 // OUT/sweep.json: the grid and the settings every point file must share.
 ordered_json manifest_json(const SweepPlan& plan, const ordered_json& settings) {
-  return {{"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
-          {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
-          {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
+  ordered_json manifest = {
+      {"scale", plan.scale},       {"settings", settings}, {"protocol", plan.load ? "load" : "gas"},
+      {"mu_prep", plan.frictions}, {"p0", plan.pressures}, {"seeds", plan.seeds},
+      {"threads", plan.threads},   {"jobs", plan.jobs},    {"granmod_version", GRANMOD_VERSION}};
+  if (!plan.scene_file.empty()) manifest["scene_file"] = plan.scene_file;  // not a setting: points still merge
+  return manifest;
 }
 
 // A point's line on stderr: its time, the count done and the time left at the pace so far.
@@ -319,7 +322,10 @@ Command sweep_command() {
   command.takes_scene_file();
   command.flag("--progress", a->progress, "A line per point on stderr even when it is not a terminal (batch logs)");
   command.flag("--quiet", a->quiet, "No progress on stderr");
-  command.run = [a] { return run_sweep(*a); };
+  command.run = [a, scene = command.scene_file] {
+    a->scene_file = *scene;
+    return run_sweep(*a);
+  };
   return command;
 }
 

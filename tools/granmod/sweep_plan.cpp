@@ -119,6 +119,7 @@ SweepPlan plan_sweep(const SweepArguments& a) {
   plan.tolerance = parse_in_open_interval("--tolerance", a.tolerance, 0.0, 1.0, "(0, 1)");
   if (a.out.empty()) throw UsageError("--out: required (the folder for the point files and tables)");
   plan.out = a.out;
+  plan.scene_file = a.scene_file;
   plan.with_ladder = !a.no_ladder;
   plan.with_modes = a.modes;
   plan.load = parse_choice("--protocol", a.protocol.empty() ? grid.protocol : a.protocol, {"gas", "load"}) == "load";

@@ -37,6 +37,7 @@ struct SweepArguments {
   std::string time_limit;
   std::string sbatch_options;
   SceneArguments scene;
+  std::string scene_file;  // --scene or --config, for the manifest
   bool operator==(const SweepArguments&) const = default;
 };
 
@@ -66,6 +67,7 @@ struct SweepPlan {
   bool point_lines = false;    // a line per point started and done (a terminal, or --progress)
   bool live_progress = false;  // the preparation's own line (a terminal only, one job)
   std::filesystem::path out;
+  std::string scene_file;  // where the options were read from, if anywhere
   Shard shard;
   std::string submit;        // empty, "slurm" or "script"
   std::size_t tasks = 0;     // for --submit: array tasks (0: one per unit)

@@ -131,6 +131,7 @@ ordered_json preparation_parameters_json(const PreparationOptions& options) {
     parameters.erase("sizes");  // the start's
     parameters["from"] = options.start_source;
   }
+  if (!options.scene_source.empty()) parameters["scene_file"] = options.scene_source;
   return parameters;
 }
 

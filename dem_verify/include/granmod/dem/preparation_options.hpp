@@ -55,6 +55,7 @@ struct PreparationOptions {
   /// are then not used. Not with checkpoints.
   std::optional<Scene> start;
   std::string start_source;  // where `start` came from (a file name), for the provenance
+  std::string scene_source;  // the scene file the options were read from (--scene), for the provenance
 };
 
 /// A frictionless preparation's enthalpy minimiser (enthalpy_minimiser.hpp) moves no particle

@@ -1,13 +1,13 @@
 #include "granmod/dem/linear_response.hpp"
 
 #include <Eigen/Dense>
-#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "block_cg.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/voigt.hpp"
@@ -340,30 +340,51 @@ Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eige
 // floppy mode moves no contact, so it does no work against the load); a row-major matrix lets
 // Eigen spread the mat-vec over the OpenMP threads, row by row, so the result does not depend
 // on their number.
-Eigen::MatrixXd solve_conjugate_gradient(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
-                                         const LinearResponseOptions& options, LinearResponse& result) {
+// The six loads by conjugate gradients in lockstep (block_cg.hpp), Jacobi-preconditioned; none
+// where they give up under `cg` (the caller then refuses or, automatic, factorises).
+std::optional<Eigen::MatrixXd> solve_conjugate_gradient(const Network& network, const DofMap& map,
+                                                        const Eigen::MatrixXd& loads, const BlockCgOptions& cg,
+                                                        LinearResponse& result, std::string& stopped) {
   auto start = Clock::now();
   const Eigen::SparseMatrix<double, Eigen::RowMajor> k = assemble<Eigen::RowMajor>(network, map);
   result.stages.assemble = seconds_since(start);
   start = Clock::now();
-  Eigen::ConjugateGradient<Eigen::SparseMatrix<double, Eigen::RowMajor>, Eigen::Lower | Eigen::Upper> solver(k);
-  solver.setTolerance(options.cg_tolerance);
-  solver.setMaxIterations(static_cast<Eigen::Index>(options.cg_max_iterations));
-  std::size_t iterations = 0;
-  Eigen::MatrixXd q(loads.rows(), loads.cols());
-  for (Eigen::Index mode = 0; mode < loads.cols(); ++mode) {
-    q.col(mode) = solver.solve(loads.col(mode));
-    iterations = std::max(iterations, static_cast<std::size_t>(solver.iterations()));
-    if (solver.info() != Eigen::Success) {
-      throw InvalidArgument("linear response: conjugate gradients stopped at relative residual " +
-                            format_number(solver.error()) + " after " + std::to_string(solver.iterations()) +
-                            " iterations; the network is close to floppy: use the cholmod-minres solver");
+  BlockCgResult solved = block_conjugate_gradient(k, loads, cg);
+  result.stages.solve = seconds_since(start);
+  result.iterations = solved.iterations;
+  if (!solved.converged) {
+    stopped = solved.stopped;
+    return std::nullopt;
+  }
+  result.residual = worst_residual(loads - k * solved.solution, loads);
+  result.solver = "conjugate gradients, the six loads in lockstep (Jacobi preconditioner)";
+  return std::move(solved.solution);
+}
+
+// The automatic choice (linear_response.hpp): conjugate gradients where the network stands
+// well above its isostatic Z and they promise to finish in fewer than dof / 50 iterations (400
+// at least: a small system costs little either way)
+// (about what costs a factor, on packings of 2,000 and 10,000 spheres: bench/README.md, "The
+// exact rung chosen by the network"); the factor otherwise, or when they give up.
+Eigen::MatrixXd solve_automatic(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                                const LinearResponseOptions& options, LinearResponse& result) {
+  const double backbone = static_cast<double>(network.particles() - network.rattlers);
+  const double margin = 2.0 * static_cast<double>(network.contacts.size()) / backbone - (network.rotations ? 4 : 6);
+  std::string stopped = "Z* is within 1 of the isostatic Z (" + format_number(margin) + " above)";
+  if (margin >= 1.0 && !options.tangential_turning) {
+    BlockCgOptions cg;
+    cg.tolerance = options.cg_tolerance;
+    cg.max_iterations = std::max<std::size_t>(400, static_cast<std::size_t>(map.count) / 50);
+    cg.predict_at = std::max<std::size_t>(20, cg.max_iterations / 10);
+    if (auto q = solve_conjugate_gradient(network, map, loads, cg, result, stopped)) {
+      result.solver = "automatic: " + result.solver + ", Z* " + format_number(margin) + " above isostatic";
+      return *q;
     }
   }
-  result.stages.solve = seconds_since(start);
-  result.iterations = iterations;
-  result.residual = worst_residual(loads - k * q, loads);
-  result.solver = "Eigen ConjugateGradient (Jacobi preconditioner)";
+  const double tried = result.stages.assemble + result.stages.solve;
+  Eigen::MatrixXd q = solve_cholmod_minres(network, map, loads, options, result);
+  result.stages.solve += tried;  // conjugate gradients' try, if any, counts
+  result.solver = "automatic: " + result.solver + " (conjugate gradients not taken: " + stopped + ")";
   return q;
 }
 
@@ -392,15 +413,26 @@ LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& 
   Eigen::MatrixXd q;
   switch (options.solver) {
     case LinearSolver::automatic:
+      q = solve_automatic(network, map, loads, options, result);
+      break;
     case LinearSolver::cholmod_minres:
       q = solve_cholmod_minres(network, map, loads, options, result);
       break;
     case LinearSolver::ldlt:
       q = solve_ldlt(network, map, loads, options, result);
       break;
-    case LinearSolver::conjugate_gradient:
-      q = solve_conjugate_gradient(network, map, loads, options, result);
+    case LinearSolver::conjugate_gradient: {
+      std::string stopped;
+      const auto solved = solve_conjugate_gradient(
+          network, map, loads, {options.cg_tolerance, options.cg_max_iterations, 0, false}, result, stopped);
+      if (!solved) {
+        throw InvalidArgument("linear response: conjugate gradients gave up (" + stopped + ") after " +
+                              std::to_string(*result.iterations) +
+                              " iterations; the network is close to floppy: use the cholmod-minres solver");
+      }
+      q = *solved;
       break;
+    }
   }
   result.stages.assemble += linearise_seconds;
   std::array<std::array<double, 6>, 6> c{};

@@ -105,7 +105,7 @@ assert abs(probe["modulus"] / linear["bulk"] - 1) < 0.05, (probe["modulus"], lin
 for key in ("floppy_modes", "condition_estimate", "degrees_of_freedom", "solver", "negative_modes_excited",
             "factor_nonzeros", "factor_flops", "peak_memory_bytes", "iterations"):
     assert key in linear and linear[key] is not None, key
-assert linear["solver"].startswith("MINRES"), linear["solver"]
+assert linear["solver"].startswith("automatic: MINRES") and "Z* is within 1" in linear["solver"], linear["solver"]
 assert linear["residual"] <= 1e-10 and linear["unstable"] is False and linear["warnings"] == []
 assert set(linear["stage_seconds"]) == {"assemble", "order", "factor", "solve"}
 assert all(v >= 0 for v in linear["stage_seconds"].values())

@@ -163,3 +163,25 @@ TEST_CASE("the tangential forces' turning: nothing without tangential forces, a 
   preparation.preparation_friction = 0.3;
   CHECK_THROWS_AS(linear_response(prepare_packing(preparation).scene, turning), InvalidArgument);
 }
+
+TEST_CASE("the automatic solver: conjugate gradients on a dense network, the factor near isostaticity",
+          "[dem][linear]") {
+  PreparationOptions preparation;
+  preparation.particles = 300;
+  preparation.preparation_friction = 0.0;  // frictionless: Z* ~ 6.1, two above the no-slip law's 4
+  preparation.seed = 3;
+  const PreparationResult dense = prepare_packing(preparation);
+  REQUIRE(dense.converged);
+  const LinearResponse exact = linear_response(dense.scene, with_solver(LinearSolver::ldlt));
+  const LinearResponse automatic = linear_response(dense.scene);
+  CHECK_THAT(automatic.solver, Catch::Matchers::StartsWith("automatic: conjugate gradients"));
+  CHECK(automatic.residual <= 1e-6);
+  CHECK_FALSE(automatic.factor_nonzeros);
+  CHECK_THAT(automatic.elastic.bulk, WithinRel(exact.elastic.bulk, 1e-8));
+  CHECK_THAT(automatic.elastic.shear, WithinRel(exact.elastic.shear, 1e-8));
+  CHECK_THAT(automatic.elastic.shear_12, WithinRel(exact.elastic.shear_12, 1e-8));
+  // Read frictionless (translations only, isostatic at 6) the same network is near isostatic.
+  const LinearResponse translations = linear_response(dense.scene, with_solver(LinearSolver::automatic, false));
+  CHECK_THAT(translations.solver, Catch::Matchers::Contains("Z* is within 1 of the isostatic Z"));
+  CHECK(translations.factor_nonzeros);
+}

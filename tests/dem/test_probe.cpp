@@ -39,10 +39,16 @@ TEST_CASE("FCC lattice: the probe's bulk modulus is sum K_N l^2 / (9 V) + (2/3) 
   CHECK(result.irreversibility.chi.mean_ratio < 1e-6);
   CHECK(result.irreversibility.lost == 0);
   CHECK(result.irreversibility.gained == 0);
-  // Linear response: no curvature at all, and no fluctuations by symmetry.
-  const LinearResponse linear = linear_response(lattice);
+  // Linear response: no curvature at all, and no fluctuations by symmetry; the factor counts
+  // no floppy mode, and the automatic choice (conjugate gradients, Z = 12) gives the same.
+  LinearResponseOptions factor;
+  factor.solver = LinearSolver::cholmod_minres;
+  const LinearResponse linear = linear_response(lattice, factor);
   CHECK_THAT(linear.elastic.bulk, WithinRel(exact, 1e-9));
   CHECK(linear.floppy_modes == std::size_t{0});
+  const LinearResponse automatic = linear_response(lattice);
+  CHECK_THAT(automatic.elastic.bulk, WithinRel(exact, 1e-9));
+  CHECK_THAT(automatic.solver, Catch::Matchers::StartsWith("automatic: conjugate gradients"));
   for (int a = 0; a < 6; ++a)
     for (int b = 0; b < 6; ++b)
       CHECK_THAT(linear.elastic.stiffness[a][b],

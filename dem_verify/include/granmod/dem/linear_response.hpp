@@ -28,10 +28,10 @@ struct ElasticTensor {
 };
 
 enum class LinearSolver {
-  automatic,           // cholmod_minres
+  automatic,  // conjugate gradients where Z* is 1 above isostatic and they promise to be cheap, else cholmod_minres
   cholmod_minres,      // MINRES on K, preconditioned by CHOLMOD's supernodal LL^T of K0 + G: exact, fast
   ldlt,                // Eigen SimplicialLDLT of K: exact, counts negative and floppy pivots, slow fill-in
-  conjugate_gradient,  // Eigen ConjugateGradient, Jacobi preconditioner, OpenMP mat-vec
+  conjugate_gradient,  // conjugate gradients on the six loads in lockstep, Jacobi preconditioner, OpenMP mat-vec
 };
 
 struct LinearResponseOptions {

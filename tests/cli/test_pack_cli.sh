@@ -148,6 +148,19 @@ assert abs((c[0][0] + c[1][1] + c[2][2] + 2 * (c[0][1] + c[0][2] + c[1][2])) / 9
 assert tensor["converged"] and len(tensor["strain"]) == 6
 PY
 expect_usage_error "--linear and --ladder" probe "$work/p.json" --linear --ladder
+expect_usage_error "--modes" probe "$work/p.json" --linear --modes
+# --ladder --modes: the ladder's report carries granmod modes' own counts.
+"$granmod" probe "$work/p.json" --ladder --modes --quiet --format json >"$work/ladder_modes.json" \
+  || fail "probe --ladder --modes failed"
+"$granmod" modes "$work/p.json" --count 20 --format json >"$work/modes.json" || fail "modes failed"
+/usr/bin/python3 - "$work/ladder_modes.json" "$work/modes.json" <<'PY' || failures=$((failures + 1))
+import json, sys
+kinematics = json.load(open(sys.argv[1]))["kinematics"]
+no_slip = {r["law"]: r for r in json.load(open(sys.argv[2]))["readings"]}["no-slip"]
+assert kinematics["mechanisms"] == no_slip["backbone"]["mechanisms"], kinematics
+assert kinematics["isostatic_z"] == no_slip["isostatic_z"]
+assert kinematics["negative_modes_of_20"] == no_slip["modes"]["negative"]
+PY
 expect_usage_error --solver probe "$work/p.json" --linear --solver qr
 
 # export-lammps: a data file with every atom and an input script; when LAMMPS is installed, its

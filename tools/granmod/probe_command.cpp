@@ -19,6 +19,7 @@
 #include "granmod/io/atomic_file.hpp"
 #include "granmod/io/file_set.hpp"
 #include "granmod/io/writable.hpp"
+#include "granmod/workflows/modes_analysis.hpp"
 #include "granmod/workflows/probe_reports.hpp"
 #include "granmod/workflows/refit_file.hpp"
 
@@ -41,6 +42,7 @@ struct ProbeArguments {
   bool linear = false;
   bool tangential_turning = false;
   bool ladder = false;
+  bool modes = false;    // with --ladder: the kinematic counts too
   std::string brackets;  // a refit file, for the ladder's theory_refit rung
   bool quiet = false;
   bool progress = false;
@@ -199,6 +201,9 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
   as_input_error([&] { data = read_packing(a.file); });  // its errors name the file
   Ladder ladder;
   with_option(a.file, [&] { ladder = run_ladder(data.scene, options); });
+  ordered_json kinematics;
+  if (a.modes)
+    with_option(a.file, [&] { kinematics = workflows::kinematic_columns(data.scene, options.probe.threads); });
   const auto& m = ladder.theory.measurement;
   const auto& lr = ladder.linear;
   if (format == "json") {
@@ -209,6 +214,7 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
                          {"threads", options.probe.threads},
                          {"granmod_version", GRANMOD_VERSION}};
     with_scene_file(out["parameters"], a);
+    if (a.modes) out["kinematics"] = kinematics;
     std::cout << out.dump(2) << '\n';
   } else {
     std::cout << "ladder of models for " << a.file << ": N " << data.scene.particles.size() << ", p "
@@ -226,6 +232,11 @@ int run_ladder_command(const ProbeArguments& a, const std::string& format) {
     for (const auto& w : lr.warnings) std::cout << "warning: linear_response: " << w << '\n';
     for (const auto& r : ladder.rungs)
       if (!r.failure.empty()) std::cout << to_string(r.model) << ": " << r.failure << '\n';
+    if (a.modes) {
+      std::cout << "kinematics (granmod modes, no-slip):";
+      for (const auto& [name, value] : kinematics.items()) std::cout << ' ' << name << ' ' << value.dump();
+      std::cout << '\n';
+    }
   }
   if (!ladder.nonlinear.converged) {
     return report_unconverged();
@@ -262,6 +273,8 @@ int run_probe_command(const ProbeArguments& a) {
     throw UsageError("--tangential-turning: a term of the linear response; give --linear");
   if (!a.brackets.empty() && !a.ladder)
     throw UsageError("--brackets: adds the ladder's theory_refit rung; give --ladder");
+  if (a.modes && !a.ladder)
+    throw UsageError("--modes: adds the kinematic counts to the ladder's report; give --ladder");
   if (!a.vtk.empty() && (a.linear || a.ladder || mode == "tensor")) {
     throw UsageError("--vtk: the states R, F and B of a volume or shear probe (not with --linear, --ladder or tensor)");
   }
@@ -363,6 +376,10 @@ Command probe_command() {
                "The ladder of models on this packing, each with its wall time and its error against the "
                "nonlinear six-component probe: theory_exponential, theory_fitted (paper's closed form with "
                "the packing's Z*, phi, p), affine, local_particle, local_pair, linear_response, nonlinear");
+  command.flag("--modes", a->modes,
+               "With --ladder: also the kinematic counts of granmod modes under the no-slip law (mechanisms, "
+               "rollers, self-stresses, the generalised isostatic Z, negative modes among the 20 lowest), as "
+               "sweep --modes' columns; about 3x the linear response");
   command.option("--brackets", a->brackets,
                  "With --ladder: a refit file of granmod fit-theory, for a theory_refit rung after theory_fitted "
                  "(warned outside the refit's data)");

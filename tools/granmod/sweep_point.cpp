@@ -143,40 +143,6 @@ ordered_json renamed(const ordered_json& object, std::initializer_list<std::pair
   return out;
 }
 
-// The columns data/paper/modes.csv holds (docs/modes.md): the no-slip reading's backbone
-// counts, its mechanisms by class, the generalised isostatic Z, the 20 lowest modes' negative
-// count and lowest omega^2 (over the mean diagonal), and the frictionless reading's mechanisms.
-ordered_json kinematic_columns(const Scene& scene, int threads) {
-  workflows::ModesRequest request;
-  request.modes.count = 20;
-  request.modes.threads = threads;
-  const workflows::ModesAnalysis analysis = workflows::analyse_modes(scene, request);
-  ordered_json columns;
-  for (const auto& reading : analysis.readings) {
-    const RigidityCounts& b = reading.rigidity.backbone;
-    if (reading.rigidity.law == ConstraintLaw::frictionless) {
-      columns["frictionless_backbone_mechanisms"] = b.particles ? ordered_json(b.mechanisms) : ordered_json(nullptr);
-      continue;
-    }
-    const double particles = static_cast<double>(b.particles);
-    columns["backbone_particles"] = b.particles;
-    columns["mechanisms"] = b.mechanisms;
-    columns["mechanisms_per_particle"] = static_cast<double>(b.mechanisms) / particles;
-    columns["rollers"] = reading.rigidity.mechanism_classes.rollers;
-    columns["extended"] = reading.rigidity.mechanism_classes.extended;
-    columns["self_stresses_per_particle"] = static_cast<double>(b.self_stresses) / particles;
-    columns["sliding_contacts"] = b.sliding_contacts;
-    columns["isostatic_z"] = reading.rigidity.isostatic_z;
-    columns["z_above_isostatic"] = b.z - reading.rigidity.isostatic_z;
-    const bool has_modes = reading.modes && !reading.modes->modes.empty();
-    columns["negative_modes_of_20"] = has_modes ? ordered_json(reading.modes->negative) : ordered_json(nullptr);
-    columns["lowest_omega2_over_mean_diagonal"] =
-        has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
-                  : ordered_json(nullptr);
-  }
-  return columns;
-}
-
 }  // namespace
 
 ordered_json with_current_names(ordered_json point) {
@@ -252,7 +218,7 @@ ordered_json compute_point(const PointKey& key, std::size_t particles, const Swe
   row["ladder_seconds"] = measures.ladder ? seconds_since(ladder_start) : 0.0;
   if (measures.modes) {
     const auto modes_start = std::chrono::steady_clock::now();
-    row.update(kinematic_columns(packing.scene, threads));
+    row.update(workflows::kinematic_columns(packing.scene, threads));
     row["modes_seconds"] = seconds_since(modes_start);
   }
   row["point_seconds"] = seconds_since(start);

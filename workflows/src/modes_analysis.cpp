@@ -36,4 +36,38 @@ ordered_json modes_analysis_json(const ModesAnalysis& analysis) {
   return {{"readings", readings}};
 }
 
+// The columns data/paper/modes.csv holds (docs/modes.md): the no-slip reading's backbone
+// counts, its mechanisms by class, the generalised isostatic Z, the 20 lowest modes' negative
+// count and lowest omega^2 (over the mean diagonal), and the frictionless reading's mechanisms.
+ordered_json kinematic_columns(const dem::Scene& scene, int threads) {
+  ModesRequest request;
+  request.modes.count = 20;
+  request.modes.threads = threads;
+  const ModesAnalysis analysis = analyse_modes(scene, request);
+  ordered_json columns;
+  for (const auto& reading : analysis.readings) {
+    const dem::RigidityCounts& b = reading.rigidity.backbone;
+    if (reading.rigidity.law == dem::ConstraintLaw::frictionless) {
+      columns["frictionless_backbone_mechanisms"] = b.particles ? ordered_json(b.mechanisms) : ordered_json(nullptr);
+      continue;
+    }
+    const double particles = static_cast<double>(b.particles);
+    columns["backbone_particles"] = b.particles;
+    columns["mechanisms"] = b.mechanisms;
+    columns["mechanisms_per_particle"] = static_cast<double>(b.mechanisms) / particles;
+    columns["rollers"] = reading.rigidity.mechanism_classes.rollers;
+    columns["extended"] = reading.rigidity.mechanism_classes.extended;
+    columns["self_stresses_per_particle"] = static_cast<double>(b.self_stresses) / particles;
+    columns["sliding_contacts"] = b.sliding_contacts;
+    columns["isostatic_z"] = reading.rigidity.isostatic_z;
+    columns["z_above_isostatic"] = b.z - reading.rigidity.isostatic_z;
+    const bool has_modes = reading.modes && !reading.modes->modes.empty();
+    columns["negative_modes_of_20"] = has_modes ? ordered_json(reading.modes->negative) : ordered_json(nullptr);
+    columns["lowest_omega2_over_mean_diagonal"] =
+        has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
+                  : ordered_json(nullptr);
+  }
+  return columns;
+}
+
 }  // namespace granmod::workflows

@@ -41,4 +41,11 @@ ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request);
 /// modes, density_of_states}, ...]}; the callers add their own "parameters".
 nlohmann::ordered_json modes_analysis_json(const ModesAnalysis& analysis);
 
+/// The kinematic columns of `sweep --modes` and `probe --ladder --modes` (data/paper/modes.csv's):
+/// the no-slip reading's backbone particles, mechanisms (per particle, rollers, extended),
+/// self-stresses per particle, sliding contacts, the generalised isostatic Z and Z* above it,
+/// the negative count and the lowest omega^2 over the mean diagonal of the 20 lowest modes, and
+/// the frictionless reading's backbone mechanisms (null without a backbone).
+nlohmann::ordered_json kinematic_columns(const dem::Scene& scene, int threads);
+
 }  // namespace granmod::workflows

@@ -149,7 +149,8 @@ def _python_function(function, result=None, scene=False):
             known = set().union(*(inspect.signature(globals()[name]).parameters for name in _SCENE_READERS))
             given = _scene_keywords(kwargs.pop("scene"), function.__name__, set(signature.parameters), known)
             kwargs = {**given, **kwargs}
-        kwargs.pop("scene", None)
+        if scene:
+            kwargs.pop("scene", None)
         value = function(*args, **kwargs)
         if result is None:
             return value

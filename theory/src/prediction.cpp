@@ -37,7 +37,8 @@ namespace {
 
 // Unequal spheres (size_moments.hpp): every modulus, and the scale the normalised ones divide
 // by, times s; the contact means over the distribution's contacts, with one force law at all
-// of them. `factor` is the force law's <f^(1/3)>.
+// of them: <K_N> = (6 E*^2 P)^(1/3) <R*^(1/3)> is Hertz's at the mean force for the radius
+// <R*^(1/3)>^3. `factor` is the force law's <f^(1/3)>.
 void with_unequal_sizes(const ContactSizeMoments& sizes, const PredictionRequest& request, double factor,
                         Prediction& result) {
   const double s = sizes.size_factor();
@@ -47,13 +48,13 @@ void with_unequal_sizes(const ContactSizeMoments& sizes, const PredictionRequest
     moduli->shear *= s;
   }
   result.modulus_scale *= s;
-  const double stiffness_ratio = result.tangential_stiffness / result.normal_stiffness;
-  const double e_star = request.material.shear_modulus() / (1 - request.material.poisson_ratio());
   result.mean_normal_force = sizes.mean_normal_force(request.packing.coordination(),
                                                      request.packing.contact_solid_fraction(), request.pressure);
-  result.normal_stiffness =
-      factor * std::cbrt(6 * e_star * e_star * result.mean_normal_force) * sizes.mean_cbrt_reduced_radius;
-  result.tangential_stiffness = stiffness_ratio * result.normal_stiffness;
+  auto pair = identical_spheres(request.material);
+  pair.effective_radius = std::pow(sizes.mean_cbrt_reduced_radius, 3);
+  const double overlap = overlap_for_normal_force(pair, result.mean_normal_force);
+  result.normal_stiffness = factor * normal_stiffness(pair, overlap);
+  result.tangential_stiffness = factor * tangential_stiffness(pair, overlap);
 }
 
 }  // namespace

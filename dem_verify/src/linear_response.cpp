@@ -11,6 +11,7 @@
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/measure.hpp"
 #include "granmod/dem/voigt.hpp"
+#include "network_blocks.hpp"
 #include "prestressed_solver.hpp"
 
 #include "linear_network.hpp"
@@ -54,33 +55,6 @@ DofMap dof_map(const Network& network) {
   }
   if (map.held < 0) throw InvalidArgument("linear response: every particle is a rattler");
   return map;
-}
-
-template <int Options>
-Eigen::SparseMatrix<double, Options> assemble(const Network& network, const DofMap& map) {
-  std::vector<Eigen::Triplet<double>> triplets;
-  const int blocks = network.rotations ? 4 : 2;
-  triplets.reserve(network.contacts.size() * static_cast<std::size_t>(9 * blocks * blocks));
-  for (const auto& c : network.contacts) {
-    for (int ai = 0; ai < blocks; ++ai) {
-      // Block order (u_i, theta_i, u_j, theta_j); without rotations only u_i, u_j.
-      const int a = network.rotations ? ai : 2 * ai;
-      for (int bi = 0; bi < blocks; ++bi) {
-        const int b = network.rotations ? bi : 2 * bi;
-        const Matrix3 k = c.block(a, b);
-        for (int r = 0; r < 3; ++r)
-          for (int s = 0; s < 3; ++s) {
-            const std::int64_t row = map.index(a < 2 ? c.i : c.j, 3 * (a % 2) + r);
-            const std::int64_t col = map.index(b < 2 ? c.i : c.j, 3 * (b % 2) + s);
-            if (row >= 0 && col >= 0 && k(r, s) != 0.0)
-              triplets.emplace_back(static_cast<int>(row), static_cast<int>(col), k(r, s));
-          }
-      }
-    }
-  }
-  Eigen::SparseMatrix<double, Options> k(static_cast<int>(map.count), static_cast<int>(map.count));
-  k.setFromTriplets(triplets.begin(), triplets.end());
-  return k;
 }
 
 Eigen::VectorXd global_load(const Network& network, const DofMap& map, const Matrix3& grad) {
@@ -231,6 +205,13 @@ double worst_residual(const Eigen::MatrixXd& r, const Eigen::MatrixXd& loads) {
   return worst;
 }
 
+// The six loads' displacements q (a column each) and, where a solver stops at a loose residual,
+// Q^T R (R = F - K Q, the residuals' columns), for the moduli's variational correction.
+struct Displacements {
+  Eigen::MatrixXd q;
+  Matrix6 residual_work = Matrix6::Zero();
+};
+
 // MINRES on K preconditioned by the supernodal Cholesky of K0 + G (prestressed_solver.hpp).
 Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
                                      const LinearResponseOptions& options, LinearResponse& result) {
@@ -337,28 +318,40 @@ Eigen::MatrixXd solve_ldlt(const Network& network, const DofMap& map, const Eige
 }
 
 // Conjugate gradients need only a consistent right-hand side, which the affine load is (a
-// floppy mode moves no contact, so it does no work against the load); a row-major matrix lets
-// Eigen spread the mat-vec over the OpenMP threads, row by row, so the result does not depend
-// on their number.
-// The six loads by conjugate gradients in lockstep (block_cg.hpp), Jacobi-preconditioned; none
-// where they give up under `cg` (the caller then refuses or, automatic, factorises).
-std::optional<Eigen::MatrixXd> solve_conjugate_gradient(const Network& network, const DofMap& map,
-                                                        const Eigen::MatrixXd& loads, const BlockCgOptions& cg,
-                                                        LinearResponse& result, std::string& stopped) {
+// floppy mode moves no contact, so it does no work against the load). The six loads in
+// lockstep (block_cg.hpp) on K in one block per particle, Jacobi-preconditioned; none where
+// they give up under `cg` (the caller then refuses or, automatic, factorises).
+std::optional<Displacements> solve_conjugate_gradient(const Network& network, const DofMap& map,
+                                                      const Eigen::MatrixXd& loads, const BlockCgOptions& cg,
+                                                      LinearResponse& result, std::string& stopped) {
   auto start = Clock::now();
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> k = assemble<Eigen::RowMajor>(network, map);
+  const NetworkBlocks blocks = network_blocks(network, static_cast<std::uint32_t>(map.held));
+  // The loads from the factor's numbering into the blocks' (the held translations' rows zero).
+  const int size = blocks.k.block;
+  Eigen::MatrixXd block_loads = Eigen::MatrixXd::Zero(blocks.k.rows(), loads.cols());
+  auto each_dof = [&](auto&& visit) {
+    for (std::uint32_t p = 0; p < network.particles(); ++p)
+      for (int k = 0; k < size && blocks.block_of[p] >= 0; ++k)
+        if (const std::int64_t index = map.index(p, k); index >= 0) visit(blocks.block_of[p] * size + k, index);
+  };
+  each_dof([&](std::int64_t row, std::int64_t index) { block_loads.row(row) = loads.row(index); });
   result.stages.assemble = seconds_since(start);
   start = Clock::now();
-  BlockCgResult solved = block_conjugate_gradient(k, loads, cg);
+  BlockCgResult solved = block_conjugate_gradient(blocks.k, block_loads, cg);
   result.stages.solve = seconds_since(start);
   result.iterations = solved.iterations;
   if (!solved.converged) {
     stopped = solved.stopped;
     return std::nullopt;
   }
-  result.residual = worst_residual(loads - k * solved.solution, loads);
+  LoadBlock product(blocks.k.rows(), 6);
+  blocks.k.multiply(solved.solution, product, cg.threads);
+  const Eigen::MatrixXd residuals = block_loads - product;
+  result.residual = worst_residual(residuals, block_loads);
   result.solver = "conjugate gradients, the six loads in lockstep (Jacobi preconditioner)";
-  return std::move(solved.solution);
+  Displacements d{Eigen::MatrixXd::Zero(map.count, loads.cols()), solved.solution.transpose() * residuals};
+  each_dof([&](std::int64_t row, std::int64_t index) { d.q.row(index) = solved.solution.row(row); });
+  return d;
 }
 
 // The automatic choice (linear_response.hpp): conjugate gradients where the network stands
@@ -366,26 +359,51 @@ std::optional<Eigen::MatrixXd> solve_conjugate_gradient(const Network& network, 
 // at least: a small system costs little either way)
 // (about what costs a factor, on packings of 2,000 and 10,000 spheres: bench/README.md, "The
 // exact rung chosen by the network"); the factor otherwise, or when they give up.
-Eigen::MatrixXd solve_automatic(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
-                                const LinearResponseOptions& options, LinearResponse& result) {
+Displacements solve_automatic(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                              const LinearResponseOptions& options, LinearResponse& result) {
   const double backbone = static_cast<double>(network.particles() - network.rattlers);
   const double margin = 2.0 * static_cast<double>(network.contacts.size()) / backbone - (network.rotations ? 4 : 6);
   std::string stopped = "Z* is within 1 of the isostatic Z (" + format_number(margin) + " above)";
   if (margin >= 1.0 && !options.tangential_turning) {
     BlockCgOptions cg;
-    cg.tolerance = options.cg_tolerance;
+    cg.tolerance = options.automatic_cg_tolerance;
+    cg.threads = options.threads;
     cg.max_iterations = std::max<std::size_t>(400, static_cast<std::size_t>(map.count) / 50);
     cg.predict_at = std::max<std::size_t>(20, cg.max_iterations / 10);
-    if (auto q = solve_conjugate_gradient(network, map, loads, cg, result, stopped)) {
+    if (auto solved = solve_conjugate_gradient(network, map, loads, cg, result, stopped)) {
       result.solver = "automatic: " + result.solver + ", Z* " + format_number(margin) + " above isostatic";
-      return *q;
+      return std::move(*solved);
     }
   }
   const double tried = result.stages.assemble + result.stages.solve;
-  Eigen::MatrixXd q = solve_cholmod_minres(network, map, loads, options, result);
+  Displacements factored{solve_cholmod_minres(network, map, loads, options, result), Matrix6::Zero()};
   result.stages.solve += tried;  // conjugate gradients' try, if any, counts
   result.solver = "automatic: " + result.solver + " (conjugate gradients not taken: " + stopped + ")";
-  return q;
+  return factored;
+}
+
+Displacements solve(const Network& network, const DofMap& map, const Eigen::MatrixXd& loads,
+                    const LinearResponseOptions& options, LinearResponse& result) {
+  switch (options.solver) {
+    case LinearSolver::automatic:
+      return solve_automatic(network, map, loads, options, result);
+    case LinearSolver::cholmod_minres:
+      return {solve_cholmod_minres(network, map, loads, options, result), Matrix6::Zero()};
+    case LinearSolver::ldlt:
+      return {solve_ldlt(network, map, loads, options, result), Matrix6::Zero()};
+    case LinearSolver::conjugate_gradient:
+      break;
+  }
+  std::string stopped;
+  auto solved = solve_conjugate_gradient(network, map, loads,
+                                         {options.cg_tolerance, options.cg_max_iterations, 0, false, options.threads},
+                                         result, stopped);
+  if (!solved) {
+    throw InvalidArgument("linear response: conjugate gradients gave up (" + stopped + ") after " +
+                          std::to_string(*result.iterations) +
+                          " iterations; the network is close to floppy: use the cholmod-minres solver");
+  }
+  return std::move(*solved);
 }
 
 }  // namespace
@@ -410,37 +428,20 @@ LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& 
   result.degrees_of_freedom = static_cast<std::size_t>(map.count);
   result.contacts_used = network.contacts.size();
   result.rattlers = network.rattlers;
-  Eigen::MatrixXd q;
-  switch (options.solver) {
-    case LinearSolver::automatic:
-      q = solve_automatic(network, map, loads, options, result);
-      break;
-    case LinearSolver::cholmod_minres:
-      q = solve_cholmod_minres(network, map, loads, options, result);
-      break;
-    case LinearSolver::ldlt:
-      q = solve_ldlt(network, map, loads, options, result);
-      break;
-    case LinearSolver::conjugate_gradient: {
-      std::string stopped;
-      const auto solved = solve_conjugate_gradient(
-          network, map, loads, {options.cg_tolerance, options.cg_max_iterations, 0, false}, result, stopped);
-      if (!solved) {
-        throw InvalidArgument("linear response: conjugate gradients gave up (" + stopped + ") after " +
-                              std::to_string(*result.iterations) +
-                              " iterations; the network is close to floppy: use the cholmod-minres solver");
-      }
-      q = *solved;
-      break;
-    }
-  }
+  const Displacements solved = solve(network, map, loads, options, result);
   result.stages.assemble += linearise_seconds;
+  // C_ab = C_aff_ab - f_b . q_a / V (a = strain, b = stress) is linear in the error of q_a;
+  // with q_b . r_a / V taken off (r = f - K q) it is the variational form C_aff - (f_b.q_a +
+  // f_a.q_b - q_b.K q_a) / V, whose error is quadratic, e_b.K e_a / V: what lets conjugate
+  // gradients stop at a loose residual (the factor's residual is negligible and carries none).
   std::array<std::array<double, 6>, 6> c{};
   for (std::size_t mode = 0; mode < 6; ++mode) {
-    const Eigen::VectorXd solution = q.col(static_cast<Eigen::Index>(mode));
+    const Eigen::VectorXd solution = solved.q.col(static_cast<Eigen::Index>(mode));
     const auto column =
         network.voigt_column(stress_sum(network, map, network.grads[mode], solution), network.grads[mode]);
-    for (std::size_t a = 0; a < 6; ++a) c[a][mode] = column[a];
+    for (std::size_t a = 0; a < 6; ++a)
+      c[a][mode] = column[a] -
+                   solved.residual_work(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(mode)) / network.volume;
   }
   result.elastic = ElasticTensor::from_stiffness(c);
   result.peak_memory_bytes = detail::peak_resident_bytes();

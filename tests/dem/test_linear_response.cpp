@@ -175,8 +175,18 @@ TEST_CASE("the automatic solver: conjugate gradients on a dense network, the fac
   const LinearResponse exact = linear_response(dense.scene, with_solver(LinearSolver::ldlt));
   const LinearResponse automatic = linear_response(dense.scene);
   CHECK_THAT(automatic.solver, Catch::Matchers::StartsWith("automatic: conjugate gradients"));
-  CHECK(automatic.residual <= 1e-6);
+  CHECK(automatic.residual <= LinearResponseOptions{}.automatic_cg_tolerance);
   CHECK_FALSE(automatic.factor_nonzeros);
+  // Stopped at a loose residual, the moduli still hold to its square (the variational form):
+  // the tensor is as symmetric as the exact one is, which a form linear in q's error is not
+  // (C_ab against C_ba there differs by about the residual).
+  double largest = 0, asymmetry = 0;
+  for (std::size_t a = 0; a < 6; ++a)
+    for (std::size_t b = 0; b < 6; ++b) {
+      largest = std::max(largest, std::abs(automatic.elastic.stiffness[a][b]));
+      asymmetry = std::max(asymmetry, std::abs(automatic.elastic.stiffness[a][b] - automatic.elastic.stiffness[b][a]));
+    }
+  CHECK(asymmetry <= 1e-8 * largest);
   CHECK_THAT(automatic.elastic.bulk, WithinRel(exact.elastic.bulk, 1e-8));
   CHECK_THAT(automatic.elastic.shear, WithinRel(exact.elastic.shear, 1e-8));
   CHECK_THAT(automatic.elastic.shear_12, WithinRel(exact.elastic.shear_12, 1e-8));

@@ -392,7 +392,9 @@ Command probe_command() {
               "CHOLMOD supernodal Cholesky of springs + |prestress|; relative residual 1e-10), ldlt "
               "(Eigen sparse LDL^T: exact, counts negative modes, slow above ~20,000 degrees of freedom), "
               "cg (Jacobi conjugate gradients, residual 1e-6; stalls near isostaticity) or auto "
-              "(cholmod-minres). --threads sets the BLAS threads of the factorisation")
+              "(conjugate gradients to 3e-5 where Z* is at least 1 above isostatic and they promise "
+              "to be cheap, else cholmod-minres; `solver` in the output says which and why). "
+              "--threads sets the BLAS threads of the factorisation and the OpenMP threads of CG")
       .show_default();
   command.option("--format", a->format, "table or json").show_default();
   command.option("--vtk", a->vtk,

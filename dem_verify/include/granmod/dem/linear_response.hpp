@@ -45,12 +45,18 @@ struct LinearResponseOptions {
   /// A pivot of the unit-diagonal (scaled) matrix below this in magnitude is a floppy mode
   /// (cholmod_minres: of K0 + G; ldlt: of K, where a pivot below -floppy_pivot is negative).
   double floppy_pivot = 1e-8;
-  double residual = 1e-10;     // cholmod_minres: |f - K q| / |f| per strain mode, unshifted K
-  double cg_tolerance = 1e-6;  // relative residual |K q - f| / |f| per strain mode
+  double residual = 1e-10;  // cholmod_minres: |f - K q| / |f| per strain mode, unshifted K
+  /// Conjugate gradients: relative residual |K q - f| / |f| per strain mode; the automatic
+  /// choice's, on the well-conditioned networks it takes CG for. The moduli come from the
+  /// variational form, whose error is quadratic in q's: at 3e-5 they were within 1.5e-7 of the
+  /// factor's on packings of 2,000 and 10,000 spheres 2 above isostatic (bench/README.md); a
+  /// near-isostatic network (the `cg` solver asked for by name) needs the tighter 1e-6.
+  double cg_tolerance = 1e-6;
+  double automatic_cg_tolerance = 3e-5;
   /// Converged solves of 10,000-sphere packings took up to ~15,000 iterations at 1e-6; near
   /// isostaticity (Z* ~ 4.3) CG stalls, and a cap makes it refuse in minutes rather than hours.
   std::size_t cg_max_iterations = 100'000;
-  int threads = 0;  // OpenBLAS threads for the factorisation (0: OpenBLAS's own default)
+  int threads = 0;  // OpenBLAS threads for the factorisation, OpenMP's for CG (0: their own defaults)
 };
 
 /// Wall time of each stage of the solve, seconds (order and factor are zero for CG).

@@ -11,6 +11,7 @@
 #include "granmod/dem/ladder.hpp"
 #include "granmod/dem/linear_response.hpp"
 #include "granmod/dem/probe.hpp"
+#include "granmod/workflows/modes_analysis.hpp"
 #include "granmod/workflows/probe_reports.hpp"
 
 #include "module_support.hpp"
@@ -124,10 +125,10 @@ py::object probe(const py::object& packing, const std::string& mode, const std::
   return out;
 }
 
-// `granmod probe FILE --ladder --format json`. `progress`, if given, is called with a dict
-// (rung, index, count, elapsed_seconds) before each rung.
+// `granmod probe FILE --ladder [--modes] --format json`. `progress`, if given, is called with a
+// dict (rung, index, count, elapsed_seconds) before each rung.
 py::object ladder(const py::object& packing, const std::string& solver, double tolerance, int threads, double max_steps,
-                  const py::object& progress) {
+                  const py::object& progress, bool modes) {
   dem::LadderOptions options;
   options.probe = probe_options(std::nullopt, tolerance, threads, false, max_steps);
   options.linear.solver = linear_solver(solver);
@@ -146,15 +147,18 @@ py::object ladder(const py::object& packing, const std::string& solver, double t
                       py::arg("count") = rung_count, py::arg("elapsed_seconds") = elapsed));
   };
   dem::Ladder result;
+  nlohmann::ordered_json kinematics;
   {
     py::gil_scoped_release release;
     result = with_name(input.name(), [&] { return dem::run_ladder(input.scene, options); });
+    if (modes) kinematics = with_name(input.name(), [&] { return workflows::kinematic_columns(input.scene, threads); });
   }
   nlohmann::ordered_json document = workflows::ladder_json(result, input.scene.particles.size());
   document["parameters"] = {{"file", input.file()},
                             {"tolerance", options.probe.unbalanced_tolerance},
                             {"threads", options.probe.threads},
                             {"granmod_version", GRANMOD_VERSION}};
+  if (modes) document["kinematics"] = kinematics;
   return to_python(document);
 }
 
@@ -174,9 +178,10 @@ void bind_analyses(py::module_& m) {
         "second_id, zeta, chi; NaN below the floor), as `probe --contact-ratios`.");
   m.def("ladder", &ladder, py::arg("packing"), py::kw_only(), py::arg("solver") = "auto",
         py::arg("tolerance") = dem::ProbeOptions{}.unbalanced_tolerance, py::arg("threads") = 1,
-        py::arg("max_steps") = 2e6, py::arg("progress") = py::none(),
+        py::arg("max_steps") = 2e6, py::arg("progress") = py::none(), py::arg("modes") = false,
         "The ladder of models on a Packing or packing file: `granmod probe FILE --ladder --format json`.\n"
-        "progress: a callable taking a dict (rung, index, count, elapsed_seconds) before each rung.");
+        "progress: a callable taking a dict (rung, index, count, elapsed_seconds) before each rung.\n"
+        "modes: also 'kinematics', the counts of `granmod modes` under the no-slip law, as `--modes`.");
 }
 
 }  // namespace granmod::python

@@ -177,6 +177,7 @@ def ladder(
     threads: int = 1,
     max_steps: float = 2e6,
     progress: Optional[ProgressCallback] = None,
+    modes: bool = False,
 ) -> Result: ...
 def modes(
     packing: PackingOrPath,

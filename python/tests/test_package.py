@@ -55,6 +55,23 @@ def test_ladder_and_modes_frames_have_a_row_per_rung_and_reading(packing):
     assert modes["whole.particles"].tolist() == [80, 80]
 
 
+def test_the_ladder_with_modes_carries_the_kinematic_counts_of_modes(packing):
+    got = granmod.ladder(packing, modes=True)
+    assert "kinematics" not in granmod.ladder(packing)
+    k = got["kinematics"]
+    # The same counts as granmod.modes's no-slip reading of the same packing, and the 20 lowest modes.
+    frictionless, no_slip = granmod.modes(packing, count=20)["readings"]
+    backbone = no_slip["backbone"]
+    assert k["backbone_particles"] == backbone["particles"] and k["mechanisms"] == backbone["mechanisms"]
+    assert k["mechanisms_per_particle"] == backbone["mechanisms"] / backbone["particles"]
+    assert k["self_stresses_per_particle"] == backbone["self_stresses"] / backbone["particles"]
+    assert k["rollers"] == no_slip["mechanisms_by_class"]["rollers"]
+    assert k["isostatic_z"] == no_slip["isostatic_z"]
+    assert k["negative_modes_of_20"] == no_slip["modes"]["negative"]
+    # This packing's frictionless reading has no backbone (every sphere a rattler at Z < 6 + 1).
+    assert frictionless["backbone"]["particles"] == 0 and k["frictionless_backbone_mechanisms"] is None
+
+
 def test_matrices_come_back_as_numpy_arrays(packing):
     linear = granmod.linear_response(packing)
     tensor = granmod.probe(packing, mode="tensor")

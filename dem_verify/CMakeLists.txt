@@ -61,3 +61,23 @@ target_compile_options(granmod_dem PUBLIC -fno-math-errno -ffp-contract=off -Wno
 if(GRANMOD_SANITIZE OR GRANMOD_FUZZ)
   target_compile_definitions(granmod_dem PUBLIC GRANMOD_NO_KERNEL_CLONES)
 endif()
+
+# The exact rung on PETSc with MPI (issue 44; petsc/): optional, built where Debian's PETSc
+# (petsc-dev: Open MPI, MUMPS, hypre) is found by pkg-config, for the MPI tool granmod-mpi
+# (tools/granmod_mpi). The library above and the granmod tool stay free of MPI. Not installed
+# as a library: it reaches into the network's private headers (src/).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(PETSC QUIET IMPORTED_TARGET GLOBAL petsc)
+endif()
+find_package(MPI QUIET COMPONENTS CXX)
+if(PETSC_FOUND AND MPI_CXX_FOUND AND NOT GRANMOD_SANITIZE)
+  add_library(granmod_dem_petsc STATIC petsc/petsc_linear_response.cpp)
+  target_include_directories(granmod_dem_petsc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/petsc PRIVATE src)
+  target_link_libraries(granmod_dem_petsc PUBLIC granmod_dem MPI::MPI_CXX PRIVATE PkgConfig::PETSC Eigen3::Eigen)
+  granmod_warnings(granmod_dem_petsc)
+  set(GRANMOD_HAVE_PETSC ON CACHE INTERNAL "PETSc and MPI found: granmod-mpi is built")
+else()
+  set(GRANMOD_HAVE_PETSC OFF CACHE INTERNAL "PETSc and MPI found: granmod-mpi is built")
+  message(STATUS "PETSc (pkg-config petsc) or MPI not found: no granmod-mpi (Debian: petsc-dev)")
+endif()

@@ -78,6 +78,22 @@ Network linearise(const Scene& scene, bool rotations, bool turning) {
   return rotations ? linearise<HertzMindlinNoSlip>(scene, turning) : linearise<FrictionlessHertz>(scene, false);
 }
 
+ElasticTensor tensor_from_displacements(const Network& network, const ParticleDisplacement& displacement,
+                                        const Matrix6& residual_work) {
+  std::array<std::array<double, 6>, 6> c{};
+  for (std::size_t mode = 0; mode < 6; ++mode) {
+    const Matrix3& grad = network.grads[mode];
+    Matrix3 sum = Matrix3::Zero();
+    for (const auto& contact : network.contacts)
+      sum += contact.stress_change(grad, displacement(contact.i, mode), displacement(contact.j, mode));
+    const auto column = network.voigt_column(sum, grad);
+    for (std::size_t b = 0; b < 6; ++b)
+      c[b][mode] =
+          column[b] - residual_work(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(mode)) / network.volume;
+  }
+  return ElasticTensor::from_stiffness(c);
+}
+
 // Solves a small symmetric block exactly where it is stiff: a pseudo-inverse that leaves a
 // floppy direction (a particle spinning about its only contact axis, say) at zero.
 template <int Size>

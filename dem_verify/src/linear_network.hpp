@@ -4,6 +4,7 @@
 // the library: linear_network.cpp builds it, linear_response.cpp solves on it.
 #include <Eigen/Dense>
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "granmod/dem/contact_record.hpp"
@@ -167,6 +168,17 @@ struct Network {
 /// with the tangential force's turning where `turning` (no-slip only).
 /// Throws InvalidArgument when no contact joins two non-rattlers.
 Network linearise(const Scene& scene, bool rotations, bool turning = false);
+
+/// The elastic tensor from the six strain loads' fluctuations: `displacement(particle, mode)`
+/// (u, theta; zero for a rattler or a degree of freedom held) for the unit strain `mode`, in the
+/// variational form C_ab = C_aff_ab - (f_b.q_a + f_a.q_b - q_b.K q_a) / V (a the strain, b the
+/// stress): the stress of q_a, whose b-th component is C_aff_ab - f_b.q_a / V, less
+/// `residual_work`(b, a) / V = q_b.r_a / V (r = f - K q). Its error is quadratic in q's,
+/// e_b.K e_a / V, where the stress of q alone is linear in it: what lets an iterative solver
+/// stop at a loose residual (a factor's residual is negligible and gives a zero correction).
+using ParticleDisplacement = std::function<Vector6(std::uint32_t particle, std::size_t mode)>;
+ElasticTensor tensor_from_displacements(const Network& network, const ParticleDisplacement& displacement,
+                                        const Matrix6& residual_work);
 
 // The network rungs (SPEC 5; linear_response.hpp): the affine field, each particle relaxed
 // alone, each contact's pair relaxed alone.

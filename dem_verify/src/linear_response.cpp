@@ -68,20 +68,6 @@ Eigen::VectorXd global_load(const Network& network, const DofMap& map, const Mat
   return load;
 }
 
-Matrix3 stress_sum(const Network& network, const DofMap& map, const Matrix3& grad, const Eigen::VectorXd& q) {
-  auto particle = [&](std::uint32_t i) {
-    Vector6 v = Vector6::Zero();
-    for (int k = 0; k < 6; ++k) {
-      const std::int64_t index = map.index(i, k);
-      if (index >= 0) v[k] = q[index];
-    }
-    return v;
-  };
-  Matrix3 sum = Matrix3::Zero();
-  for (const auto& c : network.contacts) sum += c.stress_change(grad, particle(c.i), particle(c.j));
-  return sum;
-}
-
 // The degrees of freedom of one particle: 6 (3 without rotations), 3 fewer for the held one.
 int particle_dofs(const DofMap& map, std::uint32_t particle) {
   if (map.first[particle] < 0) return 0;
@@ -430,20 +416,16 @@ LinearResponse linear_response(const Scene& scene, const LinearResponseOptions& 
   result.rattlers = network.rattlers;
   const Displacements solved = solve(network, map, loads, options, result);
   result.stages.assemble += linearise_seconds;
-  // C_ab = C_aff_ab - f_b . q_a / V (a = strain, b = stress) is linear in the error of q_a;
-  // with q_b . r_a / V taken off (r = f - K q) it is the variational form C_aff - (f_b.q_a +
-  // f_a.q_b - q_b.K q_a) / V, whose error is quadratic, e_b.K e_a / V: what lets conjugate
-  // gradients stop at a loose residual (the factor's residual is negligible and carries none).
-  std::array<std::array<double, 6>, 6> c{};
-  for (std::size_t mode = 0; mode < 6; ++mode) {
-    const Eigen::VectorXd solution = solved.q.col(static_cast<Eigen::Index>(mode));
-    const auto column =
-        network.voigt_column(stress_sum(network, map, network.grads[mode], solution), network.grads[mode]);
-    for (std::size_t a = 0; a < 6; ++a)
-      c[a][mode] = column[a] -
-                   solved.residual_work(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(mode)) / network.volume;
-  }
-  result.elastic = ElasticTensor::from_stiffness(c);
+  result.elastic = tensor_from_displacements(
+      network,
+      [&](std::uint32_t particle, std::size_t mode) {
+        Vector6 v = Vector6::Zero();
+        for (int k = 0; k < 6; ++k)
+          if (const std::int64_t index = map.index(particle, k); index >= 0)
+            v[k] = solved.q(index, static_cast<Eigen::Index>(mode));
+        return v;
+      },
+      solved.residual_work);
   result.peak_memory_bytes = detail::peak_resident_bytes();
   return result;
 }

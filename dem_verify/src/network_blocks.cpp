@@ -4,7 +4,7 @@
 
 namespace granmod::dem::detail {
 
-NetworkBlocks network_blocks(const Network& network, std::uint32_t held) {
+NetworkBlocks network_blocks(const Network& network, std::uint32_t held, NetworkPart part) {
   NetworkBlocks result;
   const std::size_t particles = network.particles();
   const int size = network.rotations ? 6 : 3;
@@ -41,6 +41,7 @@ NetworkBlocks network_blocks(const Network& network, std::uint32_t held) {
   };
   // Contact blocks in the order (u_i, theta_i, u_j, theta_j); without rotations u_i, u_j.
   const int sub_blocks = network.rotations ? 2 : 1;
+  const double prestress_sign = part == NetworkPart::stiffness ? -1.0 : 1.0;
   for (const auto& c : network.contacts) {
     const std::uint32_t ends[2] = {c.i, c.j};
     for (int side_row = 0; side_row < 2; ++side_row)
@@ -48,7 +49,8 @@ NetworkBlocks network_blocks(const Network& network, std::uint32_t held) {
         double* target = piece(result.block_of[ends[side_row]], result.block_of[ends[side_column]]);
         for (int sr = 0; sr < sub_blocks; ++sr)
           for (int sc = 0; sc < sub_blocks; ++sc) {
-            const Matrix3 m = c.block(2 * side_row + sr, 2 * side_column + sc);
+            const int a = 2 * side_row + sr, b = 2 * side_column + sc;
+            const Matrix3 m = c.spring_block(a, b) + prestress_sign * c.prestress_block(a, b);
             for (int r = 0; r < 3; ++r)
               for (int s = 0; s < 3; ++s) target[(3 * sr + r) * size + 3 * sc + s] += m(r, s);
           }

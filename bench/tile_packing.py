@@ -15,6 +15,8 @@ import numpy as np
 
 def tile(packing, m):
     lattice = np.array(packing["cell"]["lattice_rows"], float)
+    # The cell vectors are lattice_rows's columns (the packing file's convention): as rows here.
+    vectors = lattice.T
     particles = packing["particles"]
     n = len(particles["x"])
     positions = np.stack([particles["x"], particles["y"], particles["z"]], axis=1)
@@ -23,7 +25,7 @@ def tile(packing, m):
 
     tiled = {key: [] for key in particles}
     for k, t in enumerate(tiles):
-        moved = positions + np.array(t, float) @ lattice
+        moved = positions + np.array(t, float) @ vectors
         for key, column in particles.items():
             if key == "id":
                 tiled[key] += [int(v) + k * n for v in column]
@@ -37,7 +39,7 @@ def tile(packing, m):
     first = np.array(contacts["first"], int)
     second = np.array(contacts["second"], int)
     branch = np.stack([contacts["branch_x"], contacts["branch_y"], contacts["branch_z"]], axis=1)
-    image = np.rint((positions[first] + branch - positions[second]) @ np.linalg.inv(lattice)).astype(int)
+    image = np.rint((positions[first] + branch - positions[second]) @ np.linalg.inv(vectors)).astype(int)
     tiled_contacts = {key: [] for key in contacts}
     for k, t in enumerate(tiles):
         second_tile = (np.array(t) + image) % m
@@ -53,7 +55,7 @@ def tile(packing, m):
     out = dict(packing)
     out["particles"] = tiled
     out["contacts"] = tiled_contacts
-    out["cell"] = {"lattice_rows": (m * lattice).tolist(), "volume": packing["cell"]["volume"] * m**3}
+    out["cell"] = dict(packing["cell"], lattice_rows=(m * lattice).tolist(), volume=packing["cell"]["volume"] * m**3)
     out["provenance"] = dict(packing.get("provenance", {}), tiled=f"{m} x {m} x {m} copies, bench/tile_packing.py")
     return out
 

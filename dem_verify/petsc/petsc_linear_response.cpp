@@ -3,7 +3,6 @@
 #include <petscksp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -12,15 +11,13 @@
 #include "linear_network.hpp"
 #include "network_blocks.hpp"
 #include "prestressed_solver.hpp"
+#include "stopwatch.hpp"
 
 namespace granmod::dem {
 
 namespace {
 
 using namespace detail;
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 void check(PetscErrorCode code, const char* what) {
   if (code == 0) return;

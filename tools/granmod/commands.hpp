@@ -42,10 +42,11 @@ struct Command {
   }
 
   /// Adds --scene FILE: a TOML file of this command's options (scene_file.hpp), which main
-  /// reads before the command line so that the flags given override it.
-  void takes_scene_file() {
-    scene_file = std::make_shared<std::string>();
-    option("--scene", *scene_file,
+  /// reads before the command line so that the flags given override it. Its path goes into
+  /// `target` (for the provenance), as does --config's.
+  void takes_scene_file(std::string& target) {
+    scene_file = &target;
+    option("--scene", target,
            "A TOML file of options ([material], [sizes], [preparation], [probe], [sweep]; keys named as the "
            "flags with _ for -; docs/scenes.md); flags given on the command line override it");
   }
@@ -54,7 +55,10 @@ struct Command {
   /// command's options (keys named as the flags, with _ for -, in any table; a key that is
   /// another command's option is left for it, so one file can serve several commands).
   void takes_config_file() {
-    if (!scene_file) scene_file = std::make_shared<std::string>();
+    if (!scene_file) {
+      config_file = std::make_shared<std::string>();
+      scene_file = config_file.get();
+    }
     option("--config", *scene_file,
            "A TOML file of this command's options (keys named as the flags without -- and with _ for -, in any "
            "table: docs/scenes.md); flags given on the command line override it");
@@ -63,8 +67,9 @@ struct Command {
   std::string name;
   std::string description;
   std::vector<CommandOption> options;
-  std::shared_ptr<std::string> scene_file;  // with takes_scene_file
-  std::function<int()> run;                 // exit status; throws UsageError for bad input
+  std::string* scene_file = nullptr;         // the command's own field, or config_file
+  std::shared_ptr<std::string> config_file;  // --config's path where the command keeps none
+  std::function<int()> run;                  // exit status; throws UsageError for bad input
 };
 
 Command predict_command();

@@ -384,15 +384,12 @@ Command pack_command() {
                  "particles, cell and springs brought to --p0 with --mu-prep (frictionless by the enthalpy minimised "
                  "under p0, with friction by the servo); --n, --phi0 and --seed are not used, nor checkpoints");
   add_scene_flags(command, a->scene);
-  command.takes_scene_file();
+  command.takes_scene_file(a->scene_file);
   command.flag("--progress", a->progress,
                "Progress on stderr even when it is not a terminal (batch logs): a line at the first report, then "
                "at most one every 10 s");
   command.flag("--quiet", a->quiet, "No progress on stderr (progress shows only on a terminal, or with --progress)");
-  command.run = [a, scene = command.scene_file] {
-    a->scene_file = *scene;
-    return run_pack(*a);
-  };
+  command.run = [a] { return run_pack(*a); };
   return command;
 }
 

@@ -321,11 +321,8 @@ Command predict_command() {
               "table (for people), csv (header + rows, full precision) or json (one object "
               "per point; an array for several)")
       .show_default();
-  command.takes_scene_file();
-  command.run = [arguments, scene = command.scene_file] {
-    arguments->scene_file = *scene;
-    return run_predict(*arguments);
-  };
+  command.takes_scene_file(arguments->scene_file);
+  command.run = [arguments] { return run_predict(*arguments); };
   return command;
 }
 

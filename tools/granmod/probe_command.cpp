@@ -404,11 +404,8 @@ Command probe_command() {
   command.option("--contact-ratios", a->contact_ratios,
                  "Write each contact's |x(B) - x(R)| / |x(F) - x(R)| as CSV (first_id, second_id, zeta_ratio, "
                  "chi_ratio; empty below the floor) to this file ('-': stdout, the report then on stderr)");
-  command.takes_scene_file();
-  command.run = [a, scene = command.scene_file] {
-    a->scene_file = *scene;
-    return run_probe_command(*a);
-  };
+  command.takes_scene_file(a->scene_file);
+  command.run = [a] { return run_probe_command(*a); };
   return command;
 }
 

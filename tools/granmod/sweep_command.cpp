@@ -319,13 +319,10 @@ Command sweep_command() {
                  "Rebuild the tables of the sweep in this folder from its point files and name the grid's\n"
                  "points still missing (status 1 if any); no other option");
   add_scene_flags(command, a->scene);
-  command.takes_scene_file();
+  command.takes_scene_file(a->scene_file);
   command.flag("--progress", a->progress, "A line per point on stderr even when it is not a terminal (batch logs)");
   command.flag("--quiet", a->quiet, "No progress on stderr");
-  command.run = [a, scene = command.scene_file] {
-    a->scene_file = *scene;
-    return run_sweep(*a);
-  };
+  command.run = [a] { return run_sweep(*a); };
   return command;
 }
 

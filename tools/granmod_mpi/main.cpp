@@ -10,6 +10,7 @@
 
 #include "granmod/base/errors.hpp"
 #include "granmod/dem/packing_file.hpp"
+#include "granmod/workflows/probe_reports.hpp"
 #include "petsc_linear_response.hpp"
 
 namespace {
@@ -23,13 +24,11 @@ struct Arguments {
 };
 
 ordered_json report_json(const granmod::dem::PetscLinearResponse& r, const Arguments& a) {
-  ordered_json tensor = ordered_json::array();
-  for (const auto& row : r.elastic.stiffness) tensor.push_back(row);
   return {{"bulk", r.elastic.bulk},
           {"shear_iso", r.elastic.shear},
           {"shear_12", r.elastic.shear_12},
-          {"stiffness_voigt", tensor},
-          {"voigt_order", "11 22 33 23 13 12, engineering shear strains, compression positive"},
+          {"stiffness_voigt", granmod::workflows::tensor_json(r.elastic)},
+          {"voigt_order", granmod::workflows::voigt_order},
           {"solver", r.solver},
           {"degrees_of_freedom", r.degrees_of_freedom},
           {"contacts_used", r.contacts_used},

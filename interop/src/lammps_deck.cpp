@@ -75,15 +75,26 @@ std::string strain_increment(const LammpsFrame& f, const LammpsProbeDeck& probe,
 }
 
 // One relaxation to balance and the state's dumps (written during a run of no steps: a local
-// compute is current only within a run).
+// compute is current only within a run). The relaxation runs in rounds, each ended by the halt
+// (at half the tolerance) and quenched (velocities zeroed, forces evaluated again by a run of no
+// steps), until the quenched state is balanced or the stage's steps are spent: a slow creep
+// along a soft mode can pass the halt's test with damping forces in f that vanish once it
+// stops (measured: 7e-8 of the mean force after a halt at 5e-10).
 std::string relaxed_stage(const std::string& stage, const LammpsProbeDeck& probe) {
   std::ostringstream out;
+  const std::string left = "steps_left_" + stage;
   out << std::setprecision(17) << "# state " << stage << "\n"
-      << "fix halt all halt 50 v_unbalanced < " << 0.5 * probe.tolerance
-      << " error continue  # half: the state once its velocities are zeroed\n"
-      << "run " << probe.max_steps << "\n"
+      << "variable start_" << stage << " equal $(step)\n"
+      << "variable " << left << " equal " << probe.max_steps << "-(step-v_start_" << stage << ")\n"
+      << "label relax_" << stage << "\n"
+      << "fix halt all halt 50 v_unbalanced < " << 0.5 * probe.tolerance << " error continue\n"
+      << "run ${" << left << "}\n"
       << "unfix halt\n"
-      << "velocity all set 0 0 0\nset group all omega 0 0 0\n"
+      << "velocity all set 0 0 0\nset group all omega 0 0 0\nrun 0\n"
+      << "if \"${unbalanced} < " << probe.tolerance << " || ${" << left << "} <= 0\" then \"jump SELF balanced_"
+      << stage << "\"\n"
+      << "jump SELF relax_" << stage << "\n"
+      << "label balanced_" << stage << "\n"
       << "dump atoms_" << stage << " all custom 1 " << stage
       << "_atoms.dump id type x y z radius vx vy vz omegax omegay omegaz\n"
       << "dump_modify atoms_" << stage << " format float %.17g\n"

@@ -106,16 +106,21 @@ void create_matrix(OwnedMat& out, const BlockSparseMatrix& blocks, const Ownersh
   check(MatSetOption(out.m, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
 }
 
-// The rigid motions of each particle's neighbourhood, translations and rotations about the
-// origin (u = w x X, theta = w), in the scaled unknowns y = S^-1 q: GAMG's near null space.
-void set_rigid_motions(Mat m, const Network& network, const NetworkBlocks& blocks, const Scene& scene,
-                       const Eigen::VectorXd& scale, const Ownership& own, MPI_Comm comm) {
-  const int size = blocks.k.block, count = size == 6 ? 6 : 3;
-  std::vector<Vec> motions(static_cast<std::size_t>(count));
+// Each of the network's particles' position (the network keeps their ids, not where they are).
+std::vector<Vec3> network_positions(const Network& network, const Scene& scene) {
   std::unordered_map<std::uint64_t, Vec3> by_id;
   for (std::size_t p = 0; p < scene.particles.size(); ++p) by_id[scene.particles.id[p]] = scene.particles.position[p];
   std::vector<Vec3> position(network.particles());
   for (std::size_t q = 0; q < network.particles(); ++q) position[q] = by_id.at(network.id[q]);
+  return position;
+}
+
+// The rigid motions of each particle's neighbourhood, translations and rotations about the
+// origin (u = w x X, theta = w), in the scaled unknowns y = S^-1 q: GAMG's near null space.
+void set_rigid_motions(Mat m, const Network& network, const NetworkBlocks& blocks, const std::vector<Vec3>& position,
+                       const Eigen::VectorXd& scale, const Ownership& own, MPI_Comm comm) {
+  const int size = blocks.k.block, count = size == 6 ? 6 : 3;
+  std::vector<Vec> motions(static_cast<std::size_t>(count));
   for (int k = 0; k < count; ++k) {
     check(MatCreateVecs(m, &motions[static_cast<std::size_t>(k)], nullptr), "MatCreateVecs");
     PetscScalar* values = nullptr;
@@ -237,6 +242,53 @@ Eigen::MatrixXd solve_loads(KSP ksp, Mat k, const Network& network, const Networ
   return q;
 }
 
+// The finest level's smoother of the multigrid set up on `ksp` made additive Schwarz
+// (symmetric, PCASM basic: MINRES needs a symmetric preconditioner) over `blocks` contiguous
+// blocks of its rows (in the engine's spatial order, which the linearised network keeps:
+// ribbons of the cell; near-cubic boxes needed more iterations, 102-108 against 79-81 on a
+// Z* 4.30 packing of 10,000 spheres), each grown by `overlap` layers of the matrix's graph, an
+// exact Cholesky factor (nested dissection order) on each; two Chebyshev steps as before. The
+// coarser levels keep GAMG's own smoothers (the same blocks on their denser matrices ran out of
+// memory at 80,000 spheres). Set through PETSc's options database under the level's prefix,
+// where PETSC_OPTIONS has not set them (and cleared again), and the hierarchy built again.
+// False, doing nothing, where PETSC_OPTIONS chose another preconditioner than GAMG.
+bool schwarz_on_finest_level(KSP ksp, Mat k, Mat m, std::size_t blocks, int overlap) {
+  PC pc = nullptr;
+  check(KSPGetPC(ksp, &pc), "KSPGetPC");
+  PetscBool multigrid = PETSC_FALSE;
+  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(pc), PCGAMG, &multigrid), "PetscObjectTypeCompare");
+  if (!multigrid) return false;
+  PetscInt levels = 0;
+  check(PCMGGetLevels(pc, &levels), "PCMGGetLevels");
+  const std::string level = "-mg_levels_" + std::to_string(levels - 1) + "_";
+  const std::pair<std::string, std::string> defaults[] = {
+      {"pc_type", "asm"},
+      {"pc_asm_type", "basic"},
+      {"pc_asm_blocks", std::to_string(blocks)},
+      {"pc_asm_overlap", std::to_string(overlap)},
+      {"sub_pc_type", "cholesky"},
+      {"sub_pc_factor_mat_ordering_type", "nd"},
+      // Chebyshev's upper bound 1.5x its estimate of the largest eigenvalue (PETSc's 1.1 left
+      // the smoother amplifying some modes under overlapping blocks: MINRES took 50-1,908
+      // iterations on a 2,000-sphere packing on one rank, 45-55 with 1.5).
+      {"ksp_chebyshev_esteig", "0,0.1,0,1.5"}};
+  std::vector<std::string> set;
+  for (const auto& [key, value] : defaults) {
+    const std::string name = level + key;
+    PetscBool given = PETSC_FALSE;
+    check(PetscOptionsHasName(nullptr, nullptr, name.c_str(), &given), "PetscOptionsHasName");
+    if (given) continue;
+    check(PetscOptionsSetValue(nullptr, name.c_str(), value.c_str()), "PetscOptionsSetValue");
+    set.push_back(name);
+  }
+  check(PCReset(pc), "PCReset");
+  check(KSPSetOperators(ksp, k, m), "KSPSetOperators");  // the reset let them go
+  check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+  check(KSPSetUp(ksp), "KSPSetUp (the multigrid with its Schwarz smoother)");
+  for (const std::string& name : set) PetscOptionsClearValue(nullptr, name.c_str());
+  return true;
+}
+
 void configure(KSP ksp, const PetscLinearOptions& options) {
   check(KSPSetType(ksp, KSPMINRES), "KSPSetType");
   check(KSPSetTolerances(ksp, options.residual, 0.0, PETSC_DEFAULT, static_cast<PetscInt>(options.max_iterations)),
@@ -249,7 +301,6 @@ void configure(KSP ksp, const PetscLinearOptions& options) {
   } else {
     check(PCSetType(pc, PCGAMG), "PCSetType");
   }
-  check(KSPSetFromOptions(ksp), "KSPSetFromOptions");  // -ksp_* and -pc_* refine it
 }
 
 }  // namespace
@@ -263,6 +314,14 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   const Network network = linearise(scene, options.rotations, false);
   const auto held = static_cast<std::uint32_t>(std::find(network.rattler.begin(), network.rattler.end(), false) -
                                                network.rattler.begin());
+  const std::vector<Vec3> position = network_positions(network, scene);
+  const std::size_t backbone = network.particles() - network.rattlers;
+  const bool schwarz = options.preconditioner == PetscPreconditioner::gamg_schwarz;
+  // At least four blocks a rank: with one, the smoother is nearly the level's inverse and
+  // Chebyshev's eigenvalue estimates go astray (82-597 iterations on 2,000 spheres, 2 ranks,
+  // with every level so smoothed).
+  const std::size_t blocks = std::max<std::size_t>(4 * static_cast<std::size_t>(result.ranks),
+                                                   backbone / std::max<std::size_t>(1, options.subdomain_spheres));
   const NetworkBlocks stiffness = network_blocks(network, held, NetworkPart::stiffness);
   const NetworkBlocks resisting = network_blocks(network, held, NetworkPart::resisting);
   const Eigen::VectorXd scale = unit_diagonal_scale(resisting.k);
@@ -279,8 +338,8 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   const Eigen::VectorXd resisting_diagonal = resisting.k.diagonal();
   fill_matrix(k.m, stiffness.k, scale, resisting_diagonal, own, 0.0);
   fill_matrix(m.m, resisting.k, scale, resisting_diagonal, own, 1e-12);  // the serial solver's shift
-  if (options.preconditioner == PetscPreconditioner::gamg)
-    set_rigid_motions(m.m, network, stiffness, scene, scale, own, comm);
+  if (options.preconditioner != PetscPreconditioner::mumps)
+    set_rigid_motions(m.m, network, stiffness, position, scale, own, comm);
   result.seconds_assemble = seconds_since(start);
 
   start = Clock::now();
@@ -288,7 +347,9 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   check(KSPCreate(comm, &ksp.k), "KSPCreate");
   check(KSPSetOperators(ksp.k, k.m, m.m), "KSPSetOperators");
   configure(ksp.k, options);
+  check(KSPSetFromOptions(ksp.k), "KSPSetFromOptions");  // -ksp_* and -pc_* refine it
   check(KSPSetUp(ksp.k), "KSPSetUp (the preconditioner)");
+  if (schwarz && schwarz_on_finest_level(ksp.k, k.m, m.m, blocks, options.overlap)) result.subdomains = blocks;
   result.seconds_setup = seconds_since(start);
 
   start = Clock::now();
@@ -305,10 +366,15 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
         return v;
       },
       residual_work);
-  result.solver = std::string("PETSc MINRES preconditioned by ") +
-                  (options.preconditioner == PetscPreconditioner::mumps ? "MUMPS's parallel Cholesky"
-                                                                        : "GAMG (rigid motions as near null space)") +
-                  " of K0 + G, " + std::to_string(result.ranks) + " rank(s)";
+  result.solver =
+      std::string("PETSc MINRES preconditioned by ") +
+      (options.preconditioner == PetscPreconditioner::mumps ? "MUMPS's parallel Cholesky"
+       : options.preconditioner == PetscPreconditioner::gamg
+           ? "GAMG (rigid motions as near null space)"
+           : "GAMG (rigid motions as near null space), its finest level smoothed by additive Schwarz over " +
+                 std::to_string(result.subdomains) + " blocks (overlap " + std::to_string(options.overlap) +
+                 ", a Cholesky factor on each)") +
+      " of K0 + G, " + std::to_string(result.ranks) + " rank(s)";
   double peak = detail::peak_resident_bytes();
   MPI_Allreduce(MPI_IN_PLACE, &peak, 1, MPI_DOUBLE, MPI_MAX, comm);
   result.peak_memory_bytes_per_rank = peak;

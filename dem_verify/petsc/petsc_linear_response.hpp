@@ -2,7 +2,7 @@
 // The exact rung on PETSc with MPI (issue 44): the linear response of linear_response.hpp, its
 // matrix spread over the ranks by particles (each rank its own particles' block rows, from the
 // contact blocks the serial solvers use), MINRES on the true K = K0 - G preconditioned by a
-// parallel factor or multigrid of K0 + G. Built only where PETSc is installed (Debian
+// parallel factor or a multigrid of K0 + G. Built only where PETSc is installed (Debian
 // petsc-dev: Open MPI, MUMPS, hypre); the serial library and `granmod` do not link MPI.
 #include <mpi.h>
 
@@ -15,8 +15,9 @@
 namespace granmod::dem {
 
 enum class PetscPreconditioner {
-  mumps,  // MUMPS's parallel Cholesky of K0 + G: exact, a few iterations, memory as the factor
-  gamg,   // PETSc's algebraic multigrid of K0 + G, the particles' rigid motions as near null space
+  mumps,         // MUMPS's parallel Cholesky of K0 + G: exact, a few iterations, memory as the factor
+  gamg,          // PETSc's algebraic multigrid of K0 + G, the particles' rigid motions as near null space
+  gamg_schwarz,  // GAMG as above, smoothed by additive Schwarz: an exact Cholesky of K0 + G on each block
 };
 
 struct PetscLinearOptions {
@@ -24,6 +25,10 @@ struct PetscLinearOptions {
   PetscPreconditioner preconditioner = PetscPreconditioner::mumps;
   double residual = 1e-10;  // MINRES's relative (preconditioned) residual per strain mode
   std::size_t max_iterations = 10'000;
+  /// gamg_schwarz: each level's rows cut into blocks of about this many spheres' rows (at least
+  /// four a rank), each grown by `overlap` layers of the matrix's graph.
+  std::size_t subdomain_spheres = 250;
+  int overlap = 1;
 };
 
 struct PetscLinearResponse {
@@ -32,6 +37,7 @@ struct PetscLinearResponse {
   std::size_t contacts_used = 0;
   std::size_t rattlers = 0;
   int ranks = 1;
+  std::size_t subdomains = 0;   // gamg_schwarz: the blocks a level, over all ranks
   std::vector<int> iterations;  // MINRES's, per strain mode
   double residual = 0;          // worst |f - K q| / |f| over the six loads
   std::string solver;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # granmod-mpi (PETSc, MPI) against the serial exact rung, `granmod probe --linear --solver
-# cholmod-minres`, on 1 and 2 ranks: MUMPS's Cholesky and GAMG as MINRES's preconditioner, on a
+# cholmod-minres`, on 1 and 2 ranks: MUMPS's Cholesky, GAMG and GAMG smoothed by additive
+# Schwarz (gamg-asm) as MINRES's preconditioner, on a
 # near-isostatic frictional packing (Z* 4.7) and a frictionless-made one (Z* 6.2), both laws:
 # the whole tensor to 1e-8 of the serial one, the same degrees of freedom; bad input refused
 # with status 2 and one line naming it. Skipped (77) without mpirun.
@@ -16,13 +17,18 @@ for run in frictional:no-slip frictionless:no-slip frictionless:frictionless; do
   IFS=: read -r packing law <<<"$run"
   "$granmod" probe "$work/$packing.json" --linear --law "$law" --solver cholmod-minres --format json \
     >"$work/serial.json" || fail "serial $run"
-  for preconditioner in mumps gamg; do
+  for preconditioner in mumps gamg gamg-asm; do
     for ranks in 1 2; do
       mpirun -np "$ranks" "$granmod_mpi" "$work/$packing.json" --law "$law" --preconditioner "$preconditioner" \
         --format json >"$work/mpi.json" 2>"$work/mpi.err" || fail "$run $preconditioner $ranks: $(tail -2 "$work/mpi.err")"
-      /usr/bin/python3 - "$work/serial.json" "$work/mpi.json" "$ranks" <<'PY' || fail "$run $preconditioner on $ranks rank(s)"
+      /usr/bin/python3 - "$work/serial.json" "$work/mpi.json" "$ranks" "$preconditioner" <<'PY' || fail "$run $preconditioner on $ranks rank(s)"
 import json, sys
 serial, mpi, ranks = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), int(sys.argv[3])
+# gamg-asm: at least four Schwarz blocks a rank
+assert (mpi["subdomains"] >= 4 * ranks) if sys.argv[4] == "gamg-asm" else mpi["subdomains"] == 0, mpi["subdomains"]
+# The Schwarz smoother solves what the coarse space misses: tens of iterations, where GAMG alone
+# needs about 300 on the frictional packing (docs/mpi.md).
+assert sys.argv[4] != "gamg-asm" or max(mpi["iterations"]) <= 100, mpi["iterations"]
 scale = max(abs(v) for row in serial["stiffness_voigt"] for v in row)
 worst = max(abs(a - b) for ra, rb in zip(serial["stiffness_voigt"], mpi["stiffness_voigt"]) for a, b in zip(ra, rb))
 print(f"{mpi['solver']}: iterations {mpi['iterations']}, tensor within {worst / scale:.1e}")
@@ -47,4 +53,6 @@ expect_mpi_error() {
 }
 expect_mpi_error "$work/missing.json" "$work/missing.json"
 expect_mpi_error "--preconditioner" "$work/frictional.json" --preconditioner ilu
+expect_mpi_error "--subdomain-spheres" "$work/frictional.json" --preconditioner gamg-asm --subdomain-spheres 0
+expect_mpi_error "--overlap" "$work/frictional.json" --preconditioner gamg-asm --overlap -1
 finish petsc_linear_response

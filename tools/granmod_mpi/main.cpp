@@ -1,5 +1,5 @@
 // granmod-mpi: the exact rung (granmod probe FILE --linear) on PETSc over MPI ranks (issue 44):
-//   mpirun -np K granmod-mpi FILE [--preconditioner mumps|gamg] [--law no-slip|frictionless]
+//   mpirun -np K granmod-mpi FILE [--preconditioner mumps|gamg|gamg-asm] [--law no-slip|frictionless]
 // PETSc's own options (-ksp_monitor, -pc_gamg_threshold ...) come through PETSC_OPTIONS.
 #include <petscsys.h>
 
@@ -21,6 +21,8 @@ using nlohmann::ordered_json;
 struct Arguments {
   std::string file, law = "no-slip", preconditioner = "mumps", format = "table";
   double residual = 1e-10;
+  std::size_t subdomain_spheres = 250;
+  int overlap = 1;
 };
 
 ordered_json report_json(const granmod::dem::PetscLinearResponse& r, const Arguments& a) {
@@ -36,6 +38,7 @@ ordered_json report_json(const granmod::dem::PetscLinearResponse& r, const Argum
           {"residual", r.residual},
           {"iterations", r.iterations},
           {"ranks", r.ranks},
+          {"subdomains", r.subdomains},
           {"peak_memory_bytes_per_rank", r.peak_memory_bytes_per_rank},
           {"stage_seconds", {{"assemble", r.seconds_assemble}, {"setup", r.seconds_setup}, {"solve", r.seconds_solve}}},
           {"parameters",
@@ -43,13 +46,19 @@ ordered_json report_json(const granmod::dem::PetscLinearResponse& r, const Argum
             {"law", a.law},
             {"preconditioner", a.preconditioner},
             {"residual", a.residual},
+            {"subdomain_spheres", a.subdomain_spheres},
+            {"overlap", a.overlap},
             {"granmod_version", GRANMOD_VERSION}}}};
 }
 
 int run(const Arguments& a, int rank) {
   granmod::dem::PetscLinearOptions options;
   options.rotations = a.law == "no-slip";
-  options.preconditioner = a.preconditioner == "gamg" ? PetscPreconditioner::gamg : PetscPreconditioner::mumps;
+  options.preconditioner = a.preconditioner == "gamg"       ? PetscPreconditioner::gamg
+                           : a.preconditioner == "gamg-asm" ? PetscPreconditioner::gamg_schwarz
+                                                            : PetscPreconditioner::mumps;
+  options.subdomain_spheres = a.subdomain_spheres;
+  options.overlap = a.overlap;
   options.residual = a.residual;
   const granmod::dem::PackingData data = granmod::dem::read_packing(a.file);
   const auto r = granmod::dem::petsc_linear_response(data.scene, options, PETSC_COMM_WORLD);
@@ -73,14 +82,26 @@ int run(const Arguments& a, int rank) {
 int main(int argc, char** argv) {
   CLI::App app{
       "The exact linear response of a packing (granmod probe FILE --linear) on PETSc over MPI ranks: MINRES on\n"
-      "K = K0 - G preconditioned by MUMPS's parallel Cholesky (exact) or GAMG (algebraic multigrid, the particles'\n"
-      "rigid motions as near null space) of K0 + G. Run as mpirun -np K granmod-mpi FILE. PETSc's own options\n"
-      "through the PETSC_OPTIONS environment variable.",
+      "K = K0 - G preconditioned by MUMPS's parallel Cholesky (exact), GAMG (algebraic multigrid, the particles'\n"
+      "rigid motions as near null space) or that multigrid smoothed by additive Schwarz (an exact Cholesky a block) "
+      "of\n"
+      "K0 + G. Run as mpirun -np K granmod-mpi FILE. PETSc's own options through the PETSC_OPTIONS environment\n"
+      "variable.",
       "granmod-mpi"};
   Arguments a;
   app.add_option("FILE", a.file, "Packing file (granmod pack)")->required();
-  app.add_option("--preconditioner", a.preconditioner, "mumps or gamg")
-      ->check(CLI::IsMember({"mumps", "gamg"}))
+  app.add_option("--preconditioner", a.preconditioner,
+                 "mumps (a factor of the whole: memory as N^1.3), gamg (O(N) memory; hundreds to thousands of "
+                 "iterations near isostaticity) or gamg-asm (the same multigrid smoothed by additive Schwarz, an "
+                 "exact factor a block: O(N) memory, tens to a hundred iterations; docs/mpi.md)")
+      ->check(CLI::IsMember({"mumps", "gamg", "gamg-asm"}))
+      ->capture_default_str();
+  app.add_option("--subdomain-spheres", a.subdomain_spheres,
+                 "gamg-asm: spheres per Schwarz block (about backbone / this blocks a level, at least four a rank)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100'000'000}))
+      ->capture_default_str();
+  app.add_option("--overlap", a.overlap, "gamg-asm: layers of the matrix's graph each block is grown by")
+      ->check(CLI::Range(0, 10))
       ->capture_default_str();
   app.add_option("--law", a.law, "no-slip (rotations, the paper's probe) or frictionless (translations only)")
       ->check(CLI::IsMember({"no-slip", "frictionless"}))

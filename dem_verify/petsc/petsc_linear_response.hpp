@@ -17,7 +17,7 @@ namespace granmod::dem {
 enum class PetscPreconditioner {
   mumps,         // MUMPS's parallel Cholesky of K0 + G: exact, a few iterations, memory as the factor
   gamg,          // PETSc's algebraic multigrid of K0 + G, the particles' rigid motions as near null space
-  gamg_schwarz,  // GAMG as above, smoothed by additive Schwarz: an exact Cholesky of K0 + G on each block
+  gamg_schwarz,  // GAMG as above, its finest level smoothed by additive Schwarz: a Cholesky of K0 + G a block
 };
 
 struct PetscLinearOptions {
@@ -25,7 +25,7 @@ struct PetscLinearOptions {
   PetscPreconditioner preconditioner = PetscPreconditioner::mumps;
   double residual = 1e-10;  // MINRES's relative (preconditioned) residual per strain mode
   std::size_t max_iterations = 10'000;
-  /// gamg_schwarz: each level's rows cut into blocks of about this many spheres' rows (at least
+  /// gamg_schwarz: the finest level's rows cut into blocks of about this many spheres' rows (at least
   /// four a rank), each grown by `overlap` layers of the matrix's graph.
   std::size_t subdomain_spheres = 250;
   int overlap = 1;
@@ -37,7 +37,7 @@ struct PetscLinearResponse {
   std::size_t contacts_used = 0;
   std::size_t rattlers = 0;
   int ranks = 1;
-  std::size_t subdomains = 0;   // gamg_schwarz: the blocks a level, over all ranks
+  std::size_t subdomains = 0;   // gamg_schwarz: the finest level's blocks, over all ranks
   std::vector<int> iterations;  // MINRES's, per strain mode
   double residual = 0;          // worst |f - K q| / |f| over the six loads
   std::string solver;

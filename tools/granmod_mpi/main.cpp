@@ -83,10 +83,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "The exact linear response of a packing (granmod probe FILE --linear) on PETSc over MPI ranks: MINRES on\n"
       "K = K0 - G preconditioned by MUMPS's parallel Cholesky (exact), GAMG (algebraic multigrid, the particles'\n"
-      "rigid motions as near null space) or that multigrid smoothed by additive Schwarz (an exact Cholesky a block) "
-      "of\n"
-      "K0 + G. Run as mpirun -np K granmod-mpi FILE. PETSc's own options through the PETSC_OPTIONS environment\n"
-      "variable.",
+      "rigid motions as near null space) or that multigrid smoothed by additive Schwarz on its finest level (an\n"
+      "exact Cholesky a block) of K0 + G. Run as mpirun -np K granmod-mpi FILE. PETSc's own options through the\n"
+      "PETSC_OPTIONS environment variable.",
       "granmod-mpi"};
   Arguments a;
   app.add_option("FILE", a.file, "Packing file (granmod pack)")->required();
@@ -96,8 +95,10 @@ int main(int argc, char** argv) {
                  "exact factor a block: O(N) memory, tens to a hundred iterations; docs/mpi.md)")
       ->check(CLI::IsMember({"mumps", "gamg", "gamg-asm"}))
       ->capture_default_str();
-  app.add_option("--subdomain-spheres", a.subdomain_spheres,
-                 "gamg-asm: spheres per Schwarz block (about backbone / this blocks a level, at least four a rank)")
+  app.add_option(
+         "--subdomain-spheres", a.subdomain_spheres,
+         "gamg-asm: spheres per Schwarz block (about backbone / this blocks on the finest level, at least four a "
+         "rank)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{100'000'000}))
       ->capture_default_str();
   app.add_option("--overlap", a.overlap, "gamg-asm: layers of the matrix's graph each block is grown by")

@@ -106,21 +106,16 @@ void create_matrix(OwnedMat& out, const BlockSparseMatrix& blocks, const Ownersh
   check(MatSetOption(out.m, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
 }
 
-// Each of the network's particles' position (the network keeps their ids, not where they are).
-std::vector<Vec3> network_positions(const Network& network, const Scene& scene) {
+// The rigid motions of each particle's neighbourhood, translations and rotations about the
+// origin (u = w x X, theta = w), in the scaled unknowns y = S^-1 q: GAMG's near null space.
+void set_rigid_motions(Mat m, const Network& network, const NetworkBlocks& blocks, const Scene& scene,
+                       const Eigen::VectorXd& scale, const Ownership& own, MPI_Comm comm) {
+  const int size = blocks.k.block, count = size == 6 ? 6 : 3;
+  std::vector<Vec> motions(static_cast<std::size_t>(count));
   std::unordered_map<std::uint64_t, Vec3> by_id;
   for (std::size_t p = 0; p < scene.particles.size(); ++p) by_id[scene.particles.id[p]] = scene.particles.position[p];
   std::vector<Vec3> position(network.particles());
   for (std::size_t q = 0; q < network.particles(); ++q) position[q] = by_id.at(network.id[q]);
-  return position;
-}
-
-// The rigid motions of each particle's neighbourhood, translations and rotations about the
-// origin (u = w x X, theta = w), in the scaled unknowns y = S^-1 q: GAMG's near null space.
-void set_rigid_motions(Mat m, const Network& network, const NetworkBlocks& blocks, const std::vector<Vec3>& position,
-                       const Eigen::VectorXd& scale, const Ownership& own, MPI_Comm comm) {
-  const int size = blocks.k.block, count = size == 6 ? 6 : 3;
-  std::vector<Vec> motions(static_cast<std::size_t>(count));
   for (int k = 0; k < count; ++k) {
     check(MatCreateVecs(m, &motions[static_cast<std::size_t>(k)], nullptr), "MatCreateVecs");
     PetscScalar* values = nullptr;
@@ -314,14 +309,6 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   const Network network = linearise(scene, options.rotations, false);
   const auto held = static_cast<std::uint32_t>(std::find(network.rattler.begin(), network.rattler.end(), false) -
                                                network.rattler.begin());
-  const std::vector<Vec3> position = network_positions(network, scene);
-  const std::size_t backbone = network.particles() - network.rattlers;
-  const bool schwarz = options.preconditioner == PetscPreconditioner::gamg_schwarz;
-  // At least four blocks a rank: with one, the smoother is nearly the level's inverse and
-  // Chebyshev's eigenvalue estimates go astray (82-597 iterations on 2,000 spheres, 2 ranks,
-  // with every level so smoothed).
-  const std::size_t blocks = std::max<std::size_t>(4 * static_cast<std::size_t>(result.ranks),
-                                                   backbone / std::max<std::size_t>(1, options.subdomain_spheres));
   const NetworkBlocks stiffness = network_blocks(network, held, NetworkPart::stiffness);
   const NetworkBlocks resisting = network_blocks(network, held, NetworkPart::resisting);
   const Eigen::VectorXd scale = unit_diagonal_scale(resisting.k);
@@ -339,7 +326,7 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   fill_matrix(k.m, stiffness.k, scale, resisting_diagonal, own, 0.0);
   fill_matrix(m.m, resisting.k, scale, resisting_diagonal, own, 1e-12);  // the serial solver's shift
   if (options.preconditioner != PetscPreconditioner::mumps)
-    set_rigid_motions(m.m, network, stiffness, position, scale, own, comm);
+    set_rigid_motions(m.m, network, stiffness, scene, scale, own, comm);
   result.seconds_assemble = seconds_since(start);
 
   start = Clock::now();
@@ -349,7 +336,15 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
   configure(ksp.k, options);
   check(KSPSetFromOptions(ksp.k), "KSPSetFromOptions");  // -ksp_* and -pc_* refine it
   check(KSPSetUp(ksp.k), "KSPSetUp (the preconditioner)");
-  if (schwarz && schwarz_on_finest_level(ksp.k, k.m, m.m, blocks, options.overlap)) result.subdomains = blocks;
+  if (options.preconditioner == PetscPreconditioner::gamg_schwarz) {
+    // At least four blocks a rank: with one, the smoother is nearly the level's inverse and
+    // Chebyshev's eigenvalue estimates go astray (82-597 iterations on 2,000 spheres, 2 ranks,
+    // with every level so smoothed).
+    const std::size_t backbone = network.particles() - network.rattlers;
+    const std::size_t blocks = std::max<std::size_t>(4 * static_cast<std::size_t>(result.ranks),
+                                                     backbone / std::max<std::size_t>(1, options.subdomain_spheres));
+    if (schwarz_on_finest_level(ksp.k, k.m, m.m, blocks, options.overlap)) result.subdomains = blocks;
+  }
   result.seconds_setup = seconds_since(start);
 
   start = Clock::now();
@@ -366,14 +361,14 @@ PetscLinearResponse petsc_linear_response(const Scene& scene, const PetscLinearO
         return v;
       },
       residual_work);
+  const std::string multigrid = "GAMG (rigid motions as near null space)";
   result.solver =
       std::string("PETSc MINRES preconditioned by ") +
-      (options.preconditioner == PetscPreconditioner::mumps ? "MUMPS's parallel Cholesky"
+      (options.preconditioner == PetscPreconditioner::mumps ? std::string("MUMPS's parallel Cholesky")
        : options.preconditioner == PetscPreconditioner::gamg
-           ? "GAMG (rigid motions as near null space)"
-           : "GAMG (rigid motions as near null space), its finest level smoothed by additive Schwarz over " +
-                 std::to_string(result.subdomains) + " blocks (overlap " + std::to_string(options.overlap) +
-                 ", a Cholesky factor on each)") +
+           ? multigrid
+           : multigrid + ", its finest level smoothed by additive Schwarz over " + std::to_string(result.subdomains) +
+                 " blocks (overlap " + std::to_string(options.overlap) + ", a Cholesky factor on each)") +
       " of K0 + G, " + std::to_string(result.ranks) + " rank(s)";
   double peak = detail::peak_resident_bytes();
   MPI_Allreduce(MPI_IN_PLACE, &peak, 1, MPI_DOUBLE, MPI_MAX, comm);

@@ -113,18 +113,23 @@ BinMasses kernel_polynomial_masses(const std::vector<double>& mu, const std::vec
   return masses;
 }
 
-// The bin above the lowest 1 % of the modes whose D / omega^2 is largest.
-double boson_peak(const DensityOfStates& dos, const BinMasses& masses) {
-  double cumulative = 0.0, best = -1.0, at = 0.0;
-  for (std::size_t b = 0; b < masses.size(); ++b) {
-    cumulative += masses[b];
-    if (cumulative < 0.01 || b == 0) continue;
-    if (dos.density_over_omega2[b] > best) {
-      best = dos.density_over_omega2[b];
-      at = dos.omega[b];
-    }
-  }
-  return at;
+// omega*, the maximum of D / omega^2 over the bins clear of the zero modes (the translations and
+// the mechanisms, at omega = 0: the first bin, and for the kernel polynomial method the bins
+// within five of its resolutions, its kernel's width about 0), placed by the parabola through
+// the largest bin and its two neighbours. NaN where the largest is the first of those bins
+// (D / omega^2 still rising below what is resolved) or the last.
+double boson_peak(const DensityOfStates& dos, double clear_of_zero) {
+  const std::vector<double>& y = dos.density_over_omega2;
+  std::size_t first = 1;
+  while (first < y.size() && dos.omega[first] < clear_of_zero) ++first;
+  if (first + 2 > y.size()) return std::numeric_limits<double>::quiet_NaN();
+  std::size_t best = first;
+  for (std::size_t b = first + 1; b < y.size(); ++b)
+    if (y[b] > y[best]) best = b;
+  if (best == first || best + 1 == y.size()) return std::numeric_limits<double>::quiet_NaN();
+  const double left = y[best - 1], middle = y[best], right = y[best + 1];
+  const double offset = 0.5 * (left - right) / (left - 2 * middle + right);  // in bins, within 1/2
+  return dos.omega[best] + offset * (dos.omega[1] - dos.omega[0]);
 }
 
 void require_valid(const DensityOfStatesOptions& o) {
@@ -138,13 +143,14 @@ void require_valid(const DensityOfStatesOptions& o) {
 DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptions& options) {
   const auto start = Clock::now();
   require_valid(options);
-  const detail::Network network = detail::linearise(scene, options.law == ConstraintLaw::no_slip);
+  const detail::Network network =
+      detail::linearise(scene, options.law == ConstraintLaw::no_slip, options.tangential_turning);
   const detail::MassWeighting w = detail::mass_weighting(network, scene.material.density);
   const detail::DynamicalMatrix m = detail::dynamical_matrix(network, w);
   DensityOfStates dos;
   dos.law = options.law;
   dos.degrees_of_freedom = static_cast<std::size_t>(m.d.rows());
-  const double lowest = -m.prestress_bound, highest = m.row_sum_bound;  // Gershgorin's bounds
+  const double highest = m.row_sum_bound;  // Gershgorin's bound
   dos.omega_max = std::sqrt(highest);
   const double width = dos.omega_max / static_cast<double>(options.bins);
   std::vector<double> edges(options.bins + 1);
@@ -159,7 +165,16 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
   } else {
     dos.method = "kernel polynomial (" + std::to_string(options.moments) + " Chebyshev moments, " +
                  std::to_string(options.vectors) + " random vectors, Jackson kernel)";
-    const double centre = 0.5 * (highest + lowest), half_width = 0.5 * (highest - lowest) * 1.01;
+    // The lower edge a proven bound just below the spectrum (Gershgorin's is far below it): near
+    // the edge the Jackson kernel's width pi / M in arccos x is pi sqrt(h / 2) / M in omega, so
+    // the low end is resolved as finely as the rest, where an edge below 0 by b blurs it up to
+    // about sqrt(b).
+    // An edge within (kernel width / 4)^2 of 0 is as good as any: tried first.
+    const double kernel_width = std::numbers::pi * std::sqrt(highest / 4) / static_cast<double>(options.moments);
+    dos.lower_edge = options.proven_lower_bound < 0
+                         ? options.proven_lower_bound
+                         : detail::lower_bound_by_factorisation(m, -std::pow(kernel_width / 4, 2), dos.factorisations);
+    const double centre = 0.5 * (highest + dos.lower_edge), half_width = 0.5 * (highest - dos.lower_edge) * (1 + 1e-9);
     Eigen::SparseMatrix<double> identity(m.d.rows(), m.d.cols());
     identity.setIdentity();
     const Eigen::SparseMatrix<double, Eigen::RowMajor> x = (m.d - centre * identity) / half_width;
@@ -168,7 +183,8 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
     const auto mu = chebyshev_moments(x, options, dos.matrix_products);
     omp_set_num_threads(threads_before);
     masses = kernel_polynomial_masses(mu, edges, centre, half_width);
-    dos.omega_resolution = std::sqrt(std::numbers::pi * half_width / static_cast<double>(options.moments));
+    dos.omega_resolution = std::max(std::numbers::pi * std::sqrt(half_width / 2) / static_cast<double>(options.moments),
+                                    std::sqrt(-dos.lower_edge));
   }
   for (std::size_t b = 0; b < options.bins; ++b) {
     const double omega = width * (static_cast<double>(b) + 0.5);
@@ -176,8 +192,7 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
     dos.density.push_back(masses[b] / width);
     dos.density_over_omega2.push_back(masses[b] / width / (omega * omega));
   }
-  dos.omega_star = boson_peak(dos, masses);
-  if (dos.omega_star < 2 * dos.omega_resolution) dos.omega_star = std::numeric_limits<double>::quiet_NaN();
+  dos.omega_star = boson_peak(dos, dense ? 0.0 : 5 * dos.omega_resolution);
   dos.seconds = seconds_since(start);
   return dos;
 }

@@ -1,7 +1,10 @@
 #include "dynamical_matrix.hpp"
 
+#include <Eigen/CholmodSupport>
 #include <cmath>
 #include <numbers>
+
+#include "granmod/base/errors.hpp"
 
 namespace granmod::dem::detail {
 
@@ -62,6 +65,35 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
   m.prestress_bound = prestress_rows.maxCoeff();
   m.row_sum_bound = Eigen::VectorXd(m.d.cwiseAbs() * Eigen::VectorXd::Ones(m.d.cols())).maxCoeff();
   return m;
+}
+
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe) {
+  double sigma = safe / 64;
+  if (!factorises(sigma)) {
+    for (const double up : {safe / 8, safe})
+      if (factorises(up)) return up;
+    throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
+  }
+  for (int step = 0; step < 4 && factorises(sigma / 8); ++step) sigma /= 8;
+  return sigma;
+}
+
+double lower_bound_by_factorisation(const DynamicalMatrix& m, double close_enough, std::size_t& factorisations) {
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> factor;
+  factor.cholmod().print = 0;
+  factor.cholmod().nmethods = 1;
+  factor.cholmod().method[0].ordering = CHOLMOD_NESDIS;
+  factor.analyzePattern(m.d);
+  // On the scale of the mean diagonal, as the modes' shift (modes.cpp).
+  const double unit = m.d.diagonal().mean();
+  const auto factorises = [&](double sigma) {
+    factor.setShift(-sigma * unit);
+    factor.factorize(m.d);
+    ++factorisations;
+    return factor.info() == Eigen::Success;
+  };
+  if (close_enough < 0 && factorises(close_enough / unit)) return close_enough;
+  return unit * shift_below_spectrum(factorises, -(1.05 * m.prestress_bound / unit + 1e-6));
 }
 
 }  // namespace granmod::dem::detail

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "linear_network.hpp"
@@ -32,5 +33,17 @@ struct DynamicalMatrix {
 };
 
 DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w);
+
+// A shift sigma just below D's lowest eigenvalue, in the units of `safe` (<= 0, a shift known to
+// lie below the spectrum, Gershgorin's): `factorises(sigma)` is a Cholesky factorisation of
+// D - sigma I, which exists only where that is positive definite, so every sigma it accepts is
+// a proven lower bound. Steps of 8 from safe / 64: up while it fails, down (four at most) while
+// it succeeds. Throws granmod::InvalidArgument where even `safe` fails.
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe);
+
+// shift_below_spectrum with a CHOLMOD factor of its own (nested dissection), in rad^2/s^2,
+// trying `close_enough` (< 0, a bound no closer one would improve on) first; `factorisations`
+// counts the numeric factorisations tried.
+double lower_bound_by_factorisation(const DynamicalMatrix& m, double close_enough, std::size_t& factorisations);
 
 }  // namespace granmod::dem::detail

@@ -107,17 +107,9 @@ class ProjectedShiftInverse {
 // A shift just below the lowest eigenvalue: Lanczos converges as fast as the wanted eigenvalues
 // stand apart in 1/(lambda - sigma), which a far shift crowds together (the Gershgorin bound on
 // the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves
-// for 20 modes there, 133 at a shift within 2 of it with twice the Krylov space). Steps of 8 from
-// bound / 64: up while the factor fails, down while it succeeds; the bound itself always does.
+// for 20 modes there, 133 at a shift within 2 of it with twice the Krylov space).
 double choose_shift(ProjectedShiftInverse& op, double safe) {
-  double sigma = safe / 64;
-  if (!op.try_shift(sigma)) {
-    for (const double up : {safe / 8, safe})
-      if (op.try_shift(up)) return up;
-    throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
-  }
-  for (int step = 0; step < 4 && op.try_shift(sigma / 8); ++step) sigma /= 8;
-  return sigma;
+  return detail::shift_below_spectrum([&](double sigma) { return op.try_shift(sigma); }, safe);
 }
 
 struct Eigenpairs {

@@ -213,7 +213,7 @@ TEST_CASE("the FCC crystal's density of states bins its dispersion, dense", "[de
 TEST_CASE("the kernel polynomial method's density of states follows the dense one's", "[dem][modes]") {
   const Scene packing = frictional_packing(100, 5);
   DensityOfStatesOptions options;
-  options.bins = 40;
+  options.bins = 100;
   options.method = DensityMethod::dense;
   const DensityOfStates dense = density_of_states(packing, options);
   options.method = DensityMethod::kernel_polynomial;
@@ -225,8 +225,8 @@ TEST_CASE("the kernel polynomial method's density of states follows the dense on
   // The cumulative distributions in omega agree to the stochastic trace's error (about
   // 1 / sqrt(vectors x dofs) = 0.005) and the kernel's smoothing over a bin or two.
   double cumulative_dense = 0, cumulative_kpm = 0, worst = 0;
-  const double width = dense.omega_max / 40;
-  for (std::size_t b = 0; b < 40; ++b) {
+  const double width = dense.omega_max / 100;
+  for (std::size_t b = 0; b < 100; ++b) {
     cumulative_dense += dense.density[b] * width;
     cumulative_kpm += kpm.density[b] * width;
     worst = std::max(worst, std::abs(cumulative_dense - cumulative_kpm));
@@ -234,11 +234,20 @@ TEST_CASE("the kernel polynomial method's density of states follows the dense on
   CHECK(worst < 0.02);
   CHECK(cumulative_dense + dense.negative_fraction == Approx(1.0).margin(1e-12));
   CHECK(cumulative_kpm == Approx(1.0).margin(0.02));
-  // This frictional packing's D / omega^2 rises to the lowest frequencies either resolves (its soft
-  // modes): omega* is unresolved, not a number, in both.
-  CHECK(std::isnan(dense.omega_star));
-  CHECK(std::isnan(kpm.omega_star));
-  CHECK(kpm.omega_resolution > dense.omega_resolution);
+  // omega*, the boson peak: the two methods put it within a bin of each other.
+  REQUIRE(std::isfinite(dense.omega_star));
+  REQUIRE(std::isfinite(kpm.omega_star));
+  CHECK(std::abs(kpm.omega_star - dense.omega_star) < width);
+  CHECK(kpm.omega_resolution < dense.omega_resolution);
+  // The expansion's lower edge is a bound on the spectrum (the lowest eigenvalue, dense) and
+  // within a factor 8 of it, where Gershgorin's bound is far below.
+  ModesOptions lowest_only;
+  lowest_only.solver = ModeSolver::dense;
+  lowest_only.count = 1;
+  const double lowest = std::min(0.0, soft_modes(packing, lowest_only).modes.front().eigenvalue);
+  CHECK(kpm.lower_edge <= lowest);
+  CHECK(kpm.lower_edge >= 8 * lowest - 1e-6 * kpm.omega_max * kpm.omega_max);
+  CHECK(kpm.factorisations >= 1);
 }
 
 TEST_CASE("with the tangential forces turning, a frictional packing's rollers are neutral, not unstable",
@@ -262,4 +271,16 @@ TEST_CASE("with the tangential forces turning, a frictional packing's rollers ar
   const Mode& top_without = without.modes.back();
   const Mode& top_with = with.modes.back();
   if (top_without.eigenvalue > 0) CHECK(top_with.eigenvalue == Approx(top_without.eigenvalue).epsilon(0.05));
+  // The density of states takes the turning too: its expansion's lower edge, a bound within a
+  // factor 8 of the lowest eigenvalue or as close to 0 as the kernel's width asks (so many
+  // moments here), follows that eigenvalue up towards 0.
+  DensityOfStatesOptions density;
+  density.method = DensityMethod::kernel_polynomial;
+  density.moments = 4000;
+  const double edge_without = density_of_states(packing, density).lower_edge;
+  density.tangential_turning = true;
+  const double edge_with = density_of_states(packing, density).lower_edge;
+  CHECK(edge_without <= unstable);
+  CHECK(edge_with <= std::min(0.0, with.modes.front().eigenvalue));
+  CHECK(edge_with > 0.1 * edge_without);
 }

@@ -54,5 +54,8 @@ for r in rows:
     assert int(r["mechanisms"]) >= int(r["rollers"]) + int(r["extended"]) >= 0, r
     assert 0 <= int(r["negative_modes_of_20"]) <= 20, r
     assert abs(float(r["isostatic_z"]) - (4 + 4 / 3 * int(r["sliding_contacts"]) / n)) < 1e-9, r
+    # omega*, where resolved, lies inside the band: below the typical frequency sqrt(mean diagonal).
+    if r["omega_star_rad_per_s"]:
+        assert 0 < float(r["omega_star_reduced"]) < 1, r
 PY
 finish "sweep small"

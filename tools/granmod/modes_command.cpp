@@ -108,7 +108,8 @@ void print_reading(const workflows::ReadingAnalysis& reading) {
   if (reading.density) {
     const DensityOfStates& d = *reading.density;
     std::cout << "  density of states: omega* (boson peak) "
-              << (std::isfinite(d.omega_star) ? rounded(d.omega_star, 4) + " rad/s" : "unresolved (more --dos-moments)")
+              << (std::isfinite(d.omega_star) ? rounded(d.omega_star, 4) + " rad/s"
+                                              : "unresolved (D / omega^2 still rising at the lowest resolved omega)")
               << ", resolution " << rounded(d.omega_resolution, 3) << " rad/s at the low end, omega_max "
               << rounded(d.omega_max, 4) << " rad/s; " << d.method << "; " << rounded(d.seconds, 3) << " s\n";
   }
@@ -243,13 +244,15 @@ void add_options(Command& command, ModesArguments& a) {
                  "LAW_mode_KK_u (translation, the largest 1 m) and LAW_mode_KK_theta (rotation, rad, no-slip)");
   command.flag("--tangential-turning", a.tangential_turning,
                "No-slip reading: include the tangential forces turning with their contacts (as probe --linear\n"
-               "--tangential-turning); the stiffness is then not symmetric and its symmetric part is used");
+               "--tangential-turning); the stiffness is then not symmetric and its symmetric part is used, in\n"
+               "the modes and the density of states");
   command.flag("--density-of-states", a.density, "Also D(omega) over the whole band and omega* (the boson peak)");
   command.option("--dos-csv", a.dos_csv, "Write D(omega) as CSV (implies --density-of-states)");
   command.option("--dos-method", a.dos_method, "automatic (dense to 3,000 degrees of freedom), dense or kpm")
       .show_default();
   command.option("--dos-bins", a.dos_bins, "Bins of omega over [0, omega_max]").show_default();
-  command.option("--dos-moments", a.dos_moments, "kpm: Chebyshev moments (resolution ~ band / moments in omega^2)")
+  command
+      .option("--dos-moments", a.dos_moments, "kpm: Chebyshev moments (resolution ~ 1.6 omega_max / moments in omega)")
       .show_default();
   command.option("--dos-vectors", a.dos_vectors, "kpm: random vectors of the stochastic trace").show_default();
 }
@@ -273,7 +276,7 @@ Command modes_command() {
                   "backbone; masses m and (2/5) m R^2): omega^2 (rad^2/s^2; negative: an instability), omega (rad/s,\n"
                   "signed), the participation ratio (1 spread evenly, 1/N on one particle) and the particle carrying\n"
                   "most of the mode; and with --density-of-states D(omega) (s/rad, the fraction of modes per unit\n"
-                  "omega) and omega*, the maximum of D / omega^2 above the lowest 1 % of the modes.");
+                  "omega) and omega*, the boson peak: the maximum of D / omega^2 clear of the zero modes.");
   add_options(command, *a);
   command.run = [a] { return run_modes(*a); };
   return command;

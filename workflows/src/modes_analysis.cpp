@@ -1,5 +1,7 @@
 #include "granmod/workflows/modes_analysis.hpp"
 
+#include <algorithm>
+
 #include "granmod/dem/measure.hpp"
 #include "granmod/workflows/modes_report.hpp"
 
@@ -18,6 +20,9 @@ ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request) {
     if (request.modes.count > 0 && backbone) reading.modes = dem::soft_modes(analysis.state.scene, request.modes);
     if (request.density && backbone) {
       request.density->law = law;
+      request.density->tangential_turning = request.modes.tangential_turning;
+      // The modes' Lanczos shift bounds this reading's spectrum: its factor is not tried again.
+      request.density->proven_lower_bound = reading.modes ? std::min(reading.modes->shift, 0.0) : 0.0;
       reading.density = dem::density_of_states(analysis.state.scene, *request.density);
     }
     analysis.readings.push_back(std::move(reading));

@@ -71,6 +71,8 @@ ordered_json density_of_states_json(const dem::DensityOfStates& d) {
           {"omega_star_rad_per_s", std::isfinite(d.omega_star) ? ordered_json(d.omega_star) : ordered_json(nullptr)},
           {"negative_fraction", d.negative_fraction >= 0 ? ordered_json(d.negative_fraction) : ordered_json(nullptr)},
           {"matrix_products", d.matrix_products},
+          {"lower_edge_rad2_per_s2", d.lower_edge},
+          {"factorisations", d.factorisations},
           {"seconds", d.seconds},
           {"omega_rad_per_s", d.omega},
           {"density_s_per_rad", d.density},

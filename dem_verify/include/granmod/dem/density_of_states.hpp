@@ -29,6 +29,12 @@ struct DensityOfStatesOptions {
   std::size_t vectors = 16;    // kernel polynomial: random +-1 vectors of the stochastic trace
   std::uint64_t seed = 1;      // of those vectors
   int threads = 1;             // OpenMP threads of the kernel polynomial method's products
+  /// no_slip: the tangential forces turning with their contacts, as ModesOptions.
+  bool tangential_turning = false;
+  /// kpm: a shift sigma (rad^2/s^2, <= 0) at which D - sigma I is known to be positive definite,
+  /// e.g. the modes' Lanczos shift (ModesReport::shift, same law and turning); 0: found here by
+  /// trial factorisations.
+  double proven_lower_bound = 0.0;
 };
 
 struct DensityOfStates {
@@ -44,13 +50,20 @@ struct DensityOfStates {
   /// Dense only: the fraction of modes with omega^2 below -1e-9 of the mean diagonal (the kernel
   /// polynomial method's resolution is far coarser than they are deep); -1 otherwise.
   double negative_fraction = -1.0;
-  /// The kernel polynomial method's resolution at the band's low end, rad/s: sqrt(pi h / moments),
-  /// h half the band in omega^2 (the Jackson kernel's width); the bin width for dense.
+  /// The kernel polynomial method's resolution in omega, rad/s: pi sqrt(h / 2) / moments, h half
+  /// the band in omega^2 (the Jackson kernel's width pi / moments in arccos, which an expansion
+  /// whose lower edge sits at the spectrum's makes uniform in omega), or sqrt(-lower_edge) where
+  /// that is coarser; the bin width for dense.
   double omega_resolution = 0.0;
-  /// The maximum of D / omega^2 over the bins above the lowest 1 % of the modes, rad/s; NaN where
-  /// it lies within twice omega_resolution (unresolved: more moments).
+  /// The maximum of D / omega^2 over the bins clear of the zero modes (the first bin; for the
+  /// kernel polynomial method those within 5 omega_resolution), placed within its bin by a
+  /// parabola, rad/s; NaN where that maximum is the first such bin (unresolved) or the last.
   double omega_star = 0.0;
   std::size_t matrix_products = 0;  // kernel polynomial: products of D with a block of vectors
+  /// kernel polynomial: the expansion's lower edge, rad^2/s^2, a proven lower bound on the
+  /// spectrum, and the trial factorisations that found it (0 where it was given).
+  double lower_edge = 0.0;
+  std::size_t factorisations = 0;
   double seconds = 0.0;
 };
 

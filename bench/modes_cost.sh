@@ -40,5 +40,6 @@ print(f"rank {t_rank:.3g} s = {t_rank / t_linear:.2f}x ({b['constraints']} x {b[
 print(f"20 modes {t_modes:.3g} s = {t_modes / t_linear:.2f}x ({m['degrees_of_freedom']} dofs, "
       f"factor non-zeros {m['factor_nonzeros']:.3g}, {m['factorisations']} factorisations, "
       f"{m['operator_applications']} solves, {m['negative']} negative)")
-print(f"D(omega) {t_dos:.3g} s = {t_dos / t_linear:.2f}x ({d['matrix_products']} products of 16 vectors)")
+print(f"D(omega) {t_dos:.3g} s = {t_dos / t_linear:.2f}x ({d['matrix_products']} products of 16 vectors, "
+      f"{d['factorisations']} factorisations for its lower edge; omega* {d['omega_star_rad_per_s']} rad/s)")
 PY

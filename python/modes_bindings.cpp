@@ -57,6 +57,7 @@ py::object modes(const py::object& packing, const std::string& law, std::size_t 
   if (density) {
     request.density = dem::DensityOfStatesOptions{};
     request.density->threads = request.modes.threads;
+    request.density->tangential_turning = tangential_turning;
   }
   const SceneToAnalyse input = scene_to_analyse(packing);
   workflows::ModesAnalysis analysis;

@@ -1,9 +1,9 @@
 """The kinematic columns of data/paper (issue 42): `granmod modes` on each of the sweep's kept
 packings, one row per packing beside its irreversibility, and the rank correlations that test
 the paper's hypothesis (claim (e): irreversibility comes with mechanisms and soft modes). omega*
-is the boson peak of the no-slip reading's density of states (docs/modes.md), reduced by the
-typical frequency, the square root of the dynamical matrix's mean diagonal, so that packings at
-different pressures compare.
+is the boson peak of the no-slip reading's density of states with the tangential forces'
+turning (docs/modes.md), reduced by the typical frequency, the square root of the dynamical
+matrix's mean diagonal, so that packings at different pressures compare.
 
     /usr/bin/python3 data/paper/modes_columns.py GRANMOD SWEEP_DIR [OUT_CSV]
 
@@ -20,20 +20,28 @@ import sys
 
 from scipy.stats import spearmanr
 
+
+def boson_peak(packing):
+    """omega* of the no-slip reading with the tangential turning (its rollers neutral: without
+    it their negative modes blur the density's low end at mu_prep 1), rad/s."""
+    run = subprocess.run([granmod, "modes", packing, "--law", "no-slip", "--count", "0", "--tangential-turning",
+                          "--density-of-states", "--format", "json"], check=True, capture_output=True, text=True)
+    return json.loads(run.stdout)["readings"][0]["density_of_states"]["omega_star_rad_per_s"]
+
+
 granmod, sweep = sys.argv[1:3]
 out = sys.argv[3] if len(sys.argv) > 3 else os.path.join(sweep, "modes.csv")
 rows = []
 for name in sorted(os.listdir(f"{sweep}/points")):
     point = json.load(open(f"{sweep}/points/{name}"))["row"]
     packing = f"{sweep}/packings/{name}"
-    document = json.loads(subprocess.run([granmod, "modes", packing, "--count", "20", "--density-of-states",
-                                          "--format", "json"],
+    document = json.loads(subprocess.run([granmod, "modes", packing, "--count", "20", "--format", "json"],
                                          check=True, capture_output=True, text=True).stdout)
     readings = {r["law"]: r for r in document["readings"]}
     no_slip, frictionless = readings["no-slip"], readings["frictionless"]
     b, modes = no_slip["backbone"], no_slip["modes"]
     lowest = modes["modes"][0]["omega2_rad2_per_s2"] / modes["mean_diagonal_rad2_per_s2"]
-    omega_star = no_slip["density_of_states"]["omega_star_rad_per_s"]  # None where unresolved
+    omega_star = boson_peak(packing)  # None where unresolved
     rows.append({
         "mu_prep": point["mu_prep"], "p0_Pa": point["p0_Pa"], "seed": point["seed"], "Z_star": point["Z_star"],
         "zeta_shear": point["zeta_shear"], "zeta_volume": point["zeta_volume"],

@@ -68,6 +68,10 @@ def test_the_ladder_with_modes_carries_the_kinematic_counts_of_modes(packing):
     assert k["rollers"] == no_slip["mechanisms_by_class"]["rollers"]
     assert k["isostatic_z"] == no_slip["isostatic_z"]
     assert k["negative_modes_of_20"] == no_slip["modes"]["negative"]
+    # omega* is the density of states' with the tangential turning.
+    turned = granmod.modes(packing, count=0, density_of_states=True, tangential_turning=True)["readings"][1]
+    peak = turned["density_of_states"]["omega_star_rad_per_s"]
+    assert k["omega_star_rad_per_s"] is None if peak is None else k["omega_star_rad_per_s"] == pytest.approx(peak, rel=1e-9)
     # This packing's frictionless reading has no backbone (every sphere a rattler at Z < 6 + 1).
     assert frictionless["backbone"]["particles"] == 0 and k["frictionless_backbone_mechanisms"] is None
 

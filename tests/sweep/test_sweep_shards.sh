@@ -76,9 +76,12 @@ for i in 0 1 2 3; do SLURM_ARRAY_TASK_ID=$i bash "$script" >/dev/null 2>&1 || fa
 # --modes: the kinematic columns in sweep.csv are `granmod modes`' own on the kept packing.
 "$granmod" sweep --n 64 --mu-prep 0.3 --p0 1e5 --seeds 1 --no-ladder --modes --keep-packings --quiet \
   --out "$work/modes" >/dev/null || fail "sweep --modes failed"
-"$granmod" modes "$work/modes/packings/mu_0.3_p0_1e+05_seed_1.json" --count 20 --format json >"$work/modes.json" \
-  || fail "modes of the kept packing failed"
-/usr/bin/python3 - "$work/modes/sweep.csv" "$work/modes.json" "$work/modes/sweep.json" <<'PY' || fail "sweep --modes columns"
+kept=$work/modes/packings/mu_0.3_p0_1e+05_seed_1.json
+"$granmod" modes "$kept" --count 20 --format json >"$work/modes.json" || fail "modes of the kept packing failed"
+"$granmod" modes "$kept" --count 0 --tangential-turning --density-of-states --format json >"$work/peak.json" \
+  || fail "the density of states of the kept packing failed"
+/usr/bin/python3 - "$work/modes/sweep.csv" "$work/modes.json" "$work/modes/sweep.json" "$work/peak.json" <<'PY' \
+  || fail "sweep --modes columns"
 import csv, json, sys
 row = next(csv.DictReader(open(sys.argv[1])))
 readings = {r["law"]: r for r in json.load(open(sys.argv[2]))["readings"]}
@@ -88,6 +91,9 @@ assert float(row["mechanisms_per_particle"]) == b["mechanisms"] / b["particles"]
 assert float(row["z_above_isostatic"]) == b["z"] - readings["no-slip"]["isostatic_z"]
 assert int(row["negative_modes_of_20"]) == readings["no-slip"]["modes"]["negative"]
 assert int(row["rollers"]) == readings["no-slip"]["mechanisms_by_class"]["rollers"]
+peak = {r["law"]: r for r in json.load(open(sys.argv[4]))["readings"]}["no-slip"]["density_of_states"]["omega_star_rad_per_s"]
+# The packing file's last bits move omega_max's, and so omega*'s, at the 1e-14 level.
+assert (row["omega_star_rad_per_s"] == "") if peak is None else abs(float(row["omega_star_rad_per_s"]) / peak - 1) < 1e-9, row
 assert json.load(open(sys.argv[3]))["settings"]["modes"] is True
 PY
 # The time limit: 3 x the estimate + 2 min; one gas point of 10,000 spheres is 151 s, of two

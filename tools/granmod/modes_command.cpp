@@ -142,6 +142,7 @@ workflows::ModesRequest request_of(const ModesArguments& a) {
     d.moments = parse_whole_number("--dos-moments", a.dos_moments, 10, 1e6);
     d.vectors = parse_whole_number("--dos-vectors", a.dos_vectors, 1, 1e4);
     d.threads = request.modes.threads;
+    d.tangential_turning = a.tangential_turning;
     request.density = d;
   }
   return request;

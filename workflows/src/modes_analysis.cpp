@@ -1,6 +1,7 @@
 #include "granmod/workflows/modes_analysis.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "granmod/dem/measure.hpp"
 #include "granmod/workflows/modes_report.hpp"
@@ -20,9 +21,10 @@ ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request) {
     if (request.modes.count > 0 && backbone) reading.modes = dem::soft_modes(analysis.state.scene, request.modes);
     if (request.density && backbone) {
       request.density->law = law;
-      request.density->tangential_turning = request.modes.tangential_turning;
-      // The modes' Lanczos shift bounds this reading's spectrum: its factor is not tried again.
-      request.density->proven_lower_bound = reading.modes ? std::min(reading.modes->shift, 0.0) : 0.0;
+      // The modes' Lanczos shift bounds this reading's spectrum where the two share the
+      // turning: its factor is not tried again.
+      const bool same_matrix = request.density->tangential_turning == request.modes.tangential_turning;
+      request.density->proven_lower_bound = reading.modes && same_matrix ? std::min(reading.modes->shift, 0.0) : 0.0;
       reading.density = dem::density_of_states(analysis.state.scene, *request.density);
     }
     analysis.readings.push_back(std::move(reading));
@@ -43,11 +45,18 @@ ordered_json modes_analysis_json(const ModesAnalysis& analysis) {
 
 // The columns data/paper/modes.csv holds (docs/modes.md): the no-slip reading's backbone
 // counts, its mechanisms by class, the generalised isostatic Z, the 20 lowest modes' negative
-// count and lowest omega^2 (over the mean diagonal), and the frictionless reading's mechanisms.
+// count and lowest omega^2 (over the mean diagonal), the boson peak omega* of its density of
+// states with the tangential forces' turning (which leaves the rollers neutral: without it their
+// negative modes push the expansion's edge, and its resolution, up to omega ~ 1e6 rad/s at
+// mu_prep 1), also over the typical frequency (the modes' mean diagonal's square root), and the
+// frictionless reading's mechanisms.
 ordered_json kinematic_columns(const dem::Scene& scene, int threads) {
   ModesRequest request;
   request.modes.count = 20;
   request.modes.threads = threads;
+  request.density = dem::DensityOfStatesOptions{};
+  request.density->threads = threads;
+  request.density->tangential_turning = true;
   const ModesAnalysis analysis = analyse_modes(scene, request);
   ordered_json columns;
   for (const auto& reading : analysis.readings) {
@@ -71,6 +80,11 @@ ordered_json kinematic_columns(const dem::Scene& scene, int threads) {
     columns["lowest_omega2_over_mean_diagonal"] =
         has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
                   : ordered_json(nullptr);
+    const bool has_peak = has_modes && reading.density && std::isfinite(reading.density->omega_star);
+    columns["omega_star_rad_per_s"] = has_peak ? ordered_json(reading.density->omega_star) : ordered_json(nullptr);
+    columns["omega_star_reduced"] =
+        has_peak ? ordered_json(reading.density->omega_star / std::sqrt(reading.modes->mean_diagonal))
+                 : ordered_json(nullptr);
   }
   return columns;
 }

@@ -33,7 +33,8 @@ struct ModesAnalysis {
   std::vector<ReadingAnalysis> readings;
 };
 
-/// The laws in the request's `modes.law` and `rigidity.law` are set per reading. Throws
+/// The laws in the request's `modes.law` and `rigidity.law` are set per reading; the density of
+/// states reuses the modes' Lanczos shift where both have the same `tangential_turning`. Throws
 /// granmod::InvalidArgument as the dem/ functions do.
 ModesAnalysis analyse_modes(const dem::Scene& scene, ModesRequest request);
 
@@ -44,8 +45,10 @@ nlohmann::ordered_json modes_analysis_json(const ModesAnalysis& analysis);
 /// The kinematic columns of `sweep --modes` and `probe --ladder --modes` (data/paper/modes.csv's):
 /// the no-slip reading's backbone particles, mechanisms (per particle, rollers, extended),
 /// self-stresses per particle, sliding contacts, the generalised isostatic Z and Z* above it,
-/// the negative count and the lowest omega^2 over the mean diagonal of the 20 lowest modes, and
-/// the frictionless reading's backbone mechanisms (null without a backbone).
+/// the negative count and the lowest omega^2 over the mean diagonal of the 20 lowest modes, the
+/// boson peak omega* with the tangential turning (rad/s, and over the mean diagonal's square
+/// root; null where unresolved), and the frictionless reading's backbone mechanisms (null
+/// without a backbone).
 nlohmann::ordered_json kinematic_columns(const dem::Scene& scene, int threads);
 
 }  // namespace granmod::workflows

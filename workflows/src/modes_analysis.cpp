@@ -51,41 +51,43 @@ ordered_json modes_analysis_json(const ModesAnalysis& analysis) {
 // mu_prep 1), also over the typical frequency (the modes' mean diagonal's square root), and the
 // frictionless reading's mechanisms.
 ordered_json kinematic_columns(const dem::Scene& scene, int threads) {
+  // The frictionless reading gives its backbone's mechanisms alone: neither modes nor density.
+  ModesRequest frictionless;
+  frictionless.laws = {dem::ConstraintLaw::frictionless};
+  frictionless.modes.count = 0;
+  const dem::RigidityCounts f = analyse_modes(scene, frictionless).readings.front().rigidity.backbone;
+  ordered_json columns;
+  columns["frictionless_backbone_mechanisms"] = f.particles ? ordered_json(f.mechanisms) : ordered_json(nullptr);
   ModesRequest request;
+  request.laws = {dem::ConstraintLaw::no_slip};
   request.modes.count = 20;
   request.modes.threads = threads;
   request.density = dem::DensityOfStatesOptions{};
   request.density->threads = threads;
   request.density->tangential_turning = true;
   const ModesAnalysis analysis = analyse_modes(scene, request);
-  ordered_json columns;
-  for (const auto& reading : analysis.readings) {
-    const dem::RigidityCounts& b = reading.rigidity.backbone;
-    if (reading.rigidity.law == dem::ConstraintLaw::frictionless) {
-      columns["frictionless_backbone_mechanisms"] = b.particles ? ordered_json(b.mechanisms) : ordered_json(nullptr);
-      continue;
-    }
-    const double particles = static_cast<double>(b.particles);
-    columns["backbone_particles"] = b.particles;
-    columns["mechanisms"] = b.mechanisms;
-    columns["mechanisms_per_particle"] = static_cast<double>(b.mechanisms) / particles;
-    columns["rollers"] = reading.rigidity.mechanism_classes.rollers;
-    columns["extended"] = reading.rigidity.mechanism_classes.extended;
-    columns["self_stresses_per_particle"] = static_cast<double>(b.self_stresses) / particles;
-    columns["sliding_contacts"] = b.sliding_contacts;
-    columns["isostatic_z"] = reading.rigidity.isostatic_z;
-    columns["z_above_isostatic"] = b.z - reading.rigidity.isostatic_z;
-    const bool has_modes = reading.modes && !reading.modes->modes.empty();
-    columns["negative_modes_of_20"] = has_modes ? ordered_json(reading.modes->negative) : ordered_json(nullptr);
-    columns["lowest_omega2_over_mean_diagonal"] =
-        has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
-                  : ordered_json(nullptr);
-    const bool has_peak = has_modes && reading.density && std::isfinite(reading.density->omega_star);
-    columns["omega_star_rad_per_s"] = has_peak ? ordered_json(reading.density->omega_star) : ordered_json(nullptr);
-    columns["omega_star_reduced"] =
-        has_peak ? ordered_json(reading.density->omega_star / std::sqrt(reading.modes->mean_diagonal))
-                 : ordered_json(nullptr);
-  }
+  const ReadingAnalysis& reading = analysis.readings.front();
+  const dem::RigidityCounts& b = reading.rigidity.backbone;
+  const double particles = static_cast<double>(b.particles);
+  columns["backbone_particles"] = b.particles;
+  columns["mechanisms"] = b.mechanisms;
+  columns["mechanisms_per_particle"] = static_cast<double>(b.mechanisms) / particles;
+  columns["rollers"] = reading.rigidity.mechanism_classes.rollers;
+  columns["extended"] = reading.rigidity.mechanism_classes.extended;
+  columns["self_stresses_per_particle"] = static_cast<double>(b.self_stresses) / particles;
+  columns["sliding_contacts"] = b.sliding_contacts;
+  columns["isostatic_z"] = reading.rigidity.isostatic_z;
+  columns["z_above_isostatic"] = b.z - reading.rigidity.isostatic_z;
+  const bool has_modes = reading.modes && !reading.modes->modes.empty();
+  columns["negative_modes_of_20"] = has_modes ? ordered_json(reading.modes->negative) : ordered_json(nullptr);
+  columns["lowest_omega2_over_mean_diagonal"] =
+      has_modes ? ordered_json(reading.modes->modes.front().eigenvalue / reading.modes->mean_diagonal)
+                : ordered_json(nullptr);
+  const bool has_peak = has_modes && reading.density && std::isfinite(reading.density->omega_star);
+  columns["omega_star_rad_per_s"] = has_peak ? ordered_json(reading.density->omega_star) : ordered_json(nullptr);
+  columns["omega_star_reduced"] =
+      has_peak ? ordered_json(reading.density->omega_star / std::sqrt(reading.modes->mean_diagonal))
+               : ordered_json(nullptr);
   return columns;
 }
 

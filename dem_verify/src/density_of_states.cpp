@@ -132,6 +132,13 @@ double boson_peak(const DensityOfStates& dos, double clear_of_zero) {
   return dos.omega[best] + offset * (dos.omega[1] - dos.omega[0]);
 }
 
+// The Jackson kernel's width in omega near an expansion's lower edge that sits at the
+// spectrum's: pi / moments in arccos x is pi sqrt(h / 2) / moments there, h the expansion's half
+// width in omega^2.
+double kernel_width_in_omega(double half_width, std::size_t moments) {
+  return std::numbers::pi * std::sqrt(half_width / 2) / static_cast<double>(moments);
+}
+
 void require_valid(const DensityOfStatesOptions& o) {
   if (o.bins < 2 || o.bins > 100'000) throw InvalidArgument("density of states: bins must be in [2, 1e5]");
   if (o.moments < 10 || o.moments > 1'000'000) throw InvalidArgument("density of states: moments must be in [10, 1e6]");
@@ -165,12 +172,10 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
   } else {
     dos.method = "kernel polynomial (" + std::to_string(options.moments) + " Chebyshev moments, " +
                  std::to_string(options.vectors) + " random vectors, Jackson kernel)";
-    // The lower edge a proven bound just below the spectrum (Gershgorin's is far below it): near
-    // the edge the Jackson kernel's width pi / M in arccos x is pi sqrt(h / 2) / M in omega, so
-    // the low end is resolved as finely as the rest, where an edge below 0 by b blurs it up to
-    // about sqrt(b).
-    // An edge within (kernel width / 4)^2 of 0 is as good as any: tried first.
-    const double kernel_width = std::numbers::pi * std::sqrt(highest / 4) / static_cast<double>(options.moments);
+    // The lower edge a proven bound just below the spectrum (Gershgorin's is far below it), so
+    // that the low end is resolved as finely as the rest, where an edge below 0 by b blurs it up
+    // to about sqrt(b). One within (kernel width / 4)^2 of 0 is as good as any: tried first.
+    const double kernel_width = kernel_width_in_omega(highest / 2, options.moments);
     dos.lower_edge = options.proven_lower_bound < 0
                          ? options.proven_lower_bound
                          : detail::lower_bound_by_factorisation(m, -std::pow(kernel_width / 4, 2), dos.factorisations);
@@ -183,8 +188,7 @@ DensityOfStates density_of_states(const Scene& scene, const DensityOfStatesOptio
     const auto mu = chebyshev_moments(x, options, dos.matrix_products);
     omp_set_num_threads(threads_before);
     masses = kernel_polynomial_masses(mu, edges, centre, half_width);
-    dos.omega_resolution = std::max(std::numbers::pi * std::sqrt(half_width / 2) / static_cast<double>(options.moments),
-                                    std::sqrt(-dos.lower_edge));
+    dos.omega_resolution = std::max(kernel_width_in_omega(half_width, options.moments), std::sqrt(-dos.lower_edge));
   }
   for (std::size_t b = 0; b < options.bins; ++b) {
     const double omega = width * (static_cast<double>(b) + 0.5);

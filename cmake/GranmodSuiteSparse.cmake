@@ -7,8 +7,9 @@ if(NOT TARGET GranmodDeps::SuiteSparse)
   find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
   find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
   find_library(SPQR_LIBRARY spqr REQUIRED)  # SuiteSparseQR: the rigidity matrix's rank
+  find_library(UMFPACK_LIBRARY umfpack REQUIRED)  # UMFPACK: LU of K with the tangential turning
   add_library(GranmodDeps::SuiteSparse INTERFACE IMPORTED)
   set_target_properties(GranmodDeps::SuiteSparse PROPERTIES
-    INTERFACE_LINK_LIBRARIES "${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY}"
+    INTERFACE_LINK_LIBRARIES "${UMFPACK_LIBRARY};${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 endif()

@@ -31,6 +31,7 @@ granmod_library(granmod_dem dem
   src/block_cg.cpp
   src/network_blocks.cpp
   src/prestressed_solver.cpp
+  src/sparse_lu.cpp
   src/rigidity.cpp
   src/modes.cpp
   src/dynamical_matrix.cpp

@@ -230,10 +230,14 @@ Eigen::MatrixXd solve_cholmod_minres(const Network& network, const DofMap& map, 
   result.factor_peak_bytes = s.factor_peak_bytes;
   result.preconditioner_shift = s.shift;
   result.ordering = s.ordering;
+  if (network.turning) {
+    result.lu_nonzeros = s.lu_nonzeros;
+    result.lu_flops = s.lu_flops;
+  }
   result.solver = network.turning
-                      ? "GMRES(300) preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering +
-                            " ordering; K not symmetric with the tangential turning, negative modes not "
-                            "counted)"
+                      ? "GMRES(300) preconditioned by UMFPACK's LU of K in the " + s.ordering +
+                            " order of CHOLMOD's LL^T of K0 + G (K not symmetric with the tangential turning, "
+                            "negative modes not counted)"
                       : "MINRES preconditioned by CHOLMOD supernodal LL^T of K0 + G (" + s.ordering + " ordering)";
   if (s.negative_modes_excited > 0) {
     result.unstable = true;

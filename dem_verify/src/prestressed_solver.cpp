@@ -11,10 +11,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include "granmod/base/errors.hpp"
+#include "sparse_lu.hpp"
 #include "stopwatch.hpp"
 
 namespace granmod::dem::detail {
@@ -76,21 +79,23 @@ class SupernodalFactor : public Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<
     return d;
   }
 
+  // The fill-reducing order: column k of the factor is column permutation()[k] of the matrix.
+  std::vector<int> permutation() const {
+    const cholmod_factor& f = *m_cholmodFactor;
+    const auto* perm = static_cast<const int*>(f.Perm);
+    return std::vector<int>(perm, perm + f.n);
+  }
+
   std::string ordering() {
-    switch (cholmod().method[cholmod().selected].ordering) {
-      case CHOLMOD_NATURAL:
-        return "natural";
-      case CHOLMOD_AMD:
-        return "AMD";
-      case CHOLMOD_METIS:
-        return "METIS";
-      case CHOLMOD_NESDIS:
-        return "nested dissection";
-      case CHOLMOD_COLAMD:
-        return "COLAMD";
-      default:
-        return "other";
-    }
+    const int used = cholmod().method[cholmod().selected].ordering;
+    const std::pair<int, const char*> names[] = {{CHOLMOD_NATURAL, "natural"},
+                                                 {CHOLMOD_AMD, "AMD"},
+                                                 {CHOLMOD_METIS, "METIS"},
+                                                 {CHOLMOD_NESDIS, "nested dissection"},
+                                                 {CHOLMOD_COLAMD, "COLAMD"}};
+    for (const auto& [id, name] : names)
+      if (id == used) return name;
+    return "other";
   }
 };
 
@@ -401,6 +406,18 @@ void factorise(SupernodalFactor& factor, const Eigen::SparseMatrix<double>& m, c
   result.condition_estimate = largest / smallest;
 }
 
+// With the turning: the LU of the scaled K itself, in the Cholesky factor's order and from its
+// shift (sparse_lu.hpp); its time is the factorisation's.
+std::unique_ptr<SparseLu> turned_lu(const Eigen::SparseMatrix<double>& k, const SupernodalFactor& factor,
+                                    PrestressedSolve& result) {
+  const auto start = Clock::now();
+  auto lu = std::make_unique<SparseLu>(k, factor.permutation(), result.shift);
+  result.lu_nonzeros = lu->nonzeros();
+  result.lu_flops = lu->flops();
+  result.seconds_factor += seconds_since(start);
+  return lu;
+}
+
 }  // namespace
 
 PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen::MatrixXd& loads,
@@ -411,11 +428,14 @@ PrestressedSolve solve_prestressed(const PrestressedSystem& system, const Eigen:
   const Eigen::VectorXd& scale = system.scale;
   SupernodalFactor factor;
   factorise(factor, m, options, result);
-  auto start = Clock::now();
-  const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
   const bool symmetric = system.symmetric;
+  const std::unique_ptr<SparseLu> lu = symmetric ? nullptr : turned_lu(k, factor, result);
+  const auto start = Clock::now();
+  const Eigen::MatrixXd scaled_loads = scale.asDiagonal() * loads;
   const auto apply = [&](const Eigen::MatrixXd& v) -> Eigen::MatrixXd { return k * v; };
-  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd { return factor.solve(r); };
+  const auto precondition = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd {
+    return lu ? lu->solve(r) : Eigen::MatrixXd(factor.solve(r));
+  };
   // The inner tolerance is tighter than the target: MINRES's estimate is a preconditioned norm,
   // and each refinement pass starts again from the true residual of the unscaled system.
   const double inner = options.residual;

@@ -16,7 +16,10 @@ namespace granmod::dem::detail {
 /// The system on the unit-diagonal scale: with S = diag(K0 + G)^-1/2, the matrices S K S and
 /// S (K0 + G) S (full symmetric storage) and S itself; the loads and answers stay unscaled.
 /// With the tangential forces' turning K is not symmetric: restarted GMRES then takes MINRES's
-/// place, with the same preconditioner, and the negative modes are not counted.
+/// place, preconditioned by the sparse LU of S K S itself (sparse_lu.hpp, in the Cholesky
+/// factor's order), and the negative modes are not counted. (With the Cholesky of K0 + G it
+/// needed 2,000 iterations at 10,000 spheres: on the mechanisms K0 vanishes, and G and the
+/// turning are of one size.)
 struct PrestressedSystem {
   Eigen::SparseMatrix<double> stiffness;  // S (K0 - G) S, or S K S with the turning
   Eigen::SparseMatrix<double> resisting;  // S (K0 + G) S
@@ -49,6 +52,8 @@ struct PrestressedSolve {
   double factor_nonzeros = 0.0;
   double factor_flops = 0.0;
   double factor_peak_bytes = 0.0;  // CHOLMOD's own peak allocation
+  double lu_nonzeros = 0.0;        // with the turning: the LU preconditioner's (sparse_lu.hpp)
+  double lu_flops = 0.0;
   std::string ordering;
   double seconds_order = 0.0, seconds_factor = 0.0, seconds_solve = 0.0;
 };

@@ -145,6 +145,11 @@ TEST_CASE("the tangential forces' turning: nothing without tangential forces, a 
     const LinearResponse turned = linear_response(packing.scene, turning);
     CHECK(turned.residual <= 1e-10);  // of the true, non-symmetric K
     CHECK(turned.solver.find("GMRES") != std::string::npos);
+    // Preconditioned by the LU of K itself (shifted by 1e-12 of its unit diagonal), GMRES needs
+    // an iteration or two, where the Cholesky of K0 + G left it the mechanisms to find (24
+    // iterations here, 2,000 at 10,000 spheres). An LU holds L and U: at least L's non-zeros.
+    CHECK(turned.iterations.value() <= 3);
+    CHECK(turned.lu_nonzeros.value() >= turned.factor_nonzeros.value());
     const double change = std::abs(turned.elastic.shear / plain.elastic.shear - 1);
     INFO("mu_prep " << friction << ": shear changes by " << change);
     if (friction == 0.0) {

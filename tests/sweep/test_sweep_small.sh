@@ -58,4 +58,24 @@ for r in rows:
     if r["omega_star_rad_per_s"]:
         assert 0 < float(r["omega_star_reduced"]) < 1, r
 PY
+# The moduli with the tangential turning (data/paper/turning.csv's script): unchanged where the
+# preparation left no tangential force (mu_prep 0), a small change elsewhere, and the nonlinear
+# probe's moduli those of ladder.csv.
+/usr/bin/python3 "$(dirname "$0")/../../data/paper/turning_columns.py" "$granmod" "$out" >"$work/turning" \
+  || fail "turning_columns.py failed: $(cat "$work/turning")"
+/usr/bin/python3 - "$out" <<'PY' || failures=$((failures + 1))
+import csv, sys
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/turning.csv")))
+key = lambda r: (float(r["mu_prep"]), float(r["p0_Pa"]), int(r["seed"]))
+ladder = {key(r): r for r in csv.DictReader(open(f"{sys.argv[1]}/ladder.csv"))
+          if r["model"] == "nonlinear"}
+assert len(rows) == 16, len(rows)
+for r in rows:
+    for modulus in ("bulk", "shear_iso"):
+        change = abs(float(r[f"{modulus}_change"]))
+        assert (change < 1e-9) if float(r["mu_prep"]) == 0 else (change < 1e-2), r
+        nonlinear = ladder[key(r)][f"{modulus}_Pa"]
+        assert abs(float(r[f"{modulus}_nonlinear_Pa"]) / float(nonlinear) - 1) < 1e-12, (r, nonlinear)
+    assert float(r["lu_nonzeros"]) >= float(r["factor_nonzeros"]), r
+PY
 finish "sweep small"

@@ -133,6 +133,7 @@ int run_linear_response(const ProbeArguments& a, const std::string& format) {
   if (r.negative_modes_excited) std::cout << *r.negative_modes_excited << " negative modes excited by the loads, ";
   if (r.iterations) std::cout << *r.iterations << " iterations, ";
   if (r.factor_nonzeros) std::cout << "factor non-zeros " << rounded(*r.factor_nonzeros, 3) << ", ";
+  if (r.lu_nonzeros) std::cout << "LU non-zeros " << rounded(*r.lu_nonzeros, 3) << ", ";
   std::cout << "residual " << rounded(r.residual, 2) << ", " << rounded(seconds, 3) << " s (assemble "
             << rounded(r.stages.assemble, 3) << ", order " << rounded(r.stages.order, 3) << ", factor "
             << rounded(r.stages.factor, 3) << ", solve " << rounded(r.stages.solve, 3) << "), peak memory "

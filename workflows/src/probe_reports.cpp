@@ -53,6 +53,8 @@ ordered_json linear_diagnostics_json(const LinearResponse& r) {
           {"factor_peak_bytes", optional_json(r.factor_peak_bytes)},
           {"peak_memory_bytes", r.peak_memory_bytes},
           {"preconditioner_shift", optional_json(r.preconditioner_shift)},
+          {"lu_nonzeros", optional_json(r.lu_nonzeros)},
+          {"lu_flops", optional_json(r.lu_flops)},
           {"ordering", optional_json(r.ordering)},
           {"stage_seconds",
            {{"assemble", r.stages.assemble},

@@ -92,8 +92,12 @@ struct LinearResponse {
   std::optional<double> factor_flops;          // cholmod_minres: floating-point operations of the factorisation
   std::optional<double> factor_peak_bytes;     // cholmod_minres: CHOLMOD's peak allocation
   std::optional<double> preconditioner_shift;  // cholmod_minres: added to the unit diagonal
-  std::optional<std::string> ordering;         // cholmod_minres: the fill-reducing ordering chosen
-  double peak_memory_bytes = 0.0;              // the process's peak resident memory after the solve
+  /// cholmod_minres with the tangential turning: non-zeros of L and U and floating-point
+  /// operations of the preconditioner, the LU of the scaled K itself (in the Cholesky's order).
+  std::optional<double> lu_nonzeros;
+  std::optional<double> lu_flops;
+  std::optional<std::string> ordering;  // cholmod_minres: the fill-reducing ordering chosen
+  double peak_memory_bytes = 0.0;       // the process's peak resident memory after the solve
   LinearResponseStages stages;
   /// A load that excites negative modes: the network is unstable under that strain and the
   /// linear answer is a saddle point, not a relaxed state.

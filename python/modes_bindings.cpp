@@ -39,8 +39,8 @@ py::array_t<double> shapes(const dem::ModesReport& r, bool rotation) {
 }
 
 py::object modes(const py::object& packing, const std::string& law, std::size_t count, const std::string& solver,
-                 int threads, double rank_tolerance, double mobilised_tolerance, bool density,
-                 bool tangential_turning) {
+                 int threads, double rank_tolerance, double mobilised_tolerance, bool density, bool tangential_turning,
+                 bool rank) {
   workflows::ModesRequest request;
   if (law == "frictionless" || law == "no-slip")
     request.laws = {law == "no-slip" ? dem::ConstraintLaw::no_slip : dem::ConstraintLaw::frictionless};
@@ -49,6 +49,7 @@ py::object modes(const py::object& packing, const std::string& law, std::size_t 
   if (!(rank_tolerance >= 0 && rank_tolerance < 1))
     throw py::value_error("rank_tolerance: must be in [0, 1), got " + format_number(rank_tolerance));
   request.rigidity.rank_tolerance = rank_tolerance;
+  request.rigidity.rank = rank;
   request.rigidity.mobilised_tolerance = in_open_interval("mobilised_tolerance", mobilised_tolerance, 0, 1);
   request.modes.count = count;
   request.modes.solver = mode_solver(solver);
@@ -91,12 +92,13 @@ void bind_modes(py::module_& m) {
   m.def("modes", &modes, py::arg("packing"), py::kw_only(), py::arg("law") = "both", py::arg("count") = 20,
         py::arg("solver") = "auto", py::arg("threads") = 1, py::arg("rank_tolerance") = 0.0,
         py::arg("mobilised_tolerance") = 1e-6, py::arg("density_of_states") = false,
-        py::arg("tangential_turning") = false,
+        py::arg("tangential_turning") = false, py::arg("rank") = true,
         "The rigidity counts and the lowest modes of a Packing or packing file: `granmod modes FILE --format\n"
         "json` (docs/modes.md), each reading's modes with numpy arrays omega2 (rad^2/s^2), shapes_u\n"
         "(modes, particles, 3; the largest translation 1 m), shapes_theta (no-slip, rad) and particle_id\n"
         "(the shapes' particle order); with density_of_states=True each reading's D(omega) and omega*;\n"
-        "tangential_turning=True: `--tangential-turning` (the no-slip stiffness's symmetric part with it).");
+        "tangential_turning=True: `--tangential-turning` (the no-slip stiffness's symmetric part with it);\n"
+        "rank=False: `--no-rank` (no QR: rank, mechanisms and self_stresses None).");
 }
 
 }  // namespace granmod::python

@@ -24,8 +24,9 @@ from scipy.stats import spearmanr
 def boson_peak(packing):
     """omega* of the no-slip reading with the tangential turning (its rollers neutral: without
     it their negative modes blur the density's low end at mu_prep 1), rad/s."""
-    run = subprocess.run([granmod, "modes", packing, "--law", "no-slip", "--count", "0", "--tangential-turning",
-                          "--density-of-states", "--format", "json"], check=True, capture_output=True, text=True)
+    run = subprocess.run([granmod, "modes", packing, "--law", "no-slip", "--count", "0", "--no-rank",
+                          "--tangential-turning", "--density-of-states", "--format", "json"],
+                         check=True, capture_output=True, text=True)
     return json.loads(run.stdout)["readings"][0]["density_of_states"]["omega_star_rad_per_s"]
 
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Dense>
 
@@ -167,8 +168,11 @@ RigidityMatrix rigidity_matrix(const ContactGeometry& geometry, const std::vecto
   return m;
 }
 
-RigidityCounts counts_from(const RigidityMatrix& m, std::size_t particles, const SparseRank& rank) {
+// `rank` absent: the counts without the QR (ranked false).
+RigidityCounts counts_from(const RigidityMatrix& m, std::size_t particles, const std::optional<SparseRank>& ranked) {
+  const SparseRank rank = ranked.value_or(SparseRank{});
   RigidityCounts counts;
+  counts.ranked = ranked.has_value();
   counts.particles = particles;
   counts.contacts = m.contacts;
   counts.sliding_contacts = m.sliding;
@@ -178,8 +182,10 @@ RigidityCounts counts_from(const RigidityMatrix& m, std::size_t particles, const
   counts.tolerance_used = rank.tolerance;
   counts.smallest_pivot = rank.smallest_pivot;
   const std::size_t translations = counts.particles > 0 ? 3 : 0;
-  counts.mechanisms = counts.degrees_of_freedom - std::min(counts.degrees_of_freedom, counts.rank + translations);
-  counts.self_stresses = counts.constraints - counts.rank;
+  if (counts.ranked) {
+    counts.mechanisms = counts.degrees_of_freedom - std::min(counts.degrees_of_freedom, counts.rank + translations);
+    counts.self_stresses = counts.constraints - counts.rank;
+  }
   counts.maxwell_count =
       static_cast<std::int64_t>(counts.degrees_of_freedom) - static_cast<std::int64_t>(counts.constraints);
   counts.z =
@@ -294,16 +300,21 @@ RigidityReport rigidity(const ContactGeometry& geometry, const RigidityOptions& 
   std::vector<bool> backbone(geometry.particles);
   for (std::size_t p = 0; p < geometry.particles; ++p) backbone[p] = !stats.is_rattler[p];
   const RigidityMatrix backbone_matrix = rigidity_matrix(geometry, backbone, backbone, options);
-  report.backbone = counts_from(
-      backbone_matrix, count_true(backbone),
-      sparse_rank(backbone_matrix.rows, backbone_matrix.columns, backbone_matrix.entries, options.rank_tolerance));
-  report.whole = whole_counts(geometry, backbone, report.backbone, options);
-
   MechanismClasses& classes = report.mechanism_classes;
-  classes.on_rattlers = report.whole.mechanisms - std::min(report.whole.mechanisms, report.backbone.mechanisms);
   count_single_particle(geometry, backbone, options, classes);
-  const std::size_t single = classes.rollers + classes.other_single_particle;
-  classes.extended = report.backbone.mechanisms - std::min(report.backbone.mechanisms, single);
+  if (!options.rank) {
+    report.backbone = counts_from(backbone_matrix, count_true(backbone), std::nullopt);
+    const std::vector<bool> all(geometry.particles, true);
+    report.whole = counts_from(rigidity_matrix(geometry, all, all, options), geometry.particles, std::nullopt);
+  } else {
+    report.backbone = counts_from(
+        backbone_matrix, count_true(backbone),
+        sparse_rank(backbone_matrix.rows, backbone_matrix.columns, backbone_matrix.entries, options.rank_tolerance));
+    report.whole = whole_counts(geometry, backbone, report.backbone, options);
+    classes.on_rattlers = report.whole.mechanisms - std::min(report.whole.mechanisms, report.backbone.mechanisms);
+    const std::size_t single = classes.rollers + classes.other_single_particle;
+    classes.extended = report.backbone.mechanisms - std::min(report.backbone.mechanisms, single);
+  }
   // Maxwell's balance 3 (contacts - sliding) + sliding = 6 particles under the no-slip law
   // (the generalised isostaticity of frictional packings): Z = 4 + (4/3) sliding / particles.
   const auto& b = report.backbone;

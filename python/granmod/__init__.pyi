@@ -190,4 +190,5 @@ def modes(
     mobilised_tolerance: float = 1e-6,
     density_of_states: bool = False,
     tangential_turning: bool = False,
+    rank: bool = True,
 ) -> Result: ...

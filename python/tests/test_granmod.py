@@ -325,6 +325,11 @@ def test_modes_equal_the_cli_and_give_numpy_shapes(packing):
     for k, mode in enumerate(want["modes"]):
         if mode["largest_share"] > 0.9:
             assert m["particle_id"][sizes[k].argmax()] == mode["largest_particle_id"]
+    # rank=False is --no-rank: the rank's counts None, the rest as the CLI's.
+    skipped = granmod.modes(packing, count=0, rank=False)["readings"]
+    unranked = cli("modes", packing, "--count", "0", "--no-rank", "--format", "json")["readings"]
+    for g, r in zip(skipped, unranked):
+        assert g["backbone"] == r["backbone"] and g["backbone"]["rank"] is None
     with pytest.raises(ValueError, match="law: must be"):
         granmod.modes(packing, law="sliding")
     with pytest.raises(ValueError, match="solver: must be"):

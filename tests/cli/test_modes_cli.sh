@@ -202,6 +202,30 @@ assert abs(total - 1) < 1e-12, total
 print(f"D(omega): 50 bins, negative fraction {dos['negative_fraction']:.3g}, the rest in the bins")
 PY
 
+# --no-rank: the same modes and O(N) counts, the rank's own counts null (the reference above holds
+# those; here the two runs must agree where both answer and the skipped ones must say so).
+"$granmod" modes "$work/frictional.json" --format json --count 12 --solver lanczos --no-rank \
+  >"$work/no_rank.json" || fail "modes --no-rank"
+/usr/bin/python3 - "$work" <<'PY' || failures=$((failures + 1))
+import json, sys
+work = sys.argv[1]
+ranked = json.load(open(f"{work}/frictional.modes.json"))["readings"]
+skipped = json.load(open(f"{work}/no_rank.json"))["readings"]
+for a, b in zip(ranked, skipped):
+    for part in ("whole", "backbone"):
+        for key in ("particles", "contacts", "sliding_contacts", "z", "degrees_of_freedom", "constraints",
+                    "maxwell_count"):
+            assert a[part][key] == b[part][key], (a["law"], part, key)
+        for key in ("rank", "mechanisms", "self_stresses", "rank_tolerance", "smallest_pivot"):
+            assert b[part][key] is None, (a["law"], part, key, b[part][key])
+    assert b["mechanisms_by_class"]["rollers"] == a["mechanisms_by_class"]["rollers"]
+    assert b["mechanisms_by_class"]["extended"] is None and b["isostatic_z"] == a["isostatic_z"]
+    if a["modes"]:
+        assert [m["omega2_rad2_per_s2"] for m in a["modes"]["modes"]] == \
+               [m["omega2_rad2_per_s2"] for m in b["modes"]["modes"]], a["law"]
+print("--no-rank: the same modes and counts, the rank's null")
+PY
+
 expect_usage_error "--law" modes "$work/frictional.json" --law sliding
 expect_usage_error "--rank-tolerance" modes "$work/frictional.json" --rank-tolerance 2
 expect_usage_error "--mobilised-tolerance" modes "$work/frictional.json" --mobilised-tolerance 0

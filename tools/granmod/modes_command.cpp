@@ -37,6 +37,7 @@ struct ModesArguments {
   std::string vtk;
   bool density = false;
   bool tangential_turning = false;
+  bool no_rank = false;
   std::string dos_csv;
   std::string dos_method = "automatic";
   std::string dos_bins = "100";
@@ -51,11 +52,14 @@ Table rigidity_table(const ModesAnalysis& analysis) {
     const RigidityReport& r = reading.rigidity;
     for (const auto* part : {&r.whole, &r.backbone}) {
       const RigidityCounts& c = *part;
+      // Without the rank (--no-rank) its counts are empty cells.
+      const auto ranked = [&](const std::string& text) { return c.ranked ? text : std::string(); };
       table.add_row({to_string(r.law), part == &r.whole ? "whole" : "backbone", std::to_string(c.particles),
                      std::to_string(c.contacts), std::to_string(c.sliding_contacts), rounded(c.z, 5),
-                     std::to_string(c.degrees_of_freedom), std::to_string(c.constraints), std::to_string(c.rank),
-                     std::to_string(c.mechanisms), std::to_string(c.self_stresses), std::to_string(c.maxwell_count),
-                     rounded(c.smallest_pivot, 3), rounded(c.tolerance_used, 3)});
+                     std::to_string(c.degrees_of_freedom), std::to_string(c.constraints),
+                     ranked(std::to_string(c.rank)), ranked(std::to_string(c.mechanisms)),
+                     ranked(std::to_string(c.self_stresses)), std::to_string(c.maxwell_count),
+                     ranked(rounded(c.smallest_pivot, 3)), ranked(rounded(c.tolerance_used, 3))});
     }
   }
   return table;
@@ -90,9 +94,11 @@ Table density_table(const ModesAnalysis& analysis) {
 void print_reading(const workflows::ReadingAnalysis& reading) {
   const RigidityReport& r = reading.rigidity;
   const auto& c = r.mechanism_classes;
-  std::cout << to_string(r.law) << ": mechanisms " << c.on_rattlers << " on rattlers, " << c.rollers << " rollers, "
-            << c.other_single_particle << " on other single particles, " << c.extended << " extended; backbone Z "
-            << rounded(r.backbone.z, 4) << " against the isostatic " << rounded(r.isostatic_z, 4)
+  std::cout << to_string(r.law) << ": mechanisms ";
+  if (r.backbone.ranked) std::cout << c.on_rattlers << " on rattlers, ";
+  std::cout << c.rollers << " rollers, " << c.other_single_particle << " on other single particles, ";
+  std::cout << (r.backbone.ranked ? std::to_string(c.extended) + " extended" : "the rest not counted (--no-rank)")
+            << "; backbone Z " << rounded(r.backbone.z, 4) << " against the isostatic " << rounded(r.isostatic_z, 4)
             << "; sliding: " << r.sliding_rule << "; " << rounded(r.seconds, 3) << " s\n";
   if (reading.modes) {
     const ModesReport& m = *reading.modes;
@@ -125,6 +131,7 @@ workflows::ModesRequest request_of(const ModesArguments& a) {
                      "'");
   request.rigidity.mobilised_tolerance =
       parse_in_open_interval("--mobilised-tolerance", a.mobilised_tolerance, 0.0, 1.0, "(0, 1)");
+  request.rigidity.rank = !a.no_rank;
   request.modes.count = parse_whole_number("--count", a.count, 0, 1e6);
   const std::string solver = parse_choice("--solver", a.solver, {"automatic", "dense", "lanczos"});
   request.modes.solver = solver == "dense"     ? ModeSolver::dense
@@ -227,6 +234,10 @@ void add_options(Command& command, ModesArguments& a) {
               "A QR column whose remaining 2-norm is at or below this is dependent (the matrix's entries are\n"
               "direction cosines); 0: SuiteSparseQR's default, 20 (rows + columns) eps max column norm")
       .show_default();
+  command.flag("--no-rank", a.no_rank,
+               "Skip the QR: the counts that need the rank (rank, mechanisms, self-stresses, the rattlers' and\n"
+               "extended mechanisms) are left empty (null in JSON); the rest, the modes and the density stay. The\n"
+               "QR is the dearest step at large N (about 8 minutes and 24 GB at 80,000 spheres)");
   command
       .option("--mobilised-tolerance", a.mobilised_tolerance,
               "A contact with |T| >= (1 - this) mu P is at the Coulomb limit (no-slip reading)")

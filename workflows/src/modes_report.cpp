@@ -6,6 +6,15 @@ namespace granmod::workflows {
 
 using nlohmann::ordered_json;
 
+namespace {
+
+// A count the rank gives is null where the QR did not run (RigidityOptions::rank).
+ordered_json ranked_json(bool ranked, std::size_t count) {
+  return ranked ? ordered_json(count) : ordered_json(nullptr);
+}
+
+}  // namespace
+
 ordered_json rigidity_counts_json(const dem::RigidityCounts& c) {
   return {{"particles", c.particles},
           {"contacts", c.contacts},
@@ -13,11 +22,11 @@ ordered_json rigidity_counts_json(const dem::RigidityCounts& c) {
           {"z", c.z},
           {"degrees_of_freedom", c.degrees_of_freedom},
           {"constraints", c.constraints},
-          {"rank", c.rank},
-          {"mechanisms", c.mechanisms},
-          {"self_stresses", c.self_stresses},
+          {"rank", ranked_json(c.ranked, c.rank)},
+          {"mechanisms", ranked_json(c.ranked, c.mechanisms)},
+          {"self_stresses", ranked_json(c.ranked, c.self_stresses)},
           {"maxwell_count", c.maxwell_count},
-          {"rank_tolerance", c.tolerance_used},
+          {"rank_tolerance", c.ranked ? ordered_json(c.tolerance_used) : ordered_json(nullptr)},
           // JSON has no infinity: a network with no constraint has no pivot.
           {"smallest_pivot", std::isfinite(c.smallest_pivot) ? ordered_json(c.smallest_pivot) : ordered_json(nullptr)}};
 }
@@ -29,10 +38,10 @@ ordered_json rigidity_json(const dem::RigidityReport& r) {
           {"whole", rigidity_counts_json(r.whole)},
           {"backbone", rigidity_counts_json(r.backbone)},
           {"mechanisms_by_class",
-           {{"on_rattlers", m.on_rattlers},
+           {{"on_rattlers", ranked_json(r.whole.ranked, m.on_rattlers)},
             {"rollers", m.rollers},
             {"other_single_particle", m.other_single_particle},
-            {"extended", m.extended}}},
+            {"extended", ranked_json(r.backbone.ranked, m.extended)}}},
           {"isostatic_z", r.isostatic_z},
           {"seconds", r.seconds}};
 }

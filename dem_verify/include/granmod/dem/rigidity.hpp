@@ -45,6 +45,11 @@ struct RigidityOptions {
   /// A contact with |T| >= (1 - this) mu |P| is at the Coulomb limit (the preparation's mu, the
   /// scene's friction); with mu = 0 no contact is (the probe's law is then no slip everywhere).
   double mobilised_tolerance = 1e-6;
+  /// false: no QR. The counts the rank gives (rank, mechanisms, self-stresses and the rattlers'
+  /// and extended mechanisms) are left out, `ranked` false; the rest (contacts, Z, dofs,
+  /// constraints, Maxwell's count, single-particle mechanisms, the isostatic Z) costs O(N), where
+  /// the QR is the dearest step of all at 80,000 spheres (minutes, most of the memory).
+  bool rank = true;
 };
 
 /// The counts of one network (SPEC 10): mechanisms = dofs - rank - 3 (the cell's three rigid
@@ -62,6 +67,7 @@ struct RigidityCounts {
   double z = 0.0;               // 2 contacts / particles
   double tolerance_used = 0.0;  // the QR's column-norm tolerance
   double smallest_pivot = 0.0;  // the smallest |R_kk| of the live columns (inf for rank 0)
+  bool ranked = true;           // false (RigidityOptions::rank): rank, mechanisms, self_stresses not known
 };
 
 /// The mechanisms of the whole packing by where they live: on the rattlers (the whole packing's
@@ -69,7 +75,7 @@ struct RigidityCounts {
 /// rollers are those with two sticking contacts, each rolling along the chord between them), and
 /// extended over several particles (the rest of the backbone's).
 struct MechanismClasses {
-  std::size_t on_rattlers = 0;
+  std::size_t on_rattlers = 0;  // on_rattlers and extended need the rank (0 without it)
   std::size_t rollers = 0;
   std::size_t other_single_particle = 0;
   std::size_t extended = 0;

@@ -18,8 +18,10 @@ Control lu_control() {
   Control control{};
   umfpack_di_defaults(control.data());
   // The symmetric strategy keeps the given column order and prefers diagonal pivots (K is
-  // symmetric but for the turning, of the order |T| / (K_T l)), so the fill is that of the
-  // Cholesky factor's order twice over; the unsymmetric one (COLAMD) gave 4x its flops.
+  // symmetric but for the turning, of the order |T| / (K_T l)): L and U hold twice the Cholesky
+  // factor's non-zeros where the diagonal serves (mu_prep 0), up to 4.6 times where the
+  // mechanisms' small diagonal makes it pivot off it (mu_prep 1); the unsymmetric strategy
+  // (COLAMD) took 4x this one's flops on a 2,000-sphere packing.
   control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
   control[UMFPACK_ORDERING] = UMFPACK_ORDERING_GIVEN;
   control[UMFPACK_IRSTEP] = 0;  // GMRES around it refines
@@ -38,7 +40,7 @@ SparseLu::SparseLu(const Eigen::SparseMatrix<double>& m, const std::vector<int>&
   identity.setIdentity();
   Info info{};
   std::vector<int> order = column_order;
-  for (double shift = first_shift;; shift *= 100) {
+  for (double shift = first_shift > 0 ? first_shift : 1e-12;; shift *= 100) {
     shifted_ = m + shift * identity;
     shifted_.makeCompressed();
     const int* p = shifted_.outerIndexPtr();

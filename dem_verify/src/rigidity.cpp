@@ -168,7 +168,7 @@ RigidityMatrix rigidity_matrix(const ContactGeometry& geometry, const std::vecto
   return m;
 }
 
-// `rank` absent: the counts without the QR (ranked false).
+// `ranked` absent: the counts without the QR (RigidityCounts::ranked false).
 RigidityCounts counts_from(const RigidityMatrix& m, std::size_t particles, const std::optional<SparseRank>& ranked) {
   const SparseRank rank = ranked.value_or(SparseRank{});
   RigidityCounts counts;

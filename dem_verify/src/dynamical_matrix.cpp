@@ -67,12 +67,12 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
   return m;
 }
 
-double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe) {
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller) {
   double sigma = safe / 64;
   if (!factorises(sigma)) {
     for (const double up : {safe / 8, safe})
       if (factorises(up)) return up;
-    throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
+    throw InvalidArgument(caller + ": CHOLMOD could not factorise the shifted dynamical matrix");
   }
   for (int step = 0; step < 4 && factorises(sigma / 8); ++step) sigma /= 8;
   return sigma;
@@ -93,7 +93,7 @@ double lower_bound_by_factorisation(const DynamicalMatrix& m, double close_enoug
     return factor.info() == Eigen::Success;
   };
   if (close_enough < 0 && factorises(close_enough / unit)) return close_enough;
-  return unit * shift_below_spectrum(factorises, -(1.05 * m.prestress_bound / unit + 1e-6));
+  return unit * shift_below_spectrum(factorises, -(1.05 * m.prestress_bound / unit + 1e-6), "density of states");
 }
 
 }  // namespace granmod::dem::detail

@@ -6,6 +6,7 @@
 #include <Eigen/Sparse>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "linear_network.hpp"
@@ -38,8 +39,9 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
 // lie below the spectrum, Gershgorin's): `factorises(sigma)` is a Cholesky factorisation of
 // D - sigma I, which exists only where that is positive definite, so every sigma it accepts is
 // a proven lower bound. Steps of 8 from safe / 64: up while it fails, down (four at most) while
-// it succeeds. Throws granmod::InvalidArgument where even `safe` fails.
-double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe);
+// it succeeds. Throws granmod::InvalidArgument, its text beginning with `caller`, where even
+// `safe` fails.
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller);
 
 // shift_below_spectrum with a CHOLMOD factor of its own (nested dissection), in rad^2/s^2,
 // trying `close_enough` (< 0, a bound no closer one would improve on) first; `factorisations`

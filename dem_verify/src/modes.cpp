@@ -109,7 +109,7 @@ class ProjectedShiftInverse {
 // the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves
 // for 20 modes there, 133 at a shift within 2 of it with twice the Krylov space).
 double choose_shift(ProjectedShiftInverse& op, double safe) {
-  return detail::shift_below_spectrum([&](double sigma) { return op.try_shift(sigma); }, safe);
+  return detail::shift_below_spectrum([&](double sigma) { return op.try_shift(sigma); }, safe, "modes");
 }
 
 struct Eigenpairs {

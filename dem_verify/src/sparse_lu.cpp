@@ -39,7 +39,6 @@ SparseLu::SparseLu(const Eigen::SparseMatrix<double>& m, const std::vector<int>&
   Eigen::SparseMatrix<double> identity(m.rows(), m.cols());
   identity.setIdentity();
   Info info{};
-  std::vector<int> order = column_order;
   for (double shift = first_shift > 0 ? first_shift : 1e-12;; shift *= 100) {
     shifted_ = m + shift * identity;
     shifted_.makeCompressed();
@@ -48,7 +47,7 @@ SparseLu::SparseLu(const Eigen::SparseMatrix<double>& m, const std::vector<int>&
     const double* x = shifted_.valuePtr();
     void* symbolic = nullptr;
     const int n = static_cast<int>(m.rows());
-    int status = umfpack_di_qsymbolic(n, n, p, i, x, order.data(), &symbolic, control.data(), info.data());
+    int status = umfpack_di_qsymbolic(n, n, p, i, x, column_order.data(), &symbolic, control.data(), info.data());
     if (status == UMFPACK_OK) status = umfpack_di_numeric(p, i, x, symbolic, &numeric_, control.data(), info.data());
     umfpack_di_free_symbolic(&symbolic);
     if (status == UMFPACK_OK) {

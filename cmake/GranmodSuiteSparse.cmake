@@ -8,8 +8,9 @@ if(NOT TARGET GranmodDeps::SuiteSparse)
   find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)  # its allocator table
   find_library(SPQR_LIBRARY spqr REQUIRED)  # SuiteSparseQR: the rigidity matrix's rank
   find_library(UMFPACK_LIBRARY umfpack REQUIRED)  # UMFPACK: LU of K with the tangential turning
+  find_library(BLAS_LIBRARY blas REQUIRED)  # the BLAS they call (OpenBLAS), also the modes' block products
   add_library(GranmodDeps::SuiteSparse INTERFACE IMPORTED)
   set_target_properties(GranmodDeps::SuiteSparse PROPERTIES
-    INTERFACE_LINK_LIBRARIES "${UMFPACK_LIBRARY};${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY}"
+    INTERFACE_LINK_LIBRARIES "${UMFPACK_LIBRARY};${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY};${BLAS_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 endif()

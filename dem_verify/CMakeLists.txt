@@ -34,6 +34,7 @@ granmod_library(granmod_dem dem
   src/sparse_lu.cpp
   src/rigidity.cpp
   src/modes.cpp
+  src/block_lanczos.cpp
   src/dynamical_matrix.cpp
   src/density_of_states.cpp
   src/ladder.cpp)
@@ -50,7 +51,7 @@ set_source_files_properties(src/cell.cpp src/scene.cpp src/thread_layout.cpp src
   src/engine_coulomb.cpp src/engine_no_slip.cpp src/pair_list.cpp src/measure.cpp PROPERTIES UNITY_GROUP engine)
 set_source_files_properties(src/prepare.cpp src/frictionless_course.cpp src/frictional_course.cpp src/random_gas.cpp src/sizes.cpp src/materials.cpp src/enthalpy_minimiser.cpp src/preparation_checkpoint.cpp src/preparation_options.cpp
   src/packing_file.cpp src/probe.cpp src/ladder.cpp PROPERTIES UNITY_GROUP preparation)
-set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/block_cg.cpp src/network_blocks.cpp src/prestressed_solver.cpp src/rigidity.cpp src/modes.cpp src/dynamical_matrix.cpp
+set_source_files_properties(src/linear_network.cpp src/linear_response.cpp src/block_cg.cpp src/network_blocks.cpp src/prestressed_solver.cpp src/rigidity.cpp src/modes.cpp src/block_lanczos.cpp src/dynamical_matrix.cpp
   src/density_of_states.cpp
   PROPERTIES UNITY_GROUP linear_response)
 # The force kernel's square roots inline only when they need not set errno (nothing reads it).

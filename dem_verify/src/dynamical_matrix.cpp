@@ -1,6 +1,7 @@
 #include "dynamical_matrix.hpp"
 
 #include <Eigen/CholmodSupport>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -35,17 +36,81 @@ MassWeighting mass_weighting(const Network& network, double density) {
   return w;
 }
 
+namespace {
+
+// D's pattern in compressed columns: each backbone particle's columns hold one block of rows
+// per particle it touches and itself, ascending (the particles' degrees of freedom are in their
+// order). `neighbours[p]`: those particles, sorted.
+struct BlockPattern {
+  std::vector<std::vector<std::uint32_t>> neighbours;
+  std::vector<std::int64_t> column_start;  // per particle: the offset of its first column's block
+
+  BlockPattern(const Network& network, const MassWeighting& w) : neighbours(network.particles()) {
+    for (std::size_t p = 0; p < network.particles(); ++p)
+      if (w.first[p] >= 0) neighbours[p].push_back(static_cast<std::uint32_t>(p));
+    for (const auto& c : network.contacts) {
+      neighbours[c.i].push_back(c.j);
+      neighbours[c.j].push_back(c.i);
+    }
+    column_start.assign(network.particles(), 0);
+    std::int64_t offset = 0;
+    for (std::size_t p = 0; p < network.particles(); ++p) {
+      auto& list = neighbours[p];
+      std::sort(list.begin(), list.end());
+      list.erase(std::unique(list.begin(), list.end()), list.end());
+      column_start[p] = offset;
+      offset += static_cast<std::int64_t>(list.size()) * w.per_particle * w.per_particle;
+    }
+  }
+  // The offset of row particle `row`'s block in column particle `column`'s first column.
+  std::int64_t row_offset(std::uint32_t column, std::uint32_t row, int per_particle) const {
+    const auto& list = neighbours[column];
+    return static_cast<std::int64_t>(std::lower_bound(list.begin(), list.end(), row) - list.begin()) * per_particle;
+  }
+};
+
+}  // namespace
+
+// Assembled into its compressed columns straight from the contacts' blocks (through triplets,
+// sorting 3.2 million entries took 0.38 s at 10,000 spheres, as long as the factor's analysis).
 DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w) {
   const auto n = w.inverse_sqrt_mass.size();
-  std::vector<Eigen::Triplet<double>> entries;
+  const int per = w.per_particle;
+  const BlockPattern pattern(network, w);
+  DynamicalMatrix m;
+  m.d.resize(n, n);
+  std::int64_t nonzeros = 0;
+  for (const auto& list : pattern.neighbours) nonzeros += static_cast<std::int64_t>(list.size()) * per * per;
+  m.d.resizeNonZeros(nonzeros);
+  auto* outer = m.d.outerIndexPtr();
+  auto* inner = m.d.innerIndexPtr();
+  double* value = m.d.valuePtr();
+  std::fill(value, value + nonzeros, 0.0);
+  for (std::size_t p = 0; p < network.particles(); ++p) {
+    if (w.first[p] < 0) continue;
+    const auto& list = pattern.neighbours[p];
+    const auto height = static_cast<std::int64_t>(list.size()) * per;
+    for (int s = 0; s < per; ++s) {
+      const std::int64_t start = pattern.column_start[p] + s * height;
+      outer[w.first[p] + s] = static_cast<int>(start);
+      for (std::size_t q = 0; q < list.size(); ++q)
+        for (int r = 0; r < per; ++r)
+          inner[start + static_cast<std::int64_t>(q) * per + r] = static_cast<int>(w.first[list[q]] + r);
+    }
+  }
+  outer[n] = static_cast<int>(nonzeros);
   Eigen::VectorXd prestress_rows = Eigen::VectorXd::Zero(n);
   const int blocks = network.rotations ? 4 : 2;
   for (const auto& c : network.contacts)
     for (int ai = 0; ai < blocks; ++ai)
       for (int bi = 0; bi < blocks; ++bi) {
         const int a = network.rotations ? ai : 2 * ai, b = network.rotations ? bi : 2 * bi;
-        const std::int64_t row0 = w.first[a < 2 ? c.i : c.j] + 3 * (a % 2);
-        const std::int64_t col0 = w.first[b < 2 ? c.i : c.j] + 3 * (b % 2);
+        const std::uint32_t row_particle = a < 2 ? c.i : c.j, column_particle = b < 2 ? c.i : c.j;
+        const std::int64_t row0 = w.first[row_particle] + 3 * (a % 2);
+        const std::int64_t col0 = w.first[column_particle] + 3 * (b % 2);
+        const std::int64_t height = static_cast<std::int64_t>(pattern.neighbours[column_particle].size()) * per;
+        const std::int64_t at = pattern.column_start[column_particle] + 3 * (b % 2) * height +
+                                pattern.row_offset(column_particle, row_particle, per) + 3 * (a % 2);
         // With the tangential turning K is not symmetric: its symmetric part, which sets each
         // simple eigenvalue to first order in the turning (the left and right eigenvectors of a
         // symmetric matrix being one).
@@ -54,27 +119,33 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
         for (int r = 0; r < 3; ++r)
           for (int s = 0; s < 3; ++s) {
             const double scale = w.inverse_sqrt_mass[row0 + r] * w.inverse_sqrt_mass[col0 + s];
-            if (k(r, s) != 0.0)
-              entries.emplace_back(static_cast<int>(row0 + r), static_cast<int>(col0 + s), scale * k(r, s));
+            value[at + s * height + r] += scale * k(r, s);
             prestress_rows[row0 + r] += scale * std::abs(g(r, s));
           }
       }
-  DynamicalMatrix m;
-  m.d.resize(n, n);
-  m.d.setFromTriplets(entries.begin(), entries.end());
+  // The blocks' exact zeros are not entries, as through triplets: kept, the factor's analysis
+  // filled from them (2.7 % more non-zeros at 10,000 spheres).
+  m.d.prune(0.0);
   m.prestress_bound = prestress_rows.maxCoeff();
   m.row_sum_bound = Eigen::VectorXd(m.d.cwiseAbs() * Eigen::VectorXd::Ones(m.d.cols())).maxCoeff();
   return m;
 }
 
-double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller) {
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller,
+                            const std::function<double(double)>& lowest_at_most) {
   double sigma = safe / 64;
   if (!factorises(sigma)) {
     for (const double up : {safe / 8, safe})
       if (factorises(up)) return up;
     throw InvalidArgument(caller + ": CHOLMOD could not factorise the shifted dynamical matrix");
   }
-  for (int step = 0; step < 4 && factorises(sigma / 8); ++step) sigma /= 8;
+  for (int step = 0; step < 4; ++step) {
+    // A factorisation at or above the lowest eigenvalue fails, often late (0.9 s of 2.5 at
+    // 10,000 spheres): not tried where the bound already says it would.
+    if (lowest_at_most && lowest_at_most(sigma) <= sigma / 8) break;
+    if (!factorises(sigma / 8)) break;
+    sigma /= 8;
+  }
   return sigma;
 }
 

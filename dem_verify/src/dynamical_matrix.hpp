@@ -39,9 +39,12 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
 // lie below the spectrum, Gershgorin's): `factorises(sigma)` is a Cholesky factorisation of
 // D - sigma I, which exists only where that is positive definite, so every sigma it accepts is
 // a proven lower bound. Steps of 8 from safe / 64: up while it fails, down (four at most) while
-// it succeeds. Throws granmod::InvalidArgument, its text beginning with `caller`, where even
-// `safe` fails.
-double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller);
+// it succeeds; `lowest_at_most(sigma)`, where given, is an upper bound on the lowest eigenvalue
+// from the factor at sigma, the last accepted, and a step down is not tried where it lies
+// below that step. Throws granmod::InvalidArgument, its text beginning with `caller`, where
+// even `safe` fails.
+double shift_below_spectrum(const std::function<bool(double)>& factorises, double safe, const std::string& caller,
+                            const std::function<double(double)>& lowest_at_most = {});
 
 // shift_below_spectrum with a CHOLMOD factor of its own (nested dissection), in rad^2/s^2,
 // trying `close_enough` (< 0, a bound no closer one would improve on) first; `factorisations`

@@ -9,9 +9,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <unordered_map>
 
+#include "block_lanczos.hpp"
 #include "dynamical_matrix.hpp"
 #include "granmod/base/errors.hpp"
 #include "granmod/base/portable_random.hpp"
@@ -35,6 +37,7 @@ std::string to_string(ModeSolver solver) {
 
 namespace {
 
+using detail::BlockLanczos;
 using detail::DynamicalMatrix;
 using detail::MassWeighting;
 using detail::Network;
@@ -43,7 +46,7 @@ using detail::Network;
 // 1,140), and where Lanczos refuses up to the second (about a minute dense).
 constexpr std::size_t dense_automatic = 300, dense_fallback = 4000;
 
-// (D - sigma I)^-1 with the translations projected out, for Spectra: they are exact
+// (D - sigma I)^-1 with the translations projected out, for Lanczos: they are exact
 // eigenvectors of D (eigenvalue 0), so the projection commutes with the inverse and leaves
 // them at 0, the one value shift-invert Lanczos never selects. Two factor slots: a shift is
 // tried in the spare one, so a failed try (sigma above the lowest eigenvalue: D - sigma I is
@@ -53,13 +56,14 @@ class ProjectedShiftInverse {
   using Scalar = double;
   ProjectedShiftInverse(const Eigen::SparseMatrix<double>& d, const Eigen::MatrixXd& translations)
       : d_(d), translations_(translations) {
-    for (auto& f : factors_) {
-      f.cholmod().print = 0;
-      // Nested dissection, as the linear response's factor (prestressed_solver.cpp says why).
-      f.cholmod().nmethods = 1;
-      f.cholmod().method[0].ordering = CHOLMOD_NESDIS;
-      f.analyzePattern(d_);
-    }
+    for (auto& f : factors_) f.cholmod().print = 0;
+    // Nested dissection, as the linear response's factor (prestressed_solver.cpp says why); one
+    // analysis for both slots (0.28 s at 10,000 spheres).
+    factors_[0].cholmod().nmethods = 1;
+    factors_[0].cholmod().method[0].ordering = CHOLMOD_NESDIS;
+    factors_[0].analyzePattern(d_);
+    nonzeros_ = static_cast<double>(factors_[0].cholmod().lnz);
+    factors_[1].copy_analysis(factors_[0]);
   }
   Eigen::Index rows() const { return d_.rows(); }
   Eigen::Index cols() const { return d_.cols(); }
@@ -86,30 +90,50 @@ class ProjectedShiftInverse {
     out = project(out);
     ++applications_;
   }
-  Eigen::VectorXd project(const Eigen::VectorXd& v) const {
+  // The same for a block of vectors, in one solve.
+  Eigen::MatrixXd apply(const Eigen::MatrixXd& x) const {
+    applications_ += static_cast<std::size_t>(x.cols());
+    return project(factors_[current_].solve(project(x)));
+  }
+  Eigen::MatrixXd project(const Eigen::MatrixXd& v) const {
     return v - translations_ * (translations_.transpose() * v);
   }
+  double shift() const { return shift_; }
   std::size_t applications() const { return applications_; }
   std::size_t factorisations() const { return factorisations_; }
-  double factor_nonzeros() { return static_cast<double>(factors_[current_].cholmod().lnz); }
+  double factor_nonzeros() const { return nonzeros_; }
 
  private:
-  using Factor = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+  // Eigen's supernodal LL^T, which can start from another's symbolic analysis.
+  class Factor : public Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> {
+   public:
+    void copy_analysis(const Factor& analysed) {
+      m_cholmodFactor = cholmod_copy_factor(analysed.m_cholmodFactor, &cholmod());
+      if (m_cholmodFactor == nullptr) throw InvalidArgument("modes: CHOLMOD could not copy its analysis");
+      m_analysisIsOk = true;
+      m_factorizationIsOk = false;
+    }
+  };
   const Eigen::SparseMatrix<double>& d_;
   const Eigen::MatrixXd& translations_;
   std::array<Factor, 2> factors_;
   int current_ = 0;
   double shift_ = std::numeric_limits<double>::quiet_NaN();
+  double nonzeros_ = 0.0;
   std::size_t factorisations_ = 0;
   mutable std::size_t applications_ = 0;
 };
 
-// A shift just below the lowest eigenvalue: Lanczos converges as fast as the wanted eigenvalues
-// stand apart in 1/(lambda - sigma), which a far shift crowds together (the Gershgorin bound on
-// the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves
-// for 20 modes there, 133 at a shift within 2 of it with twice the Krylov space).
-double choose_shift(ProjectedShiftInverse& op, double safe) {
-  return detail::shift_below_spectrum([&](double sigma) { return op.try_shift(sigma); }, safe, "modes");
+// The block Lanczos run: blocks of 16 (CHOLMOD's solve per vector levels off there: 0.0077 s
+// at 16, 0.0072 at 32, 0.034 alone at 10,000 spheres; 20 modes converged there in 288 vectors
+// with 16, 320 with 20 and 264 with 12), 8 at least; the basis at most 12 times the count and
+// at least 400 vectors (the run stops there and Spectra's restarted Lanczos answers instead).
+// Up to 100 modes: beyond, the unrestarted basis's memory and reorthogonalisation (n m^2)
+// outgrow Spectra's restarts.
+constexpr Eigen::Index block_count_limit = 100;
+Eigen::Index block_size(Eigen::Index count) { return std::clamp<Eigen::Index>(count, 8, 16); }
+Eigen::Index block_basis(Eigen::Index count, Eigen::Index rows) {
+  return std::min<Eigen::Index>(rows - 3, std::max<Eigen::Index>(12 * count, 400));
 }
 
 struct Eigenpairs {
@@ -139,36 +163,109 @@ double worst_residual(const Eigen::SparseMatrix<double>& d, const Eigenpairs& pa
   return worst;
 }
 
+// A seeded start, orthogonal to the translations: the same modes, bit for bit, every run.
+Eigen::MatrixXd seeded_start(const ProjectedShiftInverse& op, Eigen::Index columns) {
+  std::mt19937_64 random(1);
+  Eigen::MatrixXd start(op.rows(), columns);
+  for (Eigen::Index k = 0; k < start.size(); ++k) start.data()[k] = granmod::random::uniform(random, -0.5, 0.5);
+  return op.project(start);
+}
+
+// Block shift-invert Lanczos (block_lanczos.hpp) on the factor `op` holds, restarted whenever
+// the shift has changed since it began.
+struct BlockRun {
+  BlockRun(const ProjectedShiftInverse& shift_inverse, Eigen::Index block_size, Eigen::Index most_vectors)
+      : op(shift_inverse), block(block_size), most(most_vectors) {}
+  const ProjectedShiftInverse& op;
+  Eigen::Index block, most;
+  std::optional<BlockLanczos> lanczos;
+  double shift = std::numeric_limits<double>::quiet_NaN();
+
+  BlockLanczos& at_current_shift() {
+    if (!lanczos || shift != op.shift()) {
+      lanczos.emplace([this](const Eigen::MatrixXd& x) { return op.apply(x); }, seeded_start(op, block), most);
+      shift = op.shift();
+    }
+    return *lanczos;
+  }
+  // An upper bound on the lowest eigenvalue from two blocks at the current shift (the one last
+  // accepted): a Ritz value of the shift-inverted operator is at most its largest eigenvalue
+  // 1/(lambda_1 - sigma). The run goes on from there where the shift stays.
+  double lowest_at_most() {
+    BlockLanczos& run = at_current_shift();
+    while (run.multiplied() < 2 * block && run.extend()) {
+    }
+    return shift + 1.0 / run.ritz(1).values[0];
+  }
+  // The `count` largest Ritz pairs once each residual is within `tolerance` of its value, as
+  // Spectra's test (from a block beyond the count on, or where the basis stops growing: full,
+  // or an invariant subspace, whose pairs are exact); none where it is full first.
+  std::optional<BlockLanczos::Ritz> converged(Eigen::Index count, double tolerance) {
+    BlockLanczos& run = at_current_shift();
+    for (;;) {
+      const bool grew = run.extend();
+      if (run.multiplied() >= count + block || (!grew && run.multiplied() >= count)) {
+        BlockLanczos::Ritz ritz = run.ritz(count);
+        if ((ritz.residuals.array() <= tolerance * ritz.values.array().abs()).all()) return ritz;
+      }
+      if (!grew) return std::nullopt;
+    }
+  }
+};
+
+// Spectra's restarted single-vector Lanczos on the factor `op` holds: where the block run's
+// basis fills before it converges (many modes wanted).
+Eigenpairs restarted_lanczos(ProjectedShiftInverse& op, Eigen::Index nev, double tolerance) {
+  const Eigen::Index ncv = std::min<Eigen::Index>(op.rows() - 3, std::max<Eigen::Index>(4 * nev + 1, nev + 20));
+  Spectra::SymEigsShiftSolver<ProjectedShiftInverse> eigs(op, nev, ncv, op.shift());
+  const Eigen::VectorXd start = seeded_start(op, 1);
+  eigs.init(start.data());
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, tolerance, Spectra::SortRule::SmallestAlge);
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw InvalidArgument("modes: shift-invert Lanczos did not converge in 1000 restarts; --solver dense is exact");
+  return {eigs.eigenvalues(), eigs.eigenvectors()};
+}
+
 Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, const ModesOptions& options,
                               ModesReport& report) {
   auto start = Clock::now();
   // On the scale of the mean diagonal, so that the shifted-inverted eigenvalues are O(1):
-  // Spectra's convergence test floors them at eps^(2/3), which in rad^2/s^2 (1e13 and up) would
+  // the convergence test floors them at eps^(2/3), which in rad^2/s^2 (1e13 and up) would
   // accept any Ritz pair.
   const double unit = report.mean_diagonal;
   const Eigen::SparseMatrix<double> scaled = m.d / unit;
   ProjectedShiftInverse op(scaled, w.translations);
-  const double sigma = choose_shift(op, -(1.05 * m.prestress_bound / unit + 1e-6));
-  report.shift = sigma * unit;
   const auto nev = static_cast<Eigen::Index>(options.count);
-  const Eigen::Index ncv = std::min<Eigen::Index>(m.d.rows() - 3, std::max<Eigen::Index>(4 * nev + 1, nev + 20));
-  Spectra::SymEigsShiftSolver<ProjectedShiftInverse> eigs(op, nev, ncv, sigma);  // factorises
+  BlockRun block(op, block_size(nev), block_basis(nev, op.rows()));
+  const bool use_block = nev <= block_count_limit && block.most >= nev + 2 * block.block;
+  // A shift just below the lowest eigenvalue: Lanczos converges as fast as the wanted eigenvalues
+  // stand apart in 1/(lambda - sigma), which a far shift crowds together (the Gershgorin bound on
+  // the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves
+  // for 20 modes there, 133 at a shift within 2 of it).
+  const double sigma = detail::shift_below_spectrum(
+      [&](double shift) { return op.try_shift(shift); }, -(1.05 * m.prestress_bound / unit + 1e-6), "modes",
+      use_block ? std::function<double(double)>([&](double) { return block.lowest_at_most(); }) : nullptr);
+  report.shift = sigma * unit;
   report.seconds_factor = seconds_since(start);
   report.factor_nonzeros = op.factor_nonzeros();
   report.factorisations = op.factorisations();
   start = Clock::now();
-  // A seeded start, orthogonal to the translations: the same modes, bit for bit, every run.
-  std::mt19937_64 random(1);
-  Eigen::VectorXd residual(m.d.rows());
-  for (auto& x : residual) x = granmod::random::uniform(random, -0.5, 0.5);
-  residual = op.project(residual);
-  eigs.init(residual.data());
-  eigs.compute(Spectra::SortRule::LargestMagn, 1000, options.lanczos_tolerance, Spectra::SortRule::SmallestAlge);
-  if (eigs.info() != Spectra::CompInfo::Successful)
-    throw InvalidArgument("modes: shift-invert Lanczos did not converge in 1000 restarts; --solver dense is exact");
+  Eigenpairs pairs;
+  const auto ritz = use_block ? block.converged(nev, options.lanczos_tolerance) : std::nullopt;
+  const std::string on_factor = " on a CHOLMOD supernodal factor of D - sigma I";
+  if (ritz) {
+    pairs.values = unit * (sigma + ritz->values.array().inverse());
+    pairs.vectors = block.lanczos->vectors(*ritz);
+    report.solver = "block shift-invert Lanczos (blocks of " + std::to_string(block.block) + ")" + on_factor;
+  } else {
+    pairs = restarted_lanczos(op, nev, options.lanczos_tolerance);
+    pairs.values *= unit;
+    report.solver = std::string(use_block ? "shift-invert Lanczos (Spectra), the block run's basis full,"
+                                          : "shift-invert Lanczos (Spectra)") +
+                    on_factor;
+  }
   report.seconds_eigen = seconds_since(start);
   report.operator_applications = op.applications();
-  Eigenpairs pairs{unit * eigs.eigenvalues(), eigs.eigenvectors()};
   const double worst = worst_residual(m.d, pairs, report.mean_diagonal);
   if (!(worst <= 1e-6))
     throw InvalidArgument("modes: shift-invert Lanczos returned pairs with a relative residual of " +
@@ -253,7 +350,6 @@ ModesReport soft_modes(const Scene& scene, const ModesOptions& options) {
     detail::set_blas_threads(wanted.threads);
     try {
       pairs = lanczos_eigenpairs(m, w, wanted, report);
-      report.solver = "shift-invert Lanczos (Spectra) on a CHOLMOD supernodal factor of D - sigma I";
       solved = true;
     } catch (const InvalidArgument& failed) {
       if (wanted.solver == ModeSolver::lanczos || report.degrees_of_freedom > dense_fallback) throw;

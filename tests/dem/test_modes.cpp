@@ -104,7 +104,9 @@ TEST_CASE("an FCC crystal's lowest modes are its closed-form dispersion", "[dem]
   // than 1/4 for the mixtures a degenerate eigenspace returns; one sphere alone would be 1/32.
   for (const auto& mode : report.modes) CHECK(mode.participation_ratio > 0.25);
   // Lanczos on a degenerate spectrum: every value it returns is one of the crystal's (each pair's
-  // residual is checked), but a single-vector Krylov space may miss copies of a multiple one.
+  // residual is checked), but a Krylov space may miss copies of a value more multiple than its
+  // block (here the block run's space stops growing on the crystal's few distinct values before
+  // its pairs converge, and Spectra's single-vector Lanczos answers).
   options.solver = ModeSolver::lanczos;
   options.count = 12;
   const ModesReport lanczos = soft_modes(crystal, options);
@@ -166,6 +168,7 @@ TEST_CASE("the dense and the Lanczos solvers give the same lowest modes of a mad
     options.solver = ModeSolver::lanczos;
     const ModesReport lanczos = soft_modes(packing, options);
     INFO(to_string(law));
+    CHECK(lanczos.solver.rfind("block shift-invert Lanczos (blocks of 10)", 0) == 0);
     REQUIRE(lanczos.modes.size() == dense.modes.size());
     CHECK(lanczos.negative == dense.negative);
     for (std::size_t k = 0; k < dense.modes.size(); ++k) {

@@ -19,9 +19,12 @@ namespace granmod::dem {
 enum class ModeSolver {
   automatic,  // dense up to 300 degrees of freedom, Lanczos beyond (dense up to 4,000 where it refuses)
   dense,      // every eigenpair by Eigen's dense symmetric solver: exact, O(n^3)
-  /// Shift-invert Lanczos (Spectra) on a CHOLMOD factor of D - sigma I, sigma below the
-  /// spectrum; each pair's residual |D x - lambda x| checked. A single-vector Krylov space may
-  /// miss copies of an exactly multiple eigenvalue (a perfect crystal's); dense does not.
+  /// Shift-invert Lanczos on a CHOLMOD factor of D - sigma I, sigma below the spectrum: block
+  /// Lanczos (blocks of 8-16 vectors, one solve each) for up to 100 modes, Spectra's restarted
+  /// single-vector Lanczos beyond or where the block run's basis (400 vectors or 12 times the
+  /// count) fills first; each pair's residual |D x - lambda x| checked. A Krylov space may miss
+  /// copies of an eigenvalue more multiple than its block (a perfect crystal's; 1 for Spectra's);
+  /// dense does not.
   lanczos,
 };
 std::string to_string(ModeSolver solver);
@@ -34,8 +37,10 @@ struct ModesOptions {
   ModeSolver solver = ModeSolver::automatic;
   /// |omega^2| at or below this times the mean diagonal of the dynamical matrix is a zero mode.
   double zero_tolerance = 1e-9;
-  double lanczos_tolerance = 1e-10;  // Spectra's relative tolerance on the shifted-inverted eigenvalues
-  int threads = 0;                   // OpenBLAS threads for the factor (0: OpenBLAS's default)
+  /// Lanczos's relative tolerance: each Ritz pair's residual at most this times its
+  /// shifted-inverted eigenvalue (Spectra's test, the block run's too).
+  double lanczos_tolerance = 1e-10;
+  int threads = 0;  // OpenBLAS threads for the factor (0: OpenBLAS's default)
   /// no_slip: the tangential forces turning with their contacts (LinearResponseOptions), whose
   /// non-symmetric stiffness enters by its symmetric part.
   bool tangential_turning = false;

@@ -215,10 +215,10 @@ struct BlockRun {
 
 // Spectra's restarted single-vector Lanczos on the factor `op` holds: where the block run's
 // basis fills before it converges (many modes wanted).
-Eigenpairs restarted_lanczos(ProjectedShiftInverse& op, Eigen::Index nev, double tolerance) {
+Eigenpairs restarted_lanczos(ProjectedShiftInverse& op, Eigen::Index nev, double tolerance,
+                             const Eigen::VectorXd& start) {
   const Eigen::Index ncv = std::min<Eigen::Index>(op.rows() - 3, std::max<Eigen::Index>(4 * nev + 1, nev + 20));
   Spectra::SymEigsShiftSolver<ProjectedShiftInverse> eigs(op, nev, ncv, op.shift());
-  const Eigen::VectorXd start = seeded_start(op, 1);
   eigs.init(start.data());
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, tolerance, Spectra::SortRule::SmallestAlge);
   if (eigs.info() != Spectra::CompInfo::Successful)
@@ -258,7 +258,12 @@ Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, 
     pairs.vectors = block.lanczos->vectors(*ritz);
     report.solver = "block shift-invert Lanczos (blocks of " + std::to_string(block.block) + ")" + on_factor;
   } else {
-    pairs = restarted_lanczos(op, nev, options.lanczos_tolerance);
+    // Started from the sum of the full block run's Ritz vectors where it ran: nearer the wanted
+    // space than a random vector.
+    const Eigen::VectorXd from = use_block && block.lanczos && block.lanczos->multiplied() >= nev
+                                     ? Eigen::VectorXd(block.lanczos->vectors(block.lanczos->ritz(nev)).rowwise().sum())
+                                     : Eigen::VectorXd(seeded_start(op, 1));
+    pairs = restarted_lanczos(op, nev, options.lanczos_tolerance, from);
     pairs.values *= unit;
     report.solver = std::string(use_block ? "shift-invert Lanczos (Spectra), the block run's basis full,"
                                           : "shift-invert Lanczos (Spectra)") +

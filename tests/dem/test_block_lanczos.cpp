@@ -14,12 +14,12 @@ using namespace granmod::dem::detail;
 
 namespace {
 
-// 1 / (1 + i / 10) down the diagonal, its three largest entries replaced by one value 2: a
+// 1 / (1 + i / 10) down the diagonal, three entries (7, 25, 50) replaced by one value 2: a
 // triple eigenvalue above a slowly decaying tail.
 Eigen::VectorXd diagonal(Eigen::Index n) {
   Eigen::VectorXd a(n);
   for (Eigen::Index i = 0; i < n; ++i) a[i] = 1.0 / (1.0 + static_cast<double>(i) / 10.0);
-  a[7] = a[50] = a[120] = 2.0;
+  a[7] = a[25] = a[50] = 2.0;
   return a;
 }
 
@@ -53,7 +53,7 @@ TEST_CASE("block Lanczos finds every copy of a multiple eigenvalue and the value
   }
   // The triple eigenvalue's three copies span the three unit vectors it sits on.
   const Eigen::MatrixXd top = y.leftCols(3);
-  for (const Eigen::Index i : {7, 50, 120}) CHECK(top.row(i).norm() == Approx(1.0).epsilon(1e-10));
+  for (const Eigen::Index i : {7, 25, 50}) CHECK(top.row(i).norm() == Approx(1.0).epsilon(1e-10));
 }
 
 TEST_CASE("block Lanczos stops where the basis is full or the space is invariant", "[dem][modes]") {

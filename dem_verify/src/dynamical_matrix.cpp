@@ -42,10 +42,13 @@ namespace {
 // per particle it touches and itself, ascending (the particles' degrees of freedom are in their
 // order). `neighbours[p]`: those particles, sorted.
 struct BlockPattern {
+  int per_particle;
   std::vector<std::vector<std::uint32_t>> neighbours;
   std::vector<std::int64_t> column_start;  // per particle: the offset of its first column's block
+  std::int64_t nonzeros = 0;
 
-  BlockPattern(const Network& network, const MassWeighting& w) : neighbours(network.particles()) {
+  BlockPattern(const Network& network, const MassWeighting& w)
+      : per_particle(w.per_particle), neighbours(network.particles()) {
     for (std::size_t p = 0; p < network.particles(); ++p)
       if (w.first[p] >= 0) neighbours[p].push_back(static_cast<std::uint32_t>(p));
     for (const auto& c : network.contacts) {
@@ -53,17 +56,20 @@ struct BlockPattern {
       neighbours[c.j].push_back(c.i);
     }
     column_start.assign(network.particles(), 0);
-    std::int64_t offset = 0;
     for (std::size_t p = 0; p < network.particles(); ++p) {
       auto& list = neighbours[p];
       std::sort(list.begin(), list.end());
       list.erase(std::unique(list.begin(), list.end()), list.end());
-      column_start[p] = offset;
-      offset += static_cast<std::int64_t>(list.size()) * w.per_particle * w.per_particle;
+      column_start[p] = nonzeros;
+      nonzeros += static_cast<std::int64_t>(list.size()) * per_particle * per_particle;
     }
   }
+  // The rows of column particle `column`'s columns.
+  std::int64_t height(std::uint32_t column) const {
+    return static_cast<std::int64_t>(neighbours[column].size()) * per_particle;
+  }
   // The offset of row particle `row`'s block in column particle `column`'s first column.
-  std::int64_t row_offset(std::uint32_t column, std::uint32_t row, int per_particle) const {
+  std::int64_t row_offset(std::uint32_t column, std::uint32_t row) const {
     const auto& list = neighbours[column];
     return static_cast<std::int64_t>(std::lower_bound(list.begin(), list.end(), row) - list.begin()) * per_particle;
   }
@@ -79,8 +85,7 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
   const BlockPattern pattern(network, w);
   DynamicalMatrix m;
   m.d.resize(n, n);
-  std::int64_t nonzeros = 0;
-  for (const auto& list : pattern.neighbours) nonzeros += static_cast<std::int64_t>(list.size()) * per * per;
+  const std::int64_t nonzeros = pattern.nonzeros;
   m.d.resizeNonZeros(nonzeros);
   auto* outer = m.d.outerIndexPtr();
   auto* inner = m.d.innerIndexPtr();
@@ -89,7 +94,7 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
   for (std::size_t p = 0; p < network.particles(); ++p) {
     if (w.first[p] < 0) continue;
     const auto& list = pattern.neighbours[p];
-    const auto height = static_cast<std::int64_t>(list.size()) * per;
+    const std::int64_t height = pattern.height(static_cast<std::uint32_t>(p));
     for (int s = 0; s < per; ++s) {
       const std::int64_t start = pattern.column_start[p] + s * height;
       outer[w.first[p] + s] = static_cast<int>(start);
@@ -108,9 +113,9 @@ DynamicalMatrix dynamical_matrix(const Network& network, const MassWeighting& w)
         const std::uint32_t row_particle = a < 2 ? c.i : c.j, column_particle = b < 2 ? c.i : c.j;
         const std::int64_t row0 = w.first[row_particle] + 3 * (a % 2);
         const std::int64_t col0 = w.first[column_particle] + 3 * (b % 2);
-        const std::int64_t height = static_cast<std::int64_t>(pattern.neighbours[column_particle].size()) * per;
+        const std::int64_t height = pattern.height(column_particle);
         const std::int64_t at = pattern.column_start[column_particle] + 3 * (b % 2) * height +
-                                pattern.row_offset(column_particle, row_particle, per) + 3 * (a % 2);
+                                pattern.row_offset(column_particle, row_particle) + 3 * (a % 2);
         // With the tangential turning K is not symmetric: its symmetric part, which sets each
         // simple eigenvalue to first order in the turning (the left and right eigenvectors of a
         // symmetric matrix being one).

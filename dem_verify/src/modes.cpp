@@ -84,11 +84,7 @@ class ProjectedShiftInverse {
       throw InvalidArgument("modes: CHOLMOD could not factorise the shifted dynamical matrix");
   }
   void perform_op(const double* x, double* y) const {
-    Eigen::Map<const Eigen::VectorXd> in(x, rows());
-    Eigen::Map<Eigen::VectorXd> out(y, rows());
-    out = factors_[current_].solve(project(in));
-    out = project(out);
-    ++applications_;
+    Eigen::Map<Eigen::VectorXd>(y, rows()) = apply(Eigen::Map<const Eigen::VectorXd>(x, rows()));
   }
   // The same for a block of vectors, in one solve.
   Eigen::MatrixXd apply(const Eigen::MatrixXd& x) const {
@@ -260,7 +256,7 @@ Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, 
   } else {
     // Started from the sum of the full block run's Ritz vectors where it ran: nearer the wanted
     // space than a random vector.
-    const Eigen::VectorXd from = use_block && block.lanczos && block.lanczos->multiplied() >= nev
+    const Eigen::VectorXd from = block.lanczos && block.lanczos->multiplied() >= nev
                                      ? Eigen::VectorXd(block.lanczos->vectors(block.lanczos->ritz(nev)).rowwise().sum())
                                      : Eigen::VectorXd(seeded_start(op, 1));
     pairs = restarted_lanczos(op, nev, options.lanczos_tolerance, from);

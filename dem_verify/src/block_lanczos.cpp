@@ -42,6 +42,16 @@ void subtract_span(const Eigen::MatrixXd& v, Eigen::Index first, const Eigen::Ma
          w.data(), &rows);
 }
 
+// v's columns [0, c.rows()) times c, into a new matrix.
+Eigen::MatrixXd combination(const Eigen::MatrixXd& v, const Eigen::MatrixXd& c) {
+  Eigen::MatrixXd out(v.rows(), c.cols());
+  const char plain = 'N';
+  const int rows = static_cast<int>(v.rows()), columns = static_cast<int>(c.cols()), inner = static_cast<int>(c.rows());
+  const double one = 1.0, zero = 0.0;
+  dgemm_(&plain, &plain, &rows, &columns, &inner, &one, v.data(), &rows, c.data(), &inner, &zero, out.data(), &rows);
+  return out;
+}
+
 // Q R = w by Householder reflections: Q n x b with orthonormal columns, R b x b upper triangular.
 std::pair<Eigen::MatrixXd, Eigen::MatrixXd> householder_qr(const Eigen::MatrixXd& w) {
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(w);
@@ -135,14 +145,33 @@ BlockLanczos::Ritz BlockLanczos::ritz(Eigen::Index wanted) const {
   Ritz out;
   out.values = solver.eigenvalues().tail(wanted).reverse();
   out.coefficients = solver.eigenvectors().rightCols(wanted).rowwise().reverse();
-  // A V = V T + Q R E^T: the residual of V s is Q R (the last block of s).
-  const auto r = projected_.block(m, m - block_, block_, block_);
-  out.residuals = (r * out.coefficients.bottomRows(block_)).colwise().norm().transpose();
+  // A V = V T + Q B with Q the newest block, orthonormal, and B the row of blocks below T: the
+  // last block's R alone (zero to its left), or a restart's coupling. The residual of V s is Q B s.
+  out.residuals = (projected_.block(m, 0, block_, m) * out.coefficients).colwise().norm().transpose();
   return out;
 }
 
 Eigen::MatrixXd BlockLanczos::vectors(const Ritz& ritz) const {
   return basis_.leftCols(ritz.coefficients.rows()) * ritz.coefficients;
+}
+
+void BlockLanczos::restart(Eigen::Index keep) {
+  const Eigen::Index m = multiplied_;
+  if (!full()) throw InvalidArgument("block Lanczos: a restart needs a full basis");
+  if (keep < 1 || keep + 2 * block_ > basis_.cols() || keep > m - block_)
+    throw InvalidArgument("block Lanczos: a restart keeps at least one Ritz vector and leaves room for two blocks");
+  const Ritz kept = ritz(keep);
+  // A Y = Y Theta + Q B S with Y = V S, so that [Y Q] is a basis whose projected matrix is Theta
+  // beside the coupling B S, and the relation A V = V T + Q B holds on.
+  const Eigen::MatrixXd coupling = projected_.block(m, 0, block_, m) * kept.coefficients;
+  const Eigen::MatrixXd residual_block = basis_.middleCols(m, block_);
+  basis_.leftCols(keep) = combination(basis_, kept.coefficients);
+  basis_.middleCols(keep, block_) = residual_block;
+  projected_.setZero();
+  projected_.diagonal().head(keep) = kept.values;
+  projected_.block(keep, 0, block_, keep) = coupling;
+  projected_.block(0, keep, keep, block_) = coupling.transpose();
+  multiplied_ = keep;
 }
 
 }  // namespace granmod::dem::detail

@@ -5,7 +5,9 @@
 // vector (10,000 spheres: 0.0072 s against 0.034 s). Full reorthogonalisation, by classical
 // Gram-Schmidt twice over the whole basis in matrix products (Giraud, Langou and Rozloznik
 // 2005: twice is enough), so that the Ritz pairs and their residual bounds stay those of an
-// orthonormal basis. No restart: the basis grows to at most `max_vectors`. Private to dem_verify.
+// orthonormal basis. The basis holds at most `max_vectors`; `restart` keeps the best Ritz
+// vectors of a full one and goes on from its residual block (thick restart: Wu and Simon 2000;
+// in blocks, Zhou and Saad 2008). Private to dem_verify.
 #include <Eigen/Dense>
 #include <cstddef>
 #include <functional>
@@ -34,6 +36,12 @@ class BlockLanczos {
   Ritz ritz(Eigen::Index wanted) const;
   Eigen::MatrixXd vectors(const Ritz& ritz) const;  // n x wanted, orthonormal columns
 
+  // Where the basis is full: it becomes the `keep` largest Ritz vectors and the residual block
+  // (V^T A V diagonal on the first, their coupling R S to the second), from which extend goes on.
+  void restart(Eigen::Index keep);
+  bool full() const { return !invariant_ && multiplied_ + 2 * block_ > basis_.cols(); }
+  bool invariant() const { return invariant_; }
+
   Eigen::Index multiplied() const { return multiplied_; }     // basis vectors multiplied by A
   std::size_t applications() const { return applications_; }  // vectors multiplied by A
 
@@ -42,7 +50,8 @@ class BlockLanczos {
   Eigen::Index block_;
   Eigen::MatrixXd basis_;      // n x max_vectors; the first multiplied_ + block_ in use (multiplied_ once invariant)
   Eigen::MatrixXd projected_;  // V^T A V, column blocks filled as they are multiplied; the last
-                               // block's row below them is the new block's R
+                               // block's row below them is the new block's R (after a restart,
+                               // the kept Ritz values on the diagonal and their coupling below)
   Eigen::Index multiplied_ = 0;
   bool invariant_ = false;
   std::size_t applications_ = 0;

@@ -123,9 +123,10 @@ class ProjectedShiftInverse {
 // The block Lanczos run: blocks of 16 (CHOLMOD's solve per vector levels off there: 0.0077 s
 // at 16, 0.0072 at 32, 0.034 alone at 10,000 spheres; 20 modes converged there in 288 vectors
 // with 16, 320 with 20 and 264 with 12), 8 at least; the basis at most 12 times the count and
-// at least 400 vectors (the run stops there and Spectra's restarted Lanczos answers instead).
-// Up to 100 modes: beyond, the unrestarted basis's memory and reorthogonalisation (n m^2)
-// outgrow Spectra's restarts.
+// at least 400 vectors, restarted thick where it fills (240 or 320 vectors took as many solves
+// or more on data/paper's mu_prep 1 packings and more at 10,000 spheres). Up to 100 modes:
+// beyond, a basis of 12 times the count outgrows Spectra's (4 times) in memory and in its
+// reorthogonalisation (n m^2).
 constexpr Eigen::Index block_count_limit = 100;
 Eigen::Index block_size(Eigen::Index count) { return std::clamp<Eigen::Index>(count, 8, 16); }
 Eigen::Index block_basis(Eigen::Index count, Eigen::Index rows) {
@@ -195,7 +196,8 @@ struct BlockRun {
   }
   // The `count` largest Ritz pairs once each residual is within `tolerance` of its value, as
   // Spectra's test (from a block beyond the count on, or where the basis stops growing: full,
-  // or an invariant subspace, whose pairs are exact); none where it is full first.
+  // or an invariant subspace, whose pairs are exact); a full basis restarted, 30 times at most;
+  // none where it stops on an invariant subspace first or runs out of restarts.
   std::optional<BlockLanczos::Ritz> converged(Eigen::Index count, double tolerance) {
     BlockLanczos& run = at_current_shift();
     for (;;) {
@@ -204,9 +206,17 @@ struct BlockRun {
         BlockLanczos::Ritz ritz = run.ritz(count);
         if ((ritz.residuals.array() <= tolerance * ritz.values.array().abs()).all()) return ritz;
       }
-      if (!grew) return std::nullopt;
+      if (grew) continue;
+      if (!run.full() || restarts == most_restarts) return std::nullopt;
+      run.restart(kept(count, run.multiplied()));
+      ++restarts;
     }
   }
+  // A full basis of m keeps the count and half the rest (as ARPACK's implicit restart), so that
+  // each cycle adds about (m - count) / 2 vectors.
+  Eigen::Index kept(Eigen::Index count, Eigen::Index m) const { return std::min(count + (m - count) / 2, m - block); }
+  int restarts = 0;
+  static constexpr int most_restarts = 30;
 };
 
 // Spectra's restarted single-vector Lanczos on the factor `op` holds: where the block run's
@@ -252,16 +262,17 @@ Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, 
   if (ritz) {
     pairs.values = unit * (sigma + ritz->values.array().inverse());
     pairs.vectors = block.lanczos->vectors(*ritz);
-    report.solver = "block shift-invert Lanczos (blocks of " + std::to_string(block.block) + ")" + on_factor;
+    const std::string restarts = block.restarts == 0 ? "" : ", restarted " + std::to_string(block.restarts) + "x";
+    report.solver = "block shift-invert Lanczos (blocks of " + std::to_string(block.block) + restarts + ")" + on_factor;
   } else {
-    // Started from the sum of the full block run's Ritz vectors where it ran: nearer the wanted
+    // Started from the sum of the block run's Ritz vectors where it ran: nearer the wanted
     // space than a random vector.
     const Eigen::VectorXd from = block.lanczos && block.lanczos->multiplied() >= nev
                                      ? Eigen::VectorXd(block.lanczos->vectors(block.lanczos->ritz(nev)).rowwise().sum())
                                      : Eigen::VectorXd(seeded_start(op, 1));
     pairs = restarted_lanczos(op, nev, options.lanczos_tolerance, from);
     pairs.values *= unit;
-    report.solver = std::string(use_block ? "shift-invert Lanczos (Spectra), the block run's basis full,"
+    report.solver = std::string(use_block ? "shift-invert Lanczos (Spectra), the block run stopped short,"
                                           : "shift-invert Lanczos (Spectra)") +
                     on_factor;
   }

@@ -81,3 +81,46 @@ TEST_CASE("block Lanczos stops where the basis is full or the space is invariant
   CHECK_THROWS_AS(BlockLanczos(times(a), Eigen::MatrixXd::Random(n, 5), 9), granmod::InvalidArgument);
   CHECK_THROWS_AS(BlockLanczos(times(a), Eigen::MatrixXd::Zero(n, 2), 10), granmod::InvalidArgument);
 }
+
+TEST_CASE("block Lanczos restarted thick within a small basis finds the same eigenpairs", "[dem][modes]") {
+  const Eigen::Index n = 300, wanted = 6, most = 40;
+  const Eigen::VectorXd a = diagonal(n);
+  std::vector<double> sorted(a.data(), a.data() + n);
+  std::sort(sorted.rbegin(), sorted.rend());
+  BlockLanczos lanczos(times(a), Eigen::MatrixXd::Random(n, 4), most);
+  CHECK_THROWS_AS(lanczos.restart(6), granmod::InvalidArgument);  // not full yet
+  int restarts = 0;
+  BlockLanczos::Ritz ritz;
+  for (;;) {
+    if (!lanczos.extend()) {
+      REQUIRE(lanczos.full());
+      REQUIRE(restarts < 100);
+      CHECK_THROWS_AS(lanczos.restart(lanczos.multiplied()), granmod::InvalidArgument);  // no room left
+      const Eigen::Index keep = wanted + (lanczos.multiplied() - wanted) / 2;
+      const BlockLanczos::Ritz before = lanczos.ritz(keep);
+      lanczos.restart(keep);
+      ++restarts;
+      // The kept Ritz pairs are the new basis's own: the same values, and residuals that are
+      // the true |A y - theta y| of the vectors kept.
+      const BlockLanczos::Ritz after = lanczos.ritz(keep);
+      CHECK(lanczos.multiplied() == keep);
+      CHECK((after.values - before.values).cwiseAbs().maxCoeff() < 1e-13);
+      const Eigen::MatrixXd y = lanczos.vectors(after);
+      CHECK((y.transpose() * y - Eigen::MatrixXd::Identity(keep, keep)).cwiseAbs().maxCoeff() < 1e-12);
+      for (Eigen::Index k = 0; k < keep; ++k) {
+        const double residual = (a.asDiagonal() * y.col(k) - after.values[k] * y.col(k)).norm();
+        CHECK(residual == Approx(after.residuals[k]).margin(1e-12));
+      }
+      continue;
+    }
+    if (lanczos.multiplied() < wanted + 4) continue;
+    ritz = lanczos.ritz(wanted);
+    if ((ritz.residuals.array() <= 1e-10 * ritz.values.array()).all()) break;
+  }
+  CHECK(restarts > 0);
+  for (Eigen::Index k = 0; k < wanted; ++k) CHECK(ritz.values[k] == Approx(sorted[k]).epsilon(1e-12));
+  const Eigen::MatrixXd y = lanczos.vectors(ritz);
+  for (Eigen::Index k = 0; k < wanted; ++k)
+    CHECK((a.asDiagonal() * y.col(k) - ritz.values[k] * y.col(k)).norm() <= ritz.residuals[k] + 1e-12);
+  for (const Eigen::Index i : {7, 25, 50}) CHECK(y.leftCols(3).row(i).norm() == Approx(1.0).epsilon(1e-10));
+}

@@ -9,8 +9,9 @@ if(NOT TARGET GranmodDeps::SuiteSparse)
   find_library(SPQR_LIBRARY spqr REQUIRED)  # SuiteSparseQR: the rigidity matrix's rank
   find_library(UMFPACK_LIBRARY umfpack REQUIRED)  # UMFPACK: LU of K with the tangential turning
   find_library(BLAS_LIBRARY blas REQUIRED)  # the BLAS they call (OpenBLAS), also the modes' block products
+  find_library(LAPACK_LIBRARY lapack REQUIRED)  # LAPACK (theirs too): the block Lanczos's Ritz problems
   add_library(GranmodDeps::SuiteSparse INTERFACE IMPORTED)
   set_target_properties(GranmodDeps::SuiteSparse PROPERTIES
-    INTERFACE_LINK_LIBRARIES "${UMFPACK_LIBRARY};${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY};${BLAS_LIBRARY}"
+    INTERFACE_LINK_LIBRARIES "${UMFPACK_LIBRARY};${SPQR_LIBRARY};${CHOLMOD_LIBRARY};${SUITESPARSE_CONFIG_LIBRARY};${LAPACK_LIBRARY};${BLAS_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 endif()

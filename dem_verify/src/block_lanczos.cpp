@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "granmod/base/errors.hpp"
 
@@ -11,6 +14,12 @@
 extern "C" void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
                        const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
                        const double* beta, double* c, const int* ldc);
+// LAPACK's dsyevr (OpenBLAS's here): a chosen few eigenpairs of a symmetric matrix, by relatively
+// robust representations after the reduction to tridiagonal form.
+extern "C" void dsyevr_(const char* jobz, const char* range, const char* uplo, const int* n, double* a, const int* lda,
+                        const double* vl, const double* vu, const int* il, const int* iu, const double* abstol, int* m,
+                        double* w, double* z, const int* ldz, int* isuppz, double* work, const int* lwork, int* iwork,
+                        const int* liwork, int* info);
 extern "C" void dtrsm_(const char* side, const char* uplo, const char* transa, const char* diag, const int* m,
                        const int* n, const double* alpha, const double* a, const int* lda, double* b, const int* ldb);
 
@@ -81,6 +90,35 @@ std::pair<Eigen::MatrixXd, Eigen::MatrixXd> thin_qr(const Eigen::MatrixXd& w) {
   return {std::move(q), std::move(r)};
 }
 
+// The `wanted` largest eigenvalues of the symmetric `a` (descending) and their unit eigenvectors,
+// by LAPACK's dsyevr over the whole spectrum (relatively robust representations, O(m^2) after the
+// reduction to tridiagonal form; for a part of it dsyevr bisects and iterates inverse, slower here
+// for hundreds of pairs): Eigen's QR iteration took most of the time of a 500-mode run.
+void largest_eigenpairs(Eigen::MatrixXd a, Eigen::Index wanted, Eigen::VectorXd& values, Eigen::MatrixXd& vectors) {
+  const char jobz = 'V', range = 'A', uplo = 'L';
+  const int n = static_cast<int>(a.rows());
+  const double unused = 0.0, abstol = 0.0;
+  const int unused_index = 0;
+  int found = 0, info = 0, lwork = -1, liwork = -1, iwork_size = 0;
+  double work_size = 0.0;
+  Eigen::VectorXd w(n);
+  Eigen::MatrixXd z(n, n);
+  std::vector<int> support(2 * static_cast<std::size_t>(n));
+  dsyevr_(&jobz, &range, &uplo, &n, a.data(), &n, &unused, &unused, &unused_index, &unused_index, &abstol, &found,
+          w.data(), z.data(), &n, support.data(), &work_size, &lwork, &iwork_size, &liwork, &info);
+  lwork = static_cast<int>(work_size);
+  liwork = iwork_size;
+  std::vector<double> work(static_cast<std::size_t>(lwork));
+  std::vector<int> iwork(static_cast<std::size_t>(liwork));
+  dsyevr_(&jobz, &range, &uplo, &n, a.data(), &n, &unused, &unused, &unused_index, &unused_index, &abstol, &found,
+          w.data(), z.data(), &n, support.data(), work.data(), &lwork, iwork.data(), &liwork, &info);
+  if (info != 0 || found != n)
+    throw InvalidArgument("block Lanczos: the projected eigenproblem failed (LAPACK dsyevr, info " +
+                          std::to_string(info) + ")");
+  values = w.tail(wanted).reverse();
+  vectors = z.rightCols(wanted).rowwise().reverse();
+}
+
 // The block has lost rank where a pivot of R is round-off beside its largest.
 bool full_rank(const Eigen::MatrixXd& r) {
   const Eigen::VectorXd pivots = r.diagonal().cwiseAbs();
@@ -140,11 +178,8 @@ BlockLanczos::Ritz BlockLanczos::ritz(Eigen::Index wanted) const {
   // V^T A V is symmetric; its computed columns hold the reorthogonalisation's round-off
   // above the block tridiagonal band, which the symmetric part keeps to that order.
   const Eigen::MatrixXd t = projected_.topLeftCorner(m, m);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(0.5 * (t + t.transpose()));
-  if (solver.info() != Eigen::Success) throw InvalidArgument("block Lanczos: the projected eigenproblem failed");
   Ritz out;
-  out.values = solver.eigenvalues().tail(wanted).reverse();
-  out.coefficients = solver.eigenvectors().rightCols(wanted).rowwise().reverse();
+  largest_eigenpairs(0.5 * (t + t.transpose()), wanted, out.values, out.coefficients);
   // A V = V T + Q B with Q the newest block, orthonormal, and B the row of blocks below T: the
   // last block's R alone (zero to its left), or a restart's coupling. The residual of V s is Q B s.
   out.residuals = (projected_.block(m, 0, block_, m) * out.coefficients).colwise().norm().transpose();

@@ -122,15 +122,14 @@ class ProjectedShiftInverse {
 
 // The block Lanczos run: blocks of 16 (CHOLMOD's solve per vector levels off there: 0.0077 s
 // at 16, 0.0072 at 32, 0.034 alone at 10,000 spheres; 20 modes converged there in 288 vectors
-// with 16, 320 with 20 and 264 with 12), 8 at least; the basis at most 12 times the count and
-// at least 400 vectors, restarted thick where it fills (240 or 320 vectors took as many solves
-// or more on data/paper's mu_prep 1 packings and more at 10,000 spheres). Up to 100 modes:
-// beyond, a basis of 12 times the count outgrows Spectra's (4 times) in memory and in its
-// reorthogonalisation (n m^2).
-constexpr Eigen::Index block_count_limit = 100;
+// with 16, 320 with 20 and 264 with 12), 8 at least; the basis twice the count and two blocks,
+// 400 vectors at least, restarted thick where it fills (240 or 320 vectors took as many solves
+// or more on data/paper's mu_prep 1 packings and more at 10,000 spheres; 200 and 500 modes of
+// 2,000 spheres took as many solves in a basis of 2 as of 3 to 12 times the count, and less
+// time than Spectra's single-vector Lanczos in 4 times the count).
 Eigen::Index block_size(Eigen::Index count) { return std::clamp<Eigen::Index>(count, 8, 16); }
 Eigen::Index block_basis(Eigen::Index count, Eigen::Index rows) {
-  return std::min<Eigen::Index>(rows - 3, std::max<Eigen::Index>(12 * count, 400));
+  return std::min<Eigen::Index>(rows - 3, std::max<Eigen::Index>(2 * count + 2 * block_size(count), 400));
 }
 
 struct Eigenpairs {
@@ -243,7 +242,7 @@ Eigenpairs lanczos_eigenpairs(const DynamicalMatrix& m, const MassWeighting& w, 
   ProjectedShiftInverse op(scaled, w.translations);
   const auto nev = static_cast<Eigen::Index>(options.count);
   BlockRun block(op, block_size(nev), block_basis(nev, op.rows()));
-  const bool use_block = nev <= block_count_limit && block.most >= nev + 2 * block.block;
+  const bool use_block = block.most >= nev + 2 * block.block;
   // A shift just below the lowest eigenvalue: Lanczos converges as fast as the wanted eigenvalues
   // stand apart in 1/(lambda - sigma), which a far shift crowds together (the Gershgorin bound on
   // the prestress part was 120 times the lowest eigenvalue on a 10,000-sphere packing: 916 solves

@@ -14,8 +14,7 @@
 extern "C" void dgemm_(const char* transa, const char* transb, const int* m, const int* n, const int* k,
                        const double* alpha, const double* a, const int* lda, const double* b, const int* ldb,
                        const double* beta, double* c, const int* ldc);
-// LAPACK's dsyevr (OpenBLAS's here): a chosen few eigenpairs of a symmetric matrix, by relatively
-// robust representations after the reduction to tridiagonal form.
+// LAPACK's dsyevr (OpenBLAS's here): the eigenpairs of a symmetric matrix.
 extern "C" void dsyevr_(const char* jobz, const char* range, const char* uplo, const int* n, double* a, const int* lda,
                         const double* vl, const double* vu, const int* il, const int* iu, const double* abstol, int* m,
                         double* w, double* z, const int* ldz, int* isuppz, double* work, const int* lwork, int* iwork,

@@ -36,11 +36,10 @@ class BlockLanczos {
   Ritz ritz(Eigen::Index wanted) const;
   Eigen::MatrixXd vectors(const Ritz& ritz) const;  // n x wanted, orthonormal columns
 
-  // Where the basis is full: it becomes the `keep` largest Ritz vectors and the residual block
-  // (V^T A V diagonal on the first, their coupling R S to the second), from which extend goes on.
+  // Where the basis is full: it becomes the `keep` largest Ritz vectors Y and the residual block
+  // Q (the projected matrix: their values on the diagonal, Q^T A Y below), from which extend goes on.
   void restart(Eigen::Index keep);
   bool full() const { return !invariant_ && multiplied_ + 2 * block_ > basis_.cols(); }
-  bool invariant() const { return invariant_; }
 
   Eigen::Index multiplied() const { return multiplied_; }     // basis vectors multiplied by A
   std::size_t applications() const { return applications_; }  // vectors multiplied by A

@@ -218,8 +218,8 @@ struct BlockRun {
   static constexpr int most_restarts = 30;
 };
 
-// Spectra's restarted single-vector Lanczos on the factor `op` holds: where the block run's
-// basis fills before it converges (many modes wanted).
+// Spectra's restarted single-vector Lanczos on the factor `op` holds: where the block run cannot
+// go on (a basis too small for the count and two blocks, an invariant subspace, its restarts spent).
 Eigenpairs restarted_lanczos(ProjectedShiftInverse& op, Eigen::Index nev, double tolerance,
                              const Eigen::VectorXd& start) {
   const Eigen::Index ncv = std::min<Eigen::Index>(op.rows() - 3, std::max<Eigen::Index>(4 * nev + 1, nev + 20));

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,23 +40,14 @@ Eigen::MatrixXd coefficients_on(const Eigen::MatrixXd& v, Eigen::Index first, Ei
   return c;
 }
 
-// w -= v c, c's rows the columns [first, first + c.rows()) of v.
-void subtract_span(const Eigen::MatrixXd& v, Eigen::Index first, const Eigen::MatrixXd& c, Eigen::MatrixXd& w) {
+// w <- alpha v c + beta w, c's rows the columns [first, first + c.rows()) of v (w is not read
+// where beta is 0).
+void span_product(const Eigen::MatrixXd& v, Eigen::Index first, const Eigen::MatrixXd& c, double alpha, double beta,
+                  Eigen::MatrixXd& w) {
   const char plain = 'N';
   const int rows = static_cast<int>(w.rows()), columns = static_cast<int>(w.cols()), inner = static_cast<int>(c.rows());
-  const double minus = -1.0, one = 1.0;
-  dgemm_(&plain, &plain, &rows, &columns, &inner, &minus, v.data() + first * v.rows(), &rows, c.data(), &inner, &one,
+  dgemm_(&plain, &plain, &rows, &columns, &inner, &alpha, v.data() + first * v.rows(), &rows, c.data(), &inner, &beta,
          w.data(), &rows);
-}
-
-// v's columns [0, c.rows()) times c, into a new matrix.
-Eigen::MatrixXd combination(const Eigen::MatrixXd& v, const Eigen::MatrixXd& c) {
-  Eigen::MatrixXd out(v.rows(), c.cols());
-  const char plain = 'N';
-  const int rows = static_cast<int>(v.rows()), columns = static_cast<int>(c.cols()), inner = static_cast<int>(c.rows());
-  const double one = 1.0, zero = 0.0;
-  dgemm_(&plain, &plain, &rows, &columns, &inner, &one, v.data(), &rows, c.data(), &inner, &zero, out.data(), &rows);
-  return out;
 }
 
 // Q R = w by Householder reflections: Q n x b with orthonormal columns, R b x b upper triangular.
@@ -98,19 +88,20 @@ void largest_eigenpairs(Eigen::MatrixXd a, Eigen::Index wanted, Eigen::VectorXd&
   const int n = static_cast<int>(a.rows());
   const double unused = 0.0, abstol = 0.0;
   const int unused_index = 0;
-  int found = 0, info = 0, lwork = -1, liwork = -1, iwork_size = 0;
-  double work_size = 0.0;
+  int found = 0, info = 0;
   Eigen::VectorXd w(n);
   Eigen::MatrixXd z(n, n);
   std::vector<int> support(2 * static_cast<std::size_t>(n));
-  dsyevr_(&jobz, &range, &uplo, &n, a.data(), &n, &unused, &unused, &unused_index, &unused_index, &abstol, &found,
-          w.data(), z.data(), &n, support.data(), &work_size, &lwork, &iwork_size, &liwork, &info);
-  lwork = static_cast<int>(work_size);
-  liwork = iwork_size;
-  std::vector<double> work(static_cast<std::size_t>(lwork));
-  std::vector<int> iwork(static_cast<std::size_t>(liwork));
-  dsyevr_(&jobz, &range, &uplo, &n, a.data(), &n, &unused, &unused, &unused_index, &unused_index, &abstol, &found,
-          w.data(), z.data(), &n, support.data(), work.data(), &lwork, iwork.data(), &liwork, &info);
+  const auto solve = [&](double* work, int lwork, int* iwork, int liwork) {
+    dsyevr_(&jobz, &range, &uplo, &n, a.data(), &n, &unused, &unused, &unused_index, &unused_index, &abstol, &found,
+            w.data(), z.data(), &n, support.data(), work, &lwork, iwork, &liwork, &info);
+  };
+  double work_size = 0.0;  // the workspace query first
+  int iwork_size = 0;
+  solve(&work_size, -1, &iwork_size, -1);
+  std::vector<double> work(static_cast<std::size_t>(work_size));
+  std::vector<int> iwork(static_cast<std::size_t>(iwork_size));
+  solve(work.data(), static_cast<int>(work.size()), iwork.data(), static_cast<int>(iwork.size()));
   if (info != 0 || found != n)
     throw InvalidArgument("block Lanczos: the projected eigenproblem failed (LAPACK dsyevr, info " +
                           std::to_string(info) + ")");
@@ -141,7 +132,7 @@ BlockLanczos::BlockLanczos(Apply apply, const Eigen::MatrixXd& start, Eigen::Ind
 
 bool BlockLanczos::extend() {
   const Eigen::Index used = multiplied_ + block_;
-  if (invariant_ || used + block_ > basis_.cols()) return false;
+  if (invariant_ || full()) return false;
   Eigen::MatrixXd w = apply_(basis_.middleCols(multiplied_, block_));
   applications_ += static_cast<std::size_t>(block_);
   // The recurrence's two blocks first, then the whole basis; that pass again (twice at most)
@@ -151,11 +142,11 @@ bool BlockLanczos::extend() {
   Eigen::MatrixXd coefficients = Eigen::MatrixXd::Zero(used, block_);
   const Eigen::Index recent = std::min(used, 2 * block_);
   coefficients.bottomRows(recent) = coefficients_on(basis_, used - recent, recent, w);
-  subtract_span(basis_, used - recent, coefficients.bottomRows(recent), w);
+  span_product(basis_, used - recent, coefficients.bottomRows(recent), -1.0, 1.0, w);
   for (int pass = 0; pass < 3; ++pass) {
     const Eigen::VectorXd before = w.colwise().norm();
     const Eigen::MatrixXd again = coefficients_on(basis_, 0, used, w);
-    subtract_span(basis_, 0, again, w);
+    span_product(basis_, 0, again, -1.0, 1.0, w);
     coefficients += again;
     if ((w.colwise().norm().transpose().array() >= before.array() / std::sqrt(2.0)).all()) break;
   }
@@ -199,7 +190,9 @@ void BlockLanczos::restart(Eigen::Index keep) {
   // beside the coupling B S, and the relation A V = V T + Q B holds on.
   const Eigen::MatrixXd coupling = projected_.block(m, 0, block_, m) * kept.coefficients;
   const Eigen::MatrixXd residual_block = basis_.middleCols(m, block_);
-  basis_.leftCols(keep) = combination(basis_, kept.coefficients);
+  Eigen::MatrixXd kept_vectors(basis_.rows(), keep);
+  span_product(basis_, 0, kept.coefficients, 1.0, 0.0, kept_vectors);
+  basis_.leftCols(keep) = kept_vectors;
   basis_.middleCols(keep, block_) = residual_block;
   projected_.setZero();
   projected_.diagonal().head(keep) = kept.values;
